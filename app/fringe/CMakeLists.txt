@@ -1,0 +1,15 @@
+# The command-line tool: a table of subcommands over the core (COLMAP exe/colmap.cc style).
+add_library(fringe_cli STATIC commands.cc commands_scan.cc bench.cc)
+target_include_directories(fringe_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fringe_cli PUBLIC fringe::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json
+                                 opencv_imgcodecs)
+if(OpenCV_structured_light_FOUND OR TARGET opencv_structured_light)
+  target_link_libraries(fringe_cli PRIVATE opencv_structured_light)
+  target_compile_definitions(fringe_cli PRIVATE FRINGE_HAVE_CV_STRUCTURED_LIGHT=1)
+endif()
+fringe_set_options(fringe_cli)
+
+add_executable(fringe main.cc)
+target_link_libraries(fringe PRIVATE fringe_cli)
+fringe_set_options(fringe)
+install(TARGETS fringe RUNTIME DESTINATION bin)

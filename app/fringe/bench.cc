@@ -1,0 +1,153 @@
+// `fringe bench`: medians of the project's kernels and OpenCV's equivalents on the same input,
+// in the same run. Inputs are rendered by the virtual rig (sphere scene, 1280x1024, σ = 1 DN).
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "app/fringe/cli.h"
+#include "core/decode/phase.h"
+#include "core/decode/unwrap.h"
+#include "core/pipeline/scan.h"
+#include "core/sim/presets.h"
+
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+#include <opencv2/structured_light/sinusoidalpattern.hpp>
+#endif
+
+namespace fringe::cli {
+namespace {
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+template <typename Fn>
+double MedianMs(int repeat, Fn&& fn) {
+  fn();  // warm-up (allocations, caches, thread pool)
+  std::vector<double> t;
+  for (int i = 0; i < repeat; ++i) {
+    const auto a = Clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+  }
+  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+  return t[t.size() / 2];
+}
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const size_t c = line.find(':');
+      return c == std::string::npos ? line : line.substr(c + 2);
+    }
+  }
+  return "unknown";
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+std::function<int()> SetupBench(CLI::App* app) {
+  struct Args {
+    bool json = false;
+    int repeat = 21;
+    std::string preset = "sphere";
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--repeat", a->repeat, "timed runs per benchmark (median reported)")->check(CLI::Range(1, 1000));
+  app->add_option("--preset", a->preset, "scene rendered as input");
+  app->add_flag("--json", a->json, "print the results as JSON");
+  return [a]() {
+    auto sc = sim::MakePreset(a->preset);
+    if (!sc.ok()) return Fail(sc.status());
+    sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+    std::vector<cv::Mat> frames;
+    base::Status s = rig.RenderSequence(sc->sequence, &frames);
+    if (!s.ok()) return Fail(s);
+    const double rss_before = PeakRssMb();
+    const std::string size = std::to_string(frames[0].cols) + "x" + std::to_string(frames[0].rows);
+    json results = json::array();
+    auto add = [&](const std::string& name, double ms, const char* peer, double peer_ms) {
+      json r = {{"name", name}, {"size", size}, {"median_ms", ms}};
+      r["peer"] = peer ? json(peer) : json(nullptr);
+      r["peer_median_ms"] = peer ? json(peer_ms) : json(nullptr);
+      results.push_back(r);
+      if (!a->json) {
+        std::printf("%-28s %9s %9.3f ms", name.c_str(), size.c_str(), ms);
+        if (peer) std::printf("   %s %9.3f ms (%.1fx)", peer, peer_ms, peer_ms / ms);
+        std::printf("\n");
+      }
+    };
+    const std::vector<cv::Mat> fine(frames.begin(), frames.begin() + 3);
+    const std::vector<cv::Mat> coarse(frames.begin() + 3, frames.begin() + 6);
+    const auto shifts = decode::UniformShifts(3);
+
+    decode::PhaseOptions phase_only;
+    phase_only.all_maps = false;
+    decode::PhaseMaps pm, pc;
+    const double ours_phase = MedianMs(a->repeat, [&] { (void)decode::ComputeWrappedPhase(fine, shifts, phase_only, &pm); });
+    double cv_phase = 0;
+    const char* cv_name = nullptr;
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+    {
+      auto params = cv::makePtr<cv::structured_light::SinusoidalPattern::Params>();
+      params->width = sc->sequence.projector_width;
+      params->height = sc->sequence.projector_height;
+      params->nbrOfPeriods = 16;
+      params->methodId = cv::structured_light::PSP;
+      params->horizontal = false;
+      params->setMarkers = false;
+      auto psp = cv::structured_light::SinusoidalPattern::create(params);
+      cv::Mat wrapped;
+      cv_phase = MedianMs(std::max(3, a->repeat / 4), [&] { psp->computePhaseMap(fine, wrapped); });
+      cv_name = "cv::structured_light::SinusoidalPattern(PSP)::computePhaseMap";
+    }
+#endif
+    add("wrapped_phase_3step", ours_phase, cv_name, cv_phase);
+    decode::PhaseOptions all;
+    add("phase_maps_3step", MedianMs(a->repeat, [&] { (void)decode::ComputeWrappedPhase(fine, shifts, all, &pm); }),
+        nullptr, 0);
+    (void)decode::ComputeWrappedPhase(coarse, shifts, all, &pc);
+    cv::Mat abs;
+    add("temporal_unwrap", MedianMs(a->repeat, [&] { decode::UnwrapTemporal(pc.phase, 16.0, pm.phase, 1.2, &abs); }),
+        nullptr, 0);
+
+    pipeline::ScanOptions opt;
+    auto tri = reconstruct::Triangulator::Create(sc->rig, opt.triangulation);
+    if (!tri.ok()) return Fail(tri.status());
+    decode::DecodeResult dec;
+    s = decode::DecodeSequence(sc->sequence, frames, opt.decode, &dec);
+    if (!s.ok()) return Fail(s);
+    add("decode_6_images", MedianMs(a->repeat, [&] { (void)decode::DecodeSequence(sc->sequence, frames, opt.decode, &dec); }),
+        nullptr, 0);
+    geometry::PointCloud cloud;
+    add("triangulate", MedianMs(a->repeat, [&] { (void)(*tri)->Triangulate(dec, &cloud); }), nullptr, 0);
+    pipeline::ScanResult r;
+    const double scan_ms = MedianMs(a->repeat, [&] {
+      (void)pipeline::ProcessCaptures(frames, sc->sequence, sc->rig, opt, nullptr, &r, *tri);
+    });
+    add("full_scan_6_images_to_mesh", scan_ms, nullptr, 0);
+    const double peak = PeakRssMb();
+    json machine = {{"cpu", CpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()},
+                    {"opencv", CV_VERSION}};
+    if (a->json) {
+      PrintJson({{"machine", machine}, {"results", results}, {"peak_rss_mb", peak},
+                 {"input_rss_mb", rss_before}, {"scan_points", r.points}, {"scan_faces", r.mesh.faces.size()}});
+    } else {
+      std::printf("peak RSS %.0f MB (%.0f MB after rendering the input); scan: %s\n", peak, rss_before,
+                  r.BriefReport().c_str());
+    }
+    return 0;
+  };
+}
+
+}  // namespace fringe::cli

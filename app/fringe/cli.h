@@ -1,0 +1,35 @@
+#pragma once
+// The `fringe` command table. Each subcommand registers its options on a CLI11 sub-app and
+// returns an exit code: 0 ok, 1 failure (bad input, no signal, i/o), 2 usage, 3 internal error,
+// 130 cancelled. `--json` makes the last line of stdout a machine-readable summary.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/base/status.h"
+
+namespace fringe::cli {
+
+struct Command {
+  const char* name;
+  const char* help;
+  /// Adds options to `app` and returns the function that runs the command once parsed.
+  std::function<std::function<int()>(CLI::App* app)> setup;
+};
+
+const std::vector<Command>& Commands();
+/// Runs `fringe` with the given arguments (argv[0] included); used by main() and tests.
+int RunCli(int argc, char** argv);
+
+/// Prints "fringe: <message>" to stderr and maps the status to an exit code.
+int Fail(const base::Status& status);
+/// Prints JSON (one line) or nothing.
+void PrintJson(const nlohmann::json& j);
+
+// Registered in their own files.
+std::function<int()> SetupBench(CLI::App* app);
+
+}  // namespace fringe::cli

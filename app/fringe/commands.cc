@@ -1,0 +1,380 @@
+#include <filesystem>
+#include <iostream>
+
+#include "app/fringe/cli.h"
+#include "core/base/logging.h"
+#include "core/devices/folder_camera.h"
+#include "core/mesh/filters.h"
+#include "core/mesh/mesh_io.h"
+#include "core/mesh/organized_mesh.h"
+#include "core/pipeline/evaluate.h"
+#include "core/pipeline/maps_io.h"
+#include "core/pipeline/scan.h"
+#include "core/sim/presets.h"
+
+namespace fringe::cli {
+namespace fs = std::filesystem;
+using base::Status;
+using nlohmann::json;
+
+std::function<int()> SetupScan(CLI::App* app);  // commands_scan.cc
+
+int Fail(const Status& status) {
+  std::cerr << "fringe: " << status.ToString() << "\n";
+  switch (status.code()) {
+    case base::StatusCode::kOk: return 0;
+    case base::StatusCode::kCancelled: return 130;
+    case base::StatusCode::kInvalidArgument: return 2;
+    default: return 1;
+  }
+}
+
+void PrintJson(const json& j) { std::cout << j.dump() << std::endl; }
+
+namespace {
+
+struct CommonFlags {
+  bool json = false;
+  bool quiet = false;
+};
+
+// --- simulate ----------------------------------------------------------------------------------
+std::function<int()> SetupSimulate(CLI::App* app) {
+  struct Args {
+    std::string preset = "plane500", out;
+    bool list = false, json = false;
+    double noise = -1;
+    int seed = 1;
+    int supersampling = 0;
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--preset", a->preset, "scenario name (see --list)");
+  app->add_option("--out", a->out, "output folder (created)");
+  app->add_flag("--list", a->list, "list the presets and exit");
+  app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)");
+  app->add_option("--seed", a->seed, "noise seed");
+  app->add_option("--supersampling", a->supersampling, "samples per pixel side (1..8)");
+  app->add_flag("--json", a->json, "print a JSON summary");
+  return [a]() {
+    if (a->list) {
+      json j = json::array();
+      for (const auto& p : sim::ListPresets()) {
+        if (!a->json) std::cout << p.name << "\t" << p.description << "\n";
+        j.push_back({{"name", p.name}, {"description", p.description}});
+      }
+      if (a->json) PrintJson(j);
+      return 0;
+    }
+    if (a->out.empty()) return Fail(Status::InvalidArgument("simulate: --out DIR is required"));
+    auto sc = sim::MakePreset(a->preset);
+    if (!sc.ok()) return Fail(sc.status());
+    if (a->noise >= 0) sc->render.noise_sigma = a->noise;
+    if (a->supersampling > 0) sc->render.supersampling = a->supersampling;
+    sc->render.seed = static_cast<uint64_t>(a->seed);
+    std::string why;
+    if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
+    Status s = sim::WriteScenario(*sc, a->out);
+    if (!s.ok()) return Fail(s);
+    if (a->json) {
+      PrintJson({{"preset", sc->name}, {"out", a->out}, {"frames", sc->sequence.FrameCount()},
+                 {"width", sc->rig.camera.width}, {"height", sc->rig.camera.height}});
+    } else {
+      std::cout << "wrote " << sc->sequence.FrameCount() << " frames of '" << sc->name << "' to "
+                << a->out << "\n";
+    }
+    return 0;
+  };
+}
+
+// Loads captures + sequence from a folder.
+Status LoadFolder(const std::string& dir, devices::CaptureFolder* folder, std::vector<cv::Mat>* frames) {
+  auto f = devices::OpenCaptureFolder(dir);
+  if (!f.ok()) return f.status();
+  *folder = *f;
+  return devices::LoadCaptures(*folder, frames);
+}
+
+std::string DefaultCalibration(const std::string& captures, const std::string& given) {
+  if (!given.empty()) return given;
+  return (fs::path(captures) / "calibration.yaml").string();
+}
+
+// --- decode ------------------------------------------------------------------------------------
+std::function<int()> SetupDecode(CLI::App* app) {
+  struct Args {
+    std::string captures, out;
+    bool json = false;
+    decode::DecodeOptions opt;
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
+  app->add_option("--out", a->out, "output folder for the maps (created)")->required();
+  app->add_option("--min-modulation", a->opt.min_modulation, "minimum I'' (8-bit DN)");
+  app->add_option("--min-gamma", a->opt.min_gamma, "minimum data modulation I''/I'");
+  app->add_flag("--json", a->json, "print a JSON summary");
+  return [a]() {
+    devices::CaptureFolder folder;
+    std::vector<cv::Mat> frames;
+    Status s = LoadFolder(a->captures, &folder, &frames);
+    if (!s.ok()) return Fail(s);
+    decode::DecodeResult r;
+    s = decode::DecodeSequence(folder.sequence, frames, a->opt, &r);
+    if (!s.ok()) return Fail(s.WithContext(a->captures));
+    s = pipeline::WriteDecodeMaps(r, a->out);
+    if (!s.ok()) return Fail(s);
+    if (a->json) {
+      PrintJson({{"valid_fraction", r.valid_fraction}, {"width", r.mask.cols}, {"height", r.mask.rows},
+                 {"out", a->out}});
+    } else {
+      std::printf("decoded %dx%d: %.2f%% usable; maps in %s\n", r.mask.cols, r.mask.rows,
+                  100 * r.valid_fraction, a->out.c_str());
+    }
+    return 0;
+  };
+}
+
+// --- reconstruct -------------------------------------------------------------------------------
+std::function<int()> SetupReconstruct(CLI::App* app) {
+  struct Args {
+    std::string captures, calib, out, method = "nonlinear";
+    bool json = false, ascii = false, no_filter = false;
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
+  app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
+  app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
+  app->add_option("--method", a->method, "linear | nonlinear | eight-image");
+  app->add_flag("--ascii", a->ascii, "ASCII PLY instead of binary");
+  app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
+  app->add_flag("--json", a->json, "print a JSON summary");
+  return [a]() {
+    pipeline::ScanOptions opt;
+    if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
+      return Fail(Status::InvalidArgument("--method: unknown '" + a->method +
+                                          "' (linear, nonlinear, eight-image)"));
+    opt.make_mesh = false;
+    opt.filter_outliers = !a->no_filter;
+    const std::string calib = DefaultCalibration(a->captures, a->calib);
+    auto rig = geometry::ReadRigCalibration(calib);
+    if (!rig.ok()) return Fail(rig.status());
+    devices::CaptureFolder folder;
+    std::vector<cv::Mat> frames;
+    Status s = LoadFolder(a->captures, &folder, &frames);
+    if (!s.ok()) return Fail(s);
+    if (frames[0].cols != rig->camera.width || frames[0].rows != rig->camera.height)
+      return Fail(Status::BadInput(calib + ": calibration is for a " + std::to_string(rig->camera.width) +
+                                   "x" + std::to_string(rig->camera.height) + " camera, but " +
+                                   folder.files[0] + " is " + std::to_string(frames[0].cols) + "x" +
+                                   std::to_string(frames[0].rows)));
+    pipeline::ScanResult r;
+    s = pipeline::ProcessCaptures(frames, folder.sequence, *rig, opt, nullptr, &r);
+    if (!s.ok()) return Fail(s.WithContext(a->captures));
+    mesh::WriteOptions wo;
+    wo.binary = !a->ascii;
+    s = mesh::WritePointCloud(a->out, r.cloud, wo);
+    if (!s.ok()) return Fail(s);
+    if (a->json) {
+      PrintJson({{"points", r.points}, {"valid_fraction", r.decoded.valid_fraction},
+                 {"method", a->method}, {"out", a->out}, {"ms", r.timings.total_ms}});
+    } else {
+      std::cout << "wrote " << r.points << " points to " << a->out << " (" << r.BriefReport() << ")\n";
+    }
+    return 0;
+  };
+}
+
+// --- mesh --------------------------------------------------------------------------------------
+std::function<int()> SetupMesh(CLI::App* app) {
+  struct Args {
+    std::string in, out, calib;
+    bool json = false, ascii = false, filter = false;
+    double max_edge = 8.0;
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--in", a->in, "input point cloud or mesh (.ply/.obj)")->required();
+  app->add_option("--out", a->out, "output mesh (.ply/.obj)")->required();
+  app->add_option("--calib", a->calib,
+                  "rig/camera calibration: re-grid the points on the camera's pixels and mesh them");
+  app->add_option("--max-edge-factor", a->max_edge, "longest edge in pixel footprints");
+  app->add_flag("--filter", a->filter, "remove statistical outliers first");
+  app->add_flag("--ascii", a->ascii, "ASCII PLY");
+  app->add_flag("--json", a->json, "print a JSON summary");
+  return [a]() {
+    auto in = mesh::ReadMesh(a->in);
+    if (!in.ok()) return Fail(in.status());
+    geometry::TriangleMesh m = *in;
+    size_t removed = 0;
+    if (!a->calib.empty()) {
+      geometry::PinholeCamera cam;
+      auto rig = geometry::ReadRigCalibration(a->calib);
+      if (rig.ok()) {
+        cam = rig->camera;
+      } else {
+        auto c = geometry::ReadCameraCalibration(a->calib);
+        if (!c.ok()) return Fail(rig.status());
+        cam = *c;
+      }
+      // Organize: each point goes to the pixel it projects to (the nearer one wins).
+      geometry::PointCloud grid;
+      grid.width = cam.width;
+      grid.height = cam.height;
+      const size_t n = static_cast<size_t>(cam.width) * cam.height;
+      grid.points.assign(n, Eigen::Vector3f::Constant(NAN));
+      const auto& v = m.vertices;
+      if (!v.colors.empty()) grid.colors.assign(n, {0, 0, 0});
+      if (!v.quality.empty()) grid.quality.assign(n, 0.f);
+      if (!v.normals.empty()) grid.normals.assign(n, Eigen::Vector3f::Zero());
+      for (size_t i = 0; i < v.points.size(); ++i) {
+        Eigen::Vector2d px;
+        if (!cam.Project(v.points[i].cast<double>(), &px)) continue;
+        const long x = std::lround(px.x()), y = std::lround(px.y());
+        if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) continue;
+        const size_t k = static_cast<size_t>(y) * cam.width + x;
+        if (geometry::PointCloud::IsValid(grid.points[k]) && grid.points[k].z() <= v.points[i].z()) continue;
+        grid.points[k] = v.points[i];
+        if (!v.colors.empty()) grid.colors[k] = v.colors[i];
+        if (!v.quality.empty()) grid.quality[k] = v.quality[i];
+        if (!v.normals.empty()) grid.normals[k] = v.normals[i];
+      }
+      if (a->filter) {
+        Status s = mesh::RemoveStatisticalOutliers({}, &grid, &removed);
+        if (!s.ok()) return Fail(s);
+      }
+      mesh::OrganizedMeshOptions mo;
+      mo.focal_px = 0.5 * (cam.fx + cam.fy);
+      mo.max_edge_factor = a->max_edge;
+      Status s = mesh::MeshOrganized(grid, mo, &m);
+      if (!s.ok()) return Fail(s);
+    } else if (a->filter) {
+      if (!m.faces.empty())
+        return Fail(Status::InvalidArgument("--filter works on point clouds; the input has faces"));
+      Status s = mesh::RemoveStatisticalOutliers({}, &m.vertices, &removed);
+      if (!s.ok()) return Fail(s);
+    }
+    mesh::WriteOptions wo;
+    wo.binary = !a->ascii;
+    Status s = mesh::WriteMesh(a->out, m, wo);
+    if (!s.ok()) return Fail(s);
+    if (a->json) {
+      PrintJson({{"vertices", m.vertices.size()}, {"faces", m.faces.size()}, {"removed", removed},
+                 {"out", a->out}});
+    } else {
+      std::cout << "wrote " << m.vertices.size() << " vertices, " << m.faces.size() << " faces to "
+                << a->out << "\n";
+    }
+    return 0;
+  };
+}
+
+// --- evaluate ----------------------------------------------------------------------------------
+std::function<int()> SetupEvaluate(CLI::App* app) {
+  struct Args {
+    std::string cloud, truth, calib;
+    bool plane = false, json = false;
+    int margin = 0;
+  };
+  auto a = std::make_shared<Args>();
+  app->add_option("--cloud", a->cloud, "point cloud or mesh (.ply/.obj)")->required();
+  app->add_option("--truth", a->truth, "simulation folder (or its truth/ subfolder)");
+  app->add_option("--calib", a->calib, "camera calibration of the truth (default: TRUTH/calibration.yaml)");
+  app->add_flag("--plane", a->plane, "flat-board report: fit a plane, RMS and peak-to-peak");
+  app->add_option("--edge-margin", a->margin, "ignore truth pixels this close to edges/jumps (px)");
+  app->add_flag("--json", a->json, "print a JSON summary");
+  return [a]() {
+    if (a->plane == !a->truth.empty())
+      return Fail(Status::InvalidArgument("evaluate: give exactly one of --truth DIR or --plane"));
+    auto in = mesh::ReadMesh(a->cloud);
+    if (!in.ok()) return Fail(in.status());
+    const geometry::PointCloud& cloud = in->vertices;
+    if (a->plane) {
+      auto ev = pipeline::EvaluatePlane(cloud);
+      if (!ev.ok()) return Fail(ev.status().WithContext(a->cloud));
+      if (a->json) {
+        PrintJson({{"rms_mm", ev->rms_mm}, {"peak_to_peak_mm", ev->peak_to_peak_mm},
+                   {"mean_abs_mm", ev->mean_abs_mm}, {"points", ev->points},
+                   {"normal", {ev->plane.normal.x(), ev->plane.normal.y(), ev->plane.normal.z()}},
+                   {"d", ev->plane.d}});
+      } else {
+        std::printf("plane fit over %zu points: RMS %.4f mm, peak-to-peak %.4f mm\n", ev->points,
+                    ev->rms_mm, ev->peak_to_peak_mm);
+      }
+      return 0;
+    }
+    std::string tdir = a->truth;
+    if (fs::exists(fs::path(tdir) / "truth" / "depth.tiff")) tdir = (fs::path(tdir) / "truth").string();
+    auto truth = sim::ReadGroundTruth(tdir);
+    if (!truth.ok()) return Fail(truth.status());
+    const std::string calib = a->calib.empty() ? (fs::path(tdir) / "calibration.yaml").string() : a->calib;
+    auto rig = geometry::ReadRigCalibration(calib);
+    if (!rig.ok()) return Fail(rig.status());
+    pipeline::TruthEvaluationOptions eo;
+    eo.edge_margin_px = a->margin;
+    auto ev = pipeline::EvaluateAgainstTruth(cloud, *truth, rig->camera, eo);
+    if (!ev.ok()) return Fail(ev.status().WithContext(a->cloud));
+    if (a->json) {
+      PrintJson({{"rms_mm", ev->rms_mm}, {"mean_mm", ev->mean_mm}, {"max_mm", ev->max_mm},
+                 {"rms_along_ray_mm", ev->rms_along_ray_mm},
+                 {"valid_fraction", ev->valid_fraction}, {"points", ev->points},
+                 {"truth_pixels", ev->truth_pixels}});
+    } else {
+      std::printf("%zu points vs truth: RMS %.4f mm, mean %.4f mm, max %.4f mm, %.2f%% of %zu truth px\n",
+                  ev->points, ev->rms_mm, ev->mean_mm, ev->max_mm, 100 * ev->valid_fraction,
+                  ev->truth_pixels);
+    }
+    return 0;
+  };
+}
+
+}  // namespace
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"simulate", "render a virtual capture set + ground truth to a folder", SetupSimulate},
+      {"scan", "capture with a device, reconstruct and mesh in one go", SetupScan},
+      {"decode", "captures -> phase, modulation and quality maps (float TIFF + PNG previews)", SetupDecode},
+      {"reconstruct", "captures + calibration -> point cloud", SetupReconstruct},
+      {"mesh", "filter and mesh a point cloud, or convert PLY <-> OBJ", SetupMesh},
+      {"evaluate", "compare a cloud with ground truth, or fit a plane (flat-board report)", SetupEvaluate},
+      {"bench", "time the kernels and the full scan against OpenCV (medians)", SetupBench},
+  };
+  return commands;
+}
+
+int RunCli(int argc, char** argv) {
+  CLI::App app{"Fringe Studio command line: structured-light scanning with phase shifting"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "fringe 0.1.0");
+  std::string log_level = "warning";
+  app.add_option("--log-level", log_level, "debug | info | warning | error | off");
+  std::function<int()> run;
+  std::vector<std::pair<CLI::App*, std::function<int()>>> subs;
+  for (const auto& c : Commands()) {
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    subs.emplace_back(sub, c.setup(sub));
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::pair<const char*, base::LogLevel> levels[] = {
+      {"debug", base::LogLevel::kDebug}, {"info", base::LogLevel::kInfo},
+      {"warning", base::LogLevel::kWarning}, {"error", base::LogLevel::kError},
+      {"off", base::LogLevel::kOff}};
+  bool known = false;
+  for (const auto& [name, level] : levels) {
+    if (log_level == name) {
+      base::SetLogLevel(level);
+      known = true;
+    }
+  }
+  if (!known) return Fail(Status::InvalidArgument("--log-level: unknown '" + log_level + "'"));
+  base::SetLogSink([](base::LogLevel l, const std::string& m) {
+    std::cerr << "[" << base::LogLevelName(l) << "] " << m << "\n";
+  });
+  for (auto& [sub, fn] : subs)
+    if (sub->parsed()) return fn();
+  return 2;
+}
+
+}  // namespace fringe::cli

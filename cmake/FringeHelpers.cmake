@@ -1,0 +1,45 @@
+# Helper functions shared by every folder.
+#
+# fringe_add_library(NAME SOURCES ... [PUBLIC_LINKS ...] [PRIVATE_LINKS ...])
+#   A static library `fringe_<NAME>` (alias fringe::<NAME>) whose public include root is the
+#   repository root, so headers are included as "core/<module>/<file>.h".
+# fringe_add_test(NAME SOURCES ... [LINKS ...] [LABELS ...])
+#   A gtest executable registered with CTest, using the project's own gtest main (seeded RNGs).
+
+set(FRINGE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+if(FRINGE_WERROR)
+  list(APPEND FRINGE_WARNINGS -Werror)
+endif()
+
+function(fringe_set_options target)
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FRINGE_WARNINGS}>)
+  if(FRINGE_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+endfunction()
+
+function(fringe_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LINKS;PRIVATE_LINKS" ${ARGN})
+  add_library(fringe_${name} STATIC ${ARG_SOURCES})
+  add_library(fringe::${name} ALIAS fringe_${name})
+  target_include_directories(fringe_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:include/fringe>)
+  target_link_libraries(fringe_${name} PUBLIC ${ARG_PUBLIC_LINKS} PRIVATE ${ARG_PRIVATE_LINKS})
+  set_target_properties(fringe_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  fringe_set_options(fringe_${name})
+  set_property(GLOBAL APPEND PROPERTY FRINGE_CORE_TARGETS fringe_${name})
+endfunction()
+
+function(fringe_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINKS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LINKS} fringe_test_main GTest::gtest GTest::gmock)
+  fringe_set_options(${name})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}"
+    ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};FRINGE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+endfunction()

@@ -1,0 +1,67 @@
+#pragma once
+// Decodes a whole capture set described by a PatternSequence into projector coordinates.
+//
+// For each fringe direction present: wrapped phase of every phase-shift set, then absolute phase
+// of the finest set — temporally (hierarchical, coarse to fine) when the coarsest set has a single
+// period, or with the Gray code of that direction — then u^p (or v^p) = Φ·pitch/2π.
+// A pixel is valid when, in every set used, I'' ≥ min_modulation, γ ≥ min_gamma, no frame is
+// saturated, the temporal unwrapping is self-consistent and the Gray code has contrast.
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "core/base/status.h"
+#include "core/patterns/sequence.h"
+
+namespace fringe::decode {
+
+struct DecodeOptions {
+  /// Minimum modulation I'' in 8-bit DN (scaled ×257 for 16-bit captures). Range ≥ 0.
+  double min_modulation = 4.0;
+  /// Minimum data modulation γ = I''/I' (0..1).
+  double min_gamma = 0.08;
+  /// Saturation level in the capture's DN; ≤ 0 = the type's maximum.
+  double saturation_level = 0;
+  /// Largest accepted disagreement between a coarse prediction and the unwrapped fine phase (rad).
+  double max_unwrap_residual = 1.2;
+  /// Minimum |bit − inverse| in 8-bit DN for a Gray-code bit to count (scaled for 16-bit).
+  double gray_min_contrast = 4.0;
+  /// Below this fraction of usable pixels the decode fails with "no fringe contrast".
+  double min_valid_fraction = 0.005;
+  bool Check(std::string* why) const;
+};
+
+/// Result for one fringe direction.
+struct DirectionMaps {
+  bool present = false;
+  double pitch_px = 0;   ///< pitch of the finest set
+  cv::Mat wrapped;       ///< CV_32F finest wrapped phase, [0, 2π)
+  cv::Mat absolute;      ///< CV_32F absolute phase (NaN invalid)
+  cv::Mat coordinate;    ///< CV_32F projector coordinate u^p or v^p in pixels (NaN invalid)
+  cv::Mat modulation;    ///< CV_32F I'' of the finest set (DN)
+  cv::Mat bias;          ///< CV_32F I' of the finest set (DN)
+};
+
+struct DecodeResult {
+  DirectionMaps vertical;    ///< vertical fringes: projector column u^p
+  DirectionMaps horizontal;  ///< horizontal fringes: projector row v^p
+  cv::Mat mask;              ///< CV_8U 255 = usable for triangulation
+  cv::Mat texture;           ///< CV_32F I' + I'' (fringe-free image, DN)
+  cv::Mat gamma;             ///< CV_32F data modulation of the finest set
+  cv::Mat quality;           ///< CV_32F per-pixel quality in [0, 1] (γ, 0 where masked)
+  double valid_fraction = 0;
+  double full_scale = 255;   ///< the captures' full-scale DN
+};
+
+/// `frames` are the captures in sequence order (sequence.FrameCount() of them), single channel
+/// 8/16-bit (colour images are converted to grey; an rgb_packed set may give one colour image).
+/// Fails with kBadInput for wrong counts/sizes/types (naming the frame), kNoSignal with
+/// "no fringe contrast: X% of pixels usable" when too few pixels pass the mask, kUnsupported when
+/// a direction's sets cannot be unwrapped (no 1-period cue and no Gray code).
+base::Status DecodeSequence(const patterns::PatternSequence& sequence,
+                            const std::vector<cv::Mat>& frames, const DecodeOptions& options,
+                            DecodeResult* result);
+
+}  // namespace fringe::decode

@@ -1,0 +1,193 @@
+#include "core/geometry/calibration_io.h"
+
+#include <filesystem>
+#include <opencv2/core/persistence.hpp>
+
+#include "core/base/atomic_file.h"
+
+namespace fringe::geometry {
+namespace {
+
+using base::Status;
+
+Status ReadMatrix(const cv::FileNode& parent, const std::string& name, int rows, int cols,
+                  cv::Mat* out, const std::string& where) {
+  const cv::FileNode node = parent[name];
+  if (node.empty()) return Status::BadInput(where + name + ": missing");
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception&) {
+    return Status::BadInput(where + name + ": not a matrix (expected !!opencv-matrix)");
+  }
+  if (m.empty()) return Status::BadInput(where + name + ": not a matrix (expected !!opencv-matrix)");
+  m.convertTo(m, CV_64F);
+  if (rows > 0 && cols > 0 && (m.rows != rows || m.cols != cols)) {
+    return Status::BadInput(where + name + ": expected " + std::to_string(rows) + "x" +
+                            std::to_string(cols) + ", got " + std::to_string(m.rows) + "x" +
+                            std::to_string(m.cols));
+  }
+  for (int i = 0; i < m.rows * m.cols; ++i) {
+    if (!std::isfinite(m.at<double>(i))) return Status::BadInput(where + name + ": not finite");
+  }
+  *out = m;
+  return Status::Ok();
+}
+
+Status ReadInt(const cv::FileNode& parent, const std::string& name, int* value,
+               const std::string& where) {
+  const cv::FileNode node = parent[name];
+  if (node.empty()) return Status::BadInput(where + name + ": missing");
+  if (!node.isInt()) return Status::BadInput(where + name + ": expected an integer");
+  *value = static_cast<int>(node);
+  return Status::Ok();
+}
+
+Status ReadDevice(const cv::FileNode& node, const std::string& where, PinholeCamera* cam) {
+  FRINGE_RETURN_IF_ERROR(ReadInt(node, "image_width", &cam->width, where));
+  FRINGE_RETURN_IF_ERROR(ReadInt(node, "image_height", &cam->height, where));
+  cv::Mat k;
+  FRINGE_RETURN_IF_ERROR(ReadMatrix(node, "camera_matrix", 3, 3, &k, where));
+  cam->fx = k.at<double>(0, 0);
+  cam->skew = k.at<double>(0, 1);
+  cam->cx = k.at<double>(0, 2);
+  cam->fy = k.at<double>(1, 1);
+  cam->cy = k.at<double>(1, 2);
+  if (k.at<double>(1, 0) != 0 || k.at<double>(2, 0) != 0 || k.at<double>(2, 1) != 0 ||
+      k.at<double>(2, 2) != 1) {
+    return Status::BadInput(where + "camera_matrix: not of the form [fx s cx; 0 fy cy; 0 0 1]");
+  }
+  cam->distortion = {0, 0, 0, 0, 0};
+  if (!node["distortion_coefficients"].empty()) {
+    cv::Mat d;
+    FRINGE_RETURN_IF_ERROR(ReadMatrix(node, "distortion_coefficients", 0, 0, &d, where));
+    const int n = d.rows * d.cols;
+    if (n != 4 && n != 5 && n != 0) {
+      // Extra rational/thin-prism terms must be zero: the model has k1,k2,p1,p2,k3.
+      for (int i = 5; i < n; ++i) {
+        if (d.at<double>(i) != 0.0) {
+          return Status::BadInput(where + "distortion_coefficients: " + std::to_string(n) +
+                                  " coefficients with non-zero terms beyond k3 are not supported");
+        }
+      }
+    }
+    for (int i = 0; i < std::min(n, 5); ++i) cam->distortion[i] = d.at<double>(i);
+  }
+  std::string why;
+  if (!cam->Check(&why)) return Status::BadInput(where + why);
+  return Status::Ok();
+}
+
+void WriteDevice(cv::FileStorage& fs, const PinholeCamera& cam) {
+  fs << "image_width" << cam.width << "image_height" << cam.height;
+  fs << "camera_matrix" << cam.CameraMatrix();
+  fs << "distortion_coefficients" << cam.DistortionCoefficients();
+}
+
+// cv::FileStorage throws on syntax errors; turn that into a message naming the file.
+template <typename Fn>
+Status WithStorage(const std::string& path, Fn&& fn) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Status::BadInput(path + ": file does not exist");
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
+    if (!fs.isOpened()) return Status::BadInput(path + ": cannot open as OpenCV YAML/XML");
+    return fn(fs.root()).WithContext(path);
+  } catch (const cv::Exception& e) {
+    std::string what = e.err.empty() ? e.what() : e.err;
+    return Status::BadInput(path + ": malformed calibration file: " + what);
+  }
+}
+
+}  // namespace
+
+bool RigCalibration::Check(std::string* why) const {
+  std::string w;
+  if (!camera.Check(&w)) {
+    if (why) *why = "camera: " + w;
+    return false;
+  }
+  if (!projector.Check(&w)) {
+    if (why) *why = "projector: " + w;
+    return false;
+  }
+  const double det = projector_from_camera.rotation.determinant();
+  if (std::abs(det - 1.0) > 1e-6 ||
+      (projector_from_camera.rotation * projector_from_camera.rotation.transpose() -
+       Eigen::Matrix3d::Identity()).norm() > 1e-6) {
+    if (why) *why = "projector_from_camera: rotation is not orthonormal";
+    return false;
+  }
+  if (projector_from_camera.translation.norm() < 1e-9) {
+    if (why) *why = "projector_from_camera: zero baseline, nothing can be triangulated";
+    return false;
+  }
+  return true;
+}
+
+base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path) {
+  RigCalibration rig;
+  Status s = WithStorage(path, [&](const cv::FileNode& root) -> Status {
+    if (root["camera"].empty()) return Status::BadInput("camera: missing (not a rig calibration)");
+    if (root["projector"].empty()) return Status::BadInput("projector: missing (not a rig calibration)");
+    FRINGE_RETURN_IF_ERROR(ReadDevice(root["camera"], "camera.", &rig.camera));
+    FRINGE_RETURN_IF_ERROR(ReadDevice(root["projector"], "projector.", &rig.projector));
+    const cv::FileNode pose = root["projector_from_camera"];
+    if (pose.empty()) return Status::BadInput("projector_from_camera: missing");
+    cv::Mat r, t;
+    FRINGE_RETURN_IF_ERROR(ReadMatrix(pose, "rotation", 3, 3, &r, "projector_from_camera."));
+    FRINGE_RETURN_IF_ERROR(ReadMatrix(pose, "translation", 3, 1, &t, "projector_from_camera."));
+    for (int i = 0; i < 3; ++i) {
+      rig.projector_from_camera.translation(i) = t.at<double>(i);
+      for (int j = 0; j < 3; ++j) rig.projector_from_camera.rotation(i, j) = r.at<double>(i, j);
+    }
+    std::string why;
+    if (!rig.Check(&why)) return Status::BadInput(why);
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return rig;
+}
+
+base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig) {
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+    fs << "units" << "mm";
+    fs << "camera" << "{";
+    WriteDevice(fs, rig.camera);
+    fs << "}";
+    fs << "projector" << "{";
+    WriteDevice(fs, rig.projector);
+    fs << "}";
+    cv::Mat r(3, 3, CV_64F), t(3, 1, CV_64F);
+    for (int i = 0; i < 3; ++i) {
+      t.at<double>(i) = rig.projector_from_camera.translation(i);
+      for (int j = 0; j < 3; ++j) r.at<double>(i, j) = rig.projector_from_camera.rotation(i, j);
+    }
+    fs << "projector_from_camera" << "{" << "rotation" << r << "translation" << t << "}";
+    fs.release();
+    return Status::Ok();
+  });
+}
+
+base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
+  PinholeCamera cam;
+  Status s = WithStorage(path, [&](const cv::FileNode& root) {
+    return ReadDevice(root, "", &cam);
+  });
+  if (!s.ok()) return s;
+  return cam;
+}
+
+base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera) {
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+    WriteDevice(fs, camera);
+    fs.release();
+    return Status::Ok();
+  });
+}
+
+}  // namespace fringe::geometry

@@ -1,0 +1,33 @@
+#pragma once
+// Camera / projector / rig calibrations in OpenCV FileStorage YAML (loadable by cv::FileStorage).
+//
+// A rig file (docs/file-formats.md):
+//   camera:    { image_width, image_height, camera_matrix (3x3), distortion_coefficients (1x5) }
+//   projector: { same fields }
+//   projector_from_camera: { rotation (3x3), translation (3x1, mm) }
+// A single-device file has the device fields at the top level.
+
+#include <string>
+
+#include "core/base/status.h"
+#include "core/geometry/camera.h"
+#include "core/geometry/pose.h"
+
+namespace fringe::geometry {
+
+/// A calibrated camera + projector pair. Points are in millimetres in the camera frame.
+struct RigCalibration {
+  PinholeCamera camera;
+  PinholeCamera projector;
+  Rigid3 projector_from_camera;
+
+  bool Check(std::string* why) const;
+};
+
+base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path);
+base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig);
+
+base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path);
+base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera);
+
+}  // namespace fringe::geometry

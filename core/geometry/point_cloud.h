@@ -1,0 +1,55 @@
+#pragma once
+// Point clouds and triangle meshes as plain data shared by reconstruct, mesh, sim and the UI.
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace fringe::geometry {
+
+/// Points in millimetres. Organized clouds keep one entry per camera pixel (row-major,
+/// width × height) with NaN positions where nothing was reconstructed; unorganized clouds have
+/// height 1. Optional attributes are empty or have one entry per point.
+struct PointCloud {
+  int width = 0;
+  int height = 0;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> normals;
+  std::vector<std::array<uint8_t, 3>> colors;  ///< RGB
+  std::vector<float> quality;                  ///< 0..1, higher is better
+
+  bool organized() const { return height > 1 && static_cast<size_t>(width) * height == points.size(); }
+  size_t size() const { return points.size(); }
+  static bool IsValid(const Eigen::Vector3f& p) { return std::isfinite(p.x()); }
+  size_t CountValid() const {
+    size_t n = 0;
+    for (const auto& p : points) n += IsValid(p);
+    return n;
+  }
+  /// A copy with the invalid points removed (unorganized).
+  PointCloud Compacted() const {
+    PointCloud out;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!IsValid(points[i])) continue;
+      out.points.push_back(points[i]);
+      if (!normals.empty()) out.normals.push_back(normals[i]);
+      if (!colors.empty()) out.colors.push_back(colors[i]);
+      if (!quality.empty()) out.quality.push_back(quality[i]);
+    }
+    out.width = static_cast<int>(out.points.size());
+    out.height = 1;
+    return out;
+  }
+};
+
+/// A triangle mesh: vertices with attributes and faces indexing them (counter-clockwise seen from
+/// the side the normals point to).
+struct TriangleMesh {
+  PointCloud vertices;
+  std::vector<std::array<int, 3>> faces;
+};
+
+}  // namespace fringe::geometry

@@ -1,0 +1,29 @@
+#pragma once
+// Triangulating an organized cloud along its pixel grid without bridging depth discontinuities.
+
+#include <string>
+
+#include "core/base/status.h"
+#include "core/geometry/point_cloud.h"
+
+namespace fringe::mesh {
+
+struct OrganizedMeshOptions {
+  /// An edge is kept when it is shorter than max_edge_factor · (pixel footprint Z/f) and than
+  /// max_edge_mm. A 20 mm step at 500 mm with f = 1400 px (footprint 0.36 mm) is cut for any
+  /// factor below ~55; steep but continuous surfaces (up to ~80° incidence) survive factor 8.
+  double max_edge_factor = 8.0;
+  double max_edge_mm = 1e9;
+  /// Camera focal length in pixels (for the footprint); required.
+  double focal_px = 0;
+  /// Keep only vertices used by a face (compacts the mesh); false keeps the organized layout.
+  bool drop_unused_vertices = true;
+  bool Check(std::string* why) const;
+};
+
+/// Two triangles per 2×2 cell whose edges pass the test (one when only three corners do),
+/// choosing the shorter diagonal. Faces are counter-clockwise seen from the camera.
+base::Status MeshOrganized(const geometry::PointCloud& cloud, const OrganizedMeshOptions& options,
+                           geometry::TriangleMesh* mesh);
+
+}  // namespace fringe::mesh

@@ -1,0 +1,368 @@
+#include "core/patterns/sequence.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/base/atomic_file.h"
+#include "core/base/check.h"
+#include "core/base/parallel.h"
+
+namespace fringe::patterns {
+namespace {
+
+using base::Status;
+using nlohmann::json;
+
+inline unsigned GrayOf(unsigned n) { return n ^ (n >> 1); }
+
+}  // namespace
+
+const char* DirectionName(Direction d) {
+  return d == Direction::kVertical ? "vertical" : "horizontal";
+}
+
+const char* GroupTypeName(GroupType t) {
+  switch (t) {
+    case GroupType::kPhaseShift: return "phase_shift";
+    case GroupType::kGrayCode: return "gray_code";
+    case GroupType::kWhite: return "white";
+    case GroupType::kBlack: return "black";
+  }
+  return "?";
+}
+
+int PatternGroup::FrameCount() const {
+  switch (type) {
+    case GroupType::kPhaseShift: return steps;
+    case GroupType::kGrayCode: return inverse ? 2 * bits : bits;
+    case GroupType::kWhite:
+    case GroupType::kBlack: return 1;
+  }
+  return 0;
+}
+
+double PatternGroup::Shift(int k) const {
+  if (!shifts_rad.empty()) return shifts_rad[k];
+  return 2.0 * M_PI * (k - 0.5 * (steps - 1)) / steps;
+}
+
+double PatternGroup::Evaluate(int k, double u, double offset, double amplitude) const {
+  switch (type) {
+    case GroupType::kPhaseShift:
+      return offset + amplitude * std::cos(2.0 * M_PI * u / pitch_px + Shift(k));
+    case GroupType::kGrayCode: {
+      const int bit = inverse ? k / 2 : k;
+      const bool inverted = inverse && (k % 2 == 1);
+      const double pixel = std::floor(u + 0.5);  // nearest projector pixel
+      const long stripe = static_cast<long>(std::floor((pixel + 0.5) / stripe_px));
+      const unsigned code = GrayOf(static_cast<unsigned>(std::max(stripe, 0L)));
+      bool on = (code >> (bits - 1 - bit)) & 1u;
+      if (inverted) on = !on;
+      return on ? offset + amplitude : offset - amplitude;
+    }
+    case GroupType::kWhite: return offset + amplitude;
+    case GroupType::kBlack: return offset - amplitude;
+  }
+  return 0;
+}
+
+bool PatternGroup::Check(int extent, std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (type == GroupType::kPhaseShift) {
+    if (steps < 3) return fail("steps: must be >= 3, got " + std::to_string(steps));
+    if (!(pitch_px > 2.0)) return fail("pitch_px: must be > 2 projector pixels");
+    if (!shifts_rad.empty() && static_cast<int>(shifts_rad.size()) != steps)
+      return fail("shifts_rad: has " + std::to_string(shifts_rad.size()) + " values, steps is " +
+                  std::to_string(steps));
+    if (rgb_packed && steps != 3) return fail("rgb_packed: needs steps = 3");
+  } else if (type == GroupType::kGrayCode) {
+    if (bits < 1 || bits > 16) return fail("bits: must be in 1..16");
+    if (!(stripe_px >= 1.0)) return fail("stripe_px: must be >= 1");
+    if (std::ldexp(stripe_px, bits) < extent)
+      return fail("bits: " + std::to_string(bits) + " bits of " + std::to_string(stripe_px) +
+                  " px stripes do not cover " + std::to_string(extent) + " px");
+  }
+  if (!files.empty() && static_cast<int>(files.size()) != FrameCount() &&
+      !(rgb_packed && files.size() == 1)) {
+    return fail("files: has " + std::to_string(files.size()) + " entries, the set has " +
+                std::to_string(FrameCount()) + " frames");
+  }
+  return true;
+}
+
+PatternSequence PatternSequence::MultiFrequency(int width, int height, Direction direction,
+                                                const std::vector<double>& pitches, int steps) {
+  PatternSequence s;
+  s.projector_width = width;
+  s.projector_height = height;
+  s.AddMultiFrequency(direction, pitches, steps);
+  return s;
+}
+
+void PatternSequence::AddMultiFrequency(Direction direction, const std::vector<double>& pitches,
+                                        int steps) {
+  for (double p : pitches) AddPhaseShift(direction, p, steps);
+}
+
+void PatternSequence::AddPhaseShift(Direction direction, double pitch_px, int steps) {
+  PatternGroup g;
+  g.type = GroupType::kPhaseShift;
+  g.direction = direction;
+  g.pitch_px = pitch_px;
+  g.steps = steps;
+  groups.push_back(g);
+}
+
+void PatternSequence::AddGrayCodeForPitch(Direction direction, double pitch_px) {
+  PatternGroup g;
+  g.type = GroupType::kGrayCode;
+  g.direction = direction;
+  g.stripe_px = pitch_px / 2.0;
+  g.bits = 1;
+  while (std::ldexp(g.stripe_px, g.bits) < Extent(direction)) ++g.bits;
+  g.inverse = true;
+  groups.push_back(g);
+}
+
+void PatternSequence::AddGrayCode(Direction direction, double stripe_px, bool inverse) {
+  PatternGroup g;
+  g.type = GroupType::kGrayCode;
+  g.direction = direction;
+  g.stripe_px = stripe_px;
+  g.bits = 1;
+  while (std::ldexp(stripe_px, g.bits) < Extent(direction)) ++g.bits;
+  g.inverse = inverse;
+  groups.push_back(g);
+}
+
+int PatternSequence::FrameCount() const {
+  int n = 0;
+  for (const auto& g : groups) n += g.FrameCount();
+  return n;
+}
+
+FrameRef PatternSequence::Frame(int frame_index) const {
+  int i = frame_index;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const int n = groups[g].FrameCount();
+    if (i < n) return {static_cast<int>(g), i};
+    i -= n;
+  }
+  FRINGE_CHECK_MSG(false, "frame index " << frame_index << " out of range " << FrameCount());
+}
+
+double PatternSequence::Evaluate(int frame_index, double u, double v) const {
+  const FrameRef f = Frame(frame_index);
+  const PatternGroup& g = groups[f.group];
+  return g.Evaluate(f.index, g.direction == Direction::kVertical ? u : v, offset, amplitude);
+}
+
+cv::Mat PatternSequence::Render(int frame_index, int bit_depth) const {
+  FRINGE_CHECK(bit_depth == 8 || bit_depth == 16);
+  const FrameRef f = Frame(frame_index);
+  const PatternGroup& g = groups[f.group];
+  const double scale = bit_depth == 8 ? 255.0 : 65535.0;
+  // The pattern varies along one axis: compute one line, then replicate.
+  const int extent = Extent(g.direction);
+  std::vector<double> line(extent);
+  for (int i = 0; i < extent; ++i) {
+    line[i] = std::clamp(g.Evaluate(f.index, i, offset, amplitude), 0.0, 1.0) * scale;
+  }
+  cv::Mat img(projector_height, projector_width, bit_depth == 8 ? CV_8UC1 : CV_16UC1);
+  for (int r = 0; r < projector_height; ++r) {
+    for (int c = 0; c < projector_width; ++c) {
+      const double value = line[g.direction == Direction::kVertical ? c : r];
+      if (bit_depth == 8) {
+        img.ptr<uint8_t>(r)[c] = static_cast<uint8_t>(std::lround(value));
+      } else {
+        img.ptr<uint16_t>(r)[c] = static_cast<uint16_t>(std::lround(value));
+      }
+    }
+  }
+  return img;
+}
+
+cv::Mat PatternSequence::RenderRgbPacked(int group_index) const {
+  FRINGE_CHECK(group_index >= 0 && group_index < static_cast<int>(groups.size()));
+  const PatternGroup& g = groups[group_index];
+  FRINGE_CHECK(g.type == GroupType::kPhaseShift && g.steps == 3);
+  int first = 0;
+  for (int i = 0; i < group_index; ++i) first += groups[i].FrameCount();
+  std::vector<cv::Mat> channels = {Render(first + 2), Render(first + 1), Render(first)};  // B,G,R
+  cv::Mat out;
+  cv::merge(channels, out);
+  return out;
+}
+
+bool PatternSequence::Check(std::string* why) const {
+  if (projector_width <= 0 || projector_height <= 0) {
+    if (why) *why = "projector: width and height must be positive";
+    return false;
+  }
+  if (offset - amplitude < -1e-9 || offset + amplitude > 1.0 + 1e-9 || amplitude <= 0) {
+    if (why) *why = "pattern: offset ± amplitude must lie within [0, 1] with amplitude > 0";
+    return false;
+  }
+  if (groups.empty()) {
+    if (why) *why = "groups: empty";
+    return false;
+  }
+  for (size_t i = 0; i < groups.size(); ++i) {
+    std::string w;
+    if (!groups[i].Check(Extent(groups[i].direction), &w)) {
+      if (why) *why = "groups[" + std::to_string(i) + "]." + w;
+      return false;
+    }
+  }
+  return true;
+}
+
+void PatternSequence::NameFiles(const std::string& prefix, const std::string& ext) {
+  int n = 0;
+  for (auto& g : groups) {
+    g.files.clear();
+    for (int k = 0; k < g.FrameCount(); ++k) {
+      char buf[16];
+      std::snprintf(buf, sizeof(buf), "%03d", n++);
+      g.files.push_back(prefix + buf + ext);
+    }
+  }
+}
+
+std::string PatternSequence::ToJson() const {
+  json j;
+  j["format"] = "fringe-sequence";
+  j["version"] = 1;
+  j["projector"] = {{"width", projector_width}, {"height", projector_height}};
+  j["pattern"] = {{"offset", offset}, {"amplitude", amplitude}};
+  json gs = json::array();
+  for (const auto& g : groups) {
+    json o;
+    o["type"] = GroupTypeName(g.type);
+    if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode)
+      o["direction"] = DirectionName(g.direction);
+    if (g.type == GroupType::kPhaseShift) {
+      o["pitch_px"] = g.pitch_px;
+      o["steps"] = g.steps;
+      if (!g.shifts_rad.empty()) o["shifts_rad"] = g.shifts_rad;
+      if (g.rgb_packed) o["rgb_packed"] = true;
+    } else if (g.type == GroupType::kGrayCode) {
+      o["stripe_px"] = g.stripe_px;
+      o["bits"] = g.bits;
+      o["inverse"] = g.inverse;
+    }
+    o["files"] = g.files;
+    gs.push_back(o);
+  }
+  j["groups"] = gs;
+  return j.dump(2) + "\n";
+}
+
+base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    return Status::BadInput(std::string("not valid JSON: ") + e.what());
+  }
+  PatternSequence s;
+  std::string field;
+  try {
+    if (!j.is_object()) return Status::BadInput("top level: expected an object");
+    field = "version";
+    if (j.contains("version") && j["version"].get<int>() != 1)
+      return Status::BadInput("version: only version 1 is supported");
+    field = "projector";
+    if (!j.contains("projector")) return Status::BadInput("projector: missing");
+    field = "projector.width";
+    s.projector_width = j.at("projector").at("width").get<int>();
+    field = "projector.height";
+    s.projector_height = j.at("projector").at("height").get<int>();
+    if (j.contains("pattern")) {
+      field = "pattern.offset";
+      s.offset = j["pattern"].value("offset", s.offset);
+      field = "pattern.amplitude";
+      s.amplitude = j["pattern"].value("amplitude", s.amplitude);
+    }
+    field = "groups";
+    if (!j.contains("groups") || !j["groups"].is_array())
+      return Status::BadInput("groups: missing or not an array");
+    for (size_t i = 0; i < j["groups"].size(); ++i) {
+      const json& o = j["groups"][i];
+      const std::string at = "groups[" + std::to_string(i) + "].";
+      PatternGroup g;
+      field = at + "type";
+      const std::string type = o.at("type").get<std::string>();
+      if (type == "phase_shift") g.type = GroupType::kPhaseShift;
+      else if (type == "gray_code") g.type = GroupType::kGrayCode;
+      else if (type == "white") g.type = GroupType::kWhite;
+      else if (type == "black") g.type = GroupType::kBlack;
+      else return Status::BadInput(field + ": unknown type '" + type +
+                                   "' (phase_shift, gray_code, white, black)");
+      if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode) {
+        field = at + "direction";
+        const std::string dir = o.at("direction").get<std::string>();
+        if (dir == "vertical") g.direction = Direction::kVertical;
+        else if (dir == "horizontal") g.direction = Direction::kHorizontal;
+        else return Status::BadInput(field + ": '" + dir + "' (vertical or horizontal)");
+      }
+      const int extent = g.direction == Direction::kVertical ? s.projector_width : s.projector_height;
+      if (g.type == GroupType::kPhaseShift) {
+        field = at + "steps";
+        g.steps = o.at("steps").get<int>();
+        if (o.contains("pitch_px")) {
+          field = at + "pitch_px";
+          g.pitch_px = o["pitch_px"].get<double>();
+        } else if (o.contains("periods")) {
+          field = at + "periods";
+          const double periods = o["periods"].get<double>();
+          if (!(periods > 0)) return Status::BadInput(field + ": must be > 0");
+          g.pitch_px = extent / periods;
+        } else {
+          return Status::BadInput(at + "pitch_px: missing (or give periods)");
+        }
+        field = at + "shifts_rad";
+        if (o.contains("shifts_rad")) g.shifts_rad = o["shifts_rad"].get<std::vector<double>>();
+        field = at + "rgb_packed";
+        g.rgb_packed = o.value("rgb_packed", false);
+      } else if (g.type == GroupType::kGrayCode) {
+        field = at + "stripe_px";
+        g.stripe_px = o.value("stripe_px", 1.0);
+        field = at + "bits";
+        g.bits = o.at("bits").get<int>();
+        field = at + "inverse";
+        g.inverse = o.value("inverse", true);
+      }
+      field = at + "files";
+      if (o.contains("files")) g.files = o["files"].get<std::vector<std::string>>();
+      s.groups.push_back(g);
+    }
+  } catch (const json::exception& e) {
+    std::string what = e.what();
+    if (e.id == 403) what = "missing";
+    else if (e.id == 302) what = "wrong type";
+    return Status::BadInput(field + ": " + what);
+  }
+  std::string why;
+  if (!s.Check(&why)) return Status::BadInput(why);
+  return s;
+}
+
+base::StatusOr<PatternSequence> PatternSequence::Load(const std::string& path) {
+  auto text = base::ReadTextFile(path);
+  if (!text.ok()) return text.status();
+  auto seq = FromJson(*text);
+  if (!seq.ok()) return seq.status().WithContext(path);
+  return seq;
+}
+
+base::Status PatternSequence::Save(const std::string& path) const {
+  return base::WriteTextFileAtomically(path, ToJson());
+}
+
+}  // namespace fringe::patterns

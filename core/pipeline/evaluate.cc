@@ -1,0 +1,130 @@
+#include "core/pipeline/evaluate.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace fringe::pipeline {
+
+using base::Status;
+
+base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud& cloud,
+                                                     const sim::GroundTruth& truth,
+                                                     const geometry::PinholeCamera& cam,
+                                                     const TruthEvaluationOptions& opt) {
+  if (truth.depth.cols != cam.width || truth.depth.rows != cam.height)
+    return Status::BadInput("ground truth is " + std::to_string(truth.depth.cols) + "x" +
+                            std::to_string(truth.depth.rows) + " but the camera is " +
+                            std::to_string(cam.width) + "x" + std::to_string(cam.height));
+  const int w = cam.width, h = cam.height;
+  // Considered truth pixels: in the mask, away from edges and jumps.
+  cv::Mat edge(h, w, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float z = truth.depth.at<float>(y, x);
+      bool e = truth.mask.at<uint8_t>(y, x) == 0 || !std::isfinite(z);
+      const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+      for (int k = 0; k < 4 && !e; ++k) {
+        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+        const float zn = truth.depth.at<float>(ny[k], nx[k]);
+        if (truth.mask.at<uint8_t>(ny[k], nx[k]) == 0 || !(std::abs(zn - z) <= opt.jump_mm)) e = true;
+      }
+      edge.at<uint8_t>(y, x) = e ? 255 : 0;
+    }
+  }
+  // Considered: the truth mask, less (with a margin) everything within the margin of an edge.
+  cv::Mat considered = truth.mask.clone();
+  if (opt.edge_margin_px > 0) {
+    const int k = 2 * opt.edge_margin_px + 1;
+    cv::Mat excluded;
+    cv::dilate(edge, excluded, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    considered.setTo(0, excluded);
+  }
+
+  TruthEvaluation ev;
+  ev.truth_pixels = static_cast<size_t>(cv::countNonZero(considered));
+  // True surface points per pixel, for the local surface normal.
+  cv::Mat rays = cam.NormalizedRayMap();
+  auto truth_point = [&](int x, int y, Eigen::Vector3d* p) {
+    if (x < 0 || y < 0 || x >= w || y >= h || !truth.mask.at<uint8_t>(y, x)) return false;
+    const float z = truth.depth.at<float>(y, x);
+    const cv::Vec2f r = rays.at<cv::Vec2f>(y, x);
+    if (!std::isfinite(z) || !std::isfinite(r[0])) return false;
+    *p = z * Eigen::Vector3d(r[0], r[1], 1.0);
+    return true;
+  };
+  // One-sided or central difference along one image axis, not across a jump.
+  auto tangent = [&](int x, int y, int dx, int dy, const Eigen::Vector3d& c, Eigen::Vector3d* t) {
+    Eigen::Vector3d a, b;
+    const bool ha = truth_point(x - dx, y - dy, &a) && std::abs(a.z() - c.z()) <= opt.jump_mm;
+    const bool hb = truth_point(x + dx, y + dy, &b) && std::abs(b.z() - c.z()) <= opt.jump_mm;
+    if (ha && hb) *t = b - a;
+    else if (hb) *t = b - c;
+    else if (ha) *t = c - a;
+    else return false;
+    return true;
+  };
+  cv::Mat hit(h, w, CV_8U, cv::Scalar(0));
+  double sum = 0, sum2 = 0, maxabs = 0, sum2_ray = 0;
+  for (const auto& p : cloud.points) {
+    if (!geometry::PointCloud::IsValid(p)) continue;
+    Eigen::Vector2d px;
+    if (!cam.Project(p.cast<double>(), &px)) {
+      ++ev.outside;
+      continue;
+    }
+    const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+    if (x < 0 || y < 0 || x >= w || y >= h || !considered.at<uint8_t>(y, x)) {
+      ++ev.outside;
+      continue;
+    }
+    Eigen::Vector3d c;
+    if (!truth_point(x, y, &c)) continue;
+    const Eigen::Vector3d ray = c.normalized();
+    const double e_ray = p.cast<double>().norm() - c.norm();
+    // Distance to the true surface ≈ the along-ray error times |cos| of the ray to the normal.
+    double cosine = 1.0;
+    Eigen::Vector3d tu, tv;
+    if (tangent(x, y, 1, 0, c, &tu) && tangent(x, y, 0, 1, c, &tv)) {
+      const Eigen::Vector3d n = tu.cross(tv);
+      if (n.norm() > 0) cosine = std::abs(n.normalized().dot(ray));
+    }
+    const double e = e_ray * cosine;
+    sum += e;
+    sum2 += e * e;
+    sum2_ray += e_ray * e_ray;
+    maxabs = std::max(maxabs, std::abs(e));
+    ++ev.points;
+    hit.at<uint8_t>(y, x) = 255;
+  }
+  if (ev.points == 0) return Status::BadInput("no point of the cloud falls on the ground truth");
+  ev.mean_mm = sum / ev.points;
+  ev.rms_mm = std::sqrt(sum2 / ev.points);
+  ev.max_mm = maxabs;
+  ev.rms_along_ray_mm = std::sqrt(sum2_ray / ev.points);
+  ev.valid_fraction = ev.truth_pixels ? static_cast<double>(cv::countNonZero(hit)) / ev.truth_pixels : 0;
+  return ev;
+}
+
+base::StatusOr<PlaneEvaluation> EvaluatePlane(const geometry::PointCloud& cloud) {
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(cloud.size());
+  for (const auto& p : cloud.points)
+    if (geometry::PointCloud::IsValid(p)) pts.push_back(p.cast<double>());
+  PlaneEvaluation ev;
+  if (!geometry::FitPlane(pts, &ev.plane, &ev.rms_mm))
+    return Status::BadInput("plane fit needs at least 3 non-collinear points, the cloud has " +
+                            std::to_string(pts.size()));
+  double lo = 1e300, hi = -1e300, sa = 0;
+  for (const auto& p : pts) {
+    const double d = ev.plane.SignedDistance(p);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+    sa += std::abs(d);
+  }
+  ev.points = pts.size();
+  ev.peak_to_peak_mm = hi - lo;
+  ev.mean_abs_mm = sa / pts.size();
+  return ev;
+}
+
+}  // namespace fringe::pipeline

@@ -1,0 +1,50 @@
+#pragma once
+// Accuracy against ground truth and the flat-board report (phase_shifting.md §6).
+
+#include <string>
+
+#include "core/base/status.h"
+#include "core/geometry/calibration_io.h"
+#include "core/geometry/point_cloud.h"
+#include "core/geometry/triangulation.h"
+#include "core/sim/renderer.h"
+
+namespace fringe::pipeline {
+
+struct TruthEvaluationOptions {
+  /// Truth pixels within this many pixels of a silhouette, shadow or depth jump are left out.
+  int edge_margin_px = 0;
+  /// A depth difference between 4-neighbours larger than this (mm) counts as a jump.
+  double jump_mm = 2.0;
+};
+
+struct TruthEvaluation {
+  /// Signed distance to the true surface (+ behind it): the error along the camera ray times the
+  /// cosine between the ray and the true surface normal (first order in the error).
+  double rms_mm = 0, mean_mm = 0, max_mm = 0;  ///< max is of |e|
+  double rms_along_ray_mm = 0;  ///< RMS of the error measured along the camera ray
+  double valid_fraction = 0;  ///< truth pixels with a point / truth pixels considered
+  size_t points = 0;          ///< points compared
+  size_t truth_pixels = 0;    ///< truth pixels considered
+  size_t outside = 0;         ///< points that fall on no considered truth pixel
+};
+
+/// Each point is projected into the (exact) camera onto pixel (x, y); its error is its distance
+/// from the true surface point seen at (x, y), along the ray and projected on the true normal.
+base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud& cloud,
+                                                     const sim::GroundTruth& truth,
+                                                     const geometry::PinholeCamera& camera,
+                                                     const TruthEvaluationOptions& options);
+
+struct PlaneEvaluation {
+  geometry::Plane plane;
+  double rms_mm = 0;
+  double peak_to_peak_mm = 0;
+  double mean_abs_mm = 0;
+  size_t points = 0;
+};
+
+/// Least-squares plane and signed distances. Fails with kBadInput for < 3 or collinear points.
+base::StatusOr<PlaneEvaluation> EvaluatePlane(const geometry::PointCloud& cloud);
+
+}  // namespace fringe::pipeline

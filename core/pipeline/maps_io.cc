@@ -1,0 +1,87 @@
+#include "core/pipeline/maps_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/base/atomic_file.h"
+
+namespace fringe::pipeline {
+namespace fs = std::filesystem;
+using base::Status;
+
+Status WriteImageAtomically(const std::string& path, const cv::Mat& image) {
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    try {
+      if (!cv::imwrite(temp, image)) return Status::IoError("cannot encode image");
+    } catch (const cv::Exception& e) {
+      return Status::IoError(e.what());
+    }
+    return Status::Ok();
+  });
+}
+
+cv::Mat PreviewImage(const cv::Mat& map, double lo, double hi) {
+  if (lo == hi) {
+    lo = 1e300;
+    hi = -1e300;
+    for (int y = 0; y < map.rows; ++y) {
+      const float* p = map.ptr<float>(y);
+      for (int x = 0; x < map.cols; ++x) {
+        if (!std::isfinite(p[x])) continue;
+        lo = std::min(lo, static_cast<double>(p[x]));
+        hi = std::max(hi, static_cast<double>(p[x]));
+      }
+    }
+    if (!(hi > lo)) hi = lo + 1;
+  }
+  cv::Mat out(map.size(), CV_8U);
+  const double s = 255.0 / (hi - lo);
+  for (int y = 0; y < map.rows; ++y) {
+    const float* p = map.ptr<float>(y);
+    uint8_t* o = out.ptr<uint8_t>(y);
+    for (int x = 0; x < map.cols; ++x)
+      o[x] = std::isfinite(p[x]) ? cv::saturate_cast<uint8_t>((p[x] - lo) * s) : 0;
+  }
+  return out;
+}
+
+Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
+  auto write = [&](const std::string& name, const cv::Mat& m, bool preview, double lo = 0,
+                   double hi = 0) -> Status {
+    if (m.empty()) return Status::Ok();
+    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / (name + ".tiff")).string(), m));
+    if (preview) {
+      cv::Mat p = PreviewImage(m, lo, hi);
+      cv::Mat colour;
+      cv::applyColorMap(p, colour, cv::COLORMAP_TURBO);
+      for (int y = 0; y < m.rows; ++y)
+        for (int x = 0; x < m.cols; ++x)
+          if (!std::isfinite(m.at<float>(y, x))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / (name + ".png")).string(), colour));
+    }
+    return Status::Ok();
+  };
+  for (const auto* d : {&r.vertical, &r.horizontal}) {
+    if (!d->present) continue;
+    const std::string s = d == &r.vertical ? "_u" : "_v";
+    FRINGE_RETURN_IF_ERROR(write("wrapped_phase" + s, d->wrapped, true, 0, 2 * M_PI));
+    FRINGE_RETURN_IF_ERROR(write("absolute_phase" + s, d->absolute, true));
+    FRINGE_RETURN_IF_ERROR(write("projector" + s, d->coordinate, true));
+  }
+  const decode::DirectionMaps& m = r.vertical.present ? r.vertical : r.horizontal;
+  FRINGE_RETURN_IF_ERROR(write("modulation", m.modulation, true));
+  FRINGE_RETURN_IF_ERROR(write("gamma", r.gamma, true, 0, 1));
+  FRINGE_RETURN_IF_ERROR(write("quality", r.quality, true, 0, 1));
+  cv::Mat tex8;
+  r.texture.convertTo(tex8, CV_8U, 255.0 / r.full_scale);
+  FRINGE_RETURN_IF_ERROR(write("texture", r.texture, false));
+  FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / "texture.png").string(), tex8));
+  return WriteImageAtomically((fs::path(dir) / "mask.png").string(), r.mask);
+}
+
+}  // namespace fringe::pipeline

@@ -1,0 +1,63 @@
+#pragma once
+// A scan: project the sequence, capture each frame, decode, triangulate, filter, mesh.
+// Runs as a Job (progress per stage, cancellable); the same call serves the CLI, tests and GUI.
+//
+//   auto devices = devices::OpenDevices("virtual", "plane500");
+//   ScanResult r;
+//   Status s = RunScan(*devices, sequence, rig, ScanOptions{}, &job, &r);
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/base/job.h"
+#include "core/decode/decoder.h"
+#include "core/devices/device.h"
+#include "core/mesh/filters.h"
+#include "core/mesh/organized_mesh.h"
+#include "core/reconstruct/triangulator.h"
+
+namespace fringe::pipeline {
+
+struct ScanOptions {
+  decode::DecodeOptions decode;
+  reconstruct::TriangulationOptions triangulation;
+  bool filter_outliers = true;
+  mesh::OutlierFilterOptions outliers;
+  bool make_mesh = true;
+  mesh::OrganizedMeshOptions meshing;  ///< focal_px is filled in from the calibration when 0
+  bool Check(std::string* why) const;
+};
+
+struct ScanTimings {
+  double capture_ms = 0, decode_ms = 0, triangulate_ms = 0, filter_ms = 0, mesh_ms = 0, total_ms = 0;
+};
+
+struct ScanResult {
+  std::vector<cv::Mat> captures;
+  decode::DecodeResult decoded;
+  geometry::PointCloud cloud;   ///< organized, camera frame, mm
+  cv::Mat depth;                ///< CV_32F Z (mm), NaN where invalid
+  geometry::TriangleMesh mesh;  ///< empty faces when make_mesh is false
+  size_t points = 0;            ///< valid points after filtering
+  size_t outliers_removed = 0;
+  ScanTimings timings;
+  /// One line: "1310720 px, 1302211 points (99.35%), 2598532 faces, 54 ms".
+  std::string BriefReport() const;
+};
+
+/// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
+/// status (kCancelled when the job is stopped; no partial result is kept in `result` then).
+base::Status RunScan(devices::DeviceSet& devices, const patterns::PatternSequence& sequence,
+                     const geometry::RigCalibration& rig, const ScanOptions& options,
+                     base::JobContext* job, ScanResult* result);
+
+/// Decode + triangulate + filter + mesh of captures already in memory. A triangulator created for
+/// the same rig and options may be passed to skip the per-pixel ray set-up (real-time use).
+base::Status ProcessCaptures(const std::vector<cv::Mat>& frames,
+                             const patterns::PatternSequence& sequence,
+                             const geometry::RigCalibration& rig, const ScanOptions& options,
+                             base::JobContext* job, ScanResult* result,
+                             std::shared_ptr<const reconstruct::Triangulator> triangulator = nullptr);
+
+}  // namespace fringe::pipeline

@@ -1,0 +1,3 @@
+fringe_add_library(reconstruct
+  SOURCES triangulator.cc
+  PUBLIC_LINKS fringe::decode fringe::geometry fringe::base opencv_core)

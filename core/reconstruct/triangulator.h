@@ -1,0 +1,72 @@
+#pragma once
+// Camera–projector triangulation (phase_shifting.md §5), in the camera frame (mm).
+//
+// With the world frame at the camera, the source's H·X = b has rows 1–2 equal to the camera ray
+// X = Z·(x_n, y_n, 1), so its third row gives Z in closed form:
+//   linear      d = K_c⁻¹(u, v, 1) (distortion ignored),   (u^p E_3 − E_1)·X = F_1 − u^p F_3
+//   nonlinear   d from the undistorted camera pixel, same projector row (camera nonlinear,
+//               projector linear; E = K_p R, F = K_p t of projector_from_camera)
+//   eight-image both u^p and v^p: undistort the projector point to x^p and use
+//               (x^p_1 R_3 − R_1)·X = t_1 − x^p_1 t_3
+// Horizontal fringes alone use the second projector row (v^p) instead of the first.
+//
+//   auto tri = Triangulator::Create(rig, {});
+//   tri->Triangulate(decoded, &cloud, &depth);
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+
+#include "core/base/status.h"
+#include "core/decode/decoder.h"
+#include "core/geometry/calibration_io.h"
+#include "core/geometry/point_cloud.h"
+
+namespace fringe::reconstruct {
+
+enum class Method { kLinear, kNonlinear, kEightImage };
+
+/// "linear", "nonlinear", "eight-image" (the names the CLI, project files and GUI share).
+const char* MethodName(Method m);
+bool ParseMethod(const std::string& name, Method* m);
+
+struct TriangulationOptions {
+  Method method = Method::kNonlinear;
+  double min_depth_mm = 1.0;     ///< points nearer than this are dropped (> 0)
+  double max_depth_mm = 1.0e5;   ///< and farther than this
+  bool compute_normals = true;   ///< normals from the organized grid, facing the camera
+  /// Normals are only computed where all 4 grid neighbours lie within this many pixel
+  /// footprints (Z/f) of the centre point, so they do not average across steps.
+  double normal_max_gap = 8.0;
+  bool Check(std::string* why) const;
+};
+
+class Triangulator {
+ public:
+  /// Precomputes the per-pixel camera rays. Fails with kInvalidArgument for a bad calibration.
+  static base::StatusOr<std::shared_ptr<const Triangulator>> Create(
+      const geometry::RigCalibration& rig, const TriangulationOptions& options);
+
+  /// Organized cloud (one point per camera pixel, NaN where invalid) with colour from the
+  /// texture, quality from the decode, and normals; `depth` (optional) gets CV_32F Z in mm.
+  /// Fails with kBadInput when the decode's size differs from the calibration's camera, or when
+  /// the method needs a fringe direction the captures lack.
+  base::Status Triangulate(const decode::DecodeResult& decoded, geometry::PointCloud* cloud,
+                           cv::Mat* depth = nullptr) const;
+
+  const geometry::RigCalibration& rig() const { return rig_; }
+  const TriangulationOptions& options() const { return options_; }
+
+ private:
+  Triangulator() = default;
+  geometry::RigCalibration rig_;
+  TriangulationOptions options_;
+  cv::Mat rays_;  ///< CV_32FC2 normalized ray (x, y) per pixel (undistorted, or linear)
+  Eigen::Matrix<double, 3, 4> projection_;  ///< K_p [R | t]
+};
+
+/// Normals of an organized cloud from central differences, oriented towards the origin.
+void ComputeOrganizedNormals(double max_gap_footprints, double focal_px, geometry::PointCloud* cloud);
+
+}  // namespace fringe::reconstruct

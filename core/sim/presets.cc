@@ -1,0 +1,228 @@
+#include "core/sim/presets.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/base/atomic_file.h"
+#include "core/mesh/mesh_io.h"
+
+#ifndef FRINGE_SOURCE_RESOURCE_DIR
+#define FRINGE_SOURCE_RESOURCE_DIR ""
+#endif
+#ifndef FRINGE_INSTALL_RESOURCE_DIR
+#define FRINGE_INSTALL_RESOURCE_DIR ""
+#endif
+
+namespace fringe::sim {
+namespace fs = std::filesystem;
+using base::Status;
+using patterns::Direction;
+using patterns::PatternSequence;
+
+geometry::RigCalibration StandardRig() {
+  geometry::RigCalibration rig;
+  rig.camera = geometry::PinholeCamera::FromFov(1280, 1024, 0);
+  rig.camera.fx = rig.camera.fy = 2000.0;
+  rig.camera.cx = 641.3;
+  rig.camera.cy = 509.7;
+  rig.camera.distortion = {-0.08, 0.05, 0.0, 0.0, 0.0};
+  rig.projector.width = 1024;
+  rig.projector.height = 768;
+  rig.projector.fx = rig.projector.fy = 1500.0;
+  rig.projector.cx = 511.5;
+  rig.projector.cy = 383.5;
+  rig.projector_from_camera =
+      geometry::Rigid3::LookAt(Eigen::Vector3d(200, 0, 0), Eigen::Vector3d(0, 0, 500));
+  return rig;
+}
+
+namespace {
+
+PlaneObject Wall(double z, double albedo = 0.9) {
+  PlaneObject p;
+  p.center = Eigen::Vector3d(0, 0, z);
+  p.albedo = albedo;
+  return p;
+}
+
+PatternSequence StandardFringes(Direction dir = Direction::kVertical) {
+  // 16 periods + a 1-period cue across the projector (64 px and 1024 px pitch).
+  PatternSequence s;
+  s.projector_width = 1024;
+  s.projector_height = 768;
+  const double extent = dir == Direction::kVertical ? 1024 : 768;
+  s.AddMultiFrequency(dir, {extent / 16.0, extent}, 3);
+  return s;
+}
+
+}  // namespace
+
+std::vector<PresetInfo> ListPresets() {
+  return {
+      {"plane500", "flat board at 500 mm filling the view; 3-step, 16 periods + 1-period cue (6 images)"},
+      {"sphere", "sphere r = 80 mm centred at 520 mm, nothing behind it; 6 images"},
+      {"step", "20 mm step: a plane at 500 mm and one at 480 mm for x > 0; 6 images"},
+      {"mesh", "textured relief mesh (resources/meshes/relief.ply) at ~500 mm in front of a wall; 6 images"},
+      {"board", "9x6-square chessboard (25 mm) tilted 20 degrees at 500 mm on a grey wall; 6 images"},
+      {"plane500-gray", "plane500 with a 3-step 16-period set + Gray code with inverses (3 + 10 images)"},
+      {"plane500-3freq", "plane500 with three frequencies (1, 8, 64 periods), 4 steps each (12 images)"},
+      {"plane500-xy", "plane500, vertical + horizontal fringes (12 images), projector lens distortion"},
+      {"plane500-clean", "plane500 without noise, 16-bit captures (the maths is exact)"},
+  };
+}
+
+base::StatusOr<Scenario> MakePreset(const std::string& name) {
+  Scenario s;
+  s.name = name;
+  s.rig = StandardRig();
+  s.sequence = StandardFringes();
+  for (const auto& p : ListPresets())
+    if (p.name == name) s.description = p.description;
+  if (name == "plane500" || name == "plane500-clean") {
+    s.scene.planes.push_back(Wall(500));
+    if (name == "plane500-clean") {
+      s.render.noise_sigma = 0;
+      s.render.bit_depth = 16;
+    }
+  } else if (name == "plane500-gray") {
+    s.scene.planes.push_back(Wall(500));
+    s.sequence.groups.clear();
+    s.sequence.AddPhaseShift(Direction::kVertical, 64, 3);
+    s.sequence.AddGrayCodeForPitch(Direction::kVertical, 64);
+  } else if (name == "plane500-3freq") {
+    s.scene.planes.push_back(Wall(500));
+    s.sequence.groups.clear();
+    s.sequence.AddMultiFrequency(Direction::kVertical, {1024, 128, 16}, 4);
+  } else if (name == "plane500-xy") {
+    s.scene.planes.push_back(Wall(500));
+    s.rig.projector.distortion = {0.06, -0.02, 0.0, 0.0, 0.0};
+    s.sequence.AddMultiFrequency(Direction::kHorizontal, {768.0 / 16.0, 768.0}, 3);
+  } else if (name == "sphere") {
+    SphereObject sp;
+    sp.center = Eigen::Vector3d(0, 0, 520);
+    sp.radius = 80;
+    sp.albedo = 0.9;
+    s.scene.spheres.push_back(sp);
+  } else if (name == "step") {
+    PlaneObject low = Wall(500);
+    PlaneObject high = Wall(480);
+    // The raised half: x in (0, 1000) at z = 480, and the vertical face of the step at x = 0.
+    high.center = Eigen::Vector3d(500, 0, 480);
+    high.half_u = 500;
+    s.scene.planes.push_back(high);
+    PlaneObject face;
+    face.center = Eigen::Vector3d(0, 0, 490);
+    face.axis_u = Eigen::Vector3d::UnitZ();
+    face.axis_v = Eigen::Vector3d::UnitY();
+    face.half_u = 10;
+    s.scene.planes.push_back(face);
+    s.scene.planes.push_back(low);  // infinite; the raised half is nearer, so it wins where both hit
+  } else if (name == "board") {
+    s.scene.planes.push_back(Wall(560, 0.5));
+    PlaneObject board;
+    const double a = 20.0 * M_PI / 180.0;
+    board.center = Eigen::Vector3d(0, 0, 500);
+    board.axis_u = Eigen::Vector3d(std::cos(a), 0, std::sin(a));
+    board.axis_v = Eigen::Vector3d::UnitY();
+    board.checker_mm = 25;
+    board.checker_cols = 9;
+    board.checker_rows = 6;
+    board.half_u = 0.5 * 9 * 25 + 15;
+    board.half_v = 0.5 * 6 * 25 + 15;
+    board.albedo = 0.9;
+    board.checker_albedo = 0.15;
+    s.scene.planes.push_back(board);
+  } else if (name == "mesh") {
+    s.scene.planes.push_back(Wall(600, 0.6));
+    const std::string path = ResourceDir() + "/meshes/relief.ply";
+    auto mesh = mesh::ReadPly(path);
+    if (!mesh.ok()) return mesh.status();
+    geometry::TriangleMesh m = std::move(mesh).value();
+    for (auto& p : m.vertices.points) p += Eigen::Vector3f(0, 0, 520);  // the file is centred at 0
+    s.scene.meshes.push_back(std::make_shared<MeshObject>(std::move(m), 0.8));
+  } else {
+    std::string names;
+    for (const auto& p : ListPresets()) names += (names.empty() ? "" : ", ") + p.name;
+    return Status::InvalidArgument("unknown preset '" + name + "' (known: " + names + ")");
+  }
+  s.sequence.NameFiles();
+  return s;
+}
+
+std::string ResourceDir() {
+  if (const char* env = std::getenv("FRINGE_RESOURCE_DIR"); env && *env) return env;
+  std::error_code ec;
+  if (*FRINGE_SOURCE_RESOURCE_DIR && fs::exists(FRINGE_SOURCE_RESOURCE_DIR, ec))
+    return FRINGE_SOURCE_RESOURCE_DIR;
+  return FRINGE_INSTALL_RESOURCE_DIR;
+}
+
+namespace {
+
+Status WriteImage(const std::string& path, const cv::Mat& image) {
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    try {
+      if (!cv::imwrite(temp, image)) return Status::IoError("cannot encode image");
+    } catch (const cv::Exception& e) {
+      return Status::IoError(e.what());
+    }
+    return Status::Ok();
+  });
+}
+
+}  // namespace
+
+Status WriteScenario(const Scenario& sc, const std::string& dir, base::JobContext* job) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "truth", ec);
+  if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
+  VirtualRig rig(sc.rig, sc.scene, sc.render);
+  const int n = sc.sequence.FrameCount();
+  if (job && !job->BeginStage("render", n + 1)) return Status::Cancelled();
+  int frame = 0;
+  for (const auto& g : sc.sequence.groups) {
+    for (const auto& file : g.files) {
+      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / file).string(), rig.RenderFrame(sc.sequence, frame)));
+      ++frame;
+      if (job && !job->Step()) return Status::Cancelled();
+    }
+  }
+  const GroundTruth t = rig.Truth();
+  std::vector<cv::Mat> uv;
+  cv::split(t.projector, uv);
+  FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/depth.tiff").string(), t.depth));
+  FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/projector_u.tiff").string(), uv[0]));
+  FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/projector_v.tiff").string(), uv[1]));
+  FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/mask.png").string(), t.mask));
+  FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "calibration.yaml").string(), sc.rig));
+  FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "truth/calibration.yaml").string(), sc.rig));
+  // sequence.json last: a folder with it is complete.
+  FRINGE_RETURN_IF_ERROR(sc.sequence.Save((fs::path(dir) / "sequence.json").string()));
+  if (job) job->Step();
+  return Status::Ok();
+}
+
+base::StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir) {
+  GroundTruth t;
+  const fs::path d(dir);
+  auto read = [&](const char* name, int flags, cv::Mat* out) -> Status {
+    const std::string p = (d / name).string();
+    std::error_code ec;
+    if (!fs::exists(p, ec)) return Status::BadInput(p + ": missing (not a ground-truth folder?)");
+    *out = cv::imread(p, flags);
+    if (out->empty()) return Status::BadInput(p + ": cannot read image");
+    return Status::Ok();
+  };
+  FRINGE_RETURN_IF_ERROR(read("depth.tiff", cv::IMREAD_UNCHANGED, &t.depth));
+  FRINGE_RETURN_IF_ERROR(read("mask.png", cv::IMREAD_GRAYSCALE, &t.mask));
+  cv::Mat u, v;
+  FRINGE_RETURN_IF_ERROR(read("projector_u.tiff", cv::IMREAD_UNCHANGED, &u));
+  FRINGE_RETURN_IF_ERROR(read("projector_v.tiff", cv::IMREAD_UNCHANGED, &v));
+  if (t.depth.type() != CV_32F || t.depth.size() != t.mask.size())
+    return Status::BadInput(dir + ": depth.tiff must be float and match mask.png");
+  cv::merge(std::vector<cv::Mat>{u, v}, t.projector);
+  return t;
+}
+
+}  // namespace fringe::sim

@@ -1,0 +1,49 @@
+#pragma once
+// Named scenarios of the virtual scanner (`fringe simulate --list`): a rig, a scene, the pattern
+// sequence and the render options. Writing a scenario produces a capture folder that the CLI and
+// the folder camera can decode: frame PNGs, sequence.json, calibration.yaml (the exact rig) and
+// ground truth (truth/depth.tiff, truth/projector_u.tiff, truth/projector_v.tiff, truth/mask.png).
+
+#include <string>
+#include <vector>
+
+#include "core/base/job.h"
+#include "core/base/status.h"
+#include "core/sim/renderer.h"
+
+namespace fringe::sim {
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  geometry::RigCalibration rig;
+  Scene scene;
+  patterns::PatternSequence sequence;
+  RenderOptions render;
+};
+
+struct PresetInfo {
+  std::string name;
+  std::string description;
+};
+
+/// All presets, in display order.
+std::vector<PresetInfo> ListPresets();
+/// Fails with kInvalidArgument naming the known presets for an unknown name.
+base::StatusOr<Scenario> MakePreset(const std::string& name);
+
+/// The standard virtual rig: camera 1280×1024 (f = 2000 px, mild barrel distortion), projector
+/// 1024×768 (f = 1500 px) 200 mm to the camera's right, toed in towards (0, 0, 500) mm.
+geometry::RigCalibration StandardRig();
+
+/// Where resources/ lives: $FRINGE_RESOURCE_DIR, else the source tree, else the install prefix.
+std::string ResourceDir();
+
+/// Renders the scenario and writes the capture folder (atomically per file; the folder is created).
+base::Status WriteScenario(const Scenario& scenario, const std::string& dir,
+                           base::JobContext* job = nullptr);
+
+/// Ground truth written by WriteScenario.
+base::StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir);
+
+}  // namespace fringe::sim

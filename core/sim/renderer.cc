@@ -1,0 +1,200 @@
+#include "core/sim/renderer.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "core/base/check.h"
+#include "core/base/parallel.h"
+
+namespace fringe::sim {
+
+using base::Status;
+
+bool RenderOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (supersampling < 1 || supersampling > 8) return fail("supersampling: must be in 1..8");
+  if (!(ambient >= 0)) return fail("ambient: must be >= 0");
+  if (!(gain > 0)) return fail("gain: must be > 0");
+  if (!(gamma > 0)) return fail("gamma: must be > 0");
+  if (!(blur_sigma_px >= 0)) return fail("blur_sigma_px: must be >= 0");
+  if (!(noise_sigma >= 0)) return fail("noise_sigma: must be >= 0");
+  if (bit_depth != 8 && bit_depth != 16) return fail("bit_depth: must be 8 or 16");
+  return true;
+}
+
+VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options)
+    : rig_(std::move(rig)), scene_(std::move(scene)), options_(options) {
+  std::string why;
+  FRINGE_CHECK_MSG(options_.Check(&why), why);
+  FRINGE_CHECK_MSG(rig_.Check(&why), why);
+  projector_center_ = rig_.projector_from_camera.TargetOriginInSource();
+  Prepare();
+}
+
+bool VirtualRig::TraceSample(double px, double py, Sample* s, float* depth,
+                             Eigen::Vector2f* uv) const {
+  s->u = s->v = NAN;
+  s->ambient = s->direct = 0;
+  *depth = NAN;
+  *uv = Eigen::Vector2f(NAN, NAN);
+  Eigen::Vector2d xn;
+  if (!rig_.camera.PixelToNormalized(Eigen::Vector2d(px, py), &xn)) return false;
+  const Eigen::Vector3d dir(xn.x(), xn.y(), 1.0);
+  Hit hit;
+  if (!scene_.Intersect(Eigen::Vector3d::Zero(), dir, 1e-6, 1e12, &hit)) return false;
+  const Eigen::Vector3d x = hit.t * dir;
+  *depth = static_cast<float>(x.z());
+  s->ambient = static_cast<float>(hit.albedo * options_.ambient);
+  // Lit? In front of the projector, inside its image, facing it and not occluded.
+  Eigen::Vector2d p;
+  const Eigen::Vector3d x_in_proj = rig_.projector_from_camera * x;
+  if (!rig_.projector.Project(x_in_proj, &p)) return true;
+  if (p.x() < -0.5 || p.y() < -0.5 || p.x() > rig_.projector.width - 0.5 ||
+      p.y() > rig_.projector.height - 0.5)
+    return true;
+  const Eigen::Vector3d to_proj = projector_center_ - x;
+  const double cos_in = hit.normal.dot(to_proj.normalized());
+  if (cos_in <= 0) return true;
+  Hit blocker;
+  const Eigen::Vector3d from_proj = x - projector_center_;  // t = 1 at X
+  if (scene_.Intersect(projector_center_, from_proj, 1e-9, 1.0 - 1e-6, &blocker)) return true;
+  s->u = static_cast<float>(p.x());
+  s->v = static_cast<float>(p.y());
+  s->direct = static_cast<float>(hit.albedo * options_.gain * cos_in);
+  *uv = p.cast<float>();
+  return true;
+}
+
+void VirtualRig::Prepare() {
+  const int s = options_.supersampling;
+  const int w = rig_.camera.width, h = rig_.camera.height;
+  samples_.assign(static_cast<size_t>(w) * s * h * s, Sample{NAN, NAN, 0, 0});
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      for (int x = 0; x < w; ++x) {
+        for (int j = 0; j < s; ++j) {
+          for (int i = 0; i < s; ++i) {
+            const double px = x + (i + 0.5) / s - 0.5, py = y + (j + 0.5) / s - 0.5;
+            float depth;
+            Eigen::Vector2f uv;
+            Sample& sm = samples_[(static_cast<size_t>(y) * s + j) * w * s + static_cast<size_t>(x) * s + i];
+            TraceSample(px, py, &sm, &depth, &uv);
+          }
+        }
+      }
+    }
+  }, 8);
+}
+
+cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, int index) const {
+  const int s = options_.supersampling;
+  const int w = rig_.camera.width, h = rig_.camera.height;
+  const float full = options_.bit_depth == 8 ? 255.f : 65535.f;
+  const float gamma = static_cast<float>(options_.gamma);
+  cv::Mat radiance(h, w, CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      float* out = radiance.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        float sum = 0;
+        for (int j = 0; j < s; ++j) {
+          const Sample* row = &samples_[(static_cast<size_t>(y) * s + j) * w * s + static_cast<size_t>(x) * s];
+          for (int i = 0; i < s; ++i) {
+            const Sample& sm = row[i];
+            float v = sm.ambient;
+            if (sm.direct > 0) {
+              float value = std::clamp(pattern(sm.u, sm.v), 0.0f, 1.0f);
+              if (gamma != 1.0f) value = std::pow(value, gamma);
+              v += sm.direct * value;
+            }
+            sum += v;
+          }
+        }
+        out[x] = full * sum / static_cast<float>(s * s);
+      }
+    }
+  }, 16);
+  if (options_.blur_sigma_px > 0) {
+    cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), options_.blur_sigma_px);
+  }
+  if (options_.noise_sigma > 0) {
+    cv::Mat noise(h, w, CV_32F);
+    cv::RNG rng(options_.seed + static_cast<uint64_t>(index) * 7919u);
+    const double sigma = options_.noise_sigma * (options_.bit_depth == 8 ? 1.0 : 257.0);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+    radiance += noise;
+  }
+  cv::Mat out;
+  radiance.convertTo(out, options_.bit_depth == 8 ? CV_8U : CV_16U);  // rounds and saturates
+  return out;
+}
+
+cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index) const {
+  const patterns::FrameRef f = seq.Frame(index);
+  const patterns::PatternGroup& g = seq.groups[f.group];
+  const bool vertical = g.direction == patterns::Direction::kVertical;
+  const double offset = seq.offset, amplitude = seq.amplitude;
+  const int k = f.index;
+  return Finish([&](float u, float v) {
+    return static_cast<float>(g.Evaluate(k, vertical ? u : v, offset, amplitude));
+  }, index);
+}
+
+cv::Mat VirtualRig::RenderImage(const cv::Mat& image, int index) const {
+  FRINGE_CHECK(!image.empty() && image.channels() == 1);
+  cv::Mat f;
+  image.convertTo(f, CV_32F, image.depth() == CV_16U ? 1.0 / 65535 : image.depth() == CV_8U ? 1.0 / 255 : 1.0);
+  return Finish([&](float u, float v) {
+    const float x = std::clamp(u, 0.0f, static_cast<float>(f.cols - 1));
+    const float y = std::clamp(v, 0.0f, static_cast<float>(f.rows - 1));
+    const int x0 = std::min(static_cast<int>(x), f.cols - 2 < 0 ? 0 : f.cols - 2);
+    const int y0 = std::min(static_cast<int>(y), f.rows - 2 < 0 ? 0 : f.rows - 2);
+    const int x1 = std::min(x0 + 1, f.cols - 1), y1 = std::min(y0 + 1, f.rows - 1);
+    const float ax = x - x0, ay = y - y0;
+    const float* r0 = f.ptr<float>(y0);
+    const float* r1 = f.ptr<float>(y1);
+    return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x1]);
+  }, index);
+}
+
+Status VirtualRig::RenderSequence(const patterns::PatternSequence& seq, std::vector<cv::Mat>* frames,
+                                  base::JobContext* job) const {
+  frames->clear();
+  const int n = seq.FrameCount();
+  if (job && !job->BeginStage("render", n)) return Status::Cancelled();
+  for (int i = 0; i < n; ++i) {
+    frames->push_back(RenderFrame(seq, i));
+    if (job && !job->Step()) return Status::Cancelled();
+  }
+  return Status::Ok();
+}
+
+GroundTruth VirtualRig::Truth() const {
+  const int w = rig_.camera.width, h = rig_.camera.height;
+  GroundTruth t;
+  t.depth.create(h, w, CV_32F);
+  t.projector.create(h, w, CV_32FC2);
+  t.mask.create(h, w, CV_8U);
+  t.albedo.create(h, w, CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      for (int x = 0; x < w; ++x) {
+        Sample s;
+        float depth;
+        Eigen::Vector2f uv;
+        TraceSample(x, y, &s, &depth, &uv);
+        t.depth.ptr<float>(y)[x] = depth;
+        t.projector.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(uv.x(), uv.y());
+        t.mask.ptr<uint8_t>(y)[x] = std::isfinite(uv.x()) ? 255 : 0;
+        const float a = options_.ambient > 0 ? s.ambient / static_cast<float>(options_.ambient) : 0.f;
+        t.albedo.ptr<float>(y)[x] = a;
+      }
+    }
+  }, 16);
+  return t;
+}
+
+}  // namespace fringe::sim

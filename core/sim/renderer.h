@@ -1,0 +1,80 @@
+#pragma once
+// The virtual rig: renders what the camera captures while the projector shows each frame.
+//
+// Radiometry per camera sample (camera frame, mm): the ray through the sample hits the scene at
+// X with normal n and albedo ρ; X is lit when the projector sees it unoccluded and inside its
+// image. Captured DN = full_scale · ρ · (ambient + gain · lit · max(0, n·l) · v(u^p, v^p)^γ),
+// with l the unit vector to the projector centre and v the pattern value at X's projector pixel.
+// Supersampled (s × s samples per pixel, box filter), then Gaussian blur, then Gaussian noise
+// (σ in 8-bit DN, scaled for 16-bit), then rounding and clipping to the bit depth.
+// Ground truth is evaluated at the pixel centres: depth Z, projector coordinates and a mask.
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/base/job.h"
+#include "core/base/status.h"
+#include "core/geometry/calibration_io.h"
+#include "core/patterns/sequence.h"
+#include "core/sim/scene.h"
+
+namespace fringe::sim {
+
+struct RenderOptions {
+  int supersampling = 2;     ///< samples per pixel side (1..8)
+  double ambient = 0.05;     ///< ambient irradiance relative to the projector's full white (≥ 0)
+  double gain = 0.95;        ///< projector full white on a normal-facing ρ = 1 surface, in full scale
+  double gamma = 1.0;        ///< projector transfer exponent (1 = linear; 2.2 = an uncompensated projector)
+  double blur_sigma_px = 0;  ///< camera optical blur, Gaussian σ in pixels (0 = none)
+  double noise_sigma = 1.0;  ///< camera noise σ in 8-bit DN (×257 for 16-bit)
+  int bit_depth = 8;         ///< 8 or 16
+  uint64_t seed = 1;         ///< noise seed (frame k uses seed + k)
+  bool Check(std::string* why) const;
+};
+
+struct GroundTruth {
+  cv::Mat depth;      ///< CV_32F Z in mm at each pixel centre (NaN: no surface)
+  cv::Mat projector;  ///< CV_32FC2 projector (u, v) of the surface point (NaN: not lit / outside)
+  cv::Mat mask;       ///< CV_8U 255 where the surface is seen and lit by the projector
+  cv::Mat albedo;     ///< CV_32F ρ
+};
+
+class VirtualRig {
+ public:
+  VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options);
+
+  /// Renders frame `index` of `sequence` (continuous band-limited pattern, see sequence.h).
+  cv::Mat RenderFrame(const patterns::PatternSequence& sequence, int index) const;
+  /// Renders an arbitrary projector image (bilinear sampling of its pixels; grey, 8 or 16-bit).
+  cv::Mat RenderImage(const cv::Mat& projector_image, int index) const;
+  /// All frames of a sequence, reporting progress per frame; fails only when cancelled.
+  base::Status RenderSequence(const patterns::PatternSequence& sequence, std::vector<cv::Mat>* frames,
+                              base::JobContext* job = nullptr) const;
+  GroundTruth Truth() const;
+
+  const geometry::RigCalibration& rig() const { return rig_; }
+  const Scene& scene() const { return scene_; }
+  const RenderOptions& options() const { return options_; }
+
+ private:
+  struct Sample {
+    float u, v;      ///< projector coordinates (NaN = not lit)
+    float ambient;   ///< ρ · ambient
+    float direct;    ///< ρ · gain · n·l
+  };
+  void Prepare();
+  cv::Mat Finish(const std::function<float(float, float)>& pattern, int index) const;
+  bool TraceSample(double px, double py, Sample* s, float* depth, Eigen::Vector2f* uv) const;
+
+  geometry::RigCalibration rig_;
+  Scene scene_;
+  RenderOptions options_;
+  std::vector<Sample> samples_;  ///< (height·s) × (width·s), row-major
+  Eigen::Vector3d projector_center_;
+};
+
+}  // namespace fringe::sim
