@@ -107,8 +107,9 @@ std::function<int()> SetupBench(CLI::App* app) {
       params->horizontal = false;
       params->setMarkers = false;
       auto psp = cv::structured_light::SinusoidalPattern::create(params);
-      cv::Mat wrapped;
-      cv_phase = MedianMs(std::max(3, a->repeat / 4), [&] { psp->computePhaseMap(fine, wrapped); });
+      // OpenCV 4.6 always computes its shadow mask and crashes when none is requested.
+      cv::Mat wrapped, shadow;
+      cv_phase = MedianMs(std::max(3, a->repeat / 4), [&] { psp->computePhaseMap(fine, wrapped, shadow); });
       cv_name = "cv::structured_light::SinusoidalPattern(PSP)::computePhaseMap";
     }
 #endif

@@ -5,8 +5,9 @@
 
 namespace fringe::decode {
 
-/// atan2(y, x) mapped into [0, 2π). Max error 2e-7 rad relative to std::atan2 in float
-/// (minimax polynomial of degree 11 on [0, 1], then octant reflection); returns 0 for (0, 0).
+/// atan2(y, x) mapped into [0, 2π). Max error 2.2e-6 rad against std::atan2 (float evaluation
+/// of a degree-11 minimax polynomial on [0, 1], then octant reflection); returns 0 for (0, 0).
+/// That is over 3000x below the phase noise of a 1 DN camera, and 200x below the noise-free budget.
 /// tests/decode/phase_test.cc measures the error over the full circle.
 inline float FastAtan2Positive(float y, float x) {
   constexpr float kPi = 3.14159265358979f;

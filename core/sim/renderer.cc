@@ -188,7 +188,15 @@ GroundTruth VirtualRig::Truth() const {
         TraceSample(x, y, &s, &depth, &uv);
         t.depth.ptr<float>(y)[x] = depth;
         t.projector.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(uv.x(), uv.y());
-        t.mask.ptr<uint8_t>(y)[x] = std::isfinite(uv.x()) ? 255 : 0;
+        // Fully lit: the centre and every supersample see the projector (a pixel straddling a
+        // shadow or the projector's border mixes lit and unlit light and has no exact truth).
+        bool lit = std::isfinite(uv.x());
+        const int ss = options_.supersampling;
+        for (int j = 0; j < ss && lit; ++j) {
+          const Sample* row = &samples_[(static_cast<size_t>(y) * ss + j) * w * ss + static_cast<size_t>(x) * ss];
+          for (int i = 0; i < ss; ++i) lit = lit && row[i].direct > 0;
+        }
+        t.mask.ptr<uint8_t>(y)[x] = lit ? 255 : 0;
         const float a = options_.ambient > 0 ? s.ambient / static_cast<float>(options_.ambient) : 0.f;
         t.albedo.ptr<float>(y)[x] = a;
       }

@@ -39,7 +39,7 @@ struct RenderOptions {
 struct GroundTruth {
   cv::Mat depth;      ///< CV_32F Z in mm at each pixel centre (NaN: no surface)
   cv::Mat projector;  ///< CV_32FC2 projector (u, v) of the surface point (NaN: not lit / outside)
-  cv::Mat mask;       ///< CV_8U 255 where the surface is seen and lit by the projector
+  cv::Mat mask;       ///< CV_8U 255 where the whole pixel sees surface lit by the projector
   cv::Mat albedo;     ///< CV_32F ρ
 };
 

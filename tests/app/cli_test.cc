@@ -1,0 +1,221 @@
+// The `fringe` CLI in-process: the documented contract and every bad-input case of the issue.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <unistd.h>
+
+#include "app/fringe/cli.h"
+#include "core/mesh/mesh_io.h"
+
+namespace fringe::cli {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int code;
+  std::string out, err;
+  json Json() const {
+    const size_t nl = out.find_last_of('\n', out.size() - 2);
+    return json::parse(nl == std::string::npos ? out : out.substr(nl + 1));
+  }
+};
+
+Result RunFringe(std::vector<std::string> args) {
+  args.insert(args.begin(), "fringe");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  Result r;
+  r.code = RunCli(static_cast<int>(argv.size()), argv.data());
+  r.out = testing::internal::GetCapturedStdout();
+  r.err = testing::internal::GetCapturedStderr();
+  return r;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("fringe_cli_" + std::to_string(::getpid()));
+    fs::create_directories(root_);
+    const Result r = RunFringe({"simulate", "--preset", "plane500", "--out", (root_ / "sim").string()});
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+  // A fresh copy of the simulated captures to break.
+  std::string Copy(const std::string& name) {
+    const fs::path d = root_ / name;
+    fs::remove_all(d);
+    fs::copy(root_ / "sim", d, fs::copy_options::recursive);
+    return d.string();
+  }
+  std::string P(const std::string& n) const { return (root_ / n).string(); }
+  // Expects failure with a message containing `what`, and that `out` was not written.
+  void ExpectFails(const std::vector<std::string>& args, const std::string& what, const std::string& out) {
+    const Result r = RunFringe(args);
+    EXPECT_NE(r.code, 0) << "expected failure: " << what;
+    EXPECT_NE(r.err.find(what), std::string::npos) << "stderr: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << out << " must not exist after a failure";
+  }
+  static fs::path root_;
+};
+fs::path CliTest::root_;
+
+TEST_F(CliTest, ListsPresets) {
+  const Result r = RunFringe({"simulate", "--list"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* p : {"plane500", "sphere", "step"}) EXPECT_NE(r.out.find(p), std::string::npos);
+}
+
+TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
+  const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
+                          "--out", P("cloud.ply"), "--json"});
+  ASSERT_EQ(rec.code, 0) << rec.err;
+  EXPECT_GT(rec.Json()["points"].get<int>(), 1290000);
+  const Result ev = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--truth", P("sim"), "--json"});
+  ASSERT_EQ(ev.code, 0) << ev.err;
+  const json j = ev.Json();
+  for (const char* k : {"rms_mm", "mean_mm", "max_mm", "valid_fraction"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_LE(j["rms_mm"].get<double>(), 0.10);
+  EXPECT_GE(j["valid_fraction"].get<double>(), 0.99);
+  const Result pl = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--plane", "--json"});
+  ASSERT_EQ(pl.code, 0) << pl.err;
+  EXPECT_LE(pl.Json()["rms_mm"].get<double>(), 0.10);
+  EXPECT_TRUE(pl.Json().contains("peak_to_peak_mm"));
+  // Mesh the saved cloud again on the camera grid, as OBJ.
+  const Result m = RunFringe({"mesh", "--in", P("cloud.ply"), "--calib", P("sim/calibration.yaml"), "--out",
+                        P("mesh.obj"), "--json"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_GT(m.Json()["faces"].get<int>(), 2000000);
+  auto back = mesh::ReadMesh(P("mesh.obj"));
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->faces.size(), m.Json()["faces"].get<size_t>());
+}
+
+TEST_F(CliTest, ScanVirtualWritesAMeshAndAProject) {
+  const Result r = RunFringe({"scan", "--device", "virtual", "--preset", "plane500", "--out", P("scan.ply"),
+                        "--project", P("proj"), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  EXPECT_GT(j["faces"].get<int>(), 2000000);
+  auto m = mesh::ReadMesh(P("scan.ply"));
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->faces.size(), j["faces"].get<size_t>());
+  EXPECT_TRUE(fs::exists(P("proj/project.json")));
+  EXPECT_TRUE(fs::exists(P("proj/captures/sequence.json")));
+  // The same captures through the folder device give the same point count.
+  const Result f = RunFringe({"scan", "--device", "folder", "--source", P("proj/captures"), "--calib",
+                        P("proj/calibration.yaml"), "--out", P("replay.ply"), "--json"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_EQ(f.Json()["points"], j["points"]);
+}
+
+TEST_F(CliTest, DecodeWritesFloatMapsAndPreviews) {
+  const Result r = RunFringe({"decode", "--captures", P("sim"), "--out", P("maps"), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"wrapped_phase_u.tiff", "wrapped_phase_u.png", "projector_u.tiff", "modulation.tiff",
+                        "quality.png", "texture.png", "mask.png"})
+    EXPECT_TRUE(fs::exists(P("maps/") + f)) << f;
+  const cv::Mat u = cv::imread(P("maps/projector_u.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(u.type(), CV_32F);
+  const cv::Mat tu = cv::imread(P("sim/truth/projector_u.tiff"), cv::IMREAD_UNCHANGED);
+  EXPECT_NEAR(u.at<float>(512, 640), tu.at<float>(512, 640), 0.5);
+}
+
+TEST_F(CliTest, MissingOrUnreadableImages) {
+  const std::string d = Copy("missing");
+  fs::remove(fs::path(d) / "frame_002.png");
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o1.ply")}, "frame_002.png: missing frame", P("o1.ply"));
+  const std::string u = Copy("unreadable");
+  std::ofstream(fs::path(u) / "frame_002.png") << "not a png";
+  ExpectFails({"reconstruct", "--captures", u, "--out", P("o2.ply")}, "frame_002.png: cannot read image", P("o2.ply"));
+}
+
+TEST_F(CliTest, ImagesOfDifferentSizes) {
+  const std::string d = Copy("sizes");
+  cv::Mat img = cv::imread(d + "/frame_003.png", cv::IMREAD_UNCHANGED);
+  cv::resize(img, img, cv::Size(640, 512));
+  cv::imwrite(d + "/frame_003.png", img);
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o3.ply")}, "frame_003.png: image is 640x512, but",
+              P("o3.ply"));
+}
+
+TEST_F(CliTest, FewerImagesThanTheSequenceNeeds) {
+  const std::string d = Copy("fewer");
+  std::ifstream in(d + "/sequence.json");
+  json j = json::parse(in);
+  j["groups"][1]["files"].erase(2);
+  std::ofstream(d + "/sequence.json") << j.dump();
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o4.ply")},
+              "groups[1].files: has 2 entries, the set has 3 frames", P("o4.ply"));
+}
+
+TEST_F(CliTest, CalibrationForAnotherResolution) {
+  const std::string d = Copy("resolution");
+  std::ifstream in(d + "/calibration.yaml");
+  std::string yaml((std::istreambuf_iterator<char>(in)), {});
+  yaml.replace(yaml.find("image_width: 1280"), 17, "image_width: 640");
+  yaml.replace(yaml.find("image_height: 1024"), 18, "image_height: 512");
+  std::ofstream(d + "/calibration.yaml") << yaml;
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o5.ply")}, "calibration is for a 640x512 camera",
+              P("o5.ply"));
+}
+
+TEST_F(CliTest, MalformedYamlAndPly) {
+  const std::string d = Copy("yaml");
+  std::ofstream(d + "/calibration.yaml") << "%YAML:1.0\n---\ncamera: { image_width: [\n";
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o6.ply")}, "calibration.yaml", P("o6.ply"));
+  std::ofstream(P("bad.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n";
+  const Result r = RunFringe({"evaluate", "--cloud", P("bad.ply"), "--plane"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("bad.ply"), std::string::npos) << r.err;
+  ExpectFails({"mesh", "--in", P("bad.ply"), "--out", P("o7.obj")}, "bad.ply", P("o7.obj"));
+}
+
+TEST_F(CliTest, DarkAndSaturatedCapturesHaveNoFringeContrast) {
+  for (const char* kind : {"dark", "saturated"}) {
+    const std::string d = Copy(kind);
+    for (int i = 0; i < 6; ++i) {
+      const std::string f = d + "/frame_00" + std::to_string(i) + ".png";
+      cv::Mat img = cv::imread(f, cv::IMREAD_UNCHANGED);
+      img = std::string(kind) == "dark" ? img * 0.02 : img * 8.0;
+      cv::imwrite(f, img);
+    }
+    const Result r = RunFringe({"reconstruct", "--captures", d, "--out", P(std::string(kind) + ".ply")});
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("no fringe contrast: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("% of pixels usable"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(P(std::string(kind) + ".ply")));
+  }
+}
+
+TEST_F(CliTest, UsageErrorsExitNonZero) {
+  EXPECT_EQ(RunFringe({}).code, 2);
+  EXPECT_EQ(RunFringe({"reconstruct"}).code, 2);                       // --captures required
+  EXPECT_EQ(RunFringe({"scan", "--method", "magic", "--out", P("x.ply")}).code, 2);
+  EXPECT_EQ(RunFringe({"simulate", "--preset", "teapot", "--out", P("t")}).code, 2);
+  EXPECT_EQ(RunFringe({"evaluate", "--cloud", P("x.ply")}).code, 2);   // neither --truth nor --plane
+  EXPECT_EQ(RunFringe({"scan", "--help"}).code, 0);
+}
+
+TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
+  const Result r = RunFringe({"bench", "--json", "--repeat", "1"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  EXPECT_TRUE(j.contains("machine"));
+  bool peer = false;
+  for (const auto& e : j["results"]) {
+    for (const char* k : {"name", "size", "median_ms", "peer", "peer_median_ms"}) EXPECT_TRUE(e.contains(k)) << k;
+    EXPECT_GT(e["median_ms"].get<double>(), 0);
+    if (e["name"] == "wrapped_phase_3step") peer = !e["peer"].is_null();
+  }
+  EXPECT_TRUE(peer);
+}
+
+}  // namespace
+}  // namespace fringe::cli

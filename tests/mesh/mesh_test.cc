@@ -1,0 +1,194 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <unistd.h>
+
+#include "core/mesh/filters.h"
+#include "core/mesh/mesh_io.h"
+#include "core/mesh/organized_mesh.h"
+
+namespace fringe::mesh {
+namespace {
+namespace fs = std::filesystem;
+using geometry::PointCloud;
+using geometry::TriangleMesh;
+
+class MeshIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fringe_mesh_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string P(const std::string& n) const { return (dir_ / n).string(); }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(P(name), std::ios::binary) << text;
+    return P(name);
+  }
+  fs::path dir_;
+};
+
+TriangleMesh SampleMesh() {
+  TriangleMesh m;
+  auto& v = m.vertices;
+  for (int i = 0; i < 5; ++i) {
+    v.points.emplace_back(i * 1.5f, -i * 0.25f, 500.0f + i);
+    v.normals.emplace_back(0.f, 0.6f, -0.8f);
+    v.colors.push_back({static_cast<uint8_t>(10 * i), 200, static_cast<uint8_t>(255 - i)});
+    v.quality.push_back(0.1f * i);
+  }
+  v.width = 5;
+  v.height = 1;
+  m.faces = {{0, 1, 2}, {2, 3, 4}};
+  return m;
+}
+
+void ExpectSame(const TriangleMesh& a, const TriangleMesh& b, bool quality) {
+  ASSERT_EQ(a.vertices.size(), b.vertices.size());
+  ASSERT_EQ(a.faces, b.faces);
+  for (size_t i = 0; i < a.vertices.size(); ++i) {
+    EXPECT_NEAR((a.vertices.points[i] - b.vertices.points[i]).norm(), 0, 1e-4);
+    EXPECT_NEAR((a.vertices.normals[i] - b.vertices.normals[i]).norm(), 0, 1e-4);
+    EXPECT_EQ(a.vertices.colors[i], b.vertices.colors[i]);
+    if (quality) EXPECT_NEAR(a.vertices.quality[i], b.vertices.quality[i], 1e-6);
+  }
+}
+
+TEST_F(MeshIoTest, PlyBinaryAndAsciiRoundTrip) {
+  const TriangleMesh m = SampleMesh();
+  for (bool binary : {true, false}) {
+    WriteOptions o;
+    o.binary = binary;
+    const std::string p = P(binary ? "b.ply" : "a.ply");
+    ASSERT_TRUE(WriteMesh(p, m, o).ok());
+    auto back = ReadMesh(p);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    ExpectSame(m, *back, true);
+  }
+}
+
+TEST_F(MeshIoTest, ObjRoundTripAndOptionsDropAttributes) {
+  const TriangleMesh m = SampleMesh();
+  ASSERT_TRUE(WriteMesh(P("m.obj"), m).ok());
+  auto back = ReadMesh(P("m.obj"));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectSame(m, *back, false);
+  WriteOptions bare;
+  bare.colors = bare.normals = bare.quality = false;
+  ASSERT_TRUE(WriteMesh(P("bare.ply"), m, bare).ok());
+  auto b = ReadMesh(P("bare.ply"));
+  ASSERT_TRUE(b.ok());
+  EXPECT_TRUE(b->vertices.colors.empty());
+  EXPECT_TRUE(b->vertices.normals.empty());
+  EXPECT_EQ(b->faces.size(), 2u);
+}
+
+TEST_F(MeshIoTest, PointCloudsSkipInvalidPoints) {
+  PointCloud c;
+  c.width = 2;
+  c.height = 2;
+  c.points = {{0, 0, 1}, Eigen::Vector3f::Constant(NAN), {1, 0, 1}, {1, 1, 1}};
+  ASSERT_TRUE(WritePointCloud(P("c.ply"), c).ok());
+  EXPECT_EQ(ReadMesh(P("c.ply"))->vertices.size(), 3u);
+}
+
+TEST_F(MeshIoTest, MalformedFilesGetClearMessages) {
+  ASSERT_TRUE(WriteMesh(P("good.ply"), SampleMesh()).ok());
+  std::ifstream in(P("good.ply"), std::ios::binary);
+  std::string good((std::istreambuf_iterator<char>(in)), {});
+  struct Case {
+    std::string name, text, expect;
+  } cases[] = {
+      {"magic.ply", "plx\nformat ascii 1.0\nend_header\n", "not a PLY file"},
+      {"noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n", "end_header"},
+      {"truncated.ply", good.substr(0, good.size() - 20), "truncated"},
+      {"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                   "property float y\nproperty float z\nend_header\n", "too short"},
+      {"noxyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n", "lacks x"},
+      {"badface.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                      "0 0 0\n3 0 0 7\n", "face 0 refers to vertex 7"},
+      {"text.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n1 two 3\n", "malformed value for 'y'"},
+      {"badtype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "unknown property type"},
+      {"bad.obj", "v 1 2 3\nv 1 2\n", "line 2: vertex needs 3 numbers"},
+      {"badidx.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "line 4: face refers to vertex 9"},
+      {"weird.obj", "v 0 0 0\nbanana 1\n", "unknown statement 'banana'"},
+  };
+  for (const auto& c : cases) {
+    auto r = ReadMesh(Write(c.name, c.text));
+    ASSERT_FALSE(r.ok()) << c.name;
+    EXPECT_NE(r.status().message().find(c.name), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find(c.expect), std::string::npos) << c.name << ": " << r.status().message();
+  }
+  EXPECT_FALSE(ReadMesh(P("absent.ply")).ok());
+  EXPECT_FALSE(WriteMesh(P("x.stl"), SampleMesh()).ok());
+  EXPECT_FALSE(fs::exists(P("x.stl")));
+}
+
+PointCloud Grid(int w, int h, const std::function<float(int, int)>& z) {
+  PointCloud c;
+  c.width = w;
+  c.height = h;
+  const float f = 1000.f;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float d = z(x, y);
+      c.points.emplace_back((x - w / 2.f) / f * d, (y - h / 2.f) / f * d, d);
+    }
+  return c;
+}
+
+TEST(OrganizedMesh, FullGridAndNoFacesAcrossAStep) {
+  OrganizedMeshOptions o;
+  o.focal_px = 1000;
+  TriangleMesh m;
+  const PointCloud flat = Grid(40, 30, [](int, int) { return 500.f; });
+  ASSERT_TRUE(MeshOrganized(flat, o, &m).ok());
+  EXPECT_EQ(m.faces.size(), 2u * 39 * 29);
+  // Faces face the camera (normal towards -Z).
+  const auto& f = m.faces[0];
+  const auto& p = m.vertices.points;
+  EXPECT_LT((p[f[1]] - p[f[0]]).cross(p[f[2]] - p[f[0]]).z(), 0);
+
+  const PointCloud step = Grid(40, 30, [](int x, int) { return x < 20 ? 500.f : 480.f; });
+  ASSERT_TRUE(MeshOrganized(step, o, &m).ok());
+  EXPECT_EQ(m.faces.size(), 2u * 38 * 29);  // the column of cells spanning the step is cut
+  for (const auto& face : m.faces) {
+    const float z0 = m.vertices.points[face[0]].z();
+    for (int v : face) EXPECT_EQ(m.vertices.points[v].z(), z0);
+  }
+  PointCloud holes = flat;
+  holes.points[5 * 40 + 5] = Eigen::Vector3f::Constant(NAN);
+  ASSERT_TRUE(MeshOrganized(holes, o, &m).ok());
+  EXPECT_EQ(m.faces.size(), 2u * 39 * 29 - 4);  // each of the 4 cells around a missing vertex keeps one triangle
+}
+
+TEST(OutlierFilter, OrganizedAndPclRemoveInjectedOutliers) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n(0, 0.05f);
+  PointCloud c = Grid(120, 100, [&](int, int) { return 500.f + n(rng); });
+  const std::vector<size_t> bad = {1234, 5000, 9001};
+  for (size_t i : bad) c.points[i].z() += 25.f;
+  PointCloud organized = c;
+  size_t removed = 0;
+  ASSERT_TRUE(RemoveStatisticalOutliers({}, &organized, &removed).ok());
+  for (size_t i : bad) EXPECT_FALSE(PointCloud::IsValid(organized.points[i]));
+  EXPECT_LT(removed, 40u);  // the outliers plus a few of their neighbours, < 0.4 % of 12000
+  EXPECT_TRUE(organized.organized());
+
+  PointCloud loose = c.Compacted();  // unorganized: PCL's k-d tree path
+  ASSERT_TRUE(RemoveStatisticalOutliers({}, &loose, &removed).ok());
+  EXPECT_GE(removed, bad.size());
+  EXPECT_LT(removed, 40u);
+  for (const auto& p : loose.points) EXPECT_LT(p.z(), 510.f);
+  OutlierFilterOptions wrong;
+  wrong.neighbours = 0;
+  EXPECT_EQ(RemoveStatisticalOutliers(wrong, &loose).code(), base::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fringe::mesh

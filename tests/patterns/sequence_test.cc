@@ -1,0 +1,113 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/patterns/sequence.h"
+
+namespace fringe::patterns {
+namespace {
+
+TEST(PatternSequence, RendersTheDocumentedFringeFormula) {
+  auto s = PatternSequence::MultiFrequency(1024, 768, Direction::kVertical, {64, 1024}, 3);
+  ASSERT_EQ(s.FrameCount(), 6);
+  for (int k = 0; k < 3; ++k) {
+    const cv::Mat img = s.Render(k, 8);
+    ASSERT_EQ(img.type(), CV_8UC1);
+    for (int u : {0, 17, 500, 1023}) {
+      const double delta = 2 * M_PI * (k - 1) / 3.0;
+      const double expected = 255.0 * (0.5 + 0.5 * std::cos(2 * M_PI * u / 64.0 + delta));
+      EXPECT_NEAR(img.at<uint8_t>(300, u), expected, 0.5) << "k=" << k << " u=" << u;
+      EXPECT_EQ(img.at<uint8_t>(0, u), img.at<uint8_t>(767, u));  // vertical fringes
+    }
+  }
+  const cv::Mat img16 = s.Render(4, 16);
+  EXPECT_EQ(img16.type(), CV_16UC1);
+  EXPECT_NEAR(img16.at<uint16_t>(0, 256), 65535.0 * (0.5 + 0.5 * std::cos(2 * M_PI * 256 / 1024.0)), 0.5);
+}
+
+TEST(PatternSequence, HorizontalFringesVaryAlongRows) {
+  PatternSequence s;
+  s.AddPhaseShift(Direction::kHorizontal, 48, 4);
+  const cv::Mat img = s.Render(0);
+  EXPECT_EQ(img.at<uint8_t>(100, 0), img.at<uint8_t>(100, 1000));
+  EXPECT_NE(img.at<uint8_t>(100, 0), img.at<uint8_t>(112, 0));
+  EXPECT_NEAR(s.groups[0].Shift(0), -3 * M_PI / 4, 1e-12);
+}
+
+TEST(PatternSequence, GrayCodeWithInversesEncodesStripes) {
+  PatternSequence s;
+  s.AddGrayCodeForPitch(Direction::kVertical, 64);
+  const PatternGroup& g = s.groups[0];
+  EXPECT_EQ(g.bits, 5);  // 32 stripes of 32 px cover 1024 px
+  EXPECT_EQ(g.FrameCount(), 10);
+  for (int u : {0, 31, 32, 95, 511, 1023}) {
+    unsigned gray = 0;
+    for (int b = 0; b < g.bits; ++b) {
+      const cv::Mat pos = s.Render(2 * b), neg = s.Render(2 * b + 1);
+      EXPECT_EQ(pos.at<uint8_t>(0, u) + neg.at<uint8_t>(0, u), 255);
+      gray = (gray << 1) | (pos.at<uint8_t>(0, u) > 127 ? 1u : 0u);
+    }
+    unsigned bin = gray;
+    for (unsigned t = gray >> 1; t; t >>= 1) bin ^= t;
+    EXPECT_EQ(static_cast<int>(bin), u / 32) << "u=" << u;
+  }
+}
+
+TEST(PatternSequence, RgbPackedPutsStepsInChannels) {
+  PatternSequence s;
+  s.AddPhaseShift(Direction::kVertical, 32, 3);
+  s.groups[0].rgb_packed = true;
+  const cv::Mat rgb = s.RenderRgbPacked(0);
+  ASSERT_EQ(rgb.type(), CV_8UC3);
+  EXPECT_EQ(rgb.at<cv::Vec3b>(5, 9)[2], s.Render(0).at<uint8_t>(5, 9));  // R = I1
+  EXPECT_EQ(rgb.at<cv::Vec3b>(5, 9)[1], s.Render(1).at<uint8_t>(5, 9));  // G = I2
+  EXPECT_EQ(rgb.at<cv::Vec3b>(5, 9)[0], s.Render(2).at<uint8_t>(5, 9));  // B = I3
+}
+
+TEST(PatternSequence, JsonRoundTrip) {
+  auto s = PatternSequence::MultiFrequency(1024, 768, Direction::kVertical, {64, 1024}, 3);
+  s.AddGrayCodeForPitch(Direction::kHorizontal, 48);
+  s.groups[0].shifts_rad = {-2.0, 0.0, 2.0};
+  s.NameFiles("img_");
+  auto back = PatternSequence::FromJson(s.ToJson());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->ToJson(), s.ToJson());
+  EXPECT_EQ(back->groups[2].files.back(), "img_015.png");  // 6 fringe frames + 2 x 5 Gray bits
+}
+
+TEST(PatternSequence, JsonAcceptsPeriodsInsteadOfPitch) {
+  auto s = PatternSequence::FromJson(R"({"projector":{"width":1920,"height":1080},
+    "groups":[{"type":"phase_shift","direction":"vertical","periods":30,"steps":4,
+               "files":["a.png","b.png","c.png","d.png"]}]})");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_DOUBLE_EQ(s->groups[0].pitch_px, 64.0);
+}
+
+TEST(PatternSequence, JsonErrorsNameTheField) {
+  struct Case {
+    const char* json;
+    const char* expect;
+  } cases[] = {
+      {"{", "not valid JSON"},
+      {R"({"groups":[]})", "projector"},
+      {R"({"projector":{"width":10,"height":10},"groups":[{"type":"phase_shift","direction":"vertical","pitch_px":8}]})",
+       "groups[0].steps"},
+      {R"({"projector":{"width":10,"height":10},"groups":[{"type":"phase_shift","direction":"up","pitch_px":8,"steps":3}]})",
+       "groups[0].direction"},
+      {R"({"projector":{"width":10,"height":10},"groups":[{"type":"phase_shift","direction":"vertical","pitch_px":8,"steps":2}]})",
+       "groups[0].steps: must be >= 3"},
+      {R"({"projector":{"width":10,"height":10},"groups":[{"type":"phase_shift","direction":"vertical","pitch_px":8,"steps":3,"files":["a"]}]})",
+       "groups[0].files"},
+      {R"({"projector":{"width":10,"height":10},"groups":[{"type":"laser"}]})", "unknown type"},
+      {R"({"projector":{"width":"wide","height":10},"groups":[]})", "projector.width"},
+  };
+  for (const auto& c : cases) {
+    auto r = PatternSequence::FromJson(c.json);
+    ASSERT_FALSE(r.ok()) << c.json;
+    EXPECT_NE(r.status().message().find(c.expect), std::string::npos)
+        << c.json << " -> " << r.status().message();
+  }
+}
+
+}  // namespace
+}  // namespace fringe::patterns
