@@ -13,6 +13,10 @@ endif()
 
 function(fringe_set_options target)
   target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FRINGE_WARNINGS}>)
+  # No errno from sqrt and no FP traps: lets per-pixel loops with selects vectorise. The project
+  # never reads errno or FP exception flags. (Not -ffast-math: NaN marks invalid pixels and must
+  # keep IEEE semantics, and RoundNearest in decode/fast_math.h needs strict evaluation order.)
+  target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno -fno-trapping-math>)
   if(FRINGE_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   endif()

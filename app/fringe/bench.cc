@@ -1,5 +1,6 @@
 // `fringe bench`: medians of the project's kernels and OpenCV's equivalents on the same input,
-// in the same run. Inputs are rendered by the virtual rig (sphere scene, 1280x1024, σ = 1 DN).
+// in the same run. Inputs are rendered by the virtual rig (plane500 by default: the board fills the
+// 1280x1024 view, so every stage works on ~99% of the pixels; σ = 1 DN).
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -60,7 +61,7 @@ std::function<int()> SetupBench(CLI::App* app) {
   struct Args {
     bool json = false;
     int repeat = 21;
-    std::string preset = "sphere";
+    std::string preset = "plane500";
   };
   auto a = std::make_shared<Args>();
   app->add_option("--repeat", a->repeat, "timed runs per benchmark (median reported)")->check(CLI::Range(1, 1000));
@@ -146,6 +147,8 @@ std::function<int()> SetupBench(CLI::App* app) {
     } else {
       std::printf("peak RSS %.0f MB (%.0f MB after rendering the input); scan: %s\n", peak, rss_before,
                   r.BriefReport().c_str());
+      std::printf("last scan: decode %.1f ms, triangulate %.1f ms, filter %.1f ms, mesh %.1f ms\n",
+                  r.timings.decode_ms, r.timings.triangulate_ms, r.timings.filter_ms, r.timings.mesh_ms);
     }
     return 0;
   };

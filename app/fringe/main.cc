@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/base/memory.h"
 
 int main(int argc, char** argv) {
+  fringe::base::TuneAllocatorForLargeImages();
   try {
     return fringe::cli::RunCli(argc, argv);
   } catch (const std::exception& e) {

@@ -1,6 +1,7 @@
 #include "core/decode/decoder.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -22,22 +23,6 @@ struct GroupFrames {
   std::vector<cv::Mat> frames;
 };
 
-// Adds (mask &= criteria) for one phase-shift set.
-void UpdateMask(const PhaseMaps& m, float min_mod, float min_gamma, cv::Mat* mask) {
-  base::ParallelForRows(mask->rows, [&](int r0, int r1) {
-    for (int y = r0; y < r1; ++y) {
-      const float* b = m.bias.ptr<float>(y);
-      const float* md = m.modulation.ptr<float>(y);
-      const uint8_t* s = m.saturated.ptr<uint8_t>(y);
-      uint8_t* o = mask->ptr<uint8_t>(y);
-      for (int x = 0; x < mask->cols; ++x) {
-        const bool ok = md[x] >= min_mod && md[x] >= min_gamma * b[x] && s[x] == 0;
-        o[x] = ok ? o[x] : 0;
-      }
-    }
-  });
-}
-
 Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<GroupFrames>& sets,
                        const std::vector<GroupFrames>& grays, const DecodeOptions& opt,
                        float scale, DirectionMaps* out, cv::Mat* mask) {
@@ -49,23 +34,31 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
   const double min_mod = opt.min_modulation * scale;
   PhaseOptions popt;
   popt.saturation_level = opt.saturation_level;
-  std::vector<PhaseMaps> maps(sets.size());
+  popt.min_modulation = min_mod;
+  popt.min_gamma = opt.min_gamma;
+  // Buffers are reused from the previous decode into the same result (real-time loops).
+  std::vector<PhaseMaps>& maps = out->sets;
+  maps.resize(sets.size());
   for (size_t i = 0; i < sets.size(); ++i) {
     const PatternGroup& g = *sets[i].group;
     std::vector<double> shifts = g.shifts_rad.empty() ? UniformShifts(g.steps) : g.shifts_rad;
     FRINGE_RETURN_IF_ERROR(ComputeWrappedPhase(sets[i].frames, shifts, popt, &maps[i]));
-    UpdateMask(maps[i], static_cast<float>(min_mod), static_cast<float>(opt.min_gamma), mask);
+    cv::bitwise_and(*mask, maps[i].valid, *mask);
   }
   const PatternGroup& finest = *sets.back().group;
-  cv::Mat absolute;
+  cv::Mat& absolute = out->absolute;
   if (sets.front().group->pitch_px >= extent - 1e-9) {
     // Temporal: the coarsest set spans the projector in one period, so its phase is absolute.
-    absolute = maps.front().phase;
+    if (sets.size() == 1) {
+      maps.front().phase.copyTo(absolute);
+    }
+    cv::Mat previous = maps.front().phase;
     for (size_t i = 1; i < sets.size(); ++i) {
-      cv::Mat next;
-      UnwrapTemporal(absolute, sets[i - 1].group->pitch_px / sets[i].group->pitch_px,
+      cv::Mat next = i + 1 == sets.size() ? absolute : cv::Mat();
+      UnwrapTemporal(previous, sets[i - 1].group->pitch_px / sets[i].group->pitch_px,
                      maps[i].phase, opt.max_unwrap_residual, &next);
-      absolute = next;
+      if (i + 1 == sets.size()) absolute = next;
+      previous = next;
     }
   } else {
     const GroupFrames* gray = nullptr;
@@ -91,7 +84,6 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
   out->present = true;
   out->pitch_px = finest.pitch_px;
   out->wrapped = maps.back().phase;
-  out->absolute = absolute;
   out->modulation = maps.back().modulation;
   out->bias = maps.back().bias;
   PhaseToProjectorCoordinate(absolute, finest.pitch_px, extent, &out->coordinate);
@@ -115,8 +107,24 @@ bool DecodeOptions::Check(std::string* why) const {
   return true;
 }
 
+namespace {
+Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames,
+                  const DecodeOptions& opt, DecodeResult* result);
+}  // namespace
+
 Status DecodeSequence(const PatternSequence& seq, const std::vector<cv::Mat>& frames,
                       const DecodeOptions& opt, DecodeResult* result) {
+  Status s = DecodeInto(seq, frames, opt, result);
+  if (!s.ok()) {
+    result->vertical.present = result->horizontal.present = false;
+    result->valid_fraction = 0;
+  }
+  return s;
+}
+
+namespace {
+Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames,
+                  const DecodeOptions& opt, DecodeResult* result) {
   std::string why;
   if (!opt.Check(&why)) return Status::InvalidArgument("decode options: " + why);
   if (!seq.Check(&why)) return Status::BadInput("sequence: " + why);
@@ -176,9 +184,10 @@ Status DecodeSequence(const PatternSequence& seq, const std::vector<cv::Mat>& fr
   }
   if (phase_v.empty() && phase_h.empty()) return Status::BadInput("sequence has no phase-shift set");
 
-  *result = DecodeResult{};
+  result->vertical.present = result->horizontal.present = false;
   result->full_scale = depth == CV_16U ? 65535.0 : 255.0;
-  result->mask = cv::Mat(size, CV_8U, cv::Scalar(255));
+  result->mask.create(size, CV_8U);
+  result->mask.setTo(255);
   if (!phase_v.empty())
     FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kVertical, phase_v, grays, opt, scale,
                                            &result->vertical, &result->mask));
@@ -186,30 +195,37 @@ Status DecodeSequence(const PatternSequence& seq, const std::vector<cv::Mat>& fr
     FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kHorizontal, phase_h, grays, opt, scale,
                                            &result->horizontal, &result->mask));
   const DirectionMaps& main = result->vertical.present ? result->vertical : result->horizontal;
-  PhaseMaps pm;
-  pm.bias = main.bias;
-  pm.modulation = main.modulation;
-  result->texture = Texture(pm);
-  result->gamma = DataModulation(pm);
-  result->quality = cv::Mat(size, CV_32F);
-  // Final mask: every present coordinate must be finite.
-  long usable = 0;
-  for (int y = 0; y < size.height; ++y) {
-    uint8_t* m = result->mask.ptr<uint8_t>(y);
-    const float* g = result->gamma.ptr<float>(y);
-    float* q = result->quality.ptr<float>(y);
-    const float* u = result->vertical.present ? result->vertical.coordinate.ptr<float>(y) : nullptr;
-    const float* v = result->horizontal.present ? result->horizontal.coordinate.ptr<float>(y) : nullptr;
-    for (int x = 0; x < size.width; ++x) {
-      bool ok = m[x] != 0;
-      if (u && !std::isfinite(u[x])) ok = false;
-      if (v && !std::isfinite(v[x])) ok = false;
-      m[x] = ok ? 255 : 0;
-      q[x] = ok ? std::min(1.0f, g[x]) : 0.0f;
-      usable += ok;
+  result->texture.create(size, CV_32F);
+  result->gamma.create(size, CV_32F);
+  result->quality.create(size, CV_32F);
+  // One pass: texture I' + I'', γ, quality, and the final mask (every present coordinate finite).
+  std::atomic<long> usable{0};
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    long count = 0;
+    for (int y = r0; y < r1; ++y) {
+      uint8_t* m = result->mask.ptr<uint8_t>(y);
+      const float* b = main.bias.ptr<float>(y);
+      const float* md = main.modulation.ptr<float>(y);
+      float* t = result->texture.ptr<float>(y);
+      float* g = result->gamma.ptr<float>(y);
+      float* q = result->quality.ptr<float>(y);
+      const float* u = result->vertical.present ? result->vertical.coordinate.ptr<float>(y) : nullptr;
+      const float* v = result->horizontal.present ? result->horizontal.coordinate.ptr<float>(y) : nullptr;
+      for (int x = 0; x < size.width; ++x) {
+        bool ok = m[x] != 0;
+        if (u && !std::isfinite(u[x])) ok = false;
+        if (v && !std::isfinite(v[x])) ok = false;
+        const float gamma = b[x] > 0 ? md[x] / b[x] : 0.0f;
+        t[x] = b[x] + md[x];
+        g[x] = gamma;
+        m[x] = ok ? 255 : 0;
+        q[x] = ok ? std::min(1.0f, gamma) : 0.0f;
+        count += ok;
+      }
     }
-  }
-  result->valid_fraction = static_cast<double>(usable) / (static_cast<double>(size.area()));
+    usable += count;
+  });
+  result->valid_fraction = static_cast<double>(usable.load()) / static_cast<double>(size.area());
   if (result->valid_fraction < opt.min_valid_fraction) {
     char buf[160];
     std::snprintf(buf, sizeof(buf),
@@ -220,5 +236,7 @@ Status DecodeSequence(const PatternSequence& seq, const std::vector<cv::Mat>& fr
   }
   return Status::Ok();
 }
+
+}  // namespace
 
 }  // namespace fringe::decode

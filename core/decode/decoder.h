@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/base/status.h"
+#include "core/decode/phase.h"
 #include "core/patterns/sequence.h"
 
 namespace fringe::decode {
@@ -42,6 +43,7 @@ struct DirectionMaps {
   cv::Mat coordinate;    ///< CV_32F projector coordinate u^p or v^p in pixels (NaN invalid)
   cv::Mat modulation;    ///< CV_32F I'' of the finest set (DN)
   cv::Mat bias;          ///< CV_32F I' of the finest set (DN)
+  std::vector<PhaseMaps> sets;  ///< maps of every phase-shift set, coarse to fine
 };
 
 struct DecodeResult {
@@ -55,6 +57,8 @@ struct DecodeResult {
   double full_scale = 255;   ///< the captures' full-scale DN
 };
 
+/// Decoding again into the same `result` reuses its buffers (no reallocation at a fixed size);
+/// on failure `result` holds no usable maps.
 /// `frames` are the captures in sequence order (sequence.FrameCount() of them), single channel
 /// 8/16-bit (colour images are converted to grey; an rgb_packed set may give one colour image).
 /// Fails with kBadInput for wrong counts/sizes/types (naming the frame), kNoSignal with

@@ -11,9 +11,10 @@ namespace fringe::decode {
 /// tests/decode/phase_test.cc measures the error over the full circle.
 inline float FastAtan2Positive(float y, float x) {
   constexpr float kPi = 3.14159265358979f;
+  // Plain selects (not fmax/fmin, whose NaN rules block if-conversion) so the loop vectorises.
   const float ax = std::fabs(x), ay = std::fabs(y);
-  const float mx = std::fmax(ax, ay), mn = std::fmin(ax, ay);
-  const float a = mn / std::fmax(mx, 1e-30f);
+  const float mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
+  const float a = mn / (mx > 1e-30f ? mx : 1e-30f);
   const float s = a * a;
   float r = ((((( -0.0117212f * s + 0.05265332f) * s - 0.11643287f) * s + 0.19354346f) * s -
               0.33262347f) * s + 0.99997726f) * a;
@@ -21,6 +22,14 @@ inline float FastAtan2Positive(float y, float x) {
   r = x < 0.0f ? kPi - r : r;
   r = y < 0.0f ? 2.0f * kPi - r : r;
   return r >= 2.0f * kPi ? r - 2.0f * kPi : r;
+}
+
+/// Round to nearest (ties to even) for |x| < 2^22, NaN stays NaN. Adding and subtracting
+/// 1.5·2^23 forces the rounding in the FPU's default mode; unlike std::nearbyint this vectorises
+/// without SSE4.1. Needs IEEE evaluation order (no -ffast-math / -fassociative-math).
+inline float RoundNearest(float x) {
+  constexpr float kMagic = 12582912.0f;  // 1.5 * 2^23
+  return (x + kMagic) - kMagic;
 }
 
 }  // namespace fringe::decode

@@ -35,8 +35,12 @@ bool MakeCoefficients(const std::vector<double>& shifts, ShiftCoefficients* out)
   return true;
 }
 
+struct Thresholds {
+  float saturation, min_modulation, min_gamma;
+};
+
 template <typename T>
-void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, float sat_level,
+void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, const Thresholds& th,
                bool all_maps, int r0, int r1, PhaseMaps* out) {
   const int n = static_cast<int>(images.size());
   const int cols = images[0].cols;
@@ -46,8 +50,8 @@ void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, 
   float* __restrict sc = sb + cols;
   for (int r = r0; r < r1; ++r) {
     std::fill(acc.begin(), acc.end(), 0.0f);
-    uint8_t* __restrict sat = all_maps ? out->saturated.ptr<uint8_t>(r) : nullptr;
-    if (sat) std::fill(sat, sat + cols, uint8_t{0});
+    uint8_t* __restrict sat = all_maps ? out->valid.ptr<uint8_t>(r) : nullptr;
+    if (sat) std::fill(sat, sat + cols, uint8_t{0});  // first: 255 = saturated somewhere
     for (int k = 0; k < n; ++k) {
       const T* __restrict in = images[k].ptr<T>(r);
       const float m0 = co.m0[k], m1 = co.m1[k], m2 = co.m2[k];
@@ -58,7 +62,7 @@ void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, 
         sc[c] += m2 * v;
       }
       if (sat) {
-        for (int c = 0; c < cols; ++c) sat[c] |= static_cast<float>(in[c]) >= sat_level ? 255 : 0;
+        for (int c = 0; c < cols; ++c) sat[c] |= static_cast<float>(in[c]) >= th.saturation ? 255 : 0;
       }
     }
     float* __restrict phase = out->phase.ptr<float>(r);
@@ -66,9 +70,13 @@ void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, 
     if (all_maps) {
       float* __restrict bias = out->bias.ptr<float>(r);
       float* __restrict mod = out->modulation.ptr<float>(r);
+      const float min_mod = th.min_modulation, min_gamma = th.min_gamma;
       for (int c = 0; c < cols; ++c) {
+        const float m = std::sqrt(sb[c] * sb[c] + sc[c] * sc[c]);
         bias[c] = sa[c];
-        mod[c] = std::sqrt(sb[c] * sb[c] + sc[c] * sc[c]);
+        mod[c] = m;
+        const bool ok = sat[c] == 0 && m >= min_mod && m >= min_gamma * sa[c];
+        sat[c] = ok ? 255 : 0;  // now: 255 = valid
       }
     }
   }
@@ -79,6 +87,10 @@ void PhaseRows(const std::vector<cv::Mat>& images, const ShiftCoefficients& co, 
 bool PhaseOptions::Check(std::string* why) const {
   if (!std::isfinite(saturation_level)) {
     if (why) *why = "saturation_level: not finite";
+    return false;
+  }
+  if (!(min_modulation >= 0) || !(min_gamma >= 0)) {
+    if (why) *why = "min_modulation/min_gamma: must be >= 0";
     return false;
   }
   return true;
@@ -119,20 +131,23 @@ Status ComputeWrappedPhase(const std::vector<cv::Mat>& images, const std::vector
   if (!MakeCoefficients(shifts, &co))
     return Status::InvalidArgument("phase shifting: the shifts do not determine the phase");
 
-  float sat = static_cast<float>(options.saturation_level);
-  if (!(sat > 0)) sat = depth == CV_8U ? 255.f : depth == CV_16U ? 65535.f : INFINITY;
+  Thresholds th;
+  th.saturation = static_cast<float>(options.saturation_level);
+  if (!(th.saturation > 0)) th.saturation = depth == CV_8U ? 255.f : depth == CV_16U ? 65535.f : INFINITY;
+  th.min_modulation = static_cast<float>(options.min_modulation);
+  th.min_gamma = static_cast<float>(options.min_gamma);
 
   out->phase.create(first.size(), CV_32F);
   if (options.all_maps) {
     out->bias.create(first.size(), CV_32F);
     out->modulation.create(first.size(), CV_32F);
-    out->saturated.create(first.size(), CV_8U);
+    out->valid.create(first.size(), CV_8U);
   }
   base::ParallelForRows(first.rows, [&](int r0, int r1) {
     switch (depth) {
-      case CV_8U: PhaseRows<uint8_t>(images, co, sat, options.all_maps, r0, r1, out); break;
-      case CV_16U: PhaseRows<uint16_t>(images, co, sat, options.all_maps, r0, r1, out); break;
-      default: PhaseRows<float>(images, co, sat, options.all_maps, r0, r1, out); break;
+      case CV_8U: PhaseRows<uint8_t>(images, co, th, options.all_maps, r0, r1, out); break;
+      case CV_16U: PhaseRows<uint16_t>(images, co, th, options.all_maps, r0, r1, out); break;
+      default: PhaseRows<float>(images, co, th, options.all_maps, r0, r1, out); break;
     }
   });
   return Status::Ok();

@@ -25,14 +25,17 @@ struct PhaseMaps {
   cv::Mat phase;       ///< CV_32F wrapped phase in [0, 2π)
   cv::Mat bias;        ///< CV_32F I' in camera DN
   cv::Mat modulation;  ///< CV_32F I'' in camera DN
-  cv::Mat saturated;   ///< CV_8U 255 where any input frame reached the saturation level
+  cv::Mat valid;       ///< CV_8U 255 where no frame saturated and I'' passes the thresholds
 };
 
 struct PhaseOptions {
   /// DN at or above which a pixel counts as saturated; ≤ 0 means the type's maximum
   /// (255 for CV_8U, 65535 for CV_16U; float inputs are never saturated).
   double saturation_level = 0;
-  /// Compute bias/modulation/saturation too (phase alone is ~30% faster).
+  /// Validity thresholds for `valid`: I'' ≥ min_modulation (DN) and I''/I' ≥ min_gamma.
+  double min_modulation = 0;
+  double min_gamma = 0;
+  /// Compute bias/modulation/valid too (phase alone is faster).
   bool all_maps = true;
   bool Check(std::string* why) const;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/base/parallel.h"
+#include "core/decode/fast_math.h"
 
 namespace fringe::decode {
 
@@ -23,7 +24,7 @@ void UnwrapTemporal(const cv::Mat& coarse, double ratio, const cv::Mat& fine, do
       float* __restrict po = out->ptr<float>(y);
       for (int x = 0; x < fine.cols; ++x) {
         const float predicted = pc[x] * r;
-        const float order = std::nearbyint((predicted - pf[x]) * kInvTwoPi);
+        const float order = RoundNearest((predicted - pf[x]) * kInvTwoPi);
         const float phi = pf[x] + kTwoPi * order;
         // NaN inputs fail the comparison and stay NaN.
         po[x] = std::fabs(phi - predicted) <= limit ? phi : NAN;
@@ -88,7 +89,7 @@ void UnwrapWithGrayCode(const cv::Mat& wrapped, const cv::Mat& stripe, cv::Mat* 
       float* po = absolute->ptr<float>(y);
       for (int x = 0; x < wrapped.cols; ++x) {
         const float coarse = kPi * (static_cast<float>(ps[x]) + 0.5f);
-        const float phi = pw[x] + kTwoPi * std::nearbyint((coarse - pw[x]) * kInvTwoPi);
+        const float phi = pw[x] + kTwoPi * RoundNearest((coarse - pw[x]) * kInvTwoPi);
         po[x] = ps[x] >= 0 ? phi : NAN;
       }
     }

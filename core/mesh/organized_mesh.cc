@@ -1,6 +1,12 @@
 #include "core/mesh/organized_mesh.h"
 
+#include "core/base/parallel.h"
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 
 namespace fringe::mesh {
 
@@ -33,48 +39,102 @@ Status MeshOrganized(const PointCloud& cloud, const OrganizedMeshOptions& opt,
     const float limit = std::min(abs_limit, factor * std::min(p[a].z(), p[b].z()));
     return (p[a] - p[b]).squaredNorm() <= limit * limit;
   };
-  std::vector<std::array<int, 3>> faces;
-  faces.reserve(static_cast<size_t>(2) * w * h);
-  for (int y = 0; y + 1 < h; ++y) {
-    for (int x = 0; x + 1 < w; ++x) {
-      // a b
-      // c d      (image: x right, y down; seen from the camera, a->c->b is counter-clockwise)
-      const int a = y * w + x, b = a + 1, c = a + w, d = c + 1;
-      const bool ab = ok(a, b), ac = ok(a, c), bd = ok(b, d), cd = ok(c, d);
-      const bool ad = ok(a, d), bc = ok(b, c);
-      const bool prefer_ad = ad && (!bc || (p[a] - p[d]).squaredNorm() <= (p[b] - p[c]).squaredNorm());
-      if (prefer_ad) {
-        if (ab && bd) faces.push_back({a, d, b});
-        if (ac && cd) faces.push_back({a, c, d});
-      } else if (bc) {
-        if (ab && ac) faces.push_back({a, c, b});
-        if (bd && cd) faces.push_back({b, c, d});
+  // Rows in parallel into per-block lists, concatenated in row order (deterministic output).
+  constexpr int kRowsPerBlock = 16;
+  const int blocks = std::max(0, (h - 1 + kRowsPerBlock - 1) / kRowsPerBlock);
+  std::vector<std::vector<std::array<int, 3>>> block_faces(blocks);
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int blk = range.start; blk < range.end; ++blk) {
+      auto& faces = block_faces[blk];
+      faces.reserve(static_cast<size_t>(2) * w * kRowsPerBlock);
+      const int y1 = std::min(h - 1, (blk + 1) * kRowsPerBlock);
+      for (int y = blk * kRowsPerBlock; y < y1; ++y) {
+        for (int x = 0; x + 1 < w; ++x) {
+          // a b
+          // c d      (image: x right, y down; seen from the camera, a->c->b is counter-clockwise)
+          const int a = y * w + x, b = a + 1, c = a + w, d = c + 1;
+          if (!PointCloud::IsValid(p[a]) + !PointCloud::IsValid(p[b]) + !PointCloud::IsValid(p[c]) +
+                  !PointCloud::IsValid(p[d]) > 1)
+            continue;  // fewer than 3 corners: no face
+          const bool ab = ok(a, b), ac = ok(a, c), bd = ok(b, d), cd = ok(c, d);
+          const bool ad = ok(a, d), bc = ok(b, c);
+          const bool prefer_ad =
+              ad && (!bc || (p[a] - p[d]).squaredNorm() <= (p[b] - p[c]).squaredNorm());
+          if (prefer_ad) {
+            if (ab && bd) faces.push_back({a, d, b});
+            if (ac && cd) faces.push_back({a, c, d});
+          } else if (bc) {
+            if (ab && ac) faces.push_back({a, c, b});
+            if (bd && cd) faces.push_back({b, c, d});
+          }
+        }
       }
     }
-  }
-  mesh->faces = std::move(faces);
+  });
+  size_t total = 0;
+  std::vector<size_t> face_offset(blocks + 1, 0);
+  for (int b = 0; b < blocks; ++b) face_offset[b + 1] = face_offset[b] + block_faces[b].size();
+  total = face_offset[blocks];
+  mesh->faces.resize(total);  // reuses the capacity of the previous scan
   if (!opt.drop_unused_vertices) {
+    cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+      for (int b = range.start; b < range.end; ++b)
+        std::copy(block_faces[b].begin(), block_faces[b].end(), mesh->faces.begin() + face_offset[b]);
+    });
     mesh->vertices = cloud;
     return Status::Ok();
   }
-  std::vector<int> remap(p.size(), -1);
-  for (const auto& f : mesh->faces)
-    for (int v : f) remap[v] = 0;
+  // Compaction, all in parallel: mark used vertices (relaxed atomic bytes: neighbouring blocks
+  // share a row), count per row, prefix-sum the rows, then renumber and copy.
+  std::unique_ptr<std::atomic<uint8_t>[]> used(new std::atomic<uint8_t>[p.size()]);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (size_t i = static_cast<size_t>(r0) * w; i < static_cast<size_t>(r1) * w; ++i)
+      used[i].store(0, std::memory_order_relaxed);
+  });
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int b = range.start; b < range.end; ++b)
+      for (const auto& f : block_faces[b])
+        for (int v : f) used[v].store(1, std::memory_order_relaxed);
+  });
+  std::vector<int> row_start(h + 1, 0);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      int n = 0;
+      for (size_t i = static_cast<size_t>(y) * w; i < static_cast<size_t>(y + 1) * w; ++i)
+        n += used[i].load(std::memory_order_relaxed);
+      row_start[y + 1] = n;
+    }
+  });
+  for (int y = 0; y < h; ++y) row_start[y + 1] += row_start[y];
+  const int next = row_start[h];
   PointCloud& out = mesh->vertices;
-  out = PointCloud{};
-  int next = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    if (remap[i] < 0) continue;
-    remap[i] = next++;
-    out.points.push_back(p[i]);
-    if (!cloud.normals.empty()) out.normals.push_back(cloud.normals[i]);
-    if (!cloud.colors.empty()) out.colors.push_back(cloud.colors[i]);
-    if (!cloud.quality.empty()) out.quality.push_back(cloud.quality[i]);
-  }
+  out.points.resize(next);
+  out.normals.resize(cloud.normals.empty() ? 0 : next);
+  out.colors.resize(cloud.colors.empty() ? 0 : next);
+  out.quality.resize(cloud.quality.empty() ? 0 : next);
+  std::vector<int> remap(p.size());
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      int k = row_start[y];
+      for (size_t i = static_cast<size_t>(y) * w; i < static_cast<size_t>(y + 1) * w; ++i) {
+        if (!used[i].load(std::memory_order_relaxed)) continue;
+        remap[i] = k;
+        out.points[k] = p[i];
+        if (!out.normals.empty()) out.normals[k] = cloud.normals[i];
+        if (!out.colors.empty()) out.colors[k] = cloud.colors[i];
+        if (!out.quality.empty()) out.quality[k] = cloud.quality[i];
+        ++k;
+      }
+    }
+  });
   out.width = next;
   out.height = 1;
-  for (auto& f : mesh->faces)
-    for (int& v : f) v = remap[v];
+  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& range) {
+    for (int b = range.start; b < range.end; ++b) {
+      auto dst = mesh->faces.begin() + face_offset[b];
+      for (const auto& f : block_faces[b]) *dst++ = {remap[f[0]], remap[f[1]], remap[f[2]]};
+    }
+  });
   return Status::Ok();
 }
 

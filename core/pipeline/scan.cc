@@ -41,16 +41,14 @@ std::string ScanResult::BriefReport() const {
   return buf;
 }
 
-Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
-                       const geometry::RigCalibration& rig, const ScanOptions& opt,
-                       base::JobContext* job, ScanResult* out,
-                       std::shared_ptr<const reconstruct::Triangulator> tri) {
-  std::string why;
-  if (!opt.Check(&why)) return Status::InvalidArgument("scan options: " + why);
+namespace {
+
+Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
+                   const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
+                   ScanResult* r, std::shared_ptr<const reconstruct::Triangulator> tri) {
   const auto t0 = Clock::now();
-  ScanResult r;
   if (job && !job->BeginStage("decode", 1)) return Status::Cancelled();
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &r.decoded));
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &r->decoded));
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
   if (!tri) {
@@ -58,29 +56,52 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     if (!created.ok()) return created.status();
     tri = *created;
   }
-  FRINGE_RETURN_IF_ERROR(tri->Triangulate(r.decoded, &r.cloud, &r.depth));
+  FRINGE_RETURN_IF_ERROR(tri->Triangulate(r->decoded, &r->cloud, &r->depth));
   const auto t2 = Clock::now();
+  r->outliers_removed = 0;
   if (opt.filter_outliers) {
     if (job && !job->BeginStage("filter", 1)) return Status::Cancelled();
-    FRINGE_RETURN_IF_ERROR(mesh::RemoveStatisticalOutliers(opt.outliers, &r.cloud, &r.outliers_removed));
+    FRINGE_RETURN_IF_ERROR(mesh::RemoveStatisticalOutliers(opt.outliers, &r->cloud, &r->outliers_removed));
   }
   const auto t3 = Clock::now();
-  r.points = r.cloud.CountValid();
-  if (opt.make_mesh) {
+  r->points = r->cloud.CountValid();
+  if (!opt.make_mesh) {  // clear, keeping capacity for the next scan
+    r->mesh.faces.clear();
+    r->mesh.vertices.points.clear();
+    r->mesh.vertices.normals.clear();
+    r->mesh.vertices.colors.clear();
+    r->mesh.vertices.quality.clear();
+  } else {
     if (job && !job->BeginStage("mesh", 1)) return Status::Cancelled();
     mesh::OrganizedMeshOptions m = opt.meshing;
     if (!(m.focal_px > 0)) m.focal_px = 0.5 * (rig.camera.fx + rig.camera.fy);
-    FRINGE_RETURN_IF_ERROR(mesh::MeshOrganized(r.cloud, m, &r.mesh));
+    FRINGE_RETURN_IF_ERROR(mesh::MeshOrganized(r->cloud, m, &r->mesh));
   }
   const auto t4 = Clock::now();
   if (job && !job->Step()) return Status::Cancelled();
-  r.timings.decode_ms = Ms(t0, t1);
-  r.timings.triangulate_ms = Ms(t1, t2);
-  r.timings.filter_ms = Ms(t2, t3);
-  r.timings.mesh_ms = Ms(t3, t4);
-  r.timings.total_ms = Ms(t0, t4);
-  r.captures = frames;
-  *out = std::move(r);
+  r->timings = ScanTimings{};
+  r->timings.decode_ms = Ms(t0, t1);
+  r->timings.triangulate_ms = Ms(t1, t2);
+  r->timings.filter_ms = Ms(t2, t3);
+  r->timings.mesh_ms = Ms(t3, t4);
+  r->timings.total_ms = Ms(t0, t4);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
+                       const geometry::RigCalibration& rig, const ScanOptions& opt,
+                       base::JobContext* job, ScanResult* out,
+                       std::shared_ptr<const reconstruct::Triangulator> tri) {
+  std::string why;
+  Status s = opt.Check(&why) ? ProcessInto(frames, seq, rig, opt, job, out, std::move(tri))
+                             : Status::InvalidArgument("scan options: " + why);
+  if (!s.ok()) {
+    *out = ScanResult{};  // never a partial result
+    return s;
+  }
+  out->captures = frames;
   return Status::Ok();
 }
 
@@ -88,6 +109,7 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
                const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
                ScanResult* out) {
   if (!dev.camera || !dev.projector) return Status::InvalidArgument("scan: no camera or projector");
+  *out = ScanResult{};
   const auto t0 = Clock::now();
   std::vector<cv::Mat> frames;
   const int n = seq.FrameCount();
@@ -101,12 +123,10 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
       return Status::Cancelled();
   }
   const double capture_ms = Ms(t0, Clock::now());
-  ScanResult r;
-  FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, &r));
-  r.timings.capture_ms = capture_ms;
-  r.timings.total_ms += capture_ms;
-  FRINGE_LOG(kInfo) << "scan: " << r.BriefReport();
-  *out = std::move(r);
+  FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
+  out->timings.capture_ms = capture_ms;
+  out->timings.total_ms += capture_ms;
+  FRINGE_LOG(kInfo) << "scan: " << out->BriefReport();
   return Status::Ok();
 }
 

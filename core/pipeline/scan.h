@@ -47,13 +47,15 @@ struct ScanResult {
 };
 
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
-/// status (kCancelled when the job is stopped; no partial result is kept in `result` then).
+/// status (kCancelled when the job is stopped); on any failure `result` is left empty, never
+/// partial.
 base::Status RunScan(devices::DeviceSet& devices, const patterns::PatternSequence& sequence,
                      const geometry::RigCalibration& rig, const ScanOptions& options,
                      base::JobContext* job, ScanResult* result);
 
 /// Decode + triangulate + filter + mesh of captures already in memory. A triangulator created for
-/// the same rig and options may be passed to skip the per-pixel ray set-up (real-time use).
+/// the same rig and options may be passed to skip the per-pixel ray set-up, and processing into
+/// the same `result` again reuses its buffers (real-time use). On failure `result` is emptied.
 base::Status ProcessCaptures(const std::vector<cv::Mat>& frames,
                              const patterns::PatternSequence& sequence,
                              const geometry::RigCalibration& rig, const ScanOptions& options,

@@ -155,7 +155,9 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
 
 void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud) {
   const int w = cloud->width, h = cloud->height;
-  cloud->normals.assign(cloud->points.size(), Eigen::Vector3f::Zero());
+  cloud->normals.resize(cloud->points.size());
+  // Border rows/columns and skipped points keep a zero normal.
+  std::fill(cloud->normals.begin(), cloud->normals.end(), Eigen::Vector3f::Zero());
   const float gap = static_cast<float>(max_gap / focal_px);
   base::ParallelForRows(h, [&](int r0, int r1) {
     for (int y = std::max(r0, 1); y < std::min(r1, h - 1); ++y) {
@@ -167,12 +169,10 @@ void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud)
         const Eigen::Vector3f& r = cloud->points[i + 1];
         const Eigen::Vector3f& u = cloud->points[i - w];
         const Eigen::Vector3f& d = cloud->points[i + w];
-        const float limit = gap * c.z();
-        if (!PointCloud::IsValid(l) || !PointCloud::IsValid(r) || !PointCloud::IsValid(u) ||
-            !PointCloud::IsValid(d))
-          continue;
-        if ((l - c).norm() > limit || (r - c).norm() > limit || (u - c).norm() > limit ||
-            (d - c).norm() > limit)
+        const float limit2 = (gap * c.z()) * (gap * c.z());
+        // NaN neighbours fail these comparisons too.
+        if (!((l - c).squaredNorm() <= limit2 && (r - c).squaredNorm() <= limit2 &&
+              (u - c).squaredNorm() <= limit2 && (d - c).squaredNorm() <= limit2))
           continue;
         Eigen::Vector3f n = (r - l).cross(d - u);
         const float len = n.norm();

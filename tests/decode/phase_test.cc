@@ -153,8 +153,14 @@ TEST(WrappedPhase, SaturationIsFlagged) {
   s.images[1].at<uint8_t>(4, 4) = 255;
   PhaseMaps m;
   ASSERT_TRUE(ComputeWrappedPhase(s.images, shifts, {}, &m).ok());
-  EXPECT_EQ(m.saturated.at<uint8_t>(4, 4), 255);
-  EXPECT_EQ(m.saturated.at<uint8_t>(4, 5), 0);
+  EXPECT_EQ(m.valid.at<uint8_t>(4, 4), 0);
+  EXPECT_EQ(m.valid.at<uint8_t>(4, 5), 255);
+  // Thresholds: I'' ≥ 45 DN keeps only the rows where b = 40 + 0.1 y ≥ 45.
+  PhaseOptions strict;
+  strict.min_modulation = 45;
+  ASSERT_TRUE(ComputeWrappedPhase(s.images, shifts, strict, &m).ok());
+  EXPECT_EQ(m.valid.at<uint8_t>(20, 5), 0);
+  EXPECT_EQ(m.valid.at<uint8_t>(60, 5), 255);
 }
 
 TEST(WrappedPhase, BadInputIsReported) {

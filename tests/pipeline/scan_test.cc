@@ -116,11 +116,19 @@ TEST(Scan, CancelMidwayLeavesNoPartialResult) {
     return true;
   });
   ScanResult r;
-  r.points = 12345;  // sentinel: must survive untouched
+  r.points = 12345;  // a previous result in the same object must not survive half-updated
   base::Status s = RunScan(dev, sc->sequence, sc->rig, {}, &job, &r);
   EXPECT_EQ(s.code(), base::StatusCode::kCancelled);
-  EXPECT_EQ(r.points, 12345u);
+  EXPECT_EQ(r.points, 0u);
   EXPECT_TRUE(r.cloud.points.empty());
+  EXPECT_TRUE(r.captures.empty());
+  EXPECT_TRUE(r.mesh.faces.empty());
+  // Cancelling during processing (after all captures) also leaves nothing behind.
+  base::JobContext late([&](const base::Progress& p) { return p.stage != "mesh"; });
+  s = RunScan(dev, sc->sequence, sc->rig, {}, &late, &r);
+  EXPECT_EQ(s.code(), base::StatusCode::kCancelled);
+  EXPECT_TRUE(r.cloud.points.empty());
+  EXPECT_TRUE(r.mesh.faces.empty());
 }
 
 TEST(Scan, ProgressIsMonotoneAndReachesTheEnd) {
