@@ -65,6 +65,25 @@ base::StatusOr<std::shared_ptr<const Triangulator>> Triangulator::Create(
   rt.leftCols<3>() = rig.projector_from_camera.rotation;
   rt.col(3) = rig.projector_from_camera.translation;
   t->projection_ = rig.projector.K() * rt;
+  const cv::Size size = t->rays_.size();
+  t->row1_dot_.create(size, CV_32F);
+  t->row2_dot_.create(size, CV_32F);
+  t->row3_dot_.create(size, CV_32F);
+  const Eigen::Matrix<double, 3, 4>& p = t->projection_;
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const cv::Vec2f* ray = t->rays_.ptr<cv::Vec2f>(y);
+      float* d1 = t->row1_dot_.ptr<float>(y);
+      float* d2 = t->row2_dot_.ptr<float>(y);
+      float* d3 = t->row3_dot_.ptr<float>(y);
+      for (int x = 0; x < size.width; ++x) {
+        const double dx = ray[x][0], dy = ray[x][1];
+        d1[x] = static_cast<float>(p(0, 0) * dx + p(0, 1) * dy + p(0, 2));
+        d2[x] = static_cast<float>(p(1, 0) * dx + p(1, 1) * dy + p(1, 2));
+        d3[x] = static_cast<float>(p(2, 0) * dx + p(2, 1) * dy + p(2, 2));
+      }
+    }
+  });
   return std::shared_ptr<const Triangulator>(t);
 }
 
@@ -88,16 +107,17 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
   cloud->width = size.width;
   cloud->height = size.height;
   const size_t n = static_cast<size_t>(size.area());
-  cloud->points.assign(n, Eigen::Vector3f::Constant(NAN));
-  cloud->quality.assign(n, 0.0f);
-  cloud->colors.assign(n, {0, 0, 0});
+  // Sized here, written in full by the parallel rows below (no serial clearing pass).
+  cloud->points.resize(n);
+  cloud->quality.resize(n);
+  cloud->colors.resize(n);
   cloud->normals.clear();
   if (depth) depth->create(size, CV_32F);
 
   const Eigen::Matrix<double, 3, 4>& p = projection_;
   const int row_sel = use_u ? 0 : 1;
-  const float e1x = p(row_sel, 0), e1y = p(row_sel, 1), e1z = p(row_sel, 2), f1 = p(row_sel, 3);
-  const float e3x = p(2, 0), e3y = p(2, 1), e3z = p(2, 2), f3 = p(2, 3);
+  const float f1 = static_cast<float>(p(row_sel, 3)), f3 = static_cast<float>(p(2, 3));
+  const cv::Mat& row_dot = use_u ? row1_dot_ : row2_dot_;
   const Eigen::Matrix3d& rp = rig_.projector_from_camera.rotation;
   const Eigen::Vector3d& tp = rig_.projector_from_camera.translation;
   const float zmin = static_cast<float>(options_.min_depth_mm);
@@ -106,44 +126,51 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
   const bool eight = options_.method == Method::kEightImage;
 
   base::ParallelForRows(size.height, [&](int r0, int r1) {
+    std::vector<float> zbuf(size.width);
     for (int y = r0; y < r1; ++y) {
       const cv::Vec2f* ray = rays_.ptr<cv::Vec2f>(y);
-      const uint8_t* mask = dec.mask.ptr<uint8_t>(y);
-      const float* coord = (use_u ? dec.vertical.coordinate : dec.horizontal.coordinate).ptr<float>(y);
-      const float* vcoord = eight ? dec.horizontal.coordinate.ptr<float>(y) : nullptr;
+      const uint8_t* __restrict mask = dec.mask.ptr<uint8_t>(y);
+      const float* __restrict coord =
+          (use_u ? dec.vertical.coordinate : dec.horizontal.coordinate).ptr<float>(y);
       const float* tex = dec.texture.ptr<float>(y);
       const float* q = dec.quality.ptr<float>(y);
-      float* zrow = depth ? depth->ptr<float>(y) : nullptr;
-      Eigen::Vector3f* pts = cloud->points.data() + static_cast<size_t>(y) * size.width;
-      for (int x = 0; x < size.width; ++x) {
-        float z = NAN;
-        const float dx = ray[x][0], dy = ray[x][1];
-        if (mask[x]) {
-          if (!eight) {
-            const float u = coord[x];
-            const float a = e1x * dx + e1y * dy + e1z;
-            const float b = e3x * dx + e3y * dy + e3z;
-            z = (f1 - u * f3) / (u * b - a);
-          } else {
-            Eigen::Vector2d xp;
-            const Eigen::Vector2d uv(coord[x], vcoord[x]);
-            if (rig_.projector.PixelToNormalized(uv, &xp)) {
-              const Eigen::Vector3d d(dx, dy, 1.0);
-              const double den = xp.x() * rp.row(2).dot(d) - rp.row(0).dot(d);
-              z = static_cast<float>((tp.x() - xp.x() * tp.z()) / den);
-            }
+      float* __restrict z = zbuf.data();
+      if (!eight) {
+        // Vectorised: depth for every pixel, NaN where masked or out of range.
+        const float* __restrict a = row_dot.ptr<float>(y);
+        const float* __restrict b = row3_dot_.ptr<float>(y);
+        for (int x = 0; x < size.width; ++x) {
+          const float u = coord[x];
+          const float zz = (f1 - u * f3) / (u * b[x] - a[x]);
+          z[x] = (mask[x] != 0 && zz >= zmin && zz <= zmax) ? zz : NAN;
+        }
+      } else {
+        const float* vcoord = dec.horizontal.coordinate.ptr<float>(y);
+        for (int x = 0; x < size.width; ++x) {
+          float zz = NAN;
+          Eigen::Vector2d xp;
+          if (mask[x] && rig_.projector.PixelToNormalized(Eigen::Vector2d(coord[x], vcoord[x]), &xp)) {
+            const Eigen::Vector3d d(ray[x][0], ray[x][1], 1.0);
+            const double den = xp.x() * rp.row(2).dot(d) - rp.row(0).dot(d);
+            zz = static_cast<float>((tp.x() - xp.x() * tp.z()) / den);
           }
-          if (!(z >= zmin && z <= zmax)) z = NAN;
+          z[x] = (zz >= zmin && zz <= zmax) ? zz : NAN;
         }
-        if (zrow) zrow[x] = z;
-        if (std::isfinite(z)) {
-          const size_t i = static_cast<size_t>(y) * size.width + x;
-          pts[x] = Eigen::Vector3f(z * dx, z * dy, z);
-          const float t = std::clamp(tex[x] * tex_scale, 0.0f, 255.0f);
-          const uint8_t g = static_cast<uint8_t>(t + 0.5f);
-          cloud->colors[i] = {g, g, g};
-          cloud->quality[i] = q[x];
+      }
+      if (depth) std::copy(z, z + size.width, depth->ptr<float>(y));
+      const size_t base = static_cast<size_t>(y) * size.width;
+      Eigen::Vector3f* pts = cloud->points.data() + base;
+      for (int x = 0; x < size.width; ++x) {
+        if (!(z[x] == z[x])) {  // NaN: an invalid point
+          pts[x] = Eigen::Vector3f::Constant(NAN);
+          cloud->colors[base + x] = {0, 0, 0};
+          cloud->quality[base + x] = 0.0f;
+          continue;
         }
+        pts[x] = Eigen::Vector3f(z[x] * ray[x][0], z[x] * ray[x][1], z[x]);
+        const uint8_t g = static_cast<uint8_t>(std::clamp(tex[x] * tex_scale, 0.0f, 255.0f) + 0.5f);
+        cloud->colors[base + x] = {g, g, g};
+        cloud->quality[base + x] = q[x];
       }
     }
   });
@@ -156,10 +183,11 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
 void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud) {
   const int w = cloud->width, h = cloud->height;
   cloud->normals.resize(cloud->points.size());
-  // Border rows/columns and skipped points keep a zero normal.
-  std::fill(cloud->normals.begin(), cloud->normals.end(), Eigen::Vector3f::Zero());
   const float gap = static_cast<float>(max_gap / focal_px);
   base::ParallelForRows(h, [&](int r0, int r1) {
+    // Border rows/columns and skipped points keep a zero normal.
+    std::fill(cloud->normals.begin() + static_cast<size_t>(r0) * w,
+              cloud->normals.begin() + static_cast<size_t>(r1) * w, Eigen::Vector3f::Zero());
     for (int y = std::max(r0, 1); y < std::min(r1, h - 1); ++y) {
       for (int x = 1; x < w - 1; ++x) {
         const size_t i = static_cast<size_t>(y) * w + x;

@@ -64,6 +64,9 @@ class Triangulator {
   TriangulationOptions options_;
   cv::Mat rays_;  ///< CV_32FC2 normalized ray (x, y) per pixel (undistorted, or linear)
   Eigen::Matrix<double, 3, 4> projection_;  ///< K_p [R | t]
+  /// Per pixel, the projector rows applied to the ray (x, y, 1): E_1·d, E_2·d and E_3·d, so the
+  /// per-scan solve is Z = (F_i − u F_3)/(u E_3·d − E_i·d): two multiply-adds and a division.
+  cv::Mat row1_dot_, row2_dot_, row3_dot_;
 };
 
 /// Normals of an organized cloud from central differences, oriented towards the origin.
