@@ -20,3 +20,9 @@ fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;s
 add_test(NAME core_layering
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/core_layering_test.cmake)
 set_tests_properties(core_layering PROPERTIES LABELS unit)
+
+# The installed core is usable from another project (packaging/consumer).
+add_test(NAME packaging_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging_consumer_test.cmake)
+set_tests_properties(packaging_consumer PROPERTIES LABELS "packaging;slow" TIMEOUT 600)

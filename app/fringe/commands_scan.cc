@@ -1,3 +1,5 @@
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <iostream>
 
@@ -104,8 +106,11 @@ std::function<int()> SetupScan(CLI::App* app) {
                                 "scan_" + std::to_string(project.scans.size() + 1));
       if (!s.ok()) return Fail(s);
     }
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double peak_rss_mb = usage.ru_maxrss / 1024.0;
     if (a->json) {
-      PrintJson({{"points", r.points}, {"faces", r.mesh.faces.size()},
+      PrintJson({{"points", r.points}, {"faces", r.mesh.faces.size()}, {"peak_rss_mb", peak_rss_mb},
                  {"valid_fraction", r.decoded.valid_fraction}, {"out", a->out},
                  {"capture_ms", r.timings.capture_ms},
                  {"process_ms", r.timings.total_ms - r.timings.capture_ms}});

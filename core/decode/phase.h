@@ -4,9 +4,12 @@
 //
 // For I_k = I' + I''·cos(φ + δ_k):
 //   uniform δ_k (N ≥ 3):   φ = atan2(−Σ I_k sin δ_k, Σ I_k cos δ_k),  I'' = (2/N)·|Σ I_k e^{iδ_k}|
-//   three-step α = 2π/3:   φ = atan2(√3 (I1 − I3), 2 I2 − I1 − I3)      (closed form, fast path)
+//   three-step α = 2π/3:   φ = atan2(√3 (I1 − I3), 2 I2 − I1 − I3)      (the source's closed form)
 //   three-step, general α: φ = atan{[(1 − cos α)/sin α] (I1 − I3)/(2I2 − I1 − I3)}
 //   non-uniform δ_k:       least squares for (I', I'' cos φ, I'' sin φ)
+// One kernel computes all of them: the per-pixel least-squares solution with the 3×N
+// pseudo-inverse precomputed, which reduces exactly to each closed form above (tests check that)
+// at the cost of the closed form itself (three multiply-adds per frame and pixel).
 // γ = I''/I'; texture without fringes = I' + I''. φ is in [0, 2π).
 //
 //   PhaseMaps m;

@@ -102,6 +102,15 @@ bool PinholeCamera::PixelToNormalized(const Eigen::Vector2d& pixel, Eigen::Vecto
   return Undistort(PixelToNormalizedLinear(pixel), x);
 }
 
+std::vector<Eigen::Vector2d> PinholeCamera::ProjectPoints(const std::vector<Eigen::Vector3d>& points) const {
+  std::vector<Eigen::Vector2d> out(points.size());
+  base::ParallelForRows(static_cast<int>(points.size()), [&](int a, int b) {
+    for (int i = a; i < b; ++i)
+      if (!Project(points[i], &out[i])) out[i] = Eigen::Vector2d::Constant(NAN);
+  }, 4096);
+  return out;
+}
+
 cv::Mat PinholeCamera::NormalizedRayMap() const {
   cv::Mat map(height, width, CV_32FC2);
   base::ParallelForRows(height, [&](int r0, int r1) {

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace fringe::geometry {
 
@@ -43,6 +44,9 @@ struct PinholeCamera {
   bool PixelToNormalized(const Eigen::Vector2d& pixel, Eigen::Vector2d* x) const;
   /// Pixel -> normalized coordinates ignoring distortion (the linear model's ray).
   Eigen::Vector2d PixelToNormalizedLinear(const Eigen::Vector2d& pixel) const;
+
+  /// Batch projection of points in this device's frame; points behind it get NaN pixels.
+  std::vector<Eigen::Vector2d> ProjectPoints(const std::vector<Eigen::Vector3d>& points) const;
 
   /// Normalized undistorted ray (x, y) of every pixel centre, CV_32FC2 of height x width.
   /// Pixels whose undistortion fails get NaN.

@@ -43,6 +43,21 @@ std::string ScanResult::BriefReport() const {
 
 namespace {
 
+void FillSummary(ScanResult* r) {
+  auto& st = r->summary.statistics;
+  r->summary.status = Status::Ok();
+  st["points"] = static_cast<double>(r->points);
+  st["faces"] = static_cast<double>(r->mesh.faces.size());
+  st["valid_fraction"] = r->decoded.valid_fraction;
+  st["outliers_removed"] = static_cast<double>(r->outliers_removed);
+  st["capture_ms"] = r->timings.capture_ms;
+  st["decode_ms"] = r->timings.decode_ms;
+  st["triangulate_ms"] = r->timings.triangulate_ms;
+  st["filter_ms"] = r->timings.filter_ms;
+  st["mesh_ms"] = r->timings.mesh_ms;
+  st["total_ms"] = r->timings.total_ms;
+}
+
 Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
                    const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
                    ScanResult* r, std::shared_ptr<const reconstruct::Triangulator> tri) {
@@ -102,6 +117,7 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     return s;
   }
   out->captures = frames;
+  FillSummary(out);
   return Status::Ok();
 }
 
@@ -126,6 +142,7 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
   out->timings.capture_ms = capture_ms;
   out->timings.total_ms += capture_ms;
+  FillSummary(out);
   FRINGE_LOG(kInfo) << "scan: " << out->BriefReport();
   return Status::Ok();
 }

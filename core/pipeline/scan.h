@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/base/job.h"
+#include "core/base/summary.h"
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
 #include "core/mesh/filters.h"
@@ -42,6 +43,8 @@ struct ScanResult {
   size_t points = 0;            ///< valid points after filtering
   size_t outliers_removed = 0;
   ScanTimings timings;
+  /// Status and named statistics (points, faces, valid_fraction, outliers_removed, *_ms).
+  base::Summary summary;
   /// One line: "1310720 px, 1302211 points (99.35%), 2598532 faces, 54 ms".
   std::string BriefReport() const;
 };

@@ -51,6 +51,16 @@ TEST(PinholeCamera, DistortionMatchesOpenCvFormula) {
   EXPECT_NEAR(ours.y(), c.fy * yd + c.cy, 1e-9);
 }
 
+TEST(PinholeCamera, BatchProjectionMatchesSinglePoints) {
+  const PinholeCamera c = TestCamera();
+  std::vector<Eigen::Vector3d> pts = {{10, 20, 500}, {-100, 50, 400}, {0, 0, -5}};
+  const auto px = c.ProjectPoints(pts);
+  Eigen::Vector2d one;
+  ASSERT_TRUE(c.Project(pts[1], &one));
+  EXPECT_NEAR((px[1] - one).norm(), 0, 1e-12);
+  EXPECT_TRUE(std::isnan(px[2].x()));  // behind the camera
+}
+
 TEST(PinholeCamera, RayMapMatchesPerPixelUndistortion) {
   PinholeCamera c = TestCamera();
   c.width = 64;

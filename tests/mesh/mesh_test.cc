@@ -53,7 +53,9 @@ void ExpectSame(const TriangleMesh& a, const TriangleMesh& b, bool quality) {
     EXPECT_NEAR((a.vertices.points[i] - b.vertices.points[i]).norm(), 0, 1e-4);
     EXPECT_NEAR((a.vertices.normals[i] - b.vertices.normals[i]).norm(), 0, 1e-4);
     EXPECT_EQ(a.vertices.colors[i], b.vertices.colors[i]);
-    if (quality) EXPECT_NEAR(a.vertices.quality[i], b.vertices.quality[i], 1e-6);
+    if (quality) {
+      EXPECT_NEAR(a.vertices.quality[i], b.vertices.quality[i], 1e-6);
+    }
   }
 }
 

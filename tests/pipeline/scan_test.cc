@@ -145,6 +145,9 @@ TEST(Scan, ProgressIsMonotoneAndReachesTheEnd) {
   ASSERT_TRUE(RunScan(dev, sc->sequence, sc->rig, {}, &job, &r).ok());
   for (size_t i = 1; i < f.size(); ++i) EXPECT_GE(f[i], f[i - 1]);
   EXPECT_NEAR(f.back(), 1.0, 1e-9);
+  EXPECT_TRUE(r.summary.status.ok());
+  EXPECT_EQ(r.summary.statistics.at("points"), static_cast<double>(r.points));
+  EXPECT_NE(r.summary.BriefReport().find("faces="), std::string::npos);
 }
 
 class ProjectTest : public ::testing::Test {

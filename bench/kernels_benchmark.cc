@@ -1,0 +1,101 @@
+// Google Benchmark counterparts of `fringe bench`: the same rendered 1280x1024 input (plane500),
+// our kernels next to OpenCV's PSP on the same frames.
+#include <benchmark/benchmark.h>
+
+#include "core/base/memory.h"
+#include "core/decode/phase.h"
+#include "core/decode/unwrap.h"
+#include "core/pipeline/scan.h"
+#include "core/sim/presets.h"
+
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+#include <opencv2/structured_light/sinusoidalpattern.hpp>
+#endif
+
+namespace {
+
+using namespace fringe;
+
+struct Input {
+  sim::Scenario scenario;
+  std::vector<cv::Mat> frames;
+};
+
+const Input& GetInput() {
+  static const Input input = [] {
+    Input in;
+    in.scenario = *sim::MakePreset("plane500");
+    sim::VirtualRig rig(in.scenario.rig, in.scenario.scene, in.scenario.render);
+    (void)rig.RenderSequence(in.scenario.sequence, &in.frames);
+    return in;
+  }();
+  return input;
+}
+
+void BM_WrappedPhase3Step(benchmark::State& state) {
+  const auto& in = GetInput();
+  const std::vector<cv::Mat> fine(in.frames.begin(), in.frames.begin() + 3);
+  decode::PhaseOptions o;
+  o.all_maps = state.range(0) != 0;
+  decode::PhaseMaps m;
+  for (auto _ : state) benchmark::DoNotOptimize(decode::ComputeWrappedPhase(fine, decode::UniformShifts(3), o, &m));
+}
+BENCHMARK(BM_WrappedPhase3Step)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+void BM_OpenCvPspComputePhaseMap(benchmark::State& state) {
+  const auto& in = GetInput();
+  const std::vector<cv::Mat> fine(in.frames.begin(), in.frames.begin() + 3);
+  auto params = cv::makePtr<cv::structured_light::SinusoidalPattern::Params>();
+  params->width = 1024;
+  params->height = 768;
+  params->nbrOfPeriods = 16;
+  params->methodId = cv::structured_light::PSP;
+  auto psp = cv::structured_light::SinusoidalPattern::create(params);
+  cv::Mat wrapped, shadow;
+  for (auto _ : state) psp->computePhaseMap(fine, wrapped, shadow);
+}
+BENCHMARK(BM_OpenCvPspComputePhaseMap)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
+
+void BM_TemporalUnwrap(benchmark::State& state) {
+  const auto& in = GetInput();
+  decode::PhaseMaps fine, coarse;
+  (void)decode::ComputeWrappedPhase({in.frames[0], in.frames[1], in.frames[2]}, decode::UniformShifts(3), {}, &fine);
+  (void)decode::ComputeWrappedPhase({in.frames[3], in.frames[4], in.frames[5]}, decode::UniformShifts(3), {}, &coarse);
+  cv::Mat abs;
+  for (auto _ : state) decode::UnwrapTemporal(coarse.phase, 16.0, fine.phase, 1.2, &abs);
+}
+BENCHMARK(BM_TemporalUnwrap)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Triangulate(benchmark::State& state) {
+  const auto& in = GetInput();
+  decode::DecodeResult dec;
+  (void)decode::DecodeSequence(in.scenario.sequence, in.frames, {}, &dec);
+  auto tri = reconstruct::Triangulator::Create(in.scenario.rig, {});
+  geometry::PointCloud cloud;
+  for (auto _ : state) benchmark::DoNotOptimize((*tri)->Triangulate(dec, &cloud));
+}
+BENCHMARK(BM_Triangulate)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FullScanToMesh(benchmark::State& state) {
+  const auto& in = GetInput();
+  pipeline::ScanOptions opt;
+  auto tri = reconstruct::Triangulator::Create(in.scenario.rig, opt.triangulation);
+  pipeline::ScanResult r;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(pipeline::ProcessCaptures(in.frames, in.scenario.sequence, in.scenario.rig, opt,
+                                                       nullptr, &r, *tri));
+  state.counters["points"] = static_cast<double>(r.points);
+}
+BENCHMARK(BM_FullScanToMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fringe::base::TuneAllocatorForLargeImages();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
