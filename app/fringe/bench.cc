@@ -143,10 +143,12 @@ std::function<int()> SetupBench(CLI::App* app) {
                     {"opencv", CV_VERSION}};
     if (a->json) {
       PrintJson({{"machine", machine}, {"results", results}, {"peak_rss_mb", peak},
+                 {"scan_memory_mb", r.MemoryBytes() / 1048576.0},
                  {"input_rss_mb", rss_before}, {"scan_points", r.points}, {"scan_faces", r.mesh.faces.size()}});
     } else {
-      std::printf("peak RSS %.0f MB (%.0f MB after rendering the input); scan: %s\n", peak, rss_before,
-                  r.BriefReport().c_str());
+      std::printf("peak RSS %.0f MB (%.0f MB after rendering the input; includes the renderer and\n"
+                  "OpenCV's PSP); the scan's own buffers: %.0f MB; scan: %s\n", peak, rss_before,
+                  r.MemoryBytes() / 1048576.0, r.BriefReport().c_str());
       std::printf("last scan: decode %.1f ms, triangulate %.1f ms, filter %.1f ms, mesh %.1f ms\n",
                   r.timings.decode_ms, r.timings.triangulate_ms, r.timings.filter_ms, r.timings.mesh_ms);
     }

@@ -33,6 +33,23 @@ bool ScanOptions::Check(std::string* why) const {
   return true;
 }
 
+size_t ScanResult::MemoryBytes() const {
+  auto mat = [](const cv::Mat& m) { return m.empty() ? size_t{0} : m.total() * m.elemSize(); };
+  auto cloud_bytes = [](const geometry::PointCloud& c) {
+    return c.points.capacity() * sizeof(c.points[0]) + c.normals.capacity() * sizeof(c.normals[0]) +
+           c.colors.capacity() * sizeof(c.colors[0]) + c.quality.capacity() * sizeof(float);
+  };
+  size_t n = 0;
+  for (const auto& f : captures) n += mat(f);
+  for (const auto* d : {&decoded.vertical, &decoded.horizontal}) {
+    n += mat(d->absolute) + mat(d->coordinate);
+    for (const auto& s : d->sets) n += mat(s.phase) + mat(s.bias) + mat(s.modulation) + mat(s.valid);
+  }
+  n += mat(decoded.mask) + mat(decoded.texture) + mat(decoded.gamma) + mat(decoded.quality) + mat(depth);
+  n += cloud_bytes(cloud) + cloud_bytes(mesh.vertices) + mesh.faces.capacity() * sizeof(mesh.faces[0]);
+  return n;
+}
+
 std::string ScanResult::BriefReport() const {
   const size_t px = static_cast<size_t>(cloud.width) * cloud.height;
   char buf[200];

@@ -45,6 +45,8 @@ struct ScanResult {
   ScanTimings timings;
   /// Status and named statistics (points, faces, valid_fraction, outliers_removed, *_ms).
   base::Summary summary;
+  /// Bytes held by the result's buffers (captures, maps, cloud, depth, mesh): the scan's working set.
+  size_t MemoryBytes() const;
   /// One line: "1310720 px, 1302211 points (99.35%), 2598532 faces, 54 ms".
   std::string BriefReport() const;
 };
