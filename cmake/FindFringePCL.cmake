@@ -1,7 +1,7 @@
 # FindFringePCL: imports the PCL libraries Fringe Studio uses as FringePCL::<component>.
 #
-# PCL's own CMake config adds VTK::GUISupportQt (built against Qt5 on Debian 12) to
-# ${PCL_LIBRARIES}, which breaks a Qt6 program; the PCL .so files themselves do not link Qt,
+# PCL's own CMake config adds VTK::GUISupportQt (built against Qt5 on Debian 12) to the
+# variable listing all its libraries, which breaks a Qt6 program; the PCL .so files do not link Qt,
 # so this module imports just them.
 #
 #   find_package(FringePCL REQUIRED COMPONENTS common kdtree search filters)

@@ -6,6 +6,7 @@
 #include "core/decode/decoder.h"
 #include "core/decode/unwrap.h"
 #include "core/sim/presets.h"
+#include "tests/support/small_scenario.h"
 
 namespace fringe::decode {
 namespace {
@@ -78,19 +79,7 @@ TEST(PhaseToProjectorCoordinate, ScalesAndRejectsOutOfRange) {
   EXPECT_TRUE(std::isnan(u.at<float>(3)));  // -10 px
 }
 
-// A small virtual rig (320 x 256) keeps these tests fast.
-sim::Scenario SmallScenario(const std::string& preset) {
-  auto s = sim::MakePreset(preset);
-  EXPECT_TRUE(s.ok());
-  sim::Scenario sc = *s;
-  auto& c = sc.rig.camera;
-  c.width = 320;
-  c.height = 256;
-  c.fx = c.fy = 500;
-  c.cx = 160.3;
-  c.cy = 127.4;
-  return sc;
-}
+using testing_support::SmallScenario;
 
 std::vector<cv::Mat> Render(const sim::Scenario& sc) {
   sim::VirtualRig rig(sc.rig, sc.scene, sc.render);

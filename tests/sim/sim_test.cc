@@ -4,22 +4,12 @@
 
 #include "core/sim/presets.h"
 #include "core/sim/renderer.h"
+#include "tests/support/small_scenario.h"
 
 namespace fringe::sim {
 namespace {
 
-Scenario Small(const std::string& preset) {
-  auto s = MakePreset(preset);
-  EXPECT_TRUE(s.ok()) << s.status().ToString();
-  Scenario sc = *s;
-  auto& c = sc.rig.camera;
-  c.width = 320;
-  c.height = 256;
-  c.fx = c.fy = 500;
-  c.cx = 160.3;
-  c.cy = 127.4;
-  return sc;
-}
+Scenario Small(const std::string& preset) { return testing_support::SmallScenario(preset); }
 
 TEST(Presets, ListedPresetsAllBuildAndUnknownIsNamed) {
   for (const auto& p : ListPresets()) {
