@@ -1,5 +1,6 @@
 #include "core/pipeline/evaluate.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 

@@ -1,5 +1,6 @@
 #include "core/reconstruct/triangulator.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "core/base/parallel.h"

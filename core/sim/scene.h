@@ -3,6 +3,7 @@
 // with optional checkerboard albedo, spheres and triangle meshes (BVH-accelerated).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <limits>
 #include <memory>
