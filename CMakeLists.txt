@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(FRINGE_BUILD_GUI "Build the Qt6 studio (ui/, app/fringe-studio)" OFF)
+option(FRINGE_BUILD_GUI "Build the Qt6 studio (ui/, app/studio)" ON)
 option(FRINGE_WERROR "Treat compiler warnings as errors" OFF)
 option(FRINGE_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
 include(CTest)
@@ -33,7 +33,18 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(FringePCL REQUIRED COMPONENTS common kdtree search filters)
 
+if(FRINGE_BUILD_GUI)
+  # VTK's Qt module (Qt5 on Debian 12) is never requested: ui/vtk_view hosts VTK itself.
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Concurrent Test)
+  find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel
+               RenderingCore RenderingOpenGL2 InteractionStyle RenderingAnnotation
+               RenderingFreeType FiltersSources IOGeometry)
+endif()
+
 add_subdirectory(core)
+if(FRINGE_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
 add_subdirectory(app)
 add_subdirectory(packaging)
 if(BUILD_TESTING)

@@ -77,6 +77,7 @@ FolderCamera::FolderCamera(CaptureFolder folder) : folder_(std::move(folder)) {
 }
 
 Status FolderCamera::Capture(cv::Mat* frame) {
+  if (loop_ && next_ >= folder_.files.size()) next_ = 0;
   if (next_ >= folder_.files.size())
     return Status::BadInput(folder_.dir + ": no more frames (the folder has " +
                             std::to_string(folder_.files.size()) + ")");

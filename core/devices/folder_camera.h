@@ -30,9 +30,12 @@ class FolderCamera : public Camera {
   explicit FolderCamera(CaptureFolder folder);
   CameraInfo Info() const override { return info_; }
   base::Status Capture(cv::Mat* frame) override;
+  /// Start again at the first frame after the last one (live preview of a recorded set).
+  void set_loop(bool loop) { loop_ = loop; }
 
  private:
   CaptureFolder folder_;
+  bool loop_ = false;
   CameraInfo info_;
   size_t next_ = 0;
 };

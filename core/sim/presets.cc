@@ -39,10 +39,11 @@ geometry::RigCalibration StandardRig() {
 
 namespace {
 
-PlaneObject Wall(double z, double albedo = 0.9) {
+PlaneObject Wall(double z, double albedo = 0.9, bool background = false) {
   PlaneObject p;
   p.center = Eigen::Vector3d(0, 0, z);
   p.albedo = albedo;
+  p.background = background;
   return p;
 }
 
@@ -119,7 +120,7 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     s.scene.planes.push_back(face);
     s.scene.planes.push_back(low);  // infinite; the raised half is nearer, so it wins where both hit
   } else if (name == "board") {
-    s.scene.planes.push_back(Wall(560, 0.5));
+    s.scene.planes.push_back(Wall(560, 0.5, true));
     PlaneObject board;
     const double a = 20.0 * M_PI / 180.0;
     board.center = Eigen::Vector3d(0, 0, 500);
@@ -134,7 +135,7 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     board.checker_albedo = 0.15;
     s.scene.planes.push_back(board);
   } else if (name == "mesh") {
-    s.scene.planes.push_back(Wall(600, 0.6));
+    s.scene.planes.push_back(Wall(600, 0.6, true));
     const std::string path = ResourceDir() + "/meshes/relief.ply";
     auto mesh = mesh::ReadPly(path);
     if (!mesh.ok()) return mesh.status();

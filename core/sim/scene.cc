@@ -164,6 +164,32 @@ bool MeshObject::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
   return found;
 }
 
+void TransformScene(const geometry::Rigid3& t, Scene* scene) {
+  for (auto& p : scene->planes) {
+    if (p.background) continue;
+    p.center = t * p.center;
+    p.axis_u = t.rotation * p.axis_u;
+    p.axis_v = t.rotation * p.axis_v;
+  }
+  for (auto& s : scene->spheres) s.center = t * s.center;
+  for (auto& m : scene->meshes) {
+    geometry::TriangleMesh moved = m->mesh();
+    const Eigen::Matrix3f r = t.rotation.cast<float>();
+    const Eigen::Vector3f tr = t.translation.cast<float>();
+    for (auto& p : moved.vertices.points) p = r * p + tr;
+    for (auto& n : moved.vertices.normals) n = r * n;
+    m = std::make_shared<MeshObject>(std::move(moved), m->albedo());
+  }
+}
+
+geometry::Rigid3 ObjectPose(const Eigen::Vector3d& pivot, double yaw_deg, double pitch_deg,
+                            const Eigen::Vector3d& offset) {
+  const Eigen::Matrix3d r =
+      (Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  return geometry::Rigid3(r, pivot - r * pivot + offset);
+}
+
 bool Scene::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min,
                       double t_max, Hit* hit) const {
   *hit = Hit{};

@@ -12,6 +12,7 @@
 
 #include "core/base/status.h"
 #include "core/geometry/point_cloud.h"
+#include "core/geometry/pose.h"
 
 namespace fringe::sim {
 
@@ -32,6 +33,7 @@ struct PlaneObject {
   double checker_mm = 0;       ///< > 0: checkerboard of this square size (dark squares use checker_albedo)
   double checker_albedo = 0.1;
   int checker_cols = 0, checker_rows = 0;  ///< squares of the pattern (0 = unbounded pattern)
+  bool background = false;  ///< a wall behind the object: TransformScene leaves it in place
   Eigen::Vector3d Normal() const { return axis_u.cross(axis_v).normalized(); }
 };
 
@@ -47,6 +49,7 @@ class MeshObject {
   MeshObject(geometry::TriangleMesh mesh, double albedo);
   bool Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max, Hit* hit) const;
   const geometry::TriangleMesh& mesh() const { return mesh_; }
+  double albedo() const { return albedo_; }
 
  private:
   struct Node {
@@ -72,5 +75,14 @@ class Scene {
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
                  double t_max, Hit* hit) const;
 };
+
+/// Moves every object of the scene rigidly: x_new = moved_from_original * x (camera frame, mm);
+/// planes marked `background` stay where they are.
+void TransformScene(const geometry::Rigid3& moved_from_original, Scene* scene);
+
+/// The pose that rotates by `yaw_deg` about the vertical axis and `pitch_deg` about the horizontal
+/// axis through `pivot`, then shifts by `offset` (the virtual scanner's object pose controls).
+geometry::Rigid3 ObjectPose(const Eigen::Vector3d& pivot, double yaw_deg, double pitch_deg,
+                            const Eigen::Vector3d& offset);
 
 }  // namespace fringe::sim

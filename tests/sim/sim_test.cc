@@ -107,6 +107,19 @@ TEST(VirtualRig, StepCastsAShadowAndSphereLeavesBackgroundDark) {
   EXPECT_FALSE(std::isnan(s.depth.at<float>(128, 160)));
 }
 
+TEST(Scene, TransformMovesObjectsAndKeepsBackgrounds) {
+  Scenario sc = Small("board");
+  const Eigen::Vector3d before = sc.scene.planes[1].center;
+  const geometry::Rigid3 pose = ObjectPose({0, 0, 500}, 30, 0, {0, 0, 20});
+  TransformScene(pose, &sc.scene);
+  EXPECT_NEAR(sc.scene.planes[0].center.z(), 560, 1e-9);  // the wall stays
+  EXPECT_NEAR((sc.scene.planes[1].center - (pose * before)).norm(), 0, 1e-9);
+  EXPECT_NEAR(sc.scene.planes[1].center.z(), 520, 1e-9);  // pivot at the board centre, +20 mm
+  EXPECT_NEAR(sc.scene.planes[1].axis_u.dot(pose.rotation * Eigen::Vector3d(std::cos(20 * M_PI / 180), 0,
+                                                                              std::sin(20 * M_PI / 180))),
+              1.0, 1e-9);
+}
+
 TEST(VirtualRig, MeshPresetRendersTheResourceMesh) {
   const Scenario sc = Small("mesh");
   ASSERT_EQ(sc.scene.meshes.size(), 1u);

@@ -1,0 +1,17 @@
+# The studio's Qt6 Widgets library (fringe_ui) and, below it, the Qt-free VTK scene (ui/viz).
+set(FRINGE_VTK_TARGETS VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel
+    VTK::RenderingCore VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::RenderingAnnotation
+    VTK::RenderingFreeType VTK::FiltersSources VTK::IOGeometry)
+add_subdirectory(viz)
+
+set(CMAKE_AUTOMOC ON)
+add_library(fringe_ui STATIC
+  vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc
+  scan_list.cc main_window.cc)
+add_library(fringe::ui ALIAS fringe_ui)
+target_include_directories(fringe_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline Qt6::Widgets Qt6::OpenGLWidgets
+                                       Qt6::Concurrent ${FRINGE_VTK_TARGETS}
+                                PRIVATE opencv_imgproc)
+vtk_module_autoinit(TARGETS fringe_ui MODULES ${FRINGE_VTK_TARGETS})
+fringe_set_options(fringe_ui)

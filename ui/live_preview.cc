@@ -1,0 +1,90 @@
+#include "ui/live_preview.h"
+
+#include <QMetaObject>
+#include <chrono>
+#include <deque>
+
+namespace fringe::ui {
+
+LivePreview::LivePreview(QObject* parent) : QObject(parent) {}
+
+LivePreview::~LivePreview() { stop(); }
+
+void LivePreview::stop() {
+  stop_ = true;
+  if (worker_.joinable()) worker_.join();
+  running_ = false;
+  fps_ = 0;
+}
+
+void LivePreview::start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
+                        patterns::PatternSequence sequence, decode::DecodeOptions options) {
+  stop();
+  stop_ = false;
+  running_ = true;
+  worker_ = std::thread(&LivePreview::Run, this, std::move(open_devices), std::move(sequence), options);
+}
+
+std::shared_ptr<const PreviewFrame> LivePreview::takeLatest() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  notified_ = false;
+  return std::move(latest_);
+}
+
+void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
+                      patterns::PatternSequence seq, decode::DecodeOptions opt) {
+  auto opened = open_devices();
+  if (!opened.ok()) {
+    const QString m = QString::fromStdString(opened.status().ToString());
+    QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
+    running_ = false;
+    return;
+  }
+  devices::DeviceSet dev = *opened;
+  const int n = seq.FrameCount();
+  std::vector<cv::Mat> frames(n);
+  std::vector<bool> have(n, false);
+  decode::DecodeResult dec;
+  std::deque<std::chrono::steady_clock::time_point> stamps;
+  long number = 0;
+  for (int i = 0; !stop_; i = (i + 1) % n) {
+    base::Status s = dev.projector->Show(seq, i);
+    cv::Mat f;
+    if (s.ok()) s = dev.camera->Capture(&f);
+    if (!s.ok()) {
+      const QString m = QString::fromStdString(s.ToString());
+      QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
+      break;
+    }
+    frames[i] = f;
+    have[i] = true;
+    if (std::find(have.begin(), have.end(), false) != have.end()) continue;
+    auto frame = std::make_shared<PreviewFrame>();
+    frame->camera = f;
+    if (decode::DecodeSequence(seq, frames, opt, &dec).ok()) {
+      const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
+      frame->wrapped = d.wrapped.clone();
+      frame->unwrapped = d.absolute.clone();
+      frame->modulation = d.modulation.clone();
+      frame->gamma = dec.gamma.clone();
+      frame->quality = dec.quality.clone();
+      frame->valid_fraction = dec.valid_fraction;
+    }
+    frame->number = ++number;
+    const auto now = std::chrono::steady_clock::now();
+    stamps.push_back(now);
+    while (!stamps.empty() && now - stamps.front() > std::chrono::seconds(1)) stamps.pop_front();
+    if (stamps.size() > 1)
+      fps_ = (stamps.size() - 1) / std::chrono::duration<double>(stamps.back() - stamps.front()).count();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (latest_) ++dropped_;  // the GUI has not taken the previous one: replace it
+      latest_ = frame;
+    }
+    if (!notified_.exchange(true))
+      QMetaObject::invokeMethod(this, [this] { emit frameReady(); }, Qt::QueuedConnection);
+  }
+  running_ = false;
+}
+
+}  // namespace fringe::ui

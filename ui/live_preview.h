@@ -1,0 +1,65 @@
+#pragma once
+// Live preview: a worker captures frame after frame (cycling through the sequence), keeps the
+// latest capture of every frame index and decodes the whole set after each new capture, so the
+// maps refresh at the camera's rate. The newest snapshot replaces an unread one: when the GUI is
+// slower than the camera, frames are dropped, never queued.
+
+#include <QObject>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "core/decode/decoder.h"
+#include "core/devices/device.h"
+
+namespace fringe::ui {
+
+struct PreviewFrame {
+  cv::Mat camera;      ///< the latest capture
+  cv::Mat wrapped;     ///< finest wrapped phase (rad)
+  cv::Mat unwrapped;   ///< absolute phase (rad, NaN invalid)
+  cv::Mat modulation;  ///< I'' (DN)
+  cv::Mat gamma;       ///< I''/I'
+  cv::Mat quality;     ///< 0..1, 0 where masked
+  double valid_fraction = 0;
+  long number = 0;     ///< counts decoded previews
+};
+
+class LivePreview : public QObject {
+  Q_OBJECT
+ public:
+  explicit LivePreview(QObject* parent = nullptr);
+  ~LivePreview() override;
+
+  /// (Re)starts with new devices/sequence/options; stops a running preview first.
+  /// `open_devices` runs on the worker (setting up a virtual rig must not stall the GUI).
+  void start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
+             patterns::PatternSequence sequence, decode::DecodeOptions options);
+  void stop();
+  bool running() const { return running_.load(); }
+  /// The newest snapshot not yet taken (nullptr if none): the GUI calls this on frameReady.
+  std::shared_ptr<const PreviewFrame> takeLatest();
+  /// Previews decoded per second over the last second.
+  double fps() const { return fps_.load(); }
+  long dropped() const { return dropped_.load(); }
+
+ signals:
+  void frameReady();
+  void failed(const QString& message);
+
+ private:
+  void Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
+           patterns::PatternSequence sequence, decode::DecodeOptions options);
+
+  std::thread worker_;
+  std::atomic<bool> running_{false}, stop_{false}, notified_{false};
+  std::atomic<double> fps_{0};
+  std::atomic<long> dropped_{0};
+  std::mutex mutex_;
+  std::shared_ptr<const PreviewFrame> latest_;
+};
+
+}  // namespace fringe::ui

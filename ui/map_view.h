@@ -1,0 +1,71 @@
+#pragma once
+// A false-colour view of one per-pixel map (phase, modulation, γ, quality) or a grey camera
+// image, with a labelled colour bar, a pixel probe (value under the cursor) and a row profile
+// plot of the probed row.
+
+#include <QWidget>
+#include <opencv2/core.hpp>
+
+#include <optional>
+
+namespace fringe::ui {
+
+class ProfilePlot : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ProfilePlot(QWidget* parent = nullptr);
+  /// Values along one image row (NaN = no data), with a title and the value range of the map.
+  void setProfile(std::vector<float> values, const QString& title, double lo, double hi);
+  const std::vector<float>& values() const { return values_; }
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+
+ private:
+  std::vector<float> values_;
+  QString title_;
+  double lo_ = 0, hi_ = 1;
+};
+
+class MapView : public QWidget {
+  Q_OBJECT
+ public:
+  enum class Style { kFalseColor, kGrey };
+  explicit MapView(const QString& title, const QString& unit, Style style, QWidget* parent = nullptr);
+
+  /// Shows `map` (CV_32F, NaN = invalid; or CV_8U/CV_16U for grey). lo = hi = 0: finite min/max.
+  void setMap(const cv::Mat& map, double lo = 0, double hi = 0);
+  const cv::Mat& map() const { return map_; }
+  /// Map value at image pixel (x, y), nullopt outside or NaN.
+  std::optional<double> valueAt(int x, int y) const;
+  /// Image pixel under a widget position, nullopt outside the image.
+  std::optional<QPoint> pixelAt(const QPoint& widget_pos) const;
+  /// Probes a pixel as hovering there would (updates the readout and the profile).
+  void probe(int x, int y);
+  QString probeText() const { return probe_text_; }
+  double rangeLow() const { return lo_; }
+  double rangeHigh() const { return hi_; }
+  ProfilePlot* profile() const { return profile_; }
+
+ signals:
+  void probed(int x, int y, double value);
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mouseMoveEvent(QMouseEvent* e) override;
+
+ private:
+  QRect ImageRect() const;
+  QString title_, unit_;
+  Style style_;
+  cv::Mat map_;
+  QImage image_;
+  double lo_ = 0, hi_ = 1;
+  QString probe_text_;
+  ProfilePlot* profile_;
+};
+
+/// A map view with its profile plot below, for a tab.
+QWidget* MakeMapTab(MapView* view, QWidget* parent = nullptr);
+
+}  // namespace fringe::ui

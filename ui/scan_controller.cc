@@ -1,0 +1,101 @@
+#include "ui/scan_controller.h"
+
+#include <QMetaObject>
+#include <chrono>
+#include <vtkPolyData.h>
+
+#include "ui/viz/scene_view.h"
+
+namespace fringe::ui {
+
+namespace {
+
+// Shows each frame, waits the settle time, captures (the devices' own RunScan loop, plus a delay).
+class SettlingProjector : public devices::Projector {
+ public:
+  SettlingProjector(std::shared_ptr<devices::Projector> inner, double settle_ms)
+      : inner_(std::move(inner)), settle_ms_(settle_ms) {}
+  int Width() const override { return inner_->Width(); }
+  int Height() const override { return inner_->Height(); }
+  base::Status Show(const patterns::PatternSequence& s, int i) override {
+    base::Status st = inner_->Show(s, i);
+    if (st.ok() && settle_ms_ > 0)
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(settle_ms_ * 1000)));
+    return st;
+  }
+
+ private:
+  std::shared_ptr<devices::Projector> inner_;
+  double settle_ms_;
+};
+
+}  // namespace
+
+ScanController::ScanController(QObject* parent) : QObject(parent) {}
+
+ScanController::~ScanController() {
+  cancel();
+  join();
+}
+
+void ScanController::join() {
+  if (worker_.joinable()) worker_.join();
+}
+
+void ScanController::cancel() {
+  if (auto job = job_) job->RequestStop();
+}
+
+bool ScanController::start(ScanRequest request) {
+  if (busy_.exchange(true)) return false;
+  join();
+  auto last_report = std::make_shared<std::chrono::steady_clock::time_point>();
+  job_ = std::make_shared<base::JobContext>([this, last_report](const base::Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last_report > std::chrono::milliseconds(100) || p.fraction >= 1.0) {
+      *last_report = now;
+      const double f = p.fraction;
+      const QString stage = QString::fromStdString(p.stage);
+      QMetaObject::invokeMethod(this, [this, f, stage] { emit progress(f, stage); }, Qt::QueuedConnection);
+    }
+    return true;
+  });
+  job_->SetPlan({{"capture", 6}, {"decode", 1}, {"triangulate", 1}, {"filter", 1}, {"mesh", 1}});
+  auto job = job_;
+  worker_ = std::thread([this, job, request = std::move(request)]() mutable {
+    auto opened = request.open_devices();
+    if (!opened.ok()) {
+      const QString m = QString::fromStdString(opened.status().ToString());
+      QMetaObject::invokeMethod(this, [this, m] {
+        busy_ = false;
+        emit failed(m);
+      }, Qt::QueuedConnection);
+      return;
+    }
+    devices::DeviceSet dev = *opened;
+    if (request.settle_ms > 0)
+      dev.projector = std::make_shared<SettlingProjector>(dev.projector, request.settle_ms);
+    auto result = std::make_shared<pipeline::ScanResult>();
+    base::Status s = pipeline::RunScan(dev, request.sequence, request.rig, request.options, job.get(),
+                                       result.get());
+    std::shared_ptr<ScanSnapshot> snap;
+    if (s.ok() && !job->Cancelled()) {
+      snap = std::make_shared<ScanSnapshot>();
+      snap->name = request.name;
+      snap->poly = viz::ToPolyData(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}}
+                                                              : result->mesh);
+      snap->result = result;
+    }
+    const bool was_cancelled = s.code() == base::StatusCode::kCancelled || job->Cancelled();
+    const QString message = QString::fromStdString(s.ToString());
+    QMetaObject::invokeMethod(this, [this, snap, was_cancelled, message] {
+      busy_ = false;
+      if (snap) emit finished(snap);
+      else if (was_cancelled) emit cancelled();
+      else emit failed(message);
+    }, Qt::QueuedConnection);
+  });
+  return true;
+}
+
+}  // namespace fringe::ui

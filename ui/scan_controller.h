@@ -1,0 +1,65 @@
+#pragma once
+// Runs a scan job off the GUI thread: progress is throttled to ~10 Hz and delivered queued;
+// the result arrives as an immutable snapshot together with its VTK poly data (built on the
+// worker so the GUI thread never converts millions of points). Cancel stops at the next poll;
+// destroying the controller cancels and joins.
+
+#include <QObject>
+#include <vtkSmartPointer.h>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <thread>
+
+#include "core/devices/device.h"
+#include "core/pipeline/scan.h"
+
+class vtkPolyData;
+
+namespace fringe::ui {
+
+/// Opens the devices on the worker thread (a virtual rig takes ~0.5 s to set up).
+using DeviceOpener = std::function<base::StatusOr<devices::DeviceSet>()>;
+
+struct ScanRequest {
+  DeviceOpener open_devices;
+  patterns::PatternSequence sequence;
+  geometry::RigCalibration rig;
+  pipeline::ScanOptions options;
+  double settle_ms = 0;  ///< wait between showing a pattern and capturing it
+  QString name;
+};
+
+struct ScanSnapshot {
+  QString name;
+  std::shared_ptr<const pipeline::ScanResult> result;
+  vtkSmartPointer<vtkPolyData> poly;  ///< the mesh (or cloud) ready for the 3D view
+};
+
+class ScanController : public QObject {
+  Q_OBJECT
+ public:
+  explicit ScanController(QObject* parent = nullptr);
+  ~ScanController() override;
+
+  /// Starts a scan; false when one is already running.
+  bool start(ScanRequest request);
+  void cancel();
+  bool busy() const { return busy_.load(); }
+  /// Blocks until the worker has finished (used on close).
+  void join();
+
+ signals:
+  void progress(double fraction, const QString& stage);
+  void finished(std::shared_ptr<const ScanSnapshot> snapshot);
+  void failed(const QString& message);
+  void cancelled();
+
+ private:
+  std::thread worker_;
+  std::atomic<bool> busy_{false};
+  std::shared_ptr<base::JobContext> job_;
+};
+
+}  // namespace fringe::ui

@@ -1,0 +1,474 @@
+#include "ui/viz/scene_view.h"
+
+#include <opencv2/imgproc.hpp>
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCubeAxesActor.h>
+#include <vtkFloatArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
+#include <vtkLineSource.h>
+#include <vtkPointData.h>
+#include <vtkPointPicker.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace fringe::viz {
+
+const char* ColorModeName(ColorMode m) {
+  switch (m) {
+    case ColorMode::kTexture: return "texture";
+    case ColorMode::kDepth: return "depth";
+    case ColorMode::kQuality: return "quality";
+    case ColorMode::kNormal: return "normal";
+    case ColorMode::kSolid: return "solid";
+  }
+  return "?";
+}
+
+namespace {
+
+// Turbo colour map as 256 RGB entries (OpenCV's table).
+const std::array<std::array<unsigned char, 3>, 256>& Turbo() {
+  static const auto table = [] {
+    std::array<std::array<unsigned char, 3>, 256> t{};
+    cv::Mat ramp(1, 256, CV_8U);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
+    cv::Mat bgr;
+    cv::applyColorMap(ramp, bgr, cv::COLORMAP_TURBO);
+    for (int i = 0; i < 256; ++i) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(i);
+      t[i] = {c[2], c[1], c[0]};
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+vtkSmartPointer<vtkPolyData> ToPolyData(const geometry::TriangleMesh& mesh) {
+  const auto& v = mesh.vertices;
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToFloat();
+  // Without faces keep only the valid points, remembering which source vertex each one is.
+  std::vector<long> source;
+  if (mesh.faces.empty()) {
+    for (size_t i = 0; i < v.points.size(); ++i)
+      if (geometry::PointCloud::IsValid(v.points[i])) source.push_back(static_cast<long>(i));
+  } else {
+    source.resize(v.points.size());
+    for (size_t i = 0; i < source.size(); ++i) source[i] = static_cast<long>(i);
+  }
+  const vtkIdType n = static_cast<vtkIdType>(source.size());
+  points->SetNumberOfPoints(n);
+  float* pts = static_cast<float*>(points->GetVoidPointer(0));
+  for (vtkIdType i = 0; i < n; ++i) {
+    const auto& p = v.points[source[i]];
+    pts[3 * i] = p.x();
+    pts[3 * i + 1] = p.y();
+    pts[3 * i + 2] = p.z();
+  }
+  poly->SetPoints(points);
+
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  if (mesh.faces.empty()) {
+    offsets->SetNumberOfValues(n + 1);
+    conn->SetNumberOfValues(n);
+    for (vtkIdType i = 0; i < n; ++i) {
+      offsets->SetValue(i, i);
+      conn->SetValue(i, i);
+    }
+    offsets->SetValue(n, n);
+    cells->SetData(offsets, conn);
+    poly->SetVerts(cells);
+  } else {
+    const vtkIdType f = static_cast<vtkIdType>(mesh.faces.size());
+    offsets->SetNumberOfValues(f + 1);
+    conn->SetNumberOfValues(3 * f);
+    for (vtkIdType i = 0; i < f; ++i) {
+      offsets->SetValue(i, 3 * i);
+      for (int k = 0; k < 3; ++k) conn->SetValue(3 * i + k, mesh.faces[i][k]);
+    }
+    offsets->SetValue(f, 3 * f);
+    cells->SetData(offsets, conn);
+    poly->SetPolys(cells);
+  }
+  if (v.colors.size() == v.points.size() && !v.colors.empty()) {
+    auto rgb = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    rgb->SetName("rgb");
+    rgb->SetNumberOfComponents(3);
+    rgb->SetNumberOfTuples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) rgb->SetValue(3 * i + k, v.colors[source[i]][k]);
+    poly->GetPointData()->AddArray(rgb);
+  }
+  if (v.quality.size() == v.points.size() && !v.quality.empty()) {
+    auto q = vtkSmartPointer<vtkFloatArray>::New();
+    q->SetName("quality");
+    q->SetNumberOfValues(n);
+    for (vtkIdType i = 0; i < n; ++i) q->SetValue(i, v.quality[source[i]]);
+    poly->GetPointData()->AddArray(q);
+  }
+  if (v.normals.size() == v.points.size() && !v.normals.empty()) {
+    auto nn = vtkSmartPointer<vtkFloatArray>::New();
+    nn->SetName("normals");
+    nn->SetNumberOfComponents(3);
+    nn->SetNumberOfTuples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) nn->SetValue(3 * i + k, v.normals[source[i]][k]);
+    poly->GetPointData()->SetNormals(nn);
+  }
+  return poly;
+}
+
+vtkSmartPointer<vtkPolyData> Colorize(vtkPolyData* data, ColorMode mode,
+                                      const std::array<unsigned char, 3>& solid) {
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->ShallowCopy(data);
+  const vtkIdType n = data->GetNumberOfPoints();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetName("display");
+  colors->SetNumberOfComponents(3);
+  colors->SetNumberOfTuples(n);
+  auto* rgb = vtkUnsignedCharArray::SafeDownCast(data->GetPointData()->GetArray("rgb"));
+  auto* quality = vtkFloatArray::SafeDownCast(data->GetPointData()->GetArray("quality"));
+  auto* normals = data->GetPointData()->GetNormals();
+  if ((mode == ColorMode::kTexture && !rgb) || (mode == ColorMode::kQuality && !quality) ||
+      (mode == ColorMode::kNormal && !normals))
+    mode = ColorMode::kSolid;  // the data lacks the attribute
+  double lo = 0, hi = 1;
+  if (mode == ColorMode::kDepth) {
+    double b[6];
+    data->GetBounds(b);
+    lo = b[4];
+    hi = b[5] > b[4] ? b[5] : b[4] + 1;
+  }
+  const auto& turbo = Turbo();
+  for (vtkIdType i = 0; i < n; ++i) {
+    std::array<unsigned char, 3> c = solid;
+    switch (mode) {
+      case ColorMode::kTexture:
+        for (int k = 0; k < 3; ++k) c[k] = rgb->GetValue(3 * i + k);
+        break;
+      case ColorMode::kDepth: {
+        double p[3];
+        data->GetPoint(i, p);
+        // Near is red, far is blue (turbo reversed), as depth maps usually read.
+        const int idx = static_cast<int>(std::lround(255.0 * (1.0 - (p[2] - lo) / (hi - lo))));
+        c = turbo[std::clamp(idx, 0, 255)];
+        break;
+      }
+      case ColorMode::kQuality:
+        c = turbo[std::clamp(static_cast<int>(std::lround(255.0 * quality->GetValue(i))), 0, 255)];
+        break;
+      case ColorMode::kNormal: {
+        double nn[3];
+        normals->GetTuple(i, nn);
+        for (int k = 0; k < 3; ++k) c[k] = static_cast<unsigned char>(std::clamp(127.5 * (nn[k] + 1.0), 0.0, 255.0));
+        break;
+      }
+      case ColorMode::kSolid: break;
+    }
+    for (int k = 0; k < 3; ++k) colors->SetValue(3 * i + k, c[k]);
+  }
+  out->GetPointData()->SetScalars(colors);
+  return out;
+}
+
+struct SceneView::Scan {
+  vtkSmartPointer<vtkPolyData> data;
+  vtkSmartPointer<vtkPolyDataMapper> mapper;
+  vtkSmartPointer<vtkActor> actor;
+  ColorMode mode = ColorMode::kTexture;
+  std::array<unsigned char, 3> solid{200, 200, 200};
+  bool visible = true;
+  bool is_cloud = false;
+};
+
+SceneView::SceneView() {
+  renderer_ = vtkSmartPointer<vtkRenderer>::New();
+  renderer_->SetBackground(0.16, 0.17, 0.19);
+  renderer_->SetBackground2(0.32, 0.34, 0.38);
+  renderer_->GradientBackgroundOn();
+  axes_renderer_ = vtkSmartPointer<vtkRenderer>::New();
+  axes_renderer_->SetViewport(0.0, 0.0, 0.16, 0.2);
+  axes_renderer_->SetLayer(1);
+  axes_renderer_->InteractiveOff();
+  axes_ = vtkSmartPointer<vtkAxesActor>::New();
+  axes_->SetTotalLength(1, 1, 1);
+  axes_->SetShaftTypeToCylinder();
+  axes_renderer_->AddActor(axes_);
+  grid_ = vtkSmartPointer<vtkCubeAxesActor>::New();
+  grid_->SetCamera(renderer_->GetActiveCamera());
+  grid_->SetFlyModeToOuterEdges();
+  grid_->DrawXGridlinesOn();
+  grid_->DrawYGridlinesOn();
+  grid_->DrawZGridlinesOn();
+  grid_->SetXTitle("X mm");
+  grid_->SetYTitle("Y mm");
+  grid_->SetZTitle("Z mm");
+  grid_->VisibilityOff();
+  renderer_->AddActor(grid_);
+  measure_text_ = vtkSmartPointer<vtkTextActor>::New();
+  measure_text_->GetTextProperty()->SetFontSize(16);
+  measure_text_->GetTextProperty()->SetColor(1.0, 0.9, 0.3);
+  measure_text_->SetDisplayPosition(12, 12);
+  measure_text_->VisibilityOff();
+  renderer_->AddActor2D(measure_text_);
+  SetStandardView(StandardView::kFront);
+}
+
+SceneView::~SceneView() = default;
+
+vtkRenderer* SceneView::renderer() const { return renderer_; }
+
+int SceneView::AddScan(const geometry::TriangleMesh& mesh) { return AddScan(ToPolyData(mesh)); }
+
+int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly) {
+  auto scan = std::make_unique<Scan>();
+  scan->data = poly;
+  scan->is_cloud = poly->GetNumberOfPolys() == 0;
+  scan->mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  scan->mapper->SetScalarModeToUsePointData();
+  scan->mapper->SetColorModeToDirectScalars();
+  scan->actor = vtkSmartPointer<vtkActor>::New();
+  scan->actor->SetMapper(scan->mapper);
+  if (!scan->data->GetPointData()->GetArray("rgb")) scan->mode = ColorMode::kDepth;
+  scan->mapper->SetInputData(Colorize(scan->data, scan->mode, scan->solid));
+  scan->actor->GetProperty()->SetPointSize(point_size_);
+  scan->actor->GetProperty()->SetLighting(lighting_ && !scan->is_cloud);
+  renderer_->AddActor(scan->actor);
+  const int id = next_id_++;
+  scans_[id] = std::move(scan);
+  UpdateGrid();
+  return id;
+}
+
+void SceneView::RemoveScan(int id) {
+  auto it = scans_.find(id);
+  if (it == scans_.end()) return;
+  renderer_->RemoveActor(it->second->actor);
+  scans_.erase(it);
+  UpdateGrid();
+}
+
+void SceneView::SetVisible(int id, bool visible) {
+  auto it = scans_.find(id);
+  if (it == scans_.end()) return;
+  it->second->visible = visible;
+  it->second->actor->SetVisibility(visible);
+  UpdateGrid();
+}
+
+void SceneView::SetColorMode(int id, ColorMode mode) {
+  auto it = scans_.find(id);
+  if (it == scans_.end()) return;
+  it->second->mode = mode;
+  it->second->mapper->SetInputData(Colorize(it->second->data, mode, it->second->solid));
+}
+
+void SceneView::SetSolidColor(int id, const std::array<unsigned char, 3>& rgb) {
+  auto it = scans_.find(id);
+  if (it == scans_.end()) return;
+  it->second->solid = rgb;
+  it->second->mapper->SetInputData(Colorize(it->second->data, it->second->mode, rgb));
+}
+
+void SceneView::SetPointSize(double px) {
+  point_size_ = px;
+  for (auto& [id, s] : scans_) s->actor->GetProperty()->SetPointSize(px);
+}
+
+void SceneView::SetLighting(bool on) {
+  lighting_ = on;
+  for (auto& [id, s] : scans_) s->actor->GetProperty()->SetLighting(on && !s->is_cloud);
+}
+
+void SceneView::SetShowAxes(bool on) { axes_->SetVisibility(on); }
+
+void SceneView::SetShowGrid(bool on) {
+  show_grid_ = on;
+  UpdateGrid();
+}
+
+std::optional<std::array<double, 6>> SceneView::VisibleBounds() const {
+  std::array<double, 6> b{1e300, -1e300, 1e300, -1e300, 1e300, -1e300};
+  bool any = false;
+  for (const auto& [id, s] : scans_) {
+    if (!s->visible || s->data->GetNumberOfPoints() == 0) continue;
+    double sb[6];
+    s->data->GetBounds(sb);
+    for (int k = 0; k < 3; ++k) {
+      b[2 * k] = std::min(b[2 * k], sb[2 * k]);
+      b[2 * k + 1] = std::max(b[2 * k + 1], sb[2 * k + 1]);
+    }
+    any = true;
+  }
+  if (!any) return std::nullopt;
+  return b;
+}
+
+std::string SceneView::BoundsReadout() const {
+  const auto b = VisibleBounds();
+  if (!b) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "bbox %.1f x %.1f x %.1f mm", (*b)[1] - (*b)[0], (*b)[3] - (*b)[2],
+                (*b)[5] - (*b)[4]);
+  return buf;
+}
+
+void SceneView::UpdateGrid() {
+  const auto b = VisibleBounds();
+  if (!b || !show_grid_) {
+    grid_->VisibilityOff();
+    return;
+  }
+  double bb[6];
+  std::copy(b->begin(), b->end(), bb);
+  grid_->SetBounds(bb);
+  grid_->VisibilityOn();
+}
+
+void SceneView::ResetCamera() {
+  const auto b = VisibleBounds();
+  if (b) {
+    double bb[6];
+    std::copy(b->begin(), b->end(), bb);
+    renderer_->ResetCamera(bb);
+  } else {
+    renderer_->ResetCamera();
+  }
+}
+
+void SceneView::SetStandardView(StandardView view) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  // Scans live in the scanner camera's frame: X right, Y down, Z forward.
+  double dir[3] = {0, 0, 1}, up[3] = {0, -1, 0};
+  switch (view) {
+    case StandardView::kFront: break;  // as the scanner saw it
+    case StandardView::kBack: dir[2] = -1; break;
+    case StandardView::kLeft: dir[0] = 1; dir[2] = 0; break;
+    case StandardView::kRight: dir[0] = -1; dir[2] = 0; break;
+    case StandardView::kTop: dir[1] = 1; dir[2] = 0; up[1] = 0; up[2] = 1; break;
+    case StandardView::kBottom: dir[1] = -1; dir[2] = 0; up[1] = 0; up[2] = -1; break;
+    case StandardView::kIsometric: dir[0] = 0.5; dir[1] = 0.5; dir[2] = 0.707; break;
+  }
+  cam->SetFocalPoint(0, 0, 0);
+  cam->SetPosition(-dir[0], -dir[1], -dir[2]);
+  cam->SetViewUp(up);
+  ResetCamera();
+}
+
+PickResult SceneView::Pick(int x, int y, double tolerance) {
+  PickResult r;
+  vtkNew<vtkPointPicker> picker;
+  picker->SetTolerance(tolerance);
+  if (!picker->Pick(x, y, 0, renderer_)) return r;
+  vtkActor* actor = picker->GetActor();
+  for (const auto& [id, s] : scans_) {
+    if (s->actor.GetPointer() == actor) r.scan = id;
+  }
+  if (r.scan < 0 || picker->GetPointId() < 0) return r;
+  r.point = picker->GetPointId();
+  double p[3];
+  scans_[r.scan]->data->GetPoint(r.point, p);
+  r.position = {p[0], p[1], p[2]};
+  return r;
+}
+
+std::optional<double> SceneView::AddMeasurePoint(const std::array<double, 3>& p) {
+  if (measure_points_.size() >= 2) ClearMeasurement();
+  measure_points_.push_back(p);
+  if (measure_points_.size() < 2) return std::nullopt;
+  const auto& a = measure_points_[0];
+  const auto& b = measure_points_[1];
+  const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                             (a[2] - b[2]) * (a[2] - b[2]));
+  vtkNew<vtkLineSource> line;
+  line->SetPoint1(a.data());
+  line->SetPoint2(b.data());
+  line->Update();
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(line->GetOutput());
+  measure_line_ = vtkSmartPointer<vtkActor>::New();
+  measure_line_->SetMapper(mapper);
+  measure_line_->GetProperty()->SetColor(1.0, 0.9, 0.3);
+  measure_line_->GetProperty()->SetLineWidth(3);
+  renderer_->AddActor(measure_line_);
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "distance %.3f mm", d);
+  measure_text_->SetInput(buf);
+  measure_text_->VisibilityOn();
+  return d;
+}
+
+void SceneView::ClearMeasurement() {
+  measure_points_.clear();
+  if (measure_line_) renderer_->RemoveActor(measure_line_);
+  measure_line_ = nullptr;
+  measure_text_->VisibilityOff();
+}
+
+void SceneView::AttachTo(vtkRenderWindow* window) {
+  window->SetNumberOfLayers(2);
+  window->AddRenderer(renderer_);
+  window->AddRenderer(axes_renderer_);
+}
+
+void SceneView::SyncOverlays() {
+  vtkCamera* main = renderer_->GetActiveCamera();
+  vtkCamera* corner = axes_renderer_->GetActiveCamera();
+  double dop[3];
+  main->GetDirectionOfProjection(dop);
+  corner->SetFocalPoint(0, 0, 0);
+  corner->SetPosition(-4 * dop[0], -4 * dop[1], -4 * dop[2]);
+  corner->SetViewUp(main->GetViewUp());
+  axes_renderer_->ResetCameraClippingRange();
+}
+
+cv::Mat SceneView::RenderImage(int width, int height) {
+  vtkNew<vtkRenderWindow> window;
+  window->SetOffScreenRendering(1);
+  window->SetMultiSamples(0);
+  window->SetSize(width, height);
+  AttachTo(window);
+  SyncOverlays();
+  renderer_->ResetCameraClippingRange();
+  window->Render();
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData* img = grab->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  cv::Mat rgb(dims[1], dims[0], CV_8UC3);
+  const auto* src = static_cast<const unsigned char*>(img->GetScalarPointer());
+  for (int y = 0; y < dims[1]; ++y)  // VTK's first row is the bottom one
+    std::memcpy(rgb.ptr(dims[1] - 1 - y), src + static_cast<size_t>(y) * dims[0] * 3, static_cast<size_t>(dims[0]) * 3);
+  window->RemoveRenderer(renderer_);
+  window->RemoveRenderer(axes_renderer_);
+  return rgb;
+}
+
+}  // namespace fringe::viz

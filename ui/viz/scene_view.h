@@ -1,0 +1,119 @@
+#pragma once
+// The 3D scene of the studio, in VTK and without Qt: scans as actors (points or triangles) with a
+// colour mode, orientation axes, a bounding-box grid with its size readout, point picking and
+// two-point distance measurement, standard views. The Qt widget (ui/vtk_view.h) shows it; tests
+// render it offscreen (RenderImage) and compare with a baseline.
+//
+//   viz::SceneView scene;
+//   int id = scene.AddScan(mesh);          // shared_ptr<const TriangleMesh>
+//   scene.SetColorMode(id, viz::ColorMode::kDepth);
+//   scene.SetStandardView(viz::StandardView::kFront);
+//   cv::Mat rgb = scene.RenderImage(800, 600);
+
+#include <opencv2/core.hpp>
+#include <vtkSmartPointer.h>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/geometry/point_cloud.h"
+
+class vtkActor;
+class vtkAxesActor;
+class vtkCubeAxesActor;
+class vtkPolyData;
+class vtkRenderer;
+class vtkRenderWindow;
+class vtkTextActor;
+class vtkActor2D;
+
+namespace fringe::viz {
+
+enum class ColorMode { kTexture, kDepth, kQuality, kNormal, kSolid };
+enum class StandardView { kFront, kBack, kLeft, kRight, kTop, kBottom, kIsometric };
+
+const char* ColorModeName(ColorMode m);
+
+/// VTK poly data of a mesh (triangles) or, without faces, of its valid points (vertices).
+/// Point data arrays: "rgb" (texture colours, if any), "quality", "normals".
+vtkSmartPointer<vtkPolyData> ToPolyData(const geometry::TriangleMesh& mesh);
+
+/// RGB colours per point for a colour mode (depth and quality use the turbo colour map over
+/// [lo, hi]; lo = hi = 0 picks the data range).
+vtkSmartPointer<vtkPolyData> Colorize(vtkPolyData* data, ColorMode mode,
+                                      const std::array<unsigned char, 3>& solid = {200, 200, 200});
+
+struct PickResult {
+  int scan = -1;
+  long point = -1;
+  std::array<double, 3> position{};
+};
+
+class SceneView {
+ public:
+  SceneView();
+  ~SceneView();
+  SceneView(const SceneView&) = delete;
+  SceneView& operator=(const SceneView&) = delete;
+
+  /// Adds a scan and returns its id. The mesh is converted once; nothing refers to it afterwards.
+  int AddScan(const geometry::TriangleMesh& mesh);
+  /// Adds poly data made by ToPolyData (e.g. on a worker thread).
+  int AddScan(vtkSmartPointer<vtkPolyData> poly);
+  void RemoveScan(int id);
+  void SetVisible(int id, bool visible);
+  void SetColorMode(int id, ColorMode mode);
+  void SetSolidColor(int id, const std::array<unsigned char, 3>& rgb);
+  void SetPointSize(double pixels);
+  void SetLighting(bool on);
+  void SetShowAxes(bool on);
+  void SetShowGrid(bool on);
+  int ScanCount() const { return static_cast<int>(scans_.size()); }
+
+  void ResetCamera();
+  void SetStandardView(StandardView view);
+
+  /// Axis-aligned bounds of the visible scans (xmin, xmax, ymin, ymax, zmin, zmax), or nullopt.
+  std::optional<std::array<double, 6>> VisibleBounds() const;
+  /// "bbox 400.0 x 320.0 x 30.0 mm" of the visible scans ("" when empty).
+  std::string BoundsReadout() const;
+
+  /// Nearest scan point to the ray under display pixel (x, y) (VTK display coordinates, origin at
+  /// the bottom left) within `tolerance` of the viewport diagonal. Needs a render window size.
+  PickResult Pick(int x, int y, double tolerance = 0.005);
+  /// Two-point measurement: adds a point; after two, shows the segment and returns its length.
+  std::optional<double> AddMeasurePoint(const std::array<double, 3>& p);
+  void ClearMeasurement();
+
+  vtkRenderer* renderer() const;
+  /// Attaches both renderers (scene + orientation axes corner) to a window.
+  void AttachTo(vtkRenderWindow* window);
+  /// Call before every render: keeps the corner axes aligned with the main camera.
+  void SyncOverlays();
+
+  /// Renders offscreen at a fixed size and returns the RGB image (CV_8UC3, top row first).
+  /// Needs an OpenGL context (a display, e.g. Xvfb).
+  cv::Mat RenderImage(int width, int height);
+
+ private:
+  struct Scan;
+  void UpdateGrid();
+
+  vtkSmartPointer<vtkRenderer> renderer_;
+  vtkSmartPointer<vtkRenderer> axes_renderer_;
+  vtkSmartPointer<vtkAxesActor> axes_;
+  vtkSmartPointer<vtkCubeAxesActor> grid_;
+  vtkSmartPointer<vtkActor> measure_line_;
+  vtkSmartPointer<vtkTextActor> measure_text_;
+  std::map<int, std::unique_ptr<Scan>> scans_;
+  std::vector<std::array<double, 3>> measure_points_;
+  int next_id_ = 1;
+  double point_size_ = 2.0;
+  bool lighting_ = true;
+  bool show_grid_ = false;
+};
+
+}  // namespace fringe::viz

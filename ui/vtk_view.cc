@@ -1,0 +1,152 @@
+#include "ui/vtk_view.h"
+
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QWheelEvent>
+#include <vtkCallbackCommand.h>
+#include <vtkCommand.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkOpenGLState.h>
+#include <vtkRenderer.h>
+
+namespace fringe::ui {
+
+namespace {
+
+// VTK asks the host to make its context current / whether it is current.
+void OnMakeCurrent(vtkObject*, unsigned long, void* client, void*) {
+  static_cast<VtkView*>(client)->makeCurrent();
+}
+void OnIsCurrent(vtkObject*, unsigned long, void* client, void* call) {
+  auto* view = static_cast<VtkView*>(client);
+  *static_cast<bool*>(call) = QOpenGLContext::currentContext() == view->context();
+}
+void OnSupportsOpenGL(vtkObject*, unsigned long, void*, void* call) {
+  *static_cast<int*>(call) = 1;
+}
+
+}  // namespace
+
+VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent) {
+  setFocusPolicy(Qt::StrongFocus);
+  setMouseTracking(false);
+  setMinimumSize(320, 240);
+  window_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
+  interactor_->SetRenderWindow(window_);
+  interactor_->EnableRenderOff();  // renders happen in paintGL only
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  interactor_->SetInteractorStyle(style);
+  scene_.AttachTo(window_);
+  auto observe = [&](unsigned long event, void (*fn)(vtkObject*, unsigned long, void*, void*)) {
+    vtkNew<vtkCallbackCommand> cb;
+    cb->SetCallback(fn);
+    cb->SetClientData(this);
+    window_->AddObserver(event, cb);
+  };
+  observe(vtkCommand::WindowMakeCurrentEvent, OnMakeCurrent);
+  observe(vtkCommand::WindowIsCurrentEvent, OnIsCurrent);
+  observe(vtkCommand::WindowSupportsOpenGLEvent, OnSupportsOpenGL);
+}
+
+VtkView::~VtkView() {
+  makeCurrent();
+  window_->Finalize();
+  doneCurrent();
+}
+
+void VtkView::initializeGL() {
+  window_->SetOwnContext(false);
+  window_->SetFrameBlitModeToBlitToCurrent();
+  window_->SetIsCurrent(true);
+  window_->SetReadyForRendering(false);
+  window_->SetMultiSamples(0);
+  const qreal dpr = devicePixelRatioF();
+  window_->SetSize(static_cast<int>(width() * dpr), static_cast<int>(height() * dpr));
+  window_->OpenGLInitContext();
+  interactor_->SetSize(static_cast<int>(width() * dpr), static_cast<int>(height() * dpr));
+  interactor_->Initialize();
+}
+
+void VtkView::resizeGL(int w, int h) {
+  const qreal dpr = devicePixelRatioF();
+  window_->SetSize(static_cast<int>(w * dpr), static_cast<int>(h * dpr));
+  interactor_->SetSize(static_cast<int>(w * dpr), static_cast<int>(h * dpr));
+  interactor_->ConfigureEvent();
+}
+
+void VtkView::paintGL() {
+  window_->SetReadyForRendering(true);
+  scene_.SyncOverlays();
+  scene_.renderer()->ResetCameraClippingRange();
+  vtkOpenGLState* state = window_->GetState();
+  state->Reset();
+  state->Push();
+  window_->Render();
+  state->Pop();
+  window_->SetReadyForRendering(false);
+}
+
+void VtkView::Forward(unsigned long event, QMouseEvent* e) {
+  const qreal dpr = devicePixelRatioF();
+  interactor_->SetEventInformationFlipY(static_cast<int>(e->position().x() * dpr),
+                                        static_cast<int>(e->position().y() * dpr),
+                                        (e->modifiers() & Qt::ControlModifier) ? 1 : 0,
+                                        (e->modifiers() & Qt::ShiftModifier) ? 1 : 0);
+  interactor_->InvokeEvent(event, e);
+  update();
+}
+
+void VtkView::mousePressEvent(QMouseEvent* e) {
+  press_pos_ = e->pos();
+  switch (e->button()) {
+    case Qt::LeftButton: Forward(vtkCommand::LeftButtonPressEvent, e); break;
+    case Qt::MiddleButton: Forward(vtkCommand::MiddleButtonPressEvent, e); break;
+    case Qt::RightButton: Forward(vtkCommand::RightButtonPressEvent, e); break;
+    default: break;
+  }
+}
+
+void VtkView::mouseReleaseEvent(QMouseEvent* e) {
+  switch (e->button()) {
+    case Qt::LeftButton: Forward(vtkCommand::LeftButtonReleaseEvent, e); break;
+    case Qt::MiddleButton: Forward(vtkCommand::MiddleButtonReleaseEvent, e); break;
+    case Qt::RightButton: Forward(vtkCommand::RightButtonReleaseEvent, e); break;
+    default: break;
+  }
+  // A click (not a drag) picks in the pick modes.
+  if (e->button() == Qt::LeftButton && pick_mode_ != PickMode::kNone &&
+      (e->pos() - press_pos_).manhattanLength() < 4) {
+    pickAt(e->pos());
+  }
+}
+
+void VtkView::mouseMoveEvent(QMouseEvent* e) { Forward(vtkCommand::MouseMoveEvent, e); }
+
+void VtkView::wheelEvent(QWheelEvent* e) {
+  const qreal dpr = devicePixelRatioF();
+  interactor_->SetEventInformationFlipY(static_cast<int>(e->position().x() * dpr),
+                                        static_cast<int>(e->position().y() * dpr));
+  interactor_->InvokeEvent(e->angleDelta().y() > 0 ? vtkCommand::MouseWheelForwardEvent
+                                                   : vtkCommand::MouseWheelBackwardEvent,
+                           e);
+  update();
+}
+
+viz::PickResult VtkView::pickAt(const QPoint& pos) {
+  const qreal dpr = devicePixelRatioF();
+  const int x = static_cast<int>(pos.x() * dpr);
+  const int y = static_cast<int>((height() - 1 - pos.y()) * dpr);
+  viz::PickResult r = scene_.Pick(x, y);
+  if (r.scan < 0) return r;
+  emit pointPicked(r.position[0], r.position[1], r.position[2], r.scan);
+  if (pick_mode_ == PickMode::kMeasure) {
+    if (auto d = scene_.AddMeasurePoint(r.position)) emit distanceMeasured(*d);
+  }
+  update();
+  return r;
+}
+
+}  // namespace fringe::ui
