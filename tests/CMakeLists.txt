@@ -26,3 +26,30 @@ add_test(NAME packaging_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging_consumer_test.cmake)
 set_tests_properties(packaging_consumer PROPERTIES LABELS "packaging;slow" TIMEOUT 600)
+
+# GUI tests: real widgets under Xvfb (OpenGL through Mesa), the projector window on Qt's
+# offscreen platform with two configured screens.
+if(FRINGE_BUILD_GUI)
+  find_program(XVFB_RUN xvfb-run REQUIRED)
+  set(CMAKE_AUTOMOC ON)
+  set(FRINGE_XVFB ${XVFB_RUN} -a -s "-screen 0 1600x1000x24")
+  function(fringe_add_gui_test name source labels)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE fringe::ui Qt6::Test opencv_imgcodecs)
+    target_compile_definitions(${name} PRIVATE
+      FRINGE_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
+      FRINGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+    fringe_set_options(${name})
+  endfunction()
+  fringe_add_gui_test(studio_test ui/studio_test.cc "gui")
+  add_test(NAME studio_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:studio_test>)
+  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow" TIMEOUT 900
+    ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  fringe_add_gui_test(render_test ui/render_test.cc "render")
+  add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
+  set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300)
+  fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
+  add_test(NAME projector_test COMMAND projector_test)
+  set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen:configfile=${CMAKE_CURRENT_SOURCE_DIR}/ui/two_screens.json;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+endif()

@@ -16,8 +16,11 @@ namespace fringe::ui {
 namespace {
 
 // VTK asks the host to make its context current / whether it is current.
+// QOpenGLWidget::makeCurrent() also rebinds the widget's framebuffer, which would pull the rug
+// from under VTK in the middle of a render: only make the context current when it is not.
 void OnMakeCurrent(vtkObject*, unsigned long, void* client, void*) {
-  static_cast<VtkView*>(client)->makeCurrent();
+  auto* view = static_cast<VtkView*>(client);
+  if (QOpenGLContext::currentContext() != view->context()) view->makeCurrent();
 }
 void OnIsCurrent(vtkObject*, unsigned long, void* client, void* call) {
   auto* view = static_cast<VtkView*>(client);
@@ -59,6 +62,7 @@ VtkView::~VtkView() {
 
 void VtkView::initializeGL() {
   window_->SetOwnContext(false);
+  // VTK renders into its own framebuffer; paintGL blits it into the widget's framebuffer.
   window_->SetFrameBlitModeToBlitToCurrent();
   window_->SetIsCurrent(true);
   window_->SetReadyForRendering(false);
@@ -78,6 +82,8 @@ void VtkView::resizeGL(int w, int h) {
 }
 
 void VtkView::paintGL() {
+  // Qt has made the context current and bound the widget's framebuffer; VTK renders into its
+  // own framebuffer and, in BlitToCurrent mode, blits the result into the one bound here.
   window_->SetReadyForRendering(true);
   scene_.SyncOverlays();
   scene_.renderer()->ResetCameraClippingRange();

@@ -429,6 +429,7 @@ void SceneView::ClearMeasurement() {
 }
 
 void SceneView::AttachTo(vtkRenderWindow* window) {
+  if (window != offscreen_.GetPointer()) attached_ = window;
   window->SetNumberOfLayers(2);
   window->AddRenderer(renderer_);
   window->AddRenderer(axes_renderer_);
@@ -446,10 +447,17 @@ void SceneView::SyncOverlays() {
 }
 
 cv::Mat SceneView::RenderImage(int width, int height) {
-  vtkNew<vtkRenderWindow> window;
-  window->SetOffScreenRendering(1);
-  window->SetMultiSamples(0);
+  if (!offscreen_) {
+    offscreen_ = vtkSmartPointer<vtkRenderWindow>::New();
+    offscreen_->SetOffScreenRendering(1);
+    offscreen_->SetMultiSamples(0);
+  }
+  vtkRenderWindow* window = offscreen_;
   window->SetSize(width, height);
+  if (attached_) {
+    attached_->RemoveRenderer(renderer_);
+    attached_->RemoveRenderer(axes_renderer_);
+  }
   AttachTo(window);
   SyncOverlays();
   renderer_->ResetCameraClippingRange();
@@ -466,8 +474,11 @@ cv::Mat SceneView::RenderImage(int width, int height) {
   const auto* src = static_cast<const unsigned char*>(img->GetScalarPointer());
   for (int y = 0; y < dims[1]; ++y)  // VTK's first row is the bottom one
     std::memcpy(rgb.ptr(dims[1] - 1 - y), src + static_cast<size_t>(y) * dims[0] * 3, static_cast<size_t>(dims[0]) * 3);
-  window->RemoveRenderer(renderer_);
-  window->RemoveRenderer(axes_renderer_);
+  if (attached_) {
+    window->RemoveRenderer(renderer_);
+    window->RemoveRenderer(axes_renderer_);
+    AttachTo(attached_);
+  }
   return rgb;
 }
 

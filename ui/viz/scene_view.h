@@ -95,13 +95,16 @@ class SceneView {
   void SyncOverlays();
 
   /// Renders offscreen at a fixed size and returns the RGB image (CV_8UC3, top row first).
-  /// Needs an OpenGL context (a display, e.g. Xvfb).
+  /// Needs an OpenGL context (a display, e.g. Xvfb). Afterwards the scene goes back to the window
+  /// it was attached to, or stays with the offscreen one (so Pick works at that size).
   cv::Mat RenderImage(int width, int height);
 
  private:
   struct Scan;
   void UpdateGrid();
 
+  vtkRenderWindow* attached_ = nullptr;             ///< the window AttachTo gave (not owned)
+  vtkSmartPointer<vtkRenderWindow> offscreen_;     ///< for RenderImage
   vtkSmartPointer<vtkRenderer> renderer_;
   vtkSmartPointer<vtkRenderer> axes_renderer_;
   vtkSmartPointer<vtkAxesActor> axes_;
