@@ -43,11 +43,13 @@ if(FRINGE_BUILD_GUI)
   endfunction()
   fringe_add_gui_test(studio_test ui/studio_test.cc "gui")
   add_test(NAME studio_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:studio_test>)
-  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow" TIMEOUT 900
+  # RUN_SERIAL: it measures GUI-thread stalls and the preview rate, so it gets the machine alone.
+  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow" TIMEOUT 900 RUN_SERIAL TRUE
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(render_test ui/render_test.cc "render")
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
-  set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300)
+  set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300
+    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120

@@ -11,18 +11,30 @@ LivePreview::LivePreview(QObject* parent) : QObject(parent) {}
 LivePreview::~LivePreview() { stop(); }
 
 void LivePreview::stop() {
-  stop_ = true;
+  *stop_ = true;
   if (worker_.joinable()) worker_.join();
+  running_ = false;
+  fps_ = 0;
+}
+
+void LivePreview::requestStop() {
+  *stop_ = true;
   running_ = false;
   fps_ = 0;
 }
 
 void LivePreview::start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
                         patterns::PatternSequence sequence, decode::DecodeOptions options) {
-  stop();
-  stop_ = false;
+  *stop_ = true;  // the previous worker, if any, finishes its frame and ends
+  std::thread previous = std::move(worker_);
+  stop_ = std::make_shared<std::atomic<bool>>(false);
   running_ = true;
-  worker_ = std::thread(&LivePreview::Run, this, std::move(open_devices), std::move(sequence), options);
+  auto stop = stop_;
+  worker_ = std::thread([this, previous = std::move(previous), open_devices = std::move(open_devices),
+                         sequence = std::move(sequence), options, stop]() mutable {
+    if (previous.joinable()) previous.join();
+    Run(std::move(open_devices), std::move(sequence), options, stop);
+  });
 }
 
 std::shared_ptr<const PreviewFrame> LivePreview::takeLatest() {
@@ -32,12 +44,12 @@ std::shared_ptr<const PreviewFrame> LivePreview::takeLatest() {
 }
 
 void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
-                      patterns::PatternSequence seq, decode::DecodeOptions opt) {
+                      patterns::PatternSequence seq, decode::DecodeOptions opt,
+                      std::shared_ptr<std::atomic<bool>> stop) {
   auto opened = open_devices();
   if (!opened.ok()) {
     const QString m = QString::fromStdString(opened.status().ToString());
     QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
-    running_ = false;
     return;
   }
   devices::DeviceSet dev = *opened;
@@ -47,11 +59,12 @@ void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_d
   decode::DecodeResult dec;
   std::deque<std::chrono::steady_clock::time_point> stamps;
   long number = 0;
-  for (int i = 0; !stop_; i = (i + 1) % n) {
+  for (int i = 0; !*stop; i = (i + 1) % n) {
     base::Status s = dev.projector->Show(seq, i);
     cv::Mat f;
     if (s.ok()) s = dev.camera->Capture(&f);
     if (!s.ok()) {
+      running_ = false;
       const QString m = QString::fromStdString(s.ToString());
       QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
       break;
@@ -81,10 +94,10 @@ void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_d
       if (latest_) ++dropped_;  // the GUI has not taken the previous one: replace it
       latest_ = frame;
     }
+    if (*stop) break;  // a newer worker owns the snapshot slot now
     if (!notified_.exchange(true))
       QMetaObject::invokeMethod(this, [this] { emit frameReady(); }, Qt::QueuedConnection);
   }
-  running_ = false;
 }
 
 }  // namespace fringe::ui

@@ -38,7 +38,11 @@ class LivePreview : public QObject {
   /// `open_devices` runs on the worker (setting up a virtual rig must not stall the GUI).
   void start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
              patterns::PatternSequence sequence, decode::DecodeOptions options);
+  /// Stops and waits for the worker (on close).
   void stop();
+  /// Asks the worker to stop after its current frame and returns at once (the GUI never waits
+  /// for a frame to finish: the next start() joins the old worker on its own thread).
+  void requestStop();
   bool running() const { return running_.load(); }
   /// The newest snapshot not yet taken (nullptr if none): the GUI calls this on frameReady.
   std::shared_ptr<const PreviewFrame> takeLatest();
@@ -52,10 +56,12 @@ class LivePreview : public QObject {
 
  private:
   void Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
-           patterns::PatternSequence sequence, decode::DecodeOptions options);
+           patterns::PatternSequence sequence, decode::DecodeOptions options,
+           std::shared_ptr<std::atomic<bool>> stop);
 
   std::thread worker_;
-  std::atomic<bool> running_{false}, stop_{false}, notified_{false};
+  std::shared_ptr<std::atomic<bool>> stop_ = std::make_shared<std::atomic<bool>>(false);
+  std::atomic<bool> running_{false}, notified_{false};
   std::atomic<double> fps_{0};
   std::atomic<long> dropped_{0};
   std::mutex mutex_;

@@ -7,6 +7,7 @@
 #include <QColorDialog>
 #include <QComboBox>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFormLayout>
@@ -148,6 +149,11 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   }
   if (!openDevice(options_.device, options_.source)) openDevice("virtual", "plane500");
   live_action_->setChecked(options_.live);
+  // Create the 3D view's OpenGL context and VTK's shaders once, at start-up, rather than in the
+  // middle of the first scan (llvmpipe takes ~0.1 s for it).
+  QTimer::singleShot(0, this, [this] {
+    if (isVisible()) view3d_->grabView();
+  });
 }
 
 MainWindow::~MainWindow() {
@@ -609,44 +615,56 @@ void MainWindow::RebuildScenario() {
   UpdateStatus();
 }
 
-devices::DeviceSet MainWindow::MakeDevices(int supersampling) const {
-  devices::DeviceSet set;
-  if (options_.device == "folder") {
-    auto folder = devices::OpenCaptureFolder(folder_.toStdString());
-    if (!folder.ok()) return set;
-    auto cam = std::make_shared<devices::FolderCamera>(*folder);
-    cam->set_loop(true);
-    set.camera = cam;
-    set.projector = std::make_shared<devices::ReplayProjector>(folder->sequence.projector_width,
-                                                               folder->sequence.projector_height);
-  } else {
-    sim::Scenario sc = scenario_;
-    sc.render.supersampling = supersampling;
-    set = devices::MakeVirtualDevices(sc);
-  }
-  set.projector = std::make_shared<MirroringProjector>(set.projector, QPointer<ProjectorWindow>(projector_));
-  return set;
+DeviceOpener MainWindow::MakeOpener(int supersampling, bool loop_folder) const {
+  // Copies only: the GUI may change its settings while the worker opens the devices.
+  const bool folder_device = options_.device == "folder";
+  const std::string folder = folder_.toStdString();
+  sim::Scenario sc = scenario_;
+  sc.render.supersampling = supersampling;
+  QPointer<ProjectorWindow> window(projector_);
+  return [folder_device, folder, sc, loop_folder, window]() -> base::StatusOr<devices::DeviceSet> {
+    devices::DeviceSet set;
+    if (folder_device) {
+      auto f = devices::OpenCaptureFolder(folder);
+      if (!f.ok()) return f.status();
+      auto cam = std::make_shared<devices::FolderCamera>(*f);
+      cam->set_loop(loop_folder);
+      set.camera = cam;
+      set.projector = std::make_shared<devices::ReplayProjector>(f->sequence.projector_width,
+                                                                 f->sequence.projector_height);
+    } else {
+      set = devices::MakeVirtualDevices(sc);
+    }
+    set.projector = std::make_shared<MirroringProjector>(set.projector, window);
+    return set;
+  };
 }
 
 void MainWindow::RestartPreview() {
-  preview_->stop();
-  if (!live_action_->isChecked()) return;
-  const sim::Scenario sc = scenario_;
-  const QString device = options_.device, folder = folder_;
-  QPointer<ProjectorWindow> proj(projector_);
+  if (!live_action_->isChecked()) {
+    preview_->requestStop();
+    return;
+  }
   // The live preview renders one sample per pixel; scans use the preset's supersampling.
-  preview_->start([this] { return base::StatusOr<devices::DeviceSet>(MakeDevices(1)); }, currentSequence(),
-                  CurrentScanOptions().decode);
+  preview_->start(MakeOpener(1, true), currentSequence(), CurrentScanOptions().decode);
 }
 
 void MainWindow::setLivePreview(bool on) {
   if (on && !controller_->busy()) RestartPreview();
-  else preview_->stop();
+  else preview_->requestStop();
   if (live_action_->isChecked() != on) live_action_->setChecked(on);
   UpdateStatus();
 }
 
 void MainWindow::OnPreviewFrame() {
+  QElapsedTimer timer;
+  timer.start();
+  struct Report {
+    QElapsedTimer& t;
+    ~Report() {
+      if (t.elapsed() > 40) FRINGE_LOG(kDebug) << "preview frame took " << t.elapsed() << " ms in the GUI thread";
+    }
+  } report{timer};
   if (auto f = preview_->takeLatest()) shown_preview_ = f;
   if (!shown_preview_) return;
   // Only the visible map is converted: the others update when their tab is shown.
@@ -667,23 +685,16 @@ void MainWindow::OnPreviewFrame() {
 
 bool MainWindow::startScan() {
   if (controller_->busy()) return false;
-  preview_->stop();  // the scan gets the CPU; the preview resumes afterwards
+  preview_->requestStop();  // the scan gets the CPU; the preview resumes afterwards
   ScanRequest req;
   const sim::Scenario sc = scenario_;
   const bool folder = options_.device == "folder";
-  req.open_devices = [this] { return base::StatusOr<devices::DeviceSet>(MakeDevices(scenario_.render.supersampling)); };
-  if (folder) {
-    req.open_devices = [this] {
-      devices::DeviceSet d = MakeDevices(1);
-      if (!d.camera) return base::StatusOr<devices::DeviceSet>(base::Status::BadInput(folder_.toStdString() + ": cannot open"));
-      static_cast<devices::FolderCamera*>(d.camera.get())->set_loop(false);
-      return base::StatusOr<devices::DeviceSet>(d);
-    };
-  }
+  req.open_devices = MakeOpener(scenario_.render.supersampling, false);
   req.sequence = currentSequence();
   req.rig = folder ? folder_rig_ : sc.rig;
   req.options = CurrentScanOptions();
   req.settle_ms = settle_spin_->value();
+  req.color_mode = color_combo_->currentData().toInt();
   req.name = QString("scan %1").arg(++scan_counter_);
   if (!controller_->start(std::move(req))) return false;
   scan_action_->setEnabled(false);
@@ -701,12 +712,13 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   scan_action_->setEnabled(true);
   cancel_action_->setEnabled(false);
   if (closing_) return;
+  QElapsedTimer timer;
+  timer.start();
   ScanEntry e;
   e.name = snap->name;
   e.color = ScanColor(scan_list_->entryCount());
   e.result = snap->result;
-  e.view_id = view3d_->scene().AddScan(snap->poly);
-  view3d_->scene().SetColorMode(e.view_id, static_cast<viz::ColorMode>(color_combo_->currentData().toInt()));
+  e.view_id = view3d_->scene().AddScan(snap->poly, snap->colored, static_cast<viz::ColorMode>(snap->color_mode));
   if (scan_list_->entryCount() == 0) view3d_->scene().ResetCamera();
   const int row = scan_list_->addEntry(e);
   readout_->setText(QString::fromStdString(view3d_->scene().BoundsReadout()));
@@ -716,6 +728,7 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   unsaved_ = true;
   tabs_->setCurrentIndex(tabs_->count() - 1);
   view3d_->update();
+  if (timer.elapsed() > 40) FRINGE_LOG(kDebug) << "adding the scan took " << timer.elapsed() << " ms in the GUI thread";
   FRINGE_LOG(kInfo) << "scan: " << snap->result->BriefReport();
   if (live_action_->isChecked()) RestartPreview();
   emit scanAdded(row);

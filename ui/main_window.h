@@ -96,7 +96,8 @@ class MainWindow : public QMainWindow {
   void FlushLog();
   void AddRecentProject(const QString& dir);
   void RefreshRecentMenu();
-  devices::DeviceSet MakeDevices(int supersampling) const;
+  /// A function that opens the current device on a worker thread, from copies of the settings.
+  ui::DeviceOpener MakeOpener(int supersampling, bool loop_folder) const;
   pipeline::ScanOptions CurrentScanOptions() const;
 
   StudioOptions options_;

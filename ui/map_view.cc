@@ -92,11 +92,11 @@ void MapView::setMap(const cv::Mat& map, double lo, double hi) {
     update();
     return;
   }
-  cv::Mat f;
-  map.convertTo(f, CV_32F);
   if (lo == hi) {
     double mn = 1e300, mx = -1e300;
-    for (int y = 0; y < f.rows; ++y) {
+    cv::Mat f;
+    map.convertTo(f, CV_32F);
+    for (int y = 0; y < f.rows; y += 2) {  // every other row is plenty for a colour range
       const float* r = f.ptr<float>(y);
       for (int x = 0; x < f.cols; ++x)
         if (std::isfinite(r[x])) {
@@ -109,6 +109,30 @@ void MapView::setMap(const cv::Mat& map, double lo, double hi) {
   }
   lo_ = lo;
   hi_ = hi;
+  RebuildImage();
+}
+
+void MapView::resizeEvent(QResizeEvent*) { RebuildImage(); }
+
+void MapView::RebuildImage() {
+  if (map_.empty()) return;
+  // Colour only what the screen shows: the map shrunk (nearest neighbour, so NaN stays NaN and
+  // values stay real values) to the displayed size. Probing reads the full-resolution map.
+  const QRect area = rect().adjusted(4, 22, -(kBarWidth + kBarLabels + 8), -4);
+  QSize target = QSize(map_.cols, map_.rows).scaled(area.size().expandedTo(QSize(1, 1)), Qt::KeepAspectRatio);
+  target = target.boundedTo(QSize(map_.cols, map_.rows));
+  // A plain loop, not cv::resize: OpenCV's parallel_for_ would let the GUI thread join its thread
+  // pool and run the preview worker's tasks (a stall of tens of milliseconds).
+  cv::Mat full = map_;
+  if (full.type() != CV_32F) map_.convertTo(full, CV_32F);
+  cv::Mat f(std::max(1, target.height()), std::max(1, target.width()), CV_32F);
+  std::vector<int> cols(f.cols);
+  for (int x = 0; x < f.cols; ++x) cols[x] = std::min(full.cols - 1, static_cast<int>((x + 0.5) * full.cols / f.cols));
+  for (int y = 0; y < f.rows; ++y) {
+    const float* src = full.ptr<float>(std::min(full.rows - 1, static_cast<int>((y + 0.5) * full.rows / f.rows)));
+    float* dst = f.ptr<float>(y);
+    for (int x = 0; x < f.cols; ++x) dst[x] = src[cols[x]];
+  }
   image_ = QImage(f.cols, f.rows, QImage::Format_RGB32);
   const double s = 1.0 / (hi_ - lo_);
   for (int y = 0; y < f.rows; ++y) {
@@ -143,8 +167,8 @@ std::optional<double> MapView::valueAt(int x, int y) const {
 
 QRect MapView::ImageRect() const {
   const QRect area = rect().adjusted(4, 22, -(kBarWidth + kBarLabels + 8), -4);
-  if (image_.isNull() || area.width() <= 0 || area.height() <= 0) return {};
-  const QSize s = image_.size().scaled(area.size(), Qt::KeepAspectRatio);
+  if (map_.empty() || area.width() <= 0 || area.height() <= 0) return {};
+  const QSize s = QSize(map_.cols, map_.rows).scaled(area.size(), Qt::KeepAspectRatio);
   return QRect(area.left() + (area.width() - s.width()) / 2, area.top() + (area.height() - s.height()) / 2,
                s.width(), s.height());
 }
@@ -152,9 +176,9 @@ QRect MapView::ImageRect() const {
 std::optional<QPoint> MapView::pixelAt(const QPoint& pos) const {
   const QRect r = ImageRect();
   if (r.isEmpty() || !r.contains(pos)) return std::nullopt;
-  const int x = static_cast<int>((pos.x() - r.left()) * static_cast<double>(image_.width()) / r.width());
-  const int y = static_cast<int>((pos.y() - r.top()) * static_cast<double>(image_.height()) / r.height());
-  return QPoint(std::min(x, image_.width() - 1), std::min(y, image_.height() - 1));
+  const int x = static_cast<int>((pos.x() - r.left()) * static_cast<double>(map_.cols) / r.width());
+  const int y = static_cast<int>((pos.y() - r.top()) * static_cast<double>(map_.rows) / r.height());
+  return QPoint(std::min(x, map_.cols - 1), std::min(y, map_.rows - 1));
 }
 
 void MapView::probe(int x, int y) {
@@ -187,8 +211,7 @@ void MapView::paintEvent(QPaintEvent*) {
     p.drawText(rect(), Qt::AlignCenter, "no data yet: start the live preview or run a scan");
     return;
   }
-  p.setRenderHint(QPainter::SmoothPixmapTransform, r.width() < image_.width());
-  p.drawImage(r, image_);
+  p.drawImage(r, image_);  // already at (about) the displayed size
   // Colour bar with labelled ends and middle.
   const QRect bar(r.right() + 10, r.top(), kBarWidth, r.height());
   for (int y = 0; y < bar.height(); ++y) {

@@ -53,9 +53,11 @@ class MapView : public QWidget {
  protected:
   void paintEvent(QPaintEvent*) override;
   void mouseMoveEvent(QMouseEvent* e) override;
+  void resizeEvent(QResizeEvent* e) override;
 
  private:
   QRect ImageRect() const;
+  void RebuildImage();
   QString title_, unit_;
   Style style_;
   cv::Mat map_;

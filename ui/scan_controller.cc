@@ -4,6 +4,7 @@
 #include <chrono>
 #include <vtkPolyData.h>
 
+#include "core/mesh/organized_mesh.h"
 #include "ui/viz/scene_view.h"
 
 namespace fringe::ui {
@@ -28,6 +29,36 @@ class SettlingProjector : public devices::Projector {
   std::shared_ptr<devices::Projector> inner_;
   double settle_ms_;
 };
+
+// What the 3D view shows: the scan itself up to ~700k triangles; denser organized scans are
+// shown on every second row and column of the camera grid (software OpenGL renders 2.6 M
+// triangles in ~1 s; exports always use the full mesh).
+geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry::RigCalibration& rig,
+                                   const pipeline::ScanOptions& options) {
+  constexpr size_t kMaxFaces = 700000;
+  if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}};
+  if (r.mesh.faces.size() <= kMaxFaces || !r.cloud.organized()) return r.mesh;
+  const int stride = 2;
+  geometry::PointCloud sub;
+  sub.width = (r.cloud.width + stride - 1) / stride;
+  sub.height = (r.cloud.height + stride - 1) / stride;
+  const bool normals = !r.cloud.normals.empty(), colors = !r.cloud.colors.empty(), quality = !r.cloud.quality.empty();
+  for (int y = 0; y < r.cloud.height; y += stride) {
+    for (int x = 0; x < r.cloud.width; x += stride) {
+      const size_t i = static_cast<size_t>(y) * r.cloud.width + x;
+      sub.points.push_back(r.cloud.points[i]);
+      if (normals) sub.normals.push_back(r.cloud.normals[i]);
+      if (colors) sub.colors.push_back(r.cloud.colors[i]);
+      if (quality) sub.quality.push_back(r.cloud.quality[i]);
+    }
+  }
+  mesh::OrganizedMeshOptions m = options.meshing;
+  if (!(m.focal_px > 0)) m.focal_px = 0.5 * (rig.camera.fx + rig.camera.fy);
+  m.focal_px /= stride;  // the subsampled grid's pixel footprint is `stride` times larger
+  geometry::TriangleMesh out;
+  if (!mesh::MeshOrganized(sub, m, &out).ok()) return r.mesh;
+  return out;
+}
 
 }  // namespace
 
@@ -82,9 +113,10 @@ bool ScanController::start(ScanRequest request) {
     if (s.ok() && !job->Cancelled()) {
       snap = std::make_shared<ScanSnapshot>();
       snap->name = request.name;
-      snap->poly = viz::ToPolyData(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}}
-                                                              : result->mesh);
+      snap->poly = viz::ToPolyData(DisplayMesh(*result, request.rig, request.options));
       snap->result = result;
+      snap->color_mode = request.color_mode;
+      snap->colored = viz::Colorize(snap->poly, static_cast<viz::ColorMode>(request.color_mode));
     }
     const bool was_cancelled = s.code() == base::StatusCode::kCancelled || job->Cancelled();
     const QString message = QString::fromStdString(s.ToString());

@@ -28,13 +28,16 @@ struct ScanRequest {
   geometry::RigCalibration rig;
   pipeline::ScanOptions options;
   double settle_ms = 0;  ///< wait between showing a pattern and capturing it
+  int color_mode = 0;    ///< viz::ColorMode the 3D view will show the result in
   QString name;
 };
 
 struct ScanSnapshot {
   QString name;
   std::shared_ptr<const pipeline::ScanResult> result;
-  vtkSmartPointer<vtkPolyData> poly;  ///< the mesh (or cloud) ready for the 3D view
+  vtkSmartPointer<vtkPolyData> poly;     ///< the mesh (or cloud) ready for the 3D view
+  vtkSmartPointer<vtkPolyData> colored;  ///< `poly` coloured for `color_mode`
+  int color_mode = 0;                    ///< viz::ColorMode of `colored`
 };
 
 class ScanController : public QObject {

@@ -1,5 +1,6 @@
 #include "ui/vtk_view.h"
 
+#include <QElapsedTimer>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QWheelEvent>
@@ -82,6 +83,8 @@ void VtkView::resizeGL(int w, int h) {
 }
 
 void VtkView::paintGL() {
+  QElapsedTimer timer;
+  timer.start();
   // Qt has made the context current and bound the widget's framebuffer; VTK renders into its
   // own framebuffer and, in BlitToCurrent mode, blits the result into the one bound here.
   window_->SetReadyForRendering(true);
@@ -93,6 +96,7 @@ void VtkView::paintGL() {
   window_->Render();
   state->Pop();
   window_->SetReadyForRendering(false);
+  last_frame_ms_ = timer.nsecsElapsed() / 1e6;
 }
 
 void VtkView::Forward(unsigned long event, QMouseEvent* e) {

@@ -32,6 +32,8 @@ class VtkView : public QOpenGLWidget {
   viz::PickResult pickAt(const QPoint& pos);
   /// The frame as the user sees it (renders if needed).
   QImage grabView() { return grabFramebuffer(); }
+  /// Duration of the last render in milliseconds.
+  double lastFrameMs() const { return last_frame_ms_; }
 
  signals:
   void pointPicked(double x, double y, double z, int scan);
@@ -54,6 +56,7 @@ class VtkView : public QOpenGLWidget {
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   PickMode pick_mode_ = PickMode::kNone;
   QPoint press_pos_;
+  double last_frame_ms_ = 0;
 };
 
 }  // namespace fringe::ui

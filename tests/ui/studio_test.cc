@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "core/base/memory.h"
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/scan.h"
@@ -18,6 +19,7 @@
 #include "ui/main_window.h"
 #include "ui/map_view.h"
 #include "ui/scan_list.h"
+#include "ui/vtk_view.h"
 
 using namespace fringe;
 using fringe::ui::MainWindow;
@@ -75,6 +77,9 @@ class StudioTest : public QObject {
              qPrintable(QString("%1 points, expected %2 ± 1%").arg(points).arg(expected)));
     QVERIFY(w.statusText().contains("last scan"));
     QCOMPARE(w.tabs()->currentIndex(), w.tabs()->count() - 1);  // the result is shown in 3D
+    QTRY_VERIFY(w.view3d()->lastFrameMs() > 0);
+    qInfo("3D view frame with %zu faces: %.0f ms", w.scanList()->entry(0).result->mesh.faces.size(),
+          w.view3d()->lastFrameMs());
 
     // Export PLY (binary and ASCII) and OBJ, and read them back with the core readers.
     const auto& mesh = w.scanList()->entry(0).result->mesh;
@@ -165,13 +170,16 @@ class StudioTest : public QObject {
     connect(&tick, &QTimer::timeout, [&] {
       const qint64 now = clock.elapsed();
       worst = std::max(worst, now - last);
+      if (now - last > 40) qInfo("gap %lld ms ending at t = %lld ms", now - last, now);
       last = now;
     });
     tick.start(5);
     QTest::qWait(2000);  // live preview
     QSignalSpy ended(&w, &MainWindow::scanEnded);
+    qInfo("scan starts at t = %lld ms", clock.elapsed());
     QVERIFY(w.startScan());
     QVERIFY(ended.wait(120000));
+    qInfo("scan ended at t = %lld ms", clock.elapsed());
     w.tabs()->setCurrentIndex(1);
     QTest::qWait(1500);  // preview resumed
     tick.stop();
@@ -250,6 +258,7 @@ class StudioTest : public QObject {
 };
 
 int main(int argc, char** argv) {
+  base::TuneAllocatorForLargeImages();  // as fringe-studio's main does
   QSurfaceFormat f;
   f.setVersion(3, 2);
   f.setProfile(QSurfaceFormat::CoreProfile);

@@ -243,7 +243,8 @@ vtkRenderer* SceneView::renderer() const { return renderer_; }
 
 int SceneView::AddScan(const geometry::TriangleMesh& mesh) { return AddScan(ToPolyData(mesh)); }
 
-int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly) {
+int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly, vtkSmartPointer<vtkPolyData> colored,
+                       ColorMode mode) {
   auto scan = std::make_unique<Scan>();
   scan->data = poly;
   scan->is_cloud = poly->GetNumberOfPolys() == 0;
@@ -252,8 +253,9 @@ int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly) {
   scan->mapper->SetColorModeToDirectScalars();
   scan->actor = vtkSmartPointer<vtkActor>::New();
   scan->actor->SetMapper(scan->mapper);
-  if (!scan->data->GetPointData()->GetArray("rgb")) scan->mode = ColorMode::kDepth;
-  scan->mapper->SetInputData(Colorize(scan->data, scan->mode, scan->solid));
+  scan->mode = mode;
+  if (mode == ColorMode::kTexture && !scan->data->GetPointData()->GetArray("rgb")) scan->mode = ColorMode::kDepth;
+  scan->mapper->SetInputData(colored && scan->mode == mode ? colored : Colorize(scan->data, scan->mode, scan->solid));
   scan->actor->GetProperty()->SetPointSize(point_size_);
   scan->actor->GetProperty()->SetLighting(lighting_ && !scan->is_cloud);
   renderer_->AddActor(scan->actor);
@@ -284,6 +286,11 @@ void SceneView::SetColorMode(int id, ColorMode mode) {
   if (it == scans_.end()) return;
   it->second->mode = mode;
   it->second->mapper->SetInputData(Colorize(it->second->data, mode, it->second->solid));
+}
+
+ColorMode SceneView::GetColorMode(int id) const {
+  auto it = scans_.find(id);
+  return it == scans_.end() ? ColorMode::kSolid : it->second->mode;
 }
 
 void SceneView::SetSolidColor(int id, const std::array<unsigned char, 3>& rgb) {

@@ -61,11 +61,14 @@ class SceneView {
 
   /// Adds a scan and returns its id. The mesh is converted once; nothing refers to it afterwards.
   int AddScan(const geometry::TriangleMesh& mesh);
-  /// Adds poly data made by ToPolyData (e.g. on a worker thread).
-  int AddScan(vtkSmartPointer<vtkPolyData> poly);
+  /// Adds poly data made by ToPolyData (e.g. on a worker thread), optionally with its display
+  /// colours already made by Colorize(poly, mode) there too.
+  int AddScan(vtkSmartPointer<vtkPolyData> poly, vtkSmartPointer<vtkPolyData> colored = nullptr,
+              ColorMode mode = ColorMode::kTexture);
   void RemoveScan(int id);
   void SetVisible(int id, bool visible);
   void SetColorMode(int id, ColorMode mode);
+  ColorMode GetColorMode(int id) const;
   void SetSolidColor(int id, const std::array<unsigned char, 3>& rgb);
   void SetPointSize(double pixels);
   void SetLighting(bool on);
