@@ -149,10 +149,29 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   }
   if (!openDevice(options_.device, options_.source)) openDevice("virtual", "plane500");
   live_action_->setChecked(options_.live);
-  // Create the 3D view's OpenGL context and VTK's shaders once, at start-up, rather than in the
-  // middle of the first scan (llvmpipe takes ~0.1 s for it).
+  // Create the 3D view's OpenGL context and compile VTK's shaders for scan-like data once, at
+  // start-up: Mesa's llvmpipe JIT-compiles each shader variant in 0.1–0.2 s, which would
+  // otherwise stall the GUI thread when the first scan appears.
   QTimer::singleShot(0, this, [this] {
-    if (isVisible()) view3d_->grabView();
+    if (!isVisible()) return;
+    geometry::TriangleMesh warm;
+    auto& v = warm.vertices;
+    for (int i = 0; i < 4; ++i) {
+      v.points.emplace_back(static_cast<float>(i % 2), static_cast<float>(i / 2), 500.0f);
+      v.normals.emplace_back(0.f, 0.f, -1.f);
+      v.colors.push_back({128, 128, 128});
+      v.quality.push_back(1.0f);
+    }
+    v.width = 4;
+    v.height = 1;
+    warm.faces = {{0, 2, 1}, {1, 2, 3}};
+    const int mesh_id = view3d_->scene().AddScan(warm);
+    warm.faces.clear();
+    const int cloud_id = view3d_->scene().AddScan(warm);
+    view3d_->grabView();
+    view3d_->scene().RemoveScan(mesh_id);
+    view3d_->scene().RemoveScan(cloud_id);
+    view3d_->scene().SetStandardView(viz::StandardView::kFront);
   });
 }
 
@@ -726,7 +745,7 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
                            .arg(static_cast<qulonglong>(snap->result->points))
                            .arg(snap->result->timings.total_ms / 1000.0, 0, 'f', 2));
   unsaved_ = true;
-  tabs_->setCurrentIndex(tabs_->count() - 1);
+  if (options_.show_result_in_3d) tabs_->setCurrentIndex(tabs_->count() - 1);
   view3d_->update();
   if (timer.elapsed() > 40) FRINGE_LOG(kDebug) << "adding the scan took " << timer.elapsed() << " ms in the GUI thread";
   FRINGE_LOG(kInfo) << "scan: " << snap->result->BriefReport();

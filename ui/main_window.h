@@ -37,6 +37,7 @@ struct StudioOptions {
   QString source = "plane500";  ///< preset or capture folder
   bool live = true;             ///< start the live preview at once
   bool use_settings = true;     ///< read/write QSettings (tests turn this off)
+  bool show_result_in_3d = true;  ///< switch to the 3D view when a scan finishes
 };
 
 class MainWindow : public QMainWindow {

@@ -2,6 +2,7 @@
 
 #include <QMetaObject>
 #include <chrono>
+#include <cmath>
 #include <vtkPolyData.h>
 
 #include "core/mesh/organized_mesh.h"
@@ -30,15 +31,15 @@ class SettlingProjector : public devices::Projector {
   double settle_ms_;
 };
 
-// What the 3D view shows: the scan itself up to ~700k triangles; denser organized scans are
-// shown on every second row and column of the camera grid (software OpenGL renders 2.6 M
-// triangles in ~1 s; exports always use the full mesh).
+// What the 3D view shows: the scan itself up to 400k triangles; denser organized scans are shown
+// on every n-th row and column of the camera grid, n chosen to stay under that (software OpenGL
+// needs ~1 s for the first frame of 2.6 M triangles, ~40 ms for 300k; exports use the full mesh).
 geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry::RigCalibration& rig,
                                    const pipeline::ScanOptions& options) {
-  constexpr size_t kMaxFaces = 700000;
+  constexpr size_t kMaxFaces = 400000;
   if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}};
   if (r.mesh.faces.size() <= kMaxFaces || !r.cloud.organized()) return r.mesh;
-  const int stride = 2;
+  const int stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(r.mesh.faces.size()) / kMaxFaces)));
   geometry::PointCloud sub;
   sub.width = (r.cloud.width + stride - 1) / stride;
   sub.height = (r.cloud.height + stride - 1) / stride;
