@@ -7,6 +7,7 @@
 
 #include "core/base/memory.h"
 #include "ui/main_window.h"
+#include "ui/screenshots.h"
 
 int main(int argc, char** argv) {
   fringe::base::TuneAllocatorForLargeImages();
@@ -27,14 +28,20 @@ int main(int argc, char** argv) {
   QCommandLineOption device("device", "virtual | folder", "name", "virtual");
   QCommandLineOption preset("preset", "virtual scanner scene", "name", "plane500");
   QCommandLineOption source("source", "capture folder for --device folder", "dir");
-  cli.addOptions({device, preset, source});
+  QCommandLineOption shots("screenshots", "scan, save a screenshot of every tab into DIR, quit", "dir");
+  cli.addOptions({device, preset, source, shots});
   cli.process(app);
   try {
     fringe::ui::StudioOptions o;
     o.device = cli.value(device);
     o.source = o.device == "folder" ? cli.value(source) : cli.value(preset);
+    o.use_settings = !cli.isSet(shots);
     fringe::ui::MainWindow w(o);
     w.show();
+    if (cli.isSet(shots)) {
+      w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+      fringe::ui::TakeScreenshots(&w, cli.value(shots), [](int code) { QApplication::exit(code); });
+    }
     return app.exec();
   } catch (const std::exception& e) {
     std::cerr << "fringe-studio: internal error: " << e.what() << "\n";
