@@ -181,34 +181,46 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
   return Status::Ok();
 }
 
+namespace {
+
+// The neighbour two steps from `c` along `stride` when it lies within 2 gaps of `c`, else the one
+// step away when within one gap, else `c` itself (`steps` = how many steps the image border allows).
+// One comparison in the common case; NaN neighbours fail the comparisons too.
+inline const Eigen::Vector3f* FarthestNeighbour(const Eigen::Vector3f* c, ptrdiff_t stride, int steps,
+                                                float limit2) {
+  if (steps >= 2 && (c[2 * stride] - *c).squaredNorm() <= 4 * limit2) return c + 2 * stride;
+  if (steps >= 1 && (c[stride] - *c).squaredNorm() <= limit2) return c + stride;
+  return c;
+}
+
+}  // namespace
+
 void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud) {
   const int w = cloud->width, h = cloud->height;
   cloud->normals.resize(cloud->points.size());
   const float gap = static_cast<float>(max_gap / focal_px);
+  constexpr int kReach = 2;  // central differences over up to 2 pixels each side: half the noise of 1
   base::ParallelForRows(h, [&](int r0, int r1) {
-    // Border rows/columns and skipped points keep a zero normal.
-    std::fill(cloud->normals.begin() + static_cast<size_t>(r0) * w,
-              cloud->normals.begin() + static_cast<size_t>(r1) * w, Eigen::Vector3f::Zero());
-    for (int y = std::max(r0, 1); y < std::min(r1, h - 1); ++y) {
-      for (int x = 1; x < w - 1; ++x) {
-        const size_t i = static_cast<size_t>(y) * w + x;
-        const Eigen::Vector3f& c = cloud->points[i];
-        if (!PointCloud::IsValid(c)) continue;
-        const Eigen::Vector3f& l = cloud->points[i - 1];
-        const Eigen::Vector3f& r = cloud->points[i + 1];
-        const Eigen::Vector3f& u = cloud->points[i - w];
-        const Eigen::Vector3f& d = cloud->points[i + w];
-        const float limit2 = (gap * c.z()) * (gap * c.z());
-        // NaN neighbours fail these comparisons too.
-        if (!((l - c).squaredNorm() <= limit2 && (r - c).squaredNorm() <= limit2 &&
-              (u - c).squaredNorm() <= limit2 && (d - c).squaredNorm() <= limit2))
-          continue;
-        Eigen::Vector3f n = (r - l).cross(d - u);
+    for (int y = r0; y < r1; ++y) {
+      const Eigen::Vector3f* row = cloud->points.data() + static_cast<size_t>(y) * w;
+      Eigen::Vector3f* out = cloud->normals.data() + static_cast<size_t>(y) * w;
+      const int up = std::min(kReach, y), down = std::min(kReach, h - 1 - y);
+      for (int x = 0; x < w; ++x) {
+        // Isolated points (no valid neighbour along a direction) keep a zero normal.
+        out[x].setZero();
+        const Eigen::Vector3f* c = row + x;
+        if (!PointCloud::IsValid(*c)) continue;
+        const float step_gap = gap * c->z();
+        const float limit2 = step_gap * step_gap;
+        const Eigen::Vector3f du = *FarthestNeighbour(c, 1, std::min(kReach, w - 1 - x), limit2) -
+                                   *FarthestNeighbour(c, -1, std::min(kReach, x), limit2);
+        const Eigen::Vector3f dv = *FarthestNeighbour(c, w, down, limit2) - *FarthestNeighbour(c, -w, up, limit2);
+        Eigen::Vector3f n = du.cross(dv);
         const float len = n.norm();
         if (!(len > 0)) continue;
         n /= len;
-        if (n.dot(c) > 0) n = -n;
-        cloud->normals[i] = n;
+        if (n.dot(*c) > 0) n = -n;
+        out[x] = n;
       }
     }
   });

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/decode/decoder.h"
@@ -31,6 +32,52 @@ Outcome Reconstruct(const sim::Scenario& sc, Method method, const geometry::RigC
   EXPECT_TRUE(ev.ok()) << ev.status().ToString();
   r.ev = *ev;
   return r;
+}
+
+// Normals from the organized grid, checked against the true surface normal. With 0.09 mm depth noise
+// and central differences over 4 pixels (~1 mm) each slope has sigma ~ 0.12 rad, so the angle error
+// is Rayleigh-distributed with mean ~ 8 degrees; 10 degrees is the bound.
+struct NormalStats {
+  double coverage = 0;    ///< valid points with a normal / valid points
+  double mean_deg = 0;    ///< over points seen within 45 degrees of the view ray
+};
+
+template <typename TrueNormal>
+NormalStats CheckNormals(const geometry::PointCloud& cloud, TrueNormal true_normal) {
+  size_t valid = 0, with_normal = 0, frontal = 0;
+  double sum = 0;
+  for (size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    if (!geometry::PointCloud::IsValid(p)) continue;
+    ++valid;
+    const Eigen::Vector3f& n = cloud.normals[i];
+    if (n.squaredNorm() < 0.5f) continue;
+    ++with_normal;
+    const Eigen::Vector3f truth = true_normal(p);
+    if (-truth.dot(p.normalized()) < std::cos(M_PI / 4)) continue;
+    ++frontal;
+    sum += std::acos(std::clamp<double>(n.dot(truth), -1, 1)) * 180 / M_PI;
+  }
+  EXPECT_GT(frontal, 10000u);
+  return {static_cast<double>(with_normal) / std::max<size_t>(valid, 1), sum / std::max<size_t>(frontal, 1)};
+}
+
+TEST(Triangulator, NormalsFollowTheTrueSurfaceUpToItsEdges) {
+  auto plane = sim::MakePreset("plane500");
+  ASSERT_TRUE(plane.ok());
+  const Outcome p = Reconstruct(*plane, Method::kNonlinear);
+  const NormalStats ps = CheckNormals(p.cloud, [](const Eigen::Vector3f&) { return Eigen::Vector3f(0, 0, -1); });
+  EXPECT_GT(ps.coverage, 0.9999);  // the image border and the board's edge included
+  EXPECT_LT(ps.mean_deg, 10.0);
+
+  auto sphere = sim::MakePreset("sphere");
+  ASSERT_TRUE(sphere.ok());
+  const Outcome s = Reconstruct(*sphere, Method::kNonlinear);
+  const Eigen::Vector3f centre = sphere->scene.spheres.at(0).center.cast<float>();
+  const NormalStats ss = CheckNormals(s.cloud, [&](const Eigen::Vector3f& x) { return (x - centre).normalized(); });
+  // Only points on the limb, where neighbours lie beyond the depth-gap limit, go without.
+  EXPECT_GT(ss.coverage, 0.98);
+  EXPECT_LT(ss.mean_deg, 10.0);
 }
 
 TEST(Triangulator, NoiseFreeRenderingIsExact) {
