@@ -748,7 +748,7 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   if (options_.show_result_in_3d) tabs_->setCurrentIndex(tabs_->count() - 1);
   view3d_->update();
   if (timer.elapsed() > 40) FRINGE_LOG(kDebug) << "adding the scan took " << timer.elapsed() << " ms in the GUI thread";
-  FRINGE_LOG(kInfo) << "scan: " << snap->result->BriefReport();
+  FRINGE_LOG(kInfo) << "added " << e.name.toStdString() << " to the scan list";
   if (live_action_->isChecked()) RestartPreview();
   emit scanAdded(row);
   emit scanEnded();

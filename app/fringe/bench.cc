@@ -12,6 +12,7 @@
 #include "app/fringe/cli.h"
 #include "core/decode/phase.h"
 #include "core/decode/unwrap.h"
+#include "core/devices/virtual_devices.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
 
@@ -138,6 +139,26 @@ std::function<int()> SetupBench(CLI::App* app) {
       (void)pipeline::ProcessCaptures(frames, sc->sequence, sc->rig, opt, nullptr, &r, *tri);
     });
     add("full_scan_6_images_to_mesh", scan_ms, nullptr, 0);
+
+    // One frame of the studio's live preview, as its worker does it: show the next pattern on the
+    // virtual projector, capture it (one sample per pixel), decode the sliding window of the last
+    // FrameCount() captures. 1000 / median = the preview's frame rate.
+    {
+      sim::Scenario live = *sc;
+      live.render.supersampling = 1;
+      devices::DeviceSet dev = devices::MakeVirtualDevices(live);
+      std::vector<cv::Mat> window = frames;
+      int next = 0;
+      base::Status ls;
+      const double live_ms = MedianMs(a->repeat, [&] {
+        ls = dev.projector->Show(sc->sequence, next);
+        if (ls.ok()) ls = dev.camera->Capture(&window[next]);
+        if (ls.ok()) ls = decode::DecodeSequence(sc->sequence, window, opt.decode, &dec);
+        next = (next + 1) % sc->sequence.FrameCount();
+      });
+      if (!ls.ok()) return Fail(ls);
+      add("live_preview_frame", live_ms, nullptr, 0);
+    }
     const double peak = PeakRssMb();
     json machine = {{"cpu", CpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()},
                     {"opencv", CV_VERSION}};

@@ -42,7 +42,15 @@ class LogMessage {
 
 }  // namespace fringe::base
 
-#define FRINGE_LOG(level)                                                   \
-  if (!::fringe::base::LogEnabled(::fringe::base::LogLevel::level)) {      \
-  } else                                                                    \
-    ::fringe::base::LogMessage(::fringe::base::LogLevel::level).stream()
+namespace fringe::base {
+/// Turns `stream << ...` into void so FRINGE_LOG can be a single expression (`&` binds looser than `<<`).
+struct LogVoidify {
+  void operator&(std::ostream&) {}
+};
+}  // namespace fringe::base
+
+// One expression, not an if/else: safe as the body of an unbraced `if`, and free when disabled.
+#define FRINGE_LOG(level)                                               \
+  !::fringe::base::LogEnabled(::fringe::base::LogLevel::level)          \
+      ? (void)0                                                         \
+      : ::fringe::base::LogVoidify() & ::fringe::base::LogMessage(::fringe::base::LogLevel::level).stream()
