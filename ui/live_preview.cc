@@ -3,6 +3,7 @@
 #include <QMetaObject>
 #include <chrono>
 #include <deque>
+#include <limits>
 
 namespace fringe::ui {
 
@@ -15,6 +16,27 @@ void LivePreview::stop() {
   if (worker_.joinable()) worker_.join();
   running_ = false;
   fps_ = 0;
+}
+
+std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const decode::DecodeResult& dec, bool copy) {
+  auto frame = std::make_shared<PreviewFrame>();
+  const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
+  auto take = [copy](const cv::Mat& m) { return copy ? m.clone() : m; };
+  frame->camera = camera;
+  frame->wrapped = take(d.wrapped);
+  // The absolute phase is NaN (drawn black) where the decoder's mask rejects the pixel: noise there
+  // would otherwise stretch the colour range.
+  if (!d.absolute.empty() && dec.mask.size() == d.absolute.size()) {
+    frame->unwrapped = d.absolute.clone();
+    frame->unwrapped.setTo(std::numeric_limits<float>::quiet_NaN(), dec.mask == 0);
+  } else {
+    frame->unwrapped = take(d.absolute);
+  }
+  frame->modulation = take(d.modulation);
+  frame->gamma = take(dec.gamma);
+  frame->quality = take(dec.quality);
+  frame->valid_fraction = dec.valid_fraction;
+  return frame;
 }
 
 void LivePreview::requestStop() {
@@ -72,16 +94,12 @@ void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_d
     frames[i] = f;
     have[i] = true;
     if (std::find(have.begin(), have.end(), false) != have.end()) continue;
-    auto frame = std::make_shared<PreviewFrame>();
-    frame->camera = f;
+    std::shared_ptr<PreviewFrame> frame;
     if (decode::DecodeSequence(seq, frames, opt, &dec).ok()) {
-      const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
-      frame->wrapped = d.wrapped.clone();
-      frame->unwrapped = d.absolute.clone();
-      frame->modulation = d.modulation.clone();
-      frame->gamma = dec.gamma.clone();
-      frame->quality = dec.quality.clone();
-      frame->valid_fraction = dec.valid_fraction;
+      frame = MakePreviewFrame(f, dec, true);
+    } else {
+      frame = std::make_shared<PreviewFrame>();
+      frame->camera = f;
     }
     frame->number = ++number;
     const auto now = std::chrono::steady_clock::now();

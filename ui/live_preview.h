@@ -28,6 +28,10 @@ struct PreviewFrame {
   long number = 0;     ///< counts decoded previews
 };
 
+/// The maps of `dec` (its vertical direction when present) as a frame; `copy` deep-copies the
+/// buffers (for decoders that reuse them), otherwise the frame shares them.
+std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const decode::DecodeResult& dec, bool copy);
+
 class LivePreview : public QObject {
   Q_OBJECT
  public:

@@ -749,6 +749,12 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   view3d_->update();
   if (timer.elapsed() > 40) FRINGE_LOG(kDebug) << "adding the scan took " << timer.elapsed() << " ms in the GUI thread";
   FRINGE_LOG(kInfo) << "added " << e.name.toStdString() << " to the scan list";
+  // The map tabs show this scan's maps until the live preview (if on) delivers newer ones.
+  if (!snap->result->captures.empty()) {
+    (void)preview_->takeLatest();  // a frame from before the scan is older than the scan's maps
+    shown_preview_ = MakePreviewFrame(snap->result->captures.back(), snap->result->decoded, false);
+    OnPreviewFrame();
+  }
   if (live_action_->isChecked()) RestartPreview();
   emit scanAdded(row);
   emit scanEnded();

@@ -44,9 +44,20 @@ geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry
   sub.width = (r.cloud.width + stride - 1) / stride;
   sub.height = (r.cloud.height + stride - 1) / stride;
   const bool normals = !r.cloud.normals.empty(), colors = !r.cloud.colors.empty(), quality = !r.cloud.quality.empty();
-  for (int y = 0; y < r.cloud.height; y += stride) {
-    for (int x = 0; x < r.cloud.width; x += stride) {
-      const size_t i = static_cast<size_t>(y) * r.cloud.width + x;
+  // Each display vertex is the first valid point of its stride x stride block, so single-pixel holes
+  // (outliers the filter removed) do not punch stride-sized holes into the display mesh.
+  const int w = r.cloud.width, h = r.cloud.height;
+  auto pick = [&](int x0, int y0) {
+    for (int y = y0; y < std::min(y0 + stride, h); ++y)
+      for (int x = x0; x < std::min(x0 + stride, w); ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        if (geometry::PointCloud::IsValid(r.cloud.points[i])) return i;
+      }
+    return static_cast<size_t>(y0) * w + x0;
+  };
+  for (int y = 0; y < h; y += stride) {
+    for (int x = 0; x < w; x += stride) {
+      const size_t i = pick(x, y);
       sub.points.push_back(r.cloud.points[i]);
       if (normals) sub.normals.push_back(r.cloud.normals[i]);
       if (colors) sub.colors.push_back(r.cloud.colors[i]);

@@ -24,27 +24,15 @@ QString Slug(QString s) {
 
 void TakeScreenshots(MainWindow* w, const QString& dir, std::function<void(int)> done) {
   QDir().mkpath(dir);
-  auto shots = std::make_shared<int>(0);
-  // 1. live preview: wait for maps, save each map tab; 2. scan; 3. save the 3D view.
-  QObject::connect(w, &MainWindow::scanAdded, w, [w, dir, done, shots](int) {
-    QTimer::singleShot(1500, w, [w, dir, done, shots] {
-      w->tabs()->setCurrentIndex(w->tabs()->count() - 1);
-      w->view3d()->update();
-      QTimer::singleShot(800, w, [w, dir, done, shots] {
-        const bool ok = w->grab().save(dir + "/studio_3d_view.png");
-        done(ok ? 0 : 1);
-      });
-    });
-  });
-  w->setLivePreview(true);
+  // 1. scan (the map tabs then show the scan's maps); 2. save each map tab with a probe in the
+  // middle; 3. save the 3D view.
+  w->setLivePreview(false);
   auto next = std::make_shared<std::function<void(int)>>();
   *next = [w, dir, done, next](int tab) {
-    if (tab >= w->tabs()->count() - 1) {
-      w->startScan();
-      return;
-    }
     w->tabs()->setCurrentIndex(tab);
-    QTimer::singleShot(1200, w, [w, dir, done, next, tab] {
+    const bool last = tab == w->tabs()->count() - 1;
+    if (last) w->view3d()->update();
+    QTimer::singleShot(last ? 1000 : 500, w, [w, dir, done, next, tab, last] {
       MapView* v = w->mapView(w->tabs()->tabText(tab));
       if (v && !v->map().empty()) v->probe(v->map().cols / 2, v->map().rows / 2);
       const QString file = dir + "/studio_" + Slug(w->tabs()->tabText(tab)) + ".png";
@@ -52,10 +40,14 @@ void TakeScreenshots(MainWindow* w, const QString& dir, std::function<void(int)>
         done(1);
         return;
       }
-      (*next)(tab + 1);
+      if (last) done(0);
+      else (*next)(tab + 1);
     });
   };
-  QTimer::singleShot(2500, w, [next] { (*next)(0); });
+  QObject::connect(w, &MainWindow::scanAdded, w, [next](int) { (*next)(0); });
+  QTimer::singleShot(1500, w, [w, done] {
+    if (!w->startScan()) done(1);
+  });
 }
 
 }  // namespace fringe::ui
