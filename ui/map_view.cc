@@ -1,5 +1,7 @@
 #include "ui/map_view.h"
 
+#include <QComboBox>
+#include <QHBoxLayout>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QPainterPath>
@@ -185,14 +187,24 @@ void MapView::probe(int x, int y) {
   const auto v = valueAt(x, y);
   probe_text_ = v ? QString("(%1, %2): %3 %4").arg(x).arg(y).arg(Format(*v)).arg(unit_)
                   : QString("(%1, %2): no data").arg(x).arg(y);
-  if (!map_.empty() && y >= 0 && y < map_.rows) {
-    cv::Mat row;
-    map_.row(y).convertTo(row, CV_32F);
-    std::vector<float> values(row.begin<float>(), row.end<float>());
-    profile_->setProfile(std::move(values), QString("%1, row %2").arg(title_).arg(y), lo_, hi_);
+  last_probe_ = QPoint(x, y);
+  if (!map_.empty() && y >= 0 && y < map_.rows && x >= 0 && x < map_.cols) {
+    cv::Mat line;
+    if (profile_column_) map_.col(x).convertTo(line, CV_32F);
+    else map_.row(y).convertTo(line, CV_32F);
+    std::vector<float> values(line.begin<float>(), line.end<float>());
+    profile_->setProfile(std::move(values),
+                         profile_column_ ? QString("%1, column %2").arg(title_).arg(x)
+                                         : QString("%1, row %2").arg(title_).arg(y),
+                         lo_, hi_);
   }
   update();
   emit probed(x, y, v ? *v : NAN);
+}
+
+void MapView::setProfileColumn(bool column) {
+  profile_column_ = column;
+  if (last_probe_.x() >= 0) probe(last_probe_.x(), last_probe_.y());
 }
 
 void MapView::mouseMoveEvent(QMouseEvent* e) {
@@ -235,7 +247,16 @@ QWidget* MakeMapTab(MapView* view, QWidget* parent) {
   auto* layout = new QVBoxLayout(w);
   layout->setContentsMargins(2, 2, 2, 2);
   layout->addWidget(view, 1);
-  layout->addWidget(view->profile());
+  auto* row = new QHBoxLayout;
+  row->addWidget(view->profile(), 1);
+  auto* direction = new QComboBox;
+  direction->setObjectName("profileDirection");
+  direction->addItems({"Row profile", "Column profile"});
+  direction->setToolTip("Plot the probed pixel's row or column");
+  QObject::connect(direction, QOverload<int>::of(&QComboBox::currentIndexChanged), view,
+                   [view](int i) { view->setProfileColumn(i == 1); });
+  row->addWidget(direction, 0, Qt::AlignTop);
+  layout->addLayout(row);
   return w;
 }
 

@@ -46,6 +46,9 @@ class MapView : public QWidget {
   double rangeLow() const { return lo_; }
   double rangeHigh() const { return hi_; }
   ProfilePlot* profile() const { return profile_; }
+  /// The profile plot follows the probed pixel's row (default) or its column.
+  void setProfileColumn(bool column);
+  bool profileColumn() const { return profile_column_; }
 
  signals:
   void probed(int x, int y, double value);
@@ -65,6 +68,8 @@ class MapView : public QWidget {
   double lo_ = 0, hi_ = 1;
   QString probe_text_;
   ProfilePlot* profile_;
+  bool profile_column_ = false;
+  QPoint last_probe_{-1, -1};
 };
 
 /// A map view with its profile plot below, for a tab.

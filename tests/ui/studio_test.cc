@@ -1,5 +1,6 @@
 // The studio driven like a user would, on real widgets (QTest, under Xvfb).
 #include <QApplication>
+#include <QComboBox>
 #include <QElapsedTimer>
 #include <QMessageBox>
 #include <QSignalSpy>
@@ -150,6 +151,18 @@ class StudioTest : public QObject {
       if (tab == 1) QVERIFY2(std::abs(std::remainder(value - phi, 2 * M_PI)) < 0.05, qPrintable(QString::number(value)));
       if (tab == 2) QVERIFY2(std::abs(value - phi) < 0.05, qPrintable(QString("%1 vs %2").arg(value).arg(phi)));
       if (tab == 4 || tab == 5) QVERIFY(value > 0.5 && value <= 1.0);
+      QCOMPARE(v->profile()->values().size(), static_cast<size_t>(1280));
+    }
+    // The profile follows the column when asked to, through the tab's combo box.
+    {
+      w.tabs()->setCurrentIndex(2);
+      auto* combo = w.tabs()->currentWidget()->findChild<QComboBox*>("profileDirection");
+      QVERIFY(combo);
+      ui::MapView* v = w.mapView("Unwrapped phase");
+      v->probe(x, y);
+      combo->setCurrentIndex(1);
+      QCOMPARE(v->profile()->values().size(), static_cast<size_t>(1024));
+      combo->setCurrentIndex(0);
       QCOMPARE(v->profile()->values().size(), static_cast<size_t>(1280));
     }
     // Hovering probes too.
