@@ -428,6 +428,11 @@ QWidget* MainWindow::Build3dTab() {
     color_combo_->addItem(viz::ColorModeName(m), static_cast<int>(m));
   row->addWidget(new QLabel("Colour by"));
   row->addWidget(color_combo_);
+  auto* show_as = new QComboBox;
+  show_as->setObjectName("representation");
+  show_as->addItems({"Surface", "Points", "Wireframe"});
+  show_as->setToolTip("Draw meshes as triangles, as their vertices (a point cloud) or as edges");
+  row->addWidget(show_as);
   auto* point_size = new QDoubleSpinBox;
   point_size->setRange(1, 10);
   point_size->setValue(2);
@@ -457,6 +462,10 @@ QWidget* MainWindow::Build3dTab() {
   connect(color_combo_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this] {
     const auto mode = static_cast<viz::ColorMode>(color_combo_->currentData().toInt());
     for (int r = 0; r < scan_list_->entryCount(); ++r) view3d_->scene().SetColorMode(scan_list_->entry(r).view_id, mode);
+    view3d_->update();
+  });
+  connect(show_as, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int i) {
+    view3d_->scene().SetRepresentation(static_cast<viz::Representation>(i));
     view3d_->update();
   });
   connect(point_size, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double v) {

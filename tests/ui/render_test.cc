@@ -99,6 +99,30 @@ class RenderTest : public QObject {
     QVERIFY(d.has_value());
     QCOMPARE(*d, 5.0);
   }
+
+  // Points and wireframe draw the same mesh with less ink than the surface, and still draw it.
+  void representationsDrawTheMeshDifferently() {
+    viz::SceneView scene;
+    const int id = scene.AddScan(Relief());
+    scene.SetColorMode(id, viz::ColorMode::kSolid);
+    scene.SetShowAxes(false);
+    scene.SetStandardView(viz::StandardView::kFront);
+    auto covered = [&](viz::Representation r) {
+      scene.SetRepresentation(r);
+      cv::Mat grey;
+      cv::cvtColor(scene.RenderImage(320, 240), grey, cv::COLOR_RGB2GRAY);
+      // The background is a dark gradient (< 110); the solid colour is light grey.
+      return cv::countNonZero(grey > 120) / static_cast<double>(grey.total());
+    };
+    const double surface = covered(viz::Representation::kSurface);
+    const double points = covered(viz::Representation::kPoints);
+    const double wire = covered(viz::Representation::kWireframe);
+    qInfo("covered: surface %.3f, points %.3f, wireframe %.3f", surface, points, wire);
+    QVERIFY2(surface > 0.2, qPrintable(QString::number(surface)));
+    QVERIFY2(points > 0.01 && points < surface, qPrintable(QString("%1 vs %2").arg(points).arg(surface)));
+    QVERIFY2(wire > 0.01 && wire <= surface, qPrintable(QString("%1 vs %2").arg(wire).arg(surface)));
+    QCOMPARE(scene.GetRepresentation(), viz::Representation::kWireframe);
+  }
 };
 
 int main(int argc, char** argv) {

@@ -43,6 +43,15 @@ const char* ColorModeName(ColorMode m) {
 
 namespace {
 
+void ApplyRepresentation(Representation r, vtkProperty* p) {
+  switch (r) {
+    case Representation::kSurface: p->SetRepresentationToSurface(); break;
+    case Representation::kPoints: p->SetRepresentationToPoints(); break;
+    case Representation::kWireframe: p->SetRepresentationToWireframe(); break;
+  }
+}
+
+
 // Turbo colour map as 256 RGB entries (OpenCV's table).
 const std::array<std::array<unsigned char, 3>, 256>& Turbo() {
   static const auto table = [] {
@@ -258,6 +267,7 @@ int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly, vtkSmartPointer<vtkPol
   scan->mapper->SetInputData(colored && scan->mode == mode ? colored : Colorize(scan->data, scan->mode, scan->solid));
   scan->actor->GetProperty()->SetPointSize(point_size_);
   scan->actor->GetProperty()->SetLighting(lighting_ && !scan->is_cloud);
+  ApplyRepresentation(representation_, scan->actor->GetProperty());
   renderer_->AddActor(scan->actor);
   const int id = next_id_++;
   scans_[id] = std::move(scan);
@@ -308,6 +318,11 @@ void SceneView::SetPointSize(double px) {
 void SceneView::SetLighting(bool on) {
   lighting_ = on;
   for (auto& [id, s] : scans_) s->actor->GetProperty()->SetLighting(on && !s->is_cloud);
+}
+
+void SceneView::SetRepresentation(Representation r) {
+  representation_ = r;
+  for (auto& [id, s] : scans_) ApplyRepresentation(r, s->actor->GetProperty());
 }
 
 void SceneView::SetShowAxes(bool on) { axes_->SetVisibility(on); }

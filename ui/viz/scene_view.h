@@ -33,6 +33,8 @@ class vtkActor2D;
 namespace fringe::viz {
 
 enum class ColorMode { kTexture, kDepth, kQuality, kNormal, kSolid };
+/// How meshes are drawn (clouds are always points).
+enum class Representation { kSurface, kPoints, kWireframe };
 enum class StandardView { kFront, kBack, kLeft, kRight, kTop, kBottom, kIsometric };
 
 const char* ColorModeName(ColorMode m);
@@ -72,6 +74,8 @@ class SceneView {
   void SetSolidColor(int id, const std::array<unsigned char, 3>& rgb);
   void SetPointSize(double pixels);
   void SetLighting(bool on);
+  void SetRepresentation(Representation r);
+  Representation GetRepresentation() const { return representation_; }
   void SetShowAxes(bool on);
   void SetShowGrid(bool on);
   int ScanCount() const { return static_cast<int>(scans_.size()); }
@@ -119,6 +123,7 @@ class SceneView {
   int next_id_ = 1;
   double point_size_ = 2.0;
   bool lighting_ = true;
+  Representation representation_ = Representation::kSurface;
   bool show_grid_ = false;
 };
 
