@@ -16,6 +16,9 @@ fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;slow")
+# Real captures from ../shared/data (skipped with a reason when absent; FRINGE_DATA_DIR overrides).
+fringe_add_test(realdata_test SOURCES realdata/procam_slstudio_test.cc LINKS fringe_cli opencv_imgcodecs LABELS "realdata;slow")
+target_compile_definitions(realdata_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 
 # Core must stay Qt- and VTK-free: fail on any #include <Q...> / <vtk...> under core/.
 add_test(NAME core_layering

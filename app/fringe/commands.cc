@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 using base::Status;
 using nlohmann::json;
 
-std::function<int()> SetupScan(CLI::App* app);  // commands_scan.cc
+std::function<int()> SetupScan(CLI::App* app);       // commands_scan.cc
+std::function<int()> SetupCalibrate(CLI::App* app);  // commands_calibrate.cc
 
 int Fail(const Status& status) {
   std::cerr << "fringe: " << status.ToString() << "\n";
@@ -111,6 +112,8 @@ std::function<int()> SetupDecode(CLI::App* app) {
   app->add_option("--out", a->out, "output folder for the maps (created)")->required();
   app->add_option("--min-modulation", a->opt.min_modulation, "minimum I'' (8-bit DN)");
   app->add_option("--min-gamma", a->opt.min_gamma, "minimum data modulation I''/I'");
+  app->add_option("--max-unwrap-residual", a->opt.max_unwrap_residual,
+                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     devices::CaptureFolder folder;
@@ -335,6 +338,7 @@ const std::vector<Command>& Commands() {
       {"reconstruct", "captures + calibration -> point cloud", SetupReconstruct},
       {"mesh", "filter and mesh a point cloud, or convert PLY <-> OBJ", SetupMesh},
       {"evaluate", "compare a cloud with ground truth, or fit a plane (flat-board report)", SetupEvaluate},
+      {"calibrate", "calibrate a camera, a camera + projector rig or two cameras from board views", SetupCalibrate},
       {"bench", "time the kernels and the full scan against OpenCV (medians)", SetupBench},
   };
   return commands;

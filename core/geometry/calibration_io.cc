@@ -149,7 +149,7 @@ base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path) {
   return rig;
 }
 
-base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig) {
+base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig, const ExtraNodes& extra) {
   return base::WriteFileAtomically(path, [&](const std::string& temp) {
     cv::FileStorage fs(temp, cv::FileStorage::WRITE);
     if (!fs.isOpened()) return Status::IoError("cannot open for writing");
@@ -166,6 +166,7 @@ base::Status WriteRigCalibration(const std::string& path, const RigCalibration& 
       for (int j = 0; j < 3; ++j) r.at<double>(i, j) = rig.projector_from_camera.rotation(i, j);
     }
     fs << "projector_from_camera" << "{" << "rotation" << r << "translation" << t << "}";
+    if (extra) extra(fs);
     fs.release();
     return Status::Ok();
   });
@@ -180,11 +181,12 @@ base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
   return cam;
 }
 
-base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera) {
+base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera, const ExtraNodes& extra) {
   return base::WriteFileAtomically(path, [&](const std::string& temp) {
     cv::FileStorage fs(temp, cv::FileStorage::WRITE);
     if (!fs.isOpened()) return Status::IoError("cannot open for writing");
     WriteDevice(fs, camera);
+    if (extra) extra(fs);
     fs.release();
     return Status::Ok();
   });

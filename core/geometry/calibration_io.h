@@ -7,6 +7,8 @@
 //   projector_from_camera: { rotation (3x3), translation (3x1, mm) }
 // A single-device file has the device fields at the top level.
 
+#include <functional>
+#include <opencv2/core/persistence.hpp>
 #include <string>
 
 #include "core/base/status.h"
@@ -25,9 +27,11 @@ struct RigCalibration {
 };
 
 base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path);
-base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig);
+/// `extra` (optional) writes more top-level nodes (e.g. a calibration's standard deviations).
+using ExtraNodes = std::function<void(cv::FileStorage&)>;
+base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig, const ExtraNodes& extra = {});
 
 base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path);
-base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera);
+base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera, const ExtraNodes& extra = {});
 
 }  // namespace fringe::geometry

@@ -9,34 +9,15 @@
 #include <unistd.h>
 
 #include "app/fringe/cli.h"
+#include "tests/support/run_fringe.h"
 #include "core/mesh/mesh_io.h"
 
 namespace fringe::cli {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct Result {
-  int code;
-  std::string out, err;
-  json Json() const {
-    const size_t nl = out.find_last_of('\n', out.size() - 2);
-    return json::parse(nl == std::string::npos ? out : out.substr(nl + 1));
-  }
-};
-
-Result RunFringe(std::vector<std::string> args) {
-  args.insert(args.begin(), "fringe");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  Result r;
-  r.code = RunCli(static_cast<int>(argv.size()), argv.data());
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
-}
+using testing_support::Result;
+using testing_support::RunFringe;
 
 class CliTest : public ::testing::Test {
  protected:

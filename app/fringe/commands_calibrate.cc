@@ -1,0 +1,300 @@
+// `fringe calibrate camera|projector|stereo`: board calibrations over the core (core/calib via
+// core/pipeline/calibrate.h). Outputs are OpenCV FileStorage YAML with the foundation's node names
+// plus standard deviations and RMS errors.
+#include <glob.h>
+
+#include <iostream>
+
+#include "app/fringe/cli.h"
+#include "core/pipeline/calibrate.h"
+
+namespace fringe::cli {
+namespace {
+
+using base::Status;
+using nlohmann::json;
+
+/// Expands shell-style patterns (quoted so the shell leaves them) and plain paths, in order.
+Status ExpandImages(const std::vector<std::string>& patterns, std::vector<std::string>* out) {
+  for (const auto& p : patterns) {
+    if (p.find_first_of("*?[") == std::string::npos) {
+      out->push_back(p);
+      continue;
+    }
+    glob_t g{};
+    const int rc = ::glob(p.c_str(), 0, nullptr, &g);
+    if (rc == GLOB_NOMATCH) {
+      globfree(&g);
+      return Status::BadInput(p + ": no file matches");
+    }
+    for (size_t i = 0; i < g.gl_pathc; ++i) out->push_back(g.gl_pathv[i]);
+    globfree(&g);
+  }
+  return Status::Ok();
+}
+
+struct ModelArgs {
+  std::string dist = "k1k2p1p2";
+  bool fix_aspect = false, fix_pp = false;
+};
+
+void AddModelOptions(CLI::App* app, ModelArgs* m, const std::string& prefix, const std::string& who) {
+  app->add_option("--" + prefix + "dist", m->dist, who + " distortion model: none | k1 | k1k2 | k1k2p1p2 | full");
+  app->add_flag("--" + prefix + "fix-aspect", m->fix_aspect, who + ": keep fy/fx = 1");
+  app->add_flag("--" + prefix + "fix-pp", m->fix_pp, who + ": keep the principal point at the image centre");
+}
+
+Status ToOptions(const ModelArgs& m, const std::string& flag, calib::CameraCalibrationOptions* o) {
+  if (!calib::ParseDistortionModel(m.dist, &o->model))
+    return Status::InvalidArgument(flag + ": unknown model '" + m.dist + "' (none, k1, k1k2, k1k2p1p2, full)");
+  o->fix_aspect_ratio = m.fix_aspect;
+  o->fix_principal_point = m.fix_pp;
+  return Status::Ok();
+}
+
+json DeviceJson(const calib::CameraCalibration& c) {
+  const auto& k = c.camera;
+  return {{"image_width", k.width},
+          {"image_height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"distortion", {k.distortion[0], k.distortion[1], k.distortion[2], k.distortion[3], k.distortion[4]}},
+          {"std",
+           {{"fx", c.std.fx},
+            {"fy", c.std.fy},
+            {"cx", c.std.cx},
+            {"cy", c.std.cy},
+            {"distortion",
+             {c.std.distortion[0], c.std.distortion[1], c.std.distortion[2], c.std.distortion[3],
+              c.std.distortion[4]}}}},
+          {"model", calib::DistortionModelName(c.model)},
+          {"rms_px", c.rms_px},
+          {"view_rms_px", c.view_rms_px}};
+}
+
+json ViewsJson(const std::vector<pipeline::ViewReport>& views) {
+  json j = json::array();
+  for (const auto& v : views)
+    j.push_back({{"source", v.source}, {"used", v.used}, {"corners", v.corners},
+                 {"projector_points", v.projector_points}, {"problem", v.problem}});
+  return j;
+}
+
+json PoseJson(const geometry::Rigid3& p) {
+  json r = json::array();
+  for (int i = 0; i < 3; ++i) r.push_back({p.rotation(i, 0), p.rotation(i, 1), p.rotation(i, 2)});
+  return {{"rotation", r}, {"translation", {p.translation(0), p.translation(1), p.translation(2)}}};
+}
+
+void PrintDevice(const char* who, const calib::CameraCalibration& c) {
+  const auto& k = c.camera;
+  std::printf("%s (%dx%d, %s): RMS %.4f px over %d points in %zu views\n", who, k.width, k.height,
+              calib::DistortionModelName(c.model), c.rms_px, c.observations, c.view_rms_px.size());
+  std::printf("  fx %.3f ± %.3f  fy %.3f ± %.3f  cx %.3f ± %.3f  cy %.3f ± %.3f\n", k.fx, c.std.fx, k.fy, c.std.fy,
+              k.cx, c.std.cx, k.cy, c.std.cy);
+  const char* names[] = {"k1", "k2", "p1", "p2", "k3"};
+  const auto free = calib::FreeDistortion(c.model);
+  std::printf(" ");
+  for (int i = 0; i < 5; ++i)
+    if (free[i]) std::printf(" %s %.5f ± %.5f", names[i], k.distortion[i], c.std.distortion[i]);
+  std::printf("\n  per view RMS:");
+  for (double v : c.view_rms_px) std::printf(" %.3f", v);
+  std::printf("\n");
+}
+
+void PrintSkipped(const std::vector<pipeline::ViewReport>& views) {
+  for (const auto& v : views)
+    if (!v.problem.empty()) std::fprintf(stderr, "fringe: %s %s: %s\n", v.used ? "note" : "skipped", v.source.c_str(),
+                                         v.problem.c_str());
+}
+
+base::ProgressCallback Progress(bool on) {
+  if (!on) return {};
+  return [](const base::Progress& p) {
+    std::fprintf(stderr, "\r%5.1f%% %s %s\033[K", 100 * p.fraction, p.stage.c_str(), p.message.c_str());
+    return true;
+  };
+}
+
+}  // namespace
+
+std::function<int()> SetupCalibrate(CLI::App* app) {
+  struct Args {
+    std::string board, out;
+    std::vector<std::string> images, captures, left, right;
+    ModelArgs camera, projector;
+    bool projector_set = false;
+    bool json = false, progress = false, compare = false;
+    int window = 10;
+    std::string estimator = "lmeds", board_image = "texture";
+    double min_modulation = -1, max_unwrap_residual = -1;
+  };
+  auto a = std::make_shared<Args>();
+  app->require_subcommand(1);
+  CLI::App* cam = app->add_subcommand("camera", "a camera from board images");
+  CLI::App* proj = app->add_subcommand("projector",
+                                       "camera + projector from capture folders (one board pose each, fringes in "
+                                       "both directions): camera, projector and stereo in one go");
+  CLI::App* stereo = app->add_subcommand("stereo",
+                                         "two cameras from paired board images (--left/--right), or a camera + "
+                                         "projector rig from capture folders (--captures, as `projector`)");
+  for (CLI::App* s : {cam, proj, stereo}) {
+    s->add_option("--board", a->board, "board spec, e.g. chessboard:9x6:25mm")->required();
+    s->add_option("--out", a->out, "output calibration YAML (OpenCV FileStorage)");
+    s->add_flag("--json", a->json, "print a JSON summary");
+    s->add_flag("--progress", a->progress, "print progress to stderr");
+    AddModelOptions(s, &a->camera, "", s == cam ? "camera" : "camera (and, unless --projector-dist, projector)");
+  }
+  cam->add_option("--images", a->images, "board images or quoted globs ('cal/*.png')")->required();
+  cam->add_flag("--compare-models", a->compare, "also calibrate with every distortion model and compare");
+  stereo->add_option("--left", a->left, "left camera images or globs");
+  stereo->add_option("--right", a->right, "right camera images or globs (paired with --left in order)");
+  for (CLI::App* s : {proj, stereo}) {
+    auto* c = s->add_option("--captures", a->captures, "capture folders, one board pose each (sequence.json)");
+    if (s == proj) c->required();
+    AddModelOptions(s, &a->projector, "projector-", "projector");
+    s->add_option("--window", a->window, "half size of the local homography window around a corner, px");
+    s->add_option("--estimator", a->estimator, "local homography estimator: lmeds | ransac | lsq");
+    s->add_option("--board-image", a->board_image, "detect the board in: texture | max-cue");
+    s->add_option("--min-modulation", a->min_modulation, "decode: minimum modulation (8-bit DN)");
+    s->add_option("--max-unwrap-residual", a->max_unwrap_residual,
+                  "decode: largest accepted coarse-to-fine disagreement (rad, < pi)");
+  }
+  return [a, cam, proj, stereo]() {
+    calib::CameraCalibrationOptions camera_options;
+    Status s = ToOptions(a->camera, "--dist", &camera_options);
+    if (!s.ok()) return Fail(s);
+    auto board = calib::BoardSpec::Parse(a->board);
+    if (!board.ok()) return Fail(board.status());
+    base::JobContext job(Progress(a->progress));
+    auto end_progress = [&] {
+      if (a->progress) std::fprintf(stderr, "\n");
+    };
+
+    if (cam->parsed()) {
+      std::vector<std::string> images;
+      s = ExpandImages(a->images, &images);
+      if (!s.ok()) return Fail(s);
+      auto r = pipeline::CalibrateCameraFromImages(images, *board, camera_options, {}, &job);
+      end_progress();
+      if (!r.ok()) return Fail(r.status());
+      PrintSkipped(r->views);
+      if (!a->out.empty()) {
+        s = pipeline::WriteCameraCalibrationReport(a->out, r->calibration, *board);
+        if (!s.ok()) return Fail(s);
+      }
+      json j = {{"rms_px", r->calibration.rms_px}, {"camera", DeviceJson(r->calibration)}, {"views", ViewsJson(r->views)}};
+      if (a->compare) {
+        calib::DistortionModel rec;
+        auto cmp = calib::CompareDistortionModels(r->observations, r->calibration.camera.width,
+                                                  r->calibration.camera.height, camera_options, &rec);
+        if (!cmp.ok()) return Fail(cmp.status());
+        json models = json::array();
+        if (!a->json) std::printf("model      RMS px   worst std/|coef|\n");
+        for (const auto& m : *cmp) {
+          models.push_back({{"model", calib::DistortionModelName(m.model)}, {"rms_px", m.rms_px},
+                            {"worst_relative_std", m.worst_relative_std}});
+          if (!a->json) std::printf("%-9s %8.4f   %8.3f\n", calib::DistortionModelName(m.model), m.rms_px, m.worst_relative_std);
+        }
+        j["models"] = models;
+        j["recommended_model"] = calib::DistortionModelName(rec);
+        if (!a->json) std::printf("recommended: %s (simplest model within 5%% of the best RMS with every term determined)\n",
+                                  calib::DistortionModelName(rec));
+      }
+      if (a->json) PrintJson(j);
+      else PrintDevice("camera", r->calibration);
+      return 0;
+    }
+
+    if (stereo->parsed() && a->captures.empty()) {
+      if (a->left.empty() || a->right.empty())
+        return Fail(Status::InvalidArgument("calibrate stereo: give --left and --right images, or --captures folders"));
+      std::vector<std::string> left, right;
+      s = ExpandImages(a->left, &left);
+      if (s.ok()) s = ExpandImages(a->right, &right);
+      if (!s.ok()) return Fail(s);
+      auto r = pipeline::CalibrateStereoFromImages(left, right, *board, camera_options, {}, &job);
+      end_progress();
+      if (!r.ok()) return Fail(r.status());
+      PrintSkipped(r->a.views);
+      if (!a->out.empty()) {
+        geometry::RigCalibration rig;
+        rig.camera = r->stereo.a;
+        rig.projector = r->stereo.b;
+        rig.projector_from_camera = r->stereo.b_from_a;
+        // Two cameras: the second one takes the projector's place (camera2 = "projector").
+        s = geometry::WriteRigCalibration(a->out, rig, [&](cv::FileStorage& fs) {
+          fs << "board" << board->ToString() << "second_device" << "camera";
+          fs << "stereo_rms_px" << r->stereo.rms_px;
+        });
+        if (!s.ok()) return Fail(s);
+      }
+      json j = {{"left_rms_px", r->a.calibration.rms_px}, {"right_rms_px", r->b.calibration.rms_px},
+                {"stereo_rms_px", r->stereo.rms_px}, {"right_from_left", PoseJson(r->stereo.b_from_a)},
+                {"left", DeviceJson(r->a.calibration)}, {"right", DeviceJson(r->b.calibration)}};
+      if (a->json) PrintJson(j);
+      else {
+        PrintDevice("left", r->a.calibration);
+        PrintDevice("right", r->b.calibration);
+        const auto& t = r->stereo.b_from_a.translation;
+        std::printf("stereo: RMS %.4f px, right_from_left translation (%.3f, %.3f, %.3f) mm\n", r->stereo.rms_px, t(0),
+                    t(1), t(2));
+      }
+      return 0;
+    }
+
+    // Camera + projector from capture folders (`projector`, or `stereo --captures`).
+    pipeline::RigSessionOptions o;
+    o.camera = camera_options;
+    const bool own_projector_model = (proj->parsed() ? proj : stereo)->count("--projector-dist") > 0 ||
+                                     (proj->parsed() ? proj : stereo)->count("--projector-fix-aspect") > 0 ||
+                                     (proj->parsed() ? proj : stereo)->count("--projector-fix-pp") > 0;
+    if (own_projector_model) {
+      s = ToOptions(a->projector, "--projector-dist", &o.projector);
+      if (!s.ok()) return Fail(s);
+    } else {
+      o.projector = camera_options;
+    }
+    o.mapping.window_px = a->window;
+    if (!calib::ParseHomographyEstimator(a->estimator, &o.mapping.estimator))
+      return Fail(Status::InvalidArgument("--estimator: unknown '" + a->estimator + "' (lmeds, ransac, lsq)"));
+    o.board_image = a->board_image;
+    if (a->min_modulation >= 0) o.decode.min_modulation = a->min_modulation;
+    if (a->max_unwrap_residual >= 0) o.decode.max_unwrap_residual = a->max_unwrap_residual;
+    std::string why;
+    if (!o.Check(&why)) return Fail(Status::InvalidArgument(why));
+    auto r = pipeline::CalibrateRigFromFolders(a->captures, *board, o, &job);
+    end_progress();
+    if (!r.ok()) return Fail(r.status());
+    PrintSkipped(r->views);
+    if (!a->out.empty()) {
+      s = pipeline::WriteRigCalibrationReport(a->out, *r, *board);
+      if (!s.ok()) return Fail(s);
+    }
+    if (a->json) {
+      PrintJson({{"camera_rms_px", r->camera.rms_px},
+                 {"projector_rms_px", r->projector.rms_px},
+                 {"stereo_rms_px", r->stereo.rms_px},
+                 {"projector_from_camera", PoseJson(r->rig.projector_from_camera)},
+                 {"projector_from_camera_std",
+                  {{"translation_mm", {r->stereo.translation_std(0), r->stereo.translation_std(1), r->stereo.translation_std(2)}},
+                   {"rotation_deg",
+                    {r->stereo.rotation_std_deg(0), r->stereo.rotation_std_deg(1), r->stereo.rotation_std_deg(2)}}}},
+                 {"camera", DeviceJson(r->camera)},
+                 {"projector", DeviceJson(r->projector)},
+                 {"views", ViewsJson(r->views)}});
+    } else {
+      PrintDevice("camera", r->camera);
+      PrintDevice("projector", r->projector);
+      const auto& t = r->rig.projector_from_camera.translation;
+      std::printf("stereo: RMS %.4f px, projector_from_camera translation (%.3f, %.3f, %.3f) mm ± (%.3f, %.3f, %.3f)\n",
+                  r->stereo.rms_px, t(0), t(1), t(2), r->stereo.translation_std(0), r->stereo.translation_std(1),
+                  r->stereo.translation_std(2));
+    }
+    return 0;
+  };
+}
+
+}  // namespace fringe::cli

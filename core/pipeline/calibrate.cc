@@ -1,0 +1,327 @@
+#include "core/pipeline/calibrate.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "core/devices/folder_camera.h"
+
+namespace fringe::pipeline {
+namespace {
+
+using base::Status;
+
+std::string SizeText(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+calib::ViewObservations ToObservations(const std::string& name, const calib::BoardSpec& board,
+                                       const calib::BoardDetection& d) {
+  const auto object = board.ObjectPoints();
+  calib::ViewObservations v;
+  v.name = name;
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    v.object.push_back(object[d.ids[i]]);
+    v.image.push_back(d.image_points[i]);
+  }
+  return v;
+}
+
+/// "a.png: no 9x6 chessboard found; b.png: …" for the skipped inputs.
+std::string Skipped(const std::vector<ViewReport>& views) {
+  std::string s;
+  for (const auto& v : views) {
+    if (v.used) continue;
+    if (!s.empty()) s += "; ";
+    s += v.source + ": " + v.problem;
+  }
+  return s;
+}
+
+Status TooFew(const std::vector<ViewReport>& views, int used, const calib::BoardSpec& board, int min_views) {
+  if (used == 0) {
+    return Status::NoSignal("board " + board.ToString() + " found in none of the " + std::to_string(views.size()) +
+                            " inputs (" + Skipped(views) + ")");
+  }
+  return Status::BadInput("too few views: " + std::to_string(used) + " usable of " + std::to_string(views.size()) +
+                          ", at least " + std::to_string(min_views) + " needed" +
+                          (used < static_cast<int>(views.size()) ? " (skipped: " + Skipped(views) + ")" : ""));
+}
+
+void WriteStd(cv::FileStorage& fs, const std::string& node, const calib::CameraCalibration& c) {
+  fs << node << "{";
+  fs << "model" << calib::DistortionModelName(c.model);
+  fs << "rms_px" << c.rms_px;
+  fs << "sigma_px" << c.sigma_px;
+  fs << "observations" << c.observations;
+  fs << "views" << static_cast<int>(c.view_rms_px.size());
+  fs << "view_rms_px" << c.view_rms_px;
+  fs << "fx_std" << c.std.fx << "fy_std" << c.std.fy << "cx_std" << c.std.cx << "cy_std" << c.std.cy;
+  cv::Mat d(1, 5, CV_64F);
+  for (int i = 0; i < 5; ++i) d.at<double>(i) = c.std.distortion[i];
+  fs << "distortion_coefficients_std" << d;
+  fs << "}";
+}
+
+}  // namespace
+
+bool RigSessionOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  std::string w;
+  if (!camera.Check(&w)) return fail("camera: " + w);
+  if (!projector.Check(&w)) return fail("projector: " + w);
+  if (!mapping.Check(&w)) return fail("mapping: " + w);
+  if (!decode.Check(&w)) return fail("decode: " + w);
+  if (board_image != "texture" && board_image != "max-cue") return fail("board_image must be texture or max-cue");
+  return true;
+}
+
+base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<std::string>& images,
+                                                              const calib::BoardSpec& board,
+                                                              const calib::CameraCalibrationOptions& options,
+                                                              const calib::DetectionOptions& detection,
+                                                              base::JobContext* job) {
+  if (images.empty()) return Status::InvalidArgument("no images given");
+  if (job) {
+    job->SetPlan({{"detect", 3}, {"bundle adjustment", 1}});
+    job->BeginStage("detect", static_cast<int>(images.size()), "finding the board");
+  }
+  CameraSessionResult out;
+  cv::Size size;
+  std::string first;
+  for (const auto& path : images) {
+    ViewReport r;
+    r.source = path;
+    auto img = devices::ReadCapture(path);
+    if (!img.ok()) return img.status();
+    if (size.empty()) {
+      size = img->size();
+      first = path;
+    } else if (img->size() != size) {
+      return Status::BadInput(path + ": image is " + SizeText(img->size()) + " but " + first + " is " +
+                              SizeText(size) + " (all images must come from the same camera mode)");
+    }
+    auto d = calib::DetectBoard(*img, board, detection);
+    if (d.ok()) {
+      r.used = true;
+      r.corners = static_cast<int>(d->ids.size());
+      out.observations.push_back(ToObservations(path, board, *d));
+    } else {
+      r.problem = d.status().message();
+    }
+    out.views.push_back(r);
+    if (job && !job->Step(path)) return Status::Cancelled();
+  }
+  const int used = static_cast<int>(out.observations.size());
+  if (used < std::max(1, options.min_views)) return TooFew(out.views, used, board, options.min_views);
+  auto c = calib::CalibrateCamera(out.observations, size.width, size.height, options, job);
+  if (!c.ok()) return c.status();
+  out.calibration = *c;
+  return out;
+}
+
+base::StatusOr<RigSessionResult> SolveRig(std::vector<calib::ViewObservations> camera_views,
+                                          std::vector<calib::ViewObservations> projector_views, int camera_width,
+                                          int camera_height, int projector_width, int projector_height,
+                                          const RigSessionOptions& options, base::JobContext* job) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidArgument("rig calibration options: " + why);
+  RigSessionResult out;
+  auto cam = calib::CalibrateCamera(camera_views, camera_width, camera_height, options.camera, job);
+  if (!cam.ok()) return cam.status().WithContext("camera");
+  auto proj = calib::CalibrateCamera(projector_views, projector_width, projector_height, options.projector, job);
+  if (!proj.ok()) return proj.status().WithContext("projector");
+  auto stereo = calib::CalibrateStereo(*cam, camera_views, *proj, projector_views, options.stereo, job);
+  if (!stereo.ok()) return stereo.status().WithContext("stereo");
+  out.camera = *cam;
+  out.projector = *proj;
+  out.stereo = *stereo;
+  out.rig.camera = stereo->a;
+  out.rig.projector = stereo->b;
+  out.rig.projector_from_camera = stereo->b_from_a;
+  out.camera_observations = std::move(camera_views);
+  out.projector_observations = std::move(projector_views);
+  return out;
+}
+
+base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::string>& folders,
+                                                         const calib::BoardSpec& board,
+                                                         const RigSessionOptions& options, base::JobContext* job) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidArgument("rig calibration options: " + why);
+  if (folders.empty()) return Status::InvalidArgument("no capture folders given");
+  if (job) {
+    job->SetPlan({{"decode", 6}, {"bundle adjustment", 1}});
+    job->BeginStage("decode", static_cast<int>(folders.size()), "decoding the board poses");
+  }
+  std::vector<ViewReport> reports;
+  std::vector<calib::ViewObservations> cam_views, proj_views;
+  cv::Size cam_size;
+  int proj_w = 0, proj_h = 0;
+  std::string first;
+  for (const auto& dir : folders) {
+    ViewReport r;
+    r.source = dir;
+    auto folder = devices::OpenCaptureFolder(dir);
+    if (!folder.ok()) return folder.status();
+    std::vector<cv::Mat> frames;
+    FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &frames));
+    if (cam_size.empty()) {
+      cam_size = frames[0].size();
+      proj_w = folder->sequence.projector_width;
+      proj_h = folder->sequence.projector_height;
+      first = dir;
+    } else if (frames[0].size() != cam_size) {
+      return Status::BadInput(dir + ": captures are " + SizeText(frames[0].size()) + " but " + first + "'s are " +
+                              SizeText(cam_size));
+    } else if (folder->sequence.projector_width != proj_w || folder->sequence.projector_height != proj_h) {
+      return Status::BadInput(dir + "/sequence.json: projector " + std::to_string(folder->sequence.projector_width) +
+                              "x" + std::to_string(folder->sequence.projector_height) + " but " + first + "'s is " +
+                              std::to_string(proj_w) + "x" + std::to_string(proj_h));
+    }
+    decode::DecodeResult dec;
+    Status s = decode::DecodeSequence(folder->sequence, frames, options.decode, &dec);
+    if (!s.ok()) {
+      if (s.code() != base::StatusCode::kNoSignal) return s.WithContext(dir);
+      r.problem = s.message();
+      reports.push_back(r);
+      if (job && !job->Step(dir)) return Status::Cancelled();
+      continue;
+    }
+    if (!dec.vertical.present || !dec.horizontal.present) {
+      return Status::BadInput(dir + "/sequence.json: projector calibration needs phase-shift sets in both "
+                              "directions (vertical and horizontal fringes); this folder has only " +
+                              std::string(dec.vertical.present ? "vertical" : "horizontal") + " ones");
+    }
+    cv::Mat board_image;
+    if (options.board_image == "max-cue") {
+      // The coarsest vertical set: the frames of the sequence's first vertical phase-shift group
+      // with the largest pitch.
+      int best = -1, offset = 0, best_offset = 0;
+      double pitch = 0;
+      const auto& groups = folder->sequence.groups;
+      for (int g = 0; g < static_cast<int>(groups.size()); ++g) {
+        const int n = groups[g].FrameCount();
+        if (groups[g].type == patterns::GroupType::kPhaseShift &&
+            groups[g].direction == patterns::Direction::kVertical && groups[g].pitch_px > pitch) {
+          pitch = groups[g].pitch_px;
+          best = g;
+          best_offset = offset;
+        }
+        offset += n;
+      }
+      board_image = frames[best_offset].clone();
+      for (int k = 1; k < groups[best].FrameCount(); ++k) cv::max(board_image, frames[best_offset + k], board_image);
+    } else {
+      dec.texture.convertTo(board_image, dec.full_scale > 255 ? CV_16U : CV_8U);
+    }
+    auto d = calib::DetectBoard(board_image, board, options.detection);
+    if (!d.ok()) {
+      r.problem = d.status().message();
+      reports.push_back(r);
+      if (job && !job->Step(dir)) return Status::Cancelled();
+      continue;
+    }
+    calib::ViewObservations cv_view = ToObservations(dir, board, *d);
+    calib::CornerMappingReport mr;
+    auto pv = calib::MapCornersToProjector(cv_view, dec.vertical.coordinate, dec.horizontal.coordinate, dec.mask,
+                                           options.mapping, &mr);
+    if (!pv.ok()) return pv.status().WithContext(dir);
+    r.corners = static_cast<int>(cv_view.image.size());
+    r.projector_points = mr.mapped;
+    if (mr.mapped < 6) {
+      r.problem = "only " + std::to_string(mr.mapped) + " of " + std::to_string(r.corners) +
+                  " corners have decoded phase around them (board outside the projector's light?)";
+    } else {
+      r.used = true;
+      if (mr.dropped > 0)
+        r.problem = std::to_string(mr.dropped) + " corners without decoded phase around them were left out";
+      cam_views.push_back(cv_view);
+      proj_views.push_back(*pv);
+    }
+    reports.push_back(r);
+    if (job && !job->Step(dir)) return Status::Cancelled();
+  }
+  const int used = static_cast<int>(cam_views.size());
+  const int min_views = std::max(options.camera.min_views, options.projector.min_views);
+  if (used < std::max(1, min_views)) return TooFew(reports, used, board, min_views);
+  // The stereo solve pairs points by board position: keep only corners the projector saw in the
+  // camera's views too (calibrating the camera on all of them is what OpenCV's procedure does).
+  auto out = SolveRig(cam_views, proj_views, cam_size.width, cam_size.height, proj_w, proj_h, options, job);
+  if (!out.ok()) return out.status();
+  out->views = std::move(reports);
+  return out;
+}
+
+base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<std::string>& left,
+                                                              const std::vector<std::string>& right,
+                                                              const calib::BoardSpec& board,
+                                                              const calib::CameraCalibrationOptions& options,
+                                                              const calib::StereoCalibrationOptions& stereo,
+                                                              base::JobContext* job) {
+  if (left.size() != right.size()) {
+    return Status::InvalidArgument("stereo: " + std::to_string(left.size()) + " left images but " +
+                                   std::to_string(right.size()) + " right images (they must pair up)");
+  }
+  // Only poses where both cameras see the board count.
+  StereoSessionResult out;
+  std::vector<std::string> l, r;
+  std::vector<ViewReport> skipped;
+  for (size_t i = 0; i < left.size(); ++i) {
+    auto a = devices::ReadCapture(left[i]);
+    if (!a.ok()) return a.status();
+    auto b = devices::ReadCapture(right[i]);
+    if (!b.ok()) return b.status();
+    auto da = calib::DetectBoard(*a, board), db = calib::DetectBoard(*b, board);
+    if (da.ok() && db.ok()) {
+      l.push_back(left[i]);
+      r.push_back(right[i]);
+    } else {
+      ViewReport v;
+      v.source = left[i] + " + " + right[i];
+      v.problem = !da.ok() ? left[i] + ": " + da.status().message() : right[i] + ": " + db.status().message();
+      skipped.push_back(v);
+    }
+  }
+  if (l.empty()) return TooFew(skipped, 0, board, options.min_views);
+  auto a = CalibrateCameraFromImages(l, board, options, {}, job);
+  if (!a.ok()) return a.status().WithContext("left camera");
+  auto b = CalibrateCameraFromImages(r, board, options, {}, job);
+  if (!b.ok()) return b.status().WithContext("right camera");
+  auto s = calib::CalibrateStereo(a->calibration, a->observations, b->calibration, b->observations, stereo, job);
+  if (!s.ok()) return s.status();
+  out.a = *a;
+  out.b = *b;
+  for (auto& v : skipped) out.a.views.push_back(v);
+  out.stereo = *s;
+  return out;
+}
+
+base::Status WriteCameraCalibrationReport(const std::string& path, const calib::CameraCalibration& c,
+                                          const calib::BoardSpec& board) {
+  return geometry::WriteCameraCalibration(path, c.camera, [&](cv::FileStorage& fs) {
+    fs << "board" << board.ToString();
+    WriteStd(fs, "calibration", c);
+  });
+}
+
+base::Status WriteRigCalibrationReport(const std::string& path, const RigSessionResult& r,
+                                       const calib::BoardSpec& board) {
+  return geometry::WriteRigCalibration(path, r.rig, [&](cv::FileStorage& fs) {
+    fs << "board" << board.ToString();
+    WriteStd(fs, "camera_calibration", r.camera);
+    WriteStd(fs, "projector_calibration", r.projector);
+    fs << "stereo_calibration" << "{";
+    fs << "rms_px" << r.stereo.rms_px;
+    fs << "view_rms_px" << r.stereo.view_rms_px;
+    cv::Mat t(3, 1, CV_64F), rot(3, 1, CV_64F);
+    for (int i = 0; i < 3; ++i) {
+      t.at<double>(i) = r.stereo.translation_std(i);
+      rot.at<double>(i) = r.stereo.rotation_std_deg(i);
+    }
+    fs << "translation_std" << t << "rotation_std_deg" << rot;
+    fs << "}";
+  });
+}
+
+}  // namespace fringe::pipeline

@@ -1,0 +1,104 @@
+#pragma once
+// Calibration sessions over files: a camera from board images, a camera + projector rig from
+// capture folders (one board pose each, fringes in both directions), and two cameras from paired
+// board images. Detection problems are reported per file; the calibration fails only when too few
+// usable views remain, with a message naming every file that was skipped and why.
+#include <string>
+#include <vector>
+
+#include "core/base/job.h"
+#include "core/base/status.h"
+#include "core/calib/board.h"
+#include "core/calib/camera_calibration.h"
+#include "core/calib/projector_mapping.h"
+#include "core/decode/decoder.h"
+#include "core/geometry/calibration_io.h"
+
+namespace fringe::pipeline {
+
+/// What happened to one input (an image or a capture folder).
+struct ViewReport {
+  std::string source;
+  bool used = false;
+  int corners = 0;          ///< board points found in the camera image
+  int projector_points = 0;  ///< of those, mapped into the projector (rig calibration)
+  std::string problem;      ///< why it was skipped, or a warning
+};
+
+struct CameraSessionResult {
+  calib::CameraCalibration calibration;
+  std::vector<ViewReport> views;  ///< every input, in order; calibration views are the used ones
+  std::vector<calib::ViewObservations> observations;  ///< of the used views
+};
+
+/// Detects the board in every image and calibrates. Fails with kNoSignal when the board is in no
+/// image, kBadInput for unreadable images, images of different sizes (naming both) or too few views.
+base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<std::string>& images,
+                                                              const calib::BoardSpec& board,
+                                                              const calib::CameraCalibrationOptions& options,
+                                                              const calib::DetectionOptions& detection = {},
+                                                              base::JobContext* job = nullptr);
+
+struct RigSessionOptions {
+  calib::CameraCalibrationOptions camera;
+  calib::CameraCalibrationOptions projector;
+  calib::CornerMappingOptions mapping;
+  calib::DetectionOptions detection;
+  /// Decoding for calibration accepts coarse-to-fine disagreements up to 2 rad (scans: 1.2): the
+  /// projector's gamma bends the 1-period cue's phase, the frequency ratio amplifies that, and
+  /// the robust local homographies reject the rare pixels that did unwrap wrongly.
+  decode::DecodeOptions decode = [] {
+    decode::DecodeOptions d;
+    d.max_unwrap_residual = 2.0;
+    return d;
+  }();
+  calib::StereoCalibrationOptions stereo;
+  /// The image the board is detected in: "texture" (I' + I'', fringe-free) or "max-cue" (the
+  /// per-pixel maximum of the coarsest vertical set, as SLStudio does).
+  std::string board_image = "texture";
+  bool Check(std::string* why) const;
+};
+
+struct RigSessionResult {
+  calib::CameraCalibration camera;
+  calib::CameraCalibration projector;
+  calib::StereoCalibration stereo;
+  geometry::RigCalibration rig;  ///< camera, projector and projector_from_camera together
+  std::vector<ViewReport> views;
+  std::vector<calib::ViewObservations> camera_observations, projector_observations;
+};
+
+/// Each folder holds one board pose: a sequence.json with phase-shift sets in both directions
+/// (absolute phase, e.g. fringes + a 1-period cue), and its captures.
+base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::string>& folders,
+                                                         const calib::BoardSpec& board,
+                                                         const RigSessionOptions& options,
+                                                         base::JobContext* job = nullptr);
+
+/// Re-solves a rig from observations already collected (e.g. after dropping a view in the wizard).
+base::StatusOr<RigSessionResult> SolveRig(std::vector<calib::ViewObservations> camera_views,
+                                          std::vector<calib::ViewObservations> projector_views, int camera_width,
+                                          int camera_height, int projector_width, int projector_height,
+                                          const RigSessionOptions& options, base::JobContext* job = nullptr);
+
+struct StereoSessionResult {
+  CameraSessionResult a, b;
+  calib::StereoCalibration stereo;
+};
+
+/// Two cameras, image i of `left` and of `right` showing the same board pose.
+base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<std::string>& left,
+                                                              const std::vector<std::string>& right,
+                                                              const calib::BoardSpec& board,
+                                                              const calib::CameraCalibrationOptions& options,
+                                                              const calib::StereoCalibrationOptions& stereo = {},
+                                                              base::JobContext* job = nullptr);
+
+/// Writes a calibration YAML (the foundation's node names, readable by ReadCameraCalibration /
+/// ReadRigCalibration and cv::FileStorage) with the standard deviations and RMS errors added.
+base::Status WriteCameraCalibrationReport(const std::string& path, const calib::CameraCalibration& c,
+                                          const calib::BoardSpec& board);
+base::Status WriteRigCalibrationReport(const std::string& path, const RigSessionResult& r,
+                                       const calib::BoardSpec& board);
+
+}  // namespace fringe::pipeline
