@@ -11,10 +11,10 @@ fringe_add_test(geometry_test SOURCES geometry/camera_test.cc geometry/calibrati
 fringe_add_test(patterns_test SOURCES patterns/sequence_test.cc LINKS fringe::patterns)
 fringe_add_test(decode_test SOURCES decode/phase_test.cc decode/unwrap_test.cc LINKS fringe::decode fringe::sim)
 fringe_add_test(reconstruct_test SOURCES reconstruct/triangulator_test.cc LINKS ${FRINGE_ALL})
-fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::calib fringe::sim)
+fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipeline)
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
-fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
+fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;slow")
 # Real captures from ../shared/data (skipped with a reason when absent; FRINGE_DATA_DIR overrides).
 fringe_add_test(realdata_test SOURCES realdata/procam_slstudio_test.cc LINKS fringe_cli opencv_imgcodecs LABELS "realdata;slow")

@@ -10,6 +10,7 @@
 #include "core/pipeline/evaluate.h"
 #include "core/pipeline/maps_io.h"
 #include "core/pipeline/scan.h"
+#include "core/pipeline/virtual_calibration.h"
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
@@ -42,8 +43,9 @@ struct CommonFlags {
 // --- simulate ----------------------------------------------------------------------------------
 std::function<int()> SetupSimulate(CLI::App* app) {
   struct Args {
-    std::string preset = "plane500", out;
-    bool list = false, json = false;
+    std::string preset = "plane500", out, board;
+    bool list = false, json = false, no_fringes = false;
+    int views = 8;
     double noise = -1;
     int seed = 1;
     int supersampling = 0;
@@ -55,6 +57,11 @@ std::function<int()> SetupSimulate(CLI::App* app) {
   app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)");
   app->add_option("--seed", a->seed, "noise seed");
   app->add_option("--supersampling", a->supersampling, "samples per pixel side (1..8)");
+  app->add_option("--board", a->board,
+                  "instead of a preset: a calibration set of this chessboard (e.g. chessboard:9x6:25mm) in "
+                  "--views poses: board_NN.png, view_NN/ fringe captures, the exact calibration.yaml");
+  app->add_option("--views", a->views, "calibration set: number of board poses");
+  app->add_flag("--no-fringes", a->no_fringes, "calibration set: board images only (camera calibration)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     if (a->list) {
@@ -67,6 +74,22 @@ std::function<int()> SetupSimulate(CLI::App* app) {
       return 0;
     }
     if (a->out.empty()) return Fail(Status::InvalidArgument("simulate: --out DIR is required"));
+    if (!a->board.empty()) {
+      auto board = calib::BoardSpec::Parse(a->board);
+      if (!board.ok()) return Fail(board.status());
+      pipeline::VirtualCalibrationSet set;
+      set.board = *board;
+      set.views = a->views;
+      set.seed = static_cast<uint64_t>(a->seed);
+      set.fringes = !a->no_fringes;
+      if (a->noise >= 0) set.render.noise_sigma = a->noise;
+      if (a->supersampling > 0) set.render.supersampling = a->supersampling;
+      Status s = pipeline::WriteVirtualCalibrationSet(a->out, set);
+      if (!s.ok()) return Fail(s);
+      if (a->json) PrintJson({{"board", board->ToString()}, {"views", a->views}, {"out", a->out}, {"fringes", set.fringes}});
+      else std::cout << "wrote " << a->views << " views of " << board->ToString() << " to " << a->out << "\n";
+      return 0;
+    }
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
     if (a->noise >= 0) sc->render.noise_sigma = a->noise;

@@ -489,9 +489,21 @@ base::StatusOr<StereoCalibration> CalibrateStereo(const CameraCalibration& a, co
     out.view_rms_px.push_back(view_n[v] ? std::sqrt(view_ssr[v] / view_n[v]) : 0);
     out.a_from_board.push_back(FromPose(poses[v].data()));
   }
-  const int dof = 4 * n - free_params;
+  // The pose's uncertainty includes the intrinsics' own: with fixed intrinsics the covariance is
+  // taken as if they were estimated jointly (otherwise it claims the intrinsics exact).
+  int cov_params = free_params;
+  if (options.fix_intrinsics) {
+    problem.SetParameterBlockVariable(intr_a.data());
+    problem.SetParameterBlockVariable(intr_b.data());
+    const auto fa = FixedIntrinsics(a.model, a.fixed_aspect_ratio, a.fixed_principal_point);
+    const auto fb = FixedIntrinsics(b.model, b.fixed_aspect_ratio, b.fixed_principal_point);
+    SetIntrinsicsManifold(&problem, intr_a.data(), fa);
+    SetIntrinsicsManifold(&problem, intr_b.data(), fb);
+    cov_params += 2 * kIntrinsicsSize - static_cast<int>(fa.size() + fb.size());
+  }
+  const int dof = 4 * n - cov_params;
   std::vector<std::vector<double>> cov;
-  if (dof > 0 && Covariances(&problem, {b_from_a.data()}, free_params, ssr / dof, &cov, {kPoseSize})) {
+  if (dof > 0 && Covariances(&problem, {b_from_a.data()}, cov_params, ssr / dof, &cov, {kPoseSize})) {
     for (int i = 0; i < 3; ++i) {
       out.rotation_std_deg(i) = std::sqrt(std::max(0.0, cov[0][i * kPoseSize + i])) * 180 / M_PI;
       out.translation_std(i) = std::sqrt(std::max(0.0, cov[0][(3 + i) * kPoseSize + 3 + i]));

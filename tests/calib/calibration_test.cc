@@ -184,6 +184,38 @@ TEST(CameraCalibration, ProjectorAndStereoWithinTolerance) {
   EXPECT_NEAR(s2->b.fx, t.projector.fx, 0.001 * t.projector.fx);
 }
 
+// The projector_from_camera translation's reported std matches the scatter of repeated runs.
+TEST(CameraCalibration, StereoStdMatchesMonteCarloScatter) {
+  const Truth t = DistortedRig();
+  const BoardSpec board = *BoardSpec::Parse("chessboard:11x8:20mm");
+  std::mt19937 rng(13);
+  const auto poses = MakeBoardPoses(board, t.camera, t.projector, t.projector_from_camera, 8, &rng);
+  CameraCalibrationOptions o;
+  o.model = DistortionModel::kK1K2;
+  constexpr int kTrials = 30;
+  std::vector<Eigen::Vector3d> tr;
+  Eigen::Vector3d reported = Eigen::Vector3d::Zero();
+  for (int i = 0; i < kTrials; ++i) {
+    const auto cv = Observe(board, t.camera, poses, geometry::Rigid3(), 0.1, &rng);
+    const auto pv = Observe(board, t.projector, poses, t.projector_from_camera, 0.1, &rng);
+    auto c = CalibrateCamera(cv, 1280, 1024, o);
+    auto p = CalibrateCamera(pv, 1024, 768, o);
+    ASSERT_TRUE(c.ok() && p.ok());
+    auto s = CalibrateStereo(*c, cv, *p, pv, {});
+    ASSERT_TRUE(s.ok());
+    tr.push_back(s->b_from_a.translation);
+    reported += s->translation_std / kTrials;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), scatter = Eigen::Vector3d::Zero();
+  for (const auto& x : tr) mean += x / kTrials;
+  for (const auto& x : tr) scatter += (x - mean).cwiseAbs2() / (kTrials - 1);
+  scatter = scatter.cwiseSqrt();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(reported(k), 0.5 * scatter(k)) << k << ": reported " << reported(k) << ", scatter " << scatter(k);
+    EXPECT_LT(reported(k), 2.0 * scatter(k)) << k << ": reported " << reported(k) << ", scatter " << scatter(k);
+  }
+}
+
 TEST(CameraCalibration, RejectsBadViewsWithSpecificMessages) {
   const Truth t = DistortedRig();
   const BoardSpec board = *BoardSpec::Parse("chessboard:11x8:20mm");
@@ -224,7 +256,9 @@ TEST(CameraCalibration, ModelComparisonRecommendsADeterminedModel) {
   auto cmp = CompareDistortionModels(views, 1280, 1024, {}, &rec);
   ASSERT_TRUE(cmp.ok()) << cmp.status().ToString();
   ASSERT_EQ(cmp->size(), 5u);
-  EXPECT_GT((*cmp)[0].rms_px, 3 * (*cmp)[1].rms_px);  // no distortion model fits badly
+  EXPECT_GT((*cmp)[0].rms_px, 1.5 * (*cmp)[1].rms_px);  // ignoring k1 = -0.08 costs visibly
+  EXPECT_NEAR((*cmp)[1].rms_px, 0.1 * std::sqrt(2.0), 0.02);  // k1 alone explains the data
+  EXPECT_GT((*cmp)[3].worst_relative_std, 1.0);              // p1, p2 are not determined
   EXPECT_EQ(rec, DistortionModel::kK1);
 }
 

@@ -1,0 +1,98 @@
+// Calibration sessions end to end on the virtual rig: rendered board images and fringe captures
+// (detection, decoding, corner mapping, bundle adjustment) against the exact rig.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <unistd.h>
+
+#include "core/pipeline/calibrate.h"
+#include "core/pipeline/virtual_calibration.h"
+
+namespace fringe::pipeline {
+namespace {
+namespace fs = std::filesystem;
+
+class VirtualRigCalibration : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("fringe_vcal_" + std::to_string(::getpid()));
+    VirtualCalibrationSet set;
+    set.views = 8;
+    ASSERT_TRUE(WriteVirtualCalibrationSet(dir_.string(), set).ok());
+    truth_ = set.rig;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::vector<std::string> Folders() {
+    std::vector<std::string> f;
+    for (int i = 0; i < 8; ++i) f.push_back((dir_ / cv::format("view_%02d", i)).string());
+    return f;
+  }
+  static fs::path dir_;
+  static geometry::RigCalibration truth_;
+};
+fs::path VirtualRigCalibration::dir_;
+geometry::RigCalibration VirtualRigCalibration::truth_;
+
+// The error of an estimate is within 3 reported standard deviations (plus a floor for the
+// renderer's own approximations), and the std is not inflated either.
+void ExpectConsistent(const char* what, double estimate, double truth, double std, double floor) {
+  EXPECT_LT(std::abs(estimate - truth), 3 * std + floor) << what << ": " << estimate << " vs " << truth << " ± " << std;
+  EXPECT_GT(std, 0) << what;
+}
+
+TEST_F(VirtualRigCalibration, RigFromRenderedCapturesMatchesTheTruth) {
+  RigSessionOptions o;
+  o.camera.model = o.projector.model = calib::DistortionModel::kK1K2;
+  base::JobContext job;
+  auto r = CalibrateRigFromFolders(Folders(), *calib::BoardSpec::Parse("chessboard:9x6:25mm"), o, &job);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->views.size(), 8u);
+  for (const auto& v : r->views) EXPECT_TRUE(v.used) << v.source << ": " << v.problem;
+  const auto& c = r->camera;
+  const auto& p = r->projector;
+  std::printf("camera fx %.2f±%.2f cx %.2f±%.2f cy %.2f±%.2f k1 %.4f; projector fx %.2f±%.2f cx %.2f±%.2f cy %.2f±%.2f; rms %.3f %.3f %.3f\n",
+              c.camera.fx, c.std.fx, c.camera.cx, c.std.cx, c.camera.cy, c.std.cy, c.camera.distortion[0], p.camera.fx,
+              p.std.fx, p.camera.cx, p.std.cx, p.camera.cy, p.std.cy, c.rms_px, p.rms_px, r->stereo.rms_px);
+  ExpectConsistent("camera fx", c.camera.fx, truth_.camera.fx, c.std.fx, 0.5);
+  ExpectConsistent("camera cx", c.camera.cx, truth_.camera.cx, c.std.cx, 0.5);
+  ExpectConsistent("camera cy", c.camera.cy, truth_.camera.cy, c.std.cy, 0.5);
+  ExpectConsistent("projector fx", p.camera.fx, truth_.projector.fx, p.std.fx, 0.5);
+  ExpectConsistent("projector cx", p.camera.cx, truth_.projector.cx, p.std.cx, 0.5);
+  ExpectConsistent("projector cy", p.camera.cy, truth_.projector.cy, p.std.cy, 0.5);
+  EXPECT_LT(std::abs(c.camera.fx / truth_.camera.fx - 1), 0.002);
+  EXPECT_LT(std::abs(p.camera.fx / truth_.projector.fx - 1), 0.002);
+  const Eigen::Vector3d dt = r->rig.projector_from_camera.translation - truth_.projector_from_camera.translation;
+  const double dr = Eigen::AngleAxisd(r->rig.projector_from_camera.rotation *
+                                      truth_.projector_from_camera.rotation.transpose()).angle() * 180 / M_PI;
+  std::printf("translation error (%.3f, %.3f, %.3f) mm, std (%.3f, %.3f, %.3f); rotation error %.4f deg\n", dt.x(),
+              dt.y(), dt.z(), r->stereo.translation_std.x(), r->stereo.translation_std.y(), r->stereo.translation_std.z(), dr);
+  EXPECT_LT(dt.norm(), 1.0);
+  for (int k = 0; k < 3; ++k) ExpectConsistent("translation", dt(k), 0, r->stereo.translation_std(k), 0.1);
+  EXPECT_LT(dr, 0.1);
+  // Rendered corners are good to ~0.1 px: the RMS says so.
+  EXPECT_LT(c.rms_px, 0.25);
+  EXPECT_LT(p.rms_px, 0.25);
+  EXPECT_GT(job.fraction(), 0.99);
+}
+
+TEST_F(VirtualRigCalibration, CancellingStopsTheSession) {
+  int calls = 0;
+  base::JobContext job([&](const base::Progress&) { return ++calls < 3; });
+  auto r = CalibrateRigFromFolders(Folders(), *calib::BoardSpec::Parse("chessboard:9x6:25mm"), {}, &job);
+  EXPECT_EQ(r.status().code(), base::StatusCode::kCancelled);
+}
+
+TEST_F(VirtualRigCalibration, CameraFromBoardImages) {
+  std::vector<std::string> images;
+  for (int i = 0; i < 8; ++i) images.push_back((dir_ / cv::format("board_%02d.png", i)).string());
+  calib::CameraCalibrationOptions o;
+  o.model = calib::DistortionModel::kK1K2;
+  auto r = CalibrateCameraFromImages(images, *calib::BoardSpec::Parse("chessboard:9x6:25mm"), o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_LT(std::abs(r->calibration.camera.fx / truth_.camera.fx - 1), 0.002);
+  EXPECT_LT(r->calibration.rms_px, 0.25);
+}
+
+}  // namespace
+}  // namespace fringe::pipeline
