@@ -190,19 +190,23 @@ base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec
   const cv::Size size(spec.cols, spec.rows);
   switch (spec.type) {
     case BoardType::kChessboard: {
-      const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY;
-      if (!cv::findChessboardCornersSB(grey, size, corners, flags)) {
-        // Tell a wrong board size from no board: look for any chessboard at least 3x3 large.
+      // The quick search first, the exhaustive one (about 3x slower; real captures with small,
+      // dim boards need it) only when that fails.
+      const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
+      if (!cv::findChessboardCornersSB(grey, size, corners, flags) &&
+          !cv::findChessboardCornersSB(grey, size, corners, flags | cv::CALIB_CB_EXHAUSTIVE)) {
+        // Tell a wrong board size from no board: look for any chessboard at least 3x3 large
+        // (the quick search: only the count matters).
         std::vector<cv::Point2f> any;
-        if (cv::findChessboardCornersSB(grey, cv::Size(3, 3), any, flags | cv::CALIB_CB_LARGER) &&
+        if (cv::findChessboardCornersSB(grey, cv::Size(3, 3), any, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_LARGER) &&
             static_cast<int>(any.size()) != spec.PointCount()) {
           return Status::NoSignal("found a chessboard with " + std::to_string(any.size()) +
                                   " inner corners, expected " + SizeText(spec) + " = " +
-                                  std::to_string(spec.PointCount()) + " (wrong board size?)");
+                                  std::to_string(spec.PointCount()) + " (another board size, or part of the board hidden?)");
         }
         return Status::NoSignal("no " + SizeText(spec) + " chessboard found");
       }
-      if (options.refine_subpixel) {
+      if (options.refine_chessboard) {
         // The window stays inside one square: a third of the smallest corner spacing.
         double spacing = 1e9;
         for (int r = 0; r < spec.rows; ++r)

@@ -11,6 +11,7 @@
 #include "app/fringe/cli.h"
 #include "tests/support/run_fringe.h"
 #include "core/mesh/mesh_io.h"
+#include "core/pipeline/virtual_calibration.h"
 
 namespace fringe::cli {
 namespace {
@@ -196,6 +197,88 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
     if (e["name"] == "wrapped_phase_3step") peer = !e["peer"].is_null();
   }
   EXPECT_TRUE(peer);
+}
+
+
+// `fringe calibrate` on a small virtual calibration set: the documented output and every bad-input
+// case of the calibration issue, each with a specific message and no output file.
+class CalibrateCli : public CliTest {
+ protected:
+  static void SetUpTestSuite() {
+    CliTest::SetUpTestSuite();
+    pipeline::VirtualCalibrationSet set;
+    set.views = 4;
+    ASSERT_TRUE(pipeline::WriteVirtualCalibrationSet((root_ / "cal").string(), set).ok());
+    pipeline::VirtualCalibrationSet flat = set;
+    flat.fringes = false;
+    flat.poses.min_tilt_deg = flat.poses.max_tilt_deg = 0;
+    ASSERT_TRUE(pipeline::WriteVirtualCalibrationSet((root_ / "flat").string(), flat).ok());
+  }
+  std::vector<std::string> Boards(const std::string& set, int n) const {
+    std::vector<std::string> b;
+    for (int i = 0; i < n; ++i) b.push_back(P(set + cv::format("/board_%02d.png", i)));
+    return b;
+  }
+  std::vector<std::string> CameraArgs(const std::vector<std::string>& images, const std::string& out,
+                                      const std::string& board = "chessboard:9x6:25mm") const {
+    std::vector<std::string> a = {"calibrate", "camera", "--board", board, "--dist", "k1k2", "--out", out, "--images"};
+    a.insert(a.end(), images.begin(), images.end());
+    return a;
+  }
+};
+
+TEST_F(CalibrateCli, CameraAndRigSucceedWithTheDocumentedJson) {
+  const std::string cam_out = P("cam.yaml");
+  auto args = CameraArgs({P("cal/board_*.png")}, cam_out);  // a quoted glob
+  args.push_back("--json");
+  const Result r = RunFringe(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  EXPECT_LT(j["rms_px"].get<double>(), 0.3);
+  EXPECT_NEAR(j["camera"]["fx"].get<double>(), 2000, 10);
+  EXPECT_TRUE(fs::exists(cam_out));
+  const Result rig = RunFringe({"calibrate", "projector", "--board", "chessboard:9x6:25mm", "--dist", "k1k2",
+                                "--captures", P("cal/view_00"), P("cal/view_01"), P("cal/view_02"), P("cal/view_03"),
+                                "--out", P("rig.yaml"), "--json"});
+  ASSERT_EQ(rig.code, 0) << rig.err;
+  const json k = rig.Json();
+  for (const char* key : {"camera_rms_px", "projector_rms_px", "stereo_rms_px"}) EXPECT_LT(k[key].get<double>(), 0.3) << key;
+  EXPECT_EQ(k["projector_from_camera"]["rotation"].size(), 3u);
+  EXPECT_EQ(k["projector_from_camera"]["translation"].size(), 3u);
+  // The rig file scans: reconstruct accepts it.
+  EXPECT_TRUE(geometry::ReadRigCalibration(P("rig.yaml")).ok());
+}
+
+TEST_F(CalibrateCli, BadInputGetsSpecificMessages) {
+  const std::string out = P("bad.yaml");
+  // No board in any image (fringe captures of a plain board).
+  ExpectFails(CameraArgs({P("sim/frame_000.png"), P("sim/frame_001.png")}, out), "found in none of the 2 inputs", out);
+  // Too few views.
+  ExpectFails(CameraArgs(Boards("cal", 2), out), "too few views: 2 usable", out);
+  // A wrong board size: the message says what was found instead, naming the file.
+  ExpectFails(CameraArgs(Boards("cal", 3), out, "chessboard:8x6:25mm"),
+              "board_00.png: found a chessboard with 54 inner corners, expected 8x6 = 48", out);
+  // All views fronto-parallel.
+  ExpectFails(CameraArgs(Boards("flat", 4), out), "degenerate poses", out);
+  // Images of different sizes.
+  cv::Mat small;
+  cv::resize(cv::imread(P("cal/board_01.png"), cv::IMREAD_UNCHANGED), small, cv::Size(640, 512));
+  cv::imwrite(P("small.png"), small);
+  ExpectFails(CameraArgs({P("cal/board_00.png"), P("small.png"), P("cal/board_02.png")}, out),
+              "small.png: image is 640x512 but " + P("cal/board_00.png") + " is 1280x1024", out);
+  // A capture folder with a missing frame.
+  fs::copy(root_ / "cal/view_01", root_ / "broken", fs::copy_options::recursive);
+  fs::remove(root_ / "broken/frame_004.png");
+  ExpectFails({"calibrate", "projector", "--board", "chessboard:9x6:25mm", "--captures", P("cal/view_00"), P("broken"),
+               P("cal/view_02"), "--out", out},
+              "frame_004.png", out);
+  // Fringes in one direction only.
+  ExpectFails({"calibrate", "projector", "--board", "chessboard:9x6:25mm", "--captures", P("sim"), "--out", out},
+              "needs phase-shift sets in both directions", out);
+  // Usage errors.
+  EXPECT_EQ(RunFringe({"calibrate", "camera", "--board", "chessboard:9by6:25mm", "--images", "x.png"}).code, 2);
+  EXPECT_EQ(RunFringe({"calibrate", "camera", "--board", "chessboard:9x6:25mm", "--dist", "k7", "--images", "x.png"}).code, 2);
+  ExpectFails(CameraArgs({P("nothing_*.png")}, out), "no file matches", out);
 }
 
 }  // namespace
