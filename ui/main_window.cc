@@ -367,6 +367,8 @@ QWidget* MainWindow::BuildScanPanel() {
   recon_combo_->addItem("Camera nonlinear", "nonlinear");
   recon_combo_->addItem("Linear", "linear");
   recon_combo_->addItem("Eight-image (both directions)", "eight-image");
+  recon_combo_->addItem("Iterative (projector distortion)", "iterative");
+  recon_combo_->addItem("Cubic (projector k1)", "cubic");
   f->addRow("Triangulation", recon_combo_);
   auto restart = [this] { rebuild_timer_->start(); };
   connect(method_combo_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, restart);

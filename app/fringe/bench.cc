@@ -134,6 +134,14 @@ std::function<int()> SetupBench(CLI::App* app) {
         nullptr, 0);
     geometry::PointCloud cloud;
     add("triangulate", MedianMs(a->repeat, [&] { (void)(*tri)->Triangulate(dec, &cloud); }), nullptr, 0);
+    for (auto m : {reconstruct::Method::kIterative, reconstruct::Method::kCubic}) {
+      reconstruct::TriangulationOptions to = opt.triangulation;
+      to.method = m;
+      auto t = reconstruct::Triangulator::Create(sc->rig, to);
+      if (!t.ok()) return Fail(t.status());
+      add(std::string("triangulate_") + reconstruct::MethodName(m),
+          MedianMs(std::max(3, a->repeat / 3), [&] { (void)(*t)->Triangulate(dec, &cloud); }), nullptr, 0);
+    }
     pipeline::ScanResult r;
     const double scan_ms = MedianMs(a->repeat, [&] {
       (void)pipeline::ProcessCaptures(frames, sc->sequence, sc->rig, opt, nullptr, &r, *tri);

@@ -169,7 +169,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
   app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
-  app->add_option("--method", a->method, "linear | nonlinear | eight-image");
+  app->add_option("--method", a->method, "linear | nonlinear | eight-image | iterative | cubic");
   app->add_flag("--ascii", a->ascii, "ASCII PLY instead of binary");
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--json", a->json, "print a JSON summary");
@@ -177,7 +177,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method +
-                                          "' (linear, nonlinear, eight-image)"));
+                                          "' (linear, nonlinear, eight-image, iterative, cubic)"));
     opt.make_mesh = false;
     opt.filter_outliers = !a->no_filter;
     const std::string calib = DefaultCalibration(a->captures, a->calib);

@@ -31,7 +31,7 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--calib", a->calib,
                   "rig calibration YAML (virtual: the preset's exact rig; folder: SOURCE/calibration.yaml)");
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
-  app->add_option("--method", a->method, "linear | nonlinear | eight-image");
+  app->add_option("--method", a->method, "linear | nonlinear | eight-image | iterative | cubic");
   app->add_option("--project", a->project, "also save a project folder (captures, calibration, scan)");
   app->add_option("--noise", a->noise, "virtual: camera noise sigma (8-bit DN)");
   app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only");
@@ -43,7 +43,7 @@ std::function<int()> SetupScan(CLI::App* app) {
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method +
-                                          "' (linear, nonlinear, eight-image)"));
+                                          "' (linear, nonlinear, eight-image, iterative, cubic)"));
     opt.make_mesh = !a->no_mesh;
     opt.filter_outliers = !a->no_filter;
     devices::DeviceSet dev;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/parallel.h"
+#include "core/reconstruct/cubic.h"
 
 namespace fringe::reconstruct {
 
@@ -15,12 +16,14 @@ const char* MethodName(Method m) {
     case Method::kLinear: return "linear";
     case Method::kNonlinear: return "nonlinear";
     case Method::kEightImage: return "eight-image";
+    case Method::kIterative: return "iterative";
+    case Method::kCubic: return "cubic";
   }
   return "?";
 }
 
 bool ParseMethod(const std::string& name, Method* m) {
-  for (Method c : {Method::kLinear, Method::kNonlinear, Method::kEightImage}) {
+  for (Method c : {Method::kLinear, Method::kNonlinear, Method::kEightImage, Method::kIterative, Method::kCubic}) {
     if (name == MethodName(c)) {
       *m = c;
       return true;
@@ -36,6 +39,10 @@ bool TriangulationOptions::Check(std::string* why) const {
   }
   if (!(normal_max_gap > 0)) {
     if (why) *why = "normal_max_gap: must be > 0";
+    return false;
+  }
+  if (iterations < 1 || iterations > 20) {
+    if (why) *why = "iterations: must be in [1, 20]";
     return false;
   }
   return true;
@@ -125,6 +132,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
   const float zmax = static_cast<float>(options_.max_depth_mm);
   const float tex_scale = static_cast<float>(255.0 / dec.full_scale);
   const bool eight = options_.method == Method::kEightImage;
+  const bool closed_form = options_.method == Method::kLinear || options_.method == Method::kNonlinear;
 
   base::ParallelForRows(size.height, [&](int r0, int r1) {
     std::vector<float> zbuf(size.width);
@@ -136,7 +144,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
       const float* tex = dec.texture.ptr<float>(y);
       const float* q = dec.quality.ptr<float>(y);
       float* __restrict z = zbuf.data();
-      if (!eight) {
+      if (closed_form) {
         // Vectorised: depth for every pixel, NaN where masked or out of range.
         const float* __restrict a = row_dot.ptr<float>(y);
         const float* __restrict b = row3_dot_.ptr<float>(y);
@@ -145,7 +153,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
           const float zz = (f1 - u * f3) / (u * b[x] - a[x]);
           z[x] = (mask[x] != 0 && zz >= zmin && zz <= zmax) ? zz : NAN;
         }
-      } else {
+      } else if (eight) {
         const float* vcoord = dec.horizontal.coordinate.ptr<float>(y);
         for (int x = 0; x < size.width; ++x) {
           float zz = NAN;
@@ -156,6 +164,14 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
             zz = static_cast<float>((tp.x() - xp.x() * tp.z()) / den);
           }
           z[x] = (zz >= zmin && zz <= zmax) ? zz : NAN;
+        }
+      } else {
+        for (int x = 0; x < size.width; ++x) {
+          const double zz = mask[x] ? (options_.method == Method::kIterative
+                                           ? SolveIterative(ray[x][0], ray[x][1], coord[x], use_u)
+                                           : SolveCubicDepth(ray[x][0], ray[x][1], coord[x], use_u))
+                                    : NAN;
+          z[x] = (zz >= zmin && zz <= zmax) ? static_cast<float>(zz) : NAN;
         }
       }
       if (depth) std::copy(z, z + size.width, depth->ptr<float>(y));
@@ -179,6 +195,60 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
     ComputeOrganizedNormals(options_.normal_max_gap, 0.5 * (rig_.camera.fx + rig_.camera.fy), cloud);
   }
   return Status::Ok();
+}
+
+double Triangulator::SolveIterative(double dx, double dy, double coord, bool use_u) const {
+  const auto& proj = rig_.projector;
+  const Eigen::Matrix3d& r = rig_.projector_from_camera.rotation;
+  const Eigen::Vector3d& t = rig_.projector_from_camera.translation;
+  const Eigen::Vector3d d(dx, dy, 1.0);
+  const int lead = use_u ? 0 : 1;  // the projector axis the phase measured
+  // The other projector coordinate starts at the principal point.
+  Eigen::Vector2d pixel = use_u ? Eigen::Vector2d(coord, proj.cy) : Eigen::Vector2d(proj.cx, coord);
+  double z = NAN;
+  for (int it = 0; it <= options_.iterations; ++it) {
+    Eigen::Vector2d xp;
+    if (!proj.PixelToNormalized(pixel, &xp)) return NAN;
+    const double den = xp(lead) * r.row(2).dot(d) - r.row(lead).dot(d);
+    z = (t(lead) - xp(lead) * t.z()) / den;
+    if (it == options_.iterations) break;
+    Eigen::Vector2d again;
+    if (!proj.Project(r * (z * d) + t, &again)) return NAN;
+    pixel(1 - lead) = again(1 - lead);  // keep the measured coordinate, update the other
+  }
+  return z;
+}
+
+double Triangulator::SolveCubicDepth(double dx, double dy, double coord, bool use_u) const {
+  // Projector frame: X^p = R X_c + t, so X_c = C X^p + D with C = Rᵀ, D = −Rᵀ t (camera = world).
+  const auto& proj = rig_.projector;
+  const Eigen::Matrix3d c = rig_.projector_from_camera.rotation.transpose();
+  const Eigen::Vector3d dd = -c * rig_.projector_from_camera.translation;
+  const double xn[2] = {dx, dy};
+  double p[2], q[2], rr[2], s[2];
+  for (int i = 0; i < 2; ++i) {
+    p[i] = c(i, 0) - xn[i] * c(2, 0);
+    q[i] = c(i, 1) - xn[i] * c(2, 1);
+    rr[i] = c(i, 2) - xn[i] * c(2, 2);
+    s[i] = dd(i) - xn[i] * dd(2);
+  }
+  const double delta = p[0] * q[1] - p[1] * q[0];
+  if (delta == 0) return NAN;
+  // X = a1 Z + b1, Y = a2 Z + b2 (projector coordinates along the camera ray).
+  const double a1 = (q[0] * rr[1] - q[1] * rr[0]) / delta, b1 = (q[0] * s[1] - q[1] * s[0]) / delta;
+  const double a2 = (p[1] * rr[0] - p[0] * rr[1]) / delta, b2 = (p[1] * s[0] - p[0] * s[1]) / delta;
+  // The measured axis leads: e = (X/Z)(1 + k1 r²) for u^p, (Y/Z)(1 + k1 r²) for v^p.
+  const double al = use_u ? a1 : a2, bl = use_u ? b1 : b2, ao = use_u ? a2 : a1, bo = use_u ? b2 : b1;
+  const double e = use_u ? (coord - proj.cx) / proj.fx : (coord - proj.cy) / proj.fy;
+  const double k1 = proj.distortion[0];
+  const double o3 = al + k1 * (al * al * al + al * ao * ao) - e;
+  const double p2 = bl + k1 * (3 * al * al * bl + 2 * al * ao * bo + ao * ao * bl);
+  const double q1 = k1 * (3 * al * bl * bl + al * bo * bo + 2 * ao * bl * bo);
+  const double t0 = k1 * (bl * bl * bl + bl * bo * bo);
+  const double z0 = bl / (e - al);
+  const double zp = CubicRootNearest(o3, p2, q1, t0, z0);
+  // Back to the camera frame: Z_c = C_3 · X^p + D_3.
+  return c(2, 0) * (a1 * zp + b1) + c(2, 1) * (a2 * zp + b2) + c(2, 2) * zp + dd(2);
 }
 
 namespace {

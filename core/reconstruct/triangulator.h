@@ -8,6 +8,13 @@
 //               projector linear; E = K_p R, F = K_p t of projector_from_camera)
 //   eight-image both u^p and v^p: undistort the projector point to x^p and use
 //               (x^p_1 R_3 − R_1)·X = t_1 − x^p_1 t_3
+//   iterative   u^p only (4 images in the source): start with v^p = the projector's principal row,
+//               solve as eight-image, re-project X into the projector (with its distortion) for a
+//               new v^p, re-solve (`iterations` times; one sufficed in the source)
+//   cubic       u^p only: with the projector's k1 alone, e = (u^p − c_x)/f_x equals
+//               (X/Z)(1 + k1 ((X/Z)² + (Y/Z)²)) in projector coordinates; along the camera ray
+//               X = a'Z + b', Y = a''Z + b'' this is O Z³ + P Z² + Q Z + T = 0 (spec §5), solved by
+//               Cardano, taking the real root nearest the k1 = 0 solution Z0 = b'/(e − a')
 // Horizontal fringes alone use the second projector row (v^p) instead of the first.
 //
 //   auto tri = Triangulator::Create(rig, {});
@@ -25,9 +32,10 @@
 
 namespace fringe::reconstruct {
 
-enum class Method { kLinear, kNonlinear, kEightImage };
+enum class Method { kLinear, kNonlinear, kEightImage, kIterative, kCubic };
 
-/// "linear", "nonlinear", "eight-image" (the names the CLI, project files and GUI share).
+/// "linear", "nonlinear", "eight-image", "iterative", "cubic" (the names the CLI, project files and
+/// GUI share).
 const char* MethodName(Method m);
 bool ParseMethod(const std::string& name, Method* m);
 
@@ -39,6 +47,7 @@ struct TriangulationOptions {
   /// Normals are only computed where all 4 grid neighbours lie within this many pixel
   /// footprints (Z/f) of the centre point, so they do not average across steps.
   double normal_max_gap = 8.0;
+  int iterations = 2;  ///< iterative method: re-projections of v^p (≥ 1)
   bool Check(std::string* why) const;
 };
 
@@ -60,6 +69,10 @@ class Triangulator {
 
  private:
   Triangulator() = default;
+  /// Depth (camera Z) along the normalized camera ray (dx, dy, 1) for a measured projector
+  /// coordinate (u^p when `use_u`, else v^p); NaN when it fails.
+  double SolveIterative(double dx, double dy, double coord, bool use_u) const;
+  double SolveCubicDepth(double dx, double dy, double coord, bool use_u) const;
   geometry::RigCalibration rig_;
   TriangulationOptions options_;
   cv::Mat rays_;  ///< CV_32FC2 normalized ray (x, y) per pixel (undistorted, or linear)

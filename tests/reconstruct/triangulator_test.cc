@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/decode/decoder.h"
 #include "core/pipeline/evaluate.h"
+#include "core/reconstruct/cubic.h"
 #include "core/reconstruct/triangulator.h"
 #include "core/sim/presets.h"
 
@@ -78,6 +80,56 @@ TEST(Triangulator, NormalsFollowTheTrueSurfaceUpToItsEdges) {
   // Only points on the limb, where neighbours lie beyond the depth-gap limit, go without.
   EXPECT_GT(ss.coverage, 0.98);
   EXPECT_LT(ss.mean_deg, 10.0);
+}
+
+TEST(Cubic, RootsOfKnownCubics) {
+  double r[3];
+  // (x − 1)(x − 2)(x − 3)
+  ASSERT_EQ(SolveCubic(1, -6, 11, -6, r), 3);
+  EXPECT_NEAR(r[0], 1, 1e-12);
+  EXPECT_NEAR(r[1], 2, 1e-12);
+  EXPECT_NEAR(r[2], 3, 1e-12);
+  // x³ + x + 10 = (x + 2)(x² − 2x + 5): one real root.
+  ASSERT_EQ(SolveCubic(1, 0, 1, 10, r), 1);
+  EXPECT_NEAR(r[0], -2, 1e-12);
+  // Tiny leading term (k1 → 0): the quadratic's roots, here 500 and 0.
+  EXPECT_NEAR(CubicRootNearest(1e-20, -1, 500, 0, 480), 500, 1e-9);
+  // The triangulation's shape: a small cubic term beside a linear one, root nearest Z0.
+  EXPECT_NEAR(CubicRootNearest(-2e-9, 1e-3, -0.5, 0, 490), 500.0, 1.0);
+}
+
+// Spec §5/§6: lens distortion on both devices; a flat board; the nonlinear methods reduce the RMS
+// plane error by at least 75% against the linear method (the source: 1.4 -> 0.35 mm).
+TEST(Triangulator, NonlinearMethodsBeatTheLinearOneOnAFlatBoard) {
+  auto sc = sim::MakePreset("plane500-xy");  // both directions, so the eight-image method runs too
+  ASSERT_TRUE(sc.ok());
+  sc->rig.projector.distortion = {0.04, 0, 0, 0, 0};  // k1 only: the source's projector model
+  std::map<Method, double> plane_rms, truth_rms;
+  for (Method m : {Method::kLinear, Method::kNonlinear, Method::kEightImage, Method::kIterative, Method::kCubic}) {
+    const Outcome o = Reconstruct(*sc, m);
+    auto pe = pipeline::EvaluatePlane(o.cloud);
+    ASSERT_TRUE(pe.ok());
+    plane_rms[m] = pe->rms_mm;
+    truth_rms[m] = o.ev.rms_mm;
+    std::printf("%-12s plane RMS %.4f mm, peak-to-peak %.3f mm; vs truth RMS %.4f mm\n", MethodName(m), pe->rms_mm,
+                pe->peak_to_peak_mm, o.ev.rms_mm);
+  }
+  for (Method m : {Method::kEightImage, Method::kIterative, Method::kCubic}) {
+    EXPECT_LT(plane_rms[m], 0.25 * plane_rms[Method::kLinear]) << MethodName(m);
+    // All three model the projector's distortion: they reach the noise floor (0.09 mm, 1 DN).
+    EXPECT_LT(truth_rms[m], 0.12) << MethodName(m);
+  }
+  // The camera-only model leaves the projector's distortion in the surface.
+  EXPECT_GT(truth_rms[Method::kNonlinear], 1.5 * truth_rms[Method::kCubic]);
+}
+
+// Noise-free, the iterative and cubic solutions are exact (the cubic: for a k1-only projector).
+TEST(Triangulator, IterativeAndCubicAreExactWithoutNoise) {
+  auto sc = sim::MakePreset("plane500-clean");
+  ASSERT_TRUE(sc.ok());
+  sc->rig.projector.distortion = {0.04, 0, 0, 0, 0};
+  EXPECT_LT(Reconstruct(*sc, Method::kCubic).ev.max_mm, 0.005);
+  EXPECT_LT(Reconstruct(*sc, Method::kIterative).ev.max_mm, 0.01);
 }
 
 TEST(Triangulator, NoiseFreeRenderingIsExact) {
