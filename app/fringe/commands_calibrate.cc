@@ -6,7 +6,9 @@
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/devices/virtual_devices.h"
 #include "core/pipeline/calibrate.h"
+#include "core/sim/presets.h"
 
 namespace fringe::cli {
 namespace {
@@ -140,6 +142,23 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
   CLI::App* stereo = app->add_subcommand("stereo",
                                          "two cameras from paired board images (--left/--right), or a camera + "
                                          "projector rig from capture folders (--captures, as `projector`)");
+  CLI::App* gamma = app->add_subcommand(
+      "gamma", "projector transfer curve from a grey ramp, the pre-compensation LUT, and the phase error "
+               "it removes (virtual device or a recorded ramp folder)");
+  struct GammaArgs {
+    std::string device = "virtual", preset = "plane500", captures, out;
+    double gamma = 2.2;
+    int levels = 17;
+    bool json = false;
+  };
+  auto g = std::make_shared<GammaArgs>();
+  gamma->add_option("--device", g->device, "virtual (projects the ramp) | folder (recorded: --captures)");
+  gamma->add_option("--preset", g->preset, "virtual: the scene (a flat one for the phase check)");
+  gamma->add_option("--gamma", g->gamma, "virtual: the simulated projector's exponent");
+  gamma->add_option("--captures", g->captures, "folder: a ramp capture folder (sequence.json with flat groups)");
+  gamma->add_option("--levels", g->levels, "virtual: ramp levels");
+  gamma->add_option("--out", g->out, "output gamma YAML (gamma, curve, lut); fringe scan --gamma-lut reads it");
+  gamma->add_flag("--json", g->json, "print a JSON summary");
   for (CLI::App* s : {cam, proj, stereo}) {
     s->add_option("--board", a->board, "board spec, e.g. chessboard:9x6:25mm")->required();
     s->add_option("--out", a->out, "output calibration YAML (OpenCV FileStorage)");
@@ -162,7 +181,49 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
     s->add_option("--max-unwrap-residual", a->max_unwrap_residual,
                   "decode: largest accepted coarse-to-fine disagreement (rad, < pi)");
   }
-  return [a, cam, proj, stereo]() {
+  return [a, g, cam, proj, stereo, gamma]() {
+    if (gamma->parsed()) {
+      pipeline::GammaSessionOptions o;
+      o.levels = g->levels;
+      base::StatusOr<pipeline::GammaSessionResult> r = Status::InvalidArgument("");
+      if (g->device == "virtual") {
+        auto sc = sim::MakePreset(g->preset);
+        if (!sc.ok()) return Fail(sc.status());
+        sc->render.gamma = g->gamma;
+        std::string why;
+        if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("--gamma: " + why));
+        r = pipeline::CalibrateGamma(devices::MakeVirtualDevices(*sc), sc->sequence, o);
+      } else if (g->device == "folder") {
+        if (g->captures.empty()) return Fail(Status::InvalidArgument("calibrate gamma --device folder needs --captures DIR"));
+        r = pipeline::CalibrateGammaFromFolder(g->captures, o);
+      } else {
+        return Fail(Status::InvalidArgument("--device: unknown '" + g->device + "' (virtual, folder)"));
+      }
+      if (!r.ok()) return Fail(r.status());
+      if (!g->out.empty()) {
+        Status s = pipeline::WriteGammaCalibration(g->out, *r);
+        if (!s.ok()) return Fail(s);
+      }
+      json j = {{"gamma", r->gamma.gamma}, {"fit_rms", r->gamma.fit_rms}, {"levels", r->curve.levels},
+                {"response", r->curve.response}, {"pixels", r->curve.pixels}};
+      if (r->checked) {
+        j["phase_error_before_rad"] = r->before.rms_rad;
+        j["phase_error_after_rad"] = r->after.rms_rad;
+        j["wrong_orders_before"] = r->before.unwrap_error_fraction;
+        j["wrong_orders_after"] = r->after.unwrap_error_fraction;
+      }
+      if (g->json) {
+        PrintJson(j);
+      } else {
+        std::printf("projector gamma %.3f (power-law fit RMS %.4f over %d pixels, %zu levels)\n", r->gamma.gamma,
+                    r->gamma.fit_rms, r->curve.pixels, r->curve.levels.size());
+        if (r->checked)
+          std::printf("residual phase error %.4f rad -> %.4f rad with the LUT (%.1fx); wrong fringe orders %.2f%% -> %.2f%%\n",
+                      r->before.rms_rad, r->after.rms_rad, r->before.rms_rad / std::max(1e-12, r->after.rms_rad),
+                      100 * r->before.unwrap_error_fraction, 100 * r->after.unwrap_error_fraction);
+      }
+      return 0;
+    }
     calib::CameraCalibrationOptions camera_options;
     Status s = ToOptions(a->camera, "--dist", &camera_options);
     if (!s.ok()) return Fail(s);

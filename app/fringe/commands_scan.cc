@@ -8,6 +8,7 @@
 #include "core/devices/folder_camera.h"
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
+#include "core/pipeline/calibrate.h"
 #include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
@@ -20,9 +21,9 @@ using nlohmann::json;
 std::function<int()> SetupScan(CLI::App* app) {
   struct Args {
     std::string device = "virtual", preset = "plane500", source, calib, out = "scan.ply";
-    std::string method = "nonlinear", project;
+    std::string method = "nonlinear", project, gamma_lut;
     bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false;
-    double noise = -1;
+    double noise = -1, projector_gamma = -1;
   };
   auto a = std::make_shared<Args>();
   app->add_option("--device", a->device, "virtual | folder");
@@ -34,6 +35,8 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--method", a->method, "linear | nonlinear | eight-image | iterative | cubic");
   app->add_option("--project", a->project, "also save a project folder (captures, calibration, scan)");
   app->add_option("--noise", a->noise, "virtual: camera noise sigma (8-bit DN)");
+  app->add_option("--gamma-lut", a->gamma_lut, "pre-compensate the patterns with this gamma YAML (fringe calibrate gamma)");
+  app->add_option("--projector-gamma", a->projector_gamma, "virtual: the simulated projector's gamma");
   app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only");
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--ascii", a->ascii, "ASCII PLY");
@@ -54,6 +57,7 @@ std::function<int()> SetupScan(CLI::App* app) {
       auto sc = sim::MakePreset(a->preset);
       if (!sc.ok()) return Fail(sc.status());
       if (a->noise >= 0) sc->render.noise_sigma = a->noise;
+      if (a->projector_gamma > 0) sc->render.gamma = a->projector_gamma;
       dev = devices::MakeVirtualDevices(*sc);
       sequence = sc->sequence;
       rig = sc->rig;
@@ -88,6 +92,11 @@ std::function<int()> SetupScan(CLI::App* app) {
     });
     job.SetPlan({{"capture", 6}, {"decode", 1}, {"triangulate", 1}, {"filter", 1}, {"mesh", 1}});
     pipeline::ScanResult r;
+    if (!a->gamma_lut.empty()) {
+      auto lut = pipeline::ReadGammaLut(a->gamma_lut);
+      if (!lut.ok()) return Fail(lut.status());
+      sequence.precompensation = *lut;
+    }
     Status s = pipeline::RunScan(dev, sequence, rig, opt, &job, &r);
     if (a->progress) std::fprintf(stderr, "\n");
     if (!s.ok()) return Fail(s);

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -29,6 +30,7 @@ const char* GroupTypeName(GroupType t) {
     case GroupType::kGrayCode: return "gray_code";
     case GroupType::kWhite: return "white";
     case GroupType::kBlack: return "black";
+    case GroupType::kFlat: return "flat";
   }
   return "?";
 }
@@ -38,7 +40,8 @@ int PatternGroup::FrameCount() const {
     case GroupType::kPhaseShift: return steps;
     case GroupType::kGrayCode: return inverse ? 2 * bits : bits;
     case GroupType::kWhite:
-    case GroupType::kBlack: return 1;
+    case GroupType::kBlack:
+    case GroupType::kFlat: return 1;
   }
   return 0;
 }
@@ -64,6 +67,7 @@ double PatternGroup::Evaluate(int k, double u, double offset, double amplitude) 
     }
     case GroupType::kWhite: return offset + amplitude;
     case GroupType::kBlack: return offset - amplitude;
+    case GroupType::kFlat: return level;
   }
   return 0;
 }
@@ -156,10 +160,28 @@ FrameRef PatternSequence::Frame(int frame_index) const {
   FRINGE_CHECK_MSG(false, "frame index " << frame_index << " out of range " << FrameCount());
 }
 
+void PatternSequence::AddRamp(int n) {
+  for (int i = 0; i < n; ++i) {
+    PatternGroup g;
+    g.type = GroupType::kFlat;
+    g.level = n > 1 ? static_cast<double>(i) / (n - 1) : 1.0;
+    groups.push_back(g);
+  }
+}
+
+double PatternSequence::Precompensate(double value) const {
+  const size_t n = precompensation.size();
+  if (n < 2) return value;
+  const double x = std::clamp(value, 0.0, 1.0) * static_cast<double>(n - 1);
+  const size_t i = std::min(static_cast<size_t>(x), n - 2);
+  const double t = x - static_cast<double>(i);
+  return precompensation[i] + t * (precompensation[i + 1] - precompensation[i]);
+}
+
 double PatternSequence::Evaluate(int frame_index, double u, double v) const {
   const FrameRef f = Frame(frame_index);
   const PatternGroup& g = groups[f.group];
-  return g.Evaluate(f.index, g.direction == Direction::kVertical ? u : v, offset, amplitude);
+  return Precompensate(g.Evaluate(f.index, g.direction == Direction::kVertical ? u : v, offset, amplitude));
 }
 
 cv::Mat PatternSequence::Render(int frame_index, int bit_depth) const {
@@ -171,7 +193,7 @@ cv::Mat PatternSequence::Render(int frame_index, int bit_depth) const {
   const int extent = Extent(g.direction);
   std::vector<double> line(extent);
   for (int i = 0; i < extent; ++i) {
-    line[i] = std::clamp(g.Evaluate(f.index, i, offset, amplitude), 0.0, 1.0) * scale;
+    line[i] = std::clamp(Precompensate(g.Evaluate(f.index, i, offset, amplitude)), 0.0, 1.0) * scale;
   }
   cv::Mat img(projector_height, projector_width, bit_depth == 8 ? CV_8UC1 : CV_16UC1);
   for (int r = 0; r < projector_height; ++r) {
@@ -212,6 +234,16 @@ bool PatternSequence::Check(std::string* why) const {
     if (why) *why = "groups: empty";
     return false;
   }
+  if (precompensation.size() == 1 || precompensation.size() > 65536) {
+    if (why) *why = "pattern.precompensation: needs 2 to 65536 entries";
+    return false;
+  }
+  for (size_t i = 0; i < precompensation.size(); ++i) {
+    if (!(precompensation[i] >= 0 && precompensation[i] <= 1) || (i > 0 && precompensation[i] < precompensation[i - 1])) {
+      if (why) *why = "pattern.precompensation: entries must be non-decreasing within [0, 1]";
+      return false;
+    }
+  }
   for (size_t i = 0; i < groups.size(); ++i) {
     std::string w;
     if (!groups[i].Check(Extent(groups[i].direction), &w)) {
@@ -240,6 +272,7 @@ std::string PatternSequence::ToJson() const {
   j["version"] = 1;
   j["projector"] = {{"width", projector_width}, {"height", projector_height}};
   j["pattern"] = {{"offset", offset}, {"amplitude", amplitude}};
+  if (!precompensation.empty()) j["pattern"]["precompensation"] = precompensation;
   json gs = json::array();
   for (const auto& g : groups) {
     json o;
@@ -251,6 +284,8 @@ std::string PatternSequence::ToJson() const {
       o["steps"] = g.steps;
       if (!g.shifts_rad.empty()) o["shifts_rad"] = g.shifts_rad;
       if (g.rgb_packed) o["rgb_packed"] = true;
+    } else if (g.type == GroupType::kFlat) {
+      o["level"] = g.level;
     } else if (g.type == GroupType::kGrayCode) {
       o["stripe_px"] = g.stripe_px;
       o["bits"] = g.bits;
@@ -288,6 +323,10 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
       s.offset = j["pattern"].value("offset", s.offset);
       field = "pattern.amplitude";
       s.amplitude = j["pattern"].value("amplitude", s.amplitude);
+      if (j["pattern"].contains("precompensation")) {
+        field = "pattern.precompensation";
+        s.precompensation = j["pattern"]["precompensation"].get<std::vector<double>>();
+      }
     }
     field = "groups";
     if (!j.contains("groups") || !j["groups"].is_array())
@@ -302,8 +341,14 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
       else if (type == "gray_code") g.type = GroupType::kGrayCode;
       else if (type == "white") g.type = GroupType::kWhite;
       else if (type == "black") g.type = GroupType::kBlack;
-      else return Status::BadInput(field + ": unknown type '" + type +
-                                   "' (phase_shift, gray_code, white, black)");
+      else if (type == "flat") {
+        g.type = GroupType::kFlat;
+        field = at + "level";
+        g.level = o.at("level").get<double>();
+        if (!(g.level >= 0 && g.level <= 1)) return Status::BadInput(field + ": must be within [0, 1]");
+      } else {
+        return Status::BadInput(field + ": unknown type '" + type + "' (phase_shift, gray_code, white, black, flat)");
+      }
       if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode) {
         field = at + "direction";
         const std::string dir = o.at("direction").get<std::string>();

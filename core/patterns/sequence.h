@@ -25,7 +25,7 @@ enum class Direction {
   kVertical,    ///< vertical fringes (vary along columns): encode the projector column u
   kHorizontal,  ///< horizontal fringes: encode the projector row v
 };
-enum class GroupType { kPhaseShift, kGrayCode, kWhite, kBlack };
+enum class GroupType { kPhaseShift, kGrayCode, kWhite, kBlack, kFlat };
 
 const char* DirectionName(Direction d);
 const char* GroupTypeName(GroupType t);
@@ -41,6 +41,7 @@ struct PatternGroup {
   int bits = 5;           ///< Gray code: number of bits (frames without inverses)
   bool inverse = true;    ///< Gray code: each bit followed by its inverse
   bool rgb_packed = false;  ///< phase shift with 3 steps packed into R, G, B of one image
+  double level = 0.5;       ///< flat: the uniform drive level 0..1 (gamma ramps)
   std::vector<std::string> files;  ///< capture file of each frame, relative to sequence.json
 
   int FrameCount() const;
@@ -62,7 +63,13 @@ class PatternSequence {
   int projector_height = 768;
   double offset = 0.5;     ///< mean level, fraction of full scale
   double amplitude = 0.5;  ///< fringe amplitude, fraction of full scale (offset ± amplitude in [0,1])
+  /// Gamma pre-compensation (calib/gamma.h): the drive level for N evenly spaced wanted output
+  /// levels over [0, 1], applied to every frame's value (linear interpolation). Empty = none.
+  std::vector<double> precompensation;
   std::vector<PatternGroup> groups;
+
+  /// A pattern value (0..1) after the pre-compensation LUT, if any.
+  double Precompensate(double value) const;
 
   /// N-step sets at the given pitches (e.g. {64, 1024}: 16 periods + a 1-period cue on 1024 px).
   static PatternSequence MultiFrequency(int width, int height, Direction direction,
@@ -74,6 +81,8 @@ class PatternSequence {
   /// Appends a Gray code that resolves the fringe order of `pitch_px` fringes at half-period
   /// resolution (stripe = pitch/2), enough bits to cover the projector, with inverses.
   void AddGrayCodeForPitch(Direction direction, double pitch_px);
+  /// Appends `n` flat frames at drive levels 0, 1/(n−1), …, 1 (a ramp for gamma calibration).
+  void AddRamp(int n);
   /// Appends a plain Gray code with `stripe_px`-wide stripes.
   void AddGrayCode(Direction direction, double stripe_px, bool inverse);
 

@@ -1,8 +1,10 @@
 #include "core/pipeline/calibrate.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/atomic_file.h"
 #include "core/devices/folder_camera.h"
 
 namespace fringe::pipeline {
@@ -295,6 +297,128 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
   for (auto& v : skipped) out.a.views.push_back(v);
   out.stereo = *s;
   return out;
+}
+
+namespace {
+
+base::Status CaptureAll(const devices::DeviceSet& dev, const patterns::PatternSequence& seq, std::vector<cv::Mat>* frames,
+                        base::JobContext* job) {
+  frames->clear();
+  for (int i = 0; i < seq.FrameCount(); ++i) {
+    FRINGE_RETURN_IF_ERROR(dev.projector->Show(seq, i));
+    cv::Mat f;
+    FRINGE_RETURN_IF_ERROR(dev.camera->Capture(&f));
+    frames->push_back(f);
+    if (job && !job->Step()) return Status::Cancelled();
+  }
+  return Status::Ok();
+}
+
+base::StatusOr<calib::PhaseErrorReport> PhaseError(const devices::DeviceSet& dev, const patterns::PatternSequence& seq,
+                                                   const decode::DecodeOptions& o, base::JobContext* job) {
+  std::vector<cv::Mat> frames;
+  FRINGE_RETURN_IF_ERROR(CaptureAll(dev, seq, &frames, job));
+  decode::DecodeResult dec;
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, o, &dec));
+  const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
+  return calib::ResidualPhaseError(d.absolute, dec.mask);
+}
+
+}  // namespace
+
+base::StatusOr<GammaSessionResult> CalibrateGamma(const devices::DeviceSet& dev, const patterns::PatternSequence& fringes,
+                                                  const GammaSessionOptions& o, base::JobContext* job) {
+  if (!dev.camera || !dev.projector) return Status::InvalidArgument("gamma: no camera or projector");
+  if (o.levels < 5 || o.levels > 256) return Status::InvalidArgument("gamma: levels must be in [5, 256]");
+  patterns::PatternSequence ramp;
+  ramp.projector_width = fringes.projector_width;
+  ramp.projector_height = fringes.projector_height;
+  ramp.AddRamp(o.levels);
+  if (job) {
+    job->SetPlan({{"ramp", 1}, {"check", o.check_phase ? 2 : 0}});
+    job->BeginStage("ramp", o.levels, "projecting the grey ramp");
+  }
+  std::vector<cv::Mat> frames;
+  FRINGE_RETURN_IF_ERROR(CaptureAll(dev, ramp, &frames, job));
+  std::vector<double> levels;
+  for (const auto& g : ramp.groups) levels.push_back(g.level);
+  GammaSessionResult r;
+  auto curve = calib::MeasureResponse(frames, levels, o.response);
+  if (!curve.ok()) return curve.status();
+  r.curve = *curve;
+  auto fit = calib::FitGamma(r.curve, o.lut_size);
+  if (!fit.ok()) return fit.status();
+  r.gamma = *fit;
+  if (o.check_phase) {
+    if (job) job->BeginStage("check", 2 * fringes.FrameCount(), "phase error without and with the LUT");
+    patterns::PatternSequence plain = fringes, compensated = fringes;
+    plain.precompensation.clear();
+    compensated.precompensation = r.gamma.lut;
+    auto before = PhaseError(dev, plain, o.decode, job);
+    if (!before.ok()) return before.status().WithContext("phase check without the LUT");
+    auto after = PhaseError(dev, compensated, o.decode, job);
+    if (!after.ok()) return after.status().WithContext("phase check with the LUT");
+    r.before = *before;
+    r.after = *after;
+    r.checked = true;
+  }
+  return r;
+}
+
+base::StatusOr<GammaSessionResult> CalibrateGammaFromFolder(const std::string& ramp_dir, const GammaSessionOptions& o) {
+  auto folder = devices::OpenCaptureFolder(ramp_dir);
+  if (!folder.ok()) return folder.status();
+  std::vector<double> levels;
+  for (const auto& g : folder->sequence.groups) {
+    if (g.type != patterns::GroupType::kFlat)
+      return Status::BadInput(ramp_dir + "/sequence.json: a gamma ramp lists only \"flat\" groups (one level each)");
+    levels.push_back(g.level);
+  }
+  std::vector<cv::Mat> frames;
+  FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &frames));
+  GammaSessionResult r;
+  auto curve = calib::MeasureResponse(frames, levels, o.response);
+  if (!curve.ok()) return curve.status().WithContext(ramp_dir);
+  r.curve = *curve;
+  auto fit = calib::FitGamma(r.curve, o.lut_size);
+  if (!fit.ok()) return fit.status().WithContext(ramp_dir);
+  r.gamma = *fit;
+  return r;
+}
+
+base::Status WriteGammaCalibration(const std::string& path, const GammaSessionResult& r) {
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+    fs << "gamma" << r.gamma.gamma << "fit_rms" << r.gamma.fit_rms;
+    fs << "levels" << r.curve.levels << "response" << r.curve.response << "normalized" << r.gamma.normalized;
+    fs << "lut" << r.gamma.lut;
+    if (r.checked) {
+      fs << "phase_error_before_rad" << r.before.rms_rad << "phase_error_after_rad" << r.after.rms_rad;
+    }
+    fs.release();
+    return Status::Ok();
+  });
+}
+
+base::StatusOr<std::vector<double>> ReadGammaLut(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Status::BadInput(path + ": file does not exist");
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (!fs.isOpened()) return Status::BadInput(path + ": cannot open as OpenCV YAML");
+    std::vector<double> lut;
+    if (fs["lut"].empty()) return Status::BadInput(path + ": lut: missing (not a gamma calibration)");
+    fs["lut"] >> lut;
+    patterns::PatternSequence check;
+    check.precompensation = lut;
+    check.AddRamp(2);
+    std::string why;
+    if (!check.Check(&why)) return Status::BadInput(path + ": " + why);
+    return lut;
+  } catch (const cv::Exception& e) {
+    return Status::BadInput(path + ": malformed gamma file: " + e.err);
+  }
 }
 
 base::Status WriteCameraCalibrationReport(const std::string& path, const calib::CameraCalibration& c,

@@ -10,8 +10,10 @@
 #include "core/base/status.h"
 #include "core/calib/board.h"
 #include "core/calib/camera_calibration.h"
+#include "core/calib/gamma.h"
 #include "core/calib/projector_mapping.h"
 #include "core/decode/decoder.h"
+#include "core/devices/device.h"
 #include "core/geometry/calibration_io.h"
 
 namespace fringe::pipeline {
@@ -93,6 +95,35 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
                                                               const calib::CameraCalibrationOptions& options,
                                                               const calib::StereoCalibrationOptions& stereo = {},
                                                               base::JobContext* job = nullptr);
+
+struct GammaSessionOptions {
+  int levels = 17;  ///< ramp levels from black to white
+  int lut_size = 256;
+  calib::ResponseOptions response;
+  decode::DecodeOptions decode;
+  bool check_phase = true;  ///< capture `fringes` without and with the LUT and compare the error
+};
+
+struct GammaSessionResult {
+  calib::ResponseCurve curve;
+  calib::GammaCalibration gamma;
+  bool checked = false;
+  calib::PhaseErrorReport before, after;  ///< residual phase error (rad) without / with the LUT
+};
+
+/// Projects a ramp with `dev`, fits the transfer curve and (optionally) checks the periodic phase
+/// error on `fringes` (a flat surface in view) before and after pre-compensation.
+base::StatusOr<GammaSessionResult> CalibrateGamma(const devices::DeviceSet& dev, const patterns::PatternSequence& fringes,
+                                                  const GammaSessionOptions& options, base::JobContext* job = nullptr);
+
+/// The same from recorded captures: `ramp_dir`'s sequence.json lists "flat" groups (one level
+/// each). No phase check (that needs captures made with the LUT).
+base::StatusOr<GammaSessionResult> CalibrateGammaFromFolder(const std::string& ramp_dir, const GammaSessionOptions& options);
+
+/// Gamma YAML: gamma, fit_rms, levels, response, normalized, lut, and the phase check.
+base::Status WriteGammaCalibration(const std::string& path, const GammaSessionResult& r);
+/// The `lut` node of a gamma YAML, for PatternSequence::precompensation.
+base::StatusOr<std::vector<double>> ReadGammaLut(const std::string& path);
 
 /// Writes a calibration YAML (the foundation's node names, readable by ReadCameraCalibration /
 /// ReadRigCalibration and cv::FileStorage) with the standard deviations and RMS errors added.

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "core/pipeline/calibrate.h"
+#include "core/devices/virtual_devices.h"
 #include "core/pipeline/virtual_calibration.h"
 
 namespace fringe::pipeline {
@@ -92,6 +93,46 @@ TEST_F(VirtualRigCalibration, CameraFromBoardImages) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_LT(std::abs(r->calibration.camera.fx / truth_.camera.fx - 1), 0.002);
   EXPECT_LT(r->calibration.rms_px, 0.25);
+}
+
+// Gamma 2.2 in the virtual projector bends the fringes: a periodic phase error. The ramp recovers
+// the exponent, and fringes pre-compensated with the fitted LUT lose at least 5x of the error.
+TEST(GammaCalibration, LutRemovesThePeriodicPhaseError) {
+  auto sc = sim::MakePreset("plane500");
+  ASSERT_TRUE(sc.ok());
+  sc->render.gamma = 2.2;
+  const devices::DeviceSet dev = devices::MakeVirtualDevices(*sc);
+  base::JobContext job;
+  auto r = CalibrateGamma(dev, sc->sequence, {}, &job);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  std::printf("gamma %.3f (fit RMS %.4f); phase error %.4f rad -> %.4f rad (%.1fx); wrong orders %.2f%% -> %.2f%%\n",
+              r->gamma.gamma, r->gamma.fit_rms, r->before.rms_rad, r->after.rms_rad, r->before.rms_rad / r->after.rms_rad,
+              100 * r->before.unwrap_error_fraction, 100 * r->after.unwrap_error_fraction);
+  EXPECT_NEAR(r->gamma.gamma, 2.2, 0.05);
+  ASSERT_TRUE(r->checked);
+  EXPECT_GT(r->before.rms_rad, 5 * r->after.rms_rad);
+  EXPECT_GT(job.fraction(), 0.99);
+  // A linear projector shows no such error: "before" is then already at the noise floor.
+  sc->render.gamma = 1.0;
+  auto linear = CalibrateGamma(devices::MakeVirtualDevices(*sc), sc->sequence, {}, nullptr);
+  ASSERT_TRUE(linear.ok());
+  EXPECT_NEAR(linear->gamma.gamma, 1.0, 0.03);
+  EXPECT_LT(linear->before.rms_rad, 2 * r->after.rms_rad);
+  // The YAML round-trips into a sequence's pre-compensation.
+  const std::string path = (fs::temp_directory_path() / ("fringe_gamma_" + std::to_string(::getpid()) + ".yaml")).string();
+  ASSERT_TRUE(WriteGammaCalibration(path, *r).ok());
+  auto lut = ReadGammaLut(path);
+  ASSERT_TRUE(lut.ok()) << lut.status().ToString();
+  EXPECT_EQ(lut->size(), 256u);
+  EXPECT_NEAR((*lut)[128], std::pow(128 / 255.0, 1 / 2.2), 0.02);
+  fs::remove(path);
+}
+
+TEST(GammaCalibration, DarkRampIsNoSignal) {
+  std::vector<cv::Mat> frames(6, cv::Mat(100, 100, CV_8U, cv::Scalar(3)));
+  auto r = calib::MeasureResponse(frames, {0, 0.2, 0.4, 0.6, 0.8, 1});
+  EXPECT_EQ(r.status().code(), base::StatusCode::kNoSignal);
+  EXPECT_NE(r.status().message().find("respond to the projector"), std::string::npos);
 }
 
 }  // namespace
