@@ -1,7 +1,9 @@
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/base/atomic_file.h"
 #include "core/base/logging.h"
 #include "core/devices/folder_camera.h"
 #include "core/mesh/filters.h"
@@ -295,37 +297,90 @@ std::function<int()> SetupMesh(CLI::App* app) {
 // --- evaluate ----------------------------------------------------------------------------------
 std::function<int()> SetupEvaluate(CLI::App* app) {
   struct Args {
-    std::string cloud, truth, calib;
+    std::vector<std::string> clouds;
+    std::string truth, calib, error_maps;
     bool plane = false, json = false;
-    int margin = 0;
+    int margin = 0, profile_row = -1;
+    double range = 0;
   };
   auto a = std::make_shared<Args>();
-  app->add_option("--cloud", a->cloud, "point cloud or mesh (.ply/.obj)")->required();
+  app->add_option("--cloud", a->clouds, "point cloud or mesh (.ply/.obj); --plane takes several (board orientations)")
+      ->required();
   app->add_option("--truth", a->truth, "simulation folder (or its truth/ subfolder)");
   app->add_option("--calib", a->calib, "camera calibration of the truth (default: TRUTH/calibration.yaml)");
-  app->add_flag("--plane", a->plane, "flat-board report: fit a plane, RMS and peak-to-peak");
+  app->add_flag("--plane", a->plane, "flat-board report: fit a plane, RMS, peak-to-peak, error map, row profile");
+  app->add_option("--error-maps", a->error_maps,
+                  "--plane: write <cloud>_error.png (false colour) and <cloud>_error.tiff (mm) and "
+                  "<cloud>_profile.csv into this folder");
+  app->add_option("--range", a->range, "--plane: colour range of the error maps, ± mm (default: 3 x the RMS)");
+  app->add_option("--profile-row", a->profile_row, "--plane: error map row of the profile (default: the middle)");
   app->add_option("--edge-margin", a->margin, "ignore truth pixels this close to edges/jumps (px)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     if (a->plane == !a->truth.empty())
       return Fail(Status::InvalidArgument("evaluate: give exactly one of --truth DIR or --plane"));
-    auto in = mesh::ReadMesh(a->cloud);
-    if (!in.ok()) return Fail(in.status());
-    const geometry::PointCloud& cloud = in->vertices;
     if (a->plane) {
-      auto ev = pipeline::EvaluatePlane(cloud);
-      if (!ev.ok()) return Fail(ev.status().WithContext(a->cloud));
+      json boards = json::array();
+      double ss = 0, p2p = 0;
+      size_t n = 0;
+      if (!a->error_maps.empty()) {
+        std::error_code ec;
+        fs::create_directories(a->error_maps, ec);
+        if (ec) return Fail(Status::IoError(a->error_maps + ": cannot create folder: " + ec.message()));
+      }
+      for (const auto& path : a->clouds) {
+        auto in = mesh::ReadMesh(path);
+        if (!in.ok()) return Fail(in.status());
+        auto ev = pipeline::EvaluateFlatBoard(in->vertices, 800, a->profile_row);
+        if (!ev.ok()) return Fail(ev.status().WithContext(path));
+        const auto& f = ev->fit;
+        ss += f.rms_mm * f.rms_mm * f.points;
+        n += f.points;
+        p2p = std::max(p2p, f.peak_to_peak_mm);
+        json b = {{"cloud", path}, {"rms_mm", f.rms_mm}, {"peak_to_peak_mm", f.peak_to_peak_mm},
+                  {"mean_abs_mm", f.mean_abs_mm}, {"points", f.points},
+                  {"normal", {f.plane.normal.x(), f.plane.normal.y(), f.plane.normal.z()}}, {"d", f.plane.d}};
+        if (!a->error_maps.empty()) {
+          const std::string stem = (fs::path(a->error_maps) / fs::path(path).stem()).string();
+          Status s = pipeline::WriteImageAtomically(stem + "_error.png",
+                                                    pipeline::ErrorMapImage(ev->error_map, a->range > 0 ? a->range : 3 * f.rms_mm));
+          if (s.ok()) s = pipeline::WriteImageAtomically(stem + "_error.tiff", ev->error_map);
+          if (s.ok()) {
+            std::string csv = "position_mm,error_mm\n";
+            for (size_t i = 0; i < ev->row_profile.size(); ++i)
+              if (std::isfinite(ev->row_profile[i])) csv += cv::format("%.3f,%.5f\n", (i + 0.5) * ev->cell_mm, ev->row_profile[i]);
+            s = base::WriteFileAtomically(stem + "_profile.csv", [&](const std::string& temp) {
+              std::ofstream out(temp);
+              out << csv;
+              return out ? Status::Ok() : Status::IoError("cannot write");
+            });
+          }
+          if (!s.ok()) return Fail(s);
+          b["error_map"] = stem + "_error.png";
+          b["profile"] = stem + "_profile.csv";
+        }
+        b["cell_mm"] = ev->cell_mm;
+        boards.push_back(b);
+        if (!a->json)
+          std::printf("%s: plane fit over %zu points: RMS %.4f mm, peak-to-peak %.4f mm\n", path.c_str(), f.points,
+                      f.rms_mm, f.peak_to_peak_mm);
+      }
+      const double rms = std::sqrt(ss / std::max<size_t>(n, 1));
       if (a->json) {
-        PrintJson({{"rms_mm", ev->rms_mm}, {"peak_to_peak_mm", ev->peak_to_peak_mm},
-                   {"mean_abs_mm", ev->mean_abs_mm}, {"points", ev->points},
-                   {"normal", {ev->plane.normal.x(), ev->plane.normal.y(), ev->plane.normal.z()}},
-                   {"d", ev->plane.d}});
-      } else {
-        std::printf("plane fit over %zu points: RMS %.4f mm, peak-to-peak %.4f mm\n", ev->points,
-                    ev->rms_mm, ev->peak_to_peak_mm);
+        json j = boards.size() == 1 ? boards[0] : json::object();
+        j["rms_mm"] = rms;
+        j["peak_to_peak_mm"] = p2p;
+        j["boards"] = boards;
+        PrintJson(j);
+      } else if (boards.size() > 1) {
+        std::printf("all %zu boards: RMS %.4f mm, largest peak-to-peak %.4f mm\n", boards.size(), rms, p2p);
       }
       return 0;
     }
+    if (a->clouds.size() != 1) return Fail(Status::InvalidArgument("evaluate --truth takes one --cloud"));
+    auto in = mesh::ReadMesh(a->clouds[0]);
+    if (!in.ok()) return Fail(in.status());
+    const geometry::PointCloud& cloud = in->vertices;
     std::string tdir = a->truth;
     if (fs::exists(fs::path(tdir) / "truth" / "depth.tiff")) tdir = (fs::path(tdir) / "truth").string();
     auto truth = sim::ReadGroundTruth(tdir);
@@ -336,7 +391,7 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
     pipeline::TruthEvaluationOptions eo;
     eo.edge_margin_px = a->margin;
     auto ev = pipeline::EvaluateAgainstTruth(cloud, *truth, rig->camera, eo);
-    if (!ev.ok()) return Fail(ev.status().WithContext(a->cloud));
+    if (!ev.ok()) return Fail(ev.status().WithContext(a->clouds[0]));
     if (a->json) {
       PrintJson({{"rms_mm", ev->rms_mm}, {"mean_mm", ev->mean_mm}, {"max_mm", ev->max_mm},
                  {"rms_along_ray_mm", ev->rms_along_ray_mm},

@@ -128,4 +128,86 @@ base::StatusOr<PlaneEvaluation> EvaluatePlane(const geometry::PointCloud& cloud)
   return ev;
 }
 
+base::StatusOr<FlatBoardReport> EvaluateFlatBoard(const geometry::PointCloud& cloud, int map_width, int profile_row) {
+  if (map_width < 16 || map_width > 8192) return Status::InvalidArgument("flat board: map width must be in [16, 8192]");
+  auto fit = EvaluatePlane(cloud);
+  if (!fit.ok()) return fit.status();
+  FlatBoardReport r;
+  r.fit = *fit;
+  // In-plane axes: the camera's x axis projected onto the plane, and n × e1.
+  const Eigen::Vector3d n = r.fit.plane.normal.normalized();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - n.x() * n;
+  if (e1.norm() < 1e-6) e1 = Eigen::Vector3d::UnitY() - n.y() * n;
+  e1.normalize();
+  const Eigen::Vector3d e2 = n.cross(e1).normalized();
+  double lo1 = 1e300, hi1 = -1e300, lo2 = 1e300, hi2 = -1e300;
+  for (const auto& p : cloud.points) {
+    if (!geometry::PointCloud::IsValid(p)) continue;
+    const Eigen::Vector3d q = p.cast<double>();
+    lo1 = std::min(lo1, q.dot(e1));
+    hi1 = std::max(hi1, q.dot(e1));
+    lo2 = std::min(lo2, q.dot(e2));
+    hi2 = std::max(hi2, q.dot(e2));
+  }
+  r.cell_mm = std::max(hi1 - lo1, hi2 - lo2) / map_width;
+  if (!(r.cell_mm > 0)) return Status::BadInput("flat board: the points span no area");
+  const int w = std::max(1, static_cast<int>(std::ceil((hi1 - lo1) / r.cell_mm)));
+  const int h = std::max(1, static_cast<int>(std::ceil((hi2 - lo2) / r.cell_mm)));
+  cv::Mat sum(h, w, CV_64F, cv::Scalar(0)), count(h, w, CV_32S, cv::Scalar(0));
+  for (const auto& p : cloud.points) {
+    if (!geometry::PointCloud::IsValid(p)) continue;
+    const Eigen::Vector3d q = p.cast<double>();
+    const int x = std::min(w - 1, static_cast<int>((q.dot(e1) - lo1) / r.cell_mm));
+    const int y = std::min(h - 1, static_cast<int>((q.dot(e2) - lo2) / r.cell_mm));
+    sum.at<double>(y, x) += r.fit.plane.SignedDistance(q);
+    ++count.at<int>(y, x);
+  }
+  r.error_map.create(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int c = count.at<int>(y, x);
+      r.error_map.at<float>(y, x) = c ? static_cast<float>(sum.at<double>(y, x) / c) : NAN;
+    }
+  r.profile_row = profile_row < 0 ? h / 2 : std::min(profile_row, h - 1);
+  const float* row = r.error_map.ptr<float>(r.profile_row);
+  r.row_profile.assign(row, row + w);
+  return r;
+}
+
+cv::Mat ErrorMapImage(const cv::Mat& error_mm, double range_mm) {
+  CV_Assert(error_mm.type() == CV_32F);
+  const double range = range_mm > 0 ? range_mm : 1.0;
+  cv::Mat scaled(error_mm.size(), CV_8U), invalid(error_mm.size(), CV_8U);
+  for (int y = 0; y < error_mm.rows; ++y)
+    for (int x = 0; x < error_mm.cols; ++x) {
+      const float e = error_mm.at<float>(y, x);
+      invalid.at<uchar>(y, x) = std::isfinite(e) ? 0 : 255;
+      const double t = std::isfinite(e) ? std::clamp(0.5 + 0.5 * e / range, 0.0, 1.0) : 0.0;
+      scaled.at<uchar>(y, x) = static_cast<uchar>(std::lround(255 * t));
+    }
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(60, 60, 60), invalid);
+  // A colour bar with labels on the right.
+  const int bar_w = 24, label_w = 110, pad = 10;
+  const int h = std::max(colour.rows, 200);
+  cv::Mat out(h, colour.cols + pad + bar_w + label_w, CV_8UC3, cv::Scalar(255, 255, 255));
+  colour.copyTo(out(cv::Rect(0, 0, colour.cols, colour.rows)));
+  cv::Mat ramp(h - 20, 1, CV_8U);
+  for (int y = 0; y < ramp.rows; ++y) ramp.at<uchar>(y) = static_cast<uchar>(255 - 255 * y / std::max(1, ramp.rows - 1));
+  cv::Mat ramp_colour;
+  cv::applyColorMap(ramp, ramp_colour, cv::COLORMAP_TURBO);
+  cv::resize(ramp_colour, ramp_colour, cv::Size(bar_w, ramp.rows), 0, 0, cv::INTER_NEAREST);
+  const int bx = colour.cols + pad;
+  ramp_colour.copyTo(out(cv::Rect(bx, 10, bar_w, ramp.rows)));
+  auto label = [&](double v, int y) {
+    cv::putText(out, cv::format("%+.3f mm", v), cv::Point(bx + bar_w + 6, y), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  };
+  label(range, 22);
+  label(0, 10 + ramp.rows / 2 + 4);
+  label(-range, 10 + ramp.rows);
+  return out;
+}
+
 }  // namespace fringe::pipeline

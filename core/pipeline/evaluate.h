@@ -2,6 +2,7 @@
 // Accuracy against ground truth and the flat-board report (phase_shifting.md §6).
 
 #include <string>
+#include <vector>
 
 #include "core/base/status.h"
 #include "core/geometry/calibration_io.h"
@@ -46,5 +47,24 @@ struct PlaneEvaluation {
 
 /// Least-squares plane and signed distances. Fails with kBadInput for < 3 or collinear points.
 base::StatusOr<PlaneEvaluation> EvaluatePlane(const geometry::PointCloud& cloud);
+
+/// The flat-board report of phase_shifting.md §6: the plane fit, a map of the signed error over the
+/// board (rasterised in the plane's own coordinates, so any cloud works, organized or not) and a row
+/// profile through it.
+struct FlatBoardReport {
+  PlaneEvaluation fit;
+  cv::Mat error_map;    ///< CV_32F signed distance to the plane (mm) per cell, NaN where empty
+  double cell_mm = 0;   ///< cell size of the map
+  int profile_row = 0;  ///< the map row of the profile
+  std::vector<float> row_profile;  ///< error_map's row `profile_row` (NaN where empty)
+};
+
+/// `map_width` cells across the board's longer side; `profile_row` < 0: the middle row.
+base::StatusOr<FlatBoardReport> EvaluateFlatBoard(const geometry::PointCloud& cloud, int map_width = 800,
+                                                  int profile_row = -1);
+
+/// The error map in false colour (turbo, symmetric range ±range_mm, empty cells dark grey) with
+/// a labelled colour bar; 8-bit BGR for imwrite.
+cv::Mat ErrorMapImage(const cv::Mat& error_mm, double range_mm);
 
 }  // namespace fringe::pipeline

@@ -69,6 +69,22 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   ASSERT_EQ(pl.code, 0) << pl.err;
   EXPECT_LE(pl.Json()["rms_mm"].get<double>(), 0.10);
   EXPECT_TRUE(pl.Json().contains("peak_to_peak_mm"));
+  // Several board orientations in one report, with error maps and row profiles.
+  const Result linear = RunFringe({"reconstruct", "--captures", P("sim"), "--method", "linear", "--out", P("linear.ply")});
+  ASSERT_EQ(linear.code, 0) << linear.err;
+  const Result both = RunFringe({"evaluate", "--plane", "--cloud", P("cloud.ply"), P("linear.ply"), "--error-maps",
+                                 P("maps"), "--json"});
+  ASSERT_EQ(both.code, 0) << both.err;
+  const json b = both.Json();
+  ASSERT_EQ(b["boards"].size(), 2u);
+  // k1 = -0.08 ignored by the linear method bends the board: worse RMS.
+  EXPECT_GT(b["boards"][1]["rms_mm"].get<double>(), 4 * b["boards"][0]["rms_mm"].get<double>());
+  EXPECT_GE(b["peak_to_peak_mm"].get<double>(), b["boards"][1]["peak_to_peak_mm"].get<double>());
+  for (const char* f : {"maps/cloud_error.png", "maps/cloud_error.tiff", "maps/linear_profile.csv"})
+    EXPECT_TRUE(fs::exists(P(f))) << f;
+  const cv::Mat map = cv::imread(P("maps/linear_error.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(map.type(), CV_32F);
+  EXPECT_GT(map.cols, 700);
   // Mesh the saved cloud again on the camera grid, as OBJ.
   const Result m = RunFringe({"mesh", "--in", P("cloud.ply"), "--calib", P("sim/calibration.yaml"), "--out",
                         P("mesh.obj"), "--json"});
