@@ -54,6 +54,11 @@ if(FRINGE_BUILD_GUI)
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
   set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300
     ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  fringe_add_gui_test(calibration_wizard_test ui/calibration_wizard_test.cc "gui")
+  target_compile_definitions(calibration_wizard_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  add_test(NAME calibration_wizard_test COMMAND calibration_wizard_test)
+  set_tests_properties(calibration_wizard_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 600
+    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120

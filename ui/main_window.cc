@@ -33,6 +33,7 @@
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/project.h"
+#include "ui/calibration_wizard.h"
 #include "ui/map_view.h"
 #include "ui/projector_window.h"
 #include "ui/scan_list.h"
@@ -546,6 +547,9 @@ void MainWindow::BuildMenus() {
     });
     a->setShortcut(QKeySequence(QString("Ctrl+%1").arg(key++)));
   }
+  QMenu* calibrate = menuBar()->addMenu("&Calibrate");
+  calibrate->addAction("Camera…", this, [this] { openCalibrationWizard(false); });
+  calibrate->addAction("Camera + projector…", this, [this] { openCalibrationWizard(true); });
   QMenu* scan = menuBar()->addMenu("&Scan");
   scan->addAction(live_action_);
   scan->addAction(scan_action_);
@@ -892,6 +896,14 @@ QString MainWindow::statusText() const {
 }
 
 double MainWindow::previewFps() const { return preview_->fps(); }
+
+CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
+  auto* w = new CalibrationWizard(rig ? CalibrationWizard::Kind::kRig : CalibrationWizard::Kind::kCamera, this);
+  w->setAttribute(Qt::WA_DeleteOnClose);
+  if (options_.device == "folder" && !folder_.isEmpty()) w->useFolders({folder_});
+  w->show();
+  return w;
+}
 
 void MainWindow::UpdateStatus() {
   const QString dev = options_.device == "virtual" ? "virtual scanner: " + options_.source : "folder: " + folder_;

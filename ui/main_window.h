@@ -27,6 +27,8 @@ class QTimer;
 
 namespace fringe::ui {
 
+class CalibrationWizard;
+
 class MapView;
 class ProjectorWindow;
 class ScanList;
@@ -70,6 +72,8 @@ class MainWindow : public QMainWindow {
   patterns::PatternSequence currentSequence() const;
   QString statusText() const;
   double previewFps() const;
+  /// Opens the calibration wizard (non-modal): a camera, or camera + projector when `rig`.
+  CalibrationWizard* openCalibrationWizard(bool rig);
   bool hasUnsavedChanges() const { return unsaved_; }
   QString lastError() const { return last_error_; }
   /// Replaces the "save changes?" question on close (tests answer it).

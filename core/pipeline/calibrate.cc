@@ -146,6 +146,67 @@ base::StatusOr<RigSessionResult> SolveRig(std::vector<calib::ViewObservations> c
   return out;
 }
 
+base::StatusOr<RigView> ObserveRigView(const std::string& name, const std::vector<cv::Mat>& frames,
+                                       const patterns::PatternSequence& sequence, const calib::BoardSpec& board,
+                                       const RigSessionOptions& options) {
+  RigView out;
+  ViewReport& r = out.report;
+  r.source = name;
+  decode::DecodeResult dec;
+  Status s = decode::DecodeSequence(sequence, frames, options.decode, &dec);
+  if (!s.ok()) {
+    if (s.code() != base::StatusCode::kNoSignal) return s.WithContext(name);
+    r.problem = s.message();
+    return out;
+  }
+  if (!dec.vertical.present || !dec.horizontal.present) {
+    return Status::BadInput(name + "/sequence.json: projector calibration needs phase-shift sets in both "
+                            "directions (vertical and horizontal fringes); this folder has only " +
+                            std::string(dec.vertical.present ? "vertical" : "horizontal") + " ones");
+  }
+  if (options.board_image == "max-cue") {
+    // The coarsest vertical set (the largest pitch), its frames' per-pixel maximum.
+    int best = -1, offset = 0, best_offset = 0;
+    double pitch = 0;
+    for (int g = 0; g < static_cast<int>(sequence.groups.size()); ++g) {
+      const auto& grp = sequence.groups[g];
+      if (grp.type == patterns::GroupType::kPhaseShift && grp.direction == patterns::Direction::kVertical &&
+          grp.pitch_px > pitch) {
+        pitch = grp.pitch_px;
+        best = g;
+        best_offset = offset;
+      }
+      offset += grp.FrameCount();
+    }
+    out.board_image = frames[best_offset].clone();
+    for (int k = 1; k < sequence.groups[best].FrameCount(); ++k)
+      cv::max(out.board_image, frames[best_offset + k], out.board_image);
+  } else {
+    dec.texture.convertTo(out.board_image, dec.full_scale > 255 ? CV_16U : CV_8U);
+  }
+  auto d = calib::DetectBoard(out.board_image, board, options.detection);
+  if (!d.ok()) {
+    r.problem = d.status().message();
+    return out;
+  }
+  out.camera = ToObservations(name, board, *d);
+  calib::CornerMappingReport mr;
+  auto pv = calib::MapCornersToProjector(out.camera, dec.vertical.coordinate, dec.horizontal.coordinate, dec.mask,
+                                         options.mapping, &mr);
+  if (!pv.ok()) return pv.status().WithContext(name);
+  out.projector = *pv;
+  r.corners = static_cast<int>(out.camera.image.size());
+  r.projector_points = mr.mapped;
+  if (mr.mapped < 6) {
+    r.problem = "only " + std::to_string(mr.mapped) + " of " + std::to_string(r.corners) +
+                " corners have decoded phase around them (board outside the projector's light?)";
+  } else {
+    r.used = true;
+    if (mr.dropped > 0) r.problem = std::to_string(mr.dropped) + " corners without decoded phase around them were left out";
+  }
+  return out;
+}
+
 base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::string>& folders,
                                                          const calib::BoardSpec& board,
                                                          const RigSessionOptions& options, base::JobContext* job) {
@@ -181,65 +242,12 @@ base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::
                               "x" + std::to_string(folder->sequence.projector_height) + " but " + first + "'s is " +
                               std::to_string(proj_w) + "x" + std::to_string(proj_h));
     }
-    decode::DecodeResult dec;
-    Status s = decode::DecodeSequence(folder->sequence, frames, options.decode, &dec);
-    if (!s.ok()) {
-      if (s.code() != base::StatusCode::kNoSignal) return s.WithContext(dir);
-      r.problem = s.message();
-      reports.push_back(r);
-      if (job && !job->Step(dir)) return Status::Cancelled();
-      continue;
-    }
-    if (!dec.vertical.present || !dec.horizontal.present) {
-      return Status::BadInput(dir + "/sequence.json: projector calibration needs phase-shift sets in both "
-                              "directions (vertical and horizontal fringes); this folder has only " +
-                              std::string(dec.vertical.present ? "vertical" : "horizontal") + " ones");
-    }
-    cv::Mat board_image;
-    if (options.board_image == "max-cue") {
-      // The coarsest vertical set: the frames of the sequence's first vertical phase-shift group
-      // with the largest pitch.
-      int best = -1, offset = 0, best_offset = 0;
-      double pitch = 0;
-      const auto& groups = folder->sequence.groups;
-      for (int g = 0; g < static_cast<int>(groups.size()); ++g) {
-        const int n = groups[g].FrameCount();
-        if (groups[g].type == patterns::GroupType::kPhaseShift &&
-            groups[g].direction == patterns::Direction::kVertical && groups[g].pitch_px > pitch) {
-          pitch = groups[g].pitch_px;
-          best = g;
-          best_offset = offset;
-        }
-        offset += n;
-      }
-      board_image = frames[best_offset].clone();
-      for (int k = 1; k < groups[best].FrameCount(); ++k) cv::max(board_image, frames[best_offset + k], board_image);
-    } else {
-      dec.texture.convertTo(board_image, dec.full_scale > 255 ? CV_16U : CV_8U);
-    }
-    auto d = calib::DetectBoard(board_image, board, options.detection);
-    if (!d.ok()) {
-      r.problem = d.status().message();
-      reports.push_back(r);
-      if (job && !job->Step(dir)) return Status::Cancelled();
-      continue;
-    }
-    calib::ViewObservations cv_view = ToObservations(dir, board, *d);
-    calib::CornerMappingReport mr;
-    auto pv = calib::MapCornersToProjector(cv_view, dec.vertical.coordinate, dec.horizontal.coordinate, dec.mask,
-                                           options.mapping, &mr);
-    if (!pv.ok()) return pv.status().WithContext(dir);
-    r.corners = static_cast<int>(cv_view.image.size());
-    r.projector_points = mr.mapped;
-    if (mr.mapped < 6) {
-      r.problem = "only " + std::to_string(mr.mapped) + " of " + std::to_string(r.corners) +
-                  " corners have decoded phase around them (board outside the projector's light?)";
-    } else {
-      r.used = true;
-      if (mr.dropped > 0)
-        r.problem = std::to_string(mr.dropped) + " corners without decoded phase around them were left out";
-      cam_views.push_back(cv_view);
-      proj_views.push_back(*pv);
+    auto view = ObserveRigView(dir, frames, folder->sequence, board, options);
+    if (!view.ok()) return view.status();
+    r = view->report;
+    if (r.used) {
+      cam_views.push_back(view->camera);
+      proj_views.push_back(view->projector);
     }
     reports.push_back(r);
     if (job && !job->Step(dir)) return Status::Cancelled();
@@ -247,8 +255,8 @@ base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::
   const int used = static_cast<int>(cam_views.size());
   const int min_views = std::max(options.camera.min_views, options.projector.min_views);
   if (used < std::max(1, min_views)) return TooFew(reports, used, board, min_views);
-  // The stereo solve pairs points by board position: keep only corners the projector saw in the
-  // camera's views too (calibrating the camera on all of them is what OpenCV's procedure does).
+  // The camera is calibrated on all its corners (as OpenCV's procedure does); the stereo solve
+  // pairs the corners both devices saw by board position.
   auto out = SolveRig(cam_views, proj_views, cam_size.width, cam_size.height, proj_w, proj_h, options, job);
   if (!out.ok()) return out.status();
   out->views = std::move(reports);

@@ -70,6 +70,20 @@ struct RigSessionResult {
   std::vector<calib::ViewObservations> camera_observations, projector_observations;
 };
 
+/// One board pose of a rig session.
+struct RigView {
+  calib::ViewObservations camera, projector;
+  cv::Mat board_image;  ///< where the board was detected (8- or 16-bit grey)
+  ViewReport report;    ///< used = false with the reason when the pose is unusable
+};
+
+/// Decodes one pose's captures, finds the board and maps its corners into the projector.
+/// Problems of the pose itself (no board, no fringe contrast, too few mapped corners) are reported
+/// in `report`; inconsistent input (one fringe direction only, wrong frame count) fails.
+base::StatusOr<RigView> ObserveRigView(const std::string& name, const std::vector<cv::Mat>& frames,
+                                       const patterns::PatternSequence& sequence, const calib::BoardSpec& board,
+                                       const RigSessionOptions& options);
+
 /// Each folder holds one board pose: a sequence.json with phase-shift sets in both directions
 /// (absolute phase, e.g. fringes + a 1-period cue), and its captures.
 base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::string>& folders,

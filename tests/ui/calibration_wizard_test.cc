@@ -1,0 +1,194 @@
+// The calibration wizard driven like a user: pages, the virtual board moved and captured, folder
+// mode on rendered and (when present) real captures, solve, drop a view, save.
+#include <QApplication>
+#include <QSignalSpy>
+#include <QTest>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
+
+#include "core/geometry/calibration_io.h"
+#include "core/pipeline/virtual_calibration.h"
+#include "ui/calibration_wizard.h"
+
+using namespace fringe;
+using ui::CalibrationWizard;
+namespace fs = std::filesystem;
+
+class CalibrationWizardTest : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void initTestCase() {
+    dir_ = fs::temp_directory_path() / ("fringe_wizard_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void cleanupTestCase() { fs::remove_all(dir_); }
+
+  void cameraOnTheVirtualBoard() {
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    // Page 1: an invalid board is refused with a message; a valid one is taken.
+    QVERIFY(!w.setBoardSpec("chessboard:7x7:20mm"));
+    QVERIFY(w.setBoardSpec("chessboard:9x6:25mm"));
+    w.next();
+    w.useVirtualScanner();
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kViewsPage));
+    QSignalSpy preview(&w, &CalibrationWizard::previewUpdated);
+    QVERIFY(preview.wait(30000));
+    QTRY_VERIFY_WITH_TIMEOUT(w.previewHasBoard(), 30000);  // live detection of the default pose
+    const QString first_hint = w.hintText();
+    // Poses a user would choose: tilted every way, the board in different parts of the image.
+    // (The projector lights x of about -350..150 mm at 740 mm: the board stays in its light.)
+    const double poses[][6] = {{-40, 0, 700, 25, 0, 0},    {-40, 0, 720, -25, 0, 5},   {-60, 40, 680, 0, 25, -5},
+                               {-20, -40, 740, 0, -25, 0}, {-80, 30, 660, 20, 20, 10}, {-40, -30, 800, -20, -20, -10},
+                               {-40, 0, 640, 10, -10, 30}};
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    for (const auto& p : poses) {
+      w.setVirtualPose(p[0], p[1], p[2], p[3], p[4], p[5]);
+      const int before = w.viewCount();
+      w.captureView();
+      QVERIFY(changed.wait(60000));
+      if (w.viewCount() != before + 1) Shot(w, "wizard_camera_capture_failed");
+      QVERIFY2(w.viewCount() == before + 1, qPrintable(QString("pose %1: %2").arg(before).arg(w.lastError())));
+    }
+    QVERIFY(w.hintText() != first_hint);
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(60000));
+    const auto& c = *w.cameraResult();
+    qInfo("camera: fx %.2f ± %.2f, RMS %.4f px over %zu views", c.camera.fx, c.std.fx, c.rms_px, c.view_rms_px.size());
+    QVERIFY(c.rms_px < 0.3);
+    QVERIFY(std::abs(c.camera.fx / w.virtualRig().camera.fx - 1) < 0.005);
+    // Drop a view and solve again.
+    w.removeView(0);
+    QCOMPARE(w.viewCount(), 6);
+    w.solve();
+    QVERIFY(solved.wait(60000));
+    QCOMPARE(static_cast<int>(w.cameraResult()->view_rms_px.size()), 6);
+    w.next();
+    QVERIFY(w.summaryText().contains("±"));
+    const QString path = QString::fromStdString((dir_ / "camera.yaml").string());
+    QVERIFY(w.saveTo(path));
+    auto back = geometry::ReadCameraCalibration(path.toStdString());
+    QVERIFY2(back.ok(), back.status().ToString().c_str());
+    QCOMPARE(back->width, 1280);
+    Shot(w, "wizard_camera_summary");
+  }
+
+  void rigFromCaptureFoldersWithProblemsReported() {
+    pipeline::VirtualCalibrationSet set;
+    set.views = 4;
+    const fs::path cal = dir_ / "cal";
+    QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
+    // One more folder with a missing frame: it is skipped with the file named.
+    fs::copy(cal / "view_01", dir_ / "broken", fs::copy_options::recursive);
+    fs::remove(dir_ / "broken" / "frame_004.png");
+    QStringList folders;
+    for (int i = 0; i < 4; ++i) folders << QString::fromStdString((cal / cv::format("view_%02d", i)).string());
+    folders << QString::fromStdString((dir_ / "broken").string());
+    CalibrationWizard w(CalibrationWizard::Kind::kRig);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.next();
+    w.useFolders(folders);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    w.next();  // the views page loads the folders
+    QVERIFY(changed.wait(120000));
+    QCOMPARE(w.viewCount(), 4);
+    QCOMPARE(w.skippedSources().size(), 1);
+    QVERIFY2(w.skippedSources()[0].contains("frame_004.png"), qPrintable(w.skippedSources()[0]));
+    Shot(w, "wizard_rig_views");
+    w.next();
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(60000));
+    const auto& r = *w.rigResult();
+    const double dt = (r.rig.projector_from_camera.translation - set.rig.projector_from_camera.translation).norm();
+    qInfo("rig: camera %.4f, projector %.4f, stereo %.4f px; translation error %.3f mm", r.camera.rms_px,
+          r.projector.rms_px, r.stereo.rms_px, dt);
+    QVERIFY(r.stereo.rms_px < 0.3);
+    QVERIFY(dt < 1.5);
+    Shot(w, "wizard_rig_solve");
+    // Too few views: a clear message, the wizard stays usable.
+    w.removeView(0);
+    w.removeView(0);
+    QSignalSpy failed(&w, &CalibrationWizard::failed);
+    w.solve();
+    QCOMPARE(failed.count(), 1);
+    QVERIFY(w.lastError().contains("too few views"));
+  }
+
+  // Real captures (SLStudio) in folder mode, with the OpenCV re-run's models: no worse than it.
+  void rigOnRealCapturesWhenPresent() {
+    const char* env = std::getenv("FRINGE_DATA_DIR");
+    const fs::path data = fs::path(env ? env : FRINGE_SHARED_DATA_DIR) / "procam_slstudio";
+    if (!fs::exists(data / "calseq1" / "frameSeq_00.png")) QSKIP("real data not found (set FRINGE_DATA_DIR)");
+    QStringList folders;
+    for (int s : {1, 4, 5}) {
+      const fs::path src = data / ("calseq" + std::to_string(s));
+      auto files = [&](int a, int b) {
+        nlohmann::json f = nlohmann::json::array();
+        for (int i = a; i < b; ++i) f.push_back((src / cv::format("frameSeq_%02d.png", i)).string());
+        return f;
+      };
+      const nlohmann::json shifts = {0.0, -2 * M_PI / 3, -4 * M_PI / 3};
+      auto group = [&](const char* dir, double pitch, int a) {
+        return nlohmann::json{{"type", "phase_shift"}, {"direction", dir}, {"pitch_px", pitch}, {"steps", 3},
+                              {"shifts_rad", shifts}, {"files", files(a, a + 3)}};
+      };
+      const nlohmann::json seq = {{"projector", {{"width", 1824}, {"height", 1140}}},
+                                  {"groups", {group("vertical", 114, 0), group("vertical", 1824, 3),
+                                              group("horizontal", 71.25, 6), group("horizontal", 1140, 9)}}};
+      const fs::path d = dir_ / ("calseq" + std::to_string(s));
+      fs::create_directories(d);
+      std::ofstream(d / "sequence.json") << seq.dump();
+      folders << QString::fromStdString(d.string());
+    }
+    std::ifstream in(data / "opencv_recomputed_reference.json");
+    const auto ref = nlohmann::json::parse(in)["subset_saved_here_calseq_1_4_5"];
+    CalibrationWizard w(CalibrationWizard::Kind::kRig);
+    w.show();
+    QVERIFY(w.setBoardSpec("chessboard:13x9:10mm"));
+    w.next();
+    w.useFolders(folders);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    w.next();
+    QVERIFY(changed.wait(120000));
+    QCOMPARE(w.viewCount(), 3);
+    w.next();
+    w.setModels(calib::DistortionModel::kK1, true, true, calib::DistortionModel::kK1K2P1P2, true, false);
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(60000));
+    const auto& r = *w.rigResult();
+    qInfo("real captures: camera %.4f (OpenCV %.4f), projector %.4f (%.4f), stereo %.4f (%.4f) px", r.camera.rms_px,
+          ref["cam_error"].get<double>(), r.projector.rms_px, ref["proj_error"].get<double>(), r.stereo.rms_px,
+          ref["stereo_error"].get<double>());
+    QVERIFY(r.camera.rms_px <= ref["cam_error"].get<double>() + 5e-4);
+    QVERIFY(r.projector.rms_px <= ref["proj_error"].get<double>() + 5e-4);
+    QVERIFY(r.stereo.rms_px <= ref["stereo_error"].get<double>() + 5e-4);
+  }
+
+ private:
+  // Screenshots for a person to look at (build/tests/<name>.png).
+  void Shot(QWidget& w, const char* name) {
+    QTest::qWait(50);
+    w.grab().save(QString(FRINGE_TEST_OUTPUT_DIR) + "/" + name + ".png");
+  }
+  fs::path dir_;
+};
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  CalibrationWizardTest t;
+  return QTest::qExec(&t, argc, argv);
+}
+
+#include "calibration_wizard_test.moc"
