@@ -996,7 +996,15 @@ QString CalibrationWizard::summaryText() const {
       if (free[i]) s += QString("  %1 %2\n").arg(names[i]).arg(Pm(k.distortion[i], c.std.distortion[i], 5));
     return s;
   };
-  if (camera_result_) return device("camera", *camera_result_);
+  auto truth = [this](const char* who, const geometry::PinholeCamera& k) {
+    return QString("  virtual scanner's exact %1: fx %2 fy %3 cx %4 cy %5 k1 %6 k2 %7\n")
+        .arg(who).arg(k.fx).arg(k.fy).arg(k.cx).arg(k.cy).arg(k.distortion[0]).arg(k.distortion[1]);
+  };
+  if (camera_result_) {
+    QString s = device("camera", *camera_result_);
+    if (virtual_source_) s += "\n" + truth("camera", virtual_rig_.camera);
+    return s;
+  }
   if (rig_result_) {
     QString s = device("camera", rig_result_->camera) + "\n" + device("projector", rig_result_->projector);
     const auto& t = rig_result_->rig.projector_from_camera.translation;
@@ -1004,6 +1012,11 @@ QString CalibrationWizard::summaryText() const {
     s += QString("\nprojector_from_camera: stereo RMS %1 px\n  translation (%2, %3, %4) mm\n")
              .arg(rig_result_->stereo.rms_px, 0, 'f', 4)
              .arg(Pm(t.x(), ts.x(), 2), Pm(t.y(), ts.y(), 2), Pm(t.z(), ts.z(), 2));
+    if (virtual_source_) {
+      const auto& vt = virtual_rig_.projector_from_camera.translation;
+      s += "\n" + truth("camera", virtual_rig_.camera) + truth("projector", virtual_rig_.projector) +
+           QString("  virtual scanner's exact translation (%1, %2, %3) mm\n").arg(vt.x()).arg(vt.y()).arg(vt.z());
+    }
     return s;
   }
   return "Not solved yet: go back and press Solve.";
