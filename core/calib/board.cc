@@ -206,7 +206,7 @@ base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec
         }
         return Status::NoSignal("no " + SizeText(spec) + " chessboard found");
       }
-      if (options.refine_chessboard) {
+      if (options.refine_corners) {
         // The window stays inside one square: a third of the smallest corner spacing.
         double spacing = 1e9;
         for (int r = 0; r < spec.rows; ++r)
@@ -237,6 +237,14 @@ base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec
                                 " needed (wrong board or dictionary?)");
       }
       d.ids = ids;
+      if (options.refine_corners && corners.size() >= 2) {
+        // OpenCV refines with a small fixed window; a window of a third of the square is steadier.
+        double spacing = 1e9;
+        for (size_t i = 1; i < corners.size(); ++i) spacing = std::min<double>(spacing, cv::norm(corners[i] - corners[i - 1]));
+        const int win = std::max(2, std::min(options.subpixel_window, static_cast<int>(spacing / 3)));
+        cv::cornerSubPix(grey, corners, cv::Size(win, win), cv::Size(-1, -1),
+                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));
+      }
       break;
     }
   }

@@ -49,11 +49,13 @@ struct BoardDetection {
 };
 
 struct DetectionOptions {
-  /// cornerSubPix after the chessboard detector (findChessboardCornersSB with CALIB_CB_ACCURACY).
-  /// On the real SLStudio captures it lowers the camera calibration's RMS from 0.350 to 0.340 px;
-  /// on the virtual rig's sharp renders it raises the corner error from 0.082 to 0.142 px, which
-  /// is why it is an option (ChArUco corners are always refined by OpenCV's interpolation).
-  bool refine_chessboard = true;
+  /// cornerSubPix (window: a third of the corner spacing, at most `subpixel_window`) after the
+  /// chessboard detector (findChessboardCornersSB with CALIB_CB_ACCURACY) and after ChArUco's
+  /// interpolation. On the real SLStudio captures it lowers the camera calibration's RMS from 0.350
+  /// to 0.340 px; on the virtual rig's sharp renders it raises the chessboard corner error from 0.082
+  /// to 0.142 px, which is why it is an option. ChArUco on a warped drawing: worst corner error 0.77
+  /// px without, below 0.35 px with it (tests/calib).
+  bool refine_corners = true;
   int subpixel_window = 5;  ///< half window of cornerSubPix, px
   /// ChArUco: minimum interpolated corners for a usable view (chessboards must be complete).
   int min_charuco_corners = 6;

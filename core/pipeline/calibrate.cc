@@ -273,36 +273,49 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
     return Status::InvalidArgument("stereo: " + std::to_string(left.size()) + " left images but " +
                                    std::to_string(right.size()) + " right images (they must pair up)");
   }
-  // Only poses where both cameras see the board count.
+  // Only poses where both cameras see the board count; each image is read and searched once.
   StereoSessionResult out;
-  std::vector<std::string> l, r;
-  std::vector<ViewReport> skipped;
+  cv::Size size_a, size_b;
+  if (job) {
+    job->SetPlan({{"detect", 3}, {"bundle adjustment", 1}});
+    job->BeginStage("detect", static_cast<int>(left.size()), "finding the board in both cameras");
+  }
   for (size_t i = 0; i < left.size(); ++i) {
     auto a = devices::ReadCapture(left[i]);
     if (!a.ok()) return a.status();
     auto b = devices::ReadCapture(right[i]);
     if (!b.ok()) return b.status();
-    auto da = calib::DetectBoard(*a, board), db = calib::DetectBoard(*b, board);
-    if (da.ok() && db.ok()) {
-      l.push_back(left[i]);
-      r.push_back(right[i]);
-    } else {
-      ViewReport v;
-      v.source = left[i] + " + " + right[i];
-      v.problem = !da.ok() ? left[i] + ": " + da.status().message() : right[i] + ": " + db.status().message();
-      skipped.push_back(v);
+    if (size_a.empty()) {
+      size_a = a->size();
+      size_b = b->size();
+    } else if (a->size() != size_a || b->size() != size_b) {
+      return Status::BadInput((a->size() != size_a ? left[i] : right[i]) + ": image size differs from the first pair's");
     }
+    auto da = calib::DetectBoard(*a, board), db = calib::DetectBoard(*b, board);
+    ViewReport v;
+    v.source = left[i] + " + " + right[i];
+    if (da.ok() && db.ok()) {
+      v.used = true;
+      v.corners = static_cast<int>(da->ids.size());
+      out.a.observations.push_back(ToObservations(left[i], board, *da));
+      out.b.observations.push_back(ToObservations(right[i], board, *db));
+    } else {
+      v.problem = !da.ok() ? left[i] + ": " + da.status().message() : right[i] + ": " + db.status().message();
+    }
+    out.a.views.push_back(v);
+    if (job && !job->Step(v.source)) return Status::Cancelled();
   }
-  if (l.empty()) return TooFew(skipped, 0, board, options.min_views);
-  auto a = CalibrateCameraFromImages(l, board, options, {}, job);
+  const int used = static_cast<int>(out.a.observations.size());
+  if (used < std::max(1, options.min_views)) return TooFew(out.a.views, used, board, options.min_views);
+  auto a = calib::CalibrateCamera(out.a.observations, size_a.width, size_a.height, options, job);
   if (!a.ok()) return a.status().WithContext("left camera");
-  auto b = CalibrateCameraFromImages(r, board, options, {}, job);
+  auto b = calib::CalibrateCamera(out.b.observations, size_b.width, size_b.height, options, job);
   if (!b.ok()) return b.status().WithContext("right camera");
-  auto s = calib::CalibrateStereo(a->calibration, a->observations, b->calibration, b->observations, stereo, job);
+  auto s = calib::CalibrateStereo(*a, out.a.observations, *b, out.b.observations, stereo, job);
   if (!s.ok()) return s.status();
-  out.a = *a;
-  out.b = *b;
-  for (auto& v : skipped) out.a.views.push_back(v);
+  out.a.calibration = *a;
+  out.b.calibration = *b;
+  out.b.views = out.a.views;
   out.stereo = *s;
   return out;
 }

@@ -3,6 +3,8 @@
 #include <ceres/gradient_checker.h>
 
 #include <cmath>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "core/calib/board.h"
@@ -41,6 +43,62 @@ TEST(BoardSpec, ParsesPrintsAndRejects) {
     EXPECT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.status().message().find(bad), std::string::npos) << r.status().message();
   }
+}
+
+// Each board type, drawn, seen through a perspective warp, is detected at the true corner positions.
+TEST(BoardDetection, FindsEveryBoardTypeSubPixel) {
+  for (const char* spec : {"chessboard:9x6:20mm", "circles:4x11:20mm", "charuco:7x5:30mm:22mm"}) {
+    const BoardSpec b = *BoardSpec::Parse(spec);
+    const double ppm = 4;  // drawing resolution, px/mm
+    cv::Mat board_from_pixel;
+    const cv::Mat drawing = DrawBoard(b, ppm, b.square_mm, &board_from_pixel);
+    // A camera-like view: a homography from board mm to image pixels, rendered from the drawing.
+    const cv::Mat h_mm = (cv::Mat_<double>(3, 3) << 3.1, 0.4, 180, -0.3, 3.0, 150, 2e-4, -3e-4, 1);
+    cv::Mat pixel_to_mm = cv::Mat::eye(3, 3, CV_64F);
+    board_from_pixel.copyTo(pixel_to_mm(cv::Rect(0, 0, 3, 2)));
+    cv::Mat view;
+    cv::warpPerspective(drawing, view, h_mm * pixel_to_mm, cv::Size(1280, 1024), cv::INTER_AREA, cv::BORDER_CONSTANT,
+                        cv::Scalar(128));
+    auto d = DetectBoard(view, b);
+    ASSERT_TRUE(d.ok()) << spec << ": " << d.status().ToString();
+    EXPECT_GE(d->ids.size(), static_cast<size_t>(b.PointCount() * 0.8)) << spec;
+    const auto object = b.ObjectPoints();
+    double worst = 0;
+    for (size_t i = 0; i < d->ids.size(); ++i) {
+      const Eigen::Vector3d& o = object[d->ids[i]];
+      const double w = h_mm.at<double>(2, 0) * o.x() + h_mm.at<double>(2, 1) * o.y() + 1;
+      const Eigen::Vector2d truth((h_mm.at<double>(0, 0) * o.x() + h_mm.at<double>(0, 1) * o.y() + 180) / w,
+                                  (h_mm.at<double>(1, 0) * o.x() + h_mm.at<double>(1, 1) * o.y() + 150) / w);
+      worst = std::max(worst, (d->image_points[i] - truth).norm());
+    }
+    // Corners may be numbered from the opposite end (a 180° turn of the board); accept either.
+    if (worst > 1) {
+      worst = 0;
+      for (size_t i = 0; i < d->ids.size(); ++i) {
+        const Eigen::Vector3d& o = object[object.size() - 1 - d->ids[i]];
+        const double w = h_mm.at<double>(2, 0) * o.x() + h_mm.at<double>(2, 1) * o.y() + 1;
+        const Eigen::Vector2d truth((h_mm.at<double>(0, 0) * o.x() + h_mm.at<double>(0, 1) * o.y() + 180) / w,
+                                    (h_mm.at<double>(1, 0) * o.x() + h_mm.at<double>(1, 1) * o.y() + 150) / w);
+        worst = std::max(worst, (d->image_points[i] - truth).norm());
+      }
+    }
+    EXPECT_LT(worst, 0.35) << spec << ": worst corner error " << worst << " px";
+  }
+  // A plain image is "no board", a board of another size says so.
+  const cv::Mat grey(480, 640, CV_8U, cv::Scalar(128));
+  EXPECT_EQ(DetectBoard(grey, *BoardSpec::Parse("chessboard:9x6:20mm")).status().code(), base::StatusCode::kNoSignal);
+}
+
+TEST(BoardDetection, PrintableSvgIsTrueScale) {
+  const BoardSpec b = *BoardSpec::Parse("chessboard:9x6:25mm");
+  const std::string path = ::testing::TempDir() + "/board.svg";
+  ASSERT_TRUE(WriteBoardSvg(b, 25, path).ok());
+  std::ifstream in(path);
+  const std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(svg.find("width=\"300mm\" height=\"225mm\""), std::string::npos);  // 10 x 7 squares + 2 margins
+  size_t squares = 0;
+  for (size_t at = svg.find("width=\"25\""); at != std::string::npos; at = svg.find("width=\"25\"", at + 1)) ++squares;
+  EXPECT_EQ(squares, 35u);  // half of the 10 x 7 squares are black
 }
 
 // Every cost functor's autodiff Jacobian agrees with numeric differentiation.

@@ -8,7 +8,9 @@
 
 #include "core/pipeline/calibrate.h"
 #include "core/devices/virtual_devices.h"
+#include "core/pipeline/maps_io.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/sim/renderer.h"
 
 namespace fringe::pipeline {
 namespace {
@@ -93,6 +95,55 @@ TEST_F(VirtualRigCalibration, CameraFromBoardImages) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_LT(std::abs(r->calibration.camera.fx / truth_.camera.fx - 1), 0.002);
   EXPECT_LT(r->calibration.rms_px, 0.25);
+}
+
+// Two cameras that see the same rendered board poses: the relative pose is recovered.
+TEST(StereoCameras, FromPairedRenderedImages) {
+  const auto board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+  const geometry::RigCalibration lit = sim::StandardRig();  // camera 1 + the projector that lights the board
+  geometry::PinholeCamera cam2 = lit.camera;
+  cam2.distortion = {-0.05, 0.02, 0, 0, 0};
+  const geometry::Rigid3 c2_from_c1 = geometry::Rigid3::LookAt(Eigen::Vector3d(120, 0, 0), Eigen::Vector3d(0, 0, 650));
+  geometry::RigCalibration both;  // for picking poses both cameras see whole
+  both.camera = lit.camera;
+  both.projector = cam2;
+  both.projector_from_camera = c2_from_c1;
+  BoardPoseOptions po;
+  po.min_distance_mm = 600;
+  po.max_distance_mm = 800;
+  std::mt19937 rng(21);
+  const auto poses = RandomBoardPoses(board, both, 5, po, &rng);
+  ASSERT_EQ(poses.size(), 5u);
+  const fs::path dir = fs::temp_directory_path() / ("fringe_stereo_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<std::string> left, right;
+  const cv::Mat white(lit.projector.height, lit.projector.width, CV_8U, cv::Scalar(255));
+  for (size_t i = 0; i < poses.size(); ++i) {
+    auto scene1 = BoardScene(board, poses[i], board.square_mm);
+    auto scene2 = BoardScene(board, c2_from_c1 * poses[i], board.square_mm);
+    ASSERT_TRUE(scene1.ok() && scene2.ok());
+    geometry::RigCalibration rig2 = lit;  // the projector seen from camera 2
+    rig2.camera = cam2;
+    rig2.projector_from_camera = lit.projector_from_camera * c2_from_c1.Inverse();
+    // Only the board moves with the camera frame; the wall stays behind it.
+    left.push_back((dir / cv::format("left_%zu.png", i)).string());
+    right.push_back((dir / cv::format("right_%zu.png", i)).string());
+    sim::RenderOptions ro;
+    ro.seed = 7 + i;
+    ASSERT_TRUE(WriteImageAtomically(left.back(), sim::VirtualRig(lit, *scene1, ro).RenderImage(white, 0)).ok());
+    ASSERT_TRUE(WriteImageAtomically(right.back(), sim::VirtualRig(rig2, *scene2, ro).RenderImage(white, 0)).ok());
+  }
+  calib::CameraCalibrationOptions o;
+  o.model = calib::DistortionModel::kK1K2;
+  auto r = CalibrateStereoFromImages(left, right, board, o);
+  fs::remove_all(dir);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const double dt = (r->stereo.b_from_a.translation - c2_from_c1.translation).norm();
+  const double dr = Eigen::AngleAxisd(r->stereo.b_from_a.rotation * c2_from_c1.rotation.transpose()).angle() * 180 / M_PI;
+  std::printf("stereo cameras: RMS %.3f px, translation error %.3f mm, rotation error %.4f deg\n", r->stereo.rms_px, dt, dr);
+  EXPECT_LT(r->stereo.rms_px, 0.3);
+  EXPECT_LT(dt, 1.0);
+  EXPECT_LT(dr, 0.1);
 }
 
 // Gamma 2.2 in the virtual projector bends the fringes: a periodic phase error. The ramp recovers
