@@ -584,12 +584,7 @@ void CalibrationWizard::captureView() {
             *error = QString::fromStdString(d.status().message());
             return;
           }
-          const auto object = board.ObjectPoints();
-          view->camera.name = view->name.toStdString();
-          for (size_t i = 0; i < d->ids.size(); ++i) {
-            view->camera.object.push_back(object[d->ids[i]]);
-            view->camera.image.push_back(d->image_points[i]);
-          }
+          view->camera = calib::ObservationsFromDetection(view->name.toStdString(), board, *d);
           return;
         }
         const auto seq = pipeline::CalibrationSequence(rig.projector.width, rig.projector.height);
@@ -661,12 +656,7 @@ void CalibrationWizard::loadFolders() {
               continue;
             }
             v.image = ToGrey8(*img);
-            const auto object = board.ObjectPoints();
-            v.camera.name = p;
-            for (size_t i = 0; i < d->ids.size(); ++i) {
-              v.camera.object.push_back(object[d->ids[i]]);
-              v.camera.image.push_back(d->image_points[i]);
-            }
+            v.camera = calib::ObservationsFromDetection(p, board, *d);
           } else {
             auto folder = devices::OpenCaptureFolder(p);
             std::vector<cv::Mat> frames;

@@ -91,6 +91,20 @@ ceres::Solver::Options SolverOptions(int max_iterations, int parameters) {
   return o;
 }
 
+/// Runs the solver as a stage of `job` (one step per iteration; Cancel aborts it).
+Status Solve(ceres::Problem* problem, int max_iterations, int parameters, const std::string& stage,
+             const std::string& message, base::JobContext* job) {
+  ceres::Solver::Options so = SolverOptions(max_iterations, parameters);
+  JobCallback callback(job);
+  so.callbacks.push_back(&callback);
+  if (job) job->BeginStage(stage, max_iterations, message);
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  if (summary.termination_type == ceres::USER_FAILURE || (job && job->Cancelled())) return Status::Cancelled();
+  if (!summary.IsSolutionUsable()) return Status::BadInput(stage + " failed: " + summary.message);
+  return Status::Ok();
+}
+
 /// Covariance blocks of `blocks` (pairs of the same block), scaled by sigma².
 bool Covariances(ceres::Problem* problem, const std::vector<const double*>& blocks, int parameters, double sigma2,
                  std::vector<std::vector<double>>* out, const std::vector<int>& sizes) {
@@ -215,6 +229,18 @@ bool CameraCalibrationOptions::Check(std::string* why) const {
   return true;
 }
 
+ViewObservations ObservationsFromDetection(const std::string& name, const BoardSpec& board,
+                                           const BoardDetection& detection) {
+  const auto object = board.ObjectPoints();
+  ViewObservations v;
+  v.name = name;
+  for (size_t i = 0; i < detection.ids.size(); ++i) {
+    v.object.push_back(object[detection.ids[i]]);
+    v.image.push_back(detection.image_points[i]);
+  }
+  return v;
+}
+
 std::vector<ViewObservations> WithoutViews(const std::vector<ViewObservations>& views, const std::vector<int>& drop) {
   std::vector<ViewObservations> out;
   for (int i = 0; i < static_cast<int>(views.size()); ++i)
@@ -297,15 +323,8 @@ base::StatusOr<CameraCalibration> CalibrateCamera(const std::vector<ViewObservat
   const std::vector<int> fixed = FixedIntrinsics(options.model, options.fix_aspect_ratio, options.fix_principal_point);
   SetIntrinsicsManifold(&problem, intr.data(), fixed);
   const int free_params = kIntrinsicsSize - static_cast<int>(fixed.size()) + kPoseSize * static_cast<int>(views.size());
-  ceres::Solver::Options so = SolverOptions(options.max_iterations, free_params);
-  JobCallback callback(job);
-  so.callbacks.push_back(&callback);
-  so.update_state_every_iteration = false;
-  if (job) job->BeginStage("bundle adjustment", options.max_iterations, "refining intrinsics and poses");
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (summary.termination_type == ceres::USER_FAILURE || (job && job->Cancelled())) return Status::Cancelled();
-  if (!summary.IsSolutionUsable()) return Status::BadInput("bundle adjustment failed: " + summary.message);
+  FRINGE_RETURN_IF_ERROR(Solve(&problem, options.max_iterations, free_params, "bundle adjustment",
+                               "refining intrinsics and poses", job));
 
   CameraCalibration out;
   out.model = options.model;
@@ -457,14 +476,8 @@ base::StatusOr<StereoCalibration> CalibrateStereo(const CameraCalibration& a, co
     SetIntrinsicsManifold(&problem, intr_b.data(), fb);
     free_params += 2 * kIntrinsicsSize - static_cast<int>(fa.size() + fb.size());
   }
-  ceres::Solver::Options so = SolverOptions(options.max_iterations, free_params);
-  JobCallback callback(job);
-  so.callbacks.push_back(&callback);
-  if (job) job->BeginStage("stereo bundle adjustment", options.max_iterations, "refining the relative pose");
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (summary.termination_type == ceres::USER_FAILURE || (job && job->Cancelled())) return Status::Cancelled();
-  if (!summary.IsSolutionUsable()) return Status::BadInput("stereo bundle adjustment failed: " + summary.message);
+  FRINGE_RETURN_IF_ERROR(Solve(&problem, options.max_iterations, free_params, "stereo bundle adjustment",
+                               "refining the relative pose", job));
 
   StereoCalibration out;
   out.b_from_a = FromPose(b_from_a.data());

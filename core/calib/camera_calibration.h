@@ -16,6 +16,7 @@
 
 #include "core/base/job.h"
 #include "core/base/status.h"
+#include "core/calib/board.h"
 #include "core/geometry/camera.h"
 #include "core/geometry/pose.h"
 
@@ -47,6 +48,10 @@ struct ViewObservations {
   std::vector<Eigen::Vector3d> object;
   std::vector<Eigen::Vector2d> image;
 };
+
+/// The detected points of `detection` paired with their board positions.
+ViewObservations ObservationsFromDetection(const std::string& name, const BoardSpec& board,
+                                           const BoardDetection& detection);
 
 /// Standard deviations of the intrinsics (0 for fixed parameters).
 struct IntrinsicsStd {

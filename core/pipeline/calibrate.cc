@@ -14,18 +14,6 @@ using base::Status;
 
 std::string SizeText(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
-calib::ViewObservations ToObservations(const std::string& name, const calib::BoardSpec& board,
-                                       const calib::BoardDetection& d) {
-  const auto object = board.ObjectPoints();
-  calib::ViewObservations v;
-  v.name = name;
-  for (size_t i = 0; i < d.ids.size(); ++i) {
-    v.object.push_back(object[d.ids[i]]);
-    v.image.push_back(d.image_points[i]);
-  }
-  return v;
-}
-
 /// "a.png: no 9x6 chessboard found; b.png: …" for the skipped inputs.
 std::string Skipped(const std::vector<ViewReport>& views) {
   std::string s;
@@ -107,7 +95,7 @@ base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<
     if (d.ok()) {
       r.used = true;
       r.corners = static_cast<int>(d->ids.size());
-      out.observations.push_back(ToObservations(path, board, *d));
+      out.observations.push_back(calib::ObservationsFromDetection(path, board, *d));
     } else {
       r.problem = d.status().message();
     }
@@ -189,7 +177,7 @@ base::StatusOr<RigView> ObserveRigView(const std::string& name, const std::vecto
     r.problem = d.status().message();
     return out;
   }
-  out.camera = ToObservations(name, board, *d);
+  out.camera = calib::ObservationsFromDetection(name, board, *d);
   calib::CornerMappingReport mr;
   auto pv = calib::MapCornersToProjector(out.camera, dec.vertical.coordinate, dec.horizontal.coordinate, dec.mask,
                                          options.mapping, &mr);
@@ -297,8 +285,8 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
     if (da.ok() && db.ok()) {
       v.used = true;
       v.corners = static_cast<int>(da->ids.size());
-      out.a.observations.push_back(ToObservations(left[i], board, *da));
-      out.b.observations.push_back(ToObservations(right[i], board, *db));
+      out.a.observations.push_back(calib::ObservationsFromDetection(left[i], board, *da));
+      out.b.observations.push_back(calib::ObservationsFromDetection(right[i], board, *db));
     } else {
       v.problem = !da.ok() ? left[i] + ": " + da.status().message() : right[i] + ": " + db.status().message();
     }
