@@ -2,6 +2,8 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QElapsedTimer>
+#include <QMenu>
+#include <QMenuBar>
 #include <QMessageBox>
 #include <QSignalSpy>
 #include <QSurfaceFormat>
@@ -17,6 +19,7 @@
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/scan.h"
 #include "ui/live_preview.h"
+#include "ui/calibration_wizard.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
 #include "ui/scan_list.h"
@@ -255,6 +258,28 @@ class StudioTest : public QObject {
     w.setUnsavedPrompt([&] { ++asked; return QMessageBox::Discard; });
     QVERIFY(w.close());
     QCOMPARE(asked, 2);
+  }
+
+  // The Calibrate menu opens the wizard of each kind on the studio's device.
+  void calibrateMenuOpensTheWizards() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QMenu* menu = nullptr;
+    for (auto* m : w.menuBar()->findChildren<QMenu*>())
+      if (m->title() == "&Calibrate") menu = m;
+    QVERIFY(menu);
+    QCOMPARE(menu->actions().size(), 2);
+    for (int i = 0; i < 2; ++i) {
+      menu->actions()[i]->trigger();
+      auto* wizard = w.findChild<ui::CalibrationWizard*>();
+      QVERIFY(wizard);
+      QVERIFY(wizard->isVisible());
+      QCOMPARE(wizard->kind(), i == 0 ? ui::CalibrationWizard::Kind::kCamera : ui::CalibrationWizard::Kind::kRig);
+      wizard->close();
+      QTRY_VERIFY(w.findChild<ui::CalibrationWizard*>() == nullptr);  // deleted on close
+    }
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
   void failingDeviceShowsAMessageAndStaysUsable() {
