@@ -530,8 +530,7 @@ void CalibrationWizard::refreshPreview() {
         sim::RenderOptions ro;
         ro.supersampling = 1;
         sim::VirtualRig vr(rig, *scene, ro);
-        const cv::Mat white(rig.projector.height, rig.projector.width, CV_8U, cv::Scalar(255));
-        result->first = vr.RenderImage(white, 0);
+        result->first = vr.RenderUniform(1.0, 0);
         auto d = calib::DetectBoard(result->first, board);
         if (d.ok()) result->second = d->image_points;
         else *error = QString::fromStdString(d.status().message());
@@ -577,8 +576,7 @@ void CalibrationWizard::captureView() {
         sim::VirtualRig vr(rig, *scene, ro);
         view->name = QString("virtual view %1").arg(number);
         if (!fringes) {
-          const cv::Mat white(rig.projector.height, rig.projector.width, CV_8U, cv::Scalar(255));
-          view->image = vr.RenderImage(white, 0);
+          view->image = vr.RenderUniform(1.0, 0);
           auto d = calib::DetectBoard(view->image, board);
           if (!d.ok()) {
             *error = QString::fromStdString(d.status().message());
@@ -706,17 +704,12 @@ QString CalibrationWizard::hintText() const {
   // Tilt directions from each view's homography: the perspective terms' signs say which board
   // edge is nearer the camera.
   bool left = false, right = false, up = false, down = false;
-  std::vector<Eigen::Vector2d> all;
-  int w = 0, h = 0;
   for (const auto& v : views_) {
     std::vector<cv::Point2f> o, im;
     for (size_t i = 0; i < v.camera.object.size(); ++i) {
       o.emplace_back(static_cast<float>(v.camera.object[i].x()), static_cast<float>(v.camera.object[i].y()));
       im.emplace_back(static_cast<float>(v.camera.image[i].x()), static_cast<float>(v.camera.image[i].y()));
-      all.push_back(v.camera.image[i]);
     }
-    w = std::max(w, v.image.cols);
-    h = std::max(h, v.image.rows);
     if (o.size() < 4) continue;
     const cv::Mat hm = cv::findHomography(o, im);
     if (hm.empty()) continue;
@@ -733,8 +726,7 @@ QString CalibrationWizard::hintText() const {
   if (!up) edges << "top";
   if (!down) edges << "bottom";
   if (!edges.isEmpty()) missing << "a view with the board's " + edges.join(" / ") + " edge turned towards the camera";
-  coverage_->set(w, h, all);
-  const auto cells = coverage_->Cells();
+  const auto cells = coverage_->Cells();  // UpdateViewList keeps the map current
   const char* names[9] = {"top-left", "top", "top-right", "left", "centre", "right", "bottom-left", "bottom", "bottom-right"};
   QStringList empty;
   for (int i = 0; i < 9; ++i)
@@ -753,6 +745,14 @@ void CalibrationWizard::UpdateViewList() {
     if (!v.note.isEmpty()) text += " (" + v.note + ")";
     view_list_->addItem(text);
   }
+  std::vector<Eigen::Vector2d> corners;
+  int w = 0, h = 0;
+  for (const auto& v : views_) {
+    corners.insert(corners.end(), v.camera.image.begin(), v.camera.image.end());
+    w = std::max(w, v.image.cols);
+    h = std::max(h, v.image.rows);
+  }
+  coverage_->set(w, h, corners);
   hint_label_->setText(hintText());
   QString status = QString("%1 view(s)").arg(views_.size());
   if (!skipped_.isEmpty()) status += "; skipped: <font color=#b00000>" + skipped_.join("; ").toHtmlEscaped() + "</font>";

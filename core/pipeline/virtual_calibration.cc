@@ -137,10 +137,9 @@ base::Status WriteVirtualCalibrationSet(const std::string& dir, const VirtualCal
     sim::RenderOptions ro = set.render;
     ro.seed = set.render.seed + 1000 * static_cast<uint64_t>(v);
     sim::VirtualRig rig(set.rig, *scene, ro);
-    const cv::Mat white(set.rig.projector.height, set.rig.projector.width, CV_8U, cv::Scalar(255));
     char name[32];
     std::snprintf(name, sizeof(name), "board_%02d.png", v);
-    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / name).string(), rig.RenderImage(white, 0)));
+    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / name).string(), rig.RenderUniform(1.0, 0)));
     if (job && !job->Step(name)) return Status::Cancelled();
     if (set.fringes) {
       std::snprintf(name, sizeof(name), "view_%02d", v);

@@ -143,6 +143,11 @@ cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index)
   }, index);
 }
 
+cv::Mat VirtualRig::RenderUniform(double level, int index) const {
+  const float v = static_cast<float>(level);
+  return Finish([v](float, float) { return v; }, index);
+}
+
 cv::Mat VirtualRig::RenderImage(const cv::Mat& image, int index) const {
   FRINGE_CHECK(!image.empty() && image.channels() == 1);
   cv::Mat f;

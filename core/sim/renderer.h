@@ -49,6 +49,8 @@ class VirtualRig {
 
   /// Renders frame `index` of `sequence` (continuous band-limited pattern, see sequence.h).
   cv::Mat RenderFrame(const patterns::PatternSequence& sequence, int index) const;
+  /// Renders the scene under a uniform projector level (1 = full white: a board image).
+  cv::Mat RenderUniform(double level, int index) const;
   /// Renders an arbitrary projector image (bilinear sampling of its pixels; grey, 8 or 16-bit).
   cv::Mat RenderImage(const cv::Mat& projector_image, int index) const;
   /// All frames of a sequence, reporting progress per frame; fails only when cancelled.

@@ -117,7 +117,6 @@ TEST(StereoCameras, FromPairedRenderedImages) {
   const fs::path dir = fs::temp_directory_path() / ("fringe_stereo_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::vector<std::string> left, right;
-  const cv::Mat white(lit.projector.height, lit.projector.width, CV_8U, cv::Scalar(255));
   for (size_t i = 0; i < poses.size(); ++i) {
     auto scene1 = BoardScene(board, poses[i], board.square_mm);
     auto scene2 = BoardScene(board, c2_from_c1 * poses[i], board.square_mm);
@@ -130,8 +129,8 @@ TEST(StereoCameras, FromPairedRenderedImages) {
     right.push_back((dir / cv::format("right_%zu.png", i)).string());
     sim::RenderOptions ro;
     ro.seed = 7 + i;
-    ASSERT_TRUE(WriteImageAtomically(left.back(), sim::VirtualRig(lit, *scene1, ro).RenderImage(white, 0)).ok());
-    ASSERT_TRUE(WriteImageAtomically(right.back(), sim::VirtualRig(rig2, *scene2, ro).RenderImage(white, 0)).ok());
+    ASSERT_TRUE(WriteImageAtomically(left.back(), sim::VirtualRig(lit, *scene1, ro).RenderUniform(1.0, 0)).ok());
+    ASSERT_TRUE(WriteImageAtomically(right.back(), sim::VirtualRig(rig2, *scene2, ro).RenderUniform(1.0, 0)).ok());
   }
   calib::CameraCalibrationOptions o;
   o.model = calib::DistortionModel::kK1K2;
