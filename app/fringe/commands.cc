@@ -171,15 +171,14 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
   app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
-  app->add_option("--method", a->method, "linear | nonlinear | eight-image | iterative | cubic");
+  app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_flag("--ascii", a->ascii, "ASCII PLY instead of binary");
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
-      return Fail(Status::InvalidArgument("--method: unknown '" + a->method +
-                                          "' (linear, nonlinear, eight-image, iterative, cubic)"));
+      return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
     opt.make_mesh = false;
     opt.filter_outliers = !a->no_filter;
     const std::string calib = DefaultCalibration(a->captures, a->calib);

@@ -1,18 +1,64 @@
 #pragma once
-// Device backends by name, shared by the CLI, project files and the GUI.
-//   "virtual" + a preset name   -> the simulated rig
+// Device backends by name, shared by the CLI, project files and the studio: one table, one way to
+// open them, one set of options.
+//   "virtual" + a preset name    -> the simulated rig (options move the object, set noise, gamma…)
 //   "folder"  + a capture folder -> replay of sequence.json's frames
+//
+//   DeviceOptions o;  o.backend = "folder";  o.source = "caps";
+//   auto opened = OpenDevices(o);   // opened->devices, opened->native_sequence, opened->exact_rig
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/devices/device.h"
+#include "core/geometry/calibration_io.h"
+#include "core/sim/presets.h"
 
 namespace fringe::devices {
 
+struct BackendInfo {
+  const char* name;    ///< "virtual", "folder"
+  const char* label;   ///< what the studio's Camera box shows
+  const char* source;  ///< what `source` means for it
+};
+const std::vector<BackendInfo>& Backends();
 std::vector<std::string> BackendNames();
 
-/// `source` is the preset (virtual) or the folder (folder). Errors name the backend/source.
+struct DeviceOptions {
+  std::string backend = "virtual";
+  std::string source = "plane500";  ///< preset (virtual) or capture folder (folder)
+  // The virtual scanner; negative = the preset's own value.
+  double noise_sigma = -1;      ///< camera noise σ (8-bit DN), in [0, 50]
+  double projector_gamma = -1;  ///< the simulated projector's gamma, in (0, 5]
+  double ambient = -1;          ///< ambient light, fraction of full scale, in [0, 1]
+  int supersampling = 0;        ///< samples per pixel side, 0 = the preset's, else [1, 8]
+  /// Object pose change: moved along the camera axis (mm, + = away), then turned about its
+  /// centre (the first sphere's, else (0, 0, 500) mm).
+  double object_offset_mm = 0, object_yaw_deg = 0, object_pitch_deg = 0;
+  // The folder camera.
+  bool loop = false;  ///< start again after the last frame (live preview of a recording)
+  bool Check(std::string* why) const;
+};
+
+struct OpenedDevices {
+  DeviceSet devices;
+  /// The sequence the device must be driven with (a recording replays its own), if any.
+  std::optional<patterns::PatternSequence> native_sequence;
+  /// A calibration that comes with the device: the virtual rig's exact one, or a folder's own
+  /// calibration.yaml. Empty when the user must choose one.
+  std::optional<geometry::RigCalibration> rig;
+  std::string rig_source;  ///< "virtual scanner: plane500" or the calibration.yaml path
+  std::optional<sim::Scenario> scenario;  ///< virtual: the scenario as rendered (with the options)
+};
+
+/// The virtual scenario for `options` (preset + pose/noise/gamma changes).
+base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& options);
+
+/// Opens the backend. Errors name the backend, the source and the field.
+base::StatusOr<OpenedDevices> OpenDevices(const DeviceOptions& options);
+
+/// Shorthand for OpenDevices with only backend and source set.
 base::StatusOr<DeviceSet> OpenDevices(const std::string& backend, const std::string& source);
 
 }  // namespace fringe::devices

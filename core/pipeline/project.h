@@ -1,15 +1,26 @@
 #pragma once
-// A project folder: project.json (the manifest), captures/, calibration.yaml and scans/.
-// Every file is written atomically and project.json last, so a crash leaves either the previous
-// project or the new one — never a manifest pointing at half-written files.
+// A project folder: project.json (the manifest) and one folder per scan.
 //
-//   project.json: { "format": "fringe-project", "version": 1, "name": ..., "device": ...,
-//                   "source": ..., "calibration": "calibration.yaml",
-//                   "captures": "captures", "scans": [ {"name", "file", "points", "faces"} ] }
+//   project.json (version 2):
+//     { "format": "fringe-project", "version": 2, "name": ..., "device": ..., "source": ...,
+//       "scans": [ { "name", "folder", "file", "captures", "sequence", "calibration",
+//                    "device", "source", "pattern", "method", "points", "faces" } ] }
+//   scans/<folder>/scan.ply            the mesh (or the cloud when the scan has no faces)
+//   scans/<folder>/captures/           the frames (lossless PNG, 16-bit kept) + sequence.json
+//   scans/<folder>/calibration.yaml    the rig calibration the scan was made with
+// Paths in project.json are relative to the project folder.
+//
+// Saving never overwrites what the current project.json refers to: a new scan goes into a folder
+// name no manifest has used, files are written atomically, and project.json is switched last
+// (atomically), so a crash mid-save leaves the previous project intact. Folders that only the
+// previous manifest referred to are removed after the switch.
+// Version 1 projects (one shared captures/ and calibration.yaml) are still read.
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "core/base/job.h"
 #include "core/base/status.h"
 #include "core/geometry/calibration_io.h"
 #include "core/pipeline/scan.h"
@@ -18,28 +29,61 @@ namespace fringe::pipeline {
 
 struct ProjectScan {
   std::string name;
-  std::string file;  ///< relative to the project folder
+  std::string folder;       ///< scans/<folder>, relative to the project (empty in version 1)
+  std::string file;         ///< mesh or cloud, relative to the project folder
+  std::string captures;     ///< folder with sequence.json and the frames
+  std::string sequence;     ///< sequence.json of the captures
+  std::string calibration;  ///< rig calibration YAML
+  std::string device, source, pattern, method;
   size_t points = 0;
   size_t faces = 0;
 };
 
 struct Project {
   std::string name = "untitled";
-  std::string device = "virtual";
+  std::string device = "virtual";  ///< the device the session last used
   std::string source = "plane500";
-  std::string calibration_file = "calibration.yaml";
-  std::string captures_dir = "captures";
+  int version = 2;
   std::vector<ProjectScan> scans;
 };
 
-/// Writes the calibration, the captures of `scan` (lossless PNG, 16-bit kept) with their
-/// sequence.json, the scan's mesh as scans/<name>.ply, then project.json.
-base::Status SaveProject(const std::string& dir, Project* project,
-                         const geometry::RigCalibration& rig,
-                         const patterns::PatternSequence& sequence, const ScanResult& scan,
-                         const std::string& scan_name = "scan_001");
+/// One scan of a project to be written: a result in memory (with its captures and setup), or a
+/// scan already stored in a project folder (`stored_in` + `stored`), which is kept as it is when
+/// that folder is the one being saved and copied otherwise.
+struct ScanToSave {
+  std::string name;
+  std::shared_ptr<const ScanResult> result;
+  std::string stored_in;
+  ProjectScan stored;
+};
 
-/// Reads project.json; errors name the field.
+/// Writes `dir` so that it holds exactly `scans`, in order (see the header comment for the
+/// guarantees). `project` gives name/device/source and receives the written manifest.
+/// Fails with kIoError naming the file; kCancelled when the job is stopped (the previous
+/// project.json is then still in force).
+base::Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& scans, Project* project,
+                         base::JobContext* job = nullptr);
+
+/// Appends one scan to the project in `dir` (created if needed), keeping the scans it has:
+/// what `fringe scan --project` does.
+base::Status AppendScanToProject(const std::string& dir, const std::string& name, std::shared_ptr<const ScanResult> scan,
+                                 base::JobContext* job = nullptr);
+
+/// Reads project.json; errors name the file and field. Paths are checked to stay inside `dir`.
 base::StatusOr<Project> LoadProject(const std::string& dir);
+
+struct LoadScanOptions {
+  bool mesh = true;      ///< read the mesh/cloud file
+  bool captures = true;  ///< read the frames (and decode them when `decode` is set)
+  bool decode = false;   ///< decode the frames for the map views
+  decode::DecodeOptions decode_options;
+};
+
+/// Reads one scan of a loaded project: its mesh, sequence, calibration and (optionally) frames.
+base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const ProjectScan& scan,
+                                           const LoadScanOptions& options = {});
+
+/// "scan 1" -> "scan_1": a name usable as a file or folder name.
+std::string SafeFileName(const std::string& name);
 
 }  // namespace fringe::pipeline

@@ -1,5 +1,7 @@
 #include "core/pipeline/scan.h"
 
+#include "core/patterns/design.h"
+
 #include <chrono>
 #include <cstdio>
 
@@ -134,6 +136,11 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     return s;
   }
   out->captures = frames;
+  out->setup.sequence = seq;
+  if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
+    out->setup.sequence.NameFiles();
+  out->setup.rig = rig;
+  out->setup.options = opt;
   FillSummary(out);
   return Status::Ok();
 }
@@ -161,6 +168,68 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   out->timings.total_ms += capture_ms;
   FillSummary(out);
   FRINGE_LOG(kInfo) << "scan: " << out->BriefReport();
+  return Status::Ok();
+}
+
+base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
+  std::string why;
+  if (!plan.options.Check(&why)) return Status::InvalidArgument("scan options: " + why);
+  auto opened = devices::OpenDevices(plan.device);
+  if (!opened.ok()) return opened.status();
+  PreparedScan p;
+  p.devices = opened->devices;
+  ScanSetup& s = p.setup;
+  s.device = plan.device.backend;
+  s.source = plan.device.source;
+  s.options = plan.options;
+  const bool both = reconstruct::MethodInfoFor(plan.options.triangulation.method).needs_both_directions;
+  if (opened->native_sequence) {
+    if (!plan.pattern.empty())
+      return Status::InvalidArgument("pattern: the " + plan.device.backend + " device replays its own recorded sequence (" +
+                                     plan.device.source + "/sequence.json); a pattern design applies to devices that project");
+    s.sequence = *opened->native_sequence;
+  } else if (!plan.pattern.empty()) {
+    auto design = patterns::PatternDesign::Parse(plan.pattern);
+    if (!design.ok()) return design.status();
+    if (both) design->horizontal = true;  // the method reads absolute u and v
+    s.sequence = design->MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
+    s.pattern = design->ToString();
+  } else {
+    s.sequence = opened->scenario->sequence;
+  }
+  if (!plan.gamma_lut.empty()) s.sequence.precompensation = plan.gamma_lut;
+  if (plan.calibration) {
+    s.rig = *plan.calibration;
+    s.calibration = plan.calibration_label.empty() ? "studio calibration" : plan.calibration_label;
+  } else if (!plan.calibration_file.empty()) {
+    auto rig = geometry::ReadRigCalibration(plan.calibration_file);
+    if (!rig.ok()) return rig.status();
+    s.rig = *rig;
+    s.calibration = plan.calibration_file;
+  } else if (opened->rig) {
+    s.rig = *opened->rig;
+    s.calibration = opened->rig_source;
+  } else {
+    return Status::BadInput(plan.device.source + ": no calibration: the folder has no calibration.yaml; choose a rig "
+                            "calibration (fringe scan --calib FILE, or Calibration > Load in the studio)");
+  }
+  const auto info = p.devices.camera->Info();
+  if (info.width && (info.width != s.rig.camera.width || info.height != s.rig.camera.height))
+    return Status::BadInput(s.calibration + ": calibration is for a " + std::to_string(s.rig.camera.width) + "x" +
+                            std::to_string(s.rig.camera.height) + " camera, the camera gives " +
+                            std::to_string(info.width) + "x" + std::to_string(info.height));
+  if (s.rig.projector.width != s.sequence.projector_width || s.rig.projector.height != s.sequence.projector_height)
+    return Status::BadInput(s.calibration + ": calibration is for a " + std::to_string(s.rig.projector.width) + "x" +
+                            std::to_string(s.rig.projector.height) + " projector, the patterns are " +
+                            std::to_string(s.sequence.projector_width) + "x" + std::to_string(s.sequence.projector_height));
+  return p;
+}
+
+Status RunPreparedScan(PreparedScan& p, base::JobContext* job, ScanResult* result) {
+  FRINGE_RETURN_IF_ERROR(RunScan(p.devices, p.setup.sequence, p.setup.rig, p.setup.options, job, result));
+  ScanSetup setup = p.setup;
+  setup.sequence = result->setup.sequence;
+  result->setup = std::move(setup);
   return Status::Ok();
 }
 

@@ -7,6 +7,7 @@
 //   Status s = RunScan(*devices, sequence, rig, ScanOptions{}, &job, &r);
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "core/base/summary.h"
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
+#include "core/devices/factory.h"
 #include "core/mesh/filters.h"
 #include "core/mesh/organized_mesh.h"
 #include "core/reconstruct/triangulator.h"
@@ -34,7 +36,20 @@ struct ScanTimings {
   double capture_ms = 0, decode_ms = 0, triangulate_ms = 0, filter_ms = 0, mesh_ms = 0, total_ms = 0;
 };
 
+/// What a scan was made with, kept with its result so that it can be saved, reopened and
+/// reconstructed again without asking the GUI panel or the command line what they show now.
+struct ScanSetup {
+  std::string device;       ///< "virtual" | "folder" (devices::BackendNames())
+  std::string source;       ///< preset or capture folder
+  std::string pattern;      ///< patterns::PatternDesign text, when the sequence came from one
+  std::string calibration;  ///< where the calibration came from (a file, or "virtual scanner: PRESET")
+  patterns::PatternSequence sequence;  ///< exactly what was projected, frame files named
+  geometry::RigCalibration rig;        ///< the calibration the scan was triangulated with
+  ScanOptions options;
+};
+
 struct ScanResult {
+  ScanSetup setup;  ///< filled in by RunScan/ProcessCaptures (sequence, rig, options); callers add the rest
   std::vector<cv::Mat> captures;
   decode::DecodeResult decoded;
   geometry::PointCloud cloud;   ///< organized, camera frame, mm
@@ -66,5 +81,36 @@ base::Status ProcessCaptures(const std::vector<cv::Mat>& frames,
                              const geometry::RigCalibration& rig, const ScanOptions& options,
                              base::JobContext* job, ScanResult* result,
                              std::shared_ptr<const reconstruct::Triangulator> triangulator = nullptr);
+
+/// Everything a scan is made from, as the CLI's flags and the studio's panels give it. The CLI and
+/// the studio both turn one into devices, a sequence and a calibration with PrepareScan(), so the
+/// same plan scans the same way from either.
+struct ScanPlan {
+  devices::DeviceOptions device;
+  /// patterns::PatternDesign text; empty = the device's own sequence (a folder's recording, the
+  /// preset's pattern). A folder replays its recording and takes no design.
+  std::string pattern;
+  /// A calibration in memory (the studio's active one), described by `calibration_label`…
+  std::optional<geometry::RigCalibration> calibration;
+  std::string calibration_label;
+  /// …or a rig calibration YAML; neither = the device's own (the virtual rig's exact one, or
+  /// a capture folder's calibration.yaml).
+  std::string calibration_file;
+  std::vector<double> gamma_lut;  ///< pre-compensation LUT (calib gamma), empty = none
+  ScanOptions options;
+};
+
+struct PreparedScan {
+  devices::DeviceSet devices;
+  ScanSetup setup;  ///< sequence, rig, options and where each came from
+};
+
+/// Opens the devices and resolves sequence and calibration. Fails (kBadInput/kInvalidArgument)
+/// naming the field: unknown device or preset, a bad design, a design for a folder, no
+/// calibration for a folder without calibration.yaml, a calibration for another camera size.
+base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan);
+
+/// RunScan with the prepared devices and setup; `result->setup` is the prepared setup.
+base::Status RunPreparedScan(PreparedScan& prepared, base::JobContext* job, ScanResult* result);
 
 }  // namespace fringe::pipeline

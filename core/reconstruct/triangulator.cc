@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "core/base/check.h"
 #include "core/base/parallel.h"
 #include "core/reconstruct/cubic.h"
 
@@ -11,21 +12,43 @@ namespace fringe::reconstruct {
 using base::Status;
 using geometry::PointCloud;
 
+const std::vector<MethodInfo>& Methods() {
+  static const std::vector<MethodInfo> table = {
+      {Method::kNonlinear, "nonlinear", "Camera nonlinear",
+       "camera rays with the lens distortion undone, projector plane from the phase (default)", false},
+      {Method::kLinear, "linear", "Linear", "pinhole camera and projector, no distortion", false},
+      {Method::kEightImage, "eight-image", "Eight-image (both directions)",
+       "camera and projector rays from absolute u and v, both lens models (needs both fringe directions)", true},
+      {Method::kIterative, "iterative", "Iterative (projector distortion)",
+       "projector plane corrected for its lens distortion by fixed-point iteration", false},
+      {Method::kCubic, "cubic", "Cubic (projector k1)", "projector k1 solved in closed form (Cardano)", false},
+  };
+  return table;
+}
+
+const MethodInfo& MethodInfoFor(Method m) {
+  for (const auto& i : Methods())
+    if (i.method == m) return i;
+  FRINGE_CHECK_MSG(false, "unknown triangulation method");
+  return Methods().front();
+}
+
 const char* MethodName(Method m) {
-  switch (m) {
-    case Method::kLinear: return "linear";
-    case Method::kNonlinear: return "nonlinear";
-    case Method::kEightImage: return "eight-image";
-    case Method::kIterative: return "iterative";
-    case Method::kCubic: return "cubic";
-  }
+  for (const auto& i : Methods())
+    if (i.method == m) return i.name;
   return "?";
 }
 
+std::string MethodNames(const char* separator) {
+  std::string s;
+  for (const auto& i : Methods()) s += std::string(s.empty() ? "" : separator) + i.name;
+  return s;
+}
+
 bool ParseMethod(const std::string& name, Method* m) {
-  for (Method c : {Method::kLinear, Method::kNonlinear, Method::kEightImage, Method::kIterative, Method::kCubic}) {
-    if (name == MethodName(c)) {
-      *m = c;
+  for (const auto& i : Methods()) {
+    if (name == i.name) {
+      *m = i.method;
       return true;
     }
   }

@@ -27,6 +27,9 @@
 
 #include "core/base/status.h"
 #include "core/decode/decoder.h"
+#include <string>
+#include <vector>
+
 #include "core/geometry/calibration_io.h"
 #include "core/geometry/point_cloud.h"
 
@@ -38,6 +41,19 @@ enum class Method { kLinear, kNonlinear, kEightImage, kIterative, kCubic };
 /// GUI share).
 const char* MethodName(Method m);
 bool ParseMethod(const std::string& name, Method* m);
+
+/// The method table the CLI's --help, its error messages and the studio's combo box come from.
+struct MethodInfo {
+  Method method;
+  const char* name;   ///< as in MethodName()
+  const char* label;  ///< what the studio shows
+  const char* help;   ///< tooltip / --help text
+  bool needs_both_directions;  ///< needs vertical and horizontal fringes (absolute u and v)
+};
+const std::vector<MethodInfo>& Methods();
+const MethodInfo& MethodInfoFor(Method m);
+/// "linear | nonlinear | eight-image | iterative | cubic".
+std::string MethodNames(const char* separator = " | ");
 
 struct TriangulationOptions {
   Method method = Method::kNonlinear;

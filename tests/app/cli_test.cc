@@ -104,13 +104,60 @@ TEST_F(CliTest, ScanVirtualWritesAMeshAndAProject) {
   auto m = mesh::ReadMesh(P("scan.ply"));
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->faces.size(), j["faces"].get<size_t>());
-  EXPECT_TRUE(fs::exists(P("proj/project.json")));
-  EXPECT_TRUE(fs::exists(P("proj/captures/sequence.json")));
+  const Result r2 = RunFringe({"scan", "--device", "virtual", "--preset", "sphere", "--out", P("sphere.ply"),
+                         "--project", P("proj"), "--json"});
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  // Two scans, each with its own captures (sequence.json inside) and calibration; each
+  // reconstructs from what was saved to its own point count.
+  std::ifstream in(P("proj/project.json"));
+  const json pj = json::parse(in);
+  ASSERT_EQ(pj["scans"].size(), 2u);
+  EXPECT_NE(pj["scans"][0]["captures"], pj["scans"][1]["captures"]);
+  const size_t points[2] = {j["points"].get<size_t>(), r2.Json()["points"].get<size_t>()};
+  for (int i = 0; i < 2; ++i) {
+    const json& s = pj["scans"][i];
+    const std::string caps = P("proj/" + s["captures"].get<std::string>());
+    EXPECT_TRUE(fs::exists(caps + "/sequence.json"));
+    const std::string calib = P("proj/" + s["calibration"].get<std::string>());
+    EXPECT_TRUE(fs::exists(calib));
+    const Result rec = RunFringe({"reconstruct", "--captures", caps, "--calib", calib, "--out",
+                                  P("rec" + std::to_string(i) + ".ply"), "--json"});
+    ASSERT_EQ(rec.code, 0) << rec.err;
+    const double got = rec.Json()["points"].get<double>();
+    EXPECT_NEAR(got, static_cast<double>(points[i]), 0.005 * points[i]) << s.dump();
+  }
   // The same captures through the folder device give the same point count.
-  const Result f = RunFringe({"scan", "--device", "folder", "--source", P("proj/captures"), "--calib",
-                        P("proj/calibration.yaml"), "--out", P("replay.ply"), "--json"});
+  const std::string caps0 = P("proj/" + pj["scans"][0]["captures"].get<std::string>());
+  const Result f = RunFringe({"scan", "--device", "folder", "--source", caps0, "--calib",
+                        P("proj/" + pj["scans"][0]["calibration"].get<std::string>()), "--out", P("replay.ply"), "--json"});
   ASSERT_EQ(f.code, 0) << f.err;
   EXPECT_EQ(f.Json()["points"], j["points"]);
+  // Without a calibration a folder (which has no calibration.yaml) is refused, naming the fix.
+  const Result none = RunFringe({"scan", "--device", "folder", "--source", caps0, "--out", P("x.ply")});
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.err.find("no calibration"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(P("x.ply")));
+}
+
+TEST_F(CliTest, ScanPatternDesignsAreTheStudiosAndAreChecked) {
+  const Result r = RunFringe({"scan", "--preset", "plane500", "--pattern", "gray:steps=4:periods=32:dirs=v",
+                              "--no-mesh", "--out", P("gray.ply"), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  EXPECT_EQ(j["pattern"], "gray:steps=4:periods=32:dirs=v");
+  // 4 fringe frames + a Gray code of 16 px stripes (half the 32 px pitch) over 1024 px: 6 bits with inverses.
+  EXPECT_EQ(j["frames"].get<int>(), 4 + 2 * 6);
+  EXPECT_GT(j["valid_fraction"].get<double>(), 0.98);
+  for (const char* bad : {"grey", "gray:steps=2", "gray:periods=x", "cue:dirs=q", "cue:speed=3"}) {
+    const Result b = RunFringe({"scan", "--preset", "plane500", "--pattern", bad, "--out", P("bad.ply")});
+    EXPECT_EQ(b.code, 1) << bad;
+    EXPECT_NE(b.err.find("pattern design"), std::string::npos) << b.err;
+  }
+  // A recording replays its own sequence: a design for a folder is refused.
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500", "--out", P("rec")}).code, 0);
+  const Result f = RunFringe({"scan", "--device", "folder", "--source", P("rec"), "--pattern", "cue", "--out", P("f.ply")});
+  EXPECT_EQ(f.code, 2);
+  EXPECT_NE(f.err.find("replays its own"), std::string::npos) << f.err;
 }
 
 TEST_F(CliTest, DecodeWritesFloatMapsAndPreviews) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/patterns/design.h"
 #include "core/patterns/sequence.h"
 
 namespace fringe::patterns {
@@ -107,6 +108,53 @@ TEST(PatternSequence, JsonErrorsNameTheField) {
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos)
         << c.json << " -> " << r.status().message();
   }
+}
+
+}  // namespace
+}  // namespace fringe::patterns
+
+namespace fringe::patterns {
+namespace {
+
+TEST(PatternDesign, TextAndJsonFormsRoundTripAndBuildTheSequence) {
+  auto d = PatternDesign::Parse("gray:steps=4:periods=32:dirs=vh");
+  ASSERT_TRUE(d.ok()) << d.status().ToString();
+  EXPECT_EQ(d->cue, UnwrapCue::kGrayCode);
+  EXPECT_EQ(d->ToString(), "gray:steps=4:periods=32:dirs=vh");
+  EXPECT_EQ(*PatternDesign::Parse(d->ToString()), *d);
+  EXPECT_EQ(*PatternDesign::Parse(d->ToJson()), *d);
+  const PatternSequence s = d->MakeSequence(1024, 768);
+  ASSERT_EQ(s.groups.size(), 4u);  // fringes + Gray code, per direction
+  EXPECT_EQ(s.groups[0].steps, 4);
+  EXPECT_DOUBLE_EQ(s.groups[0].pitch_px, 32.0);
+  EXPECT_DOUBLE_EQ(s.groups[2].pitch_px, 768.0 / 32);
+  EXPECT_EQ(s.groups[3].direction, Direction::kHorizontal);
+  std::string why;
+  EXPECT_TRUE(s.Check(&why)) << why;
+  // Defaults: the studio's initial panel, what the presets use.
+  auto plain = PatternDesign::Parse("cue");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->ToString(), "cue:steps=3:periods=16:dirs=v");
+  const PatternSequence c = plain->MakeSequence(1024, 768);
+  ASSERT_EQ(c.groups.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.groups[1].pitch_px, 1024.0);
+  const PatternSequence t = PatternDesign::Parse("three:periods=25")->MakeSequence(1024, 768);
+  ASSERT_EQ(t.groups.size(), 3u);
+  EXPECT_DOUBLE_EQ(t.groups[1].pitch_px, 1024.0 / 5);
+}
+
+TEST(PatternDesign, BadDesignsNameTheField) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"", "empty"},          {"grey", "kind"},          {"cue:steps=2", "steps"}, {"cue:steps=3x", "steps"},
+      {"cue:periods=500", "periods"}, {"cue:dirs=", "dirs"}, {"cue:size=3", "unknown field"}, {"cue:steps", "key=value"},
+      {"{\"kind\":\"gray\",\"steps\":[1]}", "steps"}, {"{\"kind\":", "JSON"},
+  };
+  for (const auto& [text, field] : cases) {
+    auto d = PatternDesign::Parse(text);
+    ASSERT_FALSE(d.ok()) << text;
+    EXPECT_NE(d.status().message().find(field), std::string::npos) << text << ": " << d.status().message();
+  }
+  EXPECT_FALSE(PatternDesign::Parse("cue:dirs=v")->ToString().empty());
 }
 
 }  // namespace

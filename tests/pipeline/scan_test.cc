@@ -15,6 +15,7 @@
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/evaluate.h"
+#include "core/base/atomic_file.h"
 #include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
@@ -22,6 +23,7 @@
 namespace fringe::pipeline {
 namespace {
 namespace fs = std::filesystem;
+using base::Status;
 
 struct Scanned {
   sim::Scenario scenario;
@@ -159,33 +161,107 @@ class ProjectTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(ProjectTest, SaveReloadAndReplayFromTheFolderCamera) {
-  const Scanned s = ScanPreset("plane500");
+std::shared_ptr<const ScanResult> Shared(const Scanned& s, const std::string& device = "virtual") {
+  auto r = std::make_shared<ScanResult>(s.result);
+  r->setup.device = device;
+  r->setup.source = s.scenario.name;
+  return r;
+}
+
+TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
+  const Scanned plane = ScanPreset("plane500");
+  // A second scan with another sequence (4 steps, 8 periods) and another rig.
+  auto sc = sim::MakePreset("sphere");
+  ASSERT_TRUE(sc.ok());
+  sc->sequence = patterns::PatternSequence::MultiFrequency(1024, 768, patterns::Direction::kVertical, {128, 1024}, 4);
+  sc->sequence.NameFiles();
+  Scanned sphere;
+  sphere.scenario = *sc;
+  devices::DeviceSet dev = devices::MakeVirtualDevices(*sc);
+  ASSERT_TRUE(RunScan(dev, sc->sequence, sc->rig, {}, nullptr, &sphere.result).ok());
   Project p;
   p.name = "demo";
-  ASSERT_TRUE(SaveProject(dir_.string(), &p, s.scenario.rig, s.scenario.sequence, s.result).ok());
+  ASSERT_TRUE(SaveProject(dir_.string(), {{"plane", Shared(plane), "", {}}, {"sphere", Shared(sphere), "", {}}}, &p).ok());
   auto back = LoadProject(dir_.string());
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->name, "demo");
-  ASSERT_EQ(back->scans.size(), 1u);
-  EXPECT_EQ(back->scans[0].points, s.result.points);
-  auto mesh = mesh::ReadMesh((dir_ / back->scans[0].file).string());
-  ASSERT_TRUE(mesh.ok());
-  EXPECT_EQ(mesh->faces.size(), s.result.mesh.faces.size());
-  // The saved captures replay through the folder camera to the same scan.
-  auto folder = devices::OpenCaptureFolder((dir_ / "captures").string());
-  ASSERT_TRUE(folder.ok()) << folder.status().ToString();
-  devices::DeviceSet dev;
-  dev.camera = std::make_shared<devices::FolderCamera>(*folder);
-  dev.projector = std::make_shared<devices::ReplayProjector>(1024, 768);
-  auto rig = geometry::ReadRigCalibration((dir_ / "calibration.yaml").string());
-  ASSERT_TRUE(rig.ok());
-  ScanResult replay;
-  ASSERT_TRUE(RunScan(dev, folder->sequence, *rig, {}, nullptr, &replay).ok());
-  EXPECT_EQ(replay.points, s.result.points);
+  EXPECT_EQ(back->version, 2);
+  ASSERT_EQ(back->scans.size(), 2u);
+  EXPECT_NE(back->scans[0].captures, back->scans[1].captures);
+  const Scanned* made[2] = {&plane, &sphere};
+  for (int i = 0; i < 2; ++i) {
+    const ProjectScan& ps = back->scans[i];
+    EXPECT_EQ(ps.points, made[i]->result.points);
+    auto folder = devices::OpenCaptureFolder((dir_ / ps.captures).string());
+    ASSERT_TRUE(folder.ok()) << folder.status().ToString();
+    EXPECT_EQ(folder->sequence.FrameCount(), made[i]->scenario.sequence.FrameCount());
+    EXPECT_EQ(folder->sequence.groups[0].steps, made[i]->scenario.sequence.groups[0].steps);
+    // Reconstructing the saved captures with the saved calibration gives the same scan.
+    auto loaded = LoadProjectScan(dir_.string(), ps);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+    EXPECT_EQ(loaded->mesh.faces.size(), made[i]->result.mesh.faces.size());
+    ScanResult replay;
+    ASSERT_TRUE(ProcessCaptures(loaded->captures, loaded->setup.sequence, loaded->setup.rig, {}, nullptr, &replay).ok());
+    EXPECT_EQ(replay.points, made[i]->result.points);
+  }
   // Nothing half-written is left behind.
   for (const auto& e : fs::recursive_directory_iterator(dir_))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+
+  // Saving again with the first scan kept (as stored) and the second dropped: the kept scan's
+  // files are untouched, the dropped one's folder goes once the new manifest is in force.
+  const auto plane_file = dir_ / back->scans[0].file;
+  const auto stamp = fs::last_write_time(plane_file);
+  Project again = *back;
+  ASSERT_TRUE(SaveProject(dir_.string(), {{"plane renamed", nullptr, dir_.string(), back->scans[0]}}, &again).ok());
+  auto third = LoadProject(dir_.string());
+  ASSERT_TRUE(third.ok());
+  ASSERT_EQ(third->scans.size(), 1u);
+  EXPECT_EQ(third->scans[0].name, "plane renamed");
+  EXPECT_EQ(fs::last_write_time(plane_file), stamp);
+  EXPECT_FALSE(fs::exists(dir_ / "scans" / back->scans[1].folder));
+
+  // Copied into another project folder, the scan arrives whole.
+  const fs::path other = dir_.string() + "_copy";
+  Project copy;
+  ASSERT_TRUE(SaveProject(other.string(), {{"plane", nullptr, dir_.string(), third->scans[0]}}, &copy).ok());
+  auto copied = LoadProjectScan(other.string(), copy.scans[0]);
+  ASSERT_TRUE(copied.ok()) << copied.status().ToString();
+  EXPECT_EQ(copied->captures.size(), plane.result.captures.size());
+  fs::remove_all(other);
+}
+
+TEST_F(ProjectTest, AnInterruptedSaveLeavesThePreviousProject) {
+  const Scanned plane = ScanPreset("plane500");
+  Project p;
+  ASSERT_TRUE(SaveProject(dir_.string(), {{"first", Shared(plane), "", {}}}, &p).ok());
+  const std::string before = *base::ReadTextFile((dir_ / "project.json").string());
+  // The save is stopped after its first new scan (as a crash would stop it): project.json is the
+  // previous one and still loads with its scan.
+  base::JobContext job([](const base::Progress&) { return false; });
+  Status s = SaveProject(dir_.string(), {{"first", nullptr, dir_.string(), p.scans[0]}, {"second", Shared(plane), "", {}}},
+                         &p, &job);
+  EXPECT_EQ(s.code(), base::StatusCode::kCancelled);
+  EXPECT_EQ(*base::ReadTextFile((dir_ / "project.json").string()), before);
+  auto back = LoadProject(dir_.string());
+  ASSERT_TRUE(back.ok());
+  ASSERT_EQ(back->scans.size(), 1u);
+  EXPECT_TRUE(LoadProjectScan(dir_.string(), back->scans[0]).ok());
+}
+
+TEST_F(ProjectTest, BadManifestsAreRefusedNamingTheField) {
+  fs::create_directories(dir_);
+  auto write = [&](const std::string& text) { ASSERT_TRUE(base::WriteTextFileAtomically((dir_ / "project.json").string(), text).ok()); };
+  write(R"({"format":"fringe-project","version":2,"scans":[{"name":"a","folder":"a","file":"../../etc/passwd","captures":"scans/a/captures","calibration":"scans/a/calibration.yaml"}]})");
+  auto r = LoadProject(dir_.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("scans[0].file"), std::string::npos) << r.status().message();
+  write(R"({"format":"fringe-project","version":7})");
+  EXPECT_NE(LoadProject(dir_.string()).status().message().find("version"), std::string::npos);
+  write(R"({"format":"fringe-project","version":2,"scans":[{"name":"a"}]})");
+  EXPECT_NE(LoadProject(dir_.string()).status().message().find("scans[0]"), std::string::npos);
+  write("[1, 2");
+  EXPECT_FALSE(LoadProject(dir_.string()).ok());
 }
 
 TEST(FolderCamera, MissingFrameAndExhaustionAreReported) {

@@ -1,0 +1,64 @@
+#pragma once
+// A pattern design: the few choices a user makes (how fringe orders are resolved, steps, periods,
+// directions) from which the full PatternSequence for a projector follows. The studio's pattern
+// panel edits one, `fringe scan --pattern DESIGN` takes its text form, and both build the same
+// sequence through MakeSequence(), so a studio scan can be reproduced from the command line.
+//
+// Text form: "KIND:steps=N:periods=P:dirs=D", fields after KIND optional and in any order, e.g.
+//   "cue"                              fringes + a 1-period cue, 3 steps, 16 periods, vertical
+//   "gray:steps=4:periods=32:dirs=vh"  fringes + Gray code, both directions
+// A JSON object with the same keys is accepted too: {"kind":"gray","steps":4,"periods":32,"dirs":"vh"}.
+//
+//   auto d = PatternDesign::Parse("three:steps=4:periods=25");
+//   PatternSequence seq = d->MakeSequence(1024, 768);
+
+#include <string>
+#include <vector>
+
+#include "core/base/status.h"
+#include "core/patterns/sequence.h"
+
+namespace fringe::patterns {
+
+/// How the fringe order of the fine set is found.
+enum class UnwrapCue {
+  kOnePeriod,       ///< "cue": a second N-step set with one period across the projector
+  kThreeFrequency,  ///< "three": three sets, 1, ~sqrt(P) and P periods (hierarchical unwrapping)
+  kGrayCode,        ///< "gray": Gray code at half-period resolution, with inverses
+};
+
+/// One row of the table the studio's combo box and the CLI's --help are built from.
+struct UnwrapCueInfo {
+  UnwrapCue cue;
+  const char* name;   ///< the name in the text form, project files and settings
+  const char* label;  ///< what the studio shows
+  const char* help;   ///< tooltip / --help text
+};
+const std::vector<UnwrapCueInfo>& UnwrapCues();
+const char* UnwrapCueName(UnwrapCue c);
+
+struct PatternDesign {
+  UnwrapCue cue = UnwrapCue::kOnePeriod;
+  int steps = 3;      ///< phase steps per fringe set, in [3, 12]
+  int periods = 16;   ///< fringe periods across the projector (pitch = extent / periods), in [2, 128]
+  bool vertical = true;     ///< vertical fringes (encode the projector column)
+  bool horizontal = false;  ///< horizontal fringes (encode the projector row)
+
+  bool Check(std::string* why) const;
+  /// The sequence for a projector of `width` x `height`, frames named frame_NNN.png.
+  /// Throws InternalError when Check() fails (callers check first).
+  PatternSequence MakeSequence(int width, int height) const;
+  /// "gray:steps=4:periods=32:dirs=vh" (every field written).
+  std::string ToString() const;
+  std::string ToJson() const;
+  /// Parses the text form or a JSON object; errors name the field ("periods: must be in [2, 128]").
+  static base::StatusOr<PatternDesign> Parse(const std::string& text);
+  /// A one-line description of the text form for --help.
+  static std::string Syntax();
+  bool operator==(const PatternDesign& o) const {
+    return cue == o.cue && steps == o.steps && periods == o.periods && vertical == o.vertical &&
+           horizontal == o.horizontal;
+  }
+};
+
+}  // namespace fringe::patterns
