@@ -42,13 +42,16 @@ if(FRINGE_BUILD_GUI)
     target_link_libraries(${name} PRIVATE fringe::ui Qt6::Test opencv_imgcodecs)
     target_compile_definitions(${name} PRIVATE
       FRINGE_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
-      FRINGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+      FRINGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+      FRINGE_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     fringe_set_options(${name})
   endfunction()
   fringe_add_gui_test(studio_test ui/studio_test.cc "gui")
+  target_link_libraries(studio_test PRIVATE fringe_cli GTest::gtest)
+  target_compile_definitions(studio_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   add_test(NAME studio_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:studio_test>)
   # RUN_SERIAL: it measures GUI-thread stalls and the preview rate, so it gets the machine alone.
-  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow" TIMEOUT 900 RUN_SERIAL TRUE
+  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 900 RUN_SERIAL TRUE
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(render_test ui/render_test.cc "render")
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
@@ -58,9 +61,9 @@ if(FRINGE_BUILD_GUI)
   target_compile_definitions(calibration_wizard_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   add_test(NAME calibration_wizard_test COMMAND calibration_wizard_test)
   set_tests_properties(calibration_wizard_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 600
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120
-    ENVIRONMENT "QT_QPA_PLATFORM=offscreen:configfile=${CMAKE_CURRENT_SOURCE_DIR}/ui/two_screens.json;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
 endif()

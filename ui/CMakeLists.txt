@@ -7,7 +7,8 @@ add_subdirectory(viz)
 set(CMAKE_AUTOMOC ON)
 add_library(fringe_ui STATIC
   vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc
-  scan_list.cc main_window.cc screenshots.cc calibration_wizard.cc)
+  scan_list.cc main_window.cc main_window_actions.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
+  job_runner.cc screenshots.cc calibration_wizard.cc)
 add_library(fringe::ui ALIAS fringe_ui)
 target_include_directories(fringe_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline Qt6::Widgets Qt6::OpenGLWidgets
@@ -15,3 +16,4 @@ target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline Qt6::Widgets
                                 PRIVATE opencv_imgproc opencv_calib3d)
 vtk_module_autoinit(TARGETS fringe_ui MODULES ${FRINGE_VTK_TARGETS})
 fringe_set_options(fringe_ui)
+target_compile_definitions(fringe_ui PRIVATE FRINGE_VERSION="${PROJECT_VERSION}")

@@ -23,7 +23,14 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
   const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
   auto take = [copy](const cv::Mat& m) { return copy ? m.clone() : m; };
   frame->camera = camera;
-  frame->wrapped = take(d.wrapped);
+  // Masked pixels are NaN (drawn black) in the wrapped phase and γ too: unlit noise there means nothing.
+  auto masked = [&](const cv::Mat& m) {
+    if (m.empty() || dec.mask.size() != m.size() || m.type() != CV_32F) return take(m);
+    cv::Mat out = m.clone();
+    out.setTo(std::numeric_limits<float>::quiet_NaN(), dec.mask == 0);
+    return out;
+  };
+  frame->wrapped = masked(d.wrapped);
   // The absolute phase is NaN (drawn black) where the decoder's mask rejects the pixel: noise there
   // would otherwise stretch the colour range.
   if (!d.absolute.empty() && dec.mask.size() == d.absolute.size()) {
@@ -33,7 +40,7 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
     frame->unwrapped = take(d.absolute);
   }
   frame->modulation = take(d.modulation);
-  frame->gamma = take(dec.gamma);
+  frame->gamma = masked(dec.gamma);
   frame->quality = take(dec.quality);
   frame->valid_fraction = dec.valid_fraction;
   return frame;

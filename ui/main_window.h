@@ -1,6 +1,9 @@
 #pragma once
-// The studio's main window: device bar, scan settings, virtual scanner controls, map tabs with
-// live preview, the 3D view, the scan list, export, projects, log dock and status bar.
+// The studio's main window. It wires widgets (device bar, ScanPanel, VirtualPanel, map tabs,
+// View3dPanel, ScanList, log dock, status bar) to the core: scans go through
+// pipeline::PrepareScan + RunPreparedScan (as `fringe scan`), projects through
+// pipeline::SaveProject / LoadProject (as `fringe scan --project`), devices through
+// devices::OpenDevices. Long work runs on ScanController / JobRunner threads.
 
 #include <QMainWindow>
 #include <QMessageBox>
@@ -8,30 +11,31 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 
-#include "core/sim/presets.h"
+#include "core/pipeline/scan.h"
 #include "ui/live_preview.h"
 #include "ui/scan_controller.h"
 
 class QAction;
-class QCheckBox;
-class QComboBox;
-class QDoubleSpinBox;
 class QLabel;
 class QPlainTextEdit;
 class QProgressBar;
 class QPushButton;
-class QSpinBox;
+class QComboBox;
 class QTabWidget;
 class QTimer;
 
 namespace fringe::ui {
 
 class CalibrationWizard;
-
+class JobRunner;
 class MapView;
 class ProjectorWindow;
 class ScanList;
+class ScanPanel;
+class View3dPanel;
+class VirtualPanel;
 class VtkView;
 
 struct StudioOptions {
@@ -39,8 +43,19 @@ struct StudioOptions {
   QString source = "plane500";  ///< preset or capture folder
   bool live = true;             ///< start the live preview at once
   bool use_settings = true;     ///< read/write QSettings (tests turn this off)
+  bool device_from_settings = true;  ///< reopen the last device (false: `device`/`source` were asked for)
   bool show_result_in_3d = true;  ///< switch to the 3D view when a scan finishes
 };
+
+/// The calibration scans use when the user chose one (a file, or a wizard's result).
+struct ActiveCalibration {
+  geometry::RigCalibration rig;
+  QString label;  ///< file path or "calibration wizard"
+  QString info;   ///< "RMS 0.34 px, 2026-12-15 20:01"
+};
+
+/// "scan" with the "OBJ (*.obj)" filter -> "scan.obj"; a name with an extension is kept.
+QString WithFilterExtension(const QString& path, const QString& filter);
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -55,20 +70,42 @@ class MainWindow : public QMainWindow {
   /// Switches to the virtual scanner with a preset, or to a capture folder. Shows a message and
   /// keeps the previous device on failure.
   bool openDevice(const QString& device, const QString& source);
-  bool exportScan(int row, const QString& path, bool binary, bool colors, bool normals);
+  /// `cloud`: the scan's points (every valid one) instead of its mesh.
+  bool exportScan(int row, const QString& path, bool binary, bool colors, bool normals, bool cloud = false);
+  /// Adds a PLY/OBJ mesh or cloud to the scan list (not saved with projects: it has no captures).
+  bool importMesh(const QString& path);
+  /// Saves every scan of the session (off the GUI thread; returns when done).
   bool saveProject(const QString& dir);
+  /// Replaces the session by the project (asks about unsaved scans first).
   bool openProject(const QString& dir);
+  /// Loads a rig calibration YAML for the following scans; false with a message when invalid.
+  bool loadCalibration(const QString& path);
+  bool saveCalibration(const QString& path);
+  void setActiveCalibration(const geometry::RigCalibration& rig, const QString& label, const QString& info);
+  /// Back to the device's own calibration (the virtual rig's, a folder's calibration.yaml).
+  void clearActiveCalibration();
+  const std::optional<ActiveCalibration>& activeCalibration() const { return calibration_; }
+  QString calibrationText() const;
   void showProjectorOn(int screen_index);
+  void hideProjector();
+  bool patternsShown() const;
 
   // --- state (for the status bar and tests) ---
   ScanList* scanList() const { return scan_list_; }
-  VtkView* view3d() const { return view3d_; }
+  VtkView* view3d() const;
+  View3dPanel* view3dPanel() const { return view3d_panel_; }
+  ScanPanel* scanPanel() const { return scan_panel_; }
+  VirtualPanel* virtualPanel() const { return virtual_panel_; }
   QTabWidget* tabs() const { return tabs_; }
   MapView* mapView(const QString& name) const;
   ProjectorWindow* projectorWindow() const { return projector_; }
   LivePreview* livePreview() const { return preview_; }
   ScanController* scanController() const { return controller_; }
-  const sim::Scenario& scenario() const { return scenario_; }
+  QString device() const { return device_; }
+  QString source() const { return source_; }
+  QString projectDir() const { return project_dir_; }
+  /// The plan the next scan runs: `fringe scan` with the same plan scans the same way.
+  pipeline::ScanPlan currentPlan() const;
   patterns::PatternSequence currentSequence() const;
   QString statusText() const;
   double previewFps() const;
@@ -76,72 +113,66 @@ class MainWindow : public QMainWindow {
   CalibrationWizard* openCalibrationWizard(bool rig);
   bool hasUnsavedChanges() const { return unsaved_; }
   QString lastError() const { return last_error_; }
-  /// Replaces the "save changes?" question on close (tests answer it).
+  /// Replaces the "save changes?" question on close/open (tests answer it).
   void setUnsavedPrompt(std::function<QMessageBox::StandardButton()> ask) { ask_unsaved_ = std::move(ask); }
+  /// Replaces the "use this calibration?" question when a rig wizard finishes.
+  void setUseCalibrationPrompt(std::function<bool()> ask) { ask_use_calibration_ = std::move(ask); }
 
  signals:
   void scanAdded(int row);
   void scanEnded();  ///< finished, failed or cancelled
+  void scanCancelled();
 
  protected:
   void closeEvent(QCloseEvent* e) override;
 
  private:
   void BuildUi();
+  void BuildDocks();
   void BuildMenus();
-  QWidget* BuildScanPanel();
-  QWidget* BuildVirtualPanel();
-  QWidget* Build3dTab();
-  void RebuildScenario();
   void RestartPreview();
   void OnPreviewFrame();
   void OnScanFinished(std::shared_ptr<const ScanSnapshot> snap);
+  void ShowScanMaps(int row);
   void ShowError(const QString& title, const QString& message);
   void UpdateStatus();
+  void UpdateTitle();
+  void MarkUnsaved(bool unsaved);
   void FlushLog();
   void AddRecentProject(const QString& dir);
   void RefreshRecentMenu();
-  /// A function that opens the current device on a worker thread, from copies of the settings.
-  ui::DeviceOpener MakeOpener(int supersampling, bool loop_folder) const;
-  pipeline::ScanOptions CurrentScanOptions() const;
+  bool RunJobAndWait(std::function<base::Status(base::JobContext*)> work, base::Status* status);
+  bool AskToSaveFirst();
+  void SaveSettings() const;
+  void RestoreSettings();
+  DeviceOpener MakeOpener(bool loop_folder) const;
 
   StudioOptions options_;
-  sim::Scenario base_scenario_;  ///< the preset as loaded
-  sim::Scenario scenario_;       ///< with the user's scene/pose/noise changes
-  std::shared_ptr<const sim::VirtualRig> preview_rig_;
-  QString folder_;               ///< capture folder when device == folder
-  geometry::RigCalibration folder_rig_;
-  patterns::PatternSequence folder_sequence_;
+  QString device_ = "virtual", source_ = "plane500";
+  int projector_width_ = 1024, projector_height_ = 768;  ///< of the device's projector
+  std::optional<patterns::PatternSequence> folder_sequence_;
+  std::optional<geometry::RigCalibration> device_rig_;  ///< what the device brings
+  QString device_rig_source_;
+  std::optional<ActiveCalibration> calibration_;
+  QString project_dir_;
 
   // widgets
   QComboBox* device_combo_ = nullptr;
   QComboBox* screen_combo_ = nullptr;
+  QPushButton* show_patterns_ = nullptr;
   QAction* live_action_ = nullptr;
   QAction* scan_action_ = nullptr;
   QAction* cancel_action_ = nullptr;
-  QComboBox* method_combo_ = nullptr;
-  QSpinBox* steps_spin_ = nullptr;
-  QSpinBox* periods_spin_ = nullptr;
-  QCheckBox* both_dirs_check_ = nullptr;
-  QDoubleSpinBox* settle_spin_ = nullptr;
-  QDoubleSpinBox* min_mod_spin_ = nullptr;
-  QDoubleSpinBox* min_gamma_spin_ = nullptr;
-  QComboBox* recon_combo_ = nullptr;
-  QComboBox* scene_combo_ = nullptr;
-  QDoubleSpinBox* distance_spin_ = nullptr;
-  QDoubleSpinBox* yaw_spin_ = nullptr;
-  QDoubleSpinBox* pitch_spin_ = nullptr;
-  QDoubleSpinBox* noise_spin_ = nullptr;
-  QDoubleSpinBox* gamma_spin_ = nullptr;
-  QDoubleSpinBox* ambient_spin_ = nullptr;
+  ScanPanel* scan_panel_ = nullptr;
+  VirtualPanel* virtual_panel_ = nullptr;
+  QWidget* virtual_dock_ = nullptr;
   QTabWidget* tabs_ = nullptr;
   std::vector<std::pair<QString, MapView*>> maps_;
-  VtkView* view3d_ = nullptr;
-  QComboBox* color_combo_ = nullptr;
-  QLabel* readout_ = nullptr;
+  View3dPanel* view3d_panel_ = nullptr;
   ScanList* scan_list_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   QLabel* device_label_ = nullptr;
+  QLabel* calib_label_ = nullptr;
   QLabel* fps_label_ = nullptr;
   QLabel* scan_label_ = nullptr;
   QProgressBar* progress_ = nullptr;
@@ -154,12 +185,14 @@ class MainWindow : public QMainWindow {
 
   LivePreview* preview_ = nullptr;
   ScanController* controller_ = nullptr;
+  JobRunner* jobs_ = nullptr;
   std::shared_ptr<const PreviewFrame> shown_preview_;
   bool unsaved_ = false;
   bool closing_ = false;
   int scan_counter_ = 0;
   QString last_error_;
   std::function<QMessageBox::StandardButton()> ask_unsaved_;
+  std::function<bool()> ask_use_calibration_;
   std::mutex log_mutex_;
   QStringList log_queue_;
 };

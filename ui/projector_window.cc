@@ -1,5 +1,7 @@
 #include "ui/projector_window.h"
 
+#include <QKeyEvent>
+
 #include <QGuiApplication>
 #include <QPainter>
 #include <QScreen>
@@ -87,6 +89,51 @@ void ProjectorWindow::paintEvent(QPaintEvent*) {
     // The backing store is flushed after paintEvent returns; report on the next event-loop turn.
     QTimer::singleShot(0, this, [this, index] { emit framePresented(index); });
   }
+}
+
+void ProjectorWindow::keyPressEvent(QKeyEvent* e) {
+  if (e->key() == Qt::Key_Escape) {
+    close();
+    return;
+  }
+  QWidget::keyPressEvent(e);
+}
+
+void ProjectorWindow::hideEvent(QHideEvent* e) {
+  QWidget::hideEvent(e);
+  emit closed();
+}
+
+namespace {
+
+class MirroringProjector : public devices::Projector {
+ public:
+  MirroringProjector(std::shared_ptr<devices::Projector> inner, QPointer<ProjectorWindow> window)
+      : inner_(std::move(inner)), window_(std::move(window)) {}
+  int Width() const override { return inner_->Width(); }
+  int Height() const override { return inner_->Height(); }
+  base::Status Show(const patterns::PatternSequence& s, int i) override {
+    base::Status st = inner_->Show(s, i);
+    if (st.ok() && window_) {
+      auto seq = std::make_shared<patterns::PatternSequence>(s);
+      QPointer<ProjectorWindow> w = window_;
+      QMetaObject::invokeMethod(w.data(), [w, seq, i] {
+        if (w && w->isVisible()) w->showFrame(*seq, i);
+      }, Qt::QueuedConnection);
+    }
+    return st;
+  }
+
+ private:
+  std::shared_ptr<devices::Projector> inner_;
+  QPointer<ProjectorWindow> window_;
+};
+
+}  // namespace
+
+std::shared_ptr<devices::Projector> MakeMirroringProjector(std::shared_ptr<devices::Projector> inner,
+                                                           QPointer<ProjectorWindow> window) {
+  return std::make_shared<MirroringProjector>(std::move(inner), std::move(window));
 }
 
 }  // namespace fringe::ui

@@ -4,7 +4,11 @@
 // frame has been presented. With a single screen it is a normal preview window on the main screen.
 
 #include <QImage>
+#include <QPointer>
 #include <QWidget>
+#include <memory>
+
+#include "core/devices/device.h"
 
 #include "core/patterns/sequence.h"
 
@@ -19,9 +23,17 @@ struct ScreenInfo {
   QString Label() const;  ///< "HDMI-1 1920x1080 at (1920, 0)"
 };
 
+class ProjectorWindow;
+
+/// A projector that also shows each pattern on `window` (queued, never blocking the worker), so the
+/// operator sees what the device projects.
+std::shared_ptr<devices::Projector> MakeMirroringProjector(std::shared_ptr<devices::Projector> inner,
+                                                           QPointer<ProjectorWindow> window);
+
 /// The connected screens, in QGuiApplication order.
 QList<ScreenInfo> ListScreens();
 
+class ProjectorWindow;
 class ProjectorWindow : public QWidget {
   Q_OBJECT
  public:
@@ -41,9 +53,12 @@ class ProjectorWindow : public QWidget {
 
  signals:
   void framePresented(int index);
+  void closed();  ///< hidden (Esc, the window's close button, or the studio's toggle)
 
  protected:
   void paintEvent(QPaintEvent*) override;
+  void keyPressEvent(QKeyEvent* e) override;  ///< Esc closes the window
+  void hideEvent(QHideEvent* e) override;
 
  private:
   QImage frame_;

@@ -106,26 +106,26 @@ bool ScanController::start(ScanRequest request) {
   job_->SetPlan({{"capture", 6}, {"decode", 1}, {"triangulate", 1}, {"filter", 1}, {"mesh", 1}});
   auto job = job_;
   worker_ = std::thread([this, job, request = std::move(request)]() mutable {
-    auto opened = request.open_devices();
-    if (!opened.ok()) {
-      const QString m = QString::fromStdString(opened.status().ToString());
+    auto prepared = pipeline::PrepareScan(request.plan);
+    if (!prepared.ok()) {
+      const QString m = QString::fromStdString(prepared.status().ToString());
       QMetaObject::invokeMethod(this, [this, m] {
         busy_ = false;
         emit failed(m);
       }, Qt::QueuedConnection);
       return;
     }
-    devices::DeviceSet dev = *opened;
+    devices::DeviceSet& dev = prepared->devices;
+    if (request.wrap_projector) dev.projector = request.wrap_projector(dev.projector);
     if (request.settle_ms > 0)
       dev.projector = std::make_shared<SettlingProjector>(dev.projector, request.settle_ms);
     auto result = std::make_shared<pipeline::ScanResult>();
-    base::Status s = pipeline::RunScan(dev, request.sequence, request.rig, request.options, job.get(),
-                                       result.get());
+    base::Status s = pipeline::RunPreparedScan(*prepared, job.get(), result.get());
     std::shared_ptr<ScanSnapshot> snap;
     if (s.ok() && !job->Cancelled()) {
       snap = std::make_shared<ScanSnapshot>();
       snap->name = request.name;
-      snap->poly = viz::ToPolyData(DisplayMesh(*result, request.rig, request.options));
+      snap->poly = viz::ToPolyData(DisplayMesh(*result, result->setup.rig, result->setup.options));
       snap->result = result;
       snap->color_mode = request.color_mode;
       snap->colored = viz::Colorize(snap->poly, static_cast<viz::ColorMode>(request.color_mode));

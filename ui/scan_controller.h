@@ -23,10 +23,11 @@ namespace fringe::ui {
 using DeviceOpener = std::function<base::StatusOr<devices::DeviceSet>()>;
 
 struct ScanRequest {
-  DeviceOpener open_devices;
-  patterns::PatternSequence sequence;
-  geometry::RigCalibration rig;
-  pipeline::ScanOptions options;
+  /// What to scan with: prepared (devices opened, sequence and calibration resolved) on the
+  /// worker by pipeline::PrepareScan, as `fringe scan` does.
+  pipeline::ScanPlan plan;
+  /// Wraps the prepared projector (e.g. mirroring its patterns onto the projector window).
+  std::function<std::shared_ptr<devices::Projector>(std::shared_ptr<devices::Projector>)> wrap_projector;
   double settle_ms = 0;  ///< wait between showing a pattern and capturing it
   int color_mode = 0;    ///< viz::ColorMode the 3D view will show the result in
   QString name;

@@ -1,5 +1,11 @@
 #include "ui/scan_list.h"
 
+#include <QColorDialog>
+#include <QHBoxLayout>
+#include <QInputDialog>
+#include <QPushButton>
+#include <QVBoxLayout>
+
 #include <QPainter>
 #include <QPixmap>
 
@@ -71,6 +77,47 @@ void ScanList::rename(int r, const QString& name) {
   entries_[r].name = name.trimmed();
   Refresh(r);
   emit renamed(r, entries_[r].name);
+}
+
+void ScanList::clearEntries() {
+  while (entryCount() > 0) removeRow(entryCount() - 1);
+}
+
+QColor ScanColor(int i) {
+  static const QColor palette[] = {QColor(230, 159, 0), QColor(86, 180, 233), QColor(0, 158, 115),
+                                   QColor(240, 228, 66), QColor(0, 114, 178), QColor(213, 94, 0),
+                                   QColor(204, 121, 167)};
+  return palette[i % 7];
+}
+
+QWidget* MakeScanListBox(ScanList* list, QWidget* dialog_parent) {
+  auto* box = new QWidget;
+  auto* layout = new QVBoxLayout(box);
+  layout->addWidget(list);
+  auto* buttons = new QHBoxLayout;
+  auto* color_btn = new QPushButton("Colour…");
+  auto* rename_btn = new QPushButton("Rename…");
+  auto* delete_btn = new QPushButton("Delete");
+  buttons->addWidget(color_btn);
+  buttons->addWidget(rename_btn);
+  buttons->addWidget(delete_btn);
+  layout->addLayout(buttons);
+  QObject::connect(color_btn, &QPushButton::clicked, list, [list, dialog_parent] {
+    const int r = list->currentRow();
+    if (r < 0) return;
+    const QColor c = QColorDialog::getColor(list->entry(r).color, dialog_parent, "Scan colour");
+    if (c.isValid()) list->setColor(r, c);
+  });
+  QObject::connect(rename_btn, &QPushButton::clicked, list, [list, dialog_parent] {
+    const int r = list->currentRow();
+    if (r < 0) return;
+    bool ok = false;
+    const QString n = QInputDialog::getText(dialog_parent, "Rename scan", "Name:", QLineEdit::Normal,
+                                            list->entry(r).name, &ok);
+    if (ok) list->rename(r, n);
+  });
+  QObject::connect(delete_btn, &QPushButton::clicked, list, [list] { list->removeRow(list->currentRow()); });
+  return box;
 }
 
 }  // namespace fringe::ui

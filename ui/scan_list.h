@@ -7,6 +7,7 @@
 
 #include <memory>
 
+#include "core/pipeline/project.h"
 #include "ui/scan_controller.h"
 
 namespace fringe::ui {
@@ -17,7 +18,19 @@ struct ScanEntry {
   QColor color;
   bool visible = true;
   std::shared_ptr<const pipeline::ScanResult> result;
+  /// Set when the scan is stored in a project folder (opened, or saved since): saving into that
+  /// folder keeps its files, saving elsewhere copies them.
+  QString stored_in;
+  pipeline::ProjectScan stored;
+  bool imported = false;  ///< a mesh/cloud file without captures (not part of projects)
 };
+
+/// A colour per scan from a colour-blind-safe palette.
+QColor ScanColor(int index);
+
+class ScanList;
+/// The list with its Colour…, Rename…, Delete buttons under it.
+QWidget* MakeScanListBox(ScanList* list, QWidget* dialog_parent);
 
 class ScanList : public QListWidget {
   Q_OBJECT
@@ -25,6 +38,7 @@ class ScanList : public QListWidget {
   explicit ScanList(QWidget* parent = nullptr);
   int addEntry(ScanEntry entry);  ///< returns the row
   void removeRow(int row);
+  void clearEntries();  ///< removes every entry (emits removed for each)
   void setColor(int row, const QColor& c);
   void rename(int row, const QString& name);
   ScanEntry& entry(int row) { return entries_[row]; }

@@ -159,4 +159,25 @@ viz::PickResult VtkView::pickAt(const QPoint& pos) {
   return r;
 }
 
+void VtkView::warmUp() {
+  geometry::TriangleMesh warm;
+  auto& v = warm.vertices;
+  for (int i = 0; i < 4; ++i) {
+    v.points.emplace_back(static_cast<float>(i % 2), static_cast<float>(i / 2), 500.0f);
+    v.normals.emplace_back(0.f, 0.f, -1.f);
+    v.colors.push_back({128, 128, 128});
+    v.quality.push_back(1.0f);
+  }
+  v.width = 4;
+  v.height = 1;
+  warm.faces = {{0, 2, 1}, {1, 2, 3}};
+  const int mesh_id = scene().AddScan(warm);
+  warm.faces.clear();
+  const int cloud_id = scene().AddScan(warm);
+  grabView();
+  scene().RemoveScan(mesh_id);
+  scene().RemoveScan(cloud_id);
+  scene().SetStandardView(viz::StandardView::kFront);
+}
+
 }  // namespace fringe::ui

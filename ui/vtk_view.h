@@ -32,6 +32,10 @@ class VtkView : public QOpenGLWidget {
   viz::PickResult pickAt(const QPoint& pos);
   /// The frame as the user sees it (renders if needed).
   QImage grabView() { return grabFramebuffer(); }
+  /// Creates the OpenGL context and compiles VTK's shaders for scan-like data (a tiny mesh and
+  /// cloud, drawn once and removed): Mesa's llvmpipe JIT-compiles each shader variant in
+  /// 0.1–0.2 s, which would otherwise stall the GUI thread when the first scan appears.
+  void warmUp();
   /// Duration of the last render in milliseconds.
   double lastFrameMs() const { return last_frame_ms_; }
 

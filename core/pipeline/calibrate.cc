@@ -1,6 +1,8 @@
 #include "core/pipeline/calibrate.h"
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -33,6 +35,13 @@ Status TooFew(const std::vector<ViewReport>& views, int used, const calib::Board
   return Status::BadInput("too few views: " + std::to_string(used) + " usable of " + std::to_string(views.size()) +
                           ", at least " + std::to_string(min_views) + " needed" +
                           (used < static_cast<int>(views.size()) ? " (skipped: " + Skipped(views) + ")" : ""));
+}
+
+std::string Now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M", std::localtime(&t));
+  return buf;
 }
 
 void WriteStd(cv::FileStorage& fs, const std::string& node, const calib::CameraCalibration& c) {
@@ -433,7 +442,7 @@ base::StatusOr<std::vector<double>> ReadGammaLut(const std::string& path) {
 base::Status WriteCameraCalibrationReport(const std::string& path, const calib::CameraCalibration& c,
                                           const calib::BoardSpec& board) {
   return geometry::WriteCameraCalibration(path, c.camera, [&](cv::FileStorage& fs) {
-    fs << "board" << board.ToString();
+    fs << "board" << board.ToString() << "calibration_time" << Now();
     WriteStd(fs, "calibration", c);
   });
 }
@@ -441,7 +450,7 @@ base::Status WriteCameraCalibrationReport(const std::string& path, const calib::
 base::Status WriteRigCalibrationReport(const std::string& path, const RigSessionResult& r,
                                        const calib::BoardSpec& board) {
   return geometry::WriteRigCalibration(path, r.rig, [&](cv::FileStorage& fs) {
-    fs << "board" << board.ToString();
+    fs << "board" << board.ToString() << "calibration_time" << Now();
     WriteStd(fs, "camera_calibration", r.camera);
     WriteStd(fs, "projector_calibration", r.projector);
     fs << "stereo_calibration" << "{";
@@ -455,6 +464,50 @@ base::Status WriteRigCalibrationReport(const std::string& path, const RigSession
     fs << "translation_std" << t << "rotation_std_deg" << rot;
     fs << "}";
   });
+}
+
+CalibrationFileInfo ReadCalibrationInfo(const std::string& path) {
+  CalibrationFileInfo info;
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (fs.isOpened()) {
+      for (const char* node : {"stereo_calibration", "calibration", "camera_calibration"}) {
+        if (!fs[node].empty() && !fs[node]["rms_px"].empty()) {
+          info.rms_px = static_cast<double>(fs[node]["rms_px"]);
+          break;
+        }
+      }
+      if (!fs["calibration_time"].empty()) info.date = static_cast<std::string>(fs["calibration_time"]);
+    }
+  } catch (const cv::Exception&) {
+  }
+  if (info.date.empty()) {
+    std::error_code ec;
+    const auto t = std::filesystem::last_write_time(path, ec);
+    if (!ec) {
+      const auto sys = std::chrono::time_point_cast<std::chrono::system_clock::duration>(
+          t - std::filesystem::file_time_type::clock::now() + std::chrono::system_clock::now());
+      const std::time_t tt = std::chrono::system_clock::to_time_t(sys);
+      char buf[32];
+      std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M", std::localtime(&tt));
+      info.date = buf;
+    }
+  }
+  return info;
+}
+
+std::string BriefReport(const calib::CameraCalibration& c, const std::string& who) {
+  char buf[192];
+  std::snprintf(buf, sizeof(buf), "%s %dx%d %s: RMS %.4f px over %d points in %zu views", who.c_str(), c.camera.width,
+                c.camera.height, calib::DistortionModelName(c.model), c.rms_px, c.observations, c.view_rms_px.size());
+  return buf;
+}
+
+std::string BriefReport(const RigSessionResult& r) {
+  char buf[192];
+  std::snprintf(buf, sizeof(buf), "camera RMS %.4f px, projector RMS %.4f px, stereo RMS %.4f px; baseline %.1f mm",
+                r.camera.rms_px, r.projector.rms_px, r.stereo.rms_px, r.rig.projector_from_camera.translation.norm());
+  return buf;
 }
 
 }  // namespace fringe::pipeline

@@ -146,4 +146,18 @@ base::Status WriteCameraCalibrationReport(const std::string& path, const calib::
 base::Status WriteRigCalibrationReport(const std::string& path, const RigSessionResult& r,
                                        const calib::BoardSpec& board);
 
+/// What a calibration file says about itself: its overall RMS (stereo RMS for a rig, else the
+/// camera's) and when it was made (the report's calibration_time, else the file's date).
+struct CalibrationFileInfo {
+  double rms_px = -1;  ///< -1 when the file has no RMS (e.g. an exact virtual rig)
+  std::string date;    ///< "2026-12-15 20:01"
+};
+CalibrationFileInfo ReadCalibrationInfo(const std::string& path);
+
+/// One line for a result, used by `fringe calibrate` and the wizard alike:
+/// "camera 1280x1024 k1k2: RMS 0.1234 px over 432 points in 8 views".
+std::string BriefReport(const calib::CameraCalibration& c, const std::string& who = "camera");
+/// "camera RMS 0.12 px, projector RMS 0.10 px, stereo RMS 0.15 px; baseline 200.1 mm".
+std::string BriefReport(const RigSessionResult& r);
+
 }  // namespace fringe::pipeline

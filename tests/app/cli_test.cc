@@ -1,8 +1,10 @@
 // The `fringe` CLI in-process: the documented contract and every bad-input case of the issue.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -254,12 +256,20 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
   const json j = r.Json();
   EXPECT_TRUE(j.contains("machine"));
   bool peer = false;
+  std::set<std::string> names;
   for (const auto& e : j["results"]) {
     for (const char* k : {"name", "size", "median_ms", "peer", "peer_median_ms"}) EXPECT_TRUE(e.contains(k)) << k;
-    EXPECT_GT(e["median_ms"].get<double>(), 0);
+    // Timed on the preset's own frames (plane500: 1280x1024), with the peer on the same input.
+    EXPECT_EQ(e["size"], "1280x1024") << e.dump();
+    EXPECT_TRUE(std::isfinite(e["median_ms"].get<double>()) && e["median_ms"].get<double>() > 0) << e.dump();
+    EXPECT_EQ(e["peer"].is_null(), e["peer_median_ms"].is_null()) << e.dump();
+    if (!e["peer"].is_null()) EXPECT_GT(e["peer_median_ms"].get<double>(), 0) << e.dump();
     if (e["name"] == "wrapped_phase_3step") peer = !e["peer"].is_null();
+    names.insert(e["name"].get<std::string>());
   }
   EXPECT_TRUE(peer);
+  EXPECT_EQ(names.size(), j["results"].size());  // each benchmark once
+  EXPECT_TRUE(names.count("wrapped_phase_3step"));
 }
 
 

@@ -1,6 +1,8 @@
 // The calibration wizard driven like a user: pages, the virtual board moved and captured, folder
 // mode on rendered and (when present) real captures, solve, drop a view, save.
 #include <QApplication>
+
+#include "tests/ui/platform.h"
 #include <QSignalSpy>
 #include <QTest>
 #include <filesystem>
@@ -186,6 +188,7 @@ class CalibrationWizardTest : public QObject {
 };
 
 int main(int argc, char** argv) {
+  fringe::test::UseQtPlatform("offscreen");
   QApplication app(argc, argv);
   CalibrationWizardTest t;
   return QTest::qExec(&t, argc, argv);

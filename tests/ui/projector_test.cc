@@ -4,7 +4,10 @@
 #include <QApplication>
 #include <QScreen>
 #include <QSignalSpy>
+#include <QApplication>
 #include <QTest>
+
+#include "tests/ui/platform.h"
 
 #include "core/patterns/sequence.h"
 #include "ui/projector_window.h"
@@ -57,5 +60,11 @@ class ProjectorTest : public QObject {
   }
 };
 
-QTEST_MAIN(ProjectorTest)
+int main(int argc, char** argv) {
+  // Two offscreen screens, whatever the environment says.
+  fringe::test::UseQtPlatform("offscreen:configfile=" FRINGE_TEST_SOURCE_DIR "/ui/two_screens.json");
+  QApplication app(argc, argv);
+  ProjectorTest t;
+  return QTest::qExec(&t, argc, argv);
+}
 #include "projector_test.moc"

@@ -4,6 +4,8 @@
 // details at edges). On mismatch the actual image is written next to the test output
 // (<build>/tests/<name>.actual.png) for inspection; FRINGE_UPDATE_BASELINES=1 rewrites baselines.
 #include <QApplication>
+
+#include "tests/ui/platform.h"
 #include <QSurfaceFormat>
 #include <QTest>
 #include <cmath>
@@ -126,6 +128,7 @@ class RenderTest : public QObject {
 };
 
 int main(int argc, char** argv) {
+  fringe::test::UseQtPlatform("xcb");
   QSurfaceFormat f;
   f.setVersion(3, 2);
   f.setProfile(QSurfaceFormat::CoreProfile);

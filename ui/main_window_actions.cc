@@ -1,0 +1,405 @@
+// MainWindow: menus and the actions behind them (projects, calibrations, export/import, the
+// wizards, settings). Each action calls one core function; long ones run on the JobRunner.
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QEventLoop>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QMenuBar>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSettings>
+#include <QTabWidget>
+#include <vtkPolyData.h>
+
+#include "core/base/logging.h"
+#include "core/mesh/mesh_io.h"
+#include "core/pipeline/calibrate.h"
+#include "core/pipeline/project.h"
+#include "ui/calibration_wizard.h"
+#include "ui/job_runner.h"
+#include "ui/main_window.h"
+#include "ui/projector_window.h"
+#include "ui/scan_list.h"
+#include "ui/scan_panel.h"
+#include "ui/view3d_panel.h"
+#include "ui/virtual_panel.h"
+#include "ui/viz/scene_view.h"
+#include "ui/vtk_view.h"
+
+#ifndef FRINGE_VERSION
+#define FRINGE_VERSION "0.1.0"
+#endif
+
+namespace fringe::ui {
+
+QString WithFilterExtension(const QString& path, const QString& filter) {
+  if (!QFileInfo(path).suffix().isEmpty()) return path;
+  const int star = filter.indexOf("*.");
+  if (star < 0) return path;
+  return path + "." + filter.mid(star + 2, filter.indexOf(')', star) - star - 2);
+}
+
+void MainWindow::BuildMenus() {
+  QMenu* file = menuBar()->addMenu("&File");
+  file->addAction("&Open project…", QKeySequence::Open, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Open project folder");
+    if (!dir.isEmpty()) openProject(dir);
+  });
+  file->addAction("&Save project…", QKeySequence::Save, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Save project into folder", project_dir_);
+    if (!dir.isEmpty()) saveProject(dir);
+  });
+  recent_menu_ = file->addMenu("Recent projects");
+  file->addSeparator();
+  auto export_dialog = [this](bool cloud) {
+    const int r = scan_list_->currentRow();
+    if (r < 0) return ShowError("Export", "Select a scan in the Scans list first.");
+    QString filter;
+    const QString path = QFileDialog::getSaveFileName(this, cloud ? "Export point cloud" : "Export mesh",
+                                                      scan_list_->entry(r).name + ".ply",
+                                                      "PLY binary (*.ply);;PLY ASCII (*.ply);;OBJ (*.obj)", &filter);
+    if (path.isEmpty()) return;
+    exportScan(r, WithFilterExtension(path, filter), !filter.startsWith("PLY ASCII"), export_colors_->isChecked(),
+               export_normals_->isChecked(), cloud);
+  };
+  file->addAction("&Export mesh…", QKeySequence("Ctrl+E"), this, [export_dialog] { export_dialog(false); });
+  file->addAction("Export point &cloud…", QKeySequence("Ctrl+Shift+E"), this, [export_dialog] { export_dialog(true); });
+  export_colors_ = file->addAction("Export colours");
+  export_colors_->setCheckable(true);
+  export_colors_->setChecked(true);
+  export_normals_ = file->addAction("Export normals");
+  export_normals_->setCheckable(true);
+  export_normals_->setChecked(true);
+  file->addAction("&Import mesh or cloud…", this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, "Import", {}, "Meshes and clouds (*.ply *.obj)");
+    if (!path.isEmpty()) importMesh(path);
+  });
+  file->addSeparator();
+  file->addAction("&Quit", QKeySequence::Quit, this, &QWidget::close);
+
+  QMenu* view = menuBar()->addMenu("&View");
+  const std::pair<const char*, viz::StandardView> views[] = {
+      {"Front", viz::StandardView::kFront}, {"Back", viz::StandardView::kBack},
+      {"Left", viz::StandardView::kLeft},   {"Right", viz::StandardView::kRight},
+      {"Top", viz::StandardView::kTop},     {"Bottom", viz::StandardView::kBottom},
+      {"Isometric", viz::StandardView::kIsometric}};
+  int key = 1;
+  for (const auto& [name, v] : views) {
+    view->addAction(name, QKeySequence(QString("Ctrl+%1").arg(key++)), this, [this, v = v] {
+      view3d()->scene().SetStandardView(v);
+      tabs_->setCurrentIndex(tabs_->count() - 1);
+      view3d()->update();
+    });
+  }
+  QMenu* calibrate = menuBar()->addMenu("&Calibrate");
+  calibrate->addAction("Camera…", this, [this] { openCalibrationWizard(false); });
+  calibrate->addAction("Camera + projector…", this, [this] { openCalibrationWizard(true); });
+  calibrate->addSeparator();
+  calibrate->addAction("Load calibration…", this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, "Rig calibration", {}, "OpenCV YAML (*.yaml *.yml *.xml)");
+    if (!path.isEmpty()) loadCalibration(path);
+  });
+  calibrate->addAction("Save calibration…", this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, "Save calibration", "calibration.yaml", "OpenCV YAML (*.yaml)");
+    if (!path.isEmpty()) saveCalibration(path);
+  });
+  calibrate->addAction("Use the device's own calibration", this, [this] { clearActiveCalibration(); });
+  QMenu* scan = menuBar()->addMenu("&Scan");
+  scan->addAction(live_action_);
+  scan->addAction(scan_action_);
+  scan->addAction(cancel_action_);
+  QMenu* help = menuBar()->addMenu("&Help");
+  help->addAction("&About Fringe Studio", this, [this] {
+    QMessageBox::about(this, "About Fringe Studio",
+                       QString("<b>Fringe Studio %1</b><p>Structured-light 3D scanning: phase-shifting fringe "
+                               "projection, calibration wizards, a virtual scanner.</p><p>Qt %2</p>")
+                           .arg(FRINGE_VERSION, qVersion()));
+  });
+}
+
+bool MainWindow::RunJobAndWait(std::function<base::Status(base::JobContext*)> work, base::Status* status) {
+  QEventLoop loop;
+  bool finished = false;
+  if (!jobs_->start(std::move(work), [&](const base::Status& s) {
+        *status = s;
+        finished = true;
+        loop.quit();
+      })) {
+    *status = base::Status::InvalidArgument("another job is running");
+    return false;
+  }
+  if (!finished) loop.exec();  // the GUI stays live; progress shows after ~150 ms
+  return status->ok();
+}
+
+bool MainWindow::exportScan(int row, const QString& path, bool binary, bool colors, bool normals, bool cloud) {
+  if (row < 0 || row >= scan_list_->entryCount()) return false;
+  const auto& r = *scan_list_->entry(row).result;
+  mesh::WriteOptions o;
+  o.binary = binary;
+  o.colors = colors;
+  o.normals = normals;
+  const bool has_mesh = !r.mesh.faces.empty();
+  const base::Status s = cloud || !has_mesh ? mesh::WritePointCloud(path.toStdString(), has_mesh && r.cloud.size() == 0 ? r.mesh.vertices : r.cloud, o)
+                                            : mesh::WriteMesh(path.toStdString(), r.mesh, o);
+  if (!s.ok()) {
+    ShowError("Export failed", QString::fromStdString(s.ToString()));
+    return false;
+  }
+  FRINGE_LOG(kInfo) << "exported " << path.toStdString();
+  return true;
+}
+
+bool MainWindow::importMesh(const QString& path) {
+  auto m = mesh::ReadMesh(path.toStdString());
+  if (!m.ok()) {
+    ShowError("Import failed", QString::fromStdString(m.status().ToString()));
+    return false;
+  }
+  auto result = std::make_shared<pipeline::ScanResult>();
+  result->mesh = std::move(m).value();
+  if (result->mesh.faces.empty()) std::swap(result->cloud, result->mesh.vertices);
+  result->points = result->mesh.faces.empty() ? result->cloud.size() : result->mesh.vertices.size();
+  ScanEntry e;
+  e.name = QFileInfo(path).completeBaseName();
+  e.color = ScanColor(scan_list_->entryCount());
+  e.view_id = view3d()->scene().AddScan(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}} : result->mesh);
+  e.result = result;
+  e.imported = true;
+  scan_list_->addEntry(e);
+  view3d()->scene().ResetCamera();
+  view3d_panel_->refreshReadout();
+  FRINGE_LOG(kInfo) << "imported " << path.toStdString() << ": " << result->points << " points";
+  return true;
+}
+
+bool MainWindow::saveProject(const QString& dir) {
+  std::vector<pipeline::ScanToSave> scans;
+  for (int r = 0; r < scan_list_->entryCount(); ++r) {
+    const ScanEntry& e = scan_list_->entry(r);
+    if (e.imported) {
+      FRINGE_LOG(kWarning) << e.name.toStdString() << ": imported mesh, not part of the project (it has no captures)";
+      continue;
+    }
+    scans.push_back({e.name.toStdString(), e.stored_in.isEmpty() ? e.result : nullptr, e.stored_in.toStdString(), e.stored});
+  }
+  if (scans.empty()) {
+    ShowError("Save project", "There are no scans to save yet.");
+    return false;
+  }
+  auto project = std::make_shared<pipeline::Project>();
+  project->name = QFileInfo(dir).fileName().toStdString();
+  project->device = device_.toStdString();
+  project->source = source_.toStdString();
+  const std::string d = dir.toStdString();
+  base::Status s;
+  if (!RunJobAndWait([d, scans, project](base::JobContext* job) { return pipeline::SaveProject(d, scans, project.get(), job); }, &s)) {
+    ShowError("Save project failed", QString::fromStdString(s.ToString()));
+    return false;
+  }
+  // The session's scans are now the project's: a later save into this folder keeps their files.
+  for (int r = 0, k = 0; r < scan_list_->entryCount(); ++r) {
+    ScanEntry& e = scan_list_->entry(r);
+    if (e.imported) continue;
+    e.stored_in = dir;
+    e.stored = project->scans[k++];
+  }
+  project_dir_ = dir;
+  MarkUnsaved(false);
+  AddRecentProject(dir);
+  FRINGE_LOG(kInfo) << "project saved to " << d << ": " << project->scans.size() << " scans";
+  return true;
+}
+
+bool MainWindow::AskToSaveFirst() {
+  if (!unsaved_ || scan_list_->entryCount() == 0) return true;
+  const auto answer = ask_unsaved_();
+  if (answer == QMessageBox::Cancel) return false;
+  if (answer != QMessageBox::Save) return true;
+  const QString dir = project_dir_.isEmpty() ? QFileDialog::getExistingDirectory(this, "Save project into folder") : project_dir_;
+  return !dir.isEmpty() && saveProject(dir);
+}
+
+bool MainWindow::openProject(const QString& dir) {
+  if (controller_->busy() || !AskToSaveFirst()) return false;
+  struct Loaded {
+    pipeline::Project project;
+    std::vector<std::shared_ptr<pipeline::ScanResult>> scans;
+    std::vector<vtkSmartPointer<vtkPolyData>> polys;
+  };
+  auto loaded = std::make_shared<Loaded>();
+  const std::string d = dir.toStdString();
+  const decode::DecodeOptions decode = scan_panel_->scanOptions().decode;
+  base::Status s;
+  const bool ok = RunJobAndWait([d, loaded, decode](base::JobContext* job) -> base::Status {
+    auto p = pipeline::LoadProject(d);
+    if (!p.ok()) return p.status();
+    loaded->project = *p;
+    job->BeginStage("open", static_cast<int>(p->scans.size()), "opening the project");
+    pipeline::LoadScanOptions o;
+    o.decode = true;
+    o.decode_options = decode;
+    for (const auto& ps : p->scans) {
+      auto r = pipeline::LoadProjectScan(d, ps, o);
+      if (!r.ok()) return r.status();
+      auto scan = std::make_shared<pipeline::ScanResult>(std::move(r).value());
+      loaded->polys.push_back(viz::ToPolyData(scan->mesh.faces.empty() ? geometry::TriangleMesh{scan->cloud, {}} : scan->mesh));
+      loaded->scans.push_back(std::move(scan));
+      if (!job->Step(ps.name)) return base::Status::Cancelled();
+    }
+    return base::Status::Ok();
+  }, &s);
+  if (!ok) {
+    ShowError("Open project failed", QString::fromStdString(s.ToString()));
+    return false;
+  }
+  // The session becomes the project: its scans, its device.
+  closing_ = true;  // removing the old scans is not an unsaved change
+  scan_list_->clearEntries();
+  closing_ = false;
+  const auto& project = loaded->project;
+  for (size_t i = 0; i < project.scans.size(); ++i) {
+    ScanEntry e;
+    e.name = QString::fromStdString(project.scans[i].name);
+    e.color = ScanColor(scan_list_->entryCount());
+    e.view_id = view3d()->scene().AddScan(loaded->polys[i]);
+    e.result = loaded->scans[i];
+    e.stored_in = dir;
+    e.stored = project.scans[i];
+    scan_list_->addEntry(e);
+  }
+  const QString device = QString::fromStdString(project.device), source = QString::fromStdString(project.source);
+  if (device != device_ || source != source_) openDevice(device, source);  // a message if it is gone
+  view3d()->scene().ResetCamera();
+  view3d_panel_->refreshReadout();
+  if (scan_list_->entryCount() > 0) scan_list_->setCurrentRow(0);
+  project_dir_ = dir;
+  MarkUnsaved(false);
+  AddRecentProject(dir);
+  FRINGE_LOG(kInfo) << "opened project " << project.name << " (" << d << "): " << project.scans.size() << " scans";
+  return true;
+}
+
+bool MainWindow::loadCalibration(const QString& path) {
+  auto rig = geometry::ReadRigCalibration(path.toStdString());
+  if (!rig.ok()) {
+    ShowError("Load calibration", QString::fromStdString(rig.status().ToString()));
+    return false;
+  }
+  const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
+  QString text = QString::fromStdString(info.date);
+  if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
+  setActiveCalibration(*rig, path, text);
+  return true;
+}
+
+bool MainWindow::saveCalibration(const QString& path) {
+  const geometry::RigCalibration* rig = calibration_ ? &calibration_->rig : device_rig_ ? &*device_rig_ : nullptr;
+  if (!rig) {
+    ShowError("Save calibration", "There is no calibration to save: load one or run the calibration wizard.");
+    return false;
+  }
+  const base::Status s = geometry::WriteRigCalibration(path.toStdString(), *rig);
+  if (!s.ok()) ShowError("Save calibration", QString::fromStdString(s.ToString()));
+  return s.ok();
+}
+
+void MainWindow::setActiveCalibration(const geometry::RigCalibration& rig, const QString& label, const QString& info) {
+  calibration_ = ActiveCalibration{rig, label, info};
+  FRINGE_LOG(kInfo) << "calibration for the following scans: " << calibrationText().toStdString();
+  UpdateStatus();
+}
+
+void MainWindow::clearActiveCalibration() {
+  calibration_.reset();
+  UpdateStatus();
+}
+
+QString MainWindow::calibrationText() const {
+  if (calibration_) return calibration_->label + (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")");
+  if (device_rig_) return device_rig_source_;
+  return "none — load one (Calibrate > Load calibration…)";
+}
+
+CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
+  auto* w = new CalibrationWizard(rig ? CalibrationWizard::Kind::kRig : CalibrationWizard::Kind::kCamera, this);
+  w->setAttribute(Qt::WA_DeleteOnClose);
+  if (device_ == "folder") w->useFolders({source_});
+  // A rig result is offered for the following scans when the user presses Finish.
+  connect(w, &QWizard::accepted, this, [this, w] {
+    if (!w->rigResult() || !ask_use_calibration_()) return;
+    const auto& r = *w->rigResult();
+    setActiveCalibration(r.rig, "calibration wizard", QString("RMS %1 px").arg(r.stereo.rms_px, 0, 'f', 3));
+  });
+  w->show();
+  return w;
+}
+
+void MainWindow::showProjectorOn(int index) {
+  const auto screens = QGuiApplication::screens();
+  QScreen* screen = index >= 0 && index < screens.size() ? screens[index] : nullptr;
+  // With one screen the studio itself lives there: use the preview window.
+  if (screen && screens.size() > 1 && screen == this->screen()) screen = nullptr;
+  projector_->placeOn(screen);
+  const auto seq = currentSequence();
+  if (seq.FrameCount() > 0) projector_->showFrame(seq, 0);
+  if (!show_patterns_->isChecked()) {
+    const QSignalBlocker block(show_patterns_);
+    show_patterns_->setChecked(true);
+  }
+  UpdateStatus();
+}
+
+void MainWindow::hideProjector() { projector_->close(); }
+bool MainWindow::patternsShown() const { return projector_->isVisible(); }
+
+void MainWindow::AddRecentProject(const QString& dir) {
+  if (!options_.use_settings) return;
+  QSettings s;
+  QStringList recent = s.value("projects/recent").toStringList();
+  recent.removeAll(dir);
+  recent.prepend(dir);
+  while (recent.size() > 8) recent.removeLast();
+  s.setValue("projects/recent", recent);
+  RefreshRecentMenu();
+}
+
+void MainWindow::RefreshRecentMenu() {
+  recent_menu_->clear();
+  if (!options_.use_settings) return;
+  for (const QString& d : QSettings().value("projects/recent").toStringList())
+    recent_menu_->addAction(d, this, [this, d] { openProject(d); });
+}
+
+void MainWindow::SaveSettings() const {
+  QSettings s;
+  s.setValue("window/geometry", saveGeometry());
+  s.setValue("window/state", saveState());
+  s.setValue("device/backend", device_);
+  s.setValue("device/source", source_);
+  s.setValue("view3d/color_mode", view3d_panel_->colorMode());
+  if (calibration_ && QFileInfo::exists(calibration_->label)) s.setValue("calibration/file", calibration_->label);
+  else s.remove("calibration/file");
+  scan_panel_->saveSettings(s);
+  virtual_panel_->saveSettings(s);
+}
+
+void MainWindow::RestoreSettings() {
+  QSettings s;
+  restoreGeometry(s.value("window/geometry").toByteArray());
+  restoreState(s.value("window/state").toByteArray());
+  scan_panel_->restoreSettings(s);
+  virtual_panel_->restoreSettings(s);
+  if (options_.device_from_settings && s.contains("device/backend")) {
+    options_.device = s.value("device/backend").toString();
+    options_.source = s.value("device/source").toString();
+  }
+  const QString calib = s.value("calibration/file").toString();
+  if (!calib.isEmpty() && QFileInfo::exists(calib)) loadCalibration(calib);
+  RefreshRecentMenu();
+}
+
+}  // namespace fringe::ui

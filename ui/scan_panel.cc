@@ -1,0 +1,163 @@
+#include "ui/scan_panel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLineEdit>
+#include <QSettings>
+#include <QSpinBox>
+
+namespace fringe::ui {
+
+ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
+  auto* f = new QFormLayout(this);
+  cue_ = new QComboBox;
+  cue_->setObjectName("pattern");
+  for (const auto& c : patterns::UnwrapCues()) {
+    cue_->addItem(c.label, c.name);
+    cue_->setItemData(cue_->count() - 1, c.help, Qt::ToolTipRole);
+  }
+  cue_->setToolTip("How each fringe's order is found: a second fringe set, three frequencies, or a Gray code");
+  f->addRow("Pattern", cue_);
+  steps_ = new QSpinBox;
+  steps_->setObjectName("steps");
+  steps_->setRange(3, 12);
+  steps_->setValue(3);
+  steps_->setToolTip("Phase steps per fringe set (N-step phase shifting): more steps, less noise, longer scans");
+  f->addRow("Steps", steps_);
+  periods_ = new QSpinBox;
+  periods_->setObjectName("periods");
+  periods_->setRange(2, 128);
+  periods_->setValue(16);
+  periods_->setToolTip("Fringe periods across the projector (pitch = width / periods): more periods, finer depth");
+  f->addRow("Periods", periods_);
+  vertical_ = new QCheckBox("Vertical");
+  vertical_->setObjectName("vertical");
+  vertical_->setChecked(true);
+  vertical_->setToolTip("Vertical fringes: encode the projector column");
+  horizontal_ = new QCheckBox("Horizontal");
+  horizontal_->setObjectName("horizontal");
+  horizontal_->setToolTip("Horizontal fringes: encode the projector row (needed by the eight-image method)");
+  auto* dirs = new QHBoxLayout;
+  dirs->addWidget(vertical_);
+  dirs->addWidget(horizontal_);
+  f->addRow("Fringes", dirs);
+  design_text_ = new QLineEdit;
+  design_text_->setObjectName("designText");
+  design_text_->setReadOnly(true);
+  design_text_->setToolTip("The pattern design as `fringe scan --pattern` takes it");
+  f->addRow("Design", design_text_);
+  settle_ = new QDoubleSpinBox;
+  settle_->setObjectName("settle");
+  settle_->setRange(0, 2000);
+  settle_->setSuffix(" ms");
+  settle_->setToolTip("Wait after a pattern is shown before capturing (exposure + projector latency)");
+  f->addRow("Settle time", settle_);
+  min_mod_ = new QDoubleSpinBox;
+  min_mod_->setObjectName("minModulation");
+  min_mod_->setRange(0, 255);
+  min_mod_->setValue(4);
+  min_mod_->setSuffix(" DN");
+  min_mod_->setToolTip("Pixels whose fringe amplitude I'' is below this (8-bit DN) are masked: unlit or dark surfaces");
+  f->addRow("Min. modulation", min_mod_);
+  min_gamma_ = new QDoubleSpinBox;
+  min_gamma_->setObjectName("minGamma");
+  min_gamma_->setRange(0, 1);
+  min_gamma_->setSingleStep(0.01);
+  min_gamma_->setValue(0.08);
+  min_gamma_->setToolTip("Pixels whose data modulation γ = I''/I' is below this are masked: ambient light or saturation");
+  f->addRow("Min. γ", min_gamma_);
+  method_ = new QComboBox;
+  method_->setObjectName("triangulation");
+  for (const auto& m : reconstruct::Methods()) {
+    method_->addItem(m.label, m.name);
+    method_->setItemData(method_->count() - 1, m.help, Qt::ToolTipRole);
+  }
+  method_->setToolTip("How camera pixels and projector phase become 3D points");
+  f->addRow("Triangulation", method_);
+  auto emit_changed = [this] {
+    UpdateDesignText();
+    emit changed();
+  };
+  connect(cue_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, emit_changed);
+  connect(steps_, QOverload<int>::of(&QSpinBox::valueChanged), this, emit_changed);
+  connect(periods_, QOverload<int>::of(&QSpinBox::valueChanged), this, emit_changed);
+  connect(vertical_, &QCheckBox::toggled, this, [this, emit_changed](bool on) {
+    if (!on && !horizontal_->isChecked()) horizontal_->setChecked(true);  // one direction at least
+    emit_changed();
+  });
+  connect(horizontal_, &QCheckBox::toggled, this, [this, emit_changed](bool on) {
+    if (!on && !vertical_->isChecked()) vertical_->setChecked(true);
+    emit_changed();
+  });
+  connect(method_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, emit_changed);
+  connect(min_mod_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, emit_changed);
+  connect(min_gamma_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, emit_changed);
+  UpdateDesignText();
+}
+
+patterns::PatternDesign ScanPanel::design() const {
+  patterns::PatternDesign d;
+  for (const auto& c : patterns::UnwrapCues())
+    if (cue_->currentData().toString() == c.name) d.cue = c.cue;
+  d.steps = steps_->value();
+  d.periods = periods_->value();
+  d.vertical = vertical_->isChecked();
+  d.horizontal = horizontal_->isChecked();
+  reconstruct::Method m;
+  if (reconstruct::ParseMethod(methodName().toStdString(), &m) && reconstruct::MethodInfoFor(m).needs_both_directions)
+    d.horizontal = true;  // as PrepareScan does: the method reads absolute u and v
+  return d;
+}
+
+void ScanPanel::setDesign(const patterns::PatternDesign& d) {
+  cue_->setCurrentIndex(std::max(0, cue_->findData(patterns::UnwrapCueName(d.cue))));
+  steps_->setValue(d.steps);
+  periods_->setValue(d.periods);
+  vertical_->setChecked(d.vertical);
+  horizontal_->setChecked(d.horizontal);
+}
+
+pipeline::ScanOptions ScanPanel::scanOptions() const {
+  pipeline::ScanOptions o;
+  o.decode.min_modulation = min_mod_->value();
+  o.decode.min_gamma = min_gamma_->value();
+  reconstruct::ParseMethod(methodName().toStdString(), &o.triangulation.method);
+  return o;
+}
+
+double ScanPanel::settleMs() const { return settle_->value(); }
+QString ScanPanel::methodName() const { return method_->currentData().toString(); }
+void ScanPanel::setMethod(const QString& name) { method_->setCurrentIndex(std::max(0, method_->findData(name))); }
+
+void ScanPanel::setFolderMode(bool folder) {
+  folder_ = folder;
+  for (QWidget* w : std::initializer_list<QWidget*>{cue_, steps_, periods_, vertical_, horizontal_}) w->setEnabled(!folder);
+  UpdateDesignText();
+}
+
+void ScanPanel::UpdateDesignText() {
+  design_text_->setText(folder_ ? "the recording's sequence.json" : QString::fromStdString(design().ToString()));
+}
+
+void ScanPanel::saveSettings(QSettings& s) const {
+  s.setValue("scan/pattern", QString::fromStdString(design().ToString()));
+  s.setValue("scan/method", methodName());
+  s.setValue("scan/settle_ms", settle_->value());
+  s.setValue("scan/min_modulation", min_mod_->value());
+  s.setValue("scan/min_gamma", min_gamma_->value());
+}
+
+void ScanPanel::restoreSettings(const QSettings& s) {
+  // The design is restored whole (as the user chose it) or not at all.
+  auto d = patterns::PatternDesign::Parse(s.value("scan/pattern", "cue").toString().toStdString());
+  if (d.ok()) setDesign(*d);
+  setMethod(s.value("scan/method", "nonlinear").toString());
+  settle_->setValue(s.value("scan/settle_ms", 0.0).toDouble());
+  min_mod_->setValue(s.value("scan/min_modulation", 4.0).toDouble());
+  min_gamma_->setValue(s.value("scan/min_gamma", 0.08).toDouble());
+}
+
+}  // namespace fringe::ui

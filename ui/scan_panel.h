@@ -1,0 +1,58 @@
+#pragma once
+// The "Scan settings" panel: the pattern design (cue, steps, periods, directions), settle time,
+// decoding thresholds and triangulation method. Its combo boxes come from the core tables
+// (patterns::UnwrapCues, reconstruct::Methods); design() is what `fringe scan --pattern` takes,
+// and the panel shows it as text.
+
+#include <QWidget>
+
+#include "core/patterns/design.h"
+#include "core/pipeline/scan.h"
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QSettings;
+class QSpinBox;
+
+namespace fringe::ui {
+
+class ScanPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ScanPanel(QWidget* parent = nullptr);
+
+  patterns::PatternDesign design() const;
+  void setDesign(const patterns::PatternDesign& d);
+  /// Decode thresholds and triangulation method.
+  pipeline::ScanOptions scanOptions() const;
+  double settleMs() const;
+  QString methodName() const;
+  void setMethod(const QString& name);
+  /// With a recording, the pattern comes from its sequence.json: the design widgets are disabled.
+  void setFolderMode(bool folder);
+  void saveSettings(QSettings& s) const;
+  void restoreSettings(const QSettings& s);
+
+ signals:
+  void changed();  ///< any setting that changes what a scan or the preview does
+
+ private:
+  void UpdateDesignText();
+
+  QComboBox* cue_ = nullptr;
+  QSpinBox* steps_ = nullptr;
+  QSpinBox* periods_ = nullptr;
+  QCheckBox* vertical_ = nullptr;
+  QCheckBox* horizontal_ = nullptr;
+  QLineEdit* design_text_ = nullptr;
+  QDoubleSpinBox* settle_ = nullptr;
+  QDoubleSpinBox* min_mod_ = nullptr;
+  QDoubleSpinBox* min_gamma_ = nullptr;
+  QComboBox* method_ = nullptr;
+  bool folder_ = false;
+};
+
+}  // namespace fringe::ui

@@ -1,0 +1,119 @@
+#include "ui/view3d_panel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFontMetrics>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+#include "ui/viz/scene_view.h"
+#include "ui/vtk_view.h"
+
+namespace fringe::ui {
+
+View3dPanel::View3dPanel(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(2, 2, 2, 2);
+  // A tool bar, not a row of widgets: what does not fit goes behind its extension button, so the
+  // tab never asks the window to be wider than a laptop screen.
+  auto* row = new QToolBar;
+  row->setObjectName("view3dTools");
+  color_ = new QComboBox;
+  color_->setObjectName("colorBy");
+  for (auto m : {viz::ColorMode::kTexture, viz::ColorMode::kDepth, viz::ColorMode::kQuality,
+                 viz::ColorMode::kNormal, viz::ColorMode::kSolid})
+    color_->addItem(viz::ColorModeName(m), static_cast<int>(m));
+  color_->setToolTip("Colour the scans by texture, depth (Z), decoding quality, normal direction or their list colour");
+  row->addWidget(new QLabel("Colour by"));
+  row->addWidget(color_);
+  auto* show_as = new QComboBox;
+  show_as->setObjectName("representation");
+  show_as->addItems({"Surface", "Points", "Wireframe"});
+  show_as->setToolTip("Draw meshes as triangles, as their vertices (a point cloud) or as edges");
+  row->addWidget(show_as);
+  auto* point_size = new QDoubleSpinBox;
+  point_size->setObjectName("pointSize");
+  point_size->setRange(1, 10);
+  point_size->setValue(2);
+  row->addWidget(new QLabel("Point size"));
+  row->addWidget(point_size);
+  auto* lighting = new QCheckBox("Lighting");
+  lighting->setObjectName("lighting");
+  lighting->setChecked(true);
+  auto* axes = new QCheckBox("Axes");
+  axes->setObjectName("axes");
+  axes->setChecked(true);
+  auto* grid = new QCheckBox("Grid");
+  grid->setObjectName("grid");
+  row->addWidget(lighting);
+  row->addWidget(axes);
+  row->addWidget(grid);
+  auto* pick = new QComboBox;
+  pick->setObjectName("pickMode");
+  pick->addItems({"Navigate", "Pick point", "Measure distance"});
+  row->addWidget(pick);
+  auto* reset = new QPushButton("Fit");
+  row->addWidget(reset);
+  readout_ = new QLabel;
+  readout_->setObjectName("readout");
+  // Ignored: the label takes the room left and elides; it never asks the window to grow.
+  readout_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+  readout_->setMinimumWidth(40);
+  layout->addWidget(row);
+  layout->addWidget(readout_);
+  view_ = new VtkView;
+  layout->addWidget(view_, 1);
+  connect(color_, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
+          [this] { emit colorModeChanged(colorMode()); });
+  connect(show_as, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int i) {
+    view_->scene().SetRepresentation(static_cast<viz::Representation>(i));
+    view_->update();
+  });
+  connect(point_size, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double v) {
+    view_->scene().SetPointSize(v);
+    view_->update();
+  });
+  connect(lighting, &QCheckBox::toggled, this, [this](bool on) { view_->scene().SetLighting(on); view_->update(); });
+  connect(axes, &QCheckBox::toggled, this, [this](bool on) { view_->scene().SetShowAxes(on); view_->update(); });
+  connect(grid, &QCheckBox::toggled, this, [this](bool on) { view_->scene().SetShowGrid(on); view_->update(); });
+  connect(pick, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int i) {
+    view_->setPickMode(static_cast<VtkView::PickMode>(i));
+    if (i != 2) view_->scene().ClearMeasurement();
+    view_->update();
+  });
+  connect(reset, &QPushButton::clicked, this, [this] { view_->scene().ResetCamera(); view_->update(); });
+  connect(view_, &VtkView::pointPicked, this, [this](double x, double y, double z, int) {
+    SetReadout(QString("point (%1, %2, %3) mm   %4")
+                   .arg(x, 0, 'f', 2).arg(y, 0, 'f', 2).arg(z, 0, 'f', 2)
+                   .arg(QString::fromStdString(view_->scene().BoundsReadout())));
+  });
+  connect(view_, &VtkView::distanceMeasured, this, [this](double d) {
+    SetReadout(QString("distance %1 mm").arg(d, 0, 'f', 3));
+  });
+}
+
+int View3dPanel::colorMode() const { return color_->currentData().toInt(); }
+
+void View3dPanel::refreshReadout() {
+  // What was picked or measured may belong to a scan that is gone or hidden now.
+  view_->scene().ClearMeasurement();
+  SetReadout(QString::fromStdString(view_->scene().BoundsReadout()));
+  view_->update();
+}
+
+void View3dPanel::SetReadout(const QString& text) {
+  readout_text_ = text;
+  readout_->setToolTip(text);
+  readout_->setText(readout_->fontMetrics().elidedText(text, Qt::ElideRight, std::max(40, readout_->width())));
+}
+
+void View3dPanel::resizeEvent(QResizeEvent* e) {
+  QWidget::resizeEvent(e);
+  SetReadout(readout_text_);
+}
+
+}  // namespace fringe::ui
