@@ -1,10 +1,24 @@
 #include "ui/job_runner.h"
 
 #include <QMetaObject>
-#include <QPointer>
 #include <chrono>
 
 namespace fringe::ui {
+
+std::shared_ptr<base::JobContext> MakeThrottledJob(QObject* receiver,
+                                                   std::function<void(double, const QString&)> report) {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return std::make_shared<base::JobContext>([receiver, last, report](const base::Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last > std::chrono::milliseconds(100) || p.fraction >= 1.0) {
+      *last = now;
+      const double f = p.fraction;
+      const QString stage = QString::fromStdString(p.stage);
+      QMetaObject::invokeMethod(receiver, [report, f, stage] { report(f, stage); }, Qt::QueuedConnection);
+    }
+    return true;
+  });
+}
 
 JobRunner::JobRunner(QObject* parent) : QObject(parent) {
   show_timer_.setSingleShot(true);
@@ -30,18 +44,7 @@ void JobRunner::cancel() {
 bool JobRunner::start(Work work, Done done) {
   if (busy_.exchange(true)) return false;
   join();
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-  QPointer<JobRunner> self(this);
-  job_ = std::make_shared<base::JobContext>([this, last](const base::Progress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - *last > std::chrono::milliseconds(100) || p.fraction >= 1.0) {
-      *last = now;
-      const double f = p.fraction;
-      const QString stage = QString::fromStdString(p.stage);
-      QMetaObject::invokeMethod(this, [this, f, stage] { emit progress(f, stage); }, Qt::QueuedConnection);
-    }
-    return true;
-  });
+  job_ = MakeThrottledJob(this, [this](double f, const QString& stage) { emit progress(f, stage); });
   show_timer_.start();
   auto job = job_;
   worker_ = std::thread([this, job, work = std::move(work), done = std::move(done)]() mutable {

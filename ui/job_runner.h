@@ -21,6 +21,11 @@
 
 namespace fringe::ui {
 
+/// A JobContext whose progress reports reach `receiver`'s thread queued, throttled to ~10 Hz (the
+/// final report, fraction 1, always gets through). Shared by JobRunner and ScanController.
+std::shared_ptr<base::JobContext> MakeThrottledJob(QObject* receiver,
+                                                   std::function<void(double fraction, const QString& stage)> report);
+
 class JobRunner : public QObject {
   Q_OBJECT
  public:

@@ -1,26 +1,20 @@
 #include "ui/main_window.h"
 
 #include <QAction>
-#include <QApplication>
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDockWidget>
-#include <QElapsedTimer>
-#include <QEventLoop>
 #include <QFileDialog>
 #include <QLabel>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
-#include <QScreen>
-#include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTimer>
 #include <QToolBar>
 
 #include "core/base/logging.h"
-#include "core/mesh/organized_mesh.h"
 #include "ui/job_runner.h"
 #include "ui/map_view.h"
 #include "ui/projector_window.h"
@@ -266,7 +260,7 @@ void MainWindow::BuildDocks() {
   connect(scan_list_, &ScanList::removed, this, [this](int id) {
     view3d()->scene().RemoveScan(id);
     view3d_panel_->refreshReadout();
-    if (!closing_) MarkUnsaved(true);
+    MarkUnsaved(true);
   });
   connect(scan_list_, &QListWidget::currentRowChanged, this, &MainWindow::ShowScanMaps);
 

@@ -142,9 +142,10 @@ bool MainWindow::exportScan(int row, const QString& path, bool binary, bool colo
   o.binary = binary;
   o.colors = colors;
   o.normals = normals;
-  const bool has_mesh = !r.mesh.faces.empty();
-  const base::Status s = cloud || !has_mesh ? mesh::WritePointCloud(path.toStdString(), has_mesh && r.cloud.size() == 0 ? r.mesh.vertices : r.cloud, o)
-                                            : mesh::WriteMesh(path.toStdString(), r.mesh, o);
+  // A scan read back from a project has its mesh only: then its vertices are the cloud.
+  const geometry::PointCloud& points = r.cloud.size() > 0 ? r.cloud : r.mesh.vertices;
+  const base::Status s = cloud || r.mesh.faces.empty() ? mesh::WritePointCloud(path.toStdString(), points, o)
+                                                       : mesh::WriteMesh(path.toStdString(), r.mesh, o);
   if (!s.ok()) {
     ShowError("Export failed", QString::fromStdString(s.ToString()));
     return false;
@@ -257,9 +258,7 @@ bool MainWindow::openProject(const QString& dir) {
     return false;
   }
   // The session becomes the project: its scans, its device.
-  closing_ = true;  // removing the old scans is not an unsaved change
-  scan_list_->clearEntries();
-  closing_ = false;
+  scan_list_->clearEntries();  // (MarkUnsaved(false) below: the session is the saved project)
   const auto& project = loaded->project;
   for (size_t i = 0; i < project.scans.size(); ++i) {
     ScanEntry e;

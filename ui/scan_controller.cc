@@ -6,6 +6,7 @@
 #include <vtkPolyData.h>
 
 #include "core/mesh/organized_mesh.h"
+#include "ui/job_runner.h"
 #include "ui/viz/scene_view.h"
 
 namespace fringe::ui {
@@ -92,17 +93,7 @@ void ScanController::cancel() {
 bool ScanController::start(ScanRequest request) {
   if (busy_.exchange(true)) return false;
   join();
-  auto last_report = std::make_shared<std::chrono::steady_clock::time_point>();
-  job_ = std::make_shared<base::JobContext>([this, last_report](const base::Progress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - *last_report > std::chrono::milliseconds(100) || p.fraction >= 1.0) {
-      *last_report = now;
-      const double f = p.fraction;
-      const QString stage = QString::fromStdString(p.stage);
-      QMetaObject::invokeMethod(this, [this, f, stage] { emit progress(f, stage); }, Qt::QueuedConnection);
-    }
-    return true;
-  });
+  job_ = MakeThrottledJob(this, [this](double f, const QString& stage) { emit progress(f, stage); });
   job_->SetPlan({{"capture", 6}, {"decode", 1}, {"triangulate", 1}, {"filter", 1}, {"mesh", 1}});
   auto job = job_;
   worker_ = std::thread([this, job, request = std::move(request)]() mutable {

@@ -106,10 +106,7 @@ patterns::PatternDesign ScanPanel::design() const {
   d.periods = periods_->value();
   d.vertical = vertical_->isChecked();
   d.horizontal = horizontal_->isChecked();
-  reconstruct::Method m;
-  if (reconstruct::ParseMethod(methodName().toStdString(), &m) && reconstruct::MethodInfoFor(m).needs_both_directions)
-    d.horizontal = true;  // as PrepareScan does: the method reads absolute u and v
-  return d;
+  return pipeline::DesignForMethod(d, scanOptions().triangulation.method);
 }
 
 void ScanPanel::setDesign(const patterns::PatternDesign& d) {

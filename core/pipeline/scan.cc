@@ -1,7 +1,5 @@
 #include "core/pipeline/scan.h"
 
-#include "core/patterns/design.h"
-
 #include <chrono>
 #include <cstdio>
 
@@ -171,6 +169,11 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   return Status::Ok();
 }
 
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method) {
+  if (reconstruct::MethodInfoFor(method).needs_both_directions) design.horizontal = true;
+  return design;
+}
+
 base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   std::string why;
   if (!plan.options.Check(&why)) return Status::InvalidArgument("scan options: " + why);
@@ -182,7 +185,6 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   s.device = plan.device.backend;
   s.source = plan.device.source;
   s.options = plan.options;
-  const bool both = reconstruct::MethodInfoFor(plan.options.triangulation.method).needs_both_directions;
   if (opened->native_sequence) {
     if (!plan.pattern.empty())
       return Status::InvalidArgument("pattern: the " + plan.device.backend + " device replays its own recorded sequence (" +
@@ -191,9 +193,9 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   } else if (!plan.pattern.empty()) {
     auto design = patterns::PatternDesign::Parse(plan.pattern);
     if (!design.ok()) return design.status();
-    if (both) design->horizontal = true;  // the method reads absolute u and v
-    s.sequence = design->MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
-    s.pattern = design->ToString();
+    const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method);
+    s.sequence = d.MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
+    s.pattern = d.ToString();
   } else {
     s.sequence = opened->scenario->sequence;
   }
@@ -211,7 +213,7 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
     s.calibration = opened->rig_source;
   } else {
     return Status::BadInput(plan.device.source + ": no calibration: the folder has no calibration.yaml; choose a rig "
-                            "calibration (fringe scan --calib FILE, or Calibration > Load in the studio)");
+                            "calibration (fringe scan --calib FILE, or Calibrate > Load calibration… in the studio)");
   }
   const auto info = p.devices.camera->Info();
   if (info.width && (info.width != s.rig.camera.width || info.height != s.rig.camera.height))

@@ -16,6 +16,7 @@
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
 #include "core/devices/factory.h"
+#include "core/patterns/design.h"
 #include "core/mesh/filters.h"
 #include "core/mesh/organized_mesh.h"
 #include "core/reconstruct/triangulator.h"
@@ -104,6 +105,10 @@ struct PreparedScan {
   devices::DeviceSet devices;
   ScanSetup setup;  ///< sequence, rig, options and where each came from
 };
+
+/// The design a scan with `method` projects: both fringe directions when the method reads
+/// absolute u and v (eight-image), the design as given otherwise. The studio's panel shows it.
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method);
 
 /// Opens the devices and resolves sequence and calibration. Fails (kBadInput/kInvalidArgument)
 /// naming the field: unknown device or preset, a bad design, a design for a folder, no
