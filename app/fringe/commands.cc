@@ -241,28 +241,7 @@ std::function<int()> SetupMesh(CLI::App* app) {
         if (!c.ok()) return Fail(rig.status());
         cam = *c;
       }
-      // Organize: each point goes to the pixel it projects to (the nearer one wins).
-      geometry::PointCloud grid;
-      grid.width = cam.width;
-      grid.height = cam.height;
-      const size_t n = static_cast<size_t>(cam.width) * cam.height;
-      grid.points.assign(n, Eigen::Vector3f::Constant(NAN));
-      const auto& v = m.vertices;
-      if (!v.colors.empty()) grid.colors.assign(n, {0, 0, 0});
-      if (!v.quality.empty()) grid.quality.assign(n, 0.f);
-      if (!v.normals.empty()) grid.normals.assign(n, Eigen::Vector3f::Zero());
-      for (size_t i = 0; i < v.points.size(); ++i) {
-        Eigen::Vector2d px;
-        if (!cam.Project(v.points[i].cast<double>(), &px)) continue;
-        const long x = std::lround(px.x()), y = std::lround(px.y());
-        if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) continue;
-        const size_t k = static_cast<size_t>(y) * cam.width + x;
-        if (geometry::PointCloud::IsValid(grid.points[k]) && grid.points[k].z() <= v.points[i].z()) continue;
-        grid.points[k] = v.points[i];
-        if (!v.colors.empty()) grid.colors[k] = v.colors[i];
-        if (!v.quality.empty()) grid.quality[k] = v.quality[i];
-        if (!v.normals.empty()) grid.normals[k] = v.normals[i];
-      }
+      geometry::PointCloud grid = mesh::OrganizeOnCamera(m.vertices, cam);
       if (a->filter) {
         Status s = mesh::RemoveStatisticalOutliers({}, &grid, &removed);
         if (!s.ok()) return Fail(s);

@@ -91,19 +91,7 @@ json PoseJson(const geometry::Rigid3& p) {
 }
 
 void PrintDevice(const char* who, const calib::CameraCalibration& c) {
-  const auto& k = c.camera;
-  std::printf("%s (%dx%d, %s): RMS %.4f px over %d points in %zu views\n", who, k.width, k.height,
-              calib::DistortionModelName(c.model), c.rms_px, c.observations, c.view_rms_px.size());
-  std::printf("  fx %.3f ± %.3f  fy %.3f ± %.3f  cx %.3f ± %.3f  cy %.3f ± %.3f\n", k.fx, c.std.fx, k.fy, c.std.fy,
-              k.cx, c.std.cx, k.cy, c.std.cy);
-  const char* names[] = {"k1", "k2", "p1", "p2", "k3"};
-  const auto free = calib::FreeDistortion(c.model);
-  std::printf(" ");
-  for (int i = 0; i < 5; ++i)
-    if (free[i]) std::printf(" %s %.5f ± %.5f", names[i], k.distortion[i], c.std.distortion[i]);
-  std::printf("\n  per view RMS:");
-  for (double v : c.view_rms_px) std::printf(" %.3f", v);
-  std::printf("\n");
+  std::fputs(pipeline::FullReport(c, who).c_str(), stdout);
 }
 
 void PrintSkipped(const std::vector<pipeline::ViewReport>& views) {
@@ -120,20 +108,233 @@ base::ProgressCallback Progress(bool on) {
   };
 }
 
+struct CalibrateArgs {
+  std::string board, out;
+  std::vector<std::string> images, captures, left, right;
+  ModelArgs camera, projector;
+  bool projector_set = false;
+  bool json = false, progress = false, compare = false;
+  int window = 10;
+  std::string estimator = "lmeds", board_image = "texture";
+  double min_modulation = -1, max_unwrap_residual = -1;
+};
+struct GammaArgs {
+  std::string device = "virtual", preset = "plane500", captures, out;
+  double gamma = 2.2;
+  int levels = 17;
+  bool json = false;
+};
+
+/// What every board subcommand needs: the camera model options, the board, a job with progress.
+struct Session {
+  calib::CameraCalibrationOptions camera_options;
+  calib::BoardSpec board;
+};
+
+Status Prepare(const CalibrateArgs& a, Session* out) {
+  FRINGE_RETURN_IF_ERROR(ToOptions(a.camera, "--dist", &out->camera_options));
+  auto board = calib::BoardSpec::Parse(a.board);
+  if (!board.ok()) return board.status();
+  out->board = *board;
+  return Status::Ok();
+}
+
+// --- calibrate gamma ---------------------------------------------------------------------------
+int RunGamma(const GammaArgs* g) {
+  pipeline::GammaSessionOptions o;
+  o.levels = g->levels;
+  base::StatusOr<pipeline::GammaSessionResult> r = Status::InvalidArgument("");
+  if (g->device == "virtual") {
+    auto sc = sim::MakePreset(g->preset);
+    if (!sc.ok()) return Fail(sc.status());
+    sc->render.gamma = g->gamma;
+    std::string why;
+    if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("--gamma: " + why));
+    r = pipeline::CalibrateGamma(devices::MakeVirtualDevices(*sc), sc->sequence, o);
+  } else if (g->device == "folder") {
+    if (g->captures.empty()) return Fail(Status::InvalidArgument("calibrate gamma --device folder needs --captures DIR"));
+    r = pipeline::CalibrateGammaFromFolder(g->captures, o);
+  } else {
+    return Fail(Status::InvalidArgument("--device: unknown '" + g->device + "' (virtual, folder)"));
+  }
+  if (!r.ok()) return Fail(r.status());
+  if (!g->out.empty()) {
+    Status s = pipeline::WriteGammaCalibration(g->out, *r);
+    if (!s.ok()) return Fail(s);
+  }
+  json j = {{"gamma", r->gamma.gamma}, {"fit_rms", r->gamma.fit_rms}, {"levels", r->curve.levels},
+            {"response", r->curve.response}, {"pixels", r->curve.pixels}};
+  if (r->checked) {
+    j["phase_error_before_rad"] = r->before.rms_rad;
+    j["phase_error_after_rad"] = r->after.rms_rad;
+    j["wrong_orders_before"] = r->before.unwrap_error_fraction;
+    j["wrong_orders_after"] = r->after.unwrap_error_fraction;
+  }
+  if (g->json) {
+    PrintJson(j);
+  } else {
+    std::printf("projector gamma %.3f (power-law fit RMS %.4f over %d pixels, %zu levels)\n", r->gamma.gamma,
+                r->gamma.fit_rms, r->curve.pixels, r->curve.levels.size());
+    if (r->checked)
+      std::printf("residual phase error %.4f rad -> %.4f rad with the LUT (%.1fx); wrong fringe orders %.2f%% -> %.2f%%\n",
+                  r->before.rms_rad, r->after.rms_rad, r->before.rms_rad / std::max(1e-12, r->after.rms_rad),
+                  100 * r->before.unwrap_error_fraction, 100 * r->after.unwrap_error_fraction);
+  }
+  return 0;
+}
+
+// --- calibrate camera --------------------------------------------------------------------------
+int RunCamera(const CalibrateArgs* a) {
+  Session c;
+  Status s = Prepare(*a, &c);
+  if (!s.ok()) return Fail(s);
+  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
+  const calib::BoardSpec* board = &c.board;
+  base::JobContext job(Progress(a->progress));
+  auto end_progress = [&] {
+    if (a->progress) std::fprintf(stderr, "\n");
+  };
+  std::vector<std::string> images;
+  s = ExpandImages(a->images, &images);
+  if (!s.ok()) return Fail(s);
+  auto r = pipeline::CalibrateCameraFromImages(images, *board, camera_options, {}, &job);
+  end_progress();
+  if (!r.ok()) return Fail(r.status());
+  PrintSkipped(r->views);
+  if (!a->out.empty()) {
+    s = pipeline::WriteCameraCalibrationReport(a->out, r->calibration, *board);
+    if (!s.ok()) return Fail(s);
+  }
+  json j = {{"rms_px", r->calibration.rms_px}, {"camera", DeviceJson(r->calibration)}, {"views", ViewsJson(r->views)}};
+  if (a->compare) {
+    calib::DistortionModel rec;
+    auto cmp = calib::CompareDistortionModels(r->observations, r->calibration.camera.width,
+                                              r->calibration.camera.height, camera_options, &rec);
+    if (!cmp.ok()) return Fail(cmp.status());
+    json models = json::array();
+    if (!a->json) std::printf("model      RMS px   worst std/|coef|\n");
+    for (const auto& m : *cmp) {
+      models.push_back({{"model", calib::DistortionModelName(m.model)}, {"rms_px", m.rms_px},
+                        {"worst_relative_std", m.worst_relative_std}});
+      if (!a->json) std::printf("%-9s %8.4f   %8.3f\n", calib::DistortionModelName(m.model), m.rms_px, m.worst_relative_std);
+    }
+    j["models"] = models;
+    j["recommended_model"] = calib::DistortionModelName(rec);
+    if (!a->json) std::printf("recommended: %s (simplest model within 5%% of the best RMS with every term determined)\n",
+                              calib::DistortionModelName(rec));
+  }
+  if (a->json) PrintJson(j);
+  else PrintDevice("camera", r->calibration);
+  return 0;
+}
+
+// --- calibrate stereo --left/--right -----------------------------------------------------------
+int RunStereoImages(const CalibrateArgs* a) {
+  Session c;
+  Status s = Prepare(*a, &c);
+  if (!s.ok()) return Fail(s);
+  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
+  const calib::BoardSpec* board = &c.board;
+  base::JobContext job(Progress(a->progress));
+  auto end_progress = [&] {
+    if (a->progress) std::fprintf(stderr, "\n");
+  };
+  if (a->left.empty() || a->right.empty())
+    return Fail(Status::InvalidArgument("calibrate stereo: give --left and --right images, or --captures folders"));
+  std::vector<std::string> left, right;
+  s = ExpandImages(a->left, &left);
+  if (s.ok()) s = ExpandImages(a->right, &right);
+  if (!s.ok()) return Fail(s);
+  auto r = pipeline::CalibrateStereoFromImages(left, right, *board, camera_options, {}, &job);
+  end_progress();
+  if (!r.ok()) return Fail(r.status());
+  PrintSkipped(r->a.views);
+  if (!a->out.empty()) {
+    geometry::RigCalibration rig;
+    rig.camera = r->stereo.a;
+    rig.projector = r->stereo.b;
+    rig.projector_from_camera = r->stereo.b_from_a;
+    // Two cameras: the second one takes the projector's place (camera2 = "projector").
+    s = geometry::WriteRigCalibration(a->out, rig, [&](cv::FileStorage& fs) {
+      fs << "board" << board->ToString() << "second_device" << "camera";
+      fs << "stereo_rms_px" << r->stereo.rms_px;
+    });
+    if (!s.ok()) return Fail(s);
+  }
+  json j = {{"left_rms_px", r->a.calibration.rms_px}, {"right_rms_px", r->b.calibration.rms_px},
+            {"stereo_rms_px", r->stereo.rms_px}, {"right_from_left", PoseJson(r->stereo.b_from_a)},
+            {"left", DeviceJson(r->a.calibration)}, {"right", DeviceJson(r->b.calibration)}};
+  if (a->json) PrintJson(j);
+  else {
+    PrintDevice("left", r->a.calibration);
+    PrintDevice("right", r->b.calibration);
+    const auto& t = r->stereo.b_from_a.translation;
+    std::printf("stereo: RMS %.4f px, right_from_left translation (%.3f, %.3f, %.3f) mm\n", r->stereo.rms_px, t(0),
+                t(1), t(2));
+  }
+  return 0;
+}
+
+// --- calibrate projector / stereo --captures: camera + projector from capture folders ----------
+int RunRig(const CalibrateArgs* a, CLI::App* sub) {
+  Session c;
+  Status s = Prepare(*a, &c);
+  if (!s.ok()) return Fail(s);
+  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
+  const calib::BoardSpec* board = &c.board;
+  base::JobContext job(Progress(a->progress));
+  auto end_progress = [&] {
+    if (a->progress) std::fprintf(stderr, "\n");
+  };
+  pipeline::RigSessionOptions o;
+  o.camera = camera_options;
+  const bool own_projector_model = sub->count("--projector-dist") > 0 ||
+                                   sub->count("--projector-fix-aspect") > 0 ||
+                                   sub->count("--projector-fix-pp") > 0;
+  if (own_projector_model) {
+    s = ToOptions(a->projector, "--projector-dist", &o.projector);
+    if (!s.ok()) return Fail(s);
+  } else {
+    o.projector = camera_options;
+  }
+  o.mapping.window_px = a->window;
+  if (!calib::ParseHomographyEstimator(a->estimator, &o.mapping.estimator))
+    return Fail(Status::InvalidArgument("--estimator: unknown '" + a->estimator + "' (lmeds, ransac, lsq)"));
+  o.board_image = a->board_image;
+  if (a->min_modulation >= 0) o.decode.min_modulation = a->min_modulation;
+  if (a->max_unwrap_residual >= 0) o.decode.max_unwrap_residual = a->max_unwrap_residual;
+  std::string why;
+  if (!o.Check(&why)) return Fail(Status::InvalidArgument(why));
+  auto r = pipeline::CalibrateRigFromFolders(a->captures, *board, o, &job);
+  end_progress();
+  if (!r.ok()) return Fail(r.status());
+  PrintSkipped(r->views);
+  if (!a->out.empty()) {
+    s = pipeline::WriteRigCalibrationReport(a->out, *r, *board);
+    if (!s.ok()) return Fail(s);
+  }
+  if (a->json) {
+    PrintJson({{"camera_rms_px", r->camera.rms_px},
+               {"projector_rms_px", r->projector.rms_px},
+               {"stereo_rms_px", r->stereo.rms_px},
+               {"projector_from_camera", PoseJson(r->rig.projector_from_camera)},
+               {"projector_from_camera_std",
+                {{"translation_mm", {r->stereo.translation_std(0), r->stereo.translation_std(1), r->stereo.translation_std(2)}},
+                 {"rotation_deg",
+                  {r->stereo.rotation_std_deg(0), r->stereo.rotation_std_deg(1), r->stereo.rotation_std_deg(2)}}}},
+               {"camera", DeviceJson(r->camera)},
+               {"projector", DeviceJson(r->projector)},
+               {"views", ViewsJson(r->views)}});
+  } else {
+    std::fputs(pipeline::FullReport(*r).c_str(), stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 std::function<int()> SetupCalibrate(CLI::App* app) {
-  struct Args {
-    std::string board, out;
-    std::vector<std::string> images, captures, left, right;
-    ModelArgs camera, projector;
-    bool projector_set = false;
-    bool json = false, progress = false, compare = false;
-    int window = 10;
-    std::string estimator = "lmeds", board_image = "texture";
-    double min_modulation = -1, max_unwrap_residual = -1;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<CalibrateArgs>();
   app->require_subcommand(1);
   CLI::App* cam = app->add_subcommand("camera", "a camera from board images");
   CLI::App* proj = app->add_subcommand("projector",
@@ -145,12 +346,6 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
   CLI::App* gamma = app->add_subcommand(
       "gamma", "projector transfer curve from a grey ramp, the pre-compensation LUT, and the phase error "
                "it removes (virtual device or a recorded ramp folder)");
-  struct GammaArgs {
-    std::string device = "virtual", preset = "plane500", captures, out;
-    double gamma = 2.2;
-    int levels = 17;
-    bool json = false;
-  };
   auto g = std::make_shared<GammaArgs>();
   gamma->add_option("--device", g->device, "virtual (projects the ramp) | folder (recorded: --captures)");
   gamma->add_option("--preset", g->preset, "virtual: the scene (a flat one for the phase check)");
@@ -182,179 +377,10 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
                   "decode: largest accepted coarse-to-fine disagreement (rad, < pi)");
   }
   return [a, g, cam, proj, stereo, gamma]() {
-    if (gamma->parsed()) {
-      pipeline::GammaSessionOptions o;
-      o.levels = g->levels;
-      base::StatusOr<pipeline::GammaSessionResult> r = Status::InvalidArgument("");
-      if (g->device == "virtual") {
-        auto sc = sim::MakePreset(g->preset);
-        if (!sc.ok()) return Fail(sc.status());
-        sc->render.gamma = g->gamma;
-        std::string why;
-        if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("--gamma: " + why));
-        r = pipeline::CalibrateGamma(devices::MakeVirtualDevices(*sc), sc->sequence, o);
-      } else if (g->device == "folder") {
-        if (g->captures.empty()) return Fail(Status::InvalidArgument("calibrate gamma --device folder needs --captures DIR"));
-        r = pipeline::CalibrateGammaFromFolder(g->captures, o);
-      } else {
-        return Fail(Status::InvalidArgument("--device: unknown '" + g->device + "' (virtual, folder)"));
-      }
-      if (!r.ok()) return Fail(r.status());
-      if (!g->out.empty()) {
-        Status s = pipeline::WriteGammaCalibration(g->out, *r);
-        if (!s.ok()) return Fail(s);
-      }
-      json j = {{"gamma", r->gamma.gamma}, {"fit_rms", r->gamma.fit_rms}, {"levels", r->curve.levels},
-                {"response", r->curve.response}, {"pixels", r->curve.pixels}};
-      if (r->checked) {
-        j["phase_error_before_rad"] = r->before.rms_rad;
-        j["phase_error_after_rad"] = r->after.rms_rad;
-        j["wrong_orders_before"] = r->before.unwrap_error_fraction;
-        j["wrong_orders_after"] = r->after.unwrap_error_fraction;
-      }
-      if (g->json) {
-        PrintJson(j);
-      } else {
-        std::printf("projector gamma %.3f (power-law fit RMS %.4f over %d pixels, %zu levels)\n", r->gamma.gamma,
-                    r->gamma.fit_rms, r->curve.pixels, r->curve.levels.size());
-        if (r->checked)
-          std::printf("residual phase error %.4f rad -> %.4f rad with the LUT (%.1fx); wrong fringe orders %.2f%% -> %.2f%%\n",
-                      r->before.rms_rad, r->after.rms_rad, r->before.rms_rad / std::max(1e-12, r->after.rms_rad),
-                      100 * r->before.unwrap_error_fraction, 100 * r->after.unwrap_error_fraction);
-      }
-      return 0;
-    }
-    calib::CameraCalibrationOptions camera_options;
-    Status s = ToOptions(a->camera, "--dist", &camera_options);
-    if (!s.ok()) return Fail(s);
-    auto board = calib::BoardSpec::Parse(a->board);
-    if (!board.ok()) return Fail(board.status());
-    base::JobContext job(Progress(a->progress));
-    auto end_progress = [&] {
-      if (a->progress) std::fprintf(stderr, "\n");
-    };
-
-    if (cam->parsed()) {
-      std::vector<std::string> images;
-      s = ExpandImages(a->images, &images);
-      if (!s.ok()) return Fail(s);
-      auto r = pipeline::CalibrateCameraFromImages(images, *board, camera_options, {}, &job);
-      end_progress();
-      if (!r.ok()) return Fail(r.status());
-      PrintSkipped(r->views);
-      if (!a->out.empty()) {
-        s = pipeline::WriteCameraCalibrationReport(a->out, r->calibration, *board);
-        if (!s.ok()) return Fail(s);
-      }
-      json j = {{"rms_px", r->calibration.rms_px}, {"camera", DeviceJson(r->calibration)}, {"views", ViewsJson(r->views)}};
-      if (a->compare) {
-        calib::DistortionModel rec;
-        auto cmp = calib::CompareDistortionModels(r->observations, r->calibration.camera.width,
-                                                  r->calibration.camera.height, camera_options, &rec);
-        if (!cmp.ok()) return Fail(cmp.status());
-        json models = json::array();
-        if (!a->json) std::printf("model      RMS px   worst std/|coef|\n");
-        for (const auto& m : *cmp) {
-          models.push_back({{"model", calib::DistortionModelName(m.model)}, {"rms_px", m.rms_px},
-                            {"worst_relative_std", m.worst_relative_std}});
-          if (!a->json) std::printf("%-9s %8.4f   %8.3f\n", calib::DistortionModelName(m.model), m.rms_px, m.worst_relative_std);
-        }
-        j["models"] = models;
-        j["recommended_model"] = calib::DistortionModelName(rec);
-        if (!a->json) std::printf("recommended: %s (simplest model within 5%% of the best RMS with every term determined)\n",
-                                  calib::DistortionModelName(rec));
-      }
-      if (a->json) PrintJson(j);
-      else PrintDevice("camera", r->calibration);
-      return 0;
-    }
-
-    if (stereo->parsed() && a->captures.empty()) {
-      if (a->left.empty() || a->right.empty())
-        return Fail(Status::InvalidArgument("calibrate stereo: give --left and --right images, or --captures folders"));
-      std::vector<std::string> left, right;
-      s = ExpandImages(a->left, &left);
-      if (s.ok()) s = ExpandImages(a->right, &right);
-      if (!s.ok()) return Fail(s);
-      auto r = pipeline::CalibrateStereoFromImages(left, right, *board, camera_options, {}, &job);
-      end_progress();
-      if (!r.ok()) return Fail(r.status());
-      PrintSkipped(r->a.views);
-      if (!a->out.empty()) {
-        geometry::RigCalibration rig;
-        rig.camera = r->stereo.a;
-        rig.projector = r->stereo.b;
-        rig.projector_from_camera = r->stereo.b_from_a;
-        // Two cameras: the second one takes the projector's place (camera2 = "projector").
-        s = geometry::WriteRigCalibration(a->out, rig, [&](cv::FileStorage& fs) {
-          fs << "board" << board->ToString() << "second_device" << "camera";
-          fs << "stereo_rms_px" << r->stereo.rms_px;
-        });
-        if (!s.ok()) return Fail(s);
-      }
-      json j = {{"left_rms_px", r->a.calibration.rms_px}, {"right_rms_px", r->b.calibration.rms_px},
-                {"stereo_rms_px", r->stereo.rms_px}, {"right_from_left", PoseJson(r->stereo.b_from_a)},
-                {"left", DeviceJson(r->a.calibration)}, {"right", DeviceJson(r->b.calibration)}};
-      if (a->json) PrintJson(j);
-      else {
-        PrintDevice("left", r->a.calibration);
-        PrintDevice("right", r->b.calibration);
-        const auto& t = r->stereo.b_from_a.translation;
-        std::printf("stereo: RMS %.4f px, right_from_left translation (%.3f, %.3f, %.3f) mm\n", r->stereo.rms_px, t(0),
-                    t(1), t(2));
-      }
-      return 0;
-    }
-
-    // Camera + projector from capture folders (`projector`, or `stereo --captures`).
-    pipeline::RigSessionOptions o;
-    o.camera = camera_options;
-    const bool own_projector_model = (proj->parsed() ? proj : stereo)->count("--projector-dist") > 0 ||
-                                     (proj->parsed() ? proj : stereo)->count("--projector-fix-aspect") > 0 ||
-                                     (proj->parsed() ? proj : stereo)->count("--projector-fix-pp") > 0;
-    if (own_projector_model) {
-      s = ToOptions(a->projector, "--projector-dist", &o.projector);
-      if (!s.ok()) return Fail(s);
-    } else {
-      o.projector = camera_options;
-    }
-    o.mapping.window_px = a->window;
-    if (!calib::ParseHomographyEstimator(a->estimator, &o.mapping.estimator))
-      return Fail(Status::InvalidArgument("--estimator: unknown '" + a->estimator + "' (lmeds, ransac, lsq)"));
-    o.board_image = a->board_image;
-    if (a->min_modulation >= 0) o.decode.min_modulation = a->min_modulation;
-    if (a->max_unwrap_residual >= 0) o.decode.max_unwrap_residual = a->max_unwrap_residual;
-    std::string why;
-    if (!o.Check(&why)) return Fail(Status::InvalidArgument(why));
-    auto r = pipeline::CalibrateRigFromFolders(a->captures, *board, o, &job);
-    end_progress();
-    if (!r.ok()) return Fail(r.status());
-    PrintSkipped(r->views);
-    if (!a->out.empty()) {
-      s = pipeline::WriteRigCalibrationReport(a->out, *r, *board);
-      if (!s.ok()) return Fail(s);
-    }
-    if (a->json) {
-      PrintJson({{"camera_rms_px", r->camera.rms_px},
-                 {"projector_rms_px", r->projector.rms_px},
-                 {"stereo_rms_px", r->stereo.rms_px},
-                 {"projector_from_camera", PoseJson(r->rig.projector_from_camera)},
-                 {"projector_from_camera_std",
-                  {{"translation_mm", {r->stereo.translation_std(0), r->stereo.translation_std(1), r->stereo.translation_std(2)}},
-                   {"rotation_deg",
-                    {r->stereo.rotation_std_deg(0), r->stereo.rotation_std_deg(1), r->stereo.rotation_std_deg(2)}}}},
-                 {"camera", DeviceJson(r->camera)},
-                 {"projector", DeviceJson(r->projector)},
-                 {"views", ViewsJson(r->views)}});
-    } else {
-      PrintDevice("camera", r->camera);
-      PrintDevice("projector", r->projector);
-      const auto& t = r->rig.projector_from_camera.translation;
-      std::printf("stereo: RMS %.4f px, projector_from_camera translation (%.3f, %.3f, %.3f) mm ± (%.3f, %.3f, %.3f)\n",
-                  r->stereo.rms_px, t(0), t(1), t(2), r->stereo.translation_std(0), r->stereo.translation_std(1),
-                  r->stereo.translation_std(2));
-    }
-    return 0;
+    if (gamma->parsed()) return RunGamma(g.get());
+    if (cam->parsed()) return RunCamera(a.get());
+    if (stereo->parsed() && a->captures.empty()) return RunStereoImages(a.get());
+    return RunRig(a.get(), proj->parsed() ? proj : stereo);
   };
 }
 

@@ -132,14 +132,9 @@ bool Covariances(ceres::Problem* problem, const std::vector<const double*>& bloc
 /// h33, (h31, h32) = (r1z, r2z) / tz and sin(tilt)² = r1z² + r2z²; tz ≤ f_max · L_mm / L_px with the
 /// largest plausible focal length f_max = 20 · image size.
 double TiltUpperBoundSin(const ViewObservations& v, int width, int height) {
-  std::vector<cv::Point2f> obj, img;
-  for (size_t i = 0; i < v.object.size(); ++i) {
-    obj.emplace_back(static_cast<float>(v.object[i].x()), static_cast<float>(v.object[i].y()));
-    img.emplace_back(static_cast<float>(v.image[i].x()), static_cast<float>(v.image[i].y()));
-  }
-  const cv::Mat h = cv::findHomography(obj, img, 0);
-  if (h.empty() || std::abs(h.at<double>(2, 2)) < 1e-300) return 1;
-  const double h31 = h.at<double>(2, 0) / h.at<double>(2, 2), h32 = h.at<double>(2, 1) / h.at<double>(2, 2);
+  const auto persp = BoardPerspective(v);
+  if (!persp) return 1;
+  const double h31 = persp->x(), h32 = persp->y();
   double l_mm = 0, l_px = 0;
   for (size_t i = 1; i < v.object.size(); ++i) {
     const double d_mm = (v.object[i] - v.object[0]).norm();
@@ -227,6 +222,18 @@ bool CameraCalibrationOptions::Check(std::string* why) const {
     return false;
   }
   return true;
+}
+
+std::optional<Eigen::Vector2d> BoardPerspective(const ViewObservations& v) {
+  if (v.object.size() < 4 || v.object.size() != v.image.size()) return std::nullopt;
+  std::vector<cv::Point2f> obj, img;
+  for (size_t i = 0; i < v.object.size(); ++i) {
+    obj.emplace_back(static_cast<float>(v.object[i].x()), static_cast<float>(v.object[i].y()));
+    img.emplace_back(static_cast<float>(v.image[i].x()), static_cast<float>(v.image[i].y()));
+  }
+  const cv::Mat h = cv::findHomography(obj, img, 0);
+  if (h.empty() || std::abs(h.at<double>(2, 2)) < 1e-300) return std::nullopt;
+  return Eigen::Vector2d(h.at<double>(2, 0) / h.at<double>(2, 2), h.at<double>(2, 1) / h.at<double>(2, 2));
 }
 
 ViewObservations ObservationsFromDetection(const std::string& name, const BoardSpec& board,

@@ -11,6 +11,7 @@
 // RMS errors follow OpenCV: sqrt(Σ |r_i|² / N) over N points (a point's residual is 2-D).
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ struct ViewObservations {
 /// The detected points of `detection` paired with their board positions.
 ViewObservations ObservationsFromDetection(const std::string& name, const BoardSpec& board,
                                            const BoardDetection& detection);
+
+/// The perspective terms (h31, h32) of the board-to-image homography normalized by h33 (1/mm):
+/// their signs say which board edge is nearer the camera (h31 > 0: the right edge, h32 > 0: the
+/// bottom one). Empty when the view has fewer than 4 points or no homography.
+std::optional<Eigen::Vector2d> BoardPerspective(const ViewObservations& view);
 
 /// Standard deviations of the intrinsics (0 for fixed parameters).
 struct IntrinsicsStd {

@@ -138,4 +138,28 @@ Status MeshOrganized(const PointCloud& cloud, const OrganizedMeshOptions& opt,
   return Status::Ok();
 }
 
+geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& v, const geometry::PinholeCamera& cam) {
+  geometry::PointCloud grid;
+  grid.width = cam.width;
+  grid.height = cam.height;
+  const size_t n = static_cast<size_t>(cam.width) * cam.height;
+  grid.points.assign(n, Eigen::Vector3f::Constant(NAN));
+  if (!v.colors.empty()) grid.colors.assign(n, {0, 0, 0});
+  if (!v.quality.empty()) grid.quality.assign(n, 0.f);
+  if (!v.normals.empty()) grid.normals.assign(n, Eigen::Vector3f::Zero());
+  for (size_t i = 0; i < v.points.size(); ++i) {
+    Eigen::Vector2d px;
+    if (!cam.Project(v.points[i].cast<double>(), &px)) continue;
+    const long x = std::lround(px.x()), y = std::lround(px.y());
+    if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) continue;
+    const size_t k = static_cast<size_t>(y) * cam.width + x;
+    if (geometry::PointCloud::IsValid(grid.points[k]) && grid.points[k].z() <= v.points[i].z()) continue;
+    grid.points[k] = v.points[i];
+    if (!v.colors.empty()) grid.colors[k] = v.colors[i];
+    if (!v.quality.empty()) grid.quality[k] = v.quality[i];
+    if (!v.normals.empty()) grid.normals[k] = v.normals[i];
+  }
+  return grid;
+}
+
 }  // namespace fringe::mesh

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/base/status.h"
+#include "core/geometry/camera.h"
 #include "core/geometry/point_cloud.h"
 
 namespace fringe::mesh {
@@ -25,5 +26,10 @@ struct OrganizedMeshOptions {
 /// choosing the shorter diagonal. Faces are counter-clockwise seen from the camera.
 base::Status MeshOrganized(const geometry::PointCloud& cloud, const OrganizedMeshOptions& options,
                            geometry::TriangleMesh* mesh);
+
+/// Organizes an unorganized cloud on a camera's pixel grid: each point goes to the pixel it projects
+/// to (the nearer point wins), with its colour, quality and normal; pixels without one are NaN.
+/// What `fringe mesh --calib` does before meshing a cloud that lost its grid (e.g. a PLY export).
+geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& points, const geometry::PinholeCamera& camera);
 
 }  // namespace fringe::mesh

@@ -1,5 +1,7 @@
 #include "core/pipeline/calibrate.h"
 
+#include "core/pipeline/calibration_views.h"
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -14,28 +16,6 @@ namespace {
 
 using base::Status;
 
-std::string SizeText(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
-
-/// "a.png: no 9x6 chessboard found; b.png: …" for the skipped inputs.
-std::string Skipped(const std::vector<ViewReport>& views) {
-  std::string s;
-  for (const auto& v : views) {
-    if (v.used) continue;
-    if (!s.empty()) s += "; ";
-    s += v.source + ": " + v.problem;
-  }
-  return s;
-}
-
-Status TooFew(const std::vector<ViewReport>& views, int used, const calib::BoardSpec& board, int min_views) {
-  if (used == 0) {
-    return Status::NoSignal("board " + board.ToString() + " found in none of the " + std::to_string(views.size()) +
-                            " inputs (" + Skipped(views) + ")");
-  }
-  return Status::BadInput("too few views: " + std::to_string(used) + " usable of " + std::to_string(views.size()) +
-                          ", at least " + std::to_string(min_views) + " needed" +
-                          (used < static_cast<int>(views.size()) ? " (skipped: " + Skipped(views) + ")" : ""));
-}
 
 std::string Now() {
   const std::time_t t = std::time(nullptr);
@@ -85,37 +65,21 @@ base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<
     job->SetPlan({{"detect", 3}, {"bundle adjustment", 1}});
     job->BeginStage("detect", static_cast<int>(images.size()), "finding the board");
   }
-  CameraSessionResult out;
-  cv::Size size;
-  std::string first;
+  RigSessionOptions o;
+  o.camera = options;
+  o.detection = detection;
+  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board, o);
   for (const auto& path : images) {
-    ViewReport r;
-    r.source = path;
-    auto img = devices::ReadCapture(path);
-    if (!img.ok()) return img.status();
-    if (size.empty()) {
-      size = img->size();
-      first = path;
-    } else if (img->size() != size) {
-      return Status::BadInput(path + ": image is " + SizeText(img->size()) + " but " + first + " is " +
-                              SizeText(size) + " (all images must come from the same camera mode)");
-    }
-    auto d = calib::DetectBoard(*img, board, detection);
-    if (d.ok()) {
-      r.used = true;
-      r.corners = static_cast<int>(d->ids.size());
-      out.observations.push_back(calib::ObservationsFromDetection(path, board, *d));
-    } else {
-      r.problem = d.status().message();
-    }
-    out.views.push_back(r);
+    auto r = set.AddImageFile(path);
+    if (!r.ok()) return r.status();
     if (job && !job->Step(path)) return Status::Cancelled();
   }
-  const int used = static_cast<int>(out.observations.size());
-  if (used < std::max(1, options.min_views)) return TooFew(out.views, used, board, options.min_views);
-  auto c = calib::CalibrateCamera(out.observations, size.width, size.height, options, job);
+  auto c = set.SolveCamera(job);
   if (!c.ok()) return c.status();
+  CameraSessionResult out;
   out.calibration = *c;
+  out.views = set.reports();
+  for (const auto& v : set.views()) out.observations.push_back(v.camera);
   return out;
 }
 
@@ -214,50 +178,15 @@ base::StatusOr<RigSessionResult> CalibrateRigFromFolders(const std::vector<std::
     job->SetPlan({{"decode", 6}, {"bundle adjustment", 1}});
     job->BeginStage("decode", static_cast<int>(folders.size()), "decoding the board poses");
   }
-  std::vector<ViewReport> reports;
-  std::vector<calib::ViewObservations> cam_views, proj_views;
-  cv::Size cam_size;
-  int proj_w = 0, proj_h = 0;
-  std::string first;
+  CalibrationViewSet set(CalibrationViewSet::Kind::kRig, board, options);
   for (const auto& dir : folders) {
-    ViewReport r;
-    r.source = dir;
-    auto folder = devices::OpenCaptureFolder(dir);
-    if (!folder.ok()) return folder.status();
-    std::vector<cv::Mat> frames;
-    FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &frames));
-    if (cam_size.empty()) {
-      cam_size = frames[0].size();
-      proj_w = folder->sequence.projector_width;
-      proj_h = folder->sequence.projector_height;
-      first = dir;
-    } else if (frames[0].size() != cam_size) {
-      return Status::BadInput(dir + ": captures are " + SizeText(frames[0].size()) + " but " + first + "'s are " +
-                              SizeText(cam_size));
-    } else if (folder->sequence.projector_width != proj_w || folder->sequence.projector_height != proj_h) {
-      return Status::BadInput(dir + "/sequence.json: projector " + std::to_string(folder->sequence.projector_width) +
-                              "x" + std::to_string(folder->sequence.projector_height) + " but " + first + "'s is " +
-                              std::to_string(proj_w) + "x" + std::to_string(proj_h));
-    }
-    auto view = ObserveRigView(dir, frames, folder->sequence, board, options);
-    if (!view.ok()) return view.status();
-    r = view->report;
-    if (r.used) {
-      cam_views.push_back(view->camera);
-      proj_views.push_back(view->projector);
-    }
-    reports.push_back(r);
+    auto r = set.AddCaptureFolder(dir);
+    if (!r.ok()) return r.status();
     if (job && !job->Step(dir)) return Status::Cancelled();
   }
-  const int used = static_cast<int>(cam_views.size());
-  const int min_views = std::max(options.camera.min_views, options.projector.min_views);
-  if (used < std::max(1, min_views)) return TooFew(reports, used, board, min_views);
   // The camera is calibrated on all its corners (as OpenCV's procedure does); the stereo solve
   // pairs the corners both devices saw by board position.
-  auto out = SolveRig(cam_views, proj_views, cam_size.width, cam_size.height, proj_w, proj_h, options, job);
-  if (!out.ok()) return out.status();
-  out->views = std::move(reports);
-  return out;
+  return set.SolveRig(job);
 }
 
 base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<std::string>& left,
@@ -303,7 +232,7 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
     if (job && !job->Step(v.source)) return Status::Cancelled();
   }
   const int used = static_cast<int>(out.a.observations.size());
-  if (used < std::max(1, options.min_views)) return TooFew(out.a.views, used, board, options.min_views);
+  if (used < std::max(1, options.min_views)) return TooFewViews(out.a.views, used, board, options.min_views);
   auto a = calib::CalibrateCamera(out.a.observations, size_a.width, size_a.height, options, job);
   if (!a.ok()) return a.status().WithContext("left camera");
   auto b = calib::CalibrateCamera(out.b.observations, size_b.width, size_b.height, options, job);
@@ -508,6 +437,41 @@ std::string BriefReport(const RigSessionResult& r) {
   std::snprintf(buf, sizeof(buf), "camera RMS %.4f px, projector RMS %.4f px, stereo RMS %.4f px; baseline %.1f mm",
                 r.camera.rms_px, r.projector.rms_px, r.stereo.rms_px, r.rig.projector_from_camera.translation.norm());
   return buf;
+}
+
+std::string FullReport(const calib::CameraCalibration& c, const std::string& who) {
+  const auto& k = c.camera;
+  std::string s = BriefReport(c, who) + "\n";
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "  fx %.3f ± %.3f  fy %.3f ± %.3f  cx %.3f ± %.3f  cy %.3f ± %.3f\n", k.fx, c.std.fx,
+                k.fy, c.std.fy, k.cx, c.std.cx, k.cy, c.std.cy);
+  s += buf;
+  const char* names[] = {"k1", "k2", "p1", "p2", "k3"};
+  const auto free = calib::FreeDistortion(c.model);
+  std::string d;
+  for (int i = 0; i < 5; ++i)
+    if (free[i]) {
+      std::snprintf(buf, sizeof(buf), " %s %.5f ± %.5f", names[i], k.distortion[i], c.std.distortion[i]);
+      d += buf;
+    }
+  if (!d.empty()) s += " " + d + "\n";
+  s += "  per view RMS:";
+  for (double v : c.view_rms_px) {
+    std::snprintf(buf, sizeof(buf), " %.3f", v);
+    s += buf;
+  }
+  return s + "\n";
+}
+
+std::string FullReport(const RigSessionResult& r) {
+  std::string s = FullReport(r.camera, "camera") + FullReport(r.projector, "projector");
+  const auto& t = r.rig.projector_from_camera.translation;
+  const auto& ts = r.stereo.translation_std;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "stereo: RMS %.4f px, projector_from_camera translation (%.3f, %.3f, %.3f) mm ± (%.3f, %.3f, %.3f)\n",
+                r.stereo.rms_px, t(0), t(1), t(2), ts(0), ts(1), ts(2));
+  return s + buf;
 }
 
 }  // namespace fringe::pipeline

@@ -159,5 +159,10 @@ CalibrationFileInfo ReadCalibrationInfo(const std::string& path);
 std::string BriefReport(const calib::CameraCalibration& c, const std::string& who = "camera");
 /// "camera RMS 0.12 px, projector RMS 0.10 px, stereo RMS 0.15 px; baseline 200.1 mm".
 std::string BriefReport(const RigSessionResult& r);
+/// The brief line, then every estimated parameter ± its standard deviation and the per-view RMS:
+/// what `fringe calibrate` prints and the wizard's summary shows.
+std::string FullReport(const calib::CameraCalibration& c, const std::string& who = "camera");
+/// Camera, projector and the projector_from_camera pose with its standard deviations.
+std::string FullReport(const RigSessionResult& r);
 
 }  // namespace fringe::pipeline

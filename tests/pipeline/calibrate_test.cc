@@ -7,6 +7,10 @@
 #include <unistd.h>
 
 #include "core/pipeline/calibrate.h"
+#include "core/pipeline/calibration_views.h"
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/maps_io.h"
 #include "core/pipeline/virtual_calibration.h"
@@ -15,6 +19,15 @@
 namespace fringe::pipeline {
 namespace {
 namespace fs = std::filesystem;
+
+// The covered fraction of one view's set, for comparing with more views.
+double Coverage0(const CalibrationViewSet& set) {
+  CalibrationViewSet one(set.kind(), set.board(), set.options());
+  if (!set.views().empty()) {
+    (void)one.AddImage(set.views()[0].name, set.views()[0].image);
+  }
+  return one.Coverage().covered_fraction;
+}
 
 class VirtualRigCalibration : public ::testing::Test {
  protected:
@@ -95,6 +108,63 @@ TEST_F(VirtualRigCalibration, CameraFromBoardImages) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_LT(std::abs(r->calibration.camera.fx / truth_.camera.fx - 1), 0.002);
   EXPECT_LT(r->calibration.rms_px, 0.25);
+}
+
+// The view set the CLI and the wizard share: views one by one, the same refusals, coverage that
+// counts the image corners, hints that go away as the poses come in.
+TEST_F(VirtualRigCalibration, ViewSetRulesCoverageAndHints) {
+  const auto board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board);
+  EXPECT_EQ(set.MinViews(), 3);
+  EXPECT_FALSE(set.CanSolve().ok());
+  EXPECT_EQ(set.Coverage().width, 0);
+  ASSERT_FALSE(set.Hints().empty());
+  auto first = set.AddImageFile((dir_ / "board_00.png").string());
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_TRUE(first->used);
+  EXPECT_EQ(first->corners, 54);
+  // One view covers some cells, not the image corners; a solve needs 2 more.
+  CoverageReport c = set.Coverage();
+  EXPECT_EQ(c.counts.size(), 12u);
+  EXPECT_EQ(std::accumulate(c.counts.begin(), c.counts.end(), 0), 54);
+  EXPECT_LT(c.covered_fraction, 1.0);
+  EXPECT_FALSE(set.CanSolve().ok());
+  EXPECT_NE(set.CanSolve().message().find("too few views: 1 usable of 1, at least 3 needed"), std::string::npos)
+      << set.CanSolve().message();
+  EXPECT_NE(set.HintText().find("2 more view(s)"), std::string::npos) << set.HintText();
+  // An image of another size is refused, naming both files (as `fringe calibrate camera` does).
+  const std::string small = (dir_ / "small.png").string();
+  cv::Mat img = cv::imread((dir_ / "board_01.png").string(), cv::IMREAD_UNCHANGED);
+  cv::Mat half;
+  cv::resize(img, half, img.size() / 2);
+  ASSERT_TRUE(WriteImageAtomically(small, half).ok());
+  auto refused = set.AddImageFile(small);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("small.png: image is 640x512 but"), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("board_00.png is 1280x1024"), std::string::npos);
+  auto cli = CalibrateCameraFromImages({(dir_ / "board_00.png").string(), small}, board, {});
+  ASSERT_FALSE(cli.ok());
+  EXPECT_EQ(cli.status().message(), refused.status().message());
+  // A blank image is kept as skipped, with why.
+  const std::string blank = (dir_ / "blank.png").string();
+  ASSERT_TRUE(WriteImageAtomically(blank, cv::Mat(img.size(), img.type(), cv::Scalar(128))).ok());
+  auto skipped = set.AddImageFile(blank);
+  ASSERT_TRUE(skipped.ok());
+  EXPECT_FALSE(skipped->used);
+  EXPECT_FALSE(skipped->problem.empty());
+  EXPECT_EQ(set.reports().size(), 2u);
+  for (int i = 1; i < 8; ++i) ASSERT_TRUE(set.AddImageFile((dir_ / cv::format("board_%02d.png", i)).string()).ok());
+  EXPECT_EQ(set.views().size(), 8u);
+  EXPECT_TRUE(set.CanSolve().ok());
+  c = set.Coverage();
+  EXPECT_GT(c.covered_fraction, Coverage0(set));
+  for (const auto& h : set.Hints()) EXPECT_EQ(h.find("more view"), std::string::npos) << h;
+  auto solved = set.SolveCamera();
+  ASSERT_TRUE(solved.ok()) << solved.status().ToString();
+  EXPECT_LT(std::abs(solved->camera.fx / truth_.camera.fx - 1), 0.01);
+  // Removing views brings the count (and its message) back.
+  while (set.views().size() > 2) set.Remove(0);
+  EXPECT_FALSE(set.CanSolve().ok());
 }
 
 // Two cameras that see the same rendered board poses: the relative pose is recovered.

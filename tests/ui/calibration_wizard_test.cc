@@ -3,6 +3,8 @@
 #include <QApplication>
 
 #include "tests/ui/platform.h"
+#include <QAbstractButton>
+#include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QTest>
 #include <filesystem>
@@ -176,6 +178,98 @@ class CalibrationWizardTest : public QObject {
     QVERIFY(r.camera.rms_px <= ref["cam_error"].get<double>() + 5e-4);
     QVERIFY(r.projector.rms_px <= ref["proj_error"].get<double>() + 5e-4);
     QVERIFY(r.stereo.rms_px <= ref["stereo_error"].get<double>() + 5e-4);
+  }
+
+  // Next is enabled only when a page's work is done; an empty or wrong source says so and never
+  // falls back to the virtual scanner.
+  void nextWaitsForEachPagesWork() {
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    auto* next = w.button(QWizard::NextButton);
+    QVERIFY(!w.setBoardSpec("chessboard:7x7:20mm"));
+    QVERIFY(!next->isEnabled());
+    QVERIFY(w.setBoardSpec("chessboard:9x6:25mm"));
+    QVERIFY(next->isEnabled());
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSourcePage));
+    w.useFolders({});
+    QVERIFY(!next->isEnabled());
+    QVERIFY(w.model()->sourceProblem().contains("Choose board images"));
+    w.useFolders({"/nonexistent/board.png"});
+    QVERIFY(!next->isEnabled());
+    QVERIFY(w.model()->sourceProblem().contains("/nonexistent/board.png"));
+    QVERIFY(!w.previewHasBoard());  // no stale virtual board shown as found
+    w.useVirtualScanner();
+    QVERIFY(next->isEnabled());
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kViewsPage));
+    QVERIFY(!next->isEnabled());  // no views yet
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kViewsPage));
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    const double poses[][6] = {{-40, 0, 700, 25, 0, 0}, {-40, 0, 720, -25, 0, 5}, {-60, 40, 680, 0, 25, -5}};
+    for (const auto& p : poses) {
+      w.setVirtualPose(p[0], p[1], p[2], p[3], p[4], p[5]);
+      w.captureView();
+      QVERIFY(changed.wait(60000));
+      QVERIFY(next->isEnabled() == (w.viewCount() >= 3));
+    }
+    QCOMPARE(w.viewCount(), 3);
+    QTRY_VERIFY(next->isEnabled());
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
+    QVERIFY(!next->isEnabled());  // not solved yet
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(60000));
+    QTRY_VERIFY(next->isEnabled());
+    // Cancel with captured views asks first; "no" keeps the wizard open.
+    int asked = 0;
+    w.setDiscardPrompt([&] { ++asked; return false; });
+    w.reject();
+    QCOMPARE(asked, 1);
+    QVERIFY(w.isVisible());
+    w.setDiscardPrompt([&] { ++asked; return true; });
+    w.reject();
+    QCOMPARE(asked, 2);
+    QVERIFY(!w.isVisible());
+  }
+
+  // Cancel during a solve stops it: no result, a clear message, and the wizard usable again.
+  void cancelStopsARunningSolve() {
+    pipeline::VirtualCalibrationSet set;
+    set.views = 4;
+    const fs::path cal = dir_ / "cancel_cal";
+    QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
+    QStringList folders;
+    for (int i = 0; i < 4; ++i) folders << QString::fromStdString((cal / cv::format("view_%02d", i)).string());
+    CalibrationWizard w(CalibrationWizard::Kind::kRig);
+    w.show();
+    w.next();
+    w.useFolders(folders);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    w.next();
+    QVERIFY(changed.wait(120000));
+    QTRY_VERIFY(!w.busy());
+    w.next();
+    w.setModels(calib::DistortionModel::kFull, false, false, calib::DistortionModel::kFull, false, false);
+    QSignalSpy failed(&w, &CalibrationWizard::failed);
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    QElapsedTimer t;
+    w.solve();
+    QVERIFY(w.busy());
+    t.start();
+    w.cancelSolve();
+    QVERIFY(failed.wait(60000));
+    qInfo("solve stopped %lld ms after Cancel", t.elapsed());  // reported, not asserted (machine load)
+    QCOMPARE(solved.count(), 0);
+    QVERIFY(w.lastError().contains("cancelled"));
+    QVERIFY(!w.rigResult().has_value());
+    QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+    w.solve();  // and it solves afterwards
+    QVERIFY(solved.wait(60000));
+    w.setDiscardPrompt([] { return true; });
   }
 
  private:

@@ -1,0 +1,240 @@
+#include "core/pipeline/calibration_views.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "core/devices/folder_camera.h"
+
+namespace fringe::pipeline {
+namespace {
+
+using base::Status;
+
+std::string SizeText(const cv::Size& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+cv::Mat Grey8(const cv::Mat& m) {
+  cv::Mat g = m;
+  if (g.channels() == 3) cv::cvtColor(g, g, cv::COLOR_BGR2GRAY);
+  if (g.depth() == CV_16U) g.convertTo(g, CV_8U, 255.0 / 65535);
+  return g.data == m.data ? g.clone() : g;
+}
+
+/// "a.png: no 9x6 chessboard found; b.png: …" for the skipped inputs.
+std::string Skipped(const std::vector<ViewReport>& views) {
+  std::string s;
+  for (const auto& v : views) {
+    if (v.used) continue;
+    if (!s.empty()) s += "; ";
+    s += v.source + ": " + v.problem;
+  }
+  return s;
+}
+
+}  // namespace
+
+CalibrationViewSet::CalibrationViewSet(Kind kind, calib::BoardSpec board, RigSessionOptions options)
+    : kind_(kind), board_(std::move(board)), options_(std::move(options)) {}
+
+base::StatusOr<ViewReport> CalibrationViewSet::Keep(CalibrationView view, ViewReport report, const cv::Size& size) {
+  if (image_size_.empty()) {
+    image_size_ = size;
+    first_ = report.source;
+  }
+  if (report.used) views_.push_back(std::move(view));
+  reports_.push_back(report);
+  return report;
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::AddImageFile(const std::string& path) {
+  auto img = devices::ReadCapture(path);
+  if (!img.ok()) return img.status();
+  return AddImage(path, *img);
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::AddImage(const std::string& name, const cv::Mat& image) {
+  if (kind_ != Kind::kCamera) return Status::InvalidArgument("a rig calibration takes capture folders, not images");
+  if (!image_size_.empty() && image.size() != image_size_)
+    return Status::BadInput(name + ": image is " + SizeText(image.size()) + " but " + first_ + " is " +
+                            SizeText(image_size_) + " (all images must come from the same camera mode)");
+  ViewReport r;
+  r.source = name;
+  CalibrationView v;
+  v.name = name;
+  auto d = calib::DetectBoard(image, board_, options_.detection);
+  if (d.ok()) {
+    r.used = true;
+    r.corners = static_cast<int>(d->ids.size());
+    v.camera = calib::ObservationsFromDetection(name, board_, *d);
+    v.image = Grey8(image);
+  } else {
+    r.problem = d.status().message();
+  }
+  return Keep(std::move(v), r, image.size());
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::AddCaptureFolder(const std::string& dir) {
+  auto folder = devices::OpenCaptureFolder(dir);
+  if (!folder.ok()) return folder.status();
+  std::vector<cv::Mat> frames;
+  FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &frames));
+  return AddRigCapture(dir, frames, folder->sequence);
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::AddRigCapture(const std::string& name, const std::vector<cv::Mat>& frames,
+                                                             const patterns::PatternSequence& sequence) {
+  if (kind_ != Kind::kRig) return Status::InvalidArgument("a camera calibration takes board images, not capture folders");
+  if (frames.empty()) return Status::BadInput(name + ": no frames");
+  const cv::Size proj(sequence.projector_width, sequence.projector_height);
+  if (!image_size_.empty() && frames[0].size() != image_size_)
+    return Status::BadInput(name + ": captures are " + SizeText(frames[0].size()) + " but " + first_ + "'s are " +
+                            SizeText(image_size_));
+  if (!projector_size_.empty() && proj != projector_size_ && !views_.empty())
+    return Status::BadInput(name + "/sequence.json: projector " + SizeText(proj) + " but " + first_ + "'s is " +
+                            SizeText(projector_size_));
+  auto rv = ObserveRigView(name, frames, sequence, board_, options_);
+  if (!rv.ok()) return rv.status();
+  if (projector_size_.empty() || views_.empty()) projector_size_ = proj;
+  CalibrationView v;
+  v.name = name;
+  v.camera = rv->camera;
+  v.projector = rv->projector;
+  v.note = rv->report.used ? rv->report.problem : "";
+  if (rv->report.used) v.image = Grey8(rv->board_image);
+  return Keep(std::move(v), rv->report, frames[0].size());
+}
+
+void CalibrationViewSet::Remove(int index) {
+  if (index < 0 || index >= static_cast<int>(views_.size())) return;
+  const std::string name = views_[index].name;
+  views_.erase(views_.begin() + index);
+  for (auto it = reports_.begin(); it != reports_.end(); ++it)
+    if (it->used && it->source == name) {
+      reports_.erase(it);
+      break;
+    }
+  if (views_.empty() && reports_.empty()) Clear();
+}
+
+void CalibrationViewSet::Clear() {
+  views_.clear();
+  reports_.clear();
+  image_size_ = {};
+  projector_size_ = {};
+  first_.clear();
+}
+
+int CalibrationViewSet::MinViews() const {
+  const int n = kind_ == Kind::kRig ? std::max(options_.camera.min_views, options_.projector.min_views)
+                                    : options_.camera.min_views;
+  return std::max(1, n);
+}
+
+Status TooFewViews(const std::vector<ViewReport>& reports, int used, const calib::BoardSpec& board, int min_views) {
+  if (used == 0 && !reports.empty())
+    return Status::NoSignal("board " + board.ToString() + " found in none of the " + std::to_string(reports.size()) +
+                            " inputs (" + Skipped(reports) + ")");
+  const bool skipped = used < static_cast<int>(reports.size());
+  return Status::BadInput("too few views: " + std::to_string(used) + " usable of " + std::to_string(reports.size()) +
+                          ", at least " + std::to_string(min_views) + " needed" +
+                          (skipped ? " (skipped: " + Skipped(reports) + ")" : ""));
+}
+
+Status CalibrationViewSet::CanSolve() const {
+  const int used = static_cast<int>(views_.size());
+  if (used >= MinViews()) return Status::Ok();
+  return TooFewViews(reports_, used, board_, MinViews());
+}
+
+CoverageReport CalibrationViewSet::Coverage(int cols, int rows) const {
+  CoverageReport c;
+  c.cols = cols;
+  c.rows = rows;
+  c.width = image_size_.width;
+  c.height = image_size_.height;
+  c.counts.assign(static_cast<size_t>(cols) * rows, 0);
+  if (image_size_.empty()) return c;
+  for (const auto& v : views_)
+    for (const auto& q : v.camera.image) {
+      const int cx = std::clamp(static_cast<int>(cols * q.x() / c.width), 0, cols - 1);
+      const int cy = std::clamp(static_cast<int>(rows * q.y() / c.height), 0, rows - 1);
+      ++c.counts[static_cast<size_t>(cy) * cols + cx];
+    }
+  int covered = 0;
+  const char* vertical[] = {"top", "middle", "bottom"};
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      if (c.counts[static_cast<size_t>(y) * cols + x] > 0) {
+        ++covered;
+        continue;
+      }
+      const std::string v = rows == 3 ? vertical[y] : "row " + std::to_string(y + 1);
+      const std::string h = x == 0 ? "left" : x == cols - 1 ? "right" : cols == 3 ? "centre" : x < cols / 2 ? "centre-left" : "centre-right";
+      c.empty.push_back(v + "-" + h);
+    }
+  c.covered_fraction = static_cast<double>(covered) / (cols * rows);
+  auto at = [&](int x, int y) { return c.counts[static_cast<size_t>(y) * cols + x] > 0; };
+  c.corners_covered = at(0, 0) && at(cols - 1, 0) && at(0, rows - 1) && at(cols - 1, rows - 1);
+  return c;
+}
+
+std::vector<std::string> CalibrationViewSet::Hints() const {
+  std::vector<std::string> missing;
+  if (views_.empty()) return {"a first view: the board whole, tilted about 20–30°"};
+  // Which board edge was turned towards the camera, from each view's perspective terms, scaled to
+  // the board's half size (0.03: about 2° of tilt).
+  bool left = false, right = false, up = false, down = false;
+  const double scale = 0.5 * board_.SizeMm().maxCoeff();
+  for (const auto& v : views_) {
+    const auto p = calib::BoardPerspective(v.camera);
+    if (!p) continue;
+    right |= p->x() * scale > 0.03;
+    left |= p->x() * scale < -0.03;
+    down |= p->y() * scale > 0.03;
+    up |= p->y() * scale < -0.03;
+  }
+  std::string edges;
+  for (const auto& [seen, name] : {std::pair{left, "left"}, {right, "right"}, {up, "top"}, {down, "bottom"}})
+    if (!seen) edges += std::string(edges.empty() ? "" : " / ") + name;
+  if (!edges.empty()) missing.push_back("a view with the board's " + edges + " edge turned towards the camera");
+  const CoverageReport c = Coverage();
+  if (!c.empty.empty()) {
+    std::string regions;
+    for (const auto& e : c.empty) regions += std::string(regions.empty() ? "" : ", ") + e;
+    missing.push_back("board corners in the image's " + regions + (c.corners_covered ? "" : " (the image corners matter most)"));
+  }
+  const int short_by = MinViews() - static_cast<int>(views_.size());
+  if (short_by > 0) missing.push_back("at least " + std::to_string(short_by) + " more view(s)");
+  return missing;
+}
+
+std::string CalibrationViewSet::HintText() const {
+  const auto h = Hints();
+  if (h.empty()) return "Good coverage: every tilt direction and every part of the image, corners included, is seen.";
+  std::string s = "Still missing: ";
+  for (size_t i = 0; i < h.size(); ++i) s += (i ? "; " : "") + h[i];
+  return s + ".";
+}
+
+base::StatusOr<calib::CameraCalibration> CalibrationViewSet::SolveCamera(base::JobContext* job) const {
+  FRINGE_RETURN_IF_ERROR(CanSolve());
+  std::vector<calib::ViewObservations> cam;
+  for (const auto& v : views_) cam.push_back(v.camera);
+  return calib::CalibrateCamera(cam, image_size_.width, image_size_.height, options_.camera, job);
+}
+
+base::StatusOr<RigSessionResult> CalibrationViewSet::SolveRig(base::JobContext* job) const {
+  FRINGE_RETURN_IF_ERROR(CanSolve());
+  if (projector_size_.empty()) return Status::InvalidArgument("rig calibration: the projector's resolution is unknown");
+  std::vector<calib::ViewObservations> cam, proj;
+  for (const auto& v : views_) {
+    cam.push_back(v.camera);
+    proj.push_back(v.projector);
+  }
+  auto out = pipeline::SolveRig(std::move(cam), std::move(proj), image_size_.width, image_size_.height, projector_size_.width,
+                      projector_size_.height, options_, job);
+  if (!out.ok()) return out.status();
+  out->views = reports_;
+  return out;
+}
+
+}  // namespace fringe::pipeline

@@ -1,0 +1,115 @@
+#pragma once
+// The calibration wizard's state, shared by its pages (STYLE.md: shared state in a model object,
+// not in the wizard): the board, where the views come from, the core view set
+// (pipeline::CalibrationViewSet: the same rules, messages, coverage and hints as `fringe
+// calibrate`), the virtual board's pose and live preview, and the solve result. Rendering,
+// detection, loading and solving run on JobRunner threads; the view set is only changed on the
+// GUI thread (a worker adds to a copy that replaces it when the job is done).
+#include <QObject>
+#include <QStringList>
+
+#include <array>
+#include <optional>
+
+#include "core/pipeline/calibration_views.h"
+#include "core/pipeline/virtual_calibration.h"
+
+namespace fringe::ui {
+
+class JobRunner;
+
+class CalibrationModel : public QObject {
+  Q_OBJECT
+ public:
+  using Kind = pipeline::CalibrationViewSet::Kind;
+  /// Virtual board pose: centre at (x, y, distance) mm in the camera frame, then yaw/pitch/roll (deg).
+  using Pose = std::array<double, 6>;
+
+  explicit CalibrationModel(Kind kind, QObject* parent = nullptr);
+  ~CalibrationModel() override;
+
+  Kind kind() const { return kind_; }
+  /// False with `message` when the spec is invalid; a new board drops the views.
+  bool setBoardSpec(const QString& spec, QString* message);
+  const calib::BoardSpec& board() const { return views_.board(); }
+
+  void useVirtualScanner();
+  void useFolders(const QStringList& paths);  ///< images (camera) or capture folders (rig)
+  bool virtualSource() const { return virtual_source_; }
+  QStringList folders() const { return folders_; }
+  /// Why the source cannot be used yet ("" when it can): no paths, a path that does not exist.
+  QString sourceProblem() const;
+
+  void setVirtualPose(const Pose& pose);
+  const Pose& virtualPose() const { return pose_; }
+  /// Renders and detects the virtual board at the current pose (async; previewUpdated).
+  void refreshPreview();
+  bool previewHasBoard() const { return preview_found_; }
+  const cv::Mat& previewImage() const { return preview_image_; }
+  const std::vector<Eigen::Vector2d>& previewCorners() const { return preview_corners_; }
+  QString previewCaption() const { return preview_caption_; }
+
+  /// Virtual: renders (the rig: projects the fringes) + detects and adds the view (async).
+  void captureView();
+  /// Folders: loads and detects every path (async). An input the rules refuse (unreadable, another
+  /// image size) stops the loading with its message, as `fringe calibrate` does.
+  void loadFolders();
+  void removeView(int i);
+  const pipeline::CalibrationViewSet& views() const { return views_; }
+  int viewCount() const { return static_cast<int>(views_.views().size()); }
+  /// Inputs that were skipped, "source: why".
+  QStringList skipped() const;
+  QString hintText() const { return QString::fromStdString(views_.HintText()); }
+  /// True once views were captured or loaded and not yet saved in a result file.
+  bool hasUnsavedViews() const { return viewCount() > 0 && !saved_; }
+
+  void setModels(calib::DistortionModel camera, bool camera_fix_aspect, bool camera_fix_pp,
+                 calib::DistortionModel projector, bool projector_fix_aspect, bool projector_fix_pp);
+  /// Solves (async; solved or failed). Fails at once with CanSolve()'s message.
+  void solve();
+  /// Stops the running capture, load or solve at its next poll (the solve within a Ceres iteration).
+  void cancel();
+  bool busy() const;
+  bool solvedResult() const { return camera_result_.has_value() || rig_result_.has_value(); }
+  const std::optional<calib::CameraCalibration>& cameraResult() const { return camera_result_; }
+  const std::optional<pipeline::RigSessionResult>& rigResult() const { return rig_result_; }
+  QString summaryText() const;
+  bool saveTo(const QString& path);
+  QString lastError() const { return last_error_; }
+  const geometry::RigCalibration& virtualRig() const { return virtual_rig_; }
+
+ signals:
+  void viewsChanged();
+  void previewUpdated();
+  void solved();
+  void failed(const QString& message);
+  void busyChanged(bool busy);
+  void progress(double fraction, const QString& stage);
+  void status(const QString& html);  ///< what the views/solve pages show under their content
+
+ private:
+  void ViewsReplaced(pipeline::CalibrationViewSet set, const QString& error);
+  void Fail(const QString& message);
+
+  Kind kind_;
+  pipeline::CalibrationViewSet views_;
+  bool virtual_source_ = true;
+  QStringList folders_;
+  geometry::RigCalibration virtual_rig_;
+  Pose pose_ = {-40, 0, 700, 15, -10, 5};
+  bool preview_found_ = false;
+  bool preview_pending_ = false;
+  cv::Mat preview_image_;
+  std::vector<Eigen::Vector2d> preview_corners_;
+  QString preview_caption_;
+  int capture_counter_ = 0;
+  QStringList refused_;
+  std::optional<calib::CameraCalibration> camera_result_;
+  std::optional<pipeline::RigSessionResult> rig_result_;
+  bool saved_ = false;
+  QString last_error_;
+  JobRunner* jobs_ = nullptr;
+  JobRunner* preview_jobs_ = nullptr;
+};
+
+}  // namespace fringe::ui

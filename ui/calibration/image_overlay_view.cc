@@ -1,0 +1,46 @@
+#include "ui/calibration/image_overlay_view.h"
+
+#include <QPainter>
+
+namespace fringe::ui {
+
+ImageOverlayView::ImageOverlayView(QWidget* parent) : QWidget(parent) { setMinimumSize(280, 220); }
+
+void ImageOverlayView::set(const cv::Mat& grey, std::vector<Eigen::Vector2d> points, std::vector<Eigen::Vector2d> vectors,
+                           double vector_scale, QString caption) {
+  cv::Mat g8 = grey;
+  if (!g8.empty() && g8.depth() != CV_8U) g8.convertTo(g8, CV_8U, 255.0 / 65535);
+  image_ = g8.empty() ? QImage() : QImage(g8.data, g8.cols, g8.rows, static_cast<int>(g8.step), QImage::Format_Grayscale8).copy();
+  points_ = std::move(points);
+  vectors_ = std::move(vectors);
+  scale_ = vector_scale;
+  caption_ = std::move(caption);
+  update();
+}
+
+void ImageOverlayView::paintEvent(QPaintEvent*) {
+  QPainter p(this);
+  p.fillRect(rect(), QColor(40, 40, 40));
+  if (image_.isNull()) {
+    p.setPen(Qt::white);
+    p.drawText(rect(), Qt::AlignCenter, caption_.isEmpty() ? "no image yet" : caption_);
+    return;
+  }
+  const QSize s = image_.size().scaled(size(), Qt::KeepAspectRatio);
+  const QRect r((width() - s.width()) / 2, (height() - s.height()) / 2, s.width(), s.height());
+  p.drawImage(r, image_);
+  const double k = static_cast<double>(r.width()) / image_.width();
+  auto at = [&](const Eigen::Vector2d& q) { return QPointF(r.left() + (q.x() + 0.5) * k, r.top() + (q.y() + 0.5) * k); };
+  p.setRenderHint(QPainter::Antialiasing);
+  p.setPen(QPen(QColor(0, 230, 0), 1.5));
+  for (const auto& q : points_) p.drawEllipse(at(q), 3, 3);
+  p.setPen(QPen(QColor(255, 60, 60), 1.5));
+  for (size_t i = 0; i < vectors_.size() && i < points_.size(); ++i)
+    p.drawLine(at(points_[i]), at(points_[i] + scale_ * vectors_[i]));
+  if (!caption_.isEmpty()) {
+    p.setPen(Qt::white);
+    p.drawText(r.adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignTop, caption_);
+  }
+}
+
+}  // namespace fringe::ui

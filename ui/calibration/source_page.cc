@@ -1,0 +1,87 @@
+#include "ui/calibration/source_page.h"
+
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QVBoxLayout>
+
+#include "ui/calibration/calibration_model.h"
+
+namespace fringe::ui {
+
+SourcePage::SourcePage(CalibrationModel* model, QWidget* parent) : QWizardPage(parent), model_(model) {
+  const bool camera = model_->kind() == CalibrationModel::Kind::kCamera;
+  setTitle("Source");
+  setSubTitle(camera ? "Where the board views come from: the virtual scanner, or board images you captured."
+                     : "Where the board poses come from: the virtual scanner, or capture folders — one per pose, "
+                       "each with a sequence.json and fringes in both directions.");
+  virtual_ = new QRadioButton("Virtual scanner: a board you move in front of the simulated rig");
+  folder_ = new QRadioButton(camera ? "Board images (select files or a folder)" : "Capture folders (one board pose each)");
+  virtual_->setChecked(true);
+  paths_ = new QLineEdit;
+  paths_->setPlaceholderText(camera ? "images, separated by ';'" : "folders, separated by ';'");
+  message_ = new QLabel;
+  message_->setWordWrap(true);
+  auto* browse = new QPushButton("Browse…");
+  auto* row = new QHBoxLayout;
+  row->addWidget(paths_, 1);
+  row->addWidget(browse);
+  auto* layout = new QVBoxLayout(this);
+  layout->addWidget(virtual_);
+  layout->addWidget(folder_);
+  layout->addLayout(row);
+  layout->addWidget(message_);
+  layout->addStretch(1);
+  connect(virtual_, &QRadioButton::toggled, this, [this](bool on) {
+    if (on && !model_->virtualSource()) model_->useVirtualScanner();
+    if (!on) ApplyFolderText();
+    syncFromModel();
+  });
+  connect(browse, &QPushButton::clicked, this, [this, camera] {
+    QStringList paths;
+    if (camera) {
+      paths = QFileDialog::getOpenFileNames(this, "Board images", {}, "Images (*.png *.tif *.tiff *.jpg *.bmp)");
+    } else {
+      const QString dir = QFileDialog::getExistingDirectory(this, "Folder holding one capture folder per pose");
+      if (!dir.isEmpty()) {
+        for (const auto& e : QDir(dir).entryInfoList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name))
+          if (QFileInfo::exists(e.filePath() + "/sequence.json")) paths << e.filePath();
+        if (paths.isEmpty() && QFileInfo::exists(dir + "/sequence.json")) paths << dir;
+        if (paths.isEmpty()) message_->setText("<font color=#b00000>" + dir.toHtmlEscaped() + ": no capture folder (with a sequence.json) in it</font>");
+      }
+    }
+    if (!paths.isEmpty()) model_->useFolders(paths);
+    syncFromModel();
+  });
+  connect(paths_, &QLineEdit::editingFinished, this, [this] {
+    if (folder_->isChecked()) ApplyFolderText();
+    syncFromModel();
+  });
+  syncFromModel();
+}
+
+void SourcePage::ApplyFolderText() {
+  const QStringList paths = paths_->text().split(';', Qt::SkipEmptyParts);
+  if (paths != model_->folders() || model_->virtualSource()) model_->useFolders(paths);
+}
+
+void SourcePage::syncFromModel() {
+  {
+    const QSignalBlocker b1(virtual_), b2(folder_);
+    (model_->virtualSource() ? virtual_ : folder_)->setChecked(true);
+  }
+  if (!model_->virtualSource()) paths_->setText(model_->folders().join(';'));
+  paths_->setEnabled(!model_->virtualSource());
+  const QString problem = model_->sourceProblem();
+  message_->setText(problem.isEmpty() ? QString() : "<font color=#b00000>" + problem.toHtmlEscaped() + "</font>");
+  emit completeChanged();
+}
+
+bool SourcePage::isComplete() const { return model_->sourceProblem().isEmpty(); }
+
+}  // namespace fringe::ui

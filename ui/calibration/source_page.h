@@ -1,0 +1,34 @@
+#pragma once
+// Wizard page 2: where the views come from — the virtual scanner, or board images (camera) /
+// capture folders (rig). Complete for the virtual scanner, or once the paths given all exist; an
+// empty or wrong path says so on the page (it never falls back to the virtual scanner).
+#include <QWizardPage>
+
+class QLabel;
+class QLineEdit;
+class QRadioButton;
+
+namespace fringe::ui {
+
+class CalibrationModel;
+
+class SourcePage : public QWizardPage {
+  Q_OBJECT
+ public:
+  SourcePage(CalibrationModel* model, QWidget* parent = nullptr);
+  bool isComplete() const override;
+  /// Next (also QWizard::next()) only once the page's work is done.
+  bool validatePage() override { return isComplete(); }
+  /// Mirrors the model (after useVirtualScanner/useFolders from outside the page).
+  void syncFromModel();
+
+ private:
+  void ApplyFolderText();
+  CalibrationModel* model_;
+  QRadioButton* virtual_ = nullptr;
+  QRadioButton* folder_ = nullptr;
+  QLineEdit* paths_ = nullptr;
+  QLabel* message_ = nullptr;
+};
+
+}  // namespace fringe::ui

@@ -1,0 +1,136 @@
+#include "ui/calibration/views_page.h"
+
+#include <QDoubleSpinBox>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QListWidget>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+#include "ui/calibration/calibration_model.h"
+#include "ui/calibration/coverage_view.h"
+#include "ui/calibration/image_overlay_view.h"
+
+namespace fringe::ui {
+
+ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(parent), model_(model) {
+  setTitle("Views");
+  setSubTitle("Show the board in many poses: tilted 20–45° in every direction, near every image corner, "
+              "filling the view. Green dots: the board as detected.");
+  live_ = new ImageOverlayView;
+  coverage_ = new CoverageView;
+  coverage_->setToolTip("Where board corners have been seen (red: none yet). The image corners matter most: lens "
+                        "distortion is largest there.");
+  hint_ = new QLabel;
+  hint_->setWordWrap(true);
+  list_ = new QListWidget;
+  status_ = new QLabel;
+  status_->setWordWrap(true);
+  pose_box_ = new QGroupBox("Virtual board pose");
+  auto* pose_form = new QFormLayout(pose_box_);
+  const char* names[6] = {"x (mm)", "y (mm)", "distance (mm)", "yaw (°)", "pitch (°)", "roll (°)"};
+  const double lo[6] = {-300, -300, 250, -60, -60, -180}, hi[6] = {300, 300, 1500, 60, 60, 180};
+  for (int i = 0; i < 6; ++i) {
+    pose_[i] = new QDoubleSpinBox;
+    pose_[i]->setRange(lo[i], hi[i]);
+    pose_[i]->setSingleStep(i < 3 ? 10 : 5);
+    pose_form->addRow(names[i], pose_[i]);
+    connect(pose_[i], QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this, i](double v) {
+      CalibrationModel::Pose p = model_->virtualPose();
+      p[i] = v;
+      model_->setVirtualPose(p);
+    });
+  }
+  showPose();
+  capture_ = new QPushButton("Capture view");
+  capture_->setShortcut(QKeySequence(Qt::Key_Space));
+  reload_ = new QPushButton("Reload");
+  remove_ = new QPushButton("Remove view");
+  connect(capture_, &QPushButton::clicked, model_, &CalibrationModel::captureView);
+  connect(reload_, &QPushButton::clicked, model_, &CalibrationModel::loadFolders);
+  connect(remove_, &QPushButton::clicked, this, [this] { model_->removeView(list_->currentRow()); });
+  auto* side = new QVBoxLayout;
+  side->addWidget(pose_box_);
+  side->addWidget(capture_);
+  side->addWidget(reload_);
+  side->addWidget(new QLabel("Coverage of the image"));
+  side->addWidget(coverage_);
+  side->addWidget(hint_);
+  side->addWidget(list_, 1);
+  side->addWidget(remove_);
+  auto* main = new QHBoxLayout;
+  main->addWidget(live_, 3);
+  main->addLayout(side, 1);
+  auto* layout = new QVBoxLayout(this);
+  layout->addLayout(main, 1);
+  layout->addWidget(status_);
+  connect(list_, &QListWidget::currentRowChanged, this, &ViewsPage::ShowView);
+  connect(model_, &CalibrationModel::viewsChanged, this, &ViewsPage::UpdateViews);
+  connect(model_, &CalibrationModel::status, status_, &QLabel::setText);
+  connect(model_, &CalibrationModel::previewUpdated, this, [this] {
+    live_->set(model_->previewImage(), model_->previewCorners(), {}, 1, model_->previewCaption());
+  });
+  connect(model_, &CalibrationModel::busyChanged, this, [this](bool busy) {
+    capture_->setEnabled(!busy);
+    reload_->setEnabled(!busy);
+    remove_->setEnabled(!busy);
+    emit completeChanged();
+  });
+  UpdateViews();
+}
+
+void ViewsPage::showPose() {
+  for (int i = 0; i < 6; ++i) {
+    const QSignalBlocker block(pose_[i]);
+    pose_[i]->setValue(model_->virtualPose()[i]);
+  }
+}
+
+void ViewsPage::initializePage() {
+  const bool v = model_->virtualSource();
+  pose_box_->setVisible(v);
+  capture_->setVisible(v);
+  reload_->setVisible(!v);
+  if (v) model_->refreshPreview();
+  else if (model_->viewCount() == 0) model_->loadFolders();
+}
+
+bool ViewsPage::isComplete() const {
+  return !model_->busy() && model_->views().CanSolve().ok();
+}
+
+void ViewsPage::UpdateViews() {
+  const int keep = list_->currentRow();
+  {
+    const QSignalBlocker block(list_);
+    list_->clear();
+    const bool rig = model_->kind() == CalibrationModel::Kind::kRig;
+    for (const auto& v : model_->views().views()) {
+      const QString name = QString::fromStdString(v.name);
+      QString text = QString("%1 — %2 corners").arg(QFileInfo(name).fileName().isEmpty() ? name : QFileInfo(name).fileName())
+                         .arg(v.camera.image.size());
+      if (rig) text += QString(", %1 in the projector").arg(v.projector.image.size());
+      if (!v.note.empty()) text += " (" + QString::fromStdString(v.note) + ")";
+      list_->addItem(text);
+    }
+    // The selection stays where the user put it (a new capture does not jump to view 1).
+    if (keep >= 0 && keep < list_->count()) list_->setCurrentRow(keep);
+  }
+  std::vector<Eigen::Vector2d> corners;
+  for (const auto& v : model_->views().views()) corners.insert(corners.end(), v.camera.image.begin(), v.camera.image.end());
+  coverage_->set(model_->views().Coverage(), std::move(corners));
+  hint_->setText(model_->hintText());
+  if (!model_->virtualSource() && list_->currentRow() < 0 && list_->count() > 0) list_->setCurrentRow(0);
+  emit completeChanged();
+}
+
+void ViewsPage::ShowView(int row) {
+  if (row < 0 || row >= model_->viewCount()) return;
+  const auto& v = model_->views().views()[row];
+  live_->set(v.image, v.camera.image, {}, 1, QString::fromStdString(v.name));
+}
+
+}  // namespace fringe::ui
