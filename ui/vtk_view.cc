@@ -154,6 +154,9 @@ viz::PickResult VtkView::pickAt(const QPoint& pos) {
   emit pointPicked(r.position[0], r.position[1], r.position[2], r.scan);
   if (pick_mode_ == PickMode::kMeasure) {
     if (auto d = scene_.AddMeasurePoint(r.position)) emit distanceMeasured(*d);
+  } else {
+    scene_.ClearMeasurement();  // one marker: the point just picked
+    scene_.MarkPoint(r.position);
   }
   update();
   return r;

@@ -100,6 +100,18 @@ class RenderTest : public QObject {
     const auto d = scene.AddMeasurePoint({3, 4, 0});
     QVERIFY(d.has_value());
     QCOMPARE(*d, 5.0);
+    QCOMPARE(scene.MarkerCount(), 2);  // both ends are marked
+    // Hiding the scan: its colour bar goes, the bounds readout empties.
+    QVERIFY(scene.ColorBar().has_value());
+    QCOMPARE(scene.ColorBar()->title, std::string("Z mm"));
+    scene.ClearMeasurement();
+    QCOMPARE(scene.MarkerCount(), 0);
+    scene.SetVisible(id, false);
+    QVERIFY(!scene.ColorBar().has_value());
+    QCOMPARE(scene.BoundsReadout(), std::string());
+    scene.SetVisible(id, true);
+    scene.SetColorMode(id, viz::ColorMode::kSolid);
+    QVERIFY(!scene.ColorBar().has_value());
   }
 
   // Points and wireframe draw the same mesh with less ink than the surface, and still draw it.

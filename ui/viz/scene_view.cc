@@ -10,6 +10,9 @@
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
 #include <vtkLineSource.h>
+#include <vtkLookupTable.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSphereSource.h>
 #include <vtkPointData.h>
 #include <vtkPointPicker.h>
 #include <vtkPoints.h>
@@ -240,9 +243,38 @@ SceneView::SceneView() {
   measure_text_ = vtkSmartPointer<vtkTextActor>::New();
   measure_text_->GetTextProperty()->SetFontSize(16);
   measure_text_->GetTextProperty()->SetColor(1.0, 0.9, 0.3);
-  measure_text_->SetDisplayPosition(12, 12);
+  // Top left: the orientation axes own the bottom-left corner.
+  measure_text_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  measure_text_->GetPositionCoordinate()->SetValue(0.02, 0.93);
   measure_text_->VisibilityOff();
   renderer_->AddActor2D(measure_text_);
+  // Depth and quality colours get a bar on the right with the turbo map and its range.
+  auto lut = vtkSmartPointer<vtkLookupTable>::New();
+  lut->SetNumberOfTableValues(256);
+  for (int i = 0; i < 256; ++i) {
+    const auto& c = Turbo()[i];
+    lut->SetTableValue(i, c[0] / 255.0, c[1] / 255.0, c[2] / 255.0, 1.0);
+  }
+  lut->Build();
+  color_bar_ = vtkSmartPointer<vtkScalarBarActor>::New();
+  color_bar_->SetLookupTable(lut);
+  color_bar_->SetNumberOfLabels(5);
+  color_bar_->SetBarRatio(0.25);
+  color_bar_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  color_bar_->GetPositionCoordinate()->SetValue(0.9, 0.08);
+  color_bar_->SetWidth(0.09);
+  color_bar_->SetHeight(0.78);
+  color_bar_->GetLabelTextProperty()->SetFontSize(12);
+  color_bar_->GetTitleTextProperty()->SetFontSize(12);
+  color_bar_->UnconstrainedFontSizeOn();
+  color_bar_->SetVerticalTitleSeparation(8);
+  color_bar_->SetLabelFormat("%.1f");
+  color_bar_->VisibilityOff();
+  renderer_->AddActor2D(color_bar_);
+  // Fewer, larger-spaced grid labels: minor ticks off (they crowded the labels).
+  grid_->XAxisMinorTickVisibilityOff();
+  grid_->YAxisMinorTickVisibilityOff();
+  grid_->ZAxisMinorTickVisibilityOff();
   SetStandardView(StandardView::kFront);
 }
 
@@ -272,6 +304,7 @@ int SceneView::AddScan(vtkSmartPointer<vtkPolyData> poly, vtkSmartPointer<vtkPol
   const int id = next_id_++;
   scans_[id] = std::move(scan);
   UpdateGrid();
+  UpdateColorBar();
   return id;
 }
 
@@ -281,6 +314,7 @@ void SceneView::RemoveScan(int id) {
   renderer_->RemoveActor(it->second->actor);
   scans_.erase(it);
   UpdateGrid();
+  UpdateColorBar();
 }
 
 void SceneView::SetVisible(int id, bool visible) {
@@ -289,6 +323,7 @@ void SceneView::SetVisible(int id, bool visible) {
   it->second->visible = visible;
   it->second->actor->SetVisibility(visible);
   UpdateGrid();
+  UpdateColorBar();
 }
 
 void SceneView::SetColorMode(int id, ColorMode mode) {
@@ -296,6 +331,7 @@ void SceneView::SetColorMode(int id, ColorMode mode) {
   if (it == scans_.end()) return;
   it->second->mode = mode;
   it->second->mapper->SetInputData(Colorize(it->second->data, mode, it->second->solid));
+  UpdateColorBar();
 }
 
 ColorMode SceneView::GetColorMode(int id) const {
@@ -358,6 +394,40 @@ std::string SceneView::BoundsReadout() const {
   return buf;
 }
 
+std::optional<SceneView::ColorBarInfo> SceneView::ColorBar() const {
+  for (const auto& [id, scan] : scans_) {
+    if (!scan->visible) continue;
+    if (scan->mode == ColorMode::kDepth) {
+      double b[6];
+      scan->data->GetBounds(b);
+      return ColorBarInfo{"Z mm", b[4], b[5] > b[4] ? b[5] : b[4] + 1};  // as Colorize spans it
+    }
+    if (scan->mode == ColorMode::kQuality && scan->data->GetPointData()->GetArray("quality"))
+      return ColorBarInfo{"quality", 0, 1};
+  }
+  return std::nullopt;
+}
+
+void SceneView::UpdateColorBar() {
+  const auto bar = ColorBar();
+  if (!bar) {
+    color_bar_->VisibilityOff();
+    return;
+  }
+  auto* lut = vtkLookupTable::SafeDownCast(color_bar_->GetLookupTable());
+  // Depth runs red (near) to blue (far): the table reversed, as Colorize maps it.
+  lut->SetRange(bar->lo, bar->hi);
+  const bool depth = bar->title == "Z mm";
+  for (int i = 0; i < 256; ++i) {
+    const auto& c = Turbo()[depth ? 255 - i : i];
+    lut->SetTableValue(i, c[0] / 255.0, c[1] / 255.0, c[2] / 255.0, 1.0);
+  }
+  lut->Modified();
+  color_bar_->SetTitle(bar->title.c_str());
+  color_bar_->SetLabelFormat(depth ? "%.1f" : "%.2f");
+  color_bar_->VisibilityOn();
+}
+
 void SceneView::UpdateGrid() {
   const auto b = VisibleBounds();
   if (!b || !show_grid_) {
@@ -417,9 +487,29 @@ PickResult SceneView::Pick(int x, int y, double tolerance) {
   return r;
 }
 
+void SceneView::MarkPoint(const std::array<double, 3>& p) {
+  double radius = 1.0;
+  if (const auto b = VisibleBounds())
+    radius = std::max(1e-3, 0.006 * std::sqrt(std::pow((*b)[1] - (*b)[0], 2) + std::pow((*b)[3] - (*b)[2], 2) +
+                                              std::pow((*b)[5] - (*b)[4], 2)));
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetCenter(p.data());
+  sphere->SetRadius(radius);
+  sphere->SetThetaResolution(16);
+  sphere->SetPhiResolution(12);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(sphere->GetOutputPort());
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(1.0, 0.9, 0.3);
+  renderer_->AddActor(actor);
+  markers_.push_back(actor);
+}
+
 std::optional<double> SceneView::AddMeasurePoint(const std::array<double, 3>& p) {
   if (measure_points_.size() >= 2) ClearMeasurement();
   measure_points_.push_back(p);
+  MarkPoint(p);
   if (measure_points_.size() < 2) return std::nullopt;
   const auto& a = measure_points_[0];
   const auto& b = measure_points_[1];
@@ -445,6 +535,8 @@ std::optional<double> SceneView::AddMeasurePoint(const std::array<double, 3>& p)
 
 void SceneView::ClearMeasurement() {
   measure_points_.clear();
+  for (auto& m : markers_) renderer_->RemoveActor(m);
+  markers_.clear();
   if (measure_line_) renderer_->RemoveActor(measure_line_);
   measure_line_ = nullptr;
   measure_text_->VisibilityOff();
@@ -466,6 +558,10 @@ void SceneView::SyncOverlays() {
   corner->SetPosition(-4 * dop[0], -4 * dop[1], -4 * dop[2]);
   corner->SetViewUp(main->GetViewUp());
   axes_renderer_->ResetCameraClippingRange();
+  // An axis seen end-on (e.g. Z in the front view) would pile all its labels into one corner.
+  grid_->SetXAxisVisibility(std::abs(dop[0]) < 0.95);
+  grid_->SetYAxisVisibility(std::abs(dop[1]) < 0.95);
+  grid_->SetZAxisVisibility(std::abs(dop[2]) < 0.95);
 }
 
 cv::Mat SceneView::RenderImage(int width, int height) {

@@ -28,6 +28,7 @@ class vtkPolyData;
 class vtkRenderer;
 class vtkRenderWindow;
 class vtkTextActor;
+class vtkScalarBarActor;
 class vtkActor2D;
 
 namespace fringe::viz {
@@ -91,9 +92,21 @@ class SceneView {
   /// Nearest scan point to the ray under display pixel (x, y) (VTK display coordinates, origin at
   /// the bottom left) within `tolerance` of the viewport diagonal. Needs a render window size.
   PickResult Pick(int x, int y, double tolerance = 0.005);
-  /// Two-point measurement: adds a point; after two, shows the segment and returns its length.
+  /// Two-point measurement: adds a point (marked); after two, shows the segment and returns its
+  /// length. The distance text is drawn at the top left, clear of the corner axes.
   std::optional<double> AddMeasurePoint(const std::array<double, 3>& p);
   void ClearMeasurement();
+  /// Marks a picked point with a small sphere (radius 0.6 % of the visible bounds' diagonal);
+  /// ClearMeasurement() removes it too.
+  void MarkPoint(const std::array<double, 3>& p);
+  int MarkerCount() const { return static_cast<int>(markers_.size()); }
+  /// The colour bar shown for depth / quality colouring (of the first visible scan so coloured):
+  /// its title and range, or nullopt when no visible scan uses those modes.
+  struct ColorBarInfo {
+    std::string title;
+    double lo = 0, hi = 1;
+  };
+  std::optional<ColorBarInfo> ColorBar() const;
 
   vtkRenderer* renderer() const;
   /// Attaches both renderers (scene + orientation axes corner) to a window.
@@ -109,6 +122,7 @@ class SceneView {
  private:
   struct Scan;
   void UpdateGrid();
+  void UpdateColorBar();
 
   vtkRenderWindow* attached_ = nullptr;             ///< the window AttachTo gave (not owned)
   vtkSmartPointer<vtkRenderWindow> offscreen_;     ///< for RenderImage
@@ -118,6 +132,8 @@ class SceneView {
   vtkSmartPointer<vtkCubeAxesActor> grid_;
   vtkSmartPointer<vtkActor> measure_line_;
   vtkSmartPointer<vtkTextActor> measure_text_;
+  vtkSmartPointer<vtkScalarBarActor> color_bar_;
+  std::vector<vtkSmartPointer<vtkActor>> markers_;
   std::map<int, std::unique_ptr<Scan>> scans_;
   std::vector<std::array<double, 3>> measure_points_;
   int next_id_ = 1;
