@@ -275,13 +275,12 @@ void MainWindow::BuildDocks() {
 
 pipeline::ScanPlan MainWindow::currentPlan() const {
   pipeline::ScanPlan plan;
-  if (device_ == "virtual") {
-    plan.device = virtual_panel_->deviceOptions();
-    plan.pattern = scan_panel_->design().ToString();
-  } else {
-    plan.device.backend = device_.toStdString();
-    plan.device.source = source_.toStdString();
-  }
+  // The virtual panel's changes apply to the virtual scanner only; a recording replays its own
+  // sequence, every other device projects the panel's design.
+  if (device_ == "virtual") plan.device = virtual_panel_->deviceOptions();
+  plan.device.backend = device_.toStdString();
+  plan.device.source = source_.toStdString();
+  if (!folder_sequence_) plan.pattern = scan_panel_->design().ToString();
   plan.options = scan_panel_->scanOptions();
   if (calibration_) {
     plan.calibration = calibration_->rig;
@@ -304,37 +303,25 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
     ShowError("Devices", QString::fromStdString(why));
     return false;
   }
-  // Opening a folder reads its sequence (and calibration.yaml, if any); the virtual rig is built
-  // on the preview/scan workers, so only the preset is checked here.
-  if (device == "folder") {
-    auto opened = devices::OpenDevices(o);
-    if (!opened.ok()) {
-      ShowError("Image folder", QString::fromStdString(opened.status().ToString()));
-      return false;
-    }
-    folder_sequence_ = opened->native_sequence;
-    projector_width_ = folder_sequence_->projector_width;
-    projector_height_ = folder_sequence_->projector_height;
-    device_rig_ = opened->rig;
-    device_rig_source_ = QString::fromStdString(opened->rig_source);
-  } else {
-    auto sc = sim::MakePreset(o.source);
-    if (!sc.ok()) {
-      ShowError("Virtual scanner", QString::fromStdString(sc.status().ToString()));
-      return false;
-    }
-    folder_sequence_.reset();
-    projector_width_ = sc->rig.projector.width;
-    projector_height_ = sc->rig.projector.height;
-    device_rig_ = sc->rig;
-    device_rig_source_ = "virtual scanner: " + source;
-    virtual_panel_->setScene(source);
+  // A description only (the folder's sequence and calibration.yaml; the preset): the virtual rig
+  // is built on the preview and scan workers.
+  auto about = devices::DescribeDevice(o);
+  if (!about.ok()) {
+    ShowError(device == "folder" ? "Image folder" : "Virtual scanner", QString::fromStdString(about.status().ToString()));
+    return false;
   }
+  folder_sequence_ = about->native_sequence;
+  projector_width_ = about->projector_width;
+  projector_height_ = about->projector_height;
+  device_rig_ = about->rig;
+  device_rig_source_ = QString::fromStdString(about->rig_source);
+  device_description_ = QString::fromStdString(about->description);
+  if (device == "virtual") virtual_panel_->setScene(source);
   device_ = device;
   source_ = source;
   device_combo_->setCurrentIndex(std::max(0, device_combo_->findData(device)));
   // A recording brings its own sequence and has no scene: those panels do not apply.
-  scan_panel_->setFolderMode(device == "folder");
+  scan_panel_->setFolderMode(folder_sequence_.has_value());
   virtual_dock_->setEnabled(device == "virtual");
   if (live_action_->isChecked() && !controller_->busy()) RestartPreview();
   UpdateStatus();
@@ -418,7 +405,7 @@ bool MainWindow::startScan() {
   cancel_action_->setEnabled(true);
   progress_->setValue(0);
   progress_->setVisible(true);
-  FRINGE_LOG(kInfo) << "scan started: " << (device_ == "virtual" ? scan_panel_->design().ToString() : "recorded sequence")
+  FRINGE_LOG(kInfo) << "scan started: " << (folder_sequence_ ? "recorded sequence" : scan_panel_->design().ToString())
                     << ", calibration " << calibrationText().toStdString();
   return true;
 }
@@ -474,7 +461,7 @@ QString MainWindow::statusText() const {
 double MainWindow::previewFps() const { return preview_->fps(); }
 
 void MainWindow::UpdateStatus() {
-  const QString dev = device_ == "virtual" ? "virtual scanner: " + source_ : "folder: " + source_;
+  const QString dev = device_description_;
   device_label_->setText(dev + (preview_->running() ? " — live" : controller_->busy() ? " — scanning" : " — idle") +
                          (patternsShown() ? " — patterns on" : ""));
   calib_label_->setText("calibration: " + calibrationText());

@@ -153,6 +153,7 @@ class MainWindow : public QMainWindow {
   std::optional<patterns::PatternSequence> folder_sequence_;
   std::optional<geometry::RigCalibration> device_rig_;  ///< what the device brings
   QString device_rig_source_;
+  QString device_description_;  ///< devices::DeviceDescription::description
   std::optional<ActiveCalibration> calibration_;
   QString project_dir_;
 

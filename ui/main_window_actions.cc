@@ -379,7 +379,7 @@ void MainWindow::SaveSettings() const {
   s.setValue("window/state", saveState());
   s.setValue("device/backend", device_);
   s.setValue("device/source", source_);
-  s.setValue("view3d/color_mode", view3d_panel_->colorMode());
+  view3d_panel_->saveSettings(s);
   if (calibration_ && QFileInfo::exists(calibration_->label)) s.setValue("calibration/file", calibration_->label);
   else s.remove("calibration/file");
   scan_panel_->saveSettings(s);
@@ -392,6 +392,7 @@ void MainWindow::RestoreSettings() {
   restoreState(s.value("window/state").toByteArray());
   scan_panel_->restoreSettings(s);
   virtual_panel_->restoreSettings(s);
+  view3d_panel_->restoreSettings(s);
   if (options_.device_from_settings && s.contains("device/backend")) {
     options_.device = s.value("device/backend").toString();
     options_.source = s.value("device/source").toString();

@@ -58,7 +58,12 @@ void ProfilePlot::paintEvent(QPaintEvent*) {
   p.drawText(QRect(0, plot.top() - 8, 52, 16), Qt::AlignRight | Qt::AlignVCenter, Format(hi_));
   p.drawText(QRect(0, plot.bottom() - 8, 52, 16), Qt::AlignRight | Qt::AlignVCenter, Format(lo_));
   p.drawRect(plot);
-  if (values_.empty()) return;
+  if (values_.empty()) {
+    p.drawText(plot, Qt::AlignCenter | Qt::TextWordWrap,
+               "Move the mouse over the map (or click a pixel) to plot its row here; the box above the map "
+               "switches to its column.");
+    return;
+  }
   p.drawText(QRect(plot.left(), plot.bottom() + 2, 60, 16), Qt::AlignLeft, "x = 0");
   p.drawText(QRect(plot.right() - 80, plot.bottom() + 2, 80, 16), Qt::AlignRight,
              QString("x = %1").arg(values_.size() - 1));

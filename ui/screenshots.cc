@@ -2,8 +2,11 @@
 
 #include <QDir>
 #include <QTabWidget>
+#include <QTemporaryDir>
 #include <QTimer>
 
+#include "core/pipeline/virtual_calibration.h"
+#include "ui/calibration_wizard.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
 #include "ui/vtk_view.h"
@@ -18,6 +21,52 @@ QString Slug(QString s) {
   for (QChar& c : s)
     if (!c.isLetterOrNumber()) c = '_';
   return s;
+}
+
+// The rig wizard on a virtual calibration set whose folders have neutral, relative names
+// ("poses/view_00"), so the pictures in the docs show no temporary paths.
+void TakeWizardScreenshots(MainWindow* w, const QString& dir, std::function<void(int)> done) {
+  auto tmp = std::make_shared<QTemporaryDir>();
+  const QString previous = QDir::currentPath();
+  pipeline::VirtualCalibrationSet set;
+  set.views = 4;
+  if (!tmp->isValid() || !QDir::setCurrent(tmp->path()) || !pipeline::WriteVirtualCalibrationSet("poses", set).ok()) {
+    QDir::setCurrent(previous);
+    done(1);
+    return;
+  }
+  CalibrationWizard* wizard = w->openCalibrationWizard(true);
+  wizard->setDiscardPrompt([] { return true; });
+  wizard->resize(1100, 720);
+  auto finish = [wizard, tmp, previous, done](int code) {
+    QDir::setCurrent(previous);
+    wizard->close();
+    done(code);
+  };
+  auto shot = [wizard, dir](const char* name) {
+    return wizard->grab().save(dir + "/" + name + ".png");
+  };
+  QObject::connect(wizard, &CalibrationWizard::failed, wizard, [finish](const QString&) { finish(1); });
+  QObject::connect(wizard, &CalibrationWizard::solved, wizard, [wizard, shot, finish] {
+    QTimer::singleShot(300, wizard, [wizard, shot, finish] {
+      if (!shot("wizard_rig_solve")) return finish(1);
+      wizard->next();
+      QTimer::singleShot(300, wizard, [shot, finish] { finish(shot("wizard_rig_summary") ? 0 : 1); });
+    });
+  });
+  auto loaded = std::make_shared<QMetaObject::Connection>();
+  *loaded = QObject::connect(wizard, &CalibrationWizard::viewsChanged, wizard, [wizard, shot, finish, loaded] {
+    if (wizard->viewCount() < 4) return;
+    QObject::disconnect(*loaded);
+    QTimer::singleShot(300, wizard, [wizard, shot, finish] {
+      if (!shot("wizard_rig_views")) return finish(1);
+      wizard->next();
+      wizard->solve();
+    });
+  });
+  wizard->next();
+  wizard->useFolders({"poses/view_00", "poses/view_01", "poses/view_02", "poses/view_03"});
+  wizard->next();  // the views page loads the folders
 }
 
 }  // namespace
@@ -40,7 +89,7 @@ void TakeScreenshots(MainWindow* w, const QString& dir, std::function<void(int)>
         done(1);
         return;
       }
-      if (last) done(0);
+      if (last) TakeWizardScreenshots(w, dir, done);
       else (*next)(tab + 1);
     });
   };

@@ -7,6 +7,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
+#include <QSettings>
 #include <QToolBar>
 #include <QVBoxLayout>
 
@@ -114,6 +115,24 @@ void View3dPanel::SetReadout(const QString& text) {
 void View3dPanel::resizeEvent(QResizeEvent* e) {
   QWidget::resizeEvent(e);
   SetReadout(readout_text_);
+}
+
+void View3dPanel::saveSettings(QSettings& s) const {
+  s.setValue("view3d/color_mode", colorMode());
+  s.setValue("view3d/representation", findChild<QComboBox*>("representation")->currentIndex());
+  s.setValue("view3d/point_size", findChild<QDoubleSpinBox*>("pointSize")->value());
+  for (const char* name : {"lighting", "axes", "grid"})
+    s.setValue(QString("view3d/") + name, findChild<QCheckBox*>(name)->isChecked());
+}
+
+void View3dPanel::restoreSettings(const QSettings& s) {
+  // Through the widgets, so the scene follows as if the user had set them.
+  color_->setCurrentIndex(std::max(0, color_->findData(s.value("view3d/color_mode", colorMode()).toInt())));
+  findChild<QComboBox*>("representation")->setCurrentIndex(s.value("view3d/representation", 0).toInt());
+  findChild<QDoubleSpinBox*>("pointSize")->setValue(s.value("view3d/point_size", 2.0).toDouble());
+  findChild<QCheckBox*>("lighting")->setChecked(s.value("view3d/lighting", true).toBool());
+  findChild<QCheckBox*>("axes")->setChecked(s.value("view3d/axes", true).toBool());
+  findChild<QCheckBox*>("grid")->setChecked(s.value("view3d/grid", false).toBool());
 }
 
 }  // namespace fringe::ui

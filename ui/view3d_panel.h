@@ -7,6 +7,7 @@
 
 class QComboBox;
 class QLabel;
+class QSettings;
 
 namespace fringe::ui {
 
@@ -21,6 +22,9 @@ class View3dPanel : public QWidget {
   QString readout() const { return readout_text_; }
   /// Shows the bounds of what is visible (call after scans are added, hidden or removed).
   void refreshReadout();
+  /// Colour mode, representation, point size, lighting, axes and grid.
+  void saveSettings(QSettings& s) const;
+  void restoreSettings(const QSettings& s);
 
  signals:
   void colorModeChanged(int mode);

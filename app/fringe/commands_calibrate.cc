@@ -127,17 +127,22 @@ struct GammaArgs {
 
 /// What every board subcommand needs: the camera model options, the board, a job with progress.
 struct Session {
+  explicit Session(const CalibrateArgs& a) : job(Progress(a.progress)), progress(a.progress) {}
+  Status Prepare(const CalibrateArgs& a) {
+    FRINGE_RETURN_IF_ERROR(ToOptions(a.camera, "--dist", &camera_options));
+    auto b = calib::BoardSpec::Parse(a.board);
+    if (!b.ok()) return b.status();
+    board = *b;
+    return Status::Ok();
+  }
+  void EndProgress() const {
+    if (progress) std::fprintf(stderr, "\n");
+  }
   calib::CameraCalibrationOptions camera_options;
   calib::BoardSpec board;
+  base::JobContext job;
+  bool progress;
 };
-
-Status Prepare(const CalibrateArgs& a, Session* out) {
-  FRINGE_RETURN_IF_ERROR(ToOptions(a.camera, "--dist", &out->camera_options));
-  auto board = calib::BoardSpec::Parse(a.board);
-  if (!board.ok()) return board.status();
-  out->board = *board;
-  return Status::Ok();
-}
 
 // --- calibrate gamma ---------------------------------------------------------------------------
 int RunGamma(const GammaArgs* g) {
@@ -185,31 +190,25 @@ int RunGamma(const GammaArgs* g) {
 
 // --- calibrate camera --------------------------------------------------------------------------
 int RunCamera(const CalibrateArgs* a) {
-  Session c;
-  Status s = Prepare(*a, &c);
+  Session c(*a);
+  Status s = c.Prepare(*a);
   if (!s.ok()) return Fail(s);
-  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
-  const calib::BoardSpec* board = &c.board;
-  base::JobContext job(Progress(a->progress));
-  auto end_progress = [&] {
-    if (a->progress) std::fprintf(stderr, "\n");
-  };
   std::vector<std::string> images;
   s = ExpandImages(a->images, &images);
   if (!s.ok()) return Fail(s);
-  auto r = pipeline::CalibrateCameraFromImages(images, *board, camera_options, {}, &job);
-  end_progress();
+  auto r = pipeline::CalibrateCameraFromImages(images, c.board, c.camera_options, {}, &c.job);
+  c.EndProgress();
   if (!r.ok()) return Fail(r.status());
   PrintSkipped(r->views);
   if (!a->out.empty()) {
-    s = pipeline::WriteCameraCalibrationReport(a->out, r->calibration, *board);
+    s = pipeline::WriteCameraCalibrationReport(a->out, r->calibration, c.board);
     if (!s.ok()) return Fail(s);
   }
   json j = {{"rms_px", r->calibration.rms_px}, {"camera", DeviceJson(r->calibration)}, {"views", ViewsJson(r->views)}};
   if (a->compare) {
     calib::DistortionModel rec;
     auto cmp = calib::CompareDistortionModels(r->observations, r->calibration.camera.width,
-                                              r->calibration.camera.height, camera_options, &rec);
+                                              r->calibration.camera.height, c.camera_options, &rec);
     if (!cmp.ok()) return Fail(cmp.status());
     json models = json::array();
     if (!a->json) std::printf("model      RMS px   worst std/|coef|\n");
@@ -230,23 +229,17 @@ int RunCamera(const CalibrateArgs* a) {
 
 // --- calibrate stereo --left/--right -----------------------------------------------------------
 int RunStereoImages(const CalibrateArgs* a) {
-  Session c;
-  Status s = Prepare(*a, &c);
+  Session c(*a);
+  Status s = c.Prepare(*a);
   if (!s.ok()) return Fail(s);
-  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
-  const calib::BoardSpec* board = &c.board;
-  base::JobContext job(Progress(a->progress));
-  auto end_progress = [&] {
-    if (a->progress) std::fprintf(stderr, "\n");
-  };
   if (a->left.empty() || a->right.empty())
     return Fail(Status::InvalidArgument("calibrate stereo: give --left and --right images, or --captures folders"));
   std::vector<std::string> left, right;
   s = ExpandImages(a->left, &left);
   if (s.ok()) s = ExpandImages(a->right, &right);
   if (!s.ok()) return Fail(s);
-  auto r = pipeline::CalibrateStereoFromImages(left, right, *board, camera_options, {}, &job);
-  end_progress();
+  auto r = pipeline::CalibrateStereoFromImages(left, right, c.board, c.camera_options, {}, &c.job);
+  c.EndProgress();
   if (!r.ok()) return Fail(r.status());
   PrintSkipped(r->a.views);
   if (!a->out.empty()) {
@@ -256,7 +249,7 @@ int RunStereoImages(const CalibrateArgs* a) {
     rig.projector_from_camera = r->stereo.b_from_a;
     // Two cameras: the second one takes the projector's place (camera2 = "projector").
     s = geometry::WriteRigCalibration(a->out, rig, [&](cv::FileStorage& fs) {
-      fs << "board" << board->ToString() << "second_device" << "camera";
+      fs << "board" << c.board.ToString() << "second_device" << "camera";
       fs << "stereo_rms_px" << r->stereo.rms_px;
     });
     if (!s.ok()) return Fail(s);
@@ -277,17 +270,11 @@ int RunStereoImages(const CalibrateArgs* a) {
 
 // --- calibrate projector / stereo --captures: camera + projector from capture folders ----------
 int RunRig(const CalibrateArgs* a, CLI::App* sub) {
-  Session c;
-  Status s = Prepare(*a, &c);
+  Session c(*a);
+  Status s = c.Prepare(*a);
   if (!s.ok()) return Fail(s);
-  const calib::CameraCalibrationOptions& camera_options = c.camera_options;
-  const calib::BoardSpec* board = &c.board;
-  base::JobContext job(Progress(a->progress));
-  auto end_progress = [&] {
-    if (a->progress) std::fprintf(stderr, "\n");
-  };
   pipeline::RigSessionOptions o;
-  o.camera = camera_options;
+  o.camera = c.camera_options;
   const bool own_projector_model = sub->count("--projector-dist") > 0 ||
                                    sub->count("--projector-fix-aspect") > 0 ||
                                    sub->count("--projector-fix-pp") > 0;
@@ -295,7 +282,7 @@ int RunRig(const CalibrateArgs* a, CLI::App* sub) {
     s = ToOptions(a->projector, "--projector-dist", &o.projector);
     if (!s.ok()) return Fail(s);
   } else {
-    o.projector = camera_options;
+    o.projector = c.camera_options;
   }
   o.mapping.window_px = a->window;
   if (!calib::ParseHomographyEstimator(a->estimator, &o.mapping.estimator))
@@ -305,12 +292,12 @@ int RunRig(const CalibrateArgs* a, CLI::App* sub) {
   if (a->max_unwrap_residual >= 0) o.decode.max_unwrap_residual = a->max_unwrap_residual;
   std::string why;
   if (!o.Check(&why)) return Fail(Status::InvalidArgument(why));
-  auto r = pipeline::CalibrateRigFromFolders(a->captures, *board, o, &job);
-  end_progress();
+  auto r = pipeline::CalibrateRigFromFolders(a->captures, c.board, o, &c.job);
+  c.EndProgress();
   if (!r.ok()) return Fail(r.status());
   PrintSkipped(r->views);
   if (!a->out.empty()) {
-    s = pipeline::WriteRigCalibrationReport(a->out, *r, *board);
+    s = pipeline::WriteRigCalibrationReport(a->out, *r, c.board);
     if (!s.ok()) return Fail(s);
   }
   if (a->json) {

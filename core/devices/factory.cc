@@ -56,38 +56,71 @@ base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& o) {
   return sc;
 }
 
-base::StatusOr<OpenedDevices> OpenDevices(const DeviceOptions& o) {
+namespace {
+
+// A folder's own calibration.yaml, when it has one.
+Status ReadFolderCalibration(const std::string& dir, DeviceDescription* d) {
+  const std::string calib = (std::filesystem::path(dir) / "calibration.yaml").string();
+  std::error_code ec;
+  if (!std::filesystem::exists(calib, ec)) return Status::Ok();
+  auto rig = geometry::ReadRigCalibration(calib);
+  if (!rig.ok()) return rig.status();
+  d->rig = *rig;
+  d->rig_source = calib;
+  return Status::Ok();
+}
+
+void DescribeScenario(const sim::Scenario& sc, DeviceDescription* d) {
+  d->description = "virtual scanner: " + sc.name;
+  d->projector_width = sc.rig.projector.width;
+  d->projector_height = sc.rig.projector.height;
+  d->rig = sc.rig;
+  d->rig_source = "virtual scanner: " + sc.name;
+}
+
+void DescribeFolder(const CaptureFolder& f, DeviceDescription* d) {
+  d->description = "folder " + f.dir;
+  d->projector_width = f.sequence.projector_width;
+  d->projector_height = f.sequence.projector_height;
+  d->native_sequence = f.sequence;
+}
+
+// Describes the device and, when `make_devices`, sets it up (the virtual rig, the folder camera).
+base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
   std::string why;
   if (!o.Check(&why)) return Status::InvalidArgument(why);
   OpenedDevices out;
   if (o.backend == "virtual") {
     auto sc = VirtualScenario(o);
     if (!sc.ok()) return sc.status();
-    out.devices = MakeVirtualDevices(*sc);
-    out.rig = sc->rig;
-    out.rig_source = "virtual scanner: " + sc->name;
-    out.scenario = *sc;
+    DescribeScenario(*sc, &out);
+    if (make_devices) out.devices = MakeVirtualDevices(*sc);
+    out.scenario = std::move(sc).value();
     return out;
   }
   auto folder = OpenCaptureFolder(o.source);
   if (!folder.ok()) return folder.status();
-  const int w = folder->sequence.projector_width, h = folder->sequence.projector_height;
-  auto cam = std::make_shared<FolderCamera>(*folder);
-  cam->set_loop(o.loop);
-  out.devices.camera = cam;
-  out.devices.projector = std::make_shared<ReplayProjector>(w, h);
-  out.devices.description = "folder " + o.source;
-  out.native_sequence = folder->sequence;
-  const std::string calib = (std::filesystem::path(o.source) / "calibration.yaml").string();
-  std::error_code ec;
-  if (std::filesystem::exists(calib, ec)) {
-    auto rig = geometry::ReadRigCalibration(calib);
-    if (!rig.ok()) return rig.status();
-    out.rig = *rig;
-    out.rig_source = calib;
+  DescribeFolder(*folder, &out);
+  FRINGE_RETURN_IF_ERROR(ReadFolderCalibration(o.source, &out));
+  if (make_devices) {
+    auto cam = std::make_shared<FolderCamera>(*folder);
+    cam->set_loop(o.loop);
+    out.devices.camera = cam;
+    out.devices.projector = std::make_shared<ReplayProjector>(out.projector_width, out.projector_height);
+    out.devices.description = out.description;
   }
   return out;
 }
+
+}  // namespace
+
+base::StatusOr<DeviceDescription> DescribeDevice(const DeviceOptions& o) {
+  auto opened = Open(o, false);
+  if (!opened.ok()) return opened.status();
+  return static_cast<const DeviceDescription&>(*opened);
+}
+
+base::StatusOr<OpenedDevices> OpenDevices(const DeviceOptions& o) { return Open(o, true); }
 
 base::StatusOr<DeviceSet> OpenDevices(const std::string& backend, const std::string& source) {
   DeviceOptions o;

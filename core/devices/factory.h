@@ -41,16 +41,26 @@ struct DeviceOptions {
   bool Check(std::string* why) const;
 };
 
-struct OpenedDevices {
-  DeviceSet devices;
+/// What a device brings, known without setting it up (no rendering, no streaming).
+struct DeviceDescription {
+  std::string description;  ///< "virtual scanner: plane500", "folder DIR"
+  int projector_width = 0, projector_height = 0;
   /// The sequence the device must be driven with (a recording replays its own), if any.
   std::optional<patterns::PatternSequence> native_sequence;
   /// A calibration that comes with the device: the virtual rig's exact one, or a folder's own
   /// calibration.yaml. Empty when the user must choose one.
   std::optional<geometry::RigCalibration> rig;
   std::string rig_source;  ///< "virtual scanner: plane500" or the calibration.yaml path
+};
+
+struct OpenedDevices : DeviceDescription {
+  DeviceSet devices;
   std::optional<sim::Scenario> scenario;  ///< virtual: the scenario as rendered (with the options)
 };
+
+/// Checks the options and describes the device (the studio's panels follow it). Errors as
+/// OpenDevices.
+base::StatusOr<DeviceDescription> DescribeDevice(const DeviceOptions& options);
 
 /// The virtual scenario for `options` (preset + pose/noise/gamma changes).
 base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& options);

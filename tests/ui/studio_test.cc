@@ -36,6 +36,8 @@
 #include "core/pipeline/project.h"
 #include "core/pipeline/virtual_calibration.h"
 #include "tests/support/run_fringe.h"
+#include <QCheckBox>
+#include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QLineEdit>
@@ -550,6 +552,10 @@ class StudioTest : public QObject {
       w.scanPanel()->findChild<QDoubleSpinBox*>("minGamma")->setValue(0.12);
       QVERIFY(w.openDevice("virtual", "step"));
       w.virtualPanel()->findChild<QDoubleSpinBox*>("objectYaw")->setValue(15);
+      w.view3dPanel()->findChild<QComboBox*>("representation")->setCurrentIndex(2);
+      w.view3dPanel()->findChild<QCheckBox*>("grid")->setChecked(true);
+      w.show();
+      w.findChild<QDockWidget*>("log_dock")->hide();  // the dock layout
       QVERIFY(w.close());
     }
     MainWindow w(o);
@@ -558,6 +564,11 @@ class StudioTest : public QObject {
     QCOMPARE(w.scanPanel()->findChild<QDoubleSpinBox*>("minGamma")->value(), 0.12);
     QCOMPARE(w.source(), QString("step"));
     QCOMPARE(w.virtualPanel()->deviceOptions().object_yaw_deg, 15.0);
+    QCOMPARE(w.view3dPanel()->findChild<QComboBox*>("representation")->currentIndex(), 2);
+    QCOMPARE(w.view3d()->scene().GetRepresentation(), viz::Representation::kWireframe);
+    QVERIFY(w.view3dPanel()->findChild<QCheckBox*>("grid")->isChecked());
+    w.show();
+    QVERIFY(!w.findChild<QDockWidget*>("log_dock")->isVisible());
     QVERIFY(w.close());
   }
 

@@ -19,6 +19,14 @@ geometry::Rigid3 BoardPose(const calib::BoardSpec& board, const CalibrationModel
   return geometry::Rigid3(r, Eigen::Vector3d(p[0], p[1], p[2]) - r * centre);
 }
 
+// The virtual rig with the board at `pose`: what the live preview and a capture both render.
+base::StatusOr<std::unique_ptr<sim::VirtualRig>> BoardRig(const calib::BoardSpec& board, const CalibrationModel::Pose& pose,
+                                                          const geometry::RigCalibration& rig, const sim::RenderOptions& ro) {
+  auto scene = pipeline::BoardScene(board, BoardPose(board, pose), board.square_mm);
+  if (!scene.ok()) return scene.status();
+  return std::make_unique<sim::VirtualRig>(rig, *scene, ro);
+}
+
 }  // namespace
 
 CalibrationModel::CalibrationModel(Kind kind, QObject* parent)
@@ -112,11 +120,11 @@ void CalibrationModel::refreshPreview() {
   auto out = std::make_shared<Out>();
   preview_jobs_->start(
       [board, requested, rig, detection, out](base::JobContext*) {
-        auto scene = pipeline::BoardScene(board, BoardPose(board, requested), board.square_mm);
-        if (!scene.ok()) return scene.status();
         sim::RenderOptions ro;
-        ro.supersampling = 1;
-        out->image = sim::VirtualRig(rig, *scene, ro).RenderUniform(1.0, 0);
+        ro.supersampling = 1;  // live: one sample per pixel
+        auto vr = BoardRig(board, requested, rig, ro);
+        if (!vr.ok()) return vr.status();
+        out->image = (*vr)->RenderUniform(1.0, 0);
         auto d = calib::DetectBoard(out->image, board, detection);
         if (d.ok()) out->corners = d->image_points;
         else out->error = QString::fromStdString(d.status().message());
@@ -146,12 +154,11 @@ void CalibrationModel::captureView() {
   emit status("capturing…");
   jobs_->start(
       [set, pose, rig, number, seen](base::JobContext* job) -> base::Status {
-        const calib::BoardSpec& board = set->board();
-        auto scene = pipeline::BoardScene(board, BoardPose(board, pose), board.square_mm);
-        if (!scene.ok()) return scene.status();
         sim::RenderOptions ro;
         ro.seed = 1000 + number;
-        sim::VirtualRig vr(rig, *scene, ro);
+        auto made = BoardRig(set->board(), pose, rig, ro);
+        if (!made.ok()) return made.status();
+        const sim::VirtualRig& vr = **made;
         const std::string name = "virtual view " + std::to_string(number);
         base::StatusOr<pipeline::ViewReport> r = base::Status::Ok();
         if (set->kind() == Kind::kCamera) {
