@@ -36,7 +36,7 @@ find_package(FringePCL REQUIRED COMPONENTS common kdtree search filters)
 
 if(FRINGE_BUILD_GUI)
   # VTK's Qt module (Qt5 on Debian 12) is never requested: ui/vtk_view hosts VTK itself.
-  find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Concurrent Test)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets Test)
   find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel
                RenderingCore RenderingOpenGL2 InteractionStyle RenderingAnnotation
                RenderingFreeType FiltersSources IOGeometry)

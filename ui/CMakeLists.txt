@@ -15,7 +15,7 @@ add_library(fringe_ui STATIC
 add_library(fringe::ui ALIAS fringe_ui)
 target_include_directories(fringe_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline Qt6::Widgets Qt6::OpenGLWidgets
-                                       Qt6::Concurrent ${FRINGE_VTK_TARGETS}
+                                       ${FRINGE_VTK_TARGETS}
                                 PRIVATE opencv_imgproc opencv_calib3d)
 vtk_module_autoinit(TARGETS fringe_ui MODULES ${FRINGE_VTK_TARGETS})
 fringe_set_options(fringe_ui)

@@ -272,6 +272,12 @@ bool MainWindow::openProject(const QString& dir) {
   }
   const QString device = QString::fromStdString(project.device), source = QString::fromStdString(project.source);
   if (device != device_ || source != source_) openDevice(device, source);  // a message if it is gone
+  // The panel as the last scan was made (its pattern design and method).
+  if (!project.scans.empty()) {
+    const auto& last = project.scans.back();
+    if (auto d = patterns::PatternDesign::Parse(last.pattern); d.ok()) scan_panel_->setDesign(*d);
+    scan_panel_->setMethod(QString::fromStdString(last.method));
+  }
   view3d()->scene().ResetCamera();
   view3d_panel_->refreshReadout();
   if (scan_list_->entryCount() > 0) scan_list_->setCurrentRow(0);

@@ -381,6 +381,7 @@ class StudioTest : public QObject {
     QCOMPARE(w2.scanList()->entry(1).name, w.scanList()->entry(1).name);
     QCOMPARE(w2.scanList()->entry(1).result->mesh.faces.size(), w.scanList()->entry(1).result->mesh.faces.size());
     QCOMPARE(w2.source(), QString("sphere"));  // the session's device comes back
+    QCOMPARE(QString::fromStdString(w2.scanPanel()->design().ToString()), QString("cue:steps=4:periods=8:dirs=v"));
     // The map tabs show the selected scan's maps.
     w2.scanList()->setCurrentRow(1);
     w2.tabs()->setCurrentIndex(2);
