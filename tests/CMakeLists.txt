@@ -15,6 +15,13 @@ fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipel
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
+fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
+# Aravis's fake GigE camera on loopback, in a private network namespace.
+add_executable(aravis_test devices/aravis_test.cc)
+target_link_libraries(aravis_test PRIVATE ${FRINGE_ALL} fringe_test_main GTest::gtest)
+fringe_set_options(aravis_test)
+add_test(NAME aravis_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh $<TARGET_FILE:aravis_test> --gtest_brief=1)
+set_tests_properties(aravis_test PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300)
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;slow")
 # Real captures from ../shared/data (skipped with a reason when absent; FRINGE_DATA_DIR overrides).
 fringe_add_test(realdata_test SOURCES realdata/procam_slstudio_test.cc LINKS fringe_cli opencv_imgcodecs LABELS "realdata;slow")

@@ -13,25 +13,6 @@ namespace fringe::ui {
 
 namespace {
 
-// Shows each frame, waits the settle time, captures (the devices' own RunScan loop, plus a delay).
-class SettlingProjector : public devices::Projector {
- public:
-  SettlingProjector(std::shared_ptr<devices::Projector> inner, double settle_ms)
-      : inner_(std::move(inner)), settle_ms_(settle_ms) {}
-  int Width() const override { return inner_->Width(); }
-  int Height() const override { return inner_->Height(); }
-  base::Status Show(const patterns::PatternSequence& s, int i) override {
-    base::Status st = inner_->Show(s, i);
-    if (st.ok() && settle_ms_ > 0)
-      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(settle_ms_ * 1000)));
-    return st;
-  }
-
- private:
-  std::shared_ptr<devices::Projector> inner_;
-  double settle_ms_;
-};
-
 // What the 3D view shows: the scan itself up to 400k triangles; denser organized scans are shown
 // on every n-th row and column of the camera grid, n chosen to stay under that (software OpenGL
 // needs ~1 s for the first frame of 2.6 M triangles, ~40 ms for 300k; exports use the full mesh).
@@ -97,6 +78,8 @@ bool ScanController::start(ScanRequest request) {
   job_->SetPlan({{"capture", 6}, {"decode", 1}, {"triangulate", 1}, {"filter", 1}, {"mesh", 1}});
   auto job = job_;
   worker_ = std::thread([this, job, request = std::move(request)]() mutable {
+    // The settle time is the core's (devices/sync.h), applied by PrepareScan.
+    if (request.settle_ms > 0) request.plan.sync.settle_ms = request.settle_ms;
     auto prepared = pipeline::PrepareScan(request.plan);
     if (!prepared.ok()) {
       const QString m = QString::fromStdString(prepared.status().ToString());
@@ -108,8 +91,6 @@ bool ScanController::start(ScanRequest request) {
     }
     devices::DeviceSet& dev = prepared->devices;
     if (request.wrap_projector) dev.projector = request.wrap_projector(dev.projector);
-    if (request.settle_ms > 0)
-      dev.projector = std::make_shared<SettlingProjector>(dev.projector, request.settle_ms);
     auto result = std::make_shared<pipeline::ScanResult>();
     base::Status s = pipeline::RunPreparedScan(*prepared, job.get(), result.get());
     std::shared_ptr<ScanSnapshot> snap;

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "core/base/status.h"
+#include "core/devices/factory.h"
+#include "core/devices/sync.h"
 
 namespace fringe::cli {
 
@@ -29,7 +31,14 @@ int Fail(const base::Status& status);
 /// Prints JSON (one line) or nothing.
 void PrintJson(const nlohmann::json& j);
 
+/// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
+CLI::Validator FiniteIn(double lo, double hi);
+/// The real-camera and synchronisation options of fringe scan and fringe latency.
+void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::SyncOptions* sync);
+
 // Registered in their own files.
 std::function<int()> SetupBench(CLI::App* app);
+std::function<int()> SetupDevices(CLI::App* app);  // commands_devices.cc
+std::function<int()> SetupLatency(CLI::App* app);
 
 }  // namespace fringe::cli

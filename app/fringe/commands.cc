@@ -395,6 +395,8 @@ const std::vector<Command>& Commands() {
       {"mesh", "filter and mesh a point cloud, or convert PLY <-> OBJ", SetupMesh},
       {"evaluate", "compare a cloud with ground truth, or fit a plane (flat-board report)", SetupEvaluate},
       {"calibrate", "calibrate a camera, a camera + projector rig or two cameras from board views", SetupCalibrate},
+      {"devices", "list the cameras this machine can use (virtual, Aravis GenICam, V4L2 webcams)", SetupDevices},
+      {"latency", "measure the projector->camera delay with a flashing pattern", SetupLatency},
       {"bench", "time the kernels and the full scan against OpenCV (medians)", SetupBench},
   };
   return commands;

@@ -19,7 +19,9 @@ using nlohmann::json;
 
 std::function<int()> SetupScan(CLI::App* app) {
   struct Args {
-    std::string preset = "plane500", method = "nonlinear", out = "scan.ply", gamma_lut, project;
+    std::string preset = "plane500", method = "nonlinear", out = "scan.ply", gamma_lut, project, device = "virtual";
+    std::optional<double> exposure_us, gain;
+    std::string pixel_format, trigger;
     bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false;
     pipeline::ScanPlan plan;
   };
@@ -27,8 +29,8 @@ std::function<int()> SetupScan(CLI::App* app) {
   a->plan.device.source.clear();
   std::string backends;
   for (const auto& b : devices::Backends())
-    backends += std::string(backends.empty() ? "" : " | ") + b.name + " (" + b.source + ")";
-  app->add_option("--device", a->plan.device.backend, backends);
+    backends += std::string(backends.empty() ? "" : " | ") + b.name + "[:SOURCE] (" + b.source + ")";
+  app->add_option("--device", a->device, backends + "; `fringe devices` lists what is attached");
   app->add_option("--preset", a->preset, "virtual scanner scenario (fringe simulate --list)");
   app->add_option("--source", a->plan.device.source, "capture folder for --device folder");
   app->add_option("--pattern", a->plan.pattern,
@@ -42,6 +44,9 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--noise", a->plan.device.noise_sigma, "virtual: camera noise sigma (8-bit DN)");
   app->add_option("--gamma-lut", a->gamma_lut, "pre-compensate the patterns with this gamma YAML (fringe calibrate gamma)");
   app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma");
+  AddCameraOptions(app, &a->plan.device, &a->plan.sync);
+  app->add_option("--keep-captures", a->plan.options.keep_captures_dir,
+                  "write each frame to this folder as it arrives (kept when the camera is lost mid-scan)");
   app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only");
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--ascii", a->ascii, "ASCII PLY");
@@ -49,6 +54,8 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     pipeline::ScanPlan plan = a->plan;
+    Status parsed = devices::ParseDeviceId(a->device, &plan.device);
+    if (!parsed.ok()) return Fail(parsed);
     if (!reconstruct::ParseMethod(a->method, &plan.options.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
     plan.options.make_mesh = !a->no_mesh;
@@ -59,6 +66,15 @@ std::function<int()> SetupScan(CLI::App* app) {
       if (plan.device.source.empty()) plan.device.source = a->preset;
     } else if (plan.device.backend == "folder" && plan.device.source.empty()) {
       return Fail(Status::InvalidArgument("scan: --device folder needs --source DIR"));
+    }
+    if (!a->project.empty() && plan.sync.latency_ms == 0 && plan.sync.settle_ms == 0) {
+      // The rig's measured latency, when `fringe latency --project` stored one.
+      std::error_code ec;
+      if (fs::exists(fs::path(a->project) / "project.json", ec)) {
+        auto project = pipeline::LoadProject(a->project);
+        if (!project.ok()) return Fail(project.status());
+        if (project->sync) plan.sync = *project->sync;
+      }
     }
     if (!a->gamma_lut.empty()) {
       auto lut = pipeline::ReadGammaLut(a->gamma_lut);

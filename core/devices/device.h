@@ -1,12 +1,19 @@
 #pragma once
-// Camera and projector interfaces. Backends: "virtual" (the simulated rig) and "folder" (replays
-// captured images listed in a sequence.json). Real cameras and screens come later behind the same
-// interfaces.
+// Camera and projector interfaces. Backends: "virtual" (the simulated rig), "folder" (replays
+// captured images listed in a sequence.json), "aravis" (GenICam GigE Vision / USB3 Vision cameras)
+// and "v4l2" (UVC webcams through OpenCV videoio). Screens are projectors in the studio.
+//
+// The contract that keeps projector and camera in step: Projector::Show returns once the pattern
+// is visible (sync.h adds the measured latency and a settle time), and Camera::Capture returns a
+// frame whose exposure began after the call — never one queued before it.
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/base/status.h"
 #include "core/patterns/sequence.h"
@@ -20,13 +27,55 @@ struct CameraInfo {
   int bit_depth = 8;
 };
 
+/// When and which frame a capture was (0 when the camera does not say).
+struct FrameInfo {
+  uint64_t frame_id = 0;
+  int64_t timestamp_ns = 0;  ///< the camera's own clock
+  int64_t received_ns = 0;   ///< host steady clock when the frame arrived
+};
+
+/// Trigger modes every backend names the same way.
+inline constexpr const char* kTriggerFree = "free";          ///< free running, newest frame
+inline constexpr const char* kTriggerSoftware = "software";  ///< one frame per software trigger
+
+/// What a camera offers and its current values, read back from the camera (a driver may have
+/// clamped what was asked). An empty list or `*_available == false` means "not offered".
+struct CameraControls {
+  bool exposure_available = false;
+  double exposure_us = 0, exposure_min_us = 0, exposure_max_us = 0;
+  bool gain_available = false;
+  double gain = 0, gain_min = 0, gain_max = 0;
+  std::vector<std::string> pixel_formats;  ///< "Mono8", "Mono16", "MJPG", "YUYV"…
+  std::string pixel_format;
+  std::vector<std::string> triggers;  ///< "free", "software", hardware lines ("Line0")
+  std::string trigger;
+};
+
+/// What to change; unset fields stay as they are.
+struct CameraSettings {
+  std::optional<double> exposure_us;
+  std::optional<double> gain;
+  std::optional<std::string> pixel_format;
+  std::optional<std::string> trigger;
+  bool empty() const { return !exposure_us && !gain && !pixel_format && !trigger; }
+};
+
 class Camera {
  public:
   virtual ~Camera() = default;
   virtual CameraInfo Info() const = 0;
-  /// Grabs the next frame (what the camera sees now). Fails with kIoError/kBadInput naming the
-  /// cause (unreadable file, device gone).
+  /// Grabs a frame exposed after this call began. Fails with kIoError/kBadInput naming the
+  /// cause (unreadable file, device gone, no frame in time).
   virtual base::Status Capture(cv::Mat* frame) = 0;
+
+  virtual CameraControls Controls() const { return {}; }
+  /// Applies `settings`. A value outside the camera's range is clamped to it and reported in
+  /// `notes` ("exposure_us: 1e+09 is above the maximum 1e+07; set to 1e+07"), as is a value the
+  /// driver changed on its own; a format or trigger the camera does not offer is an error naming
+  /// it and the ones it offers. The default (cameras without controls) refuses any setting.
+  virtual base::Status Configure(const CameraSettings& settings, std::vector<std::string>* notes);
+  /// The last captured frame's id and timestamps.
+  virtual FrameInfo LastFrameInfo() const { return {}; }
 };
 
 class Projector {
@@ -40,9 +89,23 @@ class Projector {
 
 /// A camera + projector pair created together (they may share state, as the virtual rig does).
 struct DeviceSet {
+  /// Whatever the pair needs to live (a fake camera server). First, so it is destroyed last:
+  /// after the camera that talks to it.
+  std::shared_ptr<void> keep_alive;
   std::shared_ptr<Camera> camera;
   std::shared_ptr<Projector> projector;
   std::string description;
 };
+
+/// Clamps `*value` into [min, max] and appends a note naming `field` when it had to.
+void ClampToRange(const std::string& field, double min, double max, double* value,
+                  std::vector<std::string>* notes);
+/// Appends a note when the camera reports `read_back` for `field` after `wanted` was set
+/// (relative difference above `tolerance`).
+void NoteReadBack(const std::string& field, double wanted, double read_back, double tolerance,
+                  std::vector<std::string>* notes);
+/// Checks `value` is one of `offered`; the error names the field, the value and what is offered.
+base::Status CheckOffered(const std::string& camera, const std::string& field, const std::string& value,
+                          const std::vector<std::string>& offered);
 
 }  // namespace fringe::devices

@@ -1,8 +1,13 @@
 #include "core/devices/factory.h"
 
+#include <cmath>
 #include <filesystem>
 
+#include "core/devices/aravis_camera.h"
+#include "core/devices/aravis_fake.h"
 #include "core/devices/folder_camera.h"
+#include "core/devices/sync.h"
+#include "core/devices/video_camera.h"
 #include "core/devices/virtual_devices.h"
 
 namespace fringe::devices {
@@ -12,6 +17,8 @@ const std::vector<BackendInfo>& Backends() {
   static const std::vector<BackendInfo> table = {
       {"virtual", "Virtual scanner", "a scenario preset (fringe simulate --list)"},
       {"folder", "Image folder…", "a capture folder with sequence.json"},
+      {"aravis", "GenICam camera", "an Aravis camera id (fringe devices)"},
+      {"v4l2", "Webcam (V4L2)", "a video device node, /dev/videoN"},
   };
   return table;
 }
@@ -29,12 +36,25 @@ bool DeviceOptions::Check(std::string* why) const {
   };
   bool known = false;
   for (const auto& b : Backends()) known |= backend == b.name;
-  if (!known) return fail("device: unknown '" + backend + "' (virtual, folder)");
+  if (!known) return fail("device: unknown '" + backend + "' (virtual, folder, aravis, v4l2)");
   if (backend == "folder" && source.empty()) return fail("source: the folder device needs a capture folder");
-  if (noise_sigma > 50) return fail("noise_sigma: must be in [0, 50] DN");
-  if (projector_gamma == 0 || projector_gamma > 5) return fail("projector_gamma: must be in (0, 5]");
-  if (ambient > 1) return fail("ambient: must be in [0, 1]");
+  if ((backend == "aravis" || backend == "v4l2") && source.empty() && fake_scene.empty())
+    return fail("source: the " + backend + " device needs a camera (fringe devices lists them)");
+  // Negative = the preset's own value; anything else must be a number in range (NaN is not).
+  auto unset_or = [](double v, double lo, double hi) { return v == -1 || (std::isfinite(v) && v >= lo && v <= hi); };
+  if (!unset_or(noise_sigma, 0, 50)) return fail("noise_sigma: must be in [0, 50] DN");
+  if (!(projector_gamma == -1 || (std::isfinite(projector_gamma) && projector_gamma > 0 && projector_gamma <= 5)))
+    return fail("projector_gamma: must be in (0, 5]");
+  if (!unset_or(ambient, 0, 1)) return fail("ambient: must be in [0, 1]");
+  if (!std::isfinite(object_offset_mm) || std::abs(object_offset_mm) > 10000) return fail("object offset: within ±10000 mm");
+  if (!projector.empty() && projector != "external") return fail("projector: unknown '" + projector + "' (external)");
+  if (projector_width < 0 || projector_height < 0 || projector_width > 16384 || projector_height > 16384)
+    return fail("projector size: within 1..16384 pixels a side");
+  if (!std::isfinite(fake_delay_ms) || fake_delay_ms < 0 || fake_delay_ms > 5000) return fail("fake_delay_ms: must be in [0, 5000]");
+  if (camera.exposure_us && !std::isfinite(*camera.exposure_us)) return fail("exposure_us: must be a number");
+  if (camera.gain && !std::isfinite(*camera.gain)) return fail("gain: must be a number");
   if (supersampling < 0 || supersampling > 8) return fail("supersampling: must be in [1, 8] (0 = the preset's)");
+  if (!(std::abs(object_yaw_deg) <= 90) || !(std::abs(object_pitch_deg) <= 90)) return fail("object yaw/pitch: within ±90°");
   if (std::abs(object_yaw_deg) > 90 || std::abs(object_pitch_deg) > 90) return fail("object yaw/pitch: within ±90°");
   return true;
 }
@@ -85,10 +105,87 @@ void DescribeFolder(const CaptureFolder& f, DeviceDescription* d) {
   d->native_sequence = f.sequence;
 }
 
+// The projector a real camera is paired with: external, or none (the front end adds one).
+Status AddProjector(const DeviceOptions& o, OpenedDevices* out) {
+  out->projector_width = o.projector_width;
+  out->projector_height = o.projector_height;
+  if (o.projector == "external") {
+    if (o.projector_width <= 0 || o.projector_height <= 0)
+      return Status::InvalidArgument("projector: an external projector needs its size (from the calibration)");
+    out->devices.projector = std::make_shared<ExternalProjector>(o.projector_width, o.projector_height);
+  }
+  return Status::Ok();
+}
+
+Status ConfigureCamera(Camera& camera, const CameraSettings& settings, OpenedDevices* out) {
+  return camera.Configure(settings, &out->notes);
+}
+
+// Aravis's fake GigE camera in process, seeing the virtual scene lit by a timeline projector.
+base::StatusOr<OpenedDevices> OpenFakeAravis(const DeviceOptions& o, bool make_devices) {
+  DeviceOptions virt = o;
+  virt.backend = "virtual";
+  virt.source = o.fake_scene;
+  auto sc = VirtualScenario(virt);
+  if (!sc.ok()) return sc.status();
+  OpenedDevices out;
+  DescribeScenario(*sc, &out);
+  out.description = "aravis fake camera: " + sc->name;
+  if (!make_devices) return out;
+  auto timeline = std::make_shared<ShownTimeline>(
+      std::chrono::microseconds(static_cast<int64_t>(o.fake_delay_ms * 1000)));
+  auto feed = std::make_shared<VirtualSceneFeed>(*sc, timeline);
+  const std::string serial = o.source.empty() ? "FS01" : o.source;
+  auto fake = FakeGigECamera::Start(serial, feed->width(), feed->height(), feed->Source());
+  if (!fake.ok()) return fake.status();
+  auto cam = AravisCamera::Open(fake.value()->id());
+  if (!cam.ok()) return cam.status();
+  FRINGE_RETURN_IF_ERROR((*cam)->SetRegion(0, 0, feed->width(), feed->height()));
+  CameraSettings settings = o.camera;
+  if (!settings.trigger) settings.trigger = kTriggerSoftware;
+  FRINGE_RETURN_IF_ERROR(ConfigureCamera(**cam, settings, &out));
+  struct Alive {
+    std::shared_ptr<VirtualSceneFeed> feed;
+    std::shared_ptr<FakeGigECamera> fake;
+  };
+  auto alive = std::make_shared<Alive>();
+  alive->feed = feed;
+  alive->fake = std::shared_ptr<FakeGigECamera>(std::move(fake).value());
+  out.devices.camera = std::shared_ptr<Camera>(std::move(cam).value());
+  out.devices.projector = std::make_shared<TimelineProjector>(sc->rig.projector.width, sc->rig.projector.height, timeline);
+  out.devices.keep_alive = alive;
+  out.devices.description = out.description;
+  out.scenario = std::move(sc).value();
+  return out;
+}
+
+base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_devices) {
+  OpenedDevices out;
+  out.description = o.backend + ":" + o.source;
+  FRINGE_RETURN_IF_ERROR(AddProjector(o, &out));
+  if (!make_devices) return out;
+  std::shared_ptr<Camera> camera;
+  if (o.backend == "aravis") {
+    auto cam = AravisCamera::Open(o.source);
+    if (!cam.ok()) return cam.status();
+    camera = std::shared_ptr<Camera>(std::move(cam).value());
+  } else {
+    auto cam = VideoCamera::OpenV4l2(o.source);
+    if (!cam.ok()) return cam.status();
+    camera = std::shared_ptr<Camera>(std::move(cam).value());
+  }
+  FRINGE_RETURN_IF_ERROR(ConfigureCamera(*camera, o.camera, &out));
+  out.devices.camera = camera;
+  out.devices.description = out.description + " (" + camera->Info().name + ")";
+  return out;
+}
+
 // Describes the device and, when `make_devices`, sets it up (the virtual rig, the folder camera).
 base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
   std::string why;
   if (!o.Check(&why)) return Status::InvalidArgument(why);
+  if (o.backend == "aravis" && !o.fake_scene.empty()) return OpenFakeAravis(o, make_devices);
+  if (o.backend == "aravis" || o.backend == "v4l2") return OpenRealCamera(o, make_devices);
   OpenedDevices out;
   if (o.backend == "virtual") {
     auto sc = VirtualScenario(o);
@@ -113,6 +210,64 @@ base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
 }
 
 }  // namespace
+
+Status ParseDeviceId(const std::string& text, DeviceOptions* o) {
+  const auto colon = text.find(':');
+  const std::string backend = text.substr(0, colon);
+  bool known = false;
+  for (const auto& b : Backends()) known |= backend == b.name;
+  if (!known) return Status::InvalidArgument("--device: unknown '" + text + "' (" + [] {
+    std::string n;
+    for (const auto& b : Backends()) n += (n.empty() ? "" : ", ") + std::string(b.name) + "[:SOURCE]";
+    return n;
+  }() + ")");
+  o->backend = backend;
+  if (colon != std::string::npos) o->source = text.substr(colon + 1);
+  return Status::Ok();
+}
+
+std::vector<AttachedDevice> ListAttachedDevices() {
+  std::vector<AttachedDevice> out;
+  for (const auto& preset : sim::ListPresets()) {
+    const std::string& name = preset.name;
+    AttachedDevice d;
+    d.id = "virtual:" + name;
+    d.kind = "virtual";
+    d.name = "virtual scanner: " + name + " (" + preset.description + ")";
+    d.formats = {"Mono8"};
+    auto sc = sim::MakePreset(name);
+    if (sc.ok()) {
+      d.width = sc->rig.camera.width;
+      d.height = sc->rig.camera.height;
+      if (sc->render.bit_depth == 16) d.formats = {"Mono16"};
+    }
+    out.push_back(d);
+  }
+  for (const auto& c : ListAravisCameras()) {
+    AttachedDevice d;
+    d.id = "aravis:" + c.id;
+    d.kind = "aravis";
+    d.name = c.vendor + " " + c.model + " " + c.serial + " (" + c.protocol + (c.address.empty() ? "" : " " + c.address) + ")";
+    auto cam = AravisCamera::Open(c.id);
+    if (cam.ok()) {
+      d.formats = (*cam)->Controls().pixel_formats;
+      d.width = (*cam)->Info().width;
+      d.height = (*cam)->Info().height;
+    } else {
+      d.note = cam.status().message();
+    }
+    out.push_back(d);
+  }
+  for (const auto& v : ListV4l2Devices()) {
+    AttachedDevice d;
+    d.id = "v4l2:" + v.path;
+    d.kind = "v4l2";
+    d.name = v.name;
+    d.formats = v.formats;
+    out.push_back(d);
+  }
+  return out;
+}
 
 base::StatusOr<DeviceDescription> DescribeDevice(const DeviceOptions& o) {
   auto opened = Open(o, false);

@@ -3,6 +3,11 @@
 // open them, one set of options.
 //   "virtual" + a preset name    -> the simulated rig (options move the object, set noise, gamma…)
 //   "folder"  + a capture folder -> replay of sequence.json's frames
+//   "aravis"  + a camera id      -> a GenICam camera (GigE Vision / USB3 Vision) through Aravis
+//   "v4l2"    + a device node    -> a UVC webcam through OpenCV videoio
+// Real cameras come without a projector: the studio adds its projector window, `projector =
+// "external"` is a projector that runs its own sequence and triggers the camera, and an Aravis
+// `fake_scene` starts Aravis's fake GigE camera in process, fed by the virtual scanner.
 //
 //   DeviceOptions o;  o.backend = "folder";  o.source = "caps";
 //   auto opened = OpenDevices(o);   // opened->devices, opened->native_sequence, opened->exact_rig
@@ -38,8 +43,31 @@ struct DeviceOptions {
   double object_offset_mm = 0, object_yaw_deg = 0, object_pitch_deg = 0;
   // The folder camera.
   bool loop = false;  ///< start again after the last frame (live preview of a recording)
+  // Real cameras (aravis, v4l2).
+  CameraSettings camera;  ///< applied when the camera is opened (clamped values are noted)
+  std::string projector;  ///< "" = the front end supplies one; "external" = see above
+  int projector_width = 0, projector_height = 0;  ///< the projector's size (from the calibration)
+  std::string fake_scene;   ///< aravis: a preset the in-process fake camera sees
+  double fake_delay_ms = 0;  ///< aravis fake: the simulated projector shows each frame this late
   bool Check(std::string* why) const;
 };
+
+/// Splits "aravis:ID", "v4l2:/dev/video0", "virtual:plane500", "folder:DIR" (or a bare backend
+/// name) into backend and source. Fails naming the text when the backend is unknown.
+base::Status ParseDeviceId(const std::string& text, DeviceOptions* options);
+
+/// One device this machine can use now, as `fringe devices` lists it.
+struct AttachedDevice {
+  std::string id;    ///< what --device takes: "virtual:plane500", "aravis:Aravis-Fake-GV01"
+  std::string kind;  ///< "virtual", "folder", "aravis", "v4l2"
+  std::string name;  ///< human-readable
+  std::vector<std::string> formats;  ///< pixel formats ("Mono8", "MJPG"…)
+  int width = 0, height = 0;         ///< sensor size when known
+  std::string note;  ///< why something is missing ("in use by another program")
+};
+/// The virtual scenarios, the Aravis cameras and the V4L2 nodes (real cameras are opened briefly
+/// to read their formats; one in use is listed with a note).
+std::vector<AttachedDevice> ListAttachedDevices();
 
 /// What a device brings, known without setting it up (no rendering, no streaming).
 struct DeviceDescription {
@@ -56,6 +84,7 @@ struct DeviceDescription {
 struct OpenedDevices : DeviceDescription {
   DeviceSet devices;
   std::optional<sim::Scenario> scenario;  ///< virtual: the scenario as rendered (with the options)
+  std::vector<std::string> notes;         ///< camera settings the camera clamped or changed
 };
 
 /// Checks the options and describes the device (the studio's panels follow it). Errors as

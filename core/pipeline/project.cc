@@ -1,8 +1,16 @@
 #include "core/pipeline/project.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "core/base/atomic_file.h"
 #include "core/devices/folder_camera.h"
@@ -46,7 +54,65 @@ json ScanJson(const ProjectScan& s) {
   return {{"name", s.name},         {"folder", s.folder},     {"file", s.file},
           {"captures", s.captures}, {"sequence", s.sequence}, {"calibration", s.calibration},
           {"device", s.device},     {"source", s.source},     {"pattern", s.pattern},
-          {"method", s.method},     {"points", s.points},     {"faces", s.faces}};
+          {"method", s.method},     {"points", s.points},     {"faces", s.faces},
+          {"latency_ms", s.latency_ms}, {"settle_ms", s.settle_ms}};
+}
+
+Status WriteManifest(const fs::path& root, const Project& p) {
+  json j;
+  j["format"] = "fringe-project";
+  j["version"] = kVersion;
+  j["name"] = p.name;
+  j["device"] = p.device;
+  j["source"] = p.source;
+  if (p.sync) j["sync"] = {{"latency_ms", p.sync->latency_ms}, {"settle_ms", p.sync->settle_ms}};
+  j["scans"] = json::array();
+  for (const auto& s : p.scans) j["scans"].push_back(ScanJson(s));
+  return base::WriteTextFileAtomically((root / "project.json").string(), j.dump(2) + "\n");
+}
+
+// An exclusive lock on a project folder for as long as it lives (flock: released by the kernel
+// when the holder dies, so a killed writer never blocks the next one).
+class ProjectLock {
+ public:
+  static base::StatusOr<std::unique_ptr<ProjectLock>> Take(const fs::path& root, bool wait) {
+    const std::string path = (root / ".fringe-lock").string();
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return Status::IoError(path + ": cannot create the project lock: " + std::strerror(errno));
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(wait ? 120 : 0);
+    while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      if (errno != EWOULDBLOCK || std::chrono::steady_clock::now() >= until) {
+        ::close(fd);
+        return Status::IoError(root.string() + ": the project is being written by another program; try again when it is done");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return std::unique_ptr<ProjectLock>(new ProjectLock(fd));
+  }
+  ~ProjectLock() { ::close(fd_); }  // closing releases the flock
+
+ private:
+  explicit ProjectLock(int fd) : fd_(fd) {}
+  int fd_;
+};
+
+// A temporary file of WriteFileAtomically (".name.tmp<pid>.ext") or CopyFile ("*.part").
+bool IsTempFile(const std::string& name) {
+  return (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos) ||
+         (name.size() > 5 && name.compare(name.size() - 5, 5, ".part") == 0);
+}
+
+// Removes what a killed writer left: temporary files at the top and scan folders that `manifest`
+// does not name. Call with the lock held.
+void RemoveDebris(const fs::path& root, const Project* manifest) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(root, ec))
+    if (e.is_regular_file(ec) && IsTempFile(e.path().filename().string())) fs::remove(e.path(), ec);
+  if (!manifest || manifest->version < 2) return;
+  std::set<std::string> named;
+  for (const auto& s : manifest->scans) named.insert(s.folder);
+  for (const auto& e : fs::directory_iterator(root / "scans", ec))
+    if (e.is_directory(ec) && !named.count(e.path().filename().string())) fs::remove_all(e.path(), ec);
 }
 
 ProjectScan EntryFor(const std::string& name, const std::string& folder) {
@@ -86,6 +152,8 @@ Status WriteScan(const fs::path& root, const ScanResult& scan, ProjectScan* ps) 
   ps->method = reconstruct::MethodName(scan.setup.options.triangulation.method);
   ps->points = scan.points;
   ps->faces = scan.mesh.faces.size();
+  ps->latency_ms = scan.setup.sync.latency_ms;
+  ps->settle_ms = scan.setup.sync.settle_ms;
   return Status::Ok();
 }
 
@@ -127,36 +195,61 @@ Status CopyScan(const fs::path& from_root, const ProjectScan& from, const fs::pa
   ps->method = from.method;
   ps->points = from.points;
   ps->faces = from.faces;
+  ps->latency_ms = from.latency_ms;
+  ps->settle_ms = from.settle_ms;
   return Status::Ok();
 }
 
 }  // namespace
+
+base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir);
+Status SaveProjectLocked(const fs::path& root, const std::vector<ScanToSave>& scans, Project* project,
+                         base::JobContext* job, bool existed);
 
 Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& scans, Project* project,
                    base::JobContext* job) {
   if (scans.empty()) return Status::InvalidArgument("save project: there are no scans to save");
   const fs::path root(dir);
   std::error_code ec;
+  const bool existed = fs::exists(root, ec);
+  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
   fs::create_directories(root / "scans", ec);
   if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
-  // What the current manifest refers to is never written over.
+  auto lock = ProjectLock::Take(root, true);
+  if (!lock.ok()) return lock.status();
+  return SaveProjectLocked(root, scans, project, job, existed);
+}
+
+Status SaveProjectLocked(const fs::path& root, const std::vector<ScanToSave>& scans, Project* project,
+                         base::JobContext* job, bool existed) {
+  const std::string dir = root.string();
+  std::error_code ec;
+  // What the current manifest refers to is never written over; one that cannot be read is
+  // refused (it may be a project of a newer version, or the user's to repair).
   std::set<std::string> taken;
   Project previous;
   bool had_previous = false;
   if (fs::exists(root / "project.json", ec)) {
-    auto old = LoadProject(dir);
-    if (old.ok()) {
-      previous = *old;
-      had_previous = true;
-      for (const auto& s : previous.scans)
-        if (!s.folder.empty()) taken.insert(s.folder);
-    }
+    auto old = LoadProjectUnlocked(dir);
+    if (!old.ok())
+      return Status::BadInput(old.status().message() + " (the project is left as it is; repair or move it)");
+    previous = *old;
+    had_previous = true;
+    for (const auto& s : previous.scans)
+      if (!s.folder.empty()) taken.insert(s.folder);
   }
+  RemoveDebris(root, had_previous ? &previous : nullptr);
+  auto fail = [&](Status st) {
+    // A new project that failed leaves no half-written folder behind.
+    if (!existed) fs::remove_all(root, ec);
+    return st;
+  };
   if (job) job->BeginStage("save", static_cast<int>(scans.size()), "saving the project");
   Project out;
   out.name = project->name;
   out.device = project->device;
   out.source = project->source;
+  out.sync = project->sync ? project->sync : previous.sync;
   std::set<std::string> kept;
   for (const auto& s : scans) {
     const bool here = SameFolder(s.stored_in, dir) && !s.stored.folder.empty() && taken.count(s.stored.folder);
@@ -176,21 +269,20 @@ Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& scans,
                                                   : Status::InvalidArgument(s.name + ": nothing to save");
       if (!st.ok()) {
         fs::remove_all(root / "scans" / folder, ec);  // not referenced by any manifest
-        return st;
+        return fail(st);
       }
       out.scans.push_back(ps);
     }
-    if (job && !job->Step(s.name)) return Status::Cancelled();
+    if (job && !job->Step(s.name)) {
+      RemoveDebris(root, had_previous ? &previous : nullptr);
+      return fail(Status::Cancelled());
+    }
   }
-  json j;
-  j["format"] = "fringe-project";
-  j["version"] = kVersion;
-  j["name"] = out.name;
-  j["device"] = out.device;
-  j["source"] = out.source;
-  j["scans"] = json::array();
-  for (const auto& s : out.scans) j["scans"].push_back(ScanJson(s));
-  FRINGE_RETURN_IF_ERROR(base::WriteTextFileAtomically((root / "project.json").string(), j.dump(2) + "\n"));
+  Status written = WriteManifest(root, out);
+  if (!written.ok()) {
+    RemoveDebris(root, had_previous ? &previous : nullptr);
+    return fail(written);
+  }
   // The new manifest is in force: folders only the previous one used can go.
   if (had_previous) {
     for (const auto& s : previous.scans)
@@ -203,11 +295,19 @@ Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& scans,
 
 Status AppendScanToProject(const std::string& dir, const std::string& name, std::shared_ptr<const ScanResult> scan,
                            base::JobContext* job) {
+  const fs::path root(dir);
+  std::error_code ec;
+  const bool existed = fs::exists(root, ec);
+  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  fs::create_directories(root / "scans", ec);
+  if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
+  // One lock from reading the manifest to switching it: a concurrent scan waits, then adds to ours.
+  auto lock = ProjectLock::Take(root, true);
+  if (!lock.ok()) return lock.status();
   Project project;
   std::vector<ScanToSave> scans;
-  std::error_code ec;
-  if (fs::exists(fs::path(dir) / "project.json", ec)) {
-    auto existing = LoadProject(dir);
+  if (fs::exists(root / "project.json", ec)) {
+    auto existing = LoadProjectUnlocked(dir);
     if (!existing.ok()) return existing.status();
     project = *existing;
     for (const auto& s : project.scans) scans.push_back({s.name, nullptr, dir, s});
@@ -215,11 +315,52 @@ Status AppendScanToProject(const std::string& dir, const std::string& name, std:
   project.name = fs::path(dir).filename().string();
   project.device = scan->setup.device;
   project.source = scan->setup.source;
-  scans.push_back({name, std::move(scan), "", {}});
-  return SaveProject(dir, scans, &project, job);
+  // Name clashes are resolved here, where the scans already stored are known.
+  std::string unique = name;
+  for (int k = 2;; ++k) {
+    bool clash = false;
+    for (const auto& s : scans) clash |= s.name == unique;
+    if (!clash) break;
+    unique = name + "-" + std::to_string(k);
+  }
+  scans.push_back({unique, std::move(scan), "", {}});
+  return SaveProjectLocked(root, scans, &project, job, existed);
+}
+
+Status SetProjectSync(const std::string& dir, const devices::SyncOptions& sync) {
+  std::string why;
+  if (!sync.Check(&why)) return Status::InvalidArgument("sync: " + why);
+  const fs::path root(dir);
+  std::error_code ec;
+  const bool existed = fs::exists(root, ec);
+  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  fs::create_directories(root / "scans", ec);
+  if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
+  auto lock = ProjectLock::Take(root, true);
+  if (!lock.ok()) return lock.status();
+  Project p;
+  p.name = root.filename().string();
+  if (fs::exists(root / "project.json", ec)) {
+    auto existing = LoadProjectUnlocked(dir);
+    if (!existing.ok()) return existing.status();
+    p = *existing;
+  }
+  p.sync = sync;
+  Status st = WriteManifest(root, p);
+  if (!st.ok() && !existed) fs::remove_all(root, ec);
+  return st;
 }
 
 base::StatusOr<Project> LoadProject(const std::string& dir) {
+  auto p = LoadProjectUnlocked(dir);
+  if (!p.ok()) return p;
+  // Tidy what a killed writer left, unless a writer is at work right now.
+  auto lock = ProjectLock::Take(fs::path(dir), false);
+  if (lock.ok()) RemoveDebris(fs::path(dir), &p.value());
+  return p;
+}
+
+base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
   const std::string path = (fs::path(dir) / "project.json").string();
   auto text = base::ReadTextFile(path);
   if (!text.ok()) return text.status();
@@ -240,6 +381,15 @@ base::StatusOr<Project> LoadProject(const std::string& dir) {
     p.device = j.value("device", p.device);
     field = "source";
     p.source = j.value("source", p.source);
+    field = "sync";
+    if (j.contains("sync")) {
+      devices::SyncOptions sync;
+      sync.latency_ms = j.at("sync").at("latency_ms").get<double>();
+      sync.settle_ms = j.at("sync").value("settle_ms", 0.0);
+      std::string why;
+      if (!sync.Check(&why)) return Status::BadInput(path + ": sync." + why);
+      p.sync = sync;
+    }
     // Version 1: one captures folder and calibration for the project (the last scan's).
     field = "captures";
     const std::string v1_captures = j.value("captures", std::string("captures"));
@@ -270,6 +420,8 @@ base::StatusOr<Project> LoadProject(const std::string& dir) {
       ps.method = s.value("method", std::string("nonlinear"));
       ps.points = s.value("points", size_t{0});
       ps.faces = s.value("faces", size_t{0});
+      ps.latency_ms = s.value("latency_ms", 0.0);
+      ps.settle_ms = s.value("settle_ms", 0.0);
       for (const auto& [what, rel] : {std::pair<const char*, const std::string&>{"file", ps.file},
                                       {"captures", ps.captures},
                                       {"calibration", ps.calibration}})

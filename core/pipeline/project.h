@@ -3,8 +3,10 @@
 //
 //   project.json (version 2):
 //     { "format": "fringe-project", "version": 2, "name": ..., "device": ..., "source": ...,
+//       "sync": { "latency_ms", "settle_ms" },            (optional: fringe latency --project)
 //       "scans": [ { "name", "folder", "file", "captures", "sequence", "calibration",
-//                    "device", "source", "pattern", "method", "points", "faces" } ] }
+//                    "device", "source", "pattern", "method", "points", "faces",
+//                    "latency_ms", "settle_ms" } ] }
 //   scans/<folder>/scan.ply            the mesh (or the cloud when the scan has no faces)
 //   scans/<folder>/captures/           the frames (lossless PNG, 16-bit kept) + sequence.json
 //   scans/<folder>/calibration.yaml    the rig calibration the scan was made with
@@ -13,10 +15,14 @@
 // Saving never overwrites what the current project.json refers to: a new scan goes into a folder
 // name no manifest has used, files are written atomically, and project.json is switched last
 // (atomically), so a crash mid-save leaves the previous project intact. Folders that only the
-// previous manifest referred to are removed after the switch.
+// previous manifest referred to are removed after the switch. Writers hold a lock on the folder
+// (.fringe-lock, flock), so concurrent scans into one project queue up instead of losing one; a
+// writer first removes what a killed writer left (temporary files, scan folders no manifest
+// names). A project.json that cannot be read is refused, never replaced.
 // Version 1 projects (one shared captures/ and calibration.yaml) are still read.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +43,7 @@ struct ProjectScan {
   std::string device, source, pattern, method;
   size_t points = 0;
   size_t faces = 0;
+  double latency_ms = 0, settle_ms = 0;
 };
 
 struct Project {
@@ -44,6 +51,7 @@ struct Project {
   std::string device = "virtual";  ///< the device the session last used
   std::string source = "plane500";
   int version = 2;
+  std::optional<devices::SyncOptions> sync;  ///< the rig's measured latency (fringe latency)
   std::vector<ProjectScan> scans;
 };
 
@@ -68,6 +76,9 @@ base::Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& 
 /// what `fringe scan --project` does.
 base::Status AppendScanToProject(const std::string& dir, const std::string& name, std::shared_ptr<const ScanResult> scan,
                                  base::JobContext* job = nullptr);
+
+/// Stores the rig's latency and settle time in the project (created when missing).
+base::Status SetProjectSync(const std::string& dir, const devices::SyncOptions& sync);
 
 /// Reads project.json; errors name the file and field. Paths are checked to stay inside `dir`.
 base::StatusOr<Project> LoadProject(const std::string& dir);

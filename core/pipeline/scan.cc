@@ -1,9 +1,11 @@
 #include "core/pipeline/scan.h"
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 
 #include "core/base/logging.h"
+#include "core/pipeline/maps_io.h"
 
 namespace fringe::pipeline {
 
@@ -152,15 +154,35 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   std::vector<cv::Mat> frames;
   const int n = seq.FrameCount();
   if (job && !job->BeginStage("capture", n)) return Status::Cancelled();
+  patterns::PatternSequence named = seq;
+  named.NameFiles();
+  const std::string& keep = opt.keep_captures_dir;
+  if (!keep.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(keep, ec);
+    if (ec) return Status::IoError(keep + ": cannot create the capture folder: " + ec.message());
+  }
+  auto kept_note = [&](int captured) {
+    return keep.empty() ? std::string()
+                        : " (" + std::to_string(captured) + " frames captured so far are in " + keep + ")";
+  };
   for (int i = 0; i < n; ++i) {
-    FRINGE_RETURN_IF_ERROR(dev.projector->Show(seq, i).WithContext("projector"));
+    Status shown = dev.projector->Show(seq, i);
+    if (!shown.ok()) return shown.WithContext("projector" + kept_note(i));
     cv::Mat f;
-    FRINGE_RETURN_IF_ERROR(dev.camera->Capture(&f).WithContext("camera"));
+    Status captured = dev.camera->Capture(&f);
+    if (!captured.ok()) return captured.WithContext("camera, frame " + std::to_string(i + 1) + "/" + std::to_string(n) + kept_note(i));
+    if (!keep.empty()) {
+      const auto ref = named.Frame(i);
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically(
+          (std::filesystem::path(keep) / named.groups[ref.group].files[ref.index]).string(), f));
+    }
     frames.push_back(f);
     if (job && !job->Step("frame " + std::to_string(i + 1) + "/" + std::to_string(n)))
       return Status::Cancelled();
   }
   const double capture_ms = Ms(t0, Clock::now());
+  if (!keep.empty()) FRINGE_RETURN_IF_ERROR(named.Save((std::filesystem::path(keep) / "sequence.json").string()));
   FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
   out->timings.capture_ms = capture_ms;
   out->timings.total_ms += capture_ms;
@@ -177,11 +199,46 @@ patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstr
 base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   std::string why;
   if (!plan.options.Check(&why)) return Status::InvalidArgument("scan options: " + why);
-  auto opened = devices::OpenDevices(plan.device);
-  if (!opened.ok()) return opened.status();
+  if (!plan.sync.Check(&why)) return Status::InvalidArgument("sync: " + why);
+  // The calibration first: a real camera's projector takes its size from it.
+  auto described = devices::DescribeDevice(plan.device);
+  if (!described.ok()) return described.status();
   PreparedScan p;
-  p.devices = opened->devices;
   ScanSetup& s = p.setup;
+  if (plan.calibration) {
+    s.rig = *plan.calibration;
+    s.calibration = plan.calibration_label.empty() ? "studio calibration" : plan.calibration_label;
+  } else if (!plan.calibration_file.empty()) {
+    auto rig = geometry::ReadRigCalibration(plan.calibration_file);
+    if (!rig.ok()) return rig.status();
+    s.rig = *rig;
+    s.calibration = plan.calibration_file;
+  } else if (described->rig) {
+    s.rig = *described->rig;
+    s.calibration = described->rig_source;
+  } else {
+    return Status::BadInput(plan.device.backend + ":" + plan.device.source +
+                            ": no calibration: the device brings none (a folder without calibration.yaml, a real "
+                            "camera); choose a rig calibration (fringe scan --calib FILE, or Calibrate > Load "
+                            "calibration… in the studio)");
+  }
+  devices::DeviceOptions device = plan.device;
+  if (device.projector_width == 0) {
+    device.projector_width = s.rig.projector.width;
+    device.projector_height = s.rig.projector.height;
+  }
+  auto opened = devices::OpenDevices(device);
+  if (!opened.ok()) return opened.status();
+  for (const auto& note : opened->notes) FRINGE_LOG(kWarning) << plan.device.backend << " camera: " << note;
+  p.devices = opened->devices;
+  if (plan.projector) p.devices.projector = plan.projector;
+  if (!p.devices.projector)
+    return Status::InvalidArgument("projector: the " + plan.device.backend +
+                                   " camera needs a projector: scan in the studio (it projects full screen), or use "
+                                   "an external projector that triggers the camera (--projector external)");
+  p.devices.projector = devices::MakeSyncedProjector(p.devices.projector, plan.sync);
+  s.camera_notes = opened->notes;
+  s.sync = plan.sync;
   s.device = plan.device.backend;
   s.source = plan.device.source;
   s.options = plan.options;
@@ -196,25 +253,13 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
     const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method);
     s.sequence = d.MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
     s.pattern = d.ToString();
-  } else {
+  } else if (opened->scenario) {
     s.sequence = opened->scenario->sequence;
+  } else {
+    return Status::InvalidArgument("pattern: the " + plan.device.backend + " camera needs a pattern design (--pattern " +
+                                   patterns::PatternDesign::Syntax() + ")");
   }
   if (!plan.gamma_lut.empty()) s.sequence.precompensation = plan.gamma_lut;
-  if (plan.calibration) {
-    s.rig = *plan.calibration;
-    s.calibration = plan.calibration_label.empty() ? "studio calibration" : plan.calibration_label;
-  } else if (!plan.calibration_file.empty()) {
-    auto rig = geometry::ReadRigCalibration(plan.calibration_file);
-    if (!rig.ok()) return rig.status();
-    s.rig = *rig;
-    s.calibration = plan.calibration_file;
-  } else if (opened->rig) {
-    s.rig = *opened->rig;
-    s.calibration = opened->rig_source;
-  } else {
-    return Status::BadInput(plan.device.source + ": no calibration: the folder has no calibration.yaml; choose a rig "
-                            "calibration (fringe scan --calib FILE, or Calibrate > Load calibration… in the studio)");
-  }
   const auto info = p.devices.camera->Info();
   if (info.width && (info.width != s.rig.camera.width || info.height != s.rig.camera.height))
     return Status::BadInput(s.calibration + ": calibration is for a " + std::to_string(s.rig.camera.width) + "x" +

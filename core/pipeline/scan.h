@@ -16,6 +16,7 @@
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
 #include "core/devices/factory.h"
+#include "core/devices/sync.h"
 #include "core/patterns/design.h"
 #include "core/mesh/filters.h"
 #include "core/mesh/organized_mesh.h"
@@ -30,6 +31,9 @@ struct ScanOptions {
   mesh::OutlierFilterOptions outliers;
   bool make_mesh = true;
   mesh::OrganizedMeshOptions meshing;  ///< focal_px is filled in from the calibration when 0
+  /// When set, each frame is written to this folder as it arrives (frame_NNN.png; sequence.json
+  /// once all are in), so a camera lost mid-scan or a crash keeps what was captured.
+  std::string keep_captures_dir;
   bool Check(std::string* why) const;
 };
 
@@ -40,13 +44,15 @@ struct ScanTimings {
 /// What a scan was made with, kept with its result so that it can be saved, reopened and
 /// reconstructed again without asking the GUI panel or the command line what they show now.
 struct ScanSetup {
-  std::string device;       ///< "virtual" | "folder" (devices::BackendNames())
+  std::string device;       ///< devices::BackendNames(): "virtual", "folder", "aravis", "v4l2"
   std::string source;       ///< preset or capture folder
   std::string pattern;      ///< patterns::PatternDesign text, when the sequence came from one
   std::string calibration;  ///< where the calibration came from (a file, or "virtual scanner: PRESET")
   patterns::PatternSequence sequence;  ///< exactly what was projected, frame files named
   geometry::RigCalibration rig;        ///< the calibration the scan was triangulated with
   ScanOptions options;
+  devices::SyncOptions sync;             ///< the waits after each pattern
+  std::vector<std::string> camera_notes;  ///< settings the camera clamped or changed
 };
 
 struct ScanResult {
@@ -99,6 +105,11 @@ struct ScanPlan {
   std::string calibration_file;
   std::vector<double> gamma_lut;  ///< pre-compensation LUT (calib gamma), empty = none
   ScanOptions options;
+  /// The projector to drive instead of the device's own (the studio's projector window for a
+  /// real camera); a real camera without one needs device.projector = "external".
+  std::shared_ptr<devices::Projector> projector;
+  /// Waits after each pattern: the measured latency and a settle time (devices/sync.h).
+  devices::SyncOptions sync;
 };
 
 struct PreparedScan {

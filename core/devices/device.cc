@@ -1,0 +1,54 @@
+#include "core/devices/device.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace fringe::devices {
+
+base::Status Camera::Configure(const CameraSettings& settings, std::vector<std::string>*) {
+  if (settings.empty()) return base::Status::Ok();
+  return base::Status::Unsupported(Info().name + ": has no exposure, gain, format or trigger controls");
+}
+
+namespace {
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+void ClampToRange(const std::string& field, double min, double max, double* value,
+                  std::vector<std::string>* notes) {
+  if (!std::isfinite(*value)) {
+    if (notes) notes->push_back(field + ": " + Num(*value) + " is not a number; set to the minimum " + Num(min));
+    *value = min;
+    return;
+  }
+  if (*value < min) {
+    if (notes) notes->push_back(field + ": " + Num(*value) + " is below the minimum " + Num(min) + "; set to " + Num(min));
+    *value = min;
+  } else if (*value > max) {
+    if (notes) notes->push_back(field + ": " + Num(*value) + " is above the maximum " + Num(max) + "; set to " + Num(max));
+    *value = max;
+  }
+}
+
+void NoteReadBack(const std::string& field, double wanted, double read_back, double tolerance,
+                  std::vector<std::string>* notes) {
+  const double scale = std::max(std::abs(wanted), 1e-9);
+  if (notes && std::abs(read_back - wanted) / scale > tolerance)
+    notes->push_back(field + ": asked for " + Num(wanted) + ", the camera uses " + Num(read_back));
+}
+
+base::Status CheckOffered(const std::string& camera, const std::string& field, const std::string& value,
+                          const std::vector<std::string>& offered) {
+  if (std::find(offered.begin(), offered.end(), value) != offered.end()) return base::Status::Ok();
+  std::string list;
+  for (const auto& o : offered) list += (list.empty() ? "" : ", ") + o;
+  return base::Status::InvalidArgument(camera + ": " + field + " '" + value + "' is not offered (" +
+                                       (list.empty() ? "none" : list) + ")");
+}
+
+}  // namespace fringe::devices

@@ -1,0 +1,109 @@
+#pragma once
+// Keeping projector and camera in step.
+//
+// A projector's Show() returns when the frame was handed to the display (the studio's projector
+// window counts presented frame swaps). Light reaches the camera later: the display pipeline,
+// the projector's own processing and the camera's trigger delay add up to a latency that
+// MeasureLatency finds with a flashing pattern. SyncedProjector waits that latency plus a settle
+// time after each Show, so that a Capture that follows only ever sees the new pattern.
+//
+//   auto m = MeasureLatency(*devs.projector, *devs.camera, {}, job);      // e.g. 31 ms
+//   devs.projector = MakeSyncedProjector(devs.projector, {m->latency_ms, 5.0});
+
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+
+#include "core/base/job.h"
+#include "core/devices/device.h"
+
+namespace fringe::devices {
+
+struct SyncOptions {
+  double latency_ms = 0;  ///< measured projector→camera delay (MeasureLatency)
+  double settle_ms = 0;   ///< extra wait after the latency (the projector's own fade)
+  bool Check(std::string* why) const;
+};
+
+/// A projector whose Show() returns `latency_ms + settle_ms` after `inner` presented the frame.
+std::shared_ptr<Projector> MakeSyncedProjector(std::shared_ptr<Projector> inner, SyncOptions options);
+
+/// The exposure rounded up to whole refresh periods of a `refresh_hz` display (an exposure that
+/// covers part of a period sees a varying share of a DLP's bit planes or an LCD's update). 0 Hz
+/// leaves it as is.
+double WholeRefreshExposureUs(double exposure_us, double refresh_hz);
+
+struct LatencyOptions {
+  double step_ms = 2;     ///< the delay grows in these steps
+  double max_ms = 500;    ///< give up above this
+  int transitions = 8;    ///< dark→bright and bright→dark changes that must all be seen in time
+  bool Check(std::string* why) const;
+};
+
+struct LatencyResult {
+  double latency_ms = 0;  ///< smallest wait after Show() at which every frame showed the new level
+  double dark_level = 0, bright_level = 0;  ///< mean camera level of the black and white frames
+  int captures = 0;
+  /// The settle time to use: the latency plus a margin of two steps (trigger jitter).
+  double RecommendedWaitMs(const LatencyOptions& o) const { return latency_ms + 2 * o.step_ms; }
+};
+
+/// Flashes black and white on `projector` and captures after a growing delay until every
+/// transition is seen in time. Fails with kNoSignal when the camera does not see the projector
+/// (bright and dark differ by less than 8 % of full scale) and when no delay up to max_ms works.
+base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camera,
+                                             const LatencyOptions& options, base::JobContext* job);
+
+/// What a projector showed when: a history of Show() calls on the steady clock. A simulated
+/// camera reads it to see the pattern that was visible at a given moment with a given delay
+/// (the fake GigE camera in tests, fed by the virtual scanner).
+class ShownTimeline {
+ public:
+  using Clock = std::chrono::steady_clock;
+  struct Entry {
+    Clock::time_point at;
+    std::shared_ptr<const patterns::PatternSequence> sequence;
+    int index = -1;
+  };
+  explicit ShownTimeline(std::chrono::microseconds delay = {}) : delay_(delay) {}
+  void Record(std::shared_ptr<const patterns::PatternSequence> sequence, int index);
+  /// What is visible at `t`: the last entry shown at or before t − delay (index −1 if none).
+  Entry VisibleAt(Clock::time_point t) const;
+  void set_delay(std::chrono::microseconds d);
+
+ private:
+  mutable std::mutex mutex_;
+  std::chrono::microseconds delay_;
+  std::deque<Entry> entries_;
+};
+
+/// A projector that only records what it shows on a timeline (and checks sizes like a screen).
+class TimelineProjector : public Projector {
+ public:
+  TimelineProjector(int width, int height, std::shared_ptr<ShownTimeline> timeline)
+      : width_(width), height_(height), timeline_(std::move(timeline)) {}
+  int Width() const override { return width_; }
+  int Height() const override { return height_; }
+  base::Status Show(const patterns::PatternSequence& sequence, int index) override;
+
+ private:
+  int width_, height_;
+  std::shared_ptr<ShownTimeline> timeline_;
+};
+
+/// Frames a projector does nothing for: the projector runs its own stored sequence and triggers
+/// the camera on a hardware line (DLP LightCrafter style). The camera must be in a line trigger.
+class ExternalProjector : public Projector {
+ public:
+  ExternalProjector(int width, int height) : width_(width), height_(height) {}
+  int Width() const override { return width_; }
+  int Height() const override { return height_; }
+  base::Status Show(const patterns::PatternSequence&, int) override { return base::Status::Ok(); }
+
+ private:
+  int width_, height_;
+};
+
+}  // namespace fringe::devices
