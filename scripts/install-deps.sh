@@ -12,6 +12,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # cameras: GenICam through Aravis (optional at build time); network namespaces for its tests
+  libaravis-dev aravis-tools iproute2
   # 3D view (VTK without its Qt5 module)
   libvtk9-dev
 )

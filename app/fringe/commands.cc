@@ -56,13 +56,13 @@ std::function<int()> SetupSimulate(CLI::App* app) {
   app->add_option("--preset", a->preset, "scenario name (see --list)");
   app->add_option("--out", a->out, "output folder (created)");
   app->add_flag("--list", a->list, "list the presets and exit");
-  app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)");
+  app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
   app->add_option("--seed", a->seed, "noise seed");
-  app->add_option("--supersampling", a->supersampling, "samples per pixel side (1..8)");
+  app->add_option("--supersampling", a->supersampling, "samples per pixel side (1..8)")->check(CLI::Range(1, 8));
   app->add_option("--board", a->board,
                   "instead of a preset: a calibration set of this chessboard (e.g. chessboard:9x6:25mm) in "
                   "--views poses: board_NN.png, view_NN/ fringe captures, the exact calibration.yaml");
-  app->add_option("--views", a->views, "calibration set: number of board poses");
+  app->add_option("--views", a->views, "calibration set: number of board poses")->check(CLI::Range(1, 200));
   app->add_flag("--no-fringes", a->no_fringes, "calibration set: board images only (camera calibration)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
@@ -229,6 +229,7 @@ std::function<int()> SetupMesh(CLI::App* app) {
   return [a]() {
     auto in = mesh::ReadMesh(a->in);
     if (!in.ok()) return Fail(in.status());
+    if (in->vertices.size() == 0) return Fail(Status::BadInput(a->in + ": has no points"));
     geometry::TriangleMesh m = *in;
     size_t removed = 0;
     if (!a->calib.empty()) {
@@ -242,6 +243,10 @@ std::function<int()> SetupMesh(CLI::App* app) {
         cam = *c;
       }
       geometry::PointCloud grid = mesh::OrganizeOnCamera(m.vertices, cam);
+      size_t on_camera = 0;
+      for (const auto& p : grid.points) on_camera += std::isfinite(p.z());
+      if (on_camera == 0)
+        return Fail(Status::BadInput(a->calib + ": no point of " + a->in + " projects into this camera (another rig?)"));
       if (a->filter) {
         Status s = mesh::RemoveStatisticalOutliers({}, &grid, &removed);
         if (!s.ok()) return Fail(s);
@@ -327,11 +332,7 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
             std::string csv = "position_mm,error_mm\n";
             for (size_t i = 0; i < ev->row_profile.size(); ++i)
               if (std::isfinite(ev->row_profile[i])) csv += cv::format("%.3f,%.5f\n", (i + 0.5) * ev->cell_mm, ev->row_profile[i]);
-            s = base::WriteFileAtomically(stem + "_profile.csv", [&](const std::string& temp) {
-              std::ofstream out(temp);
-              out << csv;
-              return out ? Status::Ok() : Status::IoError("cannot write");
-            });
+            s = base::WriteTextFileAtomically(stem + "_profile.csv", csv);
           }
           if (!s.ok()) return Fail(s);
           b["error_map"] = stem + "_error.png";

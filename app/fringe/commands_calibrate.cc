@@ -336,9 +336,9 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
   auto g = std::make_shared<GammaArgs>();
   gamma->add_option("--device", g->device, "virtual (projects the ramp) | folder (recorded: --captures)");
   gamma->add_option("--preset", g->preset, "virtual: the scene (a flat one for the phase check)");
-  gamma->add_option("--gamma", g->gamma, "virtual: the simulated projector's exponent");
+  gamma->add_option("--gamma", g->gamma, "virtual: the simulated projector's exponent")->check(FiniteIn(0.05, 5));
   gamma->add_option("--captures", g->captures, "folder: a ramp capture folder (sequence.json with flat groups)");
-  gamma->add_option("--levels", g->levels, "virtual: ramp levels");
+  gamma->add_option("--levels", g->levels, "virtual: ramp levels")->check(CLI::Range(3, 1024));
   gamma->add_option("--out", g->out, "output gamma YAML (gamma, curve, lut); fringe scan --gamma-lut reads it");
   gamma->add_flag("--json", g->json, "print a JSON summary");
   for (CLI::App* s : {cam, proj, stereo}) {

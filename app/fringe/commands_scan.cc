@@ -41,9 +41,10 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
   app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_option("--project", a->project, "also add the scan (captures, sequence, calibration, mesh) to this project folder");
-  app->add_option("--noise", a->plan.device.noise_sigma, "virtual: camera noise sigma (8-bit DN)");
+  app->add_option("--noise", a->plan.device.noise_sigma, "virtual: camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
   app->add_option("--gamma-lut", a->gamma_lut, "pre-compensate the patterns with this gamma YAML (fringe calibrate gamma)");
-  app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma");
+  app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma")
+      ->check(FiniteIn(0.05, 5));
   AddCameraOptions(app, &a->plan.device, &a->plan.sync);
   app->add_option("--keep-captures", a->plan.options.keep_captures_dir,
                   "write each frame to this folder as it arrives (kept when the camera is lost mid-scan)");

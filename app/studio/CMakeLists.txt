@@ -1,5 +1,5 @@
 add_executable(fringe-studio main.cc)
 target_link_libraries(fringe-studio PRIVATE fringe::ui)
 fringe_set_options(fringe-studio)
-install(TARGETS fringe-studio RUNTIME DESTINATION bin)
+install(TARGETS fringe-studio RUNTIME DESTINATION bin COMPONENT runtime)
 target_compile_definitions(fringe-studio PRIVATE FRINGE_VERSION="${PROJECT_VERSION}")

@@ -1,5 +1,7 @@
 #include "core/base/atomic_file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,17 +14,62 @@
 namespace fringe::base {
 namespace fs = std::filesystem;
 
+namespace {
+
+// Copies `from` into the existing special file `to` (a device or FIFO), checking every write.
+Status CopyIntoSpecialFile(const std::string& from, const std::string& to) {
+  const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) return Status::IoError(to + ": cannot reopen the temporary output: " + std::strerror(errno));
+  const int out = ::open(to.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
+  if (out < 0) {
+    const int e = errno;
+    ::close(in);
+    return Status::IoError(to + ": cannot open for writing: " + std::strerror(e));
+  }
+  Status status;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(in, buf, sizeof buf);
+    if (n == 0) break;
+    if (n < 0) {
+      status = Status::IoError(to + ": read error: " + std::strerror(errno));
+      break;
+    }
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(out, buf + done, static_cast<size_t>(n - done));
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        status = Status::IoError(to + ": write failed: " + std::strerror(errno));
+        break;
+      }
+      done += w;
+    }
+    if (!status.ok()) break;
+  }
+  ::close(in);
+  if (::close(out) != 0 && status.ok()) status = Status::IoError(to + ": write failed: " + std::strerror(errno));
+  return status;
+}
+
+}  // namespace
+
 Status WriteFileAtomically(const std::string& path,
                            const std::function<Status(const std::string&)>& write) {
   const fs::path target(path);
   std::error_code ec;
+  if (path.empty()) return Status::InvalidArgument("output path is empty");
   if (target.has_parent_path() && !fs::exists(target.parent_path(), ec)) {
     return Status::IoError(path + ": folder " + target.parent_path().string() + " does not exist");
   }
+  const auto type = fs::status(target, ec).type();
+  if (type == fs::file_type::directory) return Status::IoError(path + ": is a folder, expected a file name");
+  const bool special = type != fs::file_type::not_found && type != fs::file_type::regular &&
+                       type != fs::file_type::none && type != fs::file_type::unknown;
   // Keep the extension last: some writers (OpenCV imwrite, FileStorage) pick the format from it.
-  const std::string temp = (target.parent_path() / ("." + target.stem().string() + ".tmp" +
-                                                    std::to_string(::getpid()) +
-                                                    target.extension().string()))
+  // A device node's folder (/dev) may not take files: its temporary file goes to the temp folder.
+  const fs::path temp_dir = special ? fs::temp_directory_path(ec) : target.parent_path();
+  const std::string temp = (temp_dir / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                                        target.extension().string()))
                                .string();
   Status status;
   try {
@@ -35,10 +82,16 @@ Status WriteFileAtomically(const std::string& path,
     fs::remove(temp, ec);
     return status.WithContext(path);
   }
+  if (special) {
+    status = CopyIntoSpecialFile(temp, path);
+    fs::remove(temp, ec);
+    return status;
+  }
   fs::rename(temp, target, ec);
   if (ec) {
+    const std::string why = ec.message();
     fs::remove(temp, ec);
-    return Status::IoError(path + ": cannot rename temporary file: " + ec.message());
+    return Status::IoError(path + ": cannot replace the file: " + why);
   }
   return Status::Ok();
 }
@@ -54,15 +107,80 @@ Status WriteTextFileAtomically(const std::string& path, const std::string& conte
   });
 }
 
-StatusOr<std::string> ReadTextFile(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return Status::BadInput(path + ": file does not exist");
-  if (fs::is_directory(path, ec)) return Status::BadInput(path + ": is a folder, expected a file");
+StatusOr<std::string> ReadTextFile(const std::string& path, size_t max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT || errno == ENOTDIR) return Status::BadInput(path + ": file does not exist");
+    return Status::IoError(path + ": cannot read: " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) return Status::BadInput(path + ": is a folder, expected a file");
+  if (!S_ISREG(st.st_mode))
+    return Status::BadInput(path + ": is not a regular file (a device, FIFO or socket); give a file");
+  if (static_cast<size_t>(st.st_size) > max_bytes)
+    return Status::BadInput(path + ": is " + std::to_string(st.st_size) + " bytes, more than the " +
+                            std::to_string(max_bytes) + " this reader accepts");
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::IoError(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string out;
+  out.resize(static_cast<size_t>(st.st_size));
+  in.read(out.data(), static_cast<std::streamsize>(out.size()));
+  out.resize(static_cast<size_t>(in.gcount()));
+  if (in.bad()) return Status::IoError(path + ": read error");
+  return out;
+}
+
+int MaxNestingDepth(const std::string& text) {
+  int depth = 0, max_depth = 0, xml = 0;
+  bool in_string = false, no_more_close = false;
+  char quote = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == quote) in_string = false;
+      continue;
+    }
+    switch (c) {
+      case '"':
+        in_string = true;
+        quote = c;
+        break;
+      case '{':
+      case '[':
+        max_depth = std::max(max_depth, ++depth + xml);
+        break;
+      case '}':
+      case ']':
+        depth = std::max(0, depth - 1);
+        break;
+      case '<':
+        if (i + 1 < text.size()) {
+          const char n = text[i + 1];
+          if (n == '/') xml = std::max(0, xml - 1);
+          else if (n != '?' && n != '!') {
+            // <tag …/> does not nest; a '<' with no '>' after it is no tag at all.
+            const size_t close = no_more_close ? std::string::npos : text.find('>', i);
+            if (close == std::string::npos) {
+              no_more_close = true;
+              break;
+            }
+            if (text[close - 1] == '/') break;
+            max_depth = std::max(max_depth, depth + ++xml);
+          }
+        }
+        break;
+      default: break;
+    }
+  }
+  return max_depth;
+}
+
+Status CheckNesting(const std::string& path, const std::string& text, int max_depth) {
+  const int d = MaxNestingDepth(text);
+  if (d > max_depth)
+    return Status::BadInput(path + ": nests " + std::to_string(d) + " levels deep (at most " +
+                            std::to_string(max_depth) + " are accepted)");
+  return Status::Ok();
 }
 
 std::string LowerExtension(const std::string& path) {

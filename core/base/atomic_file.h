@@ -10,15 +10,25 @@
 namespace fringe::base {
 
 /// Calls write(temp_path) and renames temp_path to `path` if it returns Ok; removes the temporary
-/// file otherwise. `write` must create the file at the path it is given.
+/// file otherwise. `write` must create the file at the path it is given. A `path` that is a
+/// folder is refused; one that is a device or FIFO (/dev/null, /dev/full) is written in place,
+/// never renamed over, and its write errors (ENOSPC) are reported.
 Status WriteFileAtomically(const std::string& path,
                            const std::function<Status(const std::string& temp_path)>& write);
 
 /// Writes `contents` to `path` atomically.
 Status WriteTextFileAtomically(const std::string& path, const std::string& contents);
 
-/// Reads a whole file; a clear error names the file when it is missing or unreadable.
-StatusOr<std::string> ReadTextFile(const std::string& path);
+/// Reads a whole regular file of at most `max_bytes`; a clear error names the file when it is
+/// missing, a folder, a device/FIFO/socket (never opened: /dev/zero or a FIFO would never end),
+/// too large or unreadable.
+StatusOr<std::string> ReadTextFile(const std::string& path, size_t max_bytes = 64u << 20);
+
+/// The deepest nesting of {…}/[…] (outside quoted strings) or of XML elements in `text`.
+int MaxNestingDepth(const std::string& text);
+/// kBadInput naming `path` when `text` nests deeper than `max_depth` (parsers that recurse,
+/// such as OpenCV FileStorage, would overflow the stack).
+Status CheckNesting(const std::string& path, const std::string& text, int max_depth = 64);
 
 /// The extension of `path` in lower case without the dot ("ply"), or "" if none.
 std::string LowerExtension(const std::string& path);

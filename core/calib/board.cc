@@ -339,11 +339,7 @@ base::Status WriteBoardSvg(const BoardSpec& spec, double margin_mm, const std::s
   }
   svg << "</svg>\n";
   const std::string text = svg.str();
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    std::ofstream out(temp, std::ios::binary);
-    out << text;
-    return out ? Status::Ok() : Status::IoError("cannot write");
-  });
+  return base::WriteTextFileAtomically(path, text);
 }
 
 }  // namespace fringe::calib

@@ -255,11 +255,44 @@ std::vector<ViewObservations> WithoutViews(const std::vector<ViewObservations>& 
   return out;
 }
 
+std::vector<int> RepeatedViews(const std::vector<ViewObservations>& views, double tolerance_px) {
+  std::vector<int> repeats(views.size(), -1);
+  std::vector<size_t> distinct;
+  for (size_t i = 0; i < views.size(); ++i) {
+    for (size_t d : distinct) {
+      const auto& a = views[i].image;
+      const auto& b = views[d].image;
+      if (a.size() != b.size() || a.empty()) continue;
+      double sum = 0;
+      for (size_t k = 0; k < a.size(); ++k) sum += (a[k] - b[k]).norm();
+      if (sum / a.size() < tolerance_px) {
+        repeats[i] = static_cast<int>(d);
+        break;
+      }
+    }
+    if (repeats[i] < 0) distinct.push_back(i);
+  }
+  return repeats;
+}
+
 base::StatusOr<CameraCalibration> CalibrateCamera(const std::vector<ViewObservations>& views, int width, int height,
                                                   const CameraCalibrationOptions& options, base::JobContext* job) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidArgument("calibration options: " + why);
   FRINGE_RETURN_IF_ERROR(CheckViews(views, width, height, std::max(options.min_views, 1)));
+  // The same pose many times is one view: it constrains nothing more and hides a bad set.
+  {
+    const auto repeats = RepeatedViews(views);
+    int distinct = 0, first_repeat = -1;
+    for (size_t i = 0; i < repeats.size(); ++i) {
+      if (repeats[i] < 0) ++distinct;
+      else if (first_repeat < 0) first_repeat = static_cast<int>(i);
+    }
+    if (distinct < std::max(options.min_views, 3))
+      return Status::BadInput("degenerate views: only " + std::to_string(distinct) + " distinct board poses among " +
+                              std::to_string(views.size()) + " views (" + views[first_repeat].name + " repeats " +
+                              views[repeats[first_repeat]].name + "); move the board between views");
+  }
 
   // Degenerate poses: the focal length needs views that are not all fronto-parallel.
   double best_tilt = 0;

@@ -50,6 +50,11 @@ struct ViewObservations {
   std::vector<Eigen::Vector2d> image;
 };
 
+/// Views that show the board at the same place as an earlier view (the same image given twice,
+/// or a board that did not move): corners within `tolerance_px` on average. Returns, for each
+/// view, the index of the earlier view it repeats, or −1.
+std::vector<int> RepeatedViews(const std::vector<ViewObservations>& views, double tolerance_px = 0.5);
+
 /// The detected points of `detection` paired with their board positions.
 ViewObservations ObservationsFromDetection(const std::string& name, const BoardSpec& board,
                                            const BoardDetection& detection);

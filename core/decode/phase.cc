@@ -129,7 +129,7 @@ Status ComputeWrappedPhase(const std::vector<cv::Mat>& images, const std::vector
     return Status::BadInput("phase shifting: images must be 8-bit, 16-bit or float");
   ShiftCoefficients co;
   if (!MakeCoefficients(shifts, &co))
-    return Status::InvalidArgument("phase shifting: the shifts do not determine the phase");
+    return Status::BadInput("phase shifting: the shifts do not determine the phase");
 
   Thresholds th;
   th.saturation = static_cast<float>(options.saturation_level);

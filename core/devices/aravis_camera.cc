@@ -346,6 +346,9 @@ Status AravisCamera::Capture(cv::Mat* frame) {
     m.last.frame_id = arv_buffer_get_frame_id(b);
     m.last.timestamp_ns = static_cast<int64_t>(arv_buffer_get_timestamp(b));
     m.last.received_ns = SteadyNs();
+    // The host's time stamp of the buffer (at or after the exposure began), on the steady clock.
+    const int64_t real_to_steady = SteadyNs() - g_get_real_time() * 1000;
+    m.last.exposure_steady_ns = static_cast<int64_t>(arv_buffer_get_system_timestamp(b)) + real_to_steady;
     arv_stream_push_buffer(m.stream, b);
     if (!img.ok()) return img.status().WithContext(m.Name());
     *frame = std::move(img).value();

@@ -32,6 +32,8 @@ struct FrameInfo {
   uint64_t frame_id = 0;
   int64_t timestamp_ns = 0;  ///< the camera's own clock
   int64_t received_ns = 0;   ///< host steady clock when the frame arrived
+  /// Host steady clock at or after the start of the exposure (an upper bound; 0 = unknown).
+  int64_t exposure_steady_ns = 0;
 };
 
 /// Trigger modes every backend names the same way.

@@ -100,17 +100,26 @@ base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camer
   const double threshold = 0.5 * (r.dark_level + r.bright_level);
 
   int shown = kWhite;
+  // Frames that still showed the previous level, latest exposure after its Show (cameras that
+  // time-stamp their exposures): the latency is at least that, whatever the trigger delay was.
+  double latest_old_ms = -1;
+  auto steady_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
   // True when every one of `transitions` changes is seen after waiting `wait_ms`.
   auto all_in_time = [&](double wait_ms, bool* in_time) -> Status {
     *in_time = true;
     for (int t = 0; t < o.transitions; ++t) {
       const int next = shown == kWhite ? kBlack : kWhite;
       FRINGE_RETURN_IF_ERROR(projector.Show(flash, next).WithContext("projector"));
+      const int64_t shown_at = steady_ns();
       shown = next;
       SleepMs(wait_ms);
       double level = 0;
       FRINGE_RETURN_IF_ERROR(capture_level(&level));
       if ((level > threshold) != (next == kWhite)) {
+        const int64_t exposed = camera.LastFrameInfo().exposure_steady_ns;
+        if (exposed > shown_at) latest_old_ms = std::max(latest_old_ms, (exposed - shown_at) * 1e-6);
         *in_time = false;
         return Status::Ok();
       }
@@ -150,6 +159,9 @@ base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camer
     if (++hi > max_steps) return Status::NoSignal("latency: no stable delay up to " + std::to_string(o.max_ms) + " ms");
   }
   r.latency_ms = hi * o.step_ms;
+  // A camera that answered triggers late during the measurement hides part of the latency; its
+  // time stamps show it (an old frame exposed N ms after Show means the latency exceeds N ms).
+  if (latest_old_ms > r.latency_ms) r.latency_ms = std::ceil(latest_old_ms / o.step_ms) * o.step_ms;
   return r;
 }
 

@@ -51,7 +51,10 @@ struct LatencyResult {
 };
 
 /// Flashes black and white on `projector` and captures after a growing delay until every
-/// transition is seen in time. Fails with kNoSignal when the camera does not see the projector
+/// transition is seen in time. With a camera that time-stamps its exposures
+/// (FrameInfo::exposure_steady_ns) the result is also at least the latest exposure after Show()
+/// that still saw the previous level, so trigger delays during the measurement cannot make it
+/// too short. Fails with kNoSignal when the camera does not see the projector
 /// (bright and dark differ by less than 8 % of full scale) and when no delay up to max_ms works.
 base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camera,
                                              const LatencyOptions& options, base::JobContext* job);

@@ -14,6 +14,19 @@ Status ReadMatrix(const cv::FileNode& parent, const std::string& name, int rows,
                   cv::Mat* out, const std::string& where) {
   const cv::FileNode node = parent[name];
   if (node.empty()) return Status::BadInput(where + name + ": missing");
+  // The header's size is untrusted: OpenCV would allocate rows × cols before reading the data.
+  if (node.isMap()) {
+    const cv::FileNode r = node["rows"], c = node["cols"], d = node["data"];
+    if (!r.isInt() || !c.isInt()) return Status::BadInput(where + name + ": rows/cols: expected integers");
+    const long long nr = static_cast<int>(r), nc = static_cast<int>(c);
+    if (nr < 0 || nc < 0 || nr * nc > 4096 || (rows > 0 && (nr != rows || nc != cols)))
+      return Status::BadInput(where + name + ": " +
+                              (rows > 0 ? "expected " + std::to_string(rows) + "x" + std::to_string(cols) + ", got "
+                                        : std::string("too large: ")) +
+                              std::to_string(nr) + "x" + std::to_string(nc));
+    if (!d.isSeq() || static_cast<long long>(d.size()) != nr * nc)
+      return Status::BadInput(where + name + ": data: expected " + std::to_string(nr * nc) + " numbers");
+  }
   cv::Mat m;
   try {
     node >> m;
@@ -84,22 +97,36 @@ void WriteDevice(cv::FileStorage& fs, const PinholeCamera& cam) {
   fs << "distortion_coefficients" << cam.DistortionCoefficients();
 }
 
-// cv::FileStorage throws on syntax errors; turn that into a message naming the file.
-template <typename Fn>
-Status WithStorage(const std::string& path, Fn&& fn) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return Status::BadInput(path + ": file does not exist");
+}  // namespace
+
+Status ReadStorage(const std::string& path, const std::function<Status(const cv::FileNode&)>& fn) {
+  auto text = base::ReadTextFile(path, 16u << 20);
+  if (!text.ok()) return text.status();
+  if (text->find_first_not_of(" \t\r\n") == std::string::npos)
+    return Status::BadInput(path + ": is empty (expected an OpenCV YAML/XML calibration)");
+  FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text));
   try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
-    if (!fs.isOpened()) return Status::BadInput(path + ": cannot open as OpenCV YAML/XML");
+    cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
+    if (!fs.isOpened()) return Status::BadInput(path + ": cannot read as OpenCV YAML/XML/JSON");
     return fn(fs.root()).WithContext(path);
   } catch (const cv::Exception& e) {
     std::string what = e.err.empty() ? e.what() : e.err;
-    return Status::BadInput(path + ": malformed calibration file: " + what);
+    return Status::BadInput(path + ": not a valid OpenCV YAML/XML/JSON file: " + what);
   }
 }
 
-}  // namespace
+Status WriteStorage(const std::string& path, const std::function<void(cv::FileStorage&)>& fn) {
+  std::string text;
+  try {
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    if (!fs.isOpened()) return Status::IoError(path + ": cannot prepare the YAML output");
+    fn(fs);
+    text = fs.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    return Status::IoError(path + ": cannot write YAML: " + e.err);
+  }
+  return base::WriteTextFileAtomically(path, text);
+}
 
 bool RigCalibration::Check(std::string* why) const {
   std::string w;
@@ -118,6 +145,10 @@ bool RigCalibration::Check(std::string* why) const {
     if (why) *why = "projector_from_camera: rotation is not orthonormal";
     return false;
   }
+  if (!(projector_from_camera.translation.norm() <= 1e6)) {
+    if (why) *why = "projector_from_camera: translation beyond 1 km (not in millimetres?)";
+    return false;
+  }
   if (projector_from_camera.translation.norm() < 1e-9) {
     if (why) *why = "projector_from_camera: zero baseline, nothing can be triangulated";
     return false;
@@ -127,7 +158,7 @@ bool RigCalibration::Check(std::string* why) const {
 
 base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path) {
   RigCalibration rig;
-  Status s = WithStorage(path, [&](const cv::FileNode& root) -> Status {
+  Status s = ReadStorage(path, [&](const cv::FileNode& root) -> Status {
     if (root["camera"].empty()) return Status::BadInput("camera: missing (not a rig calibration)");
     if (root["projector"].empty()) return Status::BadInput("projector: missing (not a rig calibration)");
     FRINGE_RETURN_IF_ERROR(ReadDevice(root["camera"], "camera.", &rig.camera));
@@ -150,9 +181,7 @@ base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path) {
 }
 
 base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig, const ExtraNodes& extra) {
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+  return WriteStorage(path, [&](cv::FileStorage& fs) {
     fs << "units" << "mm";
     fs << "camera" << "{";
     WriteDevice(fs, rig.camera);
@@ -167,14 +196,12 @@ base::Status WriteRigCalibration(const std::string& path, const RigCalibration& 
     }
     fs << "projector_from_camera" << "{" << "rotation" << r << "translation" << t << "}";
     if (extra) extra(fs);
-    fs.release();
-    return Status::Ok();
   });
 }
 
 base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
   PinholeCamera cam;
-  Status s = WithStorage(path, [&](const cv::FileNode& root) {
+  Status s = ReadStorage(path, [&](const cv::FileNode& root) {
     return ReadDevice(root, "", &cam);
   });
   if (!s.ok()) return s;
@@ -182,13 +209,9 @@ base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
 }
 
 base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera, const ExtraNodes& extra) {
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+  return WriteStorage(path, [&](cv::FileStorage& fs) {
     WriteDevice(fs, camera);
     if (extra) extra(fs);
-    fs.release();
-    return Status::Ok();
   });
 }
 

@@ -29,6 +29,14 @@ struct RigCalibration {
 base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path);
 /// `extra` (optional) writes more top-level nodes (e.g. a calibration's standard deviations).
 using ExtraNodes = std::function<void(cv::FileStorage&)>;
+
+/// Opens an OpenCV YAML/XML/JSON file safely and calls fn(root): only a regular file of at most
+/// 16 MB, nesting at most 64 levels (FileStorage recurses), parse errors as kBadInput naming the
+/// file (an empty file, a folder, /dev/null each say what they are).
+base::Status ReadStorage(const std::string& path, const std::function<base::Status(const cv::FileNode&)>& fn);
+/// Writes an OpenCV YAML file atomically: fn fills the storage in memory, then the text is
+/// written with every write checked (a full disk is an error, never a truncated file).
+base::Status WriteStorage(const std::string& path, const std::function<void(cv::FileStorage&)>& fn);
 base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig, const ExtraNodes& extra = {});
 
 base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path);

@@ -29,8 +29,11 @@ bool PinholeCamera::Check(std::string* why) const {
     return false;
   };
   if (width <= 0 || height <= 0) return fail("image_width/image_height must be positive");
-  if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy))
-    return fail("camera_matrix: focal lengths must be positive and finite");
+  if (width > kMaxImageSide || height > kMaxImageSide)
+    return fail("image_width/image_height: " + std::to_string(width) + "x" + std::to_string(height) +
+                " is larger than " + std::to_string(kMaxImageSide) + " pixels a side");
+  if (!(fx >= 1) || !(fy >= 1) || !(fx <= 1e7) || !(fy <= 1e7))
+    return fail("camera_matrix: focal lengths must be within [1, 1e7] pixels");
   if (!std::isfinite(cx) || !std::isfinite(cy) || cx < -width || cx > 2.0 * width ||
       cy < -height || cy > 2.0 * height)
     return fail("camera_matrix: principal point is far outside the image");

@@ -18,6 +18,9 @@
 
 namespace fringe::geometry {
 
+/// The largest image side a calibration may describe (bounds what a file can make us allocate).
+inline constexpr int kMaxImageSide = 16384;
+
 struct PinholeCamera {
   int width = 0;   ///< image width in pixels
   int height = 0;  ///< image height in pixels

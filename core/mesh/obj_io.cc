@@ -13,7 +13,7 @@ using geometry::PointCloud;
 using geometry::TriangleMesh;
 
 base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
-  auto text = base::ReadTextFile(path);
+  auto text = base::ReadTextFile(path, size_t{8} << 30);  // meshes of any honest size; counts are checked
   if (!text.ok()) return text.status();
   std::istringstream in(*text);
   TriangleMesh mesh;

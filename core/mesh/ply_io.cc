@@ -166,7 +166,7 @@ Status ParseHeader(const std::string& data, Format* format, std::vector<Element>
 }  // namespace
 
 base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
-  auto text = base::ReadTextFile(path);
+  auto text = base::ReadTextFile(path, size_t{8} << 30);  // meshes of any honest size; counts are checked
   if (!text.ok()) return text.status();
   const std::string& data = *text;
   Format format = Format::kAscii;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "core/base/atomic_file.h"
 #include "core/base/check.h"
@@ -84,6 +85,20 @@ bool PatternGroup::Check(int extent, std::string* why) const {
       return fail("shifts_rad: has " + std::to_string(shifts_rad.size()) + " values, steps is " +
                   std::to_string(steps));
     if (rgb_packed && steps != 3) return fail("rgb_packed: needs steps = 3");
+    // The shifts must separate offset, cos and sin: the normal matrix of [1, cos δ, sin δ] is regular.
+    double m[3][3] = {};
+    for (int k = 0; k < steps; ++k) {
+      const double d = Shift(k);
+      if (!std::isfinite(d)) return fail("shifts_rad: not finite");
+      const double r[3] = {1.0, std::cos(d), std::sin(d)};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) m[a][b] += r[a] * r[b];
+    }
+    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (!(det > 1e-6 * steps * steps * steps))
+      return fail("shifts_rad: the shifts do not determine the phase (they must differ, e.g. 2πk/N)");
   } else if (type == GroupType::kGrayCode) {
     if (bits < 1 || bits > 16) return fail("bits: must be in 1..16");
     if (!(stripe_px >= 1.0)) return fail("stripe_px: must be >= 1");
@@ -298,11 +313,39 @@ std::string PatternSequence::ToJson() const {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+// A field with a bad value; FromJson turns it into kBadInput naming the field.
+struct BadField : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// An integer field, strictly: 3.7 is not 3, and 4294967299 is not 3.
+int StrictInt(const json& v, long long lo, long long hi) {
+  if (!v.is_number_integer()) throw BadField(v.is_number() ? "must be a whole number" : "expected an integer");
+  const long long x = v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                          ? hi + 1
+                          : v.get<long long>();
+  if (x < lo || x > hi) throw BadField("must be within [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(x);
+}
+
+double FiniteNumber(const json& v) {
+  if (!v.is_number()) throw BadField("expected a number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw BadField("must be finite");
+  return x;
+}
+
+}  // namespace
+
 base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& text) {
+  FRINGE_RETURN_IF_ERROR(base::CheckNesting("sequence", text, 16));
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // Syntax errors and numbers beyond double range (1e999) alike.
     return Status::BadInput(std::string("not valid JSON: ") + e.what());
   }
   PatternSequence s;
@@ -310,27 +353,30 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
   try {
     if (!j.is_object()) return Status::BadInput("top level: expected an object");
     field = "version";
-    if (j.contains("version") && j["version"].get<int>() != 1)
+    if (j.contains("version") && StrictInt(j["version"], 0, 1000) != 1)
       return Status::BadInput("version: only version 1 is supported");
     field = "projector";
     if (!j.contains("projector")) return Status::BadInput("projector: missing");
     field = "projector.width";
-    s.projector_width = j.at("projector").at("width").get<int>();
+    s.projector_width = StrictInt(j.at("projector").at("width"), 1, 16384);
     field = "projector.height";
-    s.projector_height = j.at("projector").at("height").get<int>();
+    s.projector_height = StrictInt(j.at("projector").at("height"), 1, 16384);
     if (j.contains("pattern")) {
       field = "pattern.offset";
-      s.offset = j["pattern"].value("offset", s.offset);
+      if (j["pattern"].contains("offset")) s.offset = FiniteNumber(j["pattern"]["offset"]);
       field = "pattern.amplitude";
-      s.amplitude = j["pattern"].value("amplitude", s.amplitude);
+      if (j["pattern"].contains("amplitude")) s.amplitude = FiniteNumber(j["pattern"]["amplitude"]);
       if (j["pattern"].contains("precompensation")) {
         field = "pattern.precompensation";
-        s.precompensation = j["pattern"]["precompensation"].get<std::vector<double>>();
+        const json& lut = j["pattern"]["precompensation"];
+        if (!lut.is_array() || lut.size() > 65536) throw BadField("expected a list of at most 65536 numbers");
+        for (const auto& v : lut) s.precompensation.push_back(FiniteNumber(v));
       }
     }
     field = "groups";
     if (!j.contains("groups") || !j["groups"].is_array())
       return Status::BadInput("groups: missing or not an array");
+    if (j["groups"].size() > 1024) return Status::BadInput("groups: more than 1024 groups");
     for (size_t i = 0; i < j["groups"].size(); ++i) {
       const json& o = j["groups"][i];
       const std::string at = "groups[" + std::to_string(i) + "].";
@@ -344,7 +390,7 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
       else if (type == "flat") {
         g.type = GroupType::kFlat;
         field = at + "level";
-        g.level = o.at("level").get<double>();
+        g.level = FiniteNumber(o.at("level"));
         if (!(g.level >= 0 && g.level <= 1)) return Status::BadInput(field + ": must be within [0, 1]");
       } else {
         return Status::BadInput(field + ": unknown type '" + type + "' (phase_shift, gray_code, white, black, flat)");
@@ -359,34 +405,42 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
       const int extent = g.direction == Direction::kVertical ? s.projector_width : s.projector_height;
       if (g.type == GroupType::kPhaseShift) {
         field = at + "steps";
-        g.steps = o.at("steps").get<int>();
+        g.steps = StrictInt(o.at("steps"), 0, 1024);  // < 3 is named by Check
         if (o.contains("pitch_px")) {
           field = at + "pitch_px";
-          g.pitch_px = o["pitch_px"].get<double>();
+          g.pitch_px = FiniteNumber(o["pitch_px"]);
         } else if (o.contains("periods")) {
           field = at + "periods";
-          const double periods = o["periods"].get<double>();
+          const double periods = FiniteNumber(o["periods"]);
           if (!(periods > 0)) return Status::BadInput(field + ": must be > 0");
           g.pitch_px = extent / periods;
         } else {
           return Status::BadInput(at + "pitch_px: missing (or give periods)");
         }
         field = at + "shifts_rad";
-        if (o.contains("shifts_rad")) g.shifts_rad = o["shifts_rad"].get<std::vector<double>>();
+        if (o.contains("shifts_rad")) {
+          if (!o["shifts_rad"].is_array() || o["shifts_rad"].size() > 1024) throw BadField("expected a list of numbers");
+          for (const auto& v : o["shifts_rad"]) g.shifts_rad.push_back(FiniteNumber(v));
+        }
         field = at + "rgb_packed";
         g.rgb_packed = o.value("rgb_packed", false);
       } else if (g.type == GroupType::kGrayCode) {
         field = at + "stripe_px";
-        g.stripe_px = o.value("stripe_px", 1.0);
+        g.stripe_px = o.contains("stripe_px") ? FiniteNumber(o["stripe_px"]) : 1.0;
         field = at + "bits";
-        g.bits = o.at("bits").get<int>();
+        g.bits = StrictInt(o.at("bits"), 1, 24);
         field = at + "inverse";
         g.inverse = o.value("inverse", true);
       }
       field = at + "files";
-      if (o.contains("files")) g.files = o["files"].get<std::vector<std::string>>();
+      if (o.contains("files")) {
+        if (!o["files"].is_array() || o["files"].size() > 100000) throw BadField("expected a list of file names");
+        g.files = o["files"].get<std::vector<std::string>>();
+      }
       s.groups.push_back(g);
     }
+  } catch (const BadField& e) {
+    return Status::BadInput(field + ": " + e.what());
   } catch (const json::exception& e) {
     std::string what = e.what();
     if (e.id == 403) what = "missing";
@@ -399,7 +453,7 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
 }
 
 base::StatusOr<PatternSequence> PatternSequence::Load(const std::string& path) {
-  auto text = base::ReadTextFile(path);
+  auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
   auto seq = FromJson(*text);
   if (!seq.ok()) return seq.status().WithContext(path);

@@ -233,6 +233,14 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
   }
   const int used = static_cast<int>(out.a.observations.size());
   if (used < std::max(1, options.min_views)) return TooFewViews(out.a.views, used, board, options.min_views);
+  // Two cameras see the board at different places; the same image on both sides would give a
+  // zero baseline (which no reader accepts).
+  int same = 0;
+  for (int i = 0; i < used; ++i)
+    same += calib::RepeatedViews({out.a.observations[i], out.b.observations[i]})[1] == 0;
+  if (same == used)
+    return Status::BadInput("stereo: the left and right images show the board at the same place in every pair (" +
+                            left[0] + " and " + right[0] + "): the same images for both cameras?");
   auto a = calib::CalibrateCamera(out.a.observations, size_a.width, size_a.height, options, job);
   if (!a.ok()) return a.status().WithContext("left camera");
   auto b = calib::CalibrateCamera(out.b.observations, size_b.width, size_b.height, options, job);
@@ -334,38 +342,36 @@ base::StatusOr<GammaSessionResult> CalibrateGammaFromFolder(const std::string& r
 }
 
 base::Status WriteGammaCalibration(const std::string& path, const GammaSessionResult& r) {
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    cv::FileStorage fs(temp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) return Status::IoError("cannot open for writing");
+  return geometry::WriteStorage(path, [&](cv::FileStorage& fs) {
     fs << "gamma" << r.gamma.gamma << "fit_rms" << r.gamma.fit_rms;
     fs << "levels" << r.curve.levels << "response" << r.curve.response << "normalized" << r.gamma.normalized;
     fs << "lut" << r.gamma.lut;
     if (r.checked) {
       fs << "phase_error_before_rad" << r.before.rms_rad << "phase_error_after_rad" << r.after.rms_rad;
     }
-    fs.release();
-    return Status::Ok();
   });
 }
 
 base::StatusOr<std::vector<double>> ReadGammaLut(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return Status::BadInput(path + ": file does not exist");
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (!fs.isOpened()) return Status::BadInput(path + ": cannot open as OpenCV YAML");
-    std::vector<double> lut;
-    if (fs["lut"].empty()) return Status::BadInput(path + ": lut: missing (not a gamma calibration)");
-    fs["lut"] >> lut;
+  std::vector<double> lut;
+  Status st = geometry::ReadStorage(path, [&](const cv::FileNode& root) -> Status {
+    const cv::FileNode node = root["lut"];
+    if (node.empty()) return Status::BadInput("lut: missing (not a gamma calibration)");
+    if (!node.isSeq() || node.size() < 2 || node.size() > 65536)
+      return Status::BadInput("lut: expected a list of 2 to 65536 numbers");
+    for (const auto& v : node) {
+      if (!v.isReal() && !v.isInt()) return Status::BadInput("lut: expected numbers");
+      lut.push_back(static_cast<double>(v));
+    }
     patterns::PatternSequence check;
     check.precompensation = lut;
     check.AddRamp(2);
     std::string why;
-    if (!check.Check(&why)) return Status::BadInput(path + ": " + why);
-    return lut;
-  } catch (const cv::Exception& e) {
-    return Status::BadInput(path + ": malformed gamma file: " + e.err);
-  }
+    if (!check.Check(&why)) return Status::BadInput(why);
+    return Status::Ok();
+  });
+  if (!st.ok()) return st;
+  return lut;
 }
 
 base::Status WriteCameraCalibrationReport(const std::string& path, const calib::CameraCalibration& c,
@@ -397,19 +403,16 @@ base::Status WriteRigCalibrationReport(const std::string& path, const RigSession
 
 CalibrationFileInfo ReadCalibrationInfo(const std::string& path) {
   CalibrationFileInfo info;
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ);
-    if (fs.isOpened()) {
-      for (const char* node : {"stereo_calibration", "calibration", "camera_calibration"}) {
-        if (!fs[node].empty() && !fs[node]["rms_px"].empty()) {
-          info.rms_px = static_cast<double>(fs[node]["rms_px"]);
-          break;
-        }
+  (void)geometry::ReadStorage(path, [&](const cv::FileNode& fs) {
+    for (const char* node : {"stereo_calibration", "calibration", "camera_calibration"}) {
+      if (!fs[node].empty() && fs[node]["rms_px"].isReal()) {
+        info.rms_px = static_cast<double>(fs[node]["rms_px"]);
+        break;
       }
-      if (!fs["calibration_time"].empty()) info.date = static_cast<std::string>(fs["calibration_time"]);
     }
-  } catch (const cv::Exception&) {
-  }
+    if (fs["calibration_time"].isString()) info.date = static_cast<std::string>(fs["calibration_time"]);
+    return Status::Ok();
+  });
   if (info.date.empty()) {
     std::error_code ec;
     const auto t = std::filesystem::last_write_time(path, ec);

@@ -12,14 +12,16 @@ namespace fs = std::filesystem;
 using base::Status;
 
 Status WriteImageAtomically(const std::string& path, const cv::Mat& image) {
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    try {
-      if (!cv::imwrite(temp, image)) return Status::IoError("cannot encode image");
-    } catch (const cv::Exception& e) {
-      return Status::IoError(e.what());
-    }
-    return Status::Ok();
-  });
+  // Encoded in memory, then written with every write checked: imwrite does not report a full disk.
+  std::vector<uchar> bytes;
+  std::string ext = base::LowerExtension(path);
+  if (ext.empty()) ext = "png";
+  try {
+    if (!cv::imencode("." + ext, image, bytes)) return Status::IoError(path + ": cannot encode the image as " + ext);
+  } catch (const cv::Exception& e) {
+    return Status::IoError(path + ": cannot encode the image: " + e.err);
+  }
+  return base::WriteTextFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 cv::Mat PreviewImage(const cv::Mat& map, double lo, double hi) {

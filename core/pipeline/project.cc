@@ -362,8 +362,9 @@ base::StatusOr<Project> LoadProject(const std::string& dir) {
 
 base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
   const std::string path = (fs::path(dir) / "project.json").string();
-  auto text = base::ReadTextFile(path);
+  auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
+  FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text, 16));
   Project p;
   std::string field = "(top level)";
   try {

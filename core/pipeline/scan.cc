@@ -131,6 +131,9 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
   std::string why;
   Status s = opt.Check(&why) ? ProcessInto(frames, seq, rig, opt, job, out, std::move(tri))
                              : Status::InvalidArgument("scan options: " + why);
+  if (s.ok() && out->points == 0)
+    s = Status::NoSignal("no valid points: decoded pixels do not triangulate to anything in front of the camera "
+                         "(is the calibration the rig's, in millimetres?)");
   if (!s.ok()) {
     *out = ScanResult{};  // never a partial result
     return s;

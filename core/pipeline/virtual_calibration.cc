@@ -162,11 +162,7 @@ base::Status WriteVirtualCalibrationSet(const std::string& dir, const VirtualCal
   }
   FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "calibration.yaml").string(), set.rig));
   const std::string text = nlohmann::json({{"board", set.board.ToString()}, {"views", pose_json}}).dump(1);
-  return base::WriteFileAtomically((fs::path(dir) / "poses.json").string(), [&](const std::string& temp) {
-    std::ofstream out(temp);
-    out << text;
-    return out ? Status::Ok() : Status::IoError("cannot write");
-  });
+  return base::WriteTextFileAtomically((fs::path(dir) / "poses.json").string(), text);
 }
 
 }  // namespace fringe::pipeline

@@ -162,19 +162,37 @@ std::string ResourceDir() {
 namespace {
 
 Status WriteImage(const std::string& path, const cv::Mat& image) {
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
-    try {
-      if (!cv::imwrite(temp, image)) return Status::IoError("cannot encode image");
-    } catch (const cv::Exception& e) {
-      return Status::IoError(e.what());
-    }
-    return Status::Ok();
-  });
+  // Encoded in memory, then written with every write checked (imwrite does not report a full disk).
+  std::vector<uchar> bytes;
+  std::string ext = base::LowerExtension(path);
+  try {
+    if (!cv::imencode("." + (ext.empty() ? std::string("png") : ext), image, bytes))
+      return Status::IoError(path + ": cannot encode image");
+  } catch (const cv::Exception& e) {
+    return Status::IoError(path + ": cannot encode image: " + e.err);
+  }
+  return base::WriteTextFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace
 
+namespace {
+Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobContext* job);
+}  // namespace
+
 Status WriteScenario(const Scenario& sc, const std::string& dir, base::JobContext* job) {
+  std::error_code ec;
+  if (dir.empty()) return Status::InvalidArgument("simulate: the output folder name is empty");
+  const bool existed = fs::exists(dir, ec);
+  if (existed && !fs::is_directory(dir, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  Status st = WriteScenarioInto(sc, dir, job);
+  // A folder this call created is removed again when it could not be completed.
+  if (!st.ok() && !existed) fs::remove_all(dir, ec);
+  return st;
+}
+
+namespace {
+Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobContext* job) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "truth", ec);
   if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
@@ -203,6 +221,7 @@ Status WriteScenario(const Scenario& sc, const std::string& dir, base::JobContex
   if (job) job->Step();
   return Status::Ok();
 }
+}  // namespace
 
 base::StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir) {
   GroundTruth t;

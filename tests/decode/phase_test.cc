@@ -178,7 +178,8 @@ TEST(WrappedPhase, BadInputIsReported) {
   auto typed = s.images;
   typed[1].convertTo(typed[1], CV_16U);
   EXPECT_NE(ComputeWrappedPhase(typed, shifts, {}, &m).message().find("type"), std::string::npos);
-  EXPECT_EQ(ComputeWrappedPhase(s.images, {0, 0, 0}, {}, &m).code(), base::StatusCode::kInvalidArgument);
+  // The shifts come from sequence.json: content, not usage.
+  EXPECT_EQ(ComputeWrappedPhase(s.images, {0, 0, 0}, {}, &m).code(), base::StatusCode::kBadInput);
 }
 
 }  // namespace

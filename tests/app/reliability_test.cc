@@ -1,0 +1,201 @@
+// Bad input classes found by probing the CLI (issue 8): each must exit 1 (content) or 2 (options)
+// with a message naming the file, field or option, quickly and without writing an output.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/pipeline/project.h"
+#include "tests/support/run_fringe.h"
+
+namespace fringe {
+namespace {
+namespace fs = std::filesystem;
+using testing_support::RunFringe;
+
+class Reliability : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("fringe_reliability_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500", "--supersampling", "1", "--out", P("sim")}).code, 0);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string P(const std::string& name) { return (dir_ / name).string(); }
+  static void Write(const std::string& name, const std::string& text) { std::ofstream(P(name)) << text; }
+  static std::string Read(const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  // A copy of the simulated capture folder with its sequence.json edited.
+  static std::string EditedCaptures(const std::string& name, const std::function<void(nlohmann::json&)>& edit) {
+    fs::copy(P("sim"), P(name), fs::copy_options::recursive);
+    auto j = nlohmann::json::parse(Read(P(name) + "/sequence.json"));
+    edit(j);
+    std::ofstream(P(name) + "/sequence.json") << j.dump();
+    return P(name);
+  }
+  static void ExpectFails(const std::vector<std::string>& args, int code, const std::string& names,
+                          const std::string& output = "") {
+    const auto r = RunFringe(args);
+    EXPECT_EQ(r.code, code) << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << "message should name '" << names << "': " << r.err;
+    if (!output.empty()) EXPECT_FALSE(fs::exists(output)) << output << " must not be written";
+  }
+  static fs::path dir_;
+};
+fs::path Reliability::dir_;
+
+TEST_F(Reliability, DeeplyNestedCalibrationFilesAreRefusedBeforeParsing) {
+  std::string yaml = "%YAML:1.0\ncamera: ";
+  for (int i = 0; i < 40000; ++i) yaml += "{a: ";
+  yaml += "1" + std::string(40000, '}') + "\n";
+  Write("nested.yaml", yaml);
+  std::string xml = "<?xml version=\"1.0\"?>\n<opencv_storage>";
+  for (int i = 0; i < 40000; ++i) xml += "<a>";
+  for (int i = 0; i < 40000; ++i) xml += "</a>";
+  Write("nested.xml", xml + "</opencv_storage>\n");
+  std::string json = "{\"camera\": ";
+  for (int i = 0; i < 40000; ++i) json += "[";
+  Write("nested.json", json + std::string(40000, ']') + "}");
+  for (const char* f : {"nested.yaml", "nested.xml", "nested.json"}) {
+    ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P(f), "--out", P("x.ply")}, 1, "nests", P("x.ply"));
+    ExpectFails({"scan", "--gamma-lut", P(f), "--out", P("x.ply")}, 1, f, P("x.ply"));
+  }
+}
+
+TEST_F(Reliability, HeaderSizesAreBounded) {
+  std::string calib = Read(P("sim/calibration.yaml"));
+  const auto w = calib.find("image_width: 1280"), h = calib.find("image_height: 1024");
+  ASSERT_NE(w, std::string::npos);
+  ASSERT_NE(h, std::string::npos);
+  calib.replace(h, 17, "image_height: 30000").replace(w, 17, "image_width: 30000");
+  Write("huge_camera.yaml", calib);
+  ASSERT_EQ(RunFringe({"reconstruct", "--captures", P("sim"), "--out", P("cloud.ply")}).code, 0);
+  ExpectFails({"mesh", "--in", P("cloud.ply"), "--out", P("m.ply"), "--calib", P("huge_camera.yaml")}, 1,
+              "image_width/image_height", P("m.ply"));
+  // An opencv-matrix that claims more data than it has.
+  std::string big = Read(P("sim/calibration.yaml"));
+  const auto rows = big.find("rows: 3");
+  ASSERT_NE(rows, std::string::npos);
+  big.replace(rows, 7, "rows: 100000");
+  Write("big_matrix.yaml", big);
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("big_matrix.yaml"), "--out", P("x.ply")}, 1,
+              "big_matrix.yaml", P("x.ply"));
+}
+
+TEST_F(Reliability, SpecialFilesAreNotRead) {
+  fs::create_directories(P("fifo"));
+  fs::copy(P("sim/calibration.yaml"), P("fifo/calibration.yaml"));
+  ASSERT_EQ(::mkfifo(P("fifo/sequence.json").c_str(), 0644), 0);
+  ExpectFails({"reconstruct", "--captures", P("fifo"), "--out", P("x.ply")}, 1, "not a regular file", P("x.ply"));
+  fs::create_directories(P("zero"));
+  fs::copy(P("sim/calibration.yaml"), P("zero/calibration.yaml"));
+  fs::create_symlink("/dev/zero", P("zero/sequence.json"));
+  ExpectFails({"reconstruct", "--captures", P("zero"), "--out", P("x.ply")}, 1, "not a regular file", P("x.ply"));
+  // Calibrations that are no files, or empty ones, say what they are.
+  Write("empty.yaml", "");
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("empty.yaml"), "--out", P("x.ply")}, 1, "is empty");
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", "/dev/null", "--out", P("x.ply")}, 1, "not a regular file");
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("sim"), "--out", P("x.ply")}, 1, "is a folder");
+}
+
+TEST_F(Reliability, SequenceNumbersAreReadStrictly) {
+  ExpectFails({"reconstruct", "--captures", EditedCaptures("overflow", [](auto& j) { j["pattern"]["offset"] = 0.5; }),
+               "--out", P("control.ply")}, 0, "");  // a control: the edit itself is harmless
+  // 1e999 cannot be written by nlohmann; put it in by text.
+  std::string text = Read(P("sim/sequence.json"));
+  text.replace(text.find('{'), 1, "{\"junk\": 1e999, ");
+  fs::copy(P("sim"), P("huge_number"), fs::copy_options::recursive);
+  std::ofstream(P("huge_number/sequence.json")) << text;
+  ExpectFails({"reconstruct", "--captures", P("huge_number"), "--out", P("x.ply")}, 1, "huge_number/sequence.json");
+  ExpectFails({"reconstruct", "--captures", EditedCaptures("big_steps", [](auto& j) { j["groups"][0]["steps"] = 4294967299ULL; }),
+               "--out", P("x.ply")}, 1, "groups[0].steps");
+  ExpectFails({"reconstruct", "--captures", EditedCaptures("frac_steps", [](auto& j) { j["groups"][0]["steps"] = 3.7; }),
+               "--out", P("x.ply")}, 1, "groups[0].steps");
+  ExpectFails({"reconstruct", "--captures", EditedCaptures("wide", [](auto& j) { j["projector"]["width"] = 4294968320LL; }),
+               "--out", P("x.ply")}, 1, "projector.width");
+  ExpectFails({"reconstruct", "--captures", EditedCaptures("equal_shifts", [](auto& j) {
+                 j["groups"][0]["shifts_rad"] = {0.5, 0.5, 0.5};
+               }), "--out", P("x.ply")}, 1, "shifts_rad", P("x.ply"));
+}
+
+TEST_F(Reliability, BadOptionsExitTwoNamingTheOption) {
+  for (const auto& [opt, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--projector-gamma", "0"}, {"--projector-gamma", "-1"}, {"--projector-gamma", "nan"},
+           {"--noise", "-5"}, {"--noise", "nan"}, {"--latency-ms", "inf"}}) {
+    ExpectFails({"scan", opt, value, "--out", P("x.ply")}, 2, opt, P("x.ply"));
+  }
+  ExpectFails({"simulate", "--supersampling", "0", "--out", P("s0")}, 2, "--supersampling", P("s0"));
+}
+
+TEST_F(Reliability, ImplausibleCalibrationsGiveAnErrorNotAnEmptyFile) {
+  std::string far = Read(P("sim/calibration.yaml"));
+  const auto t = far.find("translation");
+  const auto d = far.find("data: [", t) + 7;
+  far.replace(d, far.find(',', d) - d, "5.0e+05");
+  Write("far.yaml", far);
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("far.yaml"), "--out", P("x.ply")}, 1, "no valid points",
+              P("x.ply"));
+  std::string tiny = Read(P("sim/calibration.yaml"));
+  const auto k = tiny.find("data: [", tiny.find("camera_matrix")) + 7;
+  tiny.replace(k, tiny.find(',', k) - k, "1.0e-03");
+  Write("tiny.yaml", tiny);
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("tiny.yaml"), "--out", P("x.ply")}, 1, "focal", P("x.ply"));
+}
+
+TEST_F(Reliability, WritesAreCheckedAndDeviceNodesWrittenInPlace) {
+  ExpectFails({"calibrate", "gamma", "--levels", "5", "--out", "/dev/full"}, 1, "No space left");
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/full", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "never renamed over";
+  const auto r = RunFringe({"calibrate", "gamma", "--levels", "5", "--out", "/dev/null"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/null stays a device";
+  fs::create_directories(P("a_folder.ply"));
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--out", P("a_folder.ply")}, 1, "is a folder");
+  // A simulation that cannot be completed leaves no folder behind.
+  ExpectFails({"simulate", "--preset", "no_such_preset", "--out", P("never")}, 2, "no_such_preset", P("never"));
+}
+
+TEST_F(Reliability, CorruptProjectsAreRefusedNeverReplaced) {
+  fs::create_directories(P("corrupt"));
+  Write("corrupt/project.json", "{\"format\": \"fringe-project\", \"version\": 2, \"scans\": [ {\"name\": 3");
+  const std::string before = Read(P("corrupt/project.json"));
+  ExpectFails({"scan", "--project", P("corrupt"), "--out", P("c.ply"), "--no-mesh"}, 1, "project.json");
+  EXPECT_EQ(Read(P("corrupt/project.json")), before);
+}
+
+TEST_F(Reliability, ConcurrentScansIntoOneProjectKeepBoth) {
+  const std::string project = P("shared_project");
+  // Two processes: the CLI twice at once (in-process runs would share gtest's captured streams).
+  const std::string fringe = FRINGE_CLI_PATH;
+  const std::string cmd = fringe + " scan --no-mesh --out " + P("a.ply") + " --project " + project +
+                          " >/dev/null 2>&1 & " + fringe + " scan --no-mesh --out " + P("b.ply") + " --project " +
+                          project + " >/dev/null 2>&1; wait";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  auto p = pipeline::LoadProject(project);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->scans.size(), 2u) << "neither scan is lost";
+  for (const auto& e : fs::recursive_directory_iterator(project))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(Reliability, DegenerateCalibrationViewSetsAreRefused) {
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "board", "--board", "chessboard:9x6:25mm", "--views", "4", "--out", P("cal")}).code, 0);
+  fs::create_directories(P("same"));
+  for (int i = 0; i < 20; ++i) fs::copy(P("cal/board_01.png"), P("same/b" + std::to_string(100 + i) + ".png"));
+  ExpectFails({"calibrate", "camera", "--board", "chessboard:9x6:25mm", "--images", P("same") + "/*.png", "--out", P("d.yaml")},
+              1, "distinct board poses", P("d.yaml"));
+  ExpectFails({"calibrate", "stereo", "--board", "chessboard:9x6:25mm", "--left", P("cal") + "/board_0*.png", "--right",
+               P("cal") + "/board_0*.png", "--out", P("s.yaml")}, 1, "same images", P("s.yaml"));
+}
+
+}  // namespace
+}  // namespace fringe
