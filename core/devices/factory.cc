@@ -112,13 +112,9 @@ Status AddProjector(const DeviceOptions& o, OpenedDevices* out) {
   if (o.projector == "external") {
     if (o.projector_width <= 0 || o.projector_height <= 0)
       return Status::InvalidArgument("projector: an external projector needs its size (from the calibration)");
-    out->devices.projector = std::make_shared<ExternalProjector>(o.projector_width, o.projector_height);
+    out->devices.projector = std::make_shared<ReplayProjector>(o.projector_width, o.projector_height);
   }
   return Status::Ok();
-}
-
-Status ConfigureCamera(Camera& camera, const CameraSettings& settings, OpenedDevices* out) {
-  return camera.Configure(settings, &out->notes);
 }
 
 // Aravis's fake GigE camera in process, seeing the virtual scene lit by a timeline projector.
@@ -143,7 +139,7 @@ base::StatusOr<OpenedDevices> OpenFakeAravis(const DeviceOptions& o, bool make_d
   FRINGE_RETURN_IF_ERROR((*cam)->SetRegion(0, 0, feed->width(), feed->height()));
   CameraSettings settings = o.camera;
   if (!settings.trigger) settings.trigger = kTriggerSoftware;
-  FRINGE_RETURN_IF_ERROR(ConfigureCamera(**cam, settings, &out));
+  FRINGE_RETURN_IF_ERROR((*cam)->Configure(settings, &out.notes));
   struct Alive {
     std::shared_ptr<VirtualSceneFeed> feed;
     std::shared_ptr<FakeGigECamera> fake;
@@ -174,7 +170,7 @@ base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_d
     if (!cam.ok()) return cam.status();
     camera = std::shared_ptr<Camera>(std::move(cam).value());
   }
-  FRINGE_RETURN_IF_ERROR(ConfigureCamera(*camera, o.camera, &out));
+  FRINGE_RETURN_IF_ERROR(camera->Configure(o.camera, &out.notes));
   out.devices.camera = camera;
   out.devices.description = out.description + " (" + camera->Info().name + ")";
   return out;

@@ -40,7 +40,9 @@ class FolderCamera : public Camera {
   size_t next_ = 0;
 };
 
-/// Projector that accepts frames and does nothing (captures come from a folder).
+/// Projector that accepts frames and does nothing: captures come from a folder, or the projector
+/// runs its own stored sequence and triggers the camera on a line (DLP LightCrafter style, the
+/// "external" projector of a real camera).
 class ReplayProjector : public Projector {
  public:
   ReplayProjector(int width, int height) : width_(width), height_(height) {}

@@ -96,17 +96,5 @@ class TimelineProjector : public Projector {
   std::shared_ptr<ShownTimeline> timeline_;
 };
 
-/// Frames a projector does nothing for: the projector runs its own stored sequence and triggers
-/// the camera on a hardware line (DLP LightCrafter style). The camera must be in a line trigger.
-class ExternalProjector : public Projector {
- public:
-  ExternalProjector(int width, int height) : width_(width), height_(height) {}
-  int Width() const override { return width_; }
-  int Height() const override { return height_; }
-  base::Status Show(const patterns::PatternSequence&, int) override { return base::Status::Ok(); }
-
- private:
-  int width_, height_;
-};
 
 }  // namespace fringe::devices

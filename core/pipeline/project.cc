@@ -96,6 +96,17 @@ class ProjectLock {
   int fd_;
 };
 
+// Creates the project folders when needed and takes the writer's lock (waiting for another
+// writer). `existed` tells whether the folder was there before.
+base::StatusOr<std::unique_ptr<ProjectLock>> LockForWriting(const fs::path& root, bool* existed) {
+  std::error_code ec;
+  *existed = fs::exists(root, ec);
+  if (*existed && !fs::is_directory(root, ec)) return Status::BadInput(root.string() + ": exists and is not a folder");
+  fs::create_directories(root / "scans", ec);
+  if (ec) return Status::IoError(root.string() + ": cannot create project folders: " + ec.message());
+  return ProjectLock::Take(root, true);
+}
+
 // A temporary file of WriteFileAtomically (".name.tmp<pid>.ext") or CopyFile ("*.part").
 bool IsTempFile(const std::string& name) {
   return (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos) ||
@@ -211,11 +222,8 @@ Status SaveProject(const std::string& dir, const std::vector<ScanToSave>& scans,
   if (scans.empty()) return Status::InvalidArgument("save project: there are no scans to save");
   const fs::path root(dir);
   std::error_code ec;
-  const bool existed = fs::exists(root, ec);
-  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
-  fs::create_directories(root / "scans", ec);
-  if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
-  auto lock = ProjectLock::Take(root, true);
+  bool existed = false;
+  auto lock = LockForWriting(root, &existed);
   if (!lock.ok()) return lock.status();
   return SaveProjectLocked(root, scans, project, job, existed);
 }
@@ -297,12 +305,9 @@ Status AppendScanToProject(const std::string& dir, const std::string& name, std:
                            base::JobContext* job) {
   const fs::path root(dir);
   std::error_code ec;
-  const bool existed = fs::exists(root, ec);
-  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
-  fs::create_directories(root / "scans", ec);
-  if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
+  bool existed = false;
   // One lock from reading the manifest to switching it: a concurrent scan waits, then adds to ours.
-  auto lock = ProjectLock::Take(root, true);
+  auto lock = LockForWriting(root, &existed);
   if (!lock.ok()) return lock.status();
   Project project;
   std::vector<ScanToSave> scans;
@@ -332,11 +337,8 @@ Status SetProjectSync(const std::string& dir, const devices::SyncOptions& sync) 
   if (!sync.Check(&why)) return Status::InvalidArgument("sync: " + why);
   const fs::path root(dir);
   std::error_code ec;
-  const bool existed = fs::exists(root, ec);
-  if (existed && !fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
-  fs::create_directories(root / "scans", ec);
-  if (ec) return Status::IoError(dir + ": cannot create project folders: " + ec.message());
-  auto lock = ProjectLock::Take(root, true);
+  bool existed = false;
+  auto lock = LockForWriting(root, &existed);
   if (!lock.ok()) return lock.status();
   Project p;
   p.name = root.filename().string();

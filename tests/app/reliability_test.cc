@@ -45,7 +45,9 @@ class Reliability : public ::testing::Test {
     const auto r = RunFringe(args);
     EXPECT_EQ(r.code, code) << r.err;
     EXPECT_NE(r.err.find(names), std::string::npos) << "message should name '" << names << "': " << r.err;
-    if (!output.empty()) EXPECT_FALSE(fs::exists(output)) << output << " must not be written";
+    if (!output.empty()) {
+      EXPECT_FALSE(fs::exists(output)) << output << " must not be written";
+    }
   }
   static fs::path dir_;
 };

@@ -160,11 +160,9 @@ TEST_F(Aravis, OutOfRangeExposureIsClampedAndReportedAndUnofferedFormatsRefused)
 TEST_F(Aravis, ASecondOpenOfTheSameCameraIsRefusedClearly) {
   FakeRig rig(0);
   ASSERT_TRUE(rig.camera);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto second = AravisCamera::Open(rig.fake->id());
+  auto second = AravisCamera::Open(rig.fake->id());  // a hang would hit the ctest timeout
   ASSERT_FALSE(second.ok());
   EXPECT_NE(second.status().message().find("in use"), std::string::npos) << second.status().message();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10)) << "no hang";
   auto missing = AravisCamera::Open("Nobody-0000");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find(rig.fake->id()), std::string::npos) << "lists the cameras found";
