@@ -28,9 +28,16 @@ fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;s
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
 target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
 add_dependencies(reliability_test fringe)
+# 20 SIGKILLs during `fringe scan --project`: the project always reopens unmixed.
+fringe_add_test(kill_test SOURCES app/kill_test.cc LINKS fringe_cli LABELS "slow;reliability")
+target_compile_definitions(kill_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
+add_dependencies(kill_test fringe)
 # Real captures from ../shared/data (skipped with a reason when absent; FRINGE_DATA_DIR overrides).
 fringe_add_test(realdata_test SOURCES realdata/procam_slstudio_test.cc LINKS fringe_cli opencv_imgcodecs LABELS "realdata;slow")
 target_compile_definitions(realdata_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# Regression inputs of the fuzz targets, replayed without libFuzzer.
+add_subdirectory(fuzz)
 
 # Core must stay Qt- and VTK-free: fail on any #include <Q...> / <vtk...> under core/.
 add_test(NAME core_layering

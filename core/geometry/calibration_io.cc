@@ -104,6 +104,10 @@ Status ReadStorage(const std::string& path, const std::function<Status(const cv:
   if (!text.ok()) return text.status();
   if (text->find_first_not_of(" \t\r\n") == std::string::npos)
     return Status::BadInput(path + ": is empty (expected an OpenCV YAML/XML calibration)");
+  // A text format: NUL bytes mean binary data, and OpenCV's parsers read past them (a crash).
+  if (const size_t nul = text->find('\0'); nul != std::string::npos)
+    return Status::BadInput(path + ": byte " + std::to_string(nul) + " is NUL: not a text file (expected an OpenCV "
+                            "YAML/XML/JSON calibration)");
   FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text));
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);

@@ -1,6 +1,7 @@
 // Wavefront OBJ reader and writer (v with optional RGB in 0..1, vn, f; other statements ignored).
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/base/atomic_file.h"
@@ -34,6 +35,10 @@ base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
     if (key == "v") {
       double x, y, z;
       if (!(ls >> x >> y >> z)) return Status::BadInput(where + "vertex needs 3 numbers");
+      for (const double d : {x, y, z}) {
+        if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
+          return Status::BadInput(where + "vertex coordinate " + std::to_string(d) + " is beyond single precision");
+      }
       v.points.emplace_back(x, y, z);
       double r, g, b;
       if (ls >> r >> g >> b) {
@@ -46,6 +51,10 @@ base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
     } else if (key == "vn") {
       double x, y, z;
       if (!(ls >> x >> y >> z)) return Status::BadInput(where + "normal needs 3 numbers");
+      for (const double d : {x, y, z}) {
+        if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
+          return Status::BadInput(where + "normal " + std::to_string(d) + " is beyond single precision");
+      }
       vn.emplace_back(x, y, z);
     } else if (key == "f") {
       std::vector<int> idx, nidx;
@@ -53,8 +62,9 @@ base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
       while (ls >> tok) {
         // v, v/vt, v//vn, v/vt/vn; negative indices count from the end.
         const size_t s1 = tok.find('/');
+        const std::string head = tok.substr(0, s1);  // `end` points into it: keep it alive
         char* end = nullptr;
-        long vi = std::strtol(tok.substr(0, s1).c_str(), &end, 10);
+        long vi = std::strtol(head.c_str(), &end, 10);
         if (!end || *end != '\0' || vi == 0) return Status::BadInput(where + "bad face index '" + tok + "'");
         if (vi < 0) vi += static_cast<long>(v.points.size()) + 1;
         if (vi < 1 || vi > static_cast<long>(v.points.size()))

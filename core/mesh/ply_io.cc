@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/base/atomic_file.h"
@@ -231,7 +232,8 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
           if (!reader.Read(p.type, &iv))
             return Status::BadInput(path + ": " + e.name + " " + std::to_string(i) +
                                     ": truncated list '" + p.name + "'");
-          idx[c] = static_cast<int>(iv);
+          // Any value outside int (a float list, a huge uint) cannot be an index: -1 is refused below.
+          idx[c] = iv >= 0 && iv <= std::numeric_limits<int>::max() ? static_cast<int>(iv) : -1;
         }
         if (is_face && static_cast<int>(k) == ifaces) {
           if (count < 3)
@@ -240,6 +242,12 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
         }
       }
       if (is_vertex) {
+        // Doubles beyond float's range cannot be stored (NaN, ±inf pass: NaN marks invalid points).
+        for (const double d : vals) {
+          if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
+            return Status::BadInput(path + ": vertex " + std::to_string(i) + ": value " + std::to_string(d) +
+                                    " is beyond single precision");
+        }
         v.points[i] = Eigen::Vector3f(vals[ix], vals[iy], vals[iz]);
         if (!v.normals.empty()) v.normals[i] = Eigen::Vector3f(vals[inx], vals[iny], vals[inz]);
         if (!v.colors.empty()) {

@@ -69,6 +69,17 @@ TEST_F(CalibrationIoTest, MalformedYamlNamesTheFile) {
   EXPECT_NE(r.status().message().find("broken.yaml"), std::string::npos) << r.status().message();
 }
 
+TEST_F(CalibrationIoTest, BinaryDataIsRefusedBeforeOpenCvParsesIt) {
+  // A NUL inside an XML attribute made OpenCV's parser read past the text (found by fuzzing).
+  std::string xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n<camera><m type_id=";
+  xml += std::string(4, '\0') + "\"opencv-matrix\"></m></camera>\n</opencv_storage>\n";
+  const std::string p = Write("nul.xml", xml);
+  auto r = ReadRigCalibration(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), base::StatusCode::kBadInput);
+  EXPECT_NE(r.status().message().find("nul.xml: byte 58 is NUL"), std::string::npos) << r.status().message();
+}
+
 TEST_F(CalibrationIoTest, MissingAndWrongFieldsAreNamed) {
   ASSERT_TRUE(WriteRigCalibration((dir_ / "ok.yaml").string(), rig_).ok());
   std::ifstream in(dir_ / "ok.yaml");

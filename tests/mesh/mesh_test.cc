@@ -119,6 +119,13 @@ TEST_F(MeshIoTest, MalformedFilesGetClearMessages) {
       {"bad.obj", "v 1 2 3\nv 1 2\n", "line 2: vertex needs 3 numbers"},
       {"badidx.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "line 4: face refers to vertex 9"},
       {"weird.obj", "v 0 0 0\nbanana 1\n", "unknown statement 'banana'"},
+      // Found by the fuzzers (tests/fuzz): values no int or float can hold.
+      {"bigindex.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                       "property float z\nelement face 1\nproperty list uchar double vertex_indices\nend_header\n"
+                       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5e9\n", "refers to vertex -1"},
+      {"bigvalue.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+                       "property double z\nend_header\n0 1e300 0\n", "beyond single precision"},
+      {"bigvalue.obj", "v 0 1e300 0\n", "line 1: vertex coordinate"},
   };
   for (const auto& c : cases) {
     auto r = ReadMesh(Write(c.name, c.text));

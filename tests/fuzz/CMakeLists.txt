@@ -1,0 +1,26 @@
+# Fuzz targets for the loaders of untrusted files (docs/testing.md, "Fuzzing").
+#   fuzz_replay_<target>   plain programs; ctest replays tests/fuzz/corpus/<target>/ with them
+#   fuzz_<target>          libFuzzer programs, only with FRINGE_FUZZ=ON (clang; scripts/fuzz.sh)
+set(FRINGE_FUZZ_TARGETS ply obj calibration sequence project)
+set(fuzz_links_ply fringe::mesh)
+set(fuzz_links_obj fringe::mesh)
+set(fuzz_links_calibration fringe::pipeline)
+set(fuzz_links_sequence fringe::patterns)
+set(fuzz_links_project fringe::pipeline)
+
+foreach(t ${FRINGE_FUZZ_TARGETS})
+  if(FRINGE_FUZZ)
+    add_executable(fuzz_${t} fuzz_${t}.cc)
+    target_link_libraries(fuzz_${t} PRIVATE ${fuzz_links_${t}})
+    target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    fringe_set_options(fuzz_${t})
+  else()
+    add_executable(fuzz_replay_${t} fuzz_${t}.cc replay_main.cc)
+    target_link_libraries(fuzz_replay_${t} PRIVATE ${fuzz_links_${t}})
+    fringe_set_options(fuzz_replay_${t})
+    add_test(NAME fuzz_regression_${t}
+             COMMAND fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+    set_tests_properties(fuzz_regression_${t} PROPERTIES LABELS "unit;fuzz" TIMEOUT 300)
+  endif()
+endforeach()
