@@ -81,6 +81,14 @@ if(FRINGE_BUILD_GUI)
   add_test(NAME calibration_wizard_test COMMAND calibration_wizard_test)
   set_tests_properties(calibration_wizard_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 600
     ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  # A real camera in the studio: Aravis's fake GigE camera on loopback, in a private network
+  # namespace (with its own Xvfb).
+  fringe_add_gui_test(studio_devices_test ui/studio_devices_test.cc "gui")
+  target_link_libraries(studio_devices_test PRIVATE GTest::gtest)  # tests/support/small_scenario.h
+  add_test(NAME studio_devices_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh ${FRINGE_XVFB}
+           $<TARGET_FILE:studio_devices_test>)
+  set_tests_properties(studio_devices_test PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
+    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120

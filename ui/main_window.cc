@@ -3,12 +3,15 @@
 #include <QAction>
 #include <QCloseEvent>
 #include <QComboBox>
+#include <QDateTime>
+#include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QLabel>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTimer>
@@ -116,6 +119,7 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
 MainWindow::~MainWindow() {
   closing_ = true;
   base::SetLogSink(nullptr);
+  projector_->close();  // a worker waiting for a presented frame gives up at once
   preview_->stop();
   controller_->cancel();
   controller_->join();
@@ -134,21 +138,7 @@ MapView* MainWindow::mapView(const QString& name) const {
 void MainWindow::BuildUi() {
   auto* bar = addToolBar("Devices");
   bar->setObjectName("devices");
-  bar->addWidget(new QLabel(" Camera: "));
-  device_combo_ = new QComboBox;
-  device_combo_->setObjectName("device");
-  for (const auto& b : devices::Backends()) device_combo_->addItem(b.label, b.name);
-  device_combo_->setToolTip("The camera: the virtual scanner, or a folder of captured frames to replay");
-  bar->addWidget(device_combo_);
-  connect(device_combo_, QOverload<int>::of(&QComboBox::activated), this, [this](int i) {
-    if (device_combo_->itemData(i).toString() == "folder") {
-      const QString dir = QFileDialog::getExistingDirectory(this, "Capture folder (with sequence.json)");
-      if (dir.isEmpty() || !openDevice("folder", dir)) device_combo_->setCurrentIndex(device_ == "folder" ? 1 : 0);
-    } else {
-      openDevice("virtual", virtual_panel_->scene());
-    }
-  });
-  bar->addWidget(new QLabel("  Projector screen: "));
+  bar->addWidget(new QLabel(" Projector screen: "));
   screen_combo_ = new QComboBox;
   for (const auto& s : ListScreens()) screen_combo_->addItem(s.Label());
   screen_combo_->setToolTip("Where the projector window goes: full screen on a second screen, "
@@ -222,6 +212,7 @@ void MainWindow::BuildUi() {
 }
 
 void MainWindow::BuildDocks() {
+  QDockWidget* camera_dock = BuildCameraDock();
   auto* scan_dock = new QDockWidget("Scan settings", this);
   scan_dock->setObjectName("scan_dock");
   scan_panel_ = new ScanPanel;
@@ -234,6 +225,9 @@ void MainWindow::BuildDocks() {
   virt_dock->setWidget(virtual_panel_);
   virtual_dock_ = virt_dock;
   addDockWidget(Qt::LeftDockWidgetArea, virt_dock);
+  // Camera and virtual scanner share a place: the scene settings are the virtual camera's.
+  tabifyDockWidget(camera_dock, virt_dock);
+  camera_dock->raise();
   connect(virtual_panel_, &VirtualPanel::sceneChosen, this, [this](const QString& preset) {
     if (device_ == "virtual") openDevice("virtual", preset);
   });
@@ -286,63 +280,27 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
     plan.calibration = calibration_->rig;
     plan.calibration_label = calibration_->label.toStdString();
   }
+  if (sync_) plan.sync = *sync_;
+  if (realCamera()) {
+    // The open camera, the projector window as its projector; frames go to disk as they
+    // arrive, so a camera lost mid-scan leaves what it delivered (the message says where).
+    plan.camera = camera_;
+    plan.projector = MakeWindowProjectorForScan();
+    plan.options.keep_captures_dir =
+        (QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/captures/" +
+         QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss"))
+            .toStdString();
+  }
   return plan;
 }
 
 patterns::PatternSequence MainWindow::currentSequence() const {
   if (folder_sequence_) return *folder_sequence_;
+  if (realCamera()) {
+    const QSize size = ProjectorSize();
+    return scan_panel_->design().MakeSequence(size.width(), size.height());
+  }
   return scan_panel_->design().MakeSequence(projector_width_, projector_height_);
-}
-
-bool MainWindow::openDevice(const QString& device, const QString& source) {
-  devices::DeviceOptions o = device == "virtual" ? virtual_panel_->deviceOptions() : devices::DeviceOptions{};
-  o.backend = device.toStdString();
-  o.source = source.toStdString();
-  std::string why;
-  if (!o.Check(&why)) {
-    ShowError("Devices", QString::fromStdString(why));
-    return false;
-  }
-  // A description only (the folder's sequence and calibration.yaml; the preset): the virtual rig
-  // is built on the preview and scan workers.
-  auto about = devices::DescribeDevice(o);
-  if (!about.ok()) {
-    ShowError(device == "folder" ? "Image folder" : "Virtual scanner", QString::fromStdString(about.status().ToString()));
-    return false;
-  }
-  folder_sequence_ = about->native_sequence;
-  projector_width_ = about->projector_width;
-  projector_height_ = about->projector_height;
-  device_rig_ = about->rig;
-  device_rig_source_ = QString::fromStdString(about->rig_source);
-  device_description_ = QString::fromStdString(about->description);
-  if (device == "virtual") virtual_panel_->setScene(source);
-  device_ = device;
-  source_ = source;
-  device_combo_->setCurrentIndex(std::max(0, device_combo_->findData(device)));
-  // A recording brings its own sequence and has no scene: those panels do not apply.
-  scan_panel_->setFolderMode(folder_sequence_.has_value());
-  virtual_dock_->setEnabled(device == "virtual");
-  if (live_action_->isChecked() && !controller_->busy()) RestartPreview();
-  UpdateStatus();
-  FRINGE_LOG(kInfo) << "device: " << device.toStdString() << " " << source.toStdString()
-                    << (device_rig_ ? "" : " (no calibration.yaml: load a calibration to scan)");
-  return true;
-}
-
-DeviceOpener MainWindow::MakeOpener(bool loop_folder) const {
-  // Copies only: the GUI may change its settings while the worker opens the devices.
-  devices::DeviceOptions o = currentPlan().device;
-  o.loop = loop_folder;
-  o.supersampling = 1;  // the live preview renders one sample per pixel
-  QPointer<ProjectorWindow> window(projector_);
-  return [o, window]() -> base::StatusOr<devices::DeviceSet> {
-    auto opened = devices::OpenDevices(o);
-    if (!opened.ok()) return opened.status();
-    devices::DeviceSet set = opened->devices;
-    set.projector = MakeMirroringProjector(set.projector, window);
-    return set;
-  };
 }
 
 void MainWindow::RestartPreview() {
@@ -394,9 +352,13 @@ bool MainWindow::startScan() {
   ScanRequest req;
   req.plan = currentPlan();
   QPointer<ProjectorWindow> window(projector_);
-  req.wrap_projector = [window](std::shared_ptr<devices::Projector> p) -> std::shared_ptr<devices::Projector> {
-    return MakeMirroringProjector(std::move(p), window);
-  };
+  // A real camera's projector is the window itself; other devices project on their own and
+  // the window mirrors what they show.
+  if (!realCamera()) {
+    req.wrap_projector = [window](std::shared_ptr<devices::Projector> p) -> std::shared_ptr<devices::Projector> {
+      return MakeMirroringProjector(std::move(p), window);
+    };
+  }
   req.settle_ms = scan_panel_->settleMs();
   req.color_mode = view3d_panel_->colorMode();
   req.name = QString("scan %1").arg(++scan_counter_);
@@ -417,6 +379,10 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   scan_action_->setEnabled(true);
   cancel_action_->setEnabled(false);
   if (closing_) return;
+  // A real camera's frames went to disk as they arrived (kept when a scan fails); the scan
+  // holds them now, and a project save writes them.
+  if (const auto& kept = snap->result->setup.options.keep_captures_dir; !kept.empty())
+    QDir(QString::fromStdString(kept)).removeRecursively();
   ScanEntry e;
   e.name = snap->name;
   e.color = ScanColor(scan_list_->entryCount());
@@ -495,12 +461,12 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     return;
   }
   closing_ = true;
+  projector_->close();    // a worker waiting for a presented frame gives up at once
   controller_->cancel();  // a running scan stops at its next poll; nothing partial is kept
   controller_->join();
   jobs_->cancel();
   jobs_->join();
   preview_->stop();
-  projector_->close();
   if (options_.use_settings) SaveSettings();
   e->accept();
 }

@@ -1,9 +1,13 @@
 #pragma once
-// The studio's main window. It wires widgets (device bar, ScanPanel, VirtualPanel, map tabs,
-// View3dPanel, ScanList, log dock, status bar) to the core: scans go through
+// The studio's main window. It wires widgets (CameraPanel, projector bar, ScanPanel, VirtualPanel,
+// map tabs, View3dPanel, ScanList, log dock, status bar) to the core: scans go through
 // pipeline::PrepareScan + RunPreparedScan (as `fringe scan`), projects through
 // pipeline::SaveProject / LoadProject (as `fringe scan --project`), devices through
-// devices::OpenDevices. Long work runs on ScanController / JobRunner threads.
+// devices::OpenDevices, latency through devices::MeasureLatency (as `fringe latency`). Long work
+// runs on ScanController / JobRunner threads. Device handling is in main_window_devices.cc.
+//
+// A real camera (Aravis, V4L2) is opened once and shared, behind a mutex, by the live preview,
+// scans and the settings panel; its projector is the projector window (MakeWindowProjector).
 
 #include <QMainWindow>
 #include <QMessageBox>
@@ -13,6 +17,7 @@
 #include <mutex>
 #include <optional>
 
+#include "core/devices/sync.h"
 #include "core/pipeline/scan.h"
 #include "ui/live_preview.h"
 #include "ui/scan_controller.h"
@@ -23,12 +28,14 @@ class QPlainTextEdit;
 class QProgressBar;
 class QPushButton;
 class QComboBox;
+class QDockWidget;
 class QTabWidget;
 class QTimer;
 
 namespace fringe::ui {
 
 class CalibrationWizard;
+class CameraPanel;
 class JobRunner;
 class MapView;
 class ProjectorWindow;
@@ -39,12 +46,13 @@ class VirtualPanel;
 class VtkView;
 
 struct StudioOptions {
-  QString device = "virtual";   ///< "virtual" or "folder"
+  QString device = "virtual";   ///< "virtual", "folder", "aravis", "v4l2"
   QString source = "plane500";  ///< preset or capture folder
   bool live = true;             ///< start the live preview at once
   bool use_settings = true;     ///< read/write QSettings (tests turn this off)
   bool device_from_settings = true;  ///< reopen the last device (false: `device`/`source` were asked for)
   bool show_result_in_3d = true;  ///< switch to the 3D view when a scan finishes
+  int watch_cameras_ms = 3000;    ///< hot-plug polling of the camera list (0: list once)
 };
 
 /// The calibration scans use when the user chose one (a file, or a wizard's result).
@@ -67,9 +75,21 @@ class MainWindow : public QMainWindow {
   bool startScan();
   void cancelScan();
   void setLivePreview(bool on);
-  /// Switches to the virtual scanner with a preset, or to a capture folder. Shows a message and
-  /// keeps the previous device on failure.
+  /// Switches to the virtual scanner with a preset, a capture folder, or a real camera
+  /// ("aravis" + id, "v4l2" + /dev/videoN; its projector is the projector window, shown at once).
+  /// Shows a message and keeps the previous device on failure (a camera in use, gone).
   bool openDevice(const QString& device, const QString& source);
+  /// Applies the camera settings to the open real camera; the panel shows what the camera
+  /// clamped or changed. False with a message for a refused format/trigger or no real camera.
+  bool applyCameraSettings(const devices::CameraSettings& settings);
+  /// Measures the projector→camera latency with a flashing pattern (the GUI stays live), uses it
+  /// for the following scans and stores it in the open project. False with a message on failure.
+  bool measureLatency();
+  /// The latency and settle time scans wait (measured, or the project's).
+  const std::optional<devices::SyncOptions>& sync() const { return sync_; }
+  bool realCamera() const { return device_ == "aravis" || device_ == "v4l2"; }
+  /// The open real camera (null for the virtual scanner and folders).
+  std::shared_ptr<devices::Camera> camera() const { return camera_; }
   /// `cloud`: the scan's points (every valid one) instead of its mesh.
   bool exportScan(int row, const QString& path, bool binary, bool colors, bool normals, bool cloud = false);
   /// Adds a PLY/OBJ mesh or cloud to the scan list (not saved with projects: it has no captures).
@@ -95,6 +115,7 @@ class MainWindow : public QMainWindow {
   VtkView* view3d() const;
   View3dPanel* view3dPanel() const { return view3d_panel_; }
   ScanPanel* scanPanel() const { return scan_panel_; }
+  CameraPanel* cameraPanel() const { return camera_panel_; }
   VirtualPanel* virtualPanel() const { return virtual_panel_; }
   QTabWidget* tabs() const { return tabs_; }
   MapView* mapView(const QString& name) const;
@@ -146,6 +167,12 @@ class MainWindow : public QMainWindow {
   void SaveSettings() const;
   void RestoreSettings();
   DeviceOpener MakeOpener(bool loop_folder) const;
+  // main_window_devices.cc
+  QDockWidget* BuildCameraDock();
+  bool OpenRealCamera(const QString& device, const QString& source);
+  void OnCamerasChanged(const QStringList& added, const QStringList& removed);
+  QSize ProjectorSize() const;  ///< the calibration's projector, else the projector screen's size
+  std::shared_ptr<devices::Projector> MakeWindowProjectorForScan() const;
 
   StudioOptions options_;
   QString device_ = "virtual", source_ = "plane500";
@@ -157,8 +184,13 @@ class MainWindow : public QMainWindow {
   std::optional<ActiveCalibration> calibration_;
   QString project_dir_;
 
+  // the open real camera (aravis, v4l2): shared by preview, scans and the settings panel
+  std::shared_ptr<devices::Camera> camera_;
+  std::shared_ptr<void> camera_alive_;
+  std::optional<devices::SyncOptions> sync_;
+
   // widgets
-  QComboBox* device_combo_ = nullptr;
+  CameraPanel* camera_panel_ = nullptr;
   QComboBox* screen_combo_ = nullptr;
   QPushButton* show_patterns_ = nullptr;
   QAction* live_action_ = nullptr;

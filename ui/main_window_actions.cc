@@ -19,6 +19,7 @@
 #include "core/pipeline/calibrate.h"
 #include "core/pipeline/project.h"
 #include "ui/calibration_wizard.h"
+#include "ui/camera_panel.h"
 #include "ui/job_runner.h"
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
@@ -195,6 +196,7 @@ bool MainWindow::saveProject(const QString& dir) {
   project->name = QFileInfo(dir).fileName().toStdString();
   project->device = device_.toStdString();
   project->source = source_.toStdString();
+  project->sync = sync_;
   const std::string d = dir.toStdString();
   base::Status s;
   if (!RunJobAndWait([d, scans, project](base::JobContext* job) { return pipeline::SaveProject(d, scans, project.get(), job); }, &s)) {
@@ -270,6 +272,9 @@ bool MainWindow::openProject(const QString& dir) {
     e.stored = project.scans[i];
     scan_list_->addEntry(e);
   }
+  // The rig's measured latency travels with the project.
+  sync_ = project.sync;
+  camera_panel_->setLatency(sync_, sync_ ? "from the project" : QString());
   const QString device = QString::fromStdString(project.device), source = QString::fromStdString(project.source);
   if (device != device_ || source != source_) openDevice(device, source);  // a message if it is gone
   // The panel as the last scan was made (its pattern design and method).

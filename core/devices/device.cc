@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 namespace fringe::devices {
@@ -49,6 +50,43 @@ base::Status CheckOffered(const std::string& camera, const std::string& field, c
   for (const auto& o : offered) list += (list.empty() ? "" : ", ") + o;
   return base::Status::InvalidArgument(camera + ": " + field + " '" + value + "' is not offered (" +
                                        (list.empty() ? "none" : list) + ")");
+}
+
+namespace {
+
+class SerializedCamera : public Camera {
+ public:
+  explicit SerializedCamera(std::shared_ptr<Camera> inner) : inner_(std::move(inner)) {}
+  CameraInfo Info() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_->Info();
+  }
+  base::Status Capture(cv::Mat* frame) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_->Capture(frame);
+  }
+  CameraControls Controls() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_->Controls();
+  }
+  base::Status Configure(const CameraSettings& settings, std::vector<std::string>* notes) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_->Configure(settings, notes);
+  }
+  FrameInfo LastFrameInfo() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return inner_->LastFrameInfo();
+  }
+
+ private:
+  std::shared_ptr<Camera> inner_;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace
+
+std::shared_ptr<Camera> MakeSerializedCamera(std::shared_ptr<Camera> camera) {
+  return std::make_shared<SerializedCamera>(std::move(camera));
 }
 
 }  // namespace fringe::devices

@@ -99,6 +99,10 @@ struct DeviceSet {
   std::string description;
 };
 
+/// `camera` behind a mutex: one call at a time from any thread (the studio's live preview, a
+/// scan and the settings panel share one open camera).
+std::shared_ptr<Camera> MakeSerializedCamera(std::shared_ptr<Camera> camera);
+
 /// Clamps `*value` into [min, max] and appends a note naming `field` when it had to.
 void ClampToRange(const std::string& field, double min, double max, double* value,
                   std::vector<std::string>* notes);

@@ -222,7 +222,7 @@ Status ParseDeviceId(const std::string& text, DeviceOptions* o) {
   return Status::Ok();
 }
 
-std::vector<AttachedDevice> ListAttachedDevices() {
+std::vector<AttachedDevice> ListAttachedDevices(const ListOptions& options) {
   std::vector<AttachedDevice> out;
   for (const auto& preset : sim::ListPresets()) {
     const std::string& name = preset.name;
@@ -231,11 +231,13 @@ std::vector<AttachedDevice> ListAttachedDevices() {
     d.kind = "virtual";
     d.name = "virtual scanner: " + name + " (" + preset.description + ")";
     d.formats = {"Mono8"};
-    auto sc = sim::MakePreset(name);
-    if (sc.ok()) {
-      d.width = sc->rig.camera.width;
-      d.height = sc->rig.camera.height;
-      if (sc->render.bit_depth == 16) d.formats = {"Mono16"};
+    if (options.probe_cameras) {
+      auto sc = sim::MakePreset(name);
+      if (sc.ok()) {
+        d.width = sc->rig.camera.width;
+        d.height = sc->rig.camera.height;
+        if (sc->render.bit_depth == 16) d.formats = {"Mono16"};
+      }
     }
     out.push_back(d);
   }
@@ -244,6 +246,10 @@ std::vector<AttachedDevice> ListAttachedDevices() {
     d.id = "aravis:" + c.id;
     d.kind = "aravis";
     d.name = c.vendor + " " + c.model + " " + c.serial + " (" + c.protocol + (c.address.empty() ? "" : " " + c.address) + ")";
+    if (!options.probe_cameras) {
+      out.push_back(d);
+      continue;
+    }
     auto cam = AravisCamera::Open(c.id);
     if (cam.ok()) {
       d.formats = (*cam)->Controls().pixel_formats;

@@ -65,9 +65,13 @@ struct AttachedDevice {
   int width = 0, height = 0;         ///< sensor size when known
   std::string note;  ///< why something is missing ("in use by another program")
 };
-/// The virtual scenarios, the Aravis cameras and the V4L2 nodes (real cameras are opened briefly
-/// to read their formats; one in use is listed with a note).
-std::vector<AttachedDevice> ListAttachedDevices();
+struct ListOptions {
+  /// Open each real camera briefly to read its formats and size (one in use is listed with a
+  /// note). Off for hot-plug polling: a camera this program streams from is not disturbed.
+  bool probe_cameras = true;
+};
+/// The virtual scenarios, the Aravis cameras and the V4L2 nodes.
+std::vector<AttachedDevice> ListAttachedDevices(const ListOptions& options = {});
 
 /// What a device brings, known without setting it up (no rendering, no streaming).
 struct DeviceDescription {

@@ -230,7 +230,14 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
     device.projector_width = s.rig.projector.width;
     device.projector_height = s.rig.projector.height;
   }
-  auto opened = devices::OpenDevices(device);
+  base::StatusOr<devices::OpenedDevices> opened = devices::OpenedDevices{};
+  if (plan.camera) {
+    static_cast<devices::DeviceDescription&>(*opened) = *described;
+    opened->devices.camera = plan.camera;
+    opened->devices.description = described->description;
+  } else {
+    opened = devices::OpenDevices(device);
+  }
   if (!opened.ok()) return opened.status();
   for (const auto& note : opened->notes) FRINGE_LOG(kWarning) << plan.device.backend << " camera: " << note;
   p.devices = opened->devices;

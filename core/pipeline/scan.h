@@ -108,6 +108,9 @@ struct ScanPlan {
   /// The projector to drive instead of the device's own (the studio's projector window for a
   /// real camera); a real camera without one needs device.projector = "external".
   std::shared_ptr<devices::Projector> projector;
+  /// The camera to use instead of opening `device` (the studio keeps a real camera open between
+  /// live preview and scans; its settings are the camera's own, `device.camera` is not applied).
+  std::shared_ptr<devices::Camera> camera;
   /// Waits after each pattern: the measured latency and a settle time (devices/sync.h).
   devices::SyncOptions sync;
 };

@@ -1,0 +1,288 @@
+// The studio with a real GenICam camera, driven like a user would (QTest on real widgets, under
+// Xvfb): Aravis's fake GigE camera on the loopback network (ctest runs this inside `unshare -n`,
+// tests/devices/in_netns.sh) whose sensor sees the virtual scene lit by what the studio's
+// projector window presented (each presented frame is recorded on a timeline the fake reads,
+// late by an injected projector delay).
+#include <QApplication>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QRegularExpression>
+#include <QSignalSpy>
+#include <QTest>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "core/devices/aravis_camera.h"
+#include "core/devices/aravis_fake.h"
+#include "core/devices/virtual_devices.h"
+#include "core/pipeline/evaluate.h"
+#include "core/pipeline/project.h"
+#include "core/pipeline/scan.h"
+#include "tests/support/small_scenario.h"
+#include "tests/ui/platform.h"
+#include "ui/camera_panel.h"
+#include "ui/main_window.h"
+#include "ui/projector_window.h"
+#include "ui/scan_list.h"
+
+using namespace fringe;
+using fringe::ui::MainWindow;
+
+namespace {
+namespace fs = std::filesystem;
+
+ui::StudioOptions TestOptions() {
+  ui::StudioOptions o;
+  o.live = false;
+  o.use_settings = false;
+  o.show_result_in_3d = false;
+  o.watch_cameras_ms = 300;
+  return o;
+}
+
+QStringList TakeMessages(QWidget* w) {
+  QStringList texts;
+  for (auto* box : w->findChildren<QMessageBox*>()) {
+    texts << box->text();
+    box->close();
+  }
+  return texts;
+}
+
+// The fake camera and what its sensor sees.
+struct Fake {
+  sim::Scenario sc = testing_support::SmallScenario("plane500");
+  std::shared_ptr<devices::ShownTimeline> timeline;
+  std::unique_ptr<devices::VirtualSceneFeed> feed;
+  std::unique_ptr<devices::FakeGigECamera> camera;
+  Fake(int delay_ms, const std::string& serial) {
+    timeline = std::make_shared<devices::ShownTimeline>(std::chrono::milliseconds(delay_ms));
+    feed = std::make_unique<devices::VirtualSceneFeed>(sc, timeline);
+    auto f = devices::FakeGigECamera::Start(serial, feed->width(), feed->height(), feed->Source());
+    if (f.ok()) camera = std::move(f).value();
+    else qWarning("%s", f.status().ToString().c_str());
+  }
+  QString id() const { return "aravis:" + QString::fromStdString(camera->id()); }
+};
+
+// Whatever the projector window presents is what the fake's sensor sees (after its delay).
+void FeedTheWindowToTheFake(MainWindow& w, Fake& fake) {
+  ui::ProjectorWindow* window = w.projectorWindow();
+  QObject::connect(window, &ui::ProjectorWindow::framePresented, window, [window, timeline = fake.timeline](int i) {
+    timeline->Record(window->shownSequence(), i);
+  });
+}
+
+bool ChooseCamera(MainWindow& w, const QString& id) {
+  auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+  const int i = list->findData(id);
+  if (i < 0) return false;
+  list->setCurrentIndex(i);
+  emit list->activated(i);  // what a click on the entry does
+  return true;
+}
+
+double RmsToTruth(const sim::Scenario& sc, const geometry::PointCloud& cloud) {
+  sim::VirtualRig rig(sc.rig, sc.scene, sc.render);
+  auto ev = pipeline::EvaluateAgainstTruth(cloud, rig.Truth(), sc.rig.camera, {});
+  return ev.ok() ? ev->rms_mm : 1e9;
+}
+
+}  // namespace
+
+class StudioDevicesTest : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void initTestCase() {
+    if (!devices::AravisAvailable()) QSKIP("this build has no Aravis");
+    dir_ = fs::temp_directory_path() / ("fringe_ui_devices_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    qputenv("XDG_DATA_HOME", QByteArray::fromStdString((dir_ / "data").string()));
+  }
+  void cleanupTestCase() { fs::remove_all(dir_); }
+
+  void hotPlugListsACameraWhenItAppearsAndDropsItWhenItGoes() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+    QCOMPARE(list->itemData(0).toString(), QString("virtual"));
+    auto fake = std::make_unique<Fake>(0, "HP01");
+    QVERIFY(fake->camera);
+    const QString id = fake->id();
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(id) >= 0, 20000);  // plugged in
+    fake.reset();
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(id) < 0, 20000);   // unplugged
+  }
+
+  void scanThroughTheCameraWithTheProjectorWindowMatchesTheVirtualDevice() {
+    Fake fake(30, "SC01");  // the projector shows each pattern 30 ms late
+    QVERIFY(fake.camera);
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    FeedTheWindowToTheFake(w, fake);
+    auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(fake.id()) >= 0, 20000);
+    QVERIFY(ChooseCamera(w, fake.id()));
+    QVERIFY2(w.realCamera(), qPrintable(TakeMessages(&w).join("; ")));
+    QVERIFY(w.patternsShown());  // the projector window opened for the camera
+    QCOMPARE(w.projectorWindow()->presentationMode(), QString("frame swaps"));
+
+    // Settings: an exposure out of range is clamped and said so; software trigger.
+    auto* exposure = w.cameraPanel()->findChild<QDoubleSpinBox*>("exposure");
+    auto* trigger = w.cameraPanel()->findChild<QComboBox*>("trigger");
+    auto* apply = w.cameraPanel()->findChild<QPushButton*>("applyCameraSettings");
+    auto* notes = w.cameraPanel()->findChild<QLabel*>("settingsNotes");
+    QVERIFY(exposure->isEnabled() && apply->isEnabled());
+    const double max_us = w.camera()->Controls().exposure_max_us;
+    exposure->setValue(max_us * 10);
+    QTest::mouseClick(apply, Qt::LeftButton);
+    QVERIFY2(notes->text().contains("above the maximum"), qPrintable(notes->text()));
+    QCOMPARE(exposure->value(), std::round(max_us));  // read back from the camera
+    exposure->setValue(10000);
+    QVERIFY(trigger->findText("software") >= 0);
+    trigger->setCurrentText("software");
+    QTest::mouseClick(apply, Qt::LeftButton);
+    QCOMPARE(QString::fromStdString(w.camera()->Controls().trigger), QString("software"));
+    w.grab().save(FRINGE_TEST_OUTPUT_DIR "/studio_real_camera.png");  // looked at, kept in docs/screenshots
+
+    // Latency calibration from the studio: the injected 30 ms is found.
+    w.setActiveCalibration(fake.sc.rig, "the fake camera's exact rig", "");
+    QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));
+    QVERIFY(w.sync().has_value());
+    QVERIFY2(w.sync()->latency_ms >= 26 && w.sync()->latency_ms <= 40, qPrintable(QString::number(w.sync()->latency_ms)));
+    QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("latency"));
+
+    // The scan: one frame per pattern, each of the right pattern, and the virtual device's accuracy.
+    fake.feed->ClearLog();
+    const int sent_before = fake.camera->frames_sent();
+    const quint64 presented_before = w.projectorWindow()->presentedCount();
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QSignalSpy ended(&w, &MainWindow::scanEnded);
+    QVERIFY(w.startScan());
+    QVERIFY(ended.wait(120000));
+    QVERIFY2(added.count() == 1, qPrintable(TakeMessages(&w).join("; ")));
+    const auto& r = *w.scanList()->entry(0).result;
+    const int n = r.setup.sequence.FrameCount();
+    std::vector<int> expected(n);
+    for (int i = 0; i < n; ++i) expected[i] = i;
+    QCOMPARE(fake.feed->Log(), expected);
+    QCOMPARE(fake.camera->frames_sent() - sent_before, n);
+    QVERIFY(w.projectorWindow()->presentedCount() - presented_before >= static_cast<quint64>(n));
+    auto virt = devices::MakeVirtualDevices(fake.sc);
+    pipeline::ScanResult direct;
+    QVERIFY(pipeline::RunScan(virt, r.setup.sequence, fake.sc.rig, {}, nullptr, &direct).ok());
+    const double rms_camera = RmsToTruth(fake.sc, r.cloud), rms_virtual = RmsToTruth(fake.sc, direct.cloud);
+    qInfo("RMS to the truth: %.4f mm through the camera, %.4f mm on the virtual device", rms_camera, rms_virtual);
+    QVERIFY(std::abs(rms_camera - rms_virtual) <= 0.1 * rms_virtual);
+
+    // The latency travels with the project.
+    const QString project = QString::fromStdString((dir_ / "project").string());
+    QVERIFY(w.saveProject(project));
+    auto p = pipeline::LoadProject(project.toStdString());
+    QVERIFY(p.ok() && p->sync.has_value());
+    QCOMPARE(p->sync->latency_ms, w.sync()->latency_ms);
+    QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));  // measured again with the project open: stored in it at once
+    p = pipeline::LoadProject(project.toStdString());
+    QVERIFY(p.ok() && p->sync.has_value());
+    QCOMPARE(p->sync->latency_ms, w.sync()->latency_ms);
+    QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("stored in the project"));
+  }
+
+  void cameraLostMidScanKeepsItsFramesAndTheStudioStaysUsable() {
+    auto fake = std::make_unique<Fake>(0, "LO01");
+    QVERIFY(fake->camera);
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    FeedTheWindowToTheFake(w, *fake);
+    auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(fake->id()) >= 0, 20000);
+    QVERIFY(ChooseCamera(w, fake->id()));
+    QVERIFY(w.realCamera());
+    w.setActiveCalibration(fake->sc.rig, "the fake camera's exact rig", "");
+    // The camera is unplugged when the projector has shown three patterns.
+    int presented = 0;
+    QObject::connect(w.projectorWindow(), &ui::ProjectorWindow::framePresented, &w, [&] {
+      if (++presented == 3) fake.reset();
+    });
+    QSignalSpy ended(&w, &MainWindow::scanEnded);
+    QVERIFY(w.startScan());
+    QVERIFY(ended.wait(120000));
+    QCOMPARE(w.scanList()->entryCount(), 0);
+    const QString message = TakeMessages(&w).join("; ");
+    QVERIFY2(message.contains("frames captured so far are in"), qPrintable(message));
+    const auto match = QRegularExpression("are in (/[^ ]*[^ ):;,.])").match(message);
+    QVERIFY2(match.hasMatch(), qPrintable(message));
+    const QString kept = match.captured(1);
+    int pngs = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(kept.toStdString(), ec)) pngs += e.path().extension() == ".png";
+    QVERIFY2(pngs >= 2, qPrintable(kept));
+    // The studio goes on: the virtual scanner scans (with its own calibration).
+    QVERIFY(ChooseCamera(w, "virtual"));
+    w.clearActiveCalibration();
+    QVERIFY(!w.realCamera());
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QVERIFY(w.startScan());
+    QVERIFY2(added.wait(120000), qPrintable(TakeMessages(&w).join("; ")));
+  }
+
+  void aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice() {
+    Fake fake(0, "IU01");
+    QVERIFY(fake.camera);
+    auto other = devices::AravisCamera::Open(fake.camera->id());  // "another studio" holds it
+    QVERIFY(other.ok());
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(fake.id()) >= 0, 20000);
+    QVERIFY(ChooseCamera(w, fake.id()));
+    QVERIFY(!w.realCamera());
+    QCOMPARE(w.device(), QString("virtual"));
+    const QString message = TakeMessages(&w).join("; ");
+    QVERIFY2(message.contains("in use"), qPrintable(message));
+    QCOMPARE(list->currentData().toString(), QString("virtual"));
+  }
+
+  void closingTheProjectorWindowAbortsTheScanWithAMessage() {
+    Fake fake(0, "PW01");
+    QVERIFY(fake.camera);
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    FeedTheWindowToTheFake(w, fake);
+    auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
+    QTRY_VERIFY_WITH_TIMEOUT(list->findData(fake.id()) >= 0, 20000);
+    QVERIFY(ChooseCamera(w, fake.id()));
+    w.setActiveCalibration(fake.sc.rig, "the fake camera's exact rig", "");
+    int presented = 0;
+    QObject::connect(w.projectorWindow(), &ui::ProjectorWindow::framePresented, &w, [&] {
+      if (++presented == 2) QTest::keyClick(w.projectorWindow(), Qt::Key_Escape);  // the operator closes it
+    });
+    QSignalSpy ended(&w, &MainWindow::scanEnded);
+    QVERIFY(w.startScan());
+    QVERIFY(ended.wait(60000));
+    QCOMPARE(w.scanList()->entryCount(), 0);
+    const QString message = TakeMessages(&w).join("; ");
+    QVERIFY2(message.contains("projector window"), qPrintable(message));
+  }
+
+ private:
+  fs::path dir_;
+};
+
+int main(int argc, char** argv) {
+  fringe::test::UseQtPlatform("xcb");  // OpenGL: the projector window counts frame swaps
+  QApplication app(argc, argv);
+  StudioDevicesTest t;
+  return QTest::qExec(&t, argc, argv);
+}
+#include "studio_devices_test.moc"

@@ -1,0 +1,255 @@
+// MainWindow: cameras and the projector — the Camera dock, opening devices (virtual, folder,
+// Aravis, V4L2), camera settings, hot-plug, the latency measurement.
+#include <QComboBox>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QGuiApplication>
+#include <QPointer>
+#include <QScreen>
+#include <QScrollArea>
+
+#include "core/base/logging.h"
+#include "core/pipeline/project.h"
+#include "ui/camera_panel.h"
+#include "ui/job_runner.h"
+#include "ui/main_window.h"
+#include "ui/projector_window.h"
+#include "ui/scan_panel.h"
+#include "ui/virtual_panel.h"
+
+namespace fringe::ui {
+
+namespace {
+
+QStringList ToQt(const std::vector<std::string>& v) {
+  QStringList l;
+  for (const auto& s : v) l << QString::fromStdString(s);
+  return l;
+}
+
+}  // namespace
+
+QDockWidget* MainWindow::BuildCameraDock() {
+  auto* dock = new QDockWidget("Camera", this);
+  dock->setObjectName("camera_dock");
+  camera_panel_ = new CameraPanel;
+  // Scrolls on small screens (a laptop's 768 lines hold the studio).
+  auto* scroll = new QScrollArea;
+  scroll->setWidget(camera_panel_);
+  scroll->setWidgetResizable(true);
+  scroll->setFrameShape(QFrame::NoFrame);
+  dock->setWidget(scroll);
+  addDockWidget(Qt::LeftDockWidgetArea, dock);
+  connect(camera_panel_, &CameraPanel::cameraChosen, this, [this](const QString& backend, const QString& source) {
+    const bool ok = backend == "virtual" ? openDevice("virtual", virtual_panel_->scene()) : openDevice(backend, source);
+    if (!ok) camera_panel_->setCurrent(device_ == "virtual" ? "virtual" : device_ + ":" + source_);
+  });
+  connect(camera_panel_, &CameraPanel::folderRequested, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Capture folder (with sequence.json)");
+    if (dir.isEmpty() || !openDevice("folder", dir))
+      camera_panel_->setCurrent(device_ == "virtual" ? "virtual" : device_ + ":" + source_);
+  });
+  connect(camera_panel_, &CameraPanel::applyRequested, this,
+          [this](const devices::CameraSettings& s) { applyCameraSettings(s); });
+  connect(camera_panel_, &CameraPanel::measureLatencyRequested, this, [this] { measureLatency(); });
+  connect(camera_panel_, &CameraPanel::camerasChanged, this, &MainWindow::OnCamerasChanged);
+  camera_panel_->startWatching(options_.watch_cameras_ms);
+  if (options_.watch_cameras_ms <= 0) camera_panel_->refresh();
+  return dock;
+}
+
+bool MainWindow::openDevice(const QString& device, const QString& source) {
+  if (device == "aravis" || device == "v4l2") return OpenRealCamera(device, source);
+  devices::DeviceOptions o = device == "virtual" ? virtual_panel_->deviceOptions() : devices::DeviceOptions{};
+  o.backend = device.toStdString();
+  o.source = source.toStdString();
+  std::string why;
+  if (!o.Check(&why)) {
+    ShowError("Devices", QString::fromStdString(why));
+    return false;
+  }
+  // A description only (the folder's sequence and calibration.yaml; the preset): the virtual rig
+  // is built on the preview and scan workers.
+  auto about = devices::DescribeDevice(o);
+  if (!about.ok()) {
+    ShowError(device == "folder" ? "Image folder" : "Virtual scanner", QString::fromStdString(about.status().ToString()));
+    return false;
+  }
+  preview_->requestStop();
+  camera_.reset();  // a real camera is released once the preview worker lets go of it
+  camera_alive_.reset();
+  folder_sequence_ = about->native_sequence;
+  projector_width_ = about->projector_width;
+  projector_height_ = about->projector_height;
+  device_rig_ = about->rig;
+  device_rig_source_ = QString::fromStdString(about->rig_source);
+  device_description_ = QString::fromStdString(about->description);
+  if (device == "virtual") virtual_panel_->setScene(source);
+  device_ = device;
+  source_ = source;
+  camera_panel_->setCurrent(device == "virtual" ? "virtual" : device + ":" + source);
+  camera_panel_->showControls({}, false);
+  camera_panel_->showNotes({});
+  // A recording brings its own sequence and has no scene: those panels do not apply.
+  scan_panel_->setFolderMode(folder_sequence_.has_value());
+  virtual_dock_->setEnabled(device == "virtual");
+  if (live_action_->isChecked() && !controller_->busy()) RestartPreview();
+  UpdateStatus();
+  FRINGE_LOG(kInfo) << "device: " << device.toStdString() << " " << source.toStdString()
+                    << (device_rig_ ? "" : " (no calibration.yaml: load a calibration to scan)");
+  return true;
+}
+
+bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
+  if (device == device_ && source == source_ && camera_) return true;  // already open
+  if (controller_->busy()) {
+    ShowError("Camera", "A scan is running: cancel it before changing the camera.");
+    return false;
+  }
+  // The preview lets go of the current camera first (the same camera cannot be opened twice).
+  preview_->stop();
+  devices::DeviceOptions o;
+  o.backend = device.toStdString();
+  o.source = source.toStdString();
+  auto opened = devices::OpenDevices(o);
+  if (!opened.ok()) {
+    ShowError("Camera", QString::fromStdString(opened.status().ToString()));
+    if (live_action_->isChecked()) RestartPreview();
+    return false;
+  }
+  camera_ = devices::MakeSerializedCamera(opened->devices.camera);
+  camera_alive_ = opened->devices.keep_alive;
+  folder_sequence_.reset();
+  device_rig_.reset();
+  device_rig_source_.clear();
+  device_ = device;
+  source_ = source;
+  const devices::CameraInfo info = camera_->Info();
+  device_description_ = QString::fromStdString(opened->devices.description);
+  camera_panel_->setCurrent(device + ":" + source);
+  camera_panel_->showControls(camera_->Controls(), true);
+  camera_panel_->showNotes(ToQt(opened->notes));
+  scan_panel_->setFolderMode(false);
+  virtual_dock_->setEnabled(false);
+  FRINGE_LOG(kInfo) << "camera: " << opened->devices.description << ", " << info.width << "x" << info.height << ", "
+                    << info.bit_depth << " bit";
+  // The camera must see the patterns: the projector window opens on the chosen screen.
+  if (!patternsShown()) showProjectorOn(screen_combo_->currentIndex());
+  if (live_action_->isChecked()) RestartPreview();
+  UpdateStatus();
+  return true;
+}
+
+QSize MainWindow::ProjectorSize() const {
+  if (calibration_) return {calibration_->rig.projector.width, calibration_->rig.projector.height};
+  const auto screens = ListScreens();
+  const int i = screen_combo_ ? screen_combo_->currentIndex() : -1;
+  if (i >= 0 && i < screens.size() && screens.size() > 1) return screens[i].device_size;
+  return {1024, 768};  // one screen: the preview window shows the patterns scaled
+}
+
+std::shared_ptr<devices::Projector> MainWindow::MakeWindowProjectorForScan() const {
+  const QSize size = ProjectorSize();
+  return MakeWindowProjector(QPointer<ProjectorWindow>(projector_), size.width(), size.height());
+}
+
+DeviceOpener MainWindow::MakeOpener(bool loop_folder) const {
+  if (realCamera()) {
+    auto camera = camera_;
+    auto alive = camera_alive_;
+    auto projector = MakeWindowProjectorForScan();
+    const std::string description = device_description_.toStdString();
+    return [camera, alive, projector, description]() -> base::StatusOr<devices::DeviceSet> {
+      if (!camera) return base::Status::IoError("camera: not open");
+      devices::DeviceSet set;
+      set.keep_alive = alive;
+      set.camera = camera;
+      set.projector = projector;
+      set.description = description;
+      return set;
+    };
+  }
+  // Copies only: the GUI may change its settings while the worker opens the devices.
+  devices::DeviceOptions o = currentPlan().device;
+  o.loop = loop_folder;
+  o.supersampling = 1;  // the live preview renders one sample per pixel
+  QPointer<ProjectorWindow> window(projector_);
+  return [o, window]() -> base::StatusOr<devices::DeviceSet> {
+    auto opened = devices::OpenDevices(o);
+    if (!opened.ok()) return opened.status();
+    devices::DeviceSet set = opened->devices;
+    set.projector = MakeMirroringProjector(set.projector, window);
+    return set;
+  };
+}
+
+bool MainWindow::applyCameraSettings(const devices::CameraSettings& settings) {
+  if (!camera_) {
+    ShowError("Camera settings", "The virtual scanner and recordings have no camera settings.");
+    return false;
+  }
+  std::vector<std::string> notes;
+  const base::Status s = camera_->Configure(settings, &notes);  // waits for a running capture
+  camera_panel_->showControls(camera_->Controls(), true);
+  if (!s.ok()) {
+    camera_panel_->showNotes({QString::fromStdString(s.message())}, true);
+    ShowError("Camera settings", QString::fromStdString(s.ToString()));
+    return false;
+  }
+  camera_panel_->showNotes(notes.empty() ? QStringList{"applied"} : ToQt(notes));
+  for (const auto& n : notes) FRINGE_LOG(kWarning) << "camera: " << n;
+  return true;
+}
+
+bool MainWindow::measureLatency() {
+  if (controller_->busy() || jobs_->busy()) return false;
+  preview_->stop();  // the camera and projector are the measurement's alone
+  if (realCamera() && !patternsShown()) showProjectorOn(screen_combo_->currentIndex());
+  DeviceOpener open = MakeOpener(false);
+  auto result = std::make_shared<devices::LatencyResult>();
+  devices::LatencyOptions options;
+  camera_panel_->setMeasuring(true);
+  base::Status s;
+  const bool ok = RunJobAndWait([open, result, options](base::JobContext* job) -> base::Status {
+    auto set = open();
+    if (!set.ok()) return set.status();
+    auto m = devices::MeasureLatency(*set->projector, *set->camera, options, job);
+    if (!m.ok()) return m.status();
+    *result = *m;
+    return base::Status::Ok();
+  }, &s);
+  camera_panel_->setMeasuring(false);
+  if (live_action_->isChecked()) RestartPreview();
+  if (!ok) {
+    ShowError("Latency", QString::fromStdString(s.ToString()));
+    return false;
+  }
+  devices::SyncOptions sync;
+  sync.latency_ms = result->RecommendedWaitMs(options);
+  sync.settle_ms = sync_ ? sync_->settle_ms : 0;
+  sync_ = sync;
+  QString where = "for this session";
+  if (!project_dir_.isEmpty()) {
+    const base::Status stored = pipeline::SetProjectSync(project_dir_.toStdString(), sync);
+    if (!stored.ok()) ShowError("Latency", "measured, but not stored in the project: " + QString::fromStdString(stored.ToString()));
+    else where = "stored in the project";
+  }
+  camera_panel_->setLatency(sync_, where);
+  FRINGE_LOG(kInfo) << "latency: " << result->latency_ms << " ms (waiting " << sync.latency_ms << " ms; dark "
+                    << result->dark_level << ", bright " << result->bright_level << ", " << result->captures
+                    << " captures), " << where.toStdString();
+  return true;
+}
+
+void MainWindow::OnCamerasChanged(const QStringList& added, const QStringList& removed) {
+  for (const QString& id : added) FRINGE_LOG(kInfo) << "camera attached: " << id.toStdString();
+  for (const QString& id : removed) FRINGE_LOG(kWarning) << "camera removed: " << id.toStdString();
+  if (realCamera() && removed.contains(device_ + ":" + source_)) {
+    // Unplugged: the preview stops on its own (capture fails); scans are refused until the
+    // camera is back or another one is chosen.
+    device_description_ = device_ + ":" + source_ + " (disconnected)";
+    UpdateStatus();
+  }
+}
+
+}  // namespace fringe::ui
