@@ -74,6 +74,13 @@ set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
 if(FRINGE_HAS_ARAVIS)
   string(APPEND CPACK_DEBIAN_DEV_PACKAGE_DEPENDS ", libaravis-dev")
 endif()
-set(CPACK_COMPONENT_RUNTIME_DESCRIPTION "Structured-light 3D scanning studio\n Calibrates a camera and a projector, projects fringe patterns, reconstructs and meshes\n scans; the fringe command line does the same in batch. Drives GenICam cameras through\n Aravis and UVC webcams; a virtual scanner is built in.")
-set(CPACK_COMPONENT_DEV_DESCRIPTION "Fringe Studio core libraries (development files)\n Headers, static libraries and the CMake package (find_package(FringeStudio)).")
+# Summary lines come from CPACK_PACKAGE_DESCRIPTION_SUMMARY / the dev summary; these are the
+# bodies (CPack indents the continuation lines).
+set(CPACK_COMPONENT_RUNTIME_DESCRIPTION "Calibrates a camera and a projector, projects fringe patterns, reconstructs and\nmeshes scans; the fringe command line does the same in batch. Drives GenICam\ncameras through Aravis and UVC webcams; a virtual scanner is built in.")
+set(CPACK_COMPONENT_DEV_DESCRIPTION "Headers, static libraries and the CMake package (find_package(FringeStudio)) of\nthe Fringe Studio core.")
+# dpkg-shlibdeps finds the libraries; Qt's platform plugins (xcb, wayland) are loaded at run
+# time, so it cannot see them.
+if(FRINGE_BUILD_GUI)
+  set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "qt6-qpa-plugins")
+endif()
 include(CPack)

@@ -4,4 +4,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 fringe_build -DBUILD_TESTING=ON
 cd "$FRINGE_BUILD"
-exec ctest --output-on-failure -j "$(nproc)" --timeout 600 "$@"
+# The sanitizer run (label sanitize: the suite again under ASan/UBSan/LSan) only when asked for.
+exclude=(-LE sanitize)
+for a in "$@"; do [[ $a == sanitize ]] && exclude=(); done
+exec ctest --output-on-failure -j "$(nproc)" --timeout 600 "${exclude[@]}" "$@"

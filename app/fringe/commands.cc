@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "app/fringe/cli.h"
 #include "core/base/atomic_file.h"
@@ -432,6 +433,11 @@ int RunCli(int argc, char** argv) {
     }
   }
   if (!known) return Fail(Status::InvalidArgument("--log-level: unknown '" + log_level + "'"));
+  // OpenCV's own messages ("[ WARN:0@…] imread_(…)") would come before ours and say less: only
+  // with --log-level debug/info.
+  cv::utils::logging::setLogLevel(log_level == "debug"  ? cv::utils::logging::LOG_LEVEL_DEBUG
+                                  : log_level == "info" ? cv::utils::logging::LOG_LEVEL_INFO
+                                                        : cv::utils::logging::LOG_LEVEL_SILENT);
   base::SetLogSink([](base::LogLevel l, const std::string& m) {
     std::cerr << "[" << base::LogLevelName(l) << "] " << m << "\n";
   });

@@ -116,6 +116,10 @@ Status ReadStorage(const std::string& path, const std::function<Status(const cv:
   } catch (const cv::Exception& e) {
     std::string what = e.err.empty() ? e.what() : e.err;
     return Status::BadInput(path + ": not a valid OpenCV YAML/XML/JSON file: " + what);
+  } catch (const std::exception& e) {
+    // OpenCV's parsers also throw standard exceptions on some malformed input (found by fuzzing:
+    // std::length_error from a YAML key of negative length).
+    return Status::BadInput(path + ": not a valid OpenCV YAML/XML/JSON file (" + e.what() + ")");
   }
 }
 

@@ -176,6 +176,16 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
   Status s = ParseHeader(data, &format, &elements, &body);
   if (!s.ok()) return s.WithContext(path);
 
+  // One vertex and at most one face element (attributes of a second one would mix with the first).
+  int vertex_elements = 0, face_elements = 0;
+  for (const Element& e : elements) {
+    vertex_elements += e.name == "vertex";
+    face_elements += e.name == "face";
+  }
+  if (vertex_elements > 1 || face_elements > 1)
+    return Status::BadInput(path + ": header declares more than one '" + (vertex_elements > 1 ? "vertex" : "face") +
+                            "' element");
+
   TriangleMesh mesh;
   PointCloud& v = mesh.vertices;
   BodyReader reader(data, body, format);

@@ -107,6 +107,28 @@ TEST_F(Reliability, SpecialFilesAreNotRead) {
   ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("sim"), "--out", P("x.ply")}, 1, "is a folder");
 }
 
+TEST_F(Reliability, DamagedCapturesAreNamedWithoutLibraryNoise) {
+  const std::string good = Read(P("sim/frame_002.png"));
+  auto damaged = [&](const std::string& name, const std::string& bytes) {
+    fs::copy(P("sim"), P(name), fs::copy_options::recursive);
+    std::ofstream(P(name) + "/frame_002.png", std::ios::binary) << bytes;
+    return P(name);
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x40;
+  for (const auto& [dir, expect] : std::vector<std::pair<std::string, std::string>>{
+           {damaged("truncated_png", good.substr(0, good.size() / 3)), "truncated PNG"},
+           {damaged("flipped_png", flipped), "checksum error"},
+           {damaged("text_png", "not a picture"), "not an image"}}) {
+    const auto r = RunFringe({"reconstruct", "--captures", dir, "--out", P("x.ply")});
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("frame_002.png: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("libpng"), std::string::npos) << "no library noise before the error: " << r.err;
+    EXPECT_FALSE(fs::exists(P("x.ply")));
+  }
+}
+
 TEST_F(Reliability, SequenceNumbersAreReadStrictly) {
   ExpectFails({"reconstruct", "--captures", EditedCaptures("overflow", [](auto& j) { j["pattern"]["offset"] = 0.5; }),
                "--out", P("control.ply")}, 0, "");  // a control: the edit itself is harmless

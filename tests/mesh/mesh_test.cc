@@ -126,6 +126,10 @@ TEST_F(MeshIoTest, MalformedFilesGetClearMessages) {
       {"bigvalue.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
                        "property double z\nend_header\n0 1e300 0\n", "beyond single precision"},
       {"bigvalue.obj", "v 0 1e300 0\n", "line 1: vertex coordinate"},
+      {"twovertex.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                        "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                        "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+                        "0 0 0 0 0 1\n1 1 1\n", "more than one 'vertex' element"},
   };
   for (const auto& c : cases) {
     auto r = ReadMesh(Write(c.name, c.text));

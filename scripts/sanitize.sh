@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, LeakSanitizer on.
+# Usage: scripts/sanitize.sh [ctest args...]   (e.g. -R reliability)
+# Builds the `asan` preset into build-asan/ (gcc, -fsanitize=address,undefined, UB is fatal) and
+# runs ctest there. Leaks inside system libraries that allocate once per process (fontconfig,
+# Mesa, GLib type registrations, X11) are suppressed in tests/sanitizers/lsan.supp; anything in
+# Fringe Studio's own code is reported. Takes about an hour on 2 cores (the build half of it),
+# which is why it is not part of .ci/run; `ctest -L sanitize` in the normal build runs this.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bash "$ROOT/scripts/install-deps.sh"
+export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
+cmake --preset asan -S "$ROOT" >/dev/null
+cmake --build "$ROOT/build-asan" -j "$(nproc)"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0
+cd "$ROOT/build-asan"
+# Not the sanitize label itself (it would start this script again).
+exec ctest --output-on-failure -j "$(nproc)" --timeout 1800 -LE sanitize "$@"
