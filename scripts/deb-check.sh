@@ -42,5 +42,6 @@ fi
 $sudo cp "$deb" "$chroot_dir/tmp/"
 $sudo cp /etc/resolv.conf "$chroot_dir/etc/resolv.conf" 2>/dev/null || true
 $sudo chroot "$chroot_dir" sh -c "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq /tmp/$(basename "$deb") >/dev/null"
-$sudo chroot "$chroot_dir" sh -c 'cd /tmp && fringe --version && fringe scan --out scan.ply --json | tail -1 && fringe-studio --help | head -1 && man -w fringe 2>/dev/null || ls /usr/share/man/man1/fringe.1*'
+$sudo chroot "$chroot_dir" sh -ec 'cd /tmp; fringe --version; fringe scan --out scan.ply --json >scan.json; tail -1 scan.json
+  test -s scan.ply; fringe-studio --help | head -1; ls /usr/share/man/man1/fringe.1* /usr/share/man/man1/fringe-studio.1*'
 echo "deb-check: installed and ran in a clean Debian 12 chroot ($chroot_dir)"

@@ -1,5 +1,6 @@
 #include "ui/camera_panel.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QCoreApplication>
 #include <QDoubleSpinBox>
@@ -66,6 +67,12 @@ CameraPanel::CameraPanel(QWidget* parent) : QWidget(parent) {
   trigger_->setToolTip("free: the newest frame of a free-running camera; software: one frame per pattern; a line: "
                        "the projector triggers the camera");
   f->addRow("Trigger", trigger_);
+  whole_periods_ = new QCheckBox("Whole projector refresh periods");
+  whole_periods_->setObjectName("wholePeriods");
+  whole_periods_->setChecked(true);
+  whole_periods_->setToolTip("Rounds the exposure up to whole refresh periods of the projector screen: a part of a "
+                             "period sees a varying share of a DLP's bit planes or an LCD's update");
+  f->addRow(whole_periods_);
   apply_ = new QPushButton("Apply");
   apply_->setObjectName("applyCameraSettings");
   f->addRow(apply_);
@@ -98,7 +105,7 @@ CameraPanel::CameraPanel(QWidget* parent) : QWidget(parent) {
     const int colon = id.indexOf(':');
     emit cameraChosen(colon < 0 ? id : id.left(colon), colon < 0 ? QString() : id.mid(colon + 1));
   });
-  connect(apply_, &QPushButton::clicked, this, [this] { emit applyRequested(settings()); });
+  connect(apply_, &QPushButton::clicked, this, &CameraPanel::applyRequested);
   connect(measure_, &QPushButton::clicked, this, &CameraPanel::measureLatencyRequested);
   poll_ = new QTimer(this);
   connect(poll_, &QTimer::timeout, this, &CameraPanel::refresh);
@@ -235,11 +242,20 @@ void CameraPanel::showControls(const devices::CameraControls& c, bool real) {
   trigger_->setCurrentText(QString::fromStdString(c.trigger));
   trigger_->setEnabled(!c.triggers.empty());
   apply_->setEnabled(real);
+  whole_periods_->setEnabled(real && refresh_hz_ > 0);
 }
 
-devices::CameraSettings CameraPanel::settings() const {
+void CameraPanel::setRefreshHz(double hz) {
+  refresh_hz_ = hz;
+  whole_periods_->setText(hz > 0 ? QString("Whole refresh periods (%1 Hz projector)").arg(hz, 0, 'f', 1)
+                                 : "Whole projector refresh periods (rate unknown)");
+  whole_periods_->setEnabled(hz > 0);
+}
+
+devices::CameraSettings CameraPanel::settings(std::vector<std::string>* notes) const {
   devices::CameraSettings s;
   if (exposure_->isEnabled() && exposure_->value() != controls_.exposure_us) s.exposure_us = exposure_->value();
+  if (whole_periods_->isEnabled() && whole_periods_->isChecked()) devices::RoundExposureToRefresh(refresh_hz_, &s, notes);
   if (gain_->isEnabled() && gain_->value() != controls_.gain) s.gain = gain_->value();
   if (format_->isEnabled() && format_->currentText().toStdString() != controls_.pixel_format)
     s.pixel_format = format_->currentText().toStdString();

@@ -18,6 +18,7 @@
 #include "core/devices/factory.h"
 #include "core/devices/sync.h"
 
+class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QGroupBox;
@@ -45,8 +46,11 @@ class CameraPanel : public QWidget {
 
   /// The open camera's controls (read back); `real` = false disables the settings (virtual, folder).
   void showControls(const devices::CameraControls& controls, bool real);
-  /// What the user set in the settings box.
-  devices::CameraSettings settings() const;
+  /// What the user set in the settings box; with "whole refresh periods" on, the exposure is
+  /// rounded up to whole periods of the projector screen's refresh rate (notes say so).
+  devices::CameraSettings settings(std::vector<std::string>* notes = nullptr) const;
+  /// The projector screen's refresh rate (0 unknown), for "whole refresh periods".
+  void setRefreshHz(double hz);
   /// Notes of the last Apply (clamped values, values the driver changed), or an error.
   void showNotes(const QStringList& notes, bool error = false);
   void setLatency(const std::optional<devices::SyncOptions>& sync, const QString& where);
@@ -55,7 +59,7 @@ class CameraPanel : public QWidget {
  signals:
   void cameraChosen(const QString& backend, const QString& source);  ///< "virtual" has no source
   void folderRequested();
-  void applyRequested(const devices::CameraSettings& settings);
+  void applyRequested();  ///< MainWindow reads settings() and applies them
   void measureLatencyRequested();
   /// The listing changed: `added` and `removed` ids ("aravis:…", "v4l2:…").
   void camerasChanged(const QStringList& added, const QStringList& removed);
@@ -71,6 +75,8 @@ class CameraPanel : public QWidget {
   QDoubleSpinBox* gain_ = nullptr;
   QComboBox* format_ = nullptr;
   QComboBox* trigger_ = nullptr;
+  QCheckBox* whole_periods_ = nullptr;
+  double refresh_hz_ = 0;
   QPushButton* apply_ = nullptr;
   QLabel* notes_ = nullptr;
   QLabel* latency_ = nullptr;

@@ -81,7 +81,9 @@ class MainWindow : public QMainWindow {
   bool openDevice(const QString& device, const QString& source);
   /// Applies the camera settings to the open real camera; the panel shows what the camera
   /// clamped or changed. False with a message for a refused format/trigger or no real camera.
-  bool applyCameraSettings(const devices::CameraSettings& settings);
+  bool applyCameraSettings(const devices::CameraSettings& settings, std::vector<std::string> notes = {});
+  /// Applies what the Camera panel's settings say (its Apply button).
+  bool applyCameraPanelSettings();
   /// Measures the projector→camera latency with a flashing pattern (the GUI stays live), uses it
   /// for the following scans and stores it in the open project. False with a message on failure.
   bool measureLatency();

@@ -49,8 +49,7 @@ QDockWidget* MainWindow::BuildCameraDock() {
     if (dir.isEmpty() || !openDevice("folder", dir))
       camera_panel_->setCurrent(device_ == "virtual" ? "virtual" : device_ + ":" + source_);
   });
-  connect(camera_panel_, &CameraPanel::applyRequested, this,
-          [this](const devices::CameraSettings& s) { applyCameraSettings(s); });
+  connect(camera_panel_, &CameraPanel::applyRequested, this, &MainWindow::applyCameraPanelSettings);
   connect(camera_panel_, &CameraPanel::measureLatencyRequested, this, [this] { measureLatency(); });
   connect(camera_panel_, &CameraPanel::camerasChanged, this, &MainWindow::OnCamerasChanged);
   camera_panel_->startWatching(options_.watch_cameras_ms);
@@ -127,6 +126,7 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
   const devices::CameraInfo info = camera_->Info();
   device_description_ = QString::fromStdString(opened->devices.description);
   camera_panel_->setCurrent(device + ":" + source);
+  if (QScreen* screen = projector_->screen()) camera_panel_->setRefreshHz(screen->refreshRate());
   camera_panel_->showControls(camera_->Controls(), true);
   camera_panel_->showNotes(ToQt(opened->notes));
   scan_panel_->setFolderMode(false);
@@ -183,12 +183,22 @@ DeviceOpener MainWindow::MakeOpener(bool loop_folder) const {
   };
 }
 
-bool MainWindow::applyCameraSettings(const devices::CameraSettings& settings) {
+bool MainWindow::applyCameraPanelSettings() {
+  // The projector screen's refresh rate (the window's screen, else the chosen one).
+  const auto screens = QGuiApplication::screens();
+  const int i = screen_combo_->currentIndex();
+  QScreen* screen = projector_->isVisible() ? projector_->screen() : i >= 0 && i < screens.size() ? screens[i] : nullptr;
+  camera_panel_->setRefreshHz(screen ? screen->refreshRate() : 0);
+  std::vector<std::string> rounding;
+  const devices::CameraSettings settings = camera_panel_->settings(&rounding);
+  return applyCameraSettings(settings, std::move(rounding));
+}
+
+bool MainWindow::applyCameraSettings(const devices::CameraSettings& settings, std::vector<std::string> notes) {
   if (!camera_) {
     ShowError("Camera settings", "The virtual scanner and recordings have no camera settings.");
     return false;
   }
-  std::vector<std::string> notes;
   const base::Status s = camera_->Configure(settings, &notes);  // waits for a running capture
   camera_panel_->showControls(camera_->Controls(), true);
   if (!s.ok()) {

@@ -41,6 +41,9 @@ void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::Sy
                                         "real camera: Mono8 | Mono12 | Mono12Packed | Mono16 … (fringe devices lists them)");
   app->add_option_function<std::string>("--trigger", [device](const std::string& v) { device->camera.trigger = v; },
                                         "real camera: free | software | a hardware line (Line0)");
+  app->add_option("--refresh-hz", device->refresh_hz,
+                  "real camera: the projector's refresh rate; the exposure is rounded up to whole periods of it")
+      ->check(FiniteIn(1, 1000));
   app->add_option("--projector", device->projector,
                   "real camera: external = a projector that runs its own sequence and triggers the camera");
   app->add_option("--fake-scene", device->fake_scene,

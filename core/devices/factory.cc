@@ -48,6 +48,8 @@ bool DeviceOptions::Check(std::string* why) const {
   if (!unset_or(ambient, 0, 1)) return fail("ambient: must be in [0, 1]");
   if (!std::isfinite(object_offset_mm) || std::abs(object_offset_mm) > 10000) return fail("object offset: within ±10000 mm");
   if (!projector.empty() && projector != "external") return fail("projector: unknown '" + projector + "' (external)");
+  if (!(refresh_hz == 0 || (std::isfinite(refresh_hz) && refresh_hz >= 1 && refresh_hz <= 1000)))
+    return fail("refresh_hz: must be 0 (not rounded) or in [1, 1000] Hz");
   if (projector_width < 0 || projector_height < 0 || projector_width > 16384 || projector_height > 16384)
     return fail("projector size: within 1..16384 pixels a side");
   if (!std::isfinite(fake_delay_ms) || fake_delay_ms < 0 || fake_delay_ms > 5000) return fail("fake_delay_ms: must be in [0, 5000]");
@@ -139,6 +141,7 @@ base::StatusOr<OpenedDevices> OpenFakeAravis(const DeviceOptions& o, bool make_d
   FRINGE_RETURN_IF_ERROR((*cam)->SetRegion(0, 0, feed->width(), feed->height()));
   CameraSettings settings = o.camera;
   if (!settings.trigger) settings.trigger = kTriggerSoftware;
+  RoundExposureToRefresh(o.refresh_hz, &settings, &out.notes);
   FRINGE_RETURN_IF_ERROR((*cam)->Configure(settings, &out.notes));
   struct Alive {
     std::shared_ptr<VirtualSceneFeed> feed;
@@ -170,7 +173,9 @@ base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_d
     if (!cam.ok()) return cam.status();
     camera = std::shared_ptr<Camera>(std::move(cam).value());
   }
-  FRINGE_RETURN_IF_ERROR(camera->Configure(o.camera, &out.notes));
+  CameraSettings settings = o.camera;
+  RoundExposureToRefresh(o.refresh_hz, &settings, &out.notes);
+  FRINGE_RETURN_IF_ERROR(camera->Configure(settings, &out.notes));
   out.devices.camera = camera;
   out.devices.description = out.description + " (" + camera->Info().name + ")";
   return out;

@@ -45,6 +45,8 @@ struct DeviceOptions {
   bool loop = false;  ///< start again after the last frame (live preview of a recording)
   // Real cameras (aravis, v4l2).
   CameraSettings camera;  ///< applied when the camera is opened (clamped values are noted)
+  /// The projector's refresh rate: the exposure is rounded up to whole periods of it (0 = as is).
+  double refresh_hz = 0;
   std::string projector;  ///< "" = the front end supplies one; "external" = see above
   int projector_width = 0, projector_height = 0;  ///< the projector's size (from the calibration)
   std::string fake_scene;   ///< aravis: a preset the in-process fake camera sees

@@ -1,6 +1,7 @@
 #include "core/devices/sync.h"
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 namespace fringe::devices {
@@ -57,6 +58,21 @@ double WholeRefreshExposureUs(double exposure_us, double refresh_hz) {
   const double period_us = 1e6 / refresh_hz;
   const double periods = std::ceil(exposure_us / period_us - 1e-6);
   return std::max(1.0, periods) * period_us;
+}
+
+void RoundExposureToRefresh(double refresh_hz, CameraSettings* settings, std::vector<std::string>* notes) {
+  if (!settings->exposure_us || !(refresh_hz > 0)) return;
+  const double wanted = *settings->exposure_us;
+  const double rounded = WholeRefreshExposureUs(wanted, refresh_hz);
+  if (rounded == wanted) return;
+  settings->exposure_us = rounded;
+  if (notes) {
+    char text[200];
+    const double periods = std::round(rounded * refresh_hz / 1e6);
+    std::snprintf(text, sizeof text, "exposure_us: %g rounded up to %.0f refresh period%s of the %g Hz projector: %.0f",
+                  wanted, periods, periods == 1 ? "" : "s", refresh_hz, rounded);
+    notes->push_back(text);
+  }
 }
 
 bool LatencyOptions::Check(std::string* why) const {

@@ -34,6 +34,9 @@ std::shared_ptr<Projector> MakeSyncedProjector(std::shared_ptr<Projector> inner,
 /// covers part of a period sees a varying share of a DLP's bit planes or an LCD's update). 0 Hz
 /// leaves it as is.
 double WholeRefreshExposureUs(double exposure_us, double refresh_hz);
+/// Rounds `settings->exposure_us` (when set) with WholeRefreshExposureUs and notes the change
+/// ("exposure_us: 20000 rounded up to 2 refresh periods of the 60 Hz projector: 33333").
+void RoundExposureToRefresh(double refresh_hz, CameraSettings* settings, std::vector<std::string>* notes);
 
 struct LatencyOptions {
   double step_ms = 2;     ///< the delay grows in these steps

@@ -152,7 +152,7 @@ TEST_F(Reliability, SequenceNumbersAreReadStrictly) {
 TEST_F(Reliability, BadOptionsExitTwoNamingTheOption) {
   for (const auto& [opt, value] : std::vector<std::pair<std::string, std::string>>{
            {"--projector-gamma", "0"}, {"--projector-gamma", "-1"}, {"--projector-gamma", "nan"},
-           {"--noise", "-5"}, {"--noise", "nan"}, {"--latency-ms", "inf"}}) {
+           {"--noise", "-5"}, {"--noise", "nan"}, {"--latency-ms", "inf"}, {"--refresh-hz", "0"}}) {
     ExpectFails({"scan", opt, value, "--out", P("x.ply")}, 2, opt, P("x.ply"));
   }
   ExpectFails({"simulate", "--supersampling", "0", "--out", P("s0")}, 2, "--supersampling", P("s0"));

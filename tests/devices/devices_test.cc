@@ -132,6 +132,15 @@ TEST(Sync, TimelineShowsEachPatternAfterTheDelay) {
   EXPECT_DOUBLE_EQ(WholeRefreshExposureUs(20000, 60), 2 * 1e6 / 60) << "20 ms at 60 Hz: two whole periods";
   EXPECT_DOUBLE_EQ(WholeRefreshExposureUs(1000, 60), 1e6 / 60);
   EXPECT_DOUBLE_EQ(WholeRefreshExposureUs(20000, 0), 20000);
+  CameraSettings settings;
+  settings.exposure_us = 20000;
+  std::vector<std::string> notes;
+  RoundExposureToRefresh(60, &settings, &notes);
+  EXPECT_DOUBLE_EQ(*settings.exposure_us, 2 * 1e6 / 60);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("rounded up to 2 refresh periods of the 60 Hz projector"), std::string::npos) << notes[0];
+  RoundExposureToRefresh(60, &settings, &notes);  // already whole: unchanged, no note
+  EXPECT_EQ(notes.size(), 1u);
 }
 
 // A camera that sees the virtual scene under what a late projector shows (no network needed).

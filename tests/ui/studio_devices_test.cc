@@ -150,6 +150,13 @@ class StudioDevicesTest : public QObject {
     trigger->setCurrentText("software");
     QTest::mouseClick(apply, Qt::LeftButton);
     QCOMPARE(QString::fromStdString(w.camera()->Controls().trigger), QString("software"));
+    // The exposure spans whole refresh periods of the projector screen.
+    const double hz = w.projectorWindow()->screen()->refreshRate();
+    qInfo("projector screen refresh: %.1f Hz; notes: %s", hz, qPrintable(notes->text()));
+    QVERIFY(hz > 0);
+    QVERIFY2(notes->text().contains("rounded up to 1 refresh period of the"), qPrintable(notes->text()));
+    const double read_back = w.camera()->Controls().exposure_us, whole = devices::WholeRefreshExposureUs(10000, hz);
+    QVERIFY2(std::abs(read_back - whole) <= 1.0, qPrintable(QString("%1 µs, expected %2").arg(read_back).arg(whole)));
     w.grab().save(FRINGE_TEST_OUTPUT_DIR "/studio_real_camera.png");  // looked at, kept in docs/screenshots
 
     // Latency calibration from the studio: the injected 30 ms is found.
@@ -208,23 +215,25 @@ class StudioDevicesTest : public QObject {
     QVERIFY(w.realCamera());
     w.setActiveCalibration(fake->sc.rig, "the fake camera's exact rig", "");
     // The camera is unplugged when the projector has shown three patterns.
-    int presented = 0;
+    int presented = -1;  // counts from the scan's start
     QObject::connect(w.projectorWindow(), &ui::ProjectorWindow::framePresented, &w, [&] {
-      if (++presented == 3) fake.reset();
+      if (presented >= 0 && ++presented == 3) fake.reset();
     });
     QSignalSpy ended(&w, &MainWindow::scanEnded);
+    presented = 0;
     QVERIFY(w.startScan());
     QVERIFY(ended.wait(120000));
     QCOMPARE(w.scanList()->entryCount(), 0);
     const QString message = TakeMessages(&w).join("; ");
     QVERIFY2(message.contains("frames captured so far are in"), qPrintable(message));
-    const auto match = QRegularExpression("are in (/[^ ]*[^ ):;,.])").match(message);
+    const auto match = QRegularExpression("(\\d+) frames captured so far are in (/[^ ]*[^ ):;,.])").match(message);
     QVERIFY2(match.hasMatch(), qPrintable(message));
-    const QString kept = match.captured(1);
+    const int captured = match.captured(1).toInt();
+    const QString kept = match.captured(2);
     int pngs = 0;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(kept.toStdString(), ec)) pngs += e.path().extension() == ".png";
-    QVERIFY2(pngs >= 2, qPrintable(kept));
+    QVERIFY2(captured >= 1 && pngs == captured, qPrintable(message));
     // The studio goes on: the virtual scanner scans (with its own calibration).
     QVERIFY(ChooseCamera(w, "virtual"));
     w.clearActiveCalibration();
