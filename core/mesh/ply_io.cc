@@ -190,6 +190,9 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
   PointCloud& v = mesh.vertices;
   BodyReader reader(data, body, format);
   for (const Element& e : elements) {
+    // An element without properties has nothing to read: its count (any number) is skipped, not
+    // looped over (found by fuzzing: 4.9e17 entries of nothing).
+    if (e.props.empty()) continue;
     // Guard allocations against absurd counts in a corrupt header.
     size_t min_bytes = 0;
     for (const auto& p : e.props) min_bytes += p.is_list ? ScalarSize(p.count_type) : ScalarSize(p.type);

@@ -126,6 +126,8 @@ TEST_F(MeshIoTest, MalformedFilesGetClearMessages) {
       {"bigvalue.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
                        "property double z\nend_header\n0 1e300 0\n", "beyond single precision"},
       {"bigvalue.obj", "v 0 1e300 0\n", "line 1: vertex coordinate"},
+      {"emptyelement.ply", "ply\nformat binary_little_endian 1.0\nelement nothing 488888888888888888\n"
+                           "element vertex 1\nproperty float x\nproperty float y\nend_header\n", "declares 1 entries but the file is too short"},
       {"twovertex.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                         "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
                         "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
