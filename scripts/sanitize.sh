@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, LeakSanitizer on.
-# Usage: scripts/sanitize.sh [ctest args...]   (e.g. -R reliability)
+# Usage: scripts/sanitize.sh [--no-gui] [ctest args...]   (e.g. -R reliability; --no-gui: core, CLI
+#        and their tests only, about a third of the time)
 # Builds the `asan` preset into build-asan/ (gcc, -fsanitize=address,undefined, UB is fatal) and
 # runs ctest there. Leaks inside system libraries that allocate once per process (fontconfig,
 # Mesa, GLib type registrations, X11) are suppressed in tests/sanitizers/lsan.supp; anything in
@@ -10,7 +11,12 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$ROOT/scripts/install-deps.sh"
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
-cmake --preset asan -S "$ROOT" >/dev/null
+gui=ON
+if [[ ${1:-} == --no-gui ]]; then
+  gui=OFF
+  shift
+fi
+cmake --preset asan -S "$ROOT" -DFRINGE_BUILD_GUI=$gui >/dev/null
 cmake --build "$ROOT/build-asan" -j "$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -15,12 +15,13 @@ runtime=$(mktemp -d)
 export XDG_RUNTIME_DIR=$runtime QT_QPA_PLATFORM=xcb
 # The studio's settings (last device, window state) stay out of the user's own.
 export XDG_CONFIG_HOME=$runtime/config
-xvfb-run -a -s "-screen 0 1600x1000x24" "$studio" --device virtual --preset plane500 >"$runtime/studio.log" 2>&1 &
+# Its own process group (setsid), so that the studio and Xvfb end with the script.
+setsid xvfb-run -a -s "-screen 0 1600x1000x24" "$studio" --device virtual --preset plane500 >"$runtime/studio.log" 2>&1 &
 runner=$!
-trap 'kill $runner 2>/dev/null; pkill -P $runner 2>/dev/null; rm -rf "$runtime"' EXIT
+trap 'kill -- -$runner 2>/dev/null; rm -rf "$runtime"' EXIT
 pid=""
 for _ in $(seq 100); do
-  pid=$(pgrep -n -f "^$studio" || true)
+  pid=$(pgrep -g "$runner" -f "^$studio" || true)
   [[ -n $pid ]] && break
   sleep 0.1
 done
