@@ -90,8 +90,11 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path project = dir / "project";
-  const std::vector<std::string> scan = {FRINGE_CLI_PATH, "scan", "--no-mesh", "--out", (dir / "out.ply").string(),
-                                         "--project", project.string()};
+  // A recording replayed (no rendering): a run is mostly the save, which is what the kills aim at.
+  ASSERT_EQ(testing_support::RunFringe({"simulate", "--preset", "plane500", "--supersampling", "1", "--out",
+                                        (dir / "sim").string()}).code, 0);
+  const std::vector<std::string> scan = {FRINGE_CLI_PATH, "scan", "--no-mesh", "--device", "folder:" + (dir / "sim").string(),
+                                         "--out", (dir / "out.ply").string(), "--project", project.string()};
 
   // One undisturbed run: the project's first state, and how long a scan and its save take.
   const auto t0 = Clock::now();
