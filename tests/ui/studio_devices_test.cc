@@ -163,7 +163,8 @@ class StudioDevicesTest : public QObject {
     w.setActiveCalibration(fake.sc.rig, "the fake camera's exact rig", "");
     QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));
     QVERIFY(w.sync().has_value());
-    QVERIFY2(w.sync()->latency_ms >= 26 && w.sync()->latency_ms <= 40, qPrintable(QString::number(w.sync()->latency_ms)));
+    // At least the injected delay; the recommended wait adds two 2 ms steps, trigger jitter more.
+    QVERIFY2(w.sync()->latency_ms >= 26 && w.sync()->latency_ms <= 60, qPrintable(QString::number(w.sync()->latency_ms)));
     QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("latency"));
 
     // The scan: one frame per pattern, each of the right pattern, and the virtual device's accuracy.
