@@ -1,6 +1,7 @@
 // The studio driven like a user would, on real widgets (QTest, under Xvfb).
 #include <QApplication>
 
+#include "tests/ui/messages.h"
 #include "tests/ui/platform.h"
 #include <QComboBox>
 #include <QElapsedTimer>
@@ -70,15 +71,7 @@ size_t ExpectedPoints() {
   return s.ok() ? r.points : 0;
 }
 
-// Closes any non-modal message boxes (errors) and returns their texts.
-QStringList TakeMessages(QWidget* w) {
-  QStringList texts;
-  for (auto* box : w->findChildren<QMessageBox*>()) {
-    texts << box->text();
-    box->close();
-  }
-  return texts;
-}
+using fringe::test::TakeMessages;
 
 }  // namespace
 
