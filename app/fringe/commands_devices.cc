@@ -139,7 +139,7 @@ std::function<int()> SetupLatency(CLI::App* app) {
       if (!st.ok()) return Fail(st);
     }
     if (a->json) {
-      PrintJson({{"latency_ms", r->latency_ms}, {"recommended_wait_ms", wait}, {"captures", r->captures},
+      PrintJson({{"latency_ms", r->latency_ms}, {"recommended_wait_ms", wait}, {"bound_ms", r->bound_ms}, {"captures", r->captures},
                  {"dark_level", r->dark_level}, {"bright_level", r->bright_level}, {"device", opened->description}});
     } else {
       std::cout << "latency (" << opened->description << "): " << r->latency_ms << " ms; wait " << wait

@@ -116,26 +116,61 @@ base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camer
   const double threshold = 0.5 * (r.dark_level + r.bright_level);
 
   int shown = kWhite;
-  // Frames that still showed the previous level, latest exposure after its Show (cameras that
-  // time-stamp their exposures): the latency is at least that, whatever the trigger delay was.
-  double latest_old_ms = -1;
   auto steady_ns = [] {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
+  int64_t shown_at = steady_ns();  // when the last Show() returned
+  auto show = [&](int level) -> Status {
+    FRINGE_RETURN_IF_ERROR(projector.Show(flash, level).WithContext("projector"));
+    shown_at = steady_ns();
+    shown = level;
+    return Status::Ok();
+  };
+  auto is_level = [&](double level, int expected) { return (level > threshold) == (expected == kWhite); };
+
+  // An upper bound first. With only two levels, a frame taken before the previous change became
+  // visible shows the level of two changes ago — the same as the new one — and would pass. So
+  // every change starts from a level the camera has been seen to show: change, then capture
+  // until the new level appears; the time until that capture returned bounds the latency.
+  double bound_ms = 0;
+  for (int level : {kBlack, kWhite}) {
+    FRINGE_RETURN_IF_ERROR(show(level));
+    for (;;) {
+      double seen = 0;
+      FRINGE_RETURN_IF_ERROR(capture_level(&seen));
+      const double elapsed_ms = (steady_ns() - shown_at) * 1e-6;
+      if (is_level(seen, level)) {
+        bound_ms = std::max(bound_ms, elapsed_ms);
+        break;
+      }
+      if (elapsed_ms > o.max_ms)
+        return Status::NoSignal("latency: frames still show the previous pattern after " + std::to_string(o.max_ms) +
+                                " ms (is the camera triggered by something else?)");
+      if (job && job->Cancelled()) return Status::Cancelled();
+    }
+  }
+  r.bound_ms = bound_ms;
+  // Each change below waits until the previous one is at least that old (plus jitter), so the
+  // level before it is the one the camera sees when the new one is not yet visible.
+  const double hold_ms = bound_ms + 2 * o.step_ms;
+
+  // Frames that still showed the previous level, latest exposure after its Show (cameras that
+  // time-stamp their exposures): the latency is at least that, whatever the trigger delay was.
+  double latest_old_ms = -1;
   // True when every one of `transitions` changes is seen after waiting `wait_ms`.
   auto all_in_time = [&](double wait_ms, bool* in_time) -> Status {
     *in_time = true;
     for (int t = 0; t < o.transitions; ++t) {
+      SleepMs(hold_ms - (steady_ns() - shown_at) * 1e-6);
       const int next = shown == kWhite ? kBlack : kWhite;
-      FRINGE_RETURN_IF_ERROR(projector.Show(flash, next).WithContext("projector"));
-      const int64_t shown_at = steady_ns();
-      shown = next;
+      FRINGE_RETURN_IF_ERROR(show(next));
+      const int64_t changed_at = shown_at;
       SleepMs(wait_ms);
       double level = 0;
       FRINGE_RETURN_IF_ERROR(capture_level(&level));
-      if ((level > threshold) != (next == kWhite)) {
+      if (!is_level(level, next)) {
         const int64_t exposed = camera.LastFrameInfo().exposure_steady_ns;
-        if (exposed > shown_at) latest_old_ms = std::max(latest_old_ms, (exposed - shown_at) * 1e-6);
+        if (exposed > changed_at) latest_old_ms = std::max(latest_old_ms, (exposed - changed_at) * 1e-6);
         *in_time = false;
         return Status::Ok();
       }
@@ -147,8 +182,9 @@ base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camer
   if (job && !job->BeginStage("latency", 2 * static_cast<int>(std::log2(max_steps + 1)) + 2))
     return Status::Cancelled();
   auto step = [&](double d) { return !job || job->Step("waiting " + std::to_string(static_cast<int>(d)) + " ms"); };
-  // Grow the wait (0, 1, 2, 4 … steps) until every transition is in time, then bisect.
-  int lo = -1, hi = 0;  // lo fails (−1: none tried), hi passes
+  // The bound passes (grow it if trigger jitter says otherwise), then bisect below it.
+  int lo = -1;  // fails (−1: none tried)
+  int hi = std::min(max_steps, static_cast<int>(std::ceil(bound_ms / o.step_ms)));  // passes
   for (;;) {
     bool ok = false;
     FRINGE_RETURN_IF_ERROR(all_in_time(hi * o.step_ms, &ok));
@@ -158,7 +194,7 @@ base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camer
     if (hi >= max_steps)
       return Status::NoSignal("latency: frames still show the previous pattern after " +
                               std::to_string(o.max_ms) + " ms (is the camera triggered by something else?)");
-    hi = std::min(max_steps, hi == 0 ? 1 : 2 * hi);
+    hi = std::min(max_steps, std::max(1, 2 * hi));
   }
   while (hi - lo > 1) {
     const int mid = (lo + hi) / 2;

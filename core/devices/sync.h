@@ -47,18 +47,25 @@ struct LatencyOptions {
 
 struct LatencyResult {
   double latency_ms = 0;  ///< smallest wait after Show() at which every frame showed the new level
+  double bound_ms = 0;    ///< upper bound: a change to the first frame showing it, from a settled level
   double dark_level = 0, bright_level = 0;  ///< mean camera level of the black and white frames
   int captures = 0;
   /// The settle time to use: the latency plus a margin of two steps (trigger jitter).
   double RecommendedWaitMs(const LatencyOptions& o) const { return latency_ms + 2 * o.step_ms; }
 };
 
-/// Flashes black and white on `projector` and captures after a growing delay until every
-/// transition is seen in time. With a camera that time-stamps its exposures
-/// (FrameInfo::exposure_steady_ns) the result is also at least the latest exposure after Show()
-/// that still saw the previous level, so trigger delays during the measurement cannot make it
-/// too short. Fails with kNoSignal when the camera does not see the projector
-/// (bright and dark differ by less than 8 % of full scale) and when no delay up to max_ms works.
+/// Flashes black and white on `projector` and captures after a wait until every one of
+/// `transitions` changes is seen in time; the result is the smallest such wait (a multiple of
+/// step_ms). First it bounds the latency: from a level the camera has been seen to show, it
+/// changes the level and captures until the new one appears. Every later change waits until the
+/// previous one is older than that bound, so a frame taken too early shows the previous level —
+/// with only two levels, a frame of the change before that would show the new level and pass.
+/// The wait is then bisected below the bound and confirmed by one more run. With a camera that
+/// time-stamps its exposures (FrameInfo::exposure_steady_ns) the result is also at least the
+/// latest exposure after Show() that still saw the previous level, so trigger delays during the
+/// measurement cannot make it too short. Fails with kNoSignal when the camera does not see the
+/// projector (bright and dark differ by less than 8 % of full scale) and when no delay up to
+/// max_ms works.
 base::StatusOr<LatencyResult> MeasureLatency(Projector& projector, Camera& camera,
                                              const LatencyOptions& options, base::JobContext* job);
 

@@ -175,6 +175,45 @@ TEST(Sync, LatencyMeasurementFindsTheInjectedDelay) {
   }
 }
 
+// A projector that presents a frame `present_ms` after Show() was called (a window waiting for
+// its buffer swap) and returns once it is presented.
+class SwappingProjector : public Projector {
+ public:
+  SwappingProjector(std::shared_ptr<Projector> inner, int present_ms) : inner_(std::move(inner)), present_ms_(present_ms) {}
+  int Width() const override { return inner_->Width(); }
+  int Height() const override { return inner_->Height(); }
+  base::Status Show(const patterns::PatternSequence& s, int i) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(present_ms_));
+    return inner_->Show(s, i);
+  }
+
+ private:
+  std::shared_ptr<Projector> inner_;
+  int present_ms_;
+};
+
+// Black and white alternate: a frame taken before the previous change is visible shows the
+// change before that, i.e. the new level. When a change plus the wait take less than the
+// latency (a projector that spends 10-16 ms per Show), that must not pass as "in time".
+TEST(Sync, LatencyMeasurementIsNotFooledByTheChangeBeforeLast) {
+  const auto sc = SmallScenario("plane500");
+  const int delay_ms = 30;
+  for (int present_ms : {6, 10, 16}) {
+    auto timeline = std::make_shared<ShownTimeline>(std::chrono::milliseconds(delay_ms));
+    VirtualSceneFeed feed(sc, timeline);
+    SwappingProjector projector(
+        std::make_shared<TimelineProjector>(sc.rig.projector.width, sc.rig.projector.height, timeline), present_ms);
+    TimelineCamera camera(feed.Source());
+    LatencyOptions o;
+    o.max_ms = 200;
+    auto r = MeasureLatency(projector, camera, o, nullptr);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    EXPECT_GE(r->latency_ms, delay_ms) << "presenting takes " << present_ms << " ms";
+    EXPECT_LE(r->latency_ms, delay_ms + 3 * o.step_ms + 2) << "presenting takes " << present_ms << " ms";
+    EXPECT_GE(r->bound_ms, delay_ms);
+  }
+}
+
 TEST(Sync, LatencyMeasurementSaysWhenTheCameraSeesNoProjector) {
   auto timeline = std::make_shared<ShownTimeline>();
   TimelineProjector projector(1024, 768, timeline);

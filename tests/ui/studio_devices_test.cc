@@ -164,13 +164,11 @@ class StudioDevicesTest : public QObject {
     w.setActiveCalibration(fake.sc.rig, "the fake camera's exact rig", "");
     QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));
     QVERIFY(w.sync().has_value());
-    // Open question (docs/devices.md): through the studio's projector window the measurement of
-    // the fake camera comes out short on an unloaded machine (10-12 ms for the injected 30 ms;
-    // 26-40 ms on a loaded one). Its precision is aravis_test's; here it must be a measurement,
-    // and the scan below adds a settle time that covers the injected delay whatever it found.
+    // The studio waits the latency plus two steps (4 ms). The fake answers a trigger within about
+    // a millisecond, so a wait below 26 ms would show the previous pattern; above, trigger delays
+    // on a loaded machine may add a few steps.
     qInfo("latency measured through the projector window: %.1f ms (injected 30 ms)", w.sync()->latency_ms);
-    QVERIFY(w.sync()->latency_ms > 0 && w.sync()->latency_ms <= 60);
-    w.scanPanel()->findChild<QDoubleSpinBox*>("settle")->setValue(35);
+    QVERIFY(w.sync()->latency_ms >= 26 + 4 && w.sync()->latency_ms <= 30 + 4 + 12);
     QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("latency"));
 
     // The scan: one frame per pattern, each of the right pattern, and the virtual device's accuracy.
