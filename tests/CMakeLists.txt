@@ -21,8 +21,7 @@ add_executable(aravis_test devices/aravis_test.cc)
 target_link_libraries(aravis_test PRIVATE ${FRINGE_ALL} fringe_test_main GTest::gtest)
 fringe_set_options(aravis_test)
 add_test(NAME aravis_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh $<TARGET_FILE:aravis_test> --gtest_brief=1)
-# RUN_SERIAL: the fake camera answers triggers from a thread; under a loaded machine its delays
-# time the fake camera's answers to triggers, which a loaded machine delays (docs/devices.md).
+# RUN_SERIAL: its latency test times the fake camera's answers to triggers, which a loaded machine delays (docs/devices.md).
 set_tests_properties(aravis_test PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;slow")
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
