@@ -1,6 +1,7 @@
 #include "ui/live_preview.h"
 
 #include <QMetaObject>
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <limits>
@@ -13,6 +14,12 @@ LivePreview::~LivePreview() { stop(); }
 
 void LivePreview::stop() {
   *stop_ = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& weak : projectors_)
+      if (auto p = weak.lock()) p->Interrupt();
+    projectors_.clear();
+  }
   if (worker_.joinable()) worker_.join();
   running_ = false;
   fps_ = 0;
@@ -82,6 +89,13 @@ void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_d
     return;
   }
   devices::DeviceSet dev = *opened;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (*stop) return;  // stopped while the devices opened: stop() has interrupted the others
+    projectors_.erase(std::remove_if(projectors_.begin(), projectors_.end(), [](const auto& w) { return w.expired(); }),
+                      projectors_.end());
+    projectors_.push_back(dev.projector);
+  }
   const int n = seq.FrameCount();
   std::vector<cv::Mat> frames(n);
   std::vector<bool> have(n, false);
@@ -93,6 +107,7 @@ void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_d
     cv::Mat f;
     if (s.ok()) s = dev.camera->Capture(&f);
     if (!s.ok()) {
+      if (*stop) break;  // interrupted by stop(): not a failure
       running_ = false;
       const QString m = QString::fromStdString(s.ToString());
       QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);

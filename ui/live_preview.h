@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
@@ -42,7 +43,9 @@ class LivePreview : public QObject {
   /// `open_devices` runs on the worker (setting up a virtual rig must not stall the GUI).
   void start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
              patterns::PatternSequence sequence, decode::DecodeOptions options);
-  /// Stops and waits for the worker (on close).
+  /// Stops and waits for the worker (on close, before the camera is used by something else).
+  /// A worker waiting for its projector (a window frame that the GUI thread, now waiting here,
+  /// would present) is interrupted, so this never waits for the projector's timeout.
   void stop();
   /// Asks the worker to stop after its current frame and returns at once (the GUI never waits
   /// for a frame to finish: the next start() joins the old worker on its own thread).
@@ -70,6 +73,8 @@ class LivePreview : public QObject {
   std::atomic<long> dropped_{0};
   std::mutex mutex_;
   std::shared_ptr<const PreviewFrame> latest_;
+  /// The projectors workers are using, for stop() to interrupt (guarded by mutex_).
+  std::vector<std::weak_ptr<devices::Projector>> projectors_;
 };
 
 }  // namespace fringe::ui

@@ -192,6 +192,7 @@ class MirroringProjector : public devices::Projector {
     }
     return st;
   }
+  void Interrupt() override { inner_->Interrupt(); }
 
  private:
   std::shared_ptr<devices::Projector> inner_;
@@ -207,6 +208,7 @@ struct PresentState {
   bool handed = false;    ///< the GUI thread took the frame (or refused it)
   QString refused;        ///< why the window could not show it
   bool closed = false;
+  bool interrupted = false;  ///< Interrupt(): Show() returns kCancelled
 };
 
 class WindowProjector : public devices::Projector {
@@ -236,9 +238,18 @@ class WindowProjector : public devices::Projector {
   }
   int Width() const override { return width_; }
   int Height() const override { return height_; }
+  void Interrupt() override {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->interrupted = true;
+    state_->cv.notify_all();
+  }
 
   base::Status Show(const patterns::PatternSequence& s, int i) override {
     if (!window_) return base::Status::IoError("projector window: gone");
+    {
+      std::lock_guard<std::mutex> lock(state_->mutex);
+      if (state_->interrupted) return base::Status::Cancelled("projector: interrupted");
+    }
     auto seq = std::make_shared<patterns::PatternSequence>(s);
     {
       std::lock_guard<std::mutex> lock(state_->mutex);
@@ -261,9 +272,10 @@ class WindowProjector : public devices::Projector {
     }, Qt::QueuedConnection);
     std::unique_lock<std::mutex> lock(state_->mutex);
     const bool done = state_->cv.wait_for(lock, std::chrono::milliseconds(timeout_ms_), [&] {
-      return (state_->handed && !state_->refused.isEmpty()) || state_->closed ||
+      return (state_->handed && !state_->refused.isEmpty()) || state_->closed || state_->interrupted ||
              (state_->wanted != 0 && state_->presented >= state_->wanted);
     });
+    if (state_->interrupted) return base::Status::Cancelled("projector: interrupted");
     if (!state_->refused.isEmpty()) return base::Status::IoError("projector: " + state_->refused.toStdString());
     if (state_->closed)
       return base::Status::IoError("projector: the projector window was closed (Esc, or its screen was removed)");

@@ -39,7 +39,9 @@ std::shared_ptr<devices::Projector> MakeMirroringProjector(std::shared_ptr<devic
 /// calibration's projector). Show() hands the frame to the window on the GUI thread and returns
 /// once the window presented it, then calls `inner` (may be null) — never blocking the GUI
 /// thread. It fails, naming the cause, when the window is hidden or closed (Esc, its screen was
-/// removed) or presents nothing within `timeout_ms`.
+/// removed) or presents nothing within `timeout_ms`. Interrupt() (from another thread) makes a
+/// waiting Show(), and every later one, return kCancelled at once: the GUI thread calls it
+/// before it waits for the thread that shows (the live preview's stop()).
 std::shared_ptr<devices::Projector> MakeWindowProjector(QPointer<ProjectorWindow> window, int width, int height,
                                                         std::shared_ptr<devices::Projector> inner = nullptr,
                                                         int timeout_ms = 3000);

@@ -87,6 +87,10 @@ class Projector {
   virtual int Height() const = 0;
   /// Shows frame `index` of `sequence` and returns once it is presented.
   virtual base::Status Show(const patterns::PatternSequence& sequence, int index) = 0;
+  /// Called from another thread: a Show() waiting for its frame to be presented, and every later
+  /// one, returns kCancelled soon. For projectors that wait on something that may not come while
+  /// the caller waits for the showing thread (a window on a busy GUI thread). Others ignore it.
+  virtual void Interrupt() {}
 };
 
 /// A camera + projector pair created together (they may share state, as the virtual rig does).

@@ -23,6 +23,7 @@ class SyncedProjector : public Projector {
     SleepMs(o_.latency_ms + o_.settle_ms);
     return Status::Ok();
   }
+  void Interrupt() override { inner_->Interrupt(); }
 
  private:
   std::shared_ptr<Projector> inner_;
