@@ -51,7 +51,9 @@ set_tests_properties(core_layering PROPERTIES LABELS unit)
 # The installed core is usable from another project (packaging/consumer).
 add_test(NAME packaging_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging_consumer_test.cmake)
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+          "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging_consumer_test.cmake)
 set_tests_properties(packaging_consumer PROPERTIES LABELS "packaging;slow" TIMEOUT 600)
 
 # GUI tests: real widgets under Xvfb (OpenGL through Mesa), the projector window on Qt's
