@@ -4,12 +4,16 @@
 
 #include "core/base/memory.h"
 #include "core/decode/phase.h"
+#include "core/decode/spatial_unwrap.h"
 #include "core/decode/unwrap.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
 
 #ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
 #include <opencv2/structured_light/sinusoidalpattern.hpp>
+#endif
+#ifdef FRINGE_HAVE_CV_PHASE_UNWRAPPING
+#include <opencv2/phase_unwrapping/histogramphaseunwrapping.hpp>
 #endif
 
 namespace {
@@ -67,6 +71,33 @@ void BM_TemporalUnwrap(benchmark::State& state) {
   for (auto _ : state) decode::UnwrapTemporal(coarse.phase, 16.0, fine.phase, 1.2, &abs);
 }
 BENCHMARK(BM_TemporalUnwrap)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+cv::Mat FineWrapped() {
+  const auto& in = GetInput();
+  decode::PhaseMaps fine;
+  (void)decode::ComputeWrappedPhase({in.frames[0], in.frames[1], in.frames[2]}, decode::UniformShifts(3), {}, &fine);
+  return fine.phase;
+}
+
+void BM_QualityUnwrap(benchmark::State& state) {
+  const cv::Mat wrapped = FineWrapped();
+  decode::SpatialUnwrapResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(decode::UnwrapSpatial(wrapped, {}, {}, &r));
+}
+BENCHMARK(BM_QualityUnwrap)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+#ifdef FRINGE_HAVE_CV_PHASE_UNWRAPPING
+void BM_OpenCvHistogramPhaseUnwrapping(benchmark::State& state) {
+  const cv::Mat centred = FineWrapped() - CV_PI;  // its convention: [−π, π)
+  cv::phase_unwrapping::HistogramPhaseUnwrapping::Params p;
+  p.width = centred.cols;
+  p.height = centred.rows;
+  auto hist = cv::phase_unwrapping::HistogramPhaseUnwrapping::create(p);
+  cv::Mat out;
+  for (auto _ : state) hist->unwrapPhaseMap(centred, out);
+}
+BENCHMARK(BM_OpenCvHistogramPhaseUnwrapping)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
 
 void BM_Triangulate(benchmark::State& state) {
   const auto& in = GetInput();

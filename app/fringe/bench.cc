@@ -11,11 +11,15 @@
 
 #include "app/fringe/cli.h"
 #include "core/decode/phase.h"
+#include "core/decode/spatial_unwrap.h"
 #include "core/decode/unwrap.h"
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
 
+#ifdef FRINGE_HAVE_CV_PHASE_UNWRAPPING
+#include <opencv2/phase_unwrapping/histogramphaseunwrapping.hpp>
+#endif
 #ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
 #include <opencv2/structured_light/sinusoidalpattern.hpp>
 #endif
@@ -123,6 +127,57 @@ std::function<int()> SetupBench(CLI::App* app) {
     cv::Mat abs;
     add("temporal_unwrap", MedianMs(a->repeat, [&] { decode::UnwrapTemporal(pc.phase, 16.0, pm.phase, 1.2, &abs); }),
         nullptr, 0);
+
+    // Spatial unwrapping of the fine wrapped map alone (a 3-image scan), and how many pixels come
+    // out a turn off on the 20 mm step (against its 6-image temporal decode), ours and the peer's.
+    {
+      double peer_ms = 0;
+      const char* peer = nullptr;
+      decode::SpatialUnwrapResult su;
+      const double ours = MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::UnwrapSpatial(pm.phase, {}, {}, &su); });
+      auto step = sim::MakePreset("step");
+      if (!step.ok()) return Fail(step.status());
+      sim::VirtualRig step_rig(step->rig, step->scene, step->render);
+      std::vector<cv::Mat> step_frames;
+      s = step_rig.RenderSequence(step->sequence, &step_frames);
+      if (!s.ok()) return Fail(s);
+      decode::DecodeResult step_dec;
+      s = decode::DecodeSequence(step->sequence, step_frames, {}, &step_dec);
+      if (!s.ok()) return Fail(s);
+      const cv::Mat& step_wrapped = step_dec.vertical.sets.back().phase;
+      const cv::Mat& temporal = step_dec.vertical.absolute;
+      s = decode::UnwrapSpatial(step_wrapped, {}, {}, &su);
+      if (!s.ok()) return Fail(s);
+      const decode::TurnAgreement mine = decode::CompareUpToTurns(su.unwrapped, temporal, su.regions, step_dec.mask);
+      json wrong = {{"wrong_pixels_on_step", mine.compared - mine.agreeing}, {"compared_pixels_on_step", mine.compared}};
+#ifdef FRINGE_HAVE_CV_PHASE_UNWRAPPING
+      {
+        cv::phase_unwrapping::HistogramPhaseUnwrapping::Params hp;
+        hp.width = pm.phase.cols;
+        hp.height = pm.phase.rows;
+        auto hist = cv::phase_unwrapping::HistogramPhaseUnwrapping::create(hp);
+        // Its input convention: wrapped phase in [−π, π).
+        const cv::Mat centred = pm.phase - CV_PI;
+        cv::Mat out;
+        peer_ms = MedianMs(std::min(3, a->repeat), [&] { hist->unwrapPhaseMap(centred, out); });
+        peer = "cv::phase_unwrapping::HistogramPhaseUnwrapping::unwrapPhaseMap";
+        hp.width = step_wrapped.cols;
+        hp.height = step_wrapped.rows;
+        auto step_hist = cv::phase_unwrapping::HistogramPhaseUnwrapping::create(hp);
+        step_hist->unwrapPhaseMap(cv::Mat(step_wrapped - CV_PI), out);
+        const cv::Mat back = out + CV_PI;  // undo the shift, so whole turns separate it from ours
+        const decode::TurnAgreement theirs = decode::CompareUpToTurns(back, temporal, {}, step_dec.mask);
+        wrong["peer_wrong_pixels_on_step"] = theirs.compared - theirs.agreeing;
+      }
+#endif
+      add("quality_unwrap", ours, peer, peer_ms);
+      results.back().update(wrong);
+      if (!a->json) {
+        std::printf("%-28s pixels a turn off on the step: %d", "", mine.compared - mine.agreeing);
+        if (wrong.contains("peer_wrong_pixels_on_step")) std::printf(", peer %d", wrong["peer_wrong_pixels_on_step"].get<int>());
+        std::printf(" of %d\n", mine.compared);
+      }
+    }
 
     pipeline::ScanOptions opt;
     auto tri = reconstruct::Triangulator::Create(sc->rig, opt.triangulation);

@@ -285,4 +285,48 @@ Status UnwrapSpatial(const cv::Mat& wrapped, const cv::Mat& mask, const SpatialU
   return Status::Ok();
 }
 
+TurnAgreement CompareUpToTurns(const cv::Mat& relative, const cv::Mat& reference, const cv::Mat& regions,
+                               const cv::Mat& where) {
+  CV_Assert(relative.type() == CV_32F && reference.type() == CV_32F && relative.size() == reference.size());
+  CV_Assert(regions.empty() || (regions.type() == CV_32S && regions.size() == relative.size()));
+  CV_Assert(where.empty() || (where.type() == CV_8U && where.size() == relative.size()));
+  std::vector<std::vector<float>> differences;
+  std::vector<int32_t> label_of(relative.total(), -1);
+  for (int y = 0; y < relative.rows; ++y) {
+    const float* a = relative.ptr<float>(y);
+    const float* b = reference.ptr<float>(y);
+    for (int x = 0; x < relative.cols; ++x) {
+      if (!std::isfinite(a[x]) || !std::isfinite(b[x]) || (!where.empty() && !where.at<uint8_t>(y, x))) continue;
+      const int k = regions.empty() ? 0 : regions.at<int32_t>(y, x);
+      if (k < 0) continue;
+      if (k >= static_cast<int>(differences.size())) differences.resize(k + 1);
+      differences[k].push_back(b[x] - a[x]);
+      label_of[static_cast<size_t>(y) * relative.cols + x] = k;
+    }
+  }
+  std::vector<double> offset(differences.size(), 0);
+  for (size_t k = 0; k < differences.size(); ++k) {
+    auto& d = differences[k];
+    if (d.empty()) continue;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    offset[k] = kTwoPi * std::round(d[d.size() / 2] / kTwoPi);
+  }
+  TurnAgreement t;
+  for (int y = 0; y < relative.rows; ++y) {
+    const float* a = relative.ptr<float>(y);
+    const float* b = reference.ptr<float>(y);
+    for (int x = 0; x < relative.cols; ++x) {
+      const int k = label_of[static_cast<size_t>(y) * relative.cols + x];
+      if (k < 0) continue;
+      ++t.compared;
+      const double e = std::fabs(b[x] - a[x] - offset[k]);
+      if (e <= kPi) {
+        ++t.agreeing;
+        t.worst_agreeing_rad = std::max(t.worst_agreeing_rad, e);
+      }
+    }
+  }
+  return t;
+}
+
 }  // namespace fringe::decode

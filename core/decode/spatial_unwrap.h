@@ -78,4 +78,18 @@ cv::Mat PhaseDerivativeQuality(const cv::Mat& wrapped, const cv::Mat& valid);
 base::Status UnwrapSpatial(const cv::Mat& wrapped, const cv::Mat& mask, const SpatialUnwrapOptions& options,
                            SpatialUnwrapResult* out);
 
+/// How a relative phase agrees with a reference phase (the temporal decode, the truth) up to one
+/// whole number of turns per region.
+struct TurnAgreement {
+  int compared = 0;   ///< pixels finite in both (and in `where`)
+  int agreeing = 0;   ///< of those, within half a turn of reference − offset of their region
+  double worst_agreeing_rad = 0;  ///< largest |error| among the agreeing pixels
+  double Fraction() const { return compared ? double(agreeing) / compared : 0; }
+};
+
+/// Per region of `regions` (CV_32S labels ≥ 0, or empty for one region), the offset is the median
+/// of reference − relative rounded to whole turns. `where`: empty or CV_8U (0 = skip).
+TurnAgreement CompareUpToTurns(const cv::Mat& relative, const cv::Mat& reference, const cv::Mat& regions,
+                               const cv::Mat& where);
+
 }  // namespace fringe::decode

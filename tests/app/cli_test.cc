@@ -265,11 +265,19 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
     EXPECT_EQ(e["peer"].is_null(), e["peer_median_ms"].is_null()) << e.dump();
     if (!e["peer"].is_null()) EXPECT_GT(e["peer_median_ms"].get<double>(), 0) << e.dump();
     if (e["name"] == "wrapped_phase_3step") peer = !e["peer"].is_null();
+    if (e["name"] == "quality_unwrap") {
+      // Spatial unwrapping on the 20 mm step: ours keeps every pixel in its turn there.
+      ASSERT_TRUE(e.contains("wrong_pixels_on_step") && e.contains("compared_pixels_on_step")) << e.dump();
+      EXPECT_GT(e["compared_pixels_on_step"].get<int>(), 1000000);
+      EXPECT_LE(e["wrong_pixels_on_step"].get<int>(), e["compared_pixels_on_step"].get<int>() / 1000);
+      if (!e["peer"].is_null()) EXPECT_TRUE(e.contains("peer_wrong_pixels_on_step")) << e.dump();
+    }
     names.insert(e["name"].get<std::string>());
   }
   EXPECT_TRUE(peer);
   EXPECT_EQ(names.size(), j["results"].size());  // each benchmark once
   EXPECT_TRUE(names.count("wrapped_phase_3step"));
+  EXPECT_TRUE(names.count("quality_unwrap"));
 }
 
 

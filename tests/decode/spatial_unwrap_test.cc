@@ -40,33 +40,35 @@ cv::Mat SmoothPhase(int w, int h) {
   return p;
 }
 
+// Unwrapped vs truth up to one constant 2π·k (or one per region).
 struct Comparison {
   int compared = 0;
-  int wrong = 0;        ///< off by a whole turn (or more) from the truth, after the common offset
-  double offset = 0;    ///< the common offset, a multiple of 2π
+  int wrong = 0;  ///< off by a whole turn (or more) from the truth, after the offset
   double worst_fraction_of_turn = 0;  ///< of the pixels not wrong: largest |error| / 2π
 };
 
-// Unwrapped vs truth up to one constant 2π·k (the median over the compared pixels).
-Comparison Compare(const cv::Mat& unwrapped, const cv::Mat& truth, const cv::Mat& where = {}) {
-  std::vector<double> d;
-  for (int i = 0; i < static_cast<int>(truth.total()); ++i) {
-    const float a = unwrapped.at<float>(i), t = truth.at<float>(i);
-    if (std::isnan(a) || std::isnan(t) || (!where.empty() && !where.at<uint8_t>(i))) continue;
-    d.push_back(t - a);
-  }
-  Comparison c;
-  c.compared = static_cast<int>(d.size());
-  if (d.empty()) return c;
-  std::vector<double> sorted = d;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  c.offset = kTwoPi * std::round(sorted[sorted.size() / 2] / kTwoPi);
-  for (double v : d) {
-    const double e = std::fabs(v - c.offset) / kTwoPi;
-    if (e > 0.5) ++c.wrong;
-    else c.worst_fraction_of_turn = std::max(c.worst_fraction_of_turn, e);
-  }
-  return c;
+Comparison Compare(const cv::Mat& unwrapped, const cv::Mat& truth, const cv::Mat& where = {},
+                   const cv::Mat& regions = {}) {
+  const TurnAgreement t = CompareUpToTurns(unwrapped, truth, regions, where);
+  return {t.compared, t.compared - t.agreeing, t.worst_agreeing_rad / kTwoPi};
+}
+
+TEST(SpatialUnwrap, TurnAgreementTakesOneOffsetPerRegion) {
+  cv::Mat truth(1, 6, CV_32F), relative(1, 6, CV_32F);
+  const float a[6] = {1, 2, 3, 4, 5, 6};
+  // Region 0 one turn below, region 1 two turns above, and one pixel of region 1 a turn off.
+  const float b[6] = {1 - 6.2831853f, 2 - 6.2831853f, 3 - 6.2831853f, 4 + 12.566371f, 5 + 12.566371f, 6 + 6.2831853f};
+  for (int i = 0; i < 6; ++i) truth.at<float>(i) = a[i], relative.at<float>(i) = b[i];
+  cv::Mat regions = (cv::Mat_<int32_t>(1, 6) << 0, 0, 0, 1, 1, 1);
+  TurnAgreement t = CompareUpToTurns(relative, truth, regions, {});
+  EXPECT_EQ(t.compared, 6);
+  EXPECT_EQ(t.agreeing, 5);
+  EXPECT_LT(t.worst_agreeing_rad, 1e-5);
+  t = CompareUpToTurns(relative, truth, {}, {});  // one offset for all: region 0 is off
+  EXPECT_EQ(t.agreeing, 3);
+  cv::Mat where = (cv::Mat_<uint8_t>(1, 6) << 255, 255, 255, 255, 255, 0);
+  EXPECT_EQ(CompareUpToTurns(relative, truth, regions, where).agreeing, 5);
+  EXPECT_EQ(CompareUpToTurns(relative, truth, regions, where).compared, 5);
 }
 
 TEST(SpatialUnwrap, BothMethodsRecoverASmoothNoisyMapUpToOneTurn) {
@@ -130,13 +132,8 @@ TEST(SpatialUnwrap, OnTheStepQualityGuidedAgreesWithTemporalAndRasterDoesNot) {
   // Quality-guided: each region with its own offset (without a mask there is one).
   SpatialUnwrapResult q;
   ASSERT_TRUE(UnwrapSpatial(fine.phase, mask, {}, &q).ok());
-  int wrong = 0, compared = 0;
-  for (int k = 0; k < static_cast<int>(q.region_list.size()); ++k) {
-    if (!q.region_list[k].unwrapped) continue;
-    const Comparison c = Compare(q.unwrapped, temporal, away & (q.regions == k));
-    wrong += c.wrong;
-    compared += c.compared;
-  }
+  const Comparison per_region = Compare(q.unwrapped, temporal, away, q.regions);
+  const int wrong = per_region.wrong, compared = per_region.compared;
   ASSERT_GT(compared, 0.9 * cv::countNonZero(away));
   std::map<SpatialMethod, double> wrong_fraction;
   wrong_fraction[SpatialMethod::kQualityGuided] = double(wrong) / compared;
@@ -207,8 +204,7 @@ TEST(SpatialUnwrap, DisconnectedRegionsAreReportedAndChosen) {
   EXPECT_TRUE(r.region_list[0].unwrapped && r.region_list[1].unwrapped && !r.region_list[2].unwrapped);
   EXPECT_EQ(r.failed_pixels, 9);
   for (int k = 0; k < 2; ++k) {
-    cv::Mat in_region = r.regions == k;
-    const Comparison c = Compare(r.unwrapped, truth, in_region);
+    const Comparison c = Compare(r.unwrapped, truth, r.regions == k);
     EXPECT_EQ(c.wrong, 0) << "region " << k;
     EXPECT_EQ(c.compared, r.region_list[k].pixels);
   }
