@@ -194,11 +194,11 @@ class SwappingProjector : public Projector {
 
 // Black and white alternate: a frame taken before the previous change is visible shows the
 // change before that, i.e. the new level. When a change plus the wait take less than the
-// latency (a projector that spends 10-16 ms per Show), that must not pass as "in time".
+// latency (a projector that spends 10 or 16 ms per Show), that must not pass as "in time".
 TEST(Sync, LatencyMeasurementIsNotFooledByTheChangeBeforeLast) {
   const auto sc = SmallScenario("plane500");
   const int delay_ms = 30;
-  for (int present_ms : {6, 10, 16}) {
+  for (int present_ms : {10, 16}) {  // both failed before the bound existed
     auto timeline = std::make_shared<ShownTimeline>(std::chrono::milliseconds(delay_ms));
     VirtualSceneFeed feed(sc, timeline);
     SwappingProjector projector(
