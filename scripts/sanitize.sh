@@ -9,8 +9,9 @@
 # unterminated buffers of the right length, which that mode reports as an overflow. The preset
 # defines EIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen otherwise switches to its own aligned malloc
 # under ASan, while Debian's static libceres.a (not instrumented) uses plain malloc, and a
-# matrix allocated on one side and freed on the other looks like a heap overflow. Takes about an hour on 2 cores (the build half of it),
-# which is why it is not part of .ci/run; `ctest -L sanitize` in the normal build runs this.
+# matrix allocated on one side and freed on the other looks like a heap overflow.
+# Takes about 1 h 20 min on 2 cores (build about 35 min, tests about 45 min; pipeline_test alone
+# 14 min), which is why it is not part of .ci/run; `ctest -L sanitize` in the normal build runs this.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$ROOT/scripts/install-deps.sh"

@@ -38,7 +38,7 @@ target_compile_definitions(realdata_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJE
 # Regression inputs of the fuzz targets, replayed without libFuzzer.
 add_subdirectory(fuzz)
 
-# The whole suite again under ASan + UBSan + LeakSanitizer (build-asan/, about an hour on 2 cores):
+# The whole suite again under ASan + UBSan + LeakSanitizer (build-asan/, about 1 h 20 min on 2 cores):
 # `scripts/test.sh -L sanitize`; the default run leaves it out.
 add_test(NAME sanitize_suite COMMAND ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh)
 set_tests_properties(sanitize_suite PROPERTIES LABELS sanitize TIMEOUT 7200)
