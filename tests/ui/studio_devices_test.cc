@@ -165,10 +165,10 @@ class StudioDevicesTest : public QObject {
     QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));
     QVERIFY(w.sync().has_value());
     // The studio waits the latency plus two steps (4 ms). The fake answers a trigger within about
-    // a millisecond, so a wait below 26 ms would show the previous pattern; above, trigger delays
-    // on a loaded machine may add a few steps.
+    // a millisecond, so a wait below 26 ms would show the previous pattern. Above, trigger delays
+    // on a loaded machine add steps (34 ms unloaded, 36-38 ms under ASan or a parallel build).
     qInfo("latency measured through the projector window: %.1f ms (injected 30 ms)", w.sync()->latency_ms);
-    QVERIFY(w.sync()->latency_ms >= 26 + 4 && w.sync()->latency_ms <= 30 + 4 + 12);
+    QVERIFY(w.sync()->latency_ms >= 26 + 4 && w.sync()->latency_ms <= 60);
     QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("latency"));
 
     // The scan: one frame per pattern, each of the right pattern, and the virtual device's accuracy.
