@@ -376,11 +376,13 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
       PrintJson({{"rms_mm", ev->rms_mm}, {"mean_mm", ev->mean_mm}, {"max_mm", ev->max_mm},
                  {"rms_along_ray_mm", ev->rms_along_ray_mm},
                  {"valid_fraction", ev->valid_fraction}, {"points", ev->points},
-                 {"truth_pixels", ev->truth_pixels}});
+                 {"truth_pixels", ev->truth_pixels}, {"outliers", ev->outliers},
+                 {"outlier_fraction", ev->outlier_fraction}});
     } else {
-      std::printf("%zu points vs truth: RMS %.4f mm, mean %.4f mm, max %.4f mm, %.2f%% of %zu truth px\n",
+      std::printf("%zu points vs truth: RMS %.4f mm, mean %.4f mm, max %.4f mm, %.2f%% of %zu truth px, "
+                  "%.3f%% outliers (> 1 mm)\n",
                   ev->points, ev->rms_mm, ev->mean_mm, ev->max_mm, 100 * ev->valid_fraction,
-                  ev->truth_pixels);
+                  ev->truth_pixels, 100 * ev->outlier_fraction);
     }
     return 0;
   };

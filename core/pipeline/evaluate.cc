@@ -94,6 +94,7 @@ base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud&
     sum2 += e * e;
     sum2_ray += e_ray * e_ray;
     maxabs = std::max(maxabs, std::abs(e));
+    if (std::abs(e) > opt.outlier_mm) ++ev.outliers;
     ++ev.points;
     hit.at<uint8_t>(y, x) = 255;
   }
@@ -101,6 +102,7 @@ base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud&
   ev.mean_mm = sum / ev.points;
   ev.rms_mm = std::sqrt(sum2 / ev.points);
   ev.max_mm = maxabs;
+  ev.outlier_fraction = static_cast<double>(ev.outliers) / ev.points;
   ev.rms_along_ray_mm = std::sqrt(sum2_ray / ev.points);
   ev.valid_fraction = ev.truth_pixels ? static_cast<double>(cv::countNonZero(hit)) / ev.truth_pixels : 0;
   return ev;

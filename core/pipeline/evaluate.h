@@ -17,6 +17,8 @@ struct TruthEvaluationOptions {
   int edge_margin_px = 0;
   /// A depth difference between 4-neighbours larger than this (mm) counts as a jump.
   double jump_mm = 2.0;
+  /// A point whose |error| exceeds this (mm) is an outlier (a wrong fringe order is ≥ 10 mm).
+  double outlier_mm = 1.0;
 };
 
 struct TruthEvaluation {
@@ -28,6 +30,8 @@ struct TruthEvaluation {
   size_t points = 0;          ///< points compared
   size_t truth_pixels = 0;    ///< truth pixels considered
   size_t outside = 0;         ///< points that fall on no considered truth pixel
+  size_t outliers = 0;        ///< compared points with |error| > outlier_mm
+  double outlier_fraction = 0;  ///< outliers / points
 };
 
 /// Each point is projected into the (exact) camera onto pixel (x, y); its error is its distance

@@ -64,8 +64,10 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result ev = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--truth", P("sim"), "--json"});
   ASSERT_EQ(ev.code, 0) << ev.err;
   const json j = ev.Json();
-  for (const char* k : {"rms_mm", "mean_mm", "max_mm", "valid_fraction"}) EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"rms_mm", "mean_mm", "max_mm", "valid_fraction", "outlier_fraction"})
+    EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_LE(j["rms_mm"].get<double>(), 0.10);
+  EXPECT_LE(j["outlier_fraction"].get<double>(), 0.001);
   EXPECT_GE(j["valid_fraction"].get<double>(), 0.99);
   const Result pl = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--plane", "--json"});
   ASSERT_EQ(pl.code, 0) << pl.err;

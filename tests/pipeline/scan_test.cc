@@ -58,6 +58,22 @@ TEST(Scan, FlatBoardAt500mmMeetsTheAccuracyBounds) {
   EXPECT_LE(std::abs(ev.mean_mm), 0.02);
   EXPECT_GE(ev.valid_fraction, 0.99);
   EXPECT_GT(ev.rms_mm, 0.04);  // and not suspiciously better than the noise allows
+  EXPECT_EQ(ev.outliers, 0u) << "the noise (RMS 0.085 mm) never reaches 1 mm";
+  // Every 100th point 10 mm further along its ray (a wrong fringe order): those are the outliers
+  // (but for any that fall on no truth pixel, of which there are ev.outside in all).
+  geometry::PointCloud moved = s.result.cloud;
+  size_t shifted = 0;
+  for (size_t i = 0; i < moved.points.size(); i += 100) {
+    if (!geometry::PointCloud::IsValid(moved.points[i])) continue;
+    moved.points[i] *= 1.0f + 10.0f / moved.points[i].norm();
+    ++shifted;
+  }
+  auto bad = EvaluateAgainstTruth(moved, s.truth, s.scenario.rig.camera, {});
+  ASSERT_TRUE(bad.ok());
+  EXPECT_GT(shifted, 10000u);
+  EXPECT_LE(bad->outliers, shifted);
+  EXPECT_GE(bad->outliers + ev.outside, shifted);
+  EXPECT_NEAR(bad->outlier_fraction, double(bad->outliers) / bad->points, 1e-12);
   // The flat-board report agrees with the truth comparison.
   auto plane = EvaluatePlane(s.result.cloud);
   ASSERT_TRUE(plane.ok());
