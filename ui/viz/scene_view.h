@@ -20,6 +20,7 @@
 #include <string>
 
 #include "core/geometry/point_cloud.h"
+#include "ui/viz/poly_data.h"
 
 class vtkActor;
 class vtkAxesActor;
@@ -33,21 +34,9 @@ class vtkActor2D;
 
 namespace fringe::viz {
 
-enum class ColorMode { kTexture, kDepth, kQuality, kNormal, kSolid };
 /// How meshes are drawn (clouds are always points).
 enum class Representation { kSurface, kPoints, kWireframe };
 enum class StandardView { kFront, kBack, kLeft, kRight, kTop, kBottom, kIsometric };
-
-const char* ColorModeName(ColorMode m);
-
-/// VTK poly data of a mesh (triangles) or, without faces, of its valid points (vertices).
-/// Point data arrays: "rgb" (texture colours, if any), "quality", "normals".
-vtkSmartPointer<vtkPolyData> ToPolyData(const geometry::TriangleMesh& mesh);
-
-/// RGB colours per point for a colour mode (depth and quality use the turbo colour map over
-/// [lo, hi]; lo = hi = 0 picks the data range).
-vtkSmartPointer<vtkPolyData> Colorize(vtkPolyData* data, ColorMode mode,
-                                      const std::array<unsigned char, 3>& solid = {200, 200, 200});
 
 struct PickResult {
   int scan = -1;
