@@ -18,6 +18,18 @@ const std::vector<UnwrapCueInfo>& UnwrapCues() {
        "many periods"},
       {UnwrapCue::kGrayCode, "gray", "Fringes + Gray code",
        "the fringes plus a Gray code with inverses at half-period stripes: fringe orders from binary patterns"},
+      {UnwrapCue::kMarkers, "markers", "3 images: embedded markers",
+       "one N-step set with crosshair markers of lowered modulation; unwrapped spatially, each region made "
+       "absolute by the markers found along their epipolar curves (needs the calibration)"},
+      {UnwrapCue::kPhaseJump, "jump", "3 images: 30° phase-jump lines",
+       "one N-step set whose phase jumps by 30 degrees at three reference lines; unwrapped spatially, each "
+       "region made absolute by the lines detected in it"},
+      {UnwrapCue::kLines, "lines", "Fringes + reference-line image",
+       "one N-step set and an image with three reference lines (the centre line and two more); unwrapped "
+       "spatially, each region made absolute by the lines in it"},
+      {UnwrapCue::kSingle, "single", "Fringes alone (relative)",
+       "one N-step set, unwrapped spatially: the shape is known up to a whole number of fringes per region, "
+       "so scans need --absolute none (for moving objects, or a reference added later)"},
   };
   return table;
 }
@@ -26,6 +38,31 @@ const char* UnwrapCueName(UnwrapCue c) {
   for (const auto& i : UnwrapCues())
     if (i.cue == c) return i.name;
   return "?";
+}
+
+std::vector<double> ReferenceLinePositions(int extent, double pitch) {
+  const double centre = 0.5 * (extent - 1);
+  const double n = std::max(1.0, std::round(0.2 * extent / pitch));
+  const double side = (n + 1.0 / 3.0) * pitch;
+  std::vector<double> out;
+  if (centre - side > 1) out.push_back(centre - side);
+  out.push_back(centre);
+  if (centre + side < extent - 2) out.push_back(centre + side);
+  return out;
+}
+
+std::vector<Marker> ReferenceMarkers(int width, int height) {
+  std::vector<Marker> out;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      Marker m;
+      m.u = std::round(width * (0.15 + 0.175 * i));
+      m.v = std::round(height * (0.1 + 0.22 * j + 0.045 * i));
+      m.shape = MarkerShape::kCross;
+      out.push_back(m);
+    }
+  }
+  return out;
 }
 
 bool PatternDesign::Check(std::string* why) const {
@@ -61,6 +98,24 @@ PatternSequence PatternDesign::MakeSequence(int width, int height) const {
         break;
       }
       case UnwrapCue::kOnePeriod: s.AddMultiFrequency(d, {extent / periods, extent}, steps); break;
+      case UnwrapCue::kSingle: s.AddPhaseShift(d, extent / periods, steps); break;
+      case UnwrapCue::kMarkers:
+        s.AddPhaseShift(d, extent / periods, steps);
+        s.groups.back().markers = ReferenceMarkers(width, height);
+        break;
+      case UnwrapCue::kPhaseJump:
+        s.AddPhaseShift(d, extent / periods, steps);
+        s.groups.back().jump_positions_px = ReferenceLinePositions(static_cast<int>(extent), extent / periods);
+        break;
+      case UnwrapCue::kLines: {
+        s.AddPhaseShift(d, extent / periods, steps);
+        PatternGroup lines;
+        lines.type = GroupType::kLines;
+        lines.direction = d;
+        lines.positions_px = ReferenceLinePositions(static_cast<int>(extent), extent / periods);
+        s.groups.push_back(lines);
+        break;
+      }
     }
   }
   s.NameFiles();

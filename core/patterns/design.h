@@ -7,6 +7,7 @@
 // Text form: "KIND:steps=N:periods=P:dirs=D", fields after KIND optional and in any order, e.g.
 //   "cue"                              fringes + a 1-period cue, 3 steps, 16 periods, vertical
 //   "gray:steps=4:periods=32:dirs=vh"  fringes + Gray code, both directions
+//   "markers"                          3 images: fringes with embedded markers (ReferenceMarkers)
 // A JSON object with the same keys is accepted too: {"kind":"gray","steps":4,"periods":32,"dirs":"vh"}.
 //
 //   auto d = PatternDesign::Parse("three:steps=4:periods=25");
@@ -25,6 +26,11 @@ enum class UnwrapCue {
   kOnePeriod,       ///< "cue": a second N-step set with one period across the projector
   kThreeFrequency,  ///< "three": three sets, 1, ~sqrt(P) and P periods (hierarchical unwrapping)
   kGrayCode,        ///< "gray": Gray code at half-period resolution, with inverses
+  // One fringe set, unwrapped spatially (phase_shifting.md §2–3):
+  kMarkers,         ///< "markers": a grid of crosshair markers in the fringes (needs the calibration)
+  kPhaseJump,       ///< "jump": the fringes jump 30° at three reference lines
+  kLines,           ///< "lines": one more image with three reference lines (the centerline and two)
+  kSingle,          ///< "single": the fringes alone; relative, unless --absolute none is accepted
 };
 
 /// One row of the table the studio's combo box and the CLI's --help are built from.
@@ -36,6 +42,13 @@ struct UnwrapCueInfo {
 };
 const std::vector<UnwrapCueInfo>& UnwrapCues();
 const char* UnwrapCueName(UnwrapCue c);
+
+/// Reference lines for a set of `pitch` on `extent` px: the centre and one on each side
+/// (n + 1/3) periods away, n ≈ a fifth of the periods, so their fringe phases differ by 2π/3.
+std::vector<double> ReferenceLinePositions(int extent, double pitch);
+/// 20 crosshairs on a 5 × 4 grid over the projector, each column 4.5 % of the height lower than
+/// the one before so that no two share an epipolar band.
+std::vector<Marker> ReferenceMarkers(int width, int height);
 
 struct PatternDesign {
   UnwrapCue cue = UnwrapCue::kOnePeriod;

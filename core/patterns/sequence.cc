@@ -32,8 +32,44 @@ const char* GroupTypeName(GroupType t) {
     case GroupType::kWhite: return "white";
     case GroupType::kBlack: return "black";
     case GroupType::kFlat: return "flat";
+    case GroupType::kLines: return "lines";
   }
   return "?";
+}
+
+const char* MarkerShapeName(MarkerShape s) {
+  switch (s) {
+    case MarkerShape::kShort: return "short";
+    case MarkerShape::kLong: return "long";
+    case MarkerShape::kCross: return "cross";
+  }
+  return "?";
+}
+
+double Marker::HalfWidth() const {
+  switch (shape) {
+    case MarkerShape::kShort: return 0.5;
+    case MarkerShape::kLong: return 2.5;
+    case MarkerShape::kCross: return 10.5;
+  }
+  return 0;
+}
+
+double Marker::HalfHeight() const {
+  switch (shape) {
+    case MarkerShape::kShort: return 10;
+    case MarkerShape::kLong: return 30;
+    case MarkerShape::kCross: return 10.5;
+  }
+  return 0;
+}
+
+bool Marker::Contains(double pu, double pv) const {
+  // Nearest projector pixel, as the projector shows it.
+  const double du = std::abs(std::floor(pu + 0.5) - std::floor(u + 0.5));
+  const double dv = std::abs(std::floor(pv + 0.5) - std::floor(v + 0.5));
+  if (shape == MarkerShape::kCross) return (du <= 1 && dv <= 10) || (dv <= 1 && du <= 10);
+  return du < HalfWidth() && dv < HalfHeight();
 }
 
 int PatternGroup::FrameCount() const {
@@ -42,7 +78,8 @@ int PatternGroup::FrameCount() const {
     case GroupType::kGrayCode: return inverse ? 2 * bits : bits;
     case GroupType::kWhite:
     case GroupType::kBlack:
-    case GroupType::kFlat: return 1;
+    case GroupType::kFlat:
+    case GroupType::kLines: return 1;
   }
   return 0;
 }
@@ -52,10 +89,34 @@ double PatternGroup::Shift(int k) const {
   return 2.0 * M_PI * (k - 0.5 * (steps - 1)) / steps;
 }
 
-double PatternGroup::Evaluate(int k, double u, double offset, double amplitude) const {
+double PatternGroup::PatternPhase(double u) const {
+  double phase = 2.0 * M_PI * u / pitch_px;
+  for (double j : jump_positions_px)
+    if (u >= j) phase += jump_rad;
+  return phase;
+}
+
+double PatternGroup::Evaluate(int k, double u, double offset, double amplitude, double w) const {
   switch (type) {
-    case GroupType::kPhaseShift:
-      return offset + amplitude * std::cos(2.0 * M_PI * u / pitch_px + Shift(k));
+    case GroupType::kPhaseShift: {
+      double o = offset, a = amplitude;
+      if (!markers.empty()) {
+        const bool vertical = direction == Direction::kVertical;
+        for (const Marker& m : markers) {
+          if (m.Contains(vertical ? u : w, vertical ? w : u)) {
+            o += marker_delta;
+            a -= marker_delta;
+            break;
+          }
+        }
+      }
+      return o + a * std::cos(PatternPhase(u) + Shift(k));
+    }
+    case GroupType::kLines: {
+      for (double c : positions_px)
+        if (std::abs(u - c) < 0.5 * width_px) return offset + amplitude;
+      return offset - amplitude;
+    }
     case GroupType::kGrayCode: {
       const int bit = inverse ? k / 2 : k;
       const bool inverted = inverse && (k % 2 == 1);
@@ -99,6 +160,45 @@ bool PatternGroup::Check(int extent, std::string* why) const {
                        m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
     if (!(det > 1e-6 * steps * steps * steps))
       return fail("shifts_rad: the shifts do not determine the phase (they must differ, e.g. 2πk/N)");
+    if (!jump_positions_px.empty()) {
+      // Positive only: a backward jump would repeat phases and make the jump lines ambiguous.
+      if (!(jump_rad >= 0.1 && jump_rad <= 1.5))
+        return fail("jump_rad: must be within [0.1, 1.5] rad (30° = 0.5236)");
+      if (jump_positions_px.size() > 64) return fail("jump_positions_px: at most 64 lines");
+      std::vector<double> phases;
+      for (size_t i = 0; i < jump_positions_px.size(); ++i) {
+        const double j = jump_positions_px[i];
+        if (!(j > 0 && j < extent))
+          return fail("jump_positions_px: " + std::to_string(j) + " lies outside the projector (0, " +
+                      std::to_string(extent) + ")");
+        if (i > 0 && !(j > jump_positions_px[i - 1] + 2))
+          return fail("jump_positions_px: must ascend, at least 2 px apart");
+        phases.push_back(PatternPhase(j - 1e-9));
+      }
+      for (size_t a = 0; a < phases.size(); ++a)
+        for (size_t b = a + 1; b < phases.size(); ++b)
+          if (std::abs(std::remainder(phases[a] - phases[b], 2 * M_PI)) < 0.3)
+            return fail("jump_positions_px: lines " + std::to_string(a) + " and " + std::to_string(b) +
+                        " have the same fringe phase (within 0.3 rad), so they cannot be told apart");
+    }
+    if (!markers.empty()) {
+      if (markers.size() > 256) return fail("markers: at most 256");
+      if (!(marker_delta > 0 && marker_delta < 0.5))
+        return fail("marker_delta: must be within (0, 0.5) of full scale");
+      for (size_t i = 0; i < markers.size(); ++i) {
+        const Marker& m = markers[i];
+        if (!(std::isfinite(m.u) && std::isfinite(m.v) && m.u >= 0 && m.v >= 0))
+          return fail("markers[" + std::to_string(i) + "]: centre must be a projector pixel");
+      }
+    }
+  } else if (type == GroupType::kLines) {
+    if (positions_px.empty()) return fail("positions_px: needs at least one line");
+    if (positions_px.size() > 64) return fail("positions_px: at most 64 lines");
+    if (!(width_px >= 1 && width_px <= 64)) return fail("width_px: must be within [1, 64]");
+    for (double c : positions_px)
+      if (!(c >= 0 && c <= extent - 1))
+        return fail("positions_px: " + std::to_string(c) + " lies outside the projector [0, " +
+                    std::to_string(extent - 1) + "]");
   } else if (type == GroupType::kGrayCode) {
     if (bits < 1 || bits > 16) return fail("bits: must be in 1..16");
     if (!(stripe_px >= 1.0)) return fail("stripe_px: must be >= 1");
@@ -196,7 +296,8 @@ double PatternSequence::Precompensate(double value) const {
 double PatternSequence::Evaluate(int frame_index, double u, double v) const {
   const FrameRef f = Frame(frame_index);
   const PatternGroup& g = groups[f.group];
-  return Precompensate(g.Evaluate(f.index, g.direction == Direction::kVertical ? u : v, offset, amplitude));
+  const bool vertical = g.direction == Direction::kVertical;
+  return Precompensate(g.Evaluate(f.index, vertical ? u : v, offset, amplitude, vertical ? v : u));
 }
 
 cv::Mat PatternSequence::Render(int frame_index, int bit_depth) const {
@@ -204,6 +305,17 @@ cv::Mat PatternSequence::Render(int frame_index, int bit_depth) const {
   const FrameRef f = Frame(frame_index);
   const PatternGroup& g = groups[f.group];
   const double scale = bit_depth == 8 ? 255.0 : 65535.0;
+  if (!g.OneDimensional()) {
+    cv::Mat img(projector_height, projector_width, bit_depth == 8 ? CV_8UC1 : CV_16UC1);
+    for (int r = 0; r < projector_height; ++r) {
+      for (int c = 0; c < projector_width; ++c) {
+        const double value = std::clamp(Evaluate(frame_index, c, r), 0.0, 1.0) * scale;
+        if (bit_depth == 8) img.ptr<uint8_t>(r)[c] = static_cast<uint8_t>(std::lround(value));
+        else img.ptr<uint16_t>(r)[c] = static_cast<uint16_t>(std::lround(value));
+      }
+    }
+    return img;
+  }
   // The pattern varies along one axis: compute one line, then replicate.
   const int extent = Extent(g.direction);
   std::vector<double> line(extent);
@@ -265,6 +377,33 @@ bool PatternSequence::Check(std::string* why) const {
       if (why) *why = "groups[" + std::to_string(i) + "]." + w;
       return false;
     }
+    const PatternGroup& g = groups[i];
+    for (size_t m = 0; m < g.markers.size(); ++m) {
+      if (g.markers[m].u > projector_width - 1 || g.markers[m].v > projector_height - 1) {
+        if (why) *why = "groups[" + std::to_string(i) + "].markers[" + std::to_string(m) + "]: centre outside the projector";
+        return false;
+      }
+    }
+    if (g.type == GroupType::kLines) {
+      // Lines are told apart by the phase of the finest fringe set of their direction.
+      const PatternGroup* fine = nullptr;
+      for (const auto& o : groups)
+        if (o.type == GroupType::kPhaseShift && o.direction == g.direction && (!fine || o.pitch_px < fine->pitch_px))
+          fine = &o;
+      if (!fine) {
+        if (why) *why = "groups[" + std::to_string(i) + "]: a lines set needs a phase-shift set of the same direction";
+        return false;
+      }
+      for (size_t a = 0; a < g.positions_px.size(); ++a)
+        for (size_t b = a + 1; b < g.positions_px.size(); ++b)
+          if (std::abs(std::remainder(fine->PatternPhase(g.positions_px[a]) - fine->PatternPhase(g.positions_px[b]),
+                                      2 * M_PI)) < 0.3) {
+            if (why)
+              *why = "groups[" + std::to_string(i) + "].positions_px: lines " + std::to_string(a) + " and " +
+                     std::to_string(b) + " have the same fringe phase (within 0.3 rad), so they cannot be told apart";
+            return false;
+          }
+    }
   }
   return true;
 }
@@ -292,13 +431,26 @@ std::string PatternSequence::ToJson() const {
   for (const auto& g : groups) {
     json o;
     o["type"] = GroupTypeName(g.type);
-    if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode)
+    if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode || g.type == GroupType::kLines)
       o["direction"] = DirectionName(g.direction);
     if (g.type == GroupType::kPhaseShift) {
       o["pitch_px"] = g.pitch_px;
       o["steps"] = g.steps;
       if (!g.shifts_rad.empty()) o["shifts_rad"] = g.shifts_rad;
       if (g.rgb_packed) o["rgb_packed"] = true;
+      if (!g.jump_positions_px.empty()) {
+        o["jump_positions_px"] = g.jump_positions_px;
+        o["jump_rad"] = g.jump_rad;
+      }
+      if (!g.markers.empty()) {
+        json ms = json::array();
+        for (const Marker& m : g.markers) ms.push_back({{"u", m.u}, {"v", m.v}, {"shape", MarkerShapeName(m.shape)}});
+        o["markers"] = ms;
+        o["marker_delta"] = g.marker_delta;
+      }
+    } else if (g.type == GroupType::kLines) {
+      o["positions_px"] = g.positions_px;
+      o["width_px"] = g.width_px;
     } else if (g.type == GroupType::kFlat) {
       o["level"] = g.level;
     } else if (g.type == GroupType::kGrayCode) {
@@ -387,15 +539,16 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
       else if (type == "gray_code") g.type = GroupType::kGrayCode;
       else if (type == "white") g.type = GroupType::kWhite;
       else if (type == "black") g.type = GroupType::kBlack;
+      else if (type == "lines") g.type = GroupType::kLines;
       else if (type == "flat") {
         g.type = GroupType::kFlat;
         field = at + "level";
         g.level = FiniteNumber(o.at("level"));
         if (!(g.level >= 0 && g.level <= 1)) return Status::BadInput(field + ": must be within [0, 1]");
       } else {
-        return Status::BadInput(field + ": unknown type '" + type + "' (phase_shift, gray_code, white, black, flat)");
+        return Status::BadInput(field + ": unknown type '" + type + "' (phase_shift, gray_code, white, black, flat, lines)");
       }
-      if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode) {
+      if (g.type == GroupType::kPhaseShift || g.type == GroupType::kGrayCode || g.type == GroupType::kLines) {
         field = at + "direction";
         const std::string dir = o.at("direction").get<std::string>();
         if (dir == "vertical") g.direction = Direction::kVertical;
@@ -424,6 +577,36 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
         }
         field = at + "rgb_packed";
         g.rgb_packed = o.value("rgb_packed", false);
+        if (o.contains("jump_positions_px")) {
+          field = at + "jump_positions_px";
+          if (!o["jump_positions_px"].is_array() || o["jump_positions_px"].size() > 64)
+            throw BadField("expected a list of at most 64 projector coordinates");
+          for (const auto& v : o["jump_positions_px"]) g.jump_positions_px.push_back(FiniteNumber(v));
+          field = at + "jump_rad";
+          if (o.contains("jump_rad")) g.jump_rad = FiniteNumber(o["jump_rad"]);
+        }
+        if (o.contains("markers")) {
+          field = at + "markers";
+          if (!o["markers"].is_array() || o["markers"].size() > 256) throw BadField("expected a list of at most 256 markers");
+          for (size_t m = 0; m < o["markers"].size(); ++m) {
+            const json& mo = o["markers"][m];
+            const std::string mat = at + "markers[" + std::to_string(m) + "].";
+            Marker mk;
+            field = mat + "u";
+            mk.u = FiniteNumber(mo.at("u"));
+            field = mat + "v";
+            mk.v = FiniteNumber(mo.at("v"));
+            field = mat + "shape";
+            const std::string shape = mo.value("shape", std::string("cross"));
+            if (shape == "short") mk.shape = MarkerShape::kShort;
+            else if (shape == "long") mk.shape = MarkerShape::kLong;
+            else if (shape == "cross") mk.shape = MarkerShape::kCross;
+            else throw BadField("unknown shape '" + shape + "' (short, long, cross)");
+            g.markers.push_back(mk);
+          }
+          field = at + "marker_delta";
+          if (o.contains("marker_delta")) g.marker_delta = FiniteNumber(o["marker_delta"]);
+        }
       } else if (g.type == GroupType::kGrayCode) {
         field = at + "stripe_px";
         g.stripe_px = o.contains("stripe_px") ? FiniteNumber(o["stripe_px"]) : 1.0;
@@ -431,6 +614,17 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
         g.bits = StrictInt(o.at("bits"), 1, 24);
         field = at + "inverse";
         g.inverse = o.value("inverse", true);
+      } else if (g.type == GroupType::kLines) {
+        field = at + "positions_px";
+        if (o.contains("positions_px")) {
+          if (!o["positions_px"].is_array() || o["positions_px"].size() > 64)
+            throw BadField("expected a list of at most 64 projector coordinates");
+          for (const auto& v : o["positions_px"]) g.positions_px.push_back(FiniteNumber(v));
+        } else {
+          g.positions_px = {0.5 * (extent - 1)};  // the centerline
+        }
+        field = at + "width_px";
+        if (o.contains("width_px")) g.width_px = FiniteNumber(o["width_px"]);
       }
       field = at + "files";
       if (o.contains("files")) {

@@ -9,10 +9,29 @@
 // Gray-code sets encode stripe index floor(u / stripe_px) in reflected binary, most significant
 // bit first, each bit followed by its inverse when `inverse` is set.
 //
+// References for absolute phase from one fringe set (phase_shifting.md §3), described in
+// sequence.json so that a decoder knows what to look for:
+//   phase jumps  a phase-shift set with `jump_positions_px` [u_0 < u_1 < …] shows
+//                φ(u) = 2πu/pitch + jump_rad · #{j : u ≥ u_j}   (jump_rad default 30° = π/6);
+//                the decoded absolute phase is 2πu/pitch again (the jumps removed).
+//   markers      a phase-shift set with `markers` [{"u", "v", "shape"}]: inside a marker's
+//                footprint the fringe is I = (offset + δ) + (amplitude − δ)·cos(…), δ =
+//                `marker_delta`: the maximum is unchanged (the texture I' + I'' hides the marker),
+//                the data modulation γ drops. Shapes (projector pixels, centred on (u, v)):
+//                "short" 1 × 20, "long" 5 × 60, "cross" two 3 × 21 bars.
+//   lines        a "lines" set: one frame, black with `width_px` wide white lines at
+//                `positions_px` across the fringe direction (one line at the centre: the
+//                source's centerline image).
+// Each jump line and each reference line is recognised by the fringe phase at it, so their
+// positions must differ in phase modulo 2π (Check() asks for 0.3 rad); markers are told apart
+// by the calibrated rig (the epipolar curve through each).
+//
 //   auto seq = PatternSequence::MultiFrequency(1024, 768, Direction::kVertical, {64, 1024}, 3);
 //   cv::Mat img = seq.Render(0, 8);   // what the projector shows for frame 0
 
 #include <opencv2/core.hpp>
+
+#include <cmath>
 
 #include <string>
 #include <vector>
@@ -25,10 +44,23 @@ enum class Direction {
   kVertical,    ///< vertical fringes (vary along columns): encode the projector column u
   kHorizontal,  ///< horizontal fringes: encode the projector row v
 };
-enum class GroupType { kPhaseShift, kGrayCode, kWhite, kBlack, kFlat };
+enum class GroupType { kPhaseShift, kGrayCode, kWhite, kBlack, kFlat, kLines };
+enum class MarkerShape { kShort, kLong, kCross };
 
 const char* DirectionName(Direction d);
 const char* GroupTypeName(GroupType t);
+const char* MarkerShapeName(MarkerShape s);  ///< "short", "long", "cross"
+
+/// A marker embedded in a phase-shift set (see above).
+struct Marker {
+  double u = 0, v = 0;  ///< centre, projector pixels
+  MarkerShape shape = MarkerShape::kCross;
+  /// Whether projector pixel (pu, pv) lies inside the footprint.
+  bool Contains(double pu, double pv) const;
+  /// Half extents of the footprint (projector pixels) along u and v.
+  double HalfWidth() const;
+  double HalfHeight() const;
+};
 
 /// One set of frames decoded together (e.g. the three frames of a 3-step set).
 struct PatternGroup {
@@ -42,12 +74,26 @@ struct PatternGroup {
   bool inverse = true;    ///< Gray code: each bit followed by its inverse
   bool rgb_packed = false;  ///< phase shift with 3 steps packed into R, G, B of one image
   double level = 0.5;       ///< flat: the uniform drive level 0..1 (gamma ramps)
+  std::vector<double> jump_positions_px;  ///< phase shift: phase-jump lines u_j (ascending)
+  double jump_rad = M_PI / 6;             ///< phase shift: the jump at each line (30°)
+  std::vector<Marker> markers;            ///< phase shift: embedded markers
+  double marker_delta = 0.15;             ///< phase shift: δ of the markers, fraction of full scale
+  std::vector<double> positions_px;       ///< lines: line centres across the fringe direction
+  double width_px = 2;                    ///< lines: line width in projector pixels
   std::vector<std::string> files;  ///< capture file of each frame, relative to sequence.json
 
   int FrameCount() const;
   double Shift(int k) const;  ///< δ_k
-  /// Projector intensity (0..1, before offset/amplitude for fringes) of frame k at coordinate u.
-  double Evaluate(int k, double u, double offset, double amplitude) const;
+  /// Projector intensity (0..1) of frame k at coordinate u across the fringes (u for vertical
+  /// sets, v for horizontal ones); `w` is the other coordinate (only markers depend on it).
+  double Evaluate(int k, double u, double offset, double amplitude, double w = 0) const;
+  /// The fringe phase the set shows at u: 2πu/pitch plus the jumps at and before u.
+  double PatternPhase(double u) const;
+  /// Frames of this set vary along one projector axis only (no markers).
+  bool OneDimensional() const { return markers.empty(); }
+  /// Whether the set carries an absolute-phase reference (jump lines or markers).
+  bool HasJumps() const { return !jump_positions_px.empty(); }
+  bool HasMarkers() const { return !markers.empty(); }
   bool Check(int projector_extent, std::string* why) const;
 };
 

@@ -6,6 +6,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
+#include "core/patterns/design.h"
 
 #ifndef FRINGE_SOURCE_RESOURCE_DIR
 #define FRINGE_SOURCE_RESOURCE_DIR ""
@@ -47,6 +48,42 @@ PlaneObject Wall(double z, double albedo = 0.9, bool background = false) {
   return p;
 }
 
+// One 3-step set of 16 periods across the projector and nothing else.
+PatternSequence SingleFringeSet() {
+  PatternSequence s;
+  s.projector_width = 1024;
+  s.projector_height = 768;
+  s.AddPhaseShift(Direction::kVertical, 1024.0 / 16.0, 3);
+  return s;
+}
+
+// The relief mesh (resources/meshes/relief.ply, centred at 0) at 520 mm before a wall at 600 mm.
+Status AddRelief(Scene* scene) {
+  scene->planes.push_back(Wall(600, 0.6, true));
+  auto mesh = mesh::ReadPly(ResourceDir() + "/meshes/relief.ply");
+  if (!mesh.ok()) return mesh.status();
+  geometry::TriangleMesh m = std::move(mesh).value();
+  for (auto& p : m.vertices.points) p += Eigen::Vector3f(0, 0, 520);
+  scene->meshes.push_back(std::make_shared<MeshObject>(std::move(m), 0.8));
+  return Status::Ok();
+}
+
+void AddStep(Scene* scene) {
+  PlaneObject low = Wall(500);
+  PlaneObject high = Wall(480);
+  // The raised half: x in (0, 1000) at z = 480, and the vertical face of the step at x = 0.
+  high.center = Eigen::Vector3d(500, 0, 480);
+  high.half_u = 500;
+  scene->planes.push_back(high);
+  PlaneObject face;
+  face.center = Eigen::Vector3d(0, 0, 490);
+  face.axis_u = Eigen::Vector3d::UnitZ();
+  face.axis_v = Eigen::Vector3d::UnitY();
+  face.half_u = 10;
+  scene->planes.push_back(face);
+  scene->planes.push_back(low);  // infinite; the raised half is nearer, so it wins where both hit
+}
+
 PatternSequence StandardFringes(Direction dir = Direction::kVertical) {
   // 16 periods + a 1-period cue across the projector (64 px and 1024 px pitch).
   PatternSequence s;
@@ -70,6 +107,11 @@ std::vector<PresetInfo> ListPresets() {
       {"plane500-3freq", "plane500 with three frequencies (1, 8, 64 periods), 4 steps each (12 images)"},
       {"plane500-xy", "plane500, vertical + horizontal fringes (12 images), projector lens distortion"},
       {"plane500-clean", "plane500 without noise, 16-bit captures (the maths is exact)"},
+      {"step-1freq", "the 20 mm step with one 3-step 16-period set and no cue (3 images: spatial unwrapping, relative)"},
+      {"step-markers", "step-1freq with 20 crosshair markers embedded in the fringes (3 images, absolute by markers)"},
+      {"step-centerline", "step-1freq + a reference-line image: the centre line and two more (4 images)"},
+      {"step-phase-jump", "step-1freq whose fringes jump 30 degrees at the centre line and two more lines (3 images)"},
+      {"relief-markers", "the relief mesh in front of a wall, one 3-step set with 20 embedded markers (3 images)"},
   };
 }
 
@@ -106,19 +148,26 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     sp.albedo = 0.9;
     s.scene.spheres.push_back(sp);
   } else if (name == "step") {
-    PlaneObject low = Wall(500);
-    PlaneObject high = Wall(480);
-    // The raised half: x in (0, 1000) at z = 480, and the vertical face of the step at x = 0.
-    high.center = Eigen::Vector3d(500, 0, 480);
-    high.half_u = 500;
-    s.scene.planes.push_back(high);
-    PlaneObject face;
-    face.center = Eigen::Vector3d(0, 0, 490);
-    face.axis_u = Eigen::Vector3d::UnitZ();
-    face.axis_v = Eigen::Vector3d::UnitY();
-    face.half_u = 10;
-    s.scene.planes.push_back(face);
-    s.scene.planes.push_back(low);  // infinite; the raised half is nearer, so it wins where both hit
+    AddStep(&s.scene);
+  } else if (name == "step-1freq" || name == "step-markers" || name == "step-centerline" ||
+             name == "step-phase-jump") {
+    AddStep(&s.scene);
+    s.sequence = SingleFringeSet();
+    patterns::PatternGroup& fringes = s.sequence.groups[0];
+    if (name == "step-markers") fringes.markers = patterns::ReferenceMarkers(1024, 768);
+    if (name == "step-phase-jump") fringes.jump_positions_px = patterns::ReferenceLinePositions(1024, 64);
+    if (name == "step-centerline") {
+      patterns::PatternGroup lines;
+      lines.type = patterns::GroupType::kLines;
+      lines.direction = Direction::kVertical;
+      lines.positions_px = patterns::ReferenceLinePositions(1024, 64);
+      lines.width_px = 2;
+      s.sequence.groups.push_back(lines);
+    }
+  } else if (name == "relief-markers") {
+    FRINGE_RETURN_IF_ERROR(AddRelief(&s.scene));
+    s.sequence = SingleFringeSet();
+    s.sequence.groups[0].markers = patterns::ReferenceMarkers(1024, 768);
   } else if (name == "board") {
     s.scene.planes.push_back(Wall(560, 0.5, true));
     PlaneObject board;
@@ -135,13 +184,7 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     board.checker_albedo = 0.15;
     s.scene.planes.push_back(board);
   } else if (name == "mesh") {
-    s.scene.planes.push_back(Wall(600, 0.6, true));
-    const std::string path = ResourceDir() + "/meshes/relief.ply";
-    auto mesh = mesh::ReadPly(path);
-    if (!mesh.ok()) return mesh.status();
-    geometry::TriangleMesh m = std::move(mesh).value();
-    for (auto& p : m.vertices.points) p += Eigen::Vector3f(0, 0, 520);  // the file is centred at 0
-    s.scene.meshes.push_back(std::make_shared<MeshObject>(std::move(m), 0.8));
+    FRINGE_RETURN_IF_ERROR(AddRelief(&s.scene));
   } else {
     std::string names;
     for (const auto& p : ListPresets()) names += (names.empty() ? "" : ", ") + p.name;

@@ -139,7 +139,7 @@ cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index)
   const double offset = seq.offset, amplitude = seq.amplitude;
   const int k = f.index;
   return Finish([&](float u, float v) {
-    return static_cast<float>(seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude)));
+    return static_cast<float>(seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude, vertical ? v : u)));
   }, index);
 }
 

@@ -159,3 +159,42 @@ TEST(PatternDesign, BadDesignsNameTheField) {
 
 }  // namespace
 }  // namespace fringe::patterns
+
+namespace fringe::patterns {
+namespace {
+
+// The one-set designs build valid sequences for any projector and period count: their reference
+// lines have distinct phases and their markers lie on the projector.
+TEST(PatternDesign, OneSetDesignsCarryTheirReferences) {
+  for (const char* kind : {"single", "markers", "jump", "lines"}) {
+    for (int periods : {8, 16, 25, 64}) {
+      for (auto [w, h] : {std::pair{1024, 768}, std::pair{1920, 1080}, std::pair{800, 600}}) {
+        auto d = PatternDesign::Parse(std::string(kind) + ":periods=" + std::to_string(periods) + ":dirs=vh");
+        ASSERT_TRUE(d.ok()) << d.status().ToString();
+        const PatternSequence s = d->MakeSequence(w, h);
+        std::string why;
+        EXPECT_TRUE(s.Check(&why)) << kind << " " << periods << " " << w << ": " << why;
+        const std::string k = kind;
+        EXPECT_EQ(s.FrameCount(), k == "lines" ? 8 : 6) << kind;
+        EXPECT_EQ(s.groups[0].HasMarkers(), k == "markers");
+        EXPECT_EQ(s.groups[0].HasJumps(), k == "jump");
+        if (k == "jump") EXPECT_EQ(s.groups[0].jump_positions_px.size(), 3u);
+      }
+    }
+  }
+  // A marker leaves the fringe's maximum and lowers its contrast (the texture hides it).
+  auto d = PatternDesign::Parse("markers");
+  const PatternSequence s = d->MakeSequence(1024, 768);
+  const Marker& m = s.groups[0].markers[0];
+  double lo = 1, hi = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double v = s.Evaluate(k, m.u, m.v);
+    lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  EXPECT_GE(lo, s.offset - s.amplitude + 2 * s.groups[0].marker_delta - 1e-9);
+  EXPECT_EQ(s.Render(0).at<uint8_t>(static_cast<int>(m.v), static_cast<int>(m.u)),
+            static_cast<uint8_t>(std::lround(255 * s.Evaluate(0, m.u, m.v))));
+}
+
+}  // namespace
+}  // namespace fringe::patterns
