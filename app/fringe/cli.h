@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/base/status.h"
+#include "core/decode/decoder.h"
 #include "core/devices/factory.h"
 #include "core/devices/sync.h"
 
@@ -33,6 +34,18 @@ void PrintJson(const nlohmann::json& j);
 
 /// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator FiniteIn(double lo, double hi);
+/// --unwrap, --absolute, --search-window and --depth-range of fringe decode/reconstruct/scan;
+/// the returned function applies the parsed strings to the options (false + message on error).
+struct UnwrapFlags {
+  std::string unwrap = "auto", absolute = "auto", window, depth;
+};
+void AddUnwrapOptions(CLI::App* app, UnwrapFlags* flags);
+base::Status ApplyUnwrapOptions(const UnwrapFlags& flags, decode::DecodeOptions* options);
+/// The JSON of how one direction was unwrapped and made absolute (null when absent).
+nlohmann::json UnwrapJson(const decode::DirectionMaps& d);
+/// Prints the decoder's notes (markers not found, regions left out) to stderr.
+void PrintDecodeNotes(const decode::DecodeResult& r);
+
 /// The real-camera and synchronisation options of fringe scan and fringe latency.
 void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::SyncOptions* sync);
 

@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <opencv2/core/utils/logger.hpp>
 
 #include "app/fringe/cli.h"
@@ -35,6 +36,83 @@ int Fail(const Status& status) {
 }
 
 void PrintJson(const json& j) { std::cout << j.dump() << std::endl; }
+
+void AddUnwrapOptions(CLI::App* app, UnwrapFlags* f) {
+  app->add_option("--unwrap", f->unwrap,
+                  "fringe order: " + decode::UnwrapMethodNames() +
+                      " (auto: temporal or gray when sequence.json has a cue, else quality-guided spatial)");
+  app->add_option("--absolute", f->absolute,
+                  "absolute phase of spatially unwrapped fringes: " + decode::AbsoluteMethodNames() +
+                      " (auto: what sequence.json describes; none: accept an unknown offset per region)");
+  app->add_option("--search-window", f->window, "camera region searched for markers and lines: X,Y,W,H pixels");
+  app->add_option("--depth-range", f->depth, "marker search along epipolar curves: MIN,MAX projector depth (mm)");
+}
+
+Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
+  if (!decode::ParseUnwrapMethod(f.unwrap, &o->unwrap))
+    return Status::InvalidArgument("--unwrap: unknown '" + f.unwrap + "' (" + decode::UnwrapMethodNames() + ")");
+  if (!decode::ParseAbsoluteMethod(f.absolute, &o->absolute))
+    return Status::InvalidArgument("--absolute: unknown '" + f.absolute + "' (" + decode::AbsoluteMethodNames() + ")");
+  auto numbers = [](const std::string& text, size_t n, std::vector<double>* out) {
+    std::stringstream ss(text);
+    std::string part;
+    while (std::getline(ss, part, ',')) {
+      try {
+        size_t used = 0;
+        out->push_back(std::stod(part, &used));
+        if (used != part.size()) return false;
+      } catch (const std::exception&) {
+        return false;
+      }
+    }
+    return out->size() == n;
+  };
+  if (!f.window.empty()) {
+    std::vector<double> v;
+    if (!numbers(f.window, 4, &v) || v[2] <= 0 || v[3] <= 0 || v[0] < 0 || v[1] < 0)
+      return Status::InvalidArgument("--search-window: expected X,Y,W,H with W, H > 0, got '" + f.window + "'");
+    o->references.search_window = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
+                                           static_cast<int>(v[3]));
+  }
+  if (!f.depth.empty()) {
+    std::vector<double> v;
+    if (!numbers(f.depth, 2, &v) || !(v[0] > 0 && v[1] > v[0]))
+      return Status::InvalidArgument("--depth-range: expected MIN,MAX mm with 0 < MIN < MAX, got '" + f.depth + "'");
+    o->references.depth_min_mm = v[0];
+    o->references.depth_max_mm = v[1];
+  }
+  return Status::Ok();
+}
+
+json UnwrapJson(const decode::DirectionMaps& d) {
+  if (!d.present) return nullptr;
+  json refs = json::array();
+  for (const auto& h : d.report.references) {
+    json r = {{"what", h.what}, {"found", h.found}, {"pixels", h.pixels}};
+    if (h.found) r["x"] = h.pixel.x, r["y"] = h.pixel.y;
+    if (h.score > 0) r["score"] = h.score;
+    if (!h.why.empty()) r["why"] = h.why;
+    refs.push_back(r);
+  }
+  json j = {{"unwrap", decode::UnwrapMethodName(d.unwrap)},
+            {"absolute", decode::AbsoluteMethodName(d.absolute_method)},
+            {"relative", d.relative},
+            {"regions", d.region_count},
+            {"failed_pixels", d.failed_pixels},
+            {"references", refs},
+            {"notes", d.report.notes}};
+  if (!d.report.regions.empty()) {
+    j["resolved_regions"] = d.report.resolved_regions;
+    j["unresolved_pixels"] = d.report.unresolved_pixels;
+  }
+  return j;
+}
+
+void PrintDecodeNotes(const decode::DecodeResult& r) {
+  for (const auto* d : {&r.vertical, &r.horizontal})
+    if (d->present)
+      for (const auto& n : d->report.notes) std::cerr << "fringe: note: " << n << "\n";
+}
 
 namespace {
 
@@ -129,34 +207,60 @@ std::string DefaultCalibration(const std::string& captures, const std::string& g
 // --- decode ------------------------------------------------------------------------------------
 std::function<int()> SetupDecode(CLI::App* app) {
   struct Args {
-    std::string captures, out;
+    std::string captures, out, calib;
     bool json = false;
     decode::DecodeOptions opt;
+    UnwrapFlags unwrap;
   };
   auto a = std::make_shared<Args>();
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--out", a->out, "output folder for the maps (created)")->required();
+  app->add_option("--calib", a->calib,
+                  "rig calibration for the marker search (default: CAPTURES/calibration.yaml when present)");
+  AddUnwrapOptions(app, &a->unwrap);
   app->add_option("--min-modulation", a->opt.min_modulation, "minimum I'' (8-bit DN)");
   app->add_option("--min-gamma", a->opt.min_gamma, "minimum data modulation I''/I'");
   app->add_option("--max-unwrap-residual", a->opt.max_unwrap_residual,
                   "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
+    Status s = ApplyUnwrapOptions(a->unwrap, &a->opt);
+    if (!s.ok()) return Fail(s);
     devices::CaptureFolder folder;
     std::vector<cv::Mat> frames;
-    Status s = LoadFolder(a->captures, &folder, &frames);
+    s = LoadFolder(a->captures, &folder, &frames);
     if (!s.ok()) return Fail(s);
+    std::error_code ec;
+    const std::string calib = DefaultCalibration(a->captures, a->calib);
+    if (!a->calib.empty() || fs::exists(calib, ec)) {
+      auto rig = geometry::ReadRigCalibration(calib);
+      if (!rig.ok()) return Fail(rig.status());
+      a->opt.rig = *rig;
+    }
     decode::DecodeResult r;
     s = decode::DecodeSequence(folder.sequence, frames, a->opt, &r);
     if (!s.ok()) return Fail(s.WithContext(a->captures));
     s = pipeline::WriteDecodeMaps(r, a->out);
     if (!s.ok()) return Fail(s);
+    PrintDecodeNotes(r);
+    const bool relative = (r.vertical.present && r.vertical.relative) || (r.horizontal.present && r.horizontal.relative);
     if (a->json) {
       PrintJson({{"valid_fraction", r.valid_fraction}, {"width", r.mask.cols}, {"height", r.mask.rows},
-                 {"out", a->out}});
+                 {"out", a->out}, {"relative", relative}, {"vertical", UnwrapJson(r.vertical)},
+                 {"horizontal", UnwrapJson(r.horizontal)}});
     } else {
       std::printf("decoded %dx%d: %.2f%% usable; maps in %s\n", r.mask.cols, r.mask.rows,
                   100 * r.valid_fraction, a->out.c_str());
+      for (const auto* d : {&r.vertical, &r.horizontal}) {
+        if (!d->present) continue;
+        std::printf("  %s fringes: unwrap %s, absolute %s", d == &r.vertical ? "vertical" : "horizontal",
+                    decode::UnwrapMethodName(d->unwrap), decode::AbsoluteMethodName(d->absolute_method));
+        if (d->region_count > 0) std::printf(", %d regions", d->region_count);
+        std::printf("\n");
+        if (d->relative)
+          std::printf("  the phase is RELATIVE (spatially unwrapped, no reference): each region is off by an unknown "
+                      "2*pi*k; written as relative_phase_%s.tiff\n", d == &r.vertical ? "u" : "v");
+      }
     }
     return 0;
   };
@@ -167,10 +271,12 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   struct Args {
     std::string captures, calib, out, method = "nonlinear";
     bool json = false, ascii = false, no_filter = false;
+    UnwrapFlags unwrap;
   };
   auto a = std::make_shared<Args>();
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
+  AddUnwrapOptions(app, &a->unwrap);
   app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
   app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_flag("--ascii", a->ascii, "ASCII PLY instead of binary");
@@ -182,6 +288,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
     opt.make_mesh = false;
     opt.filter_outliers = !a->no_filter;
+    if (Status u = ApplyUnwrapOptions(a->unwrap, &opt.decode); !u.ok()) return Fail(u);
     const std::string calib = DefaultCalibration(a->captures, a->calib);
     auto rig = geometry::ReadRigCalibration(calib);
     if (!rig.ok()) return Fail(rig.status());
@@ -197,13 +304,15 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     pipeline::ScanResult r;
     s = pipeline::ProcessCaptures(frames, folder.sequence, *rig, opt, nullptr, &r);
     if (!s.ok()) return Fail(s.WithContext(a->captures));
+    PrintDecodeNotes(r.decoded);
     mesh::WriteOptions wo;
     wo.binary = !a->ascii;
     s = mesh::WritePointCloud(a->out, r.cloud, wo);
     if (!s.ok()) return Fail(s);
     if (a->json) {
       PrintJson({{"points", r.points}, {"valid_fraction", r.decoded.valid_fraction},
-                 {"method", a->method}, {"out", a->out}, {"ms", r.timings.total_ms}});
+                 {"method", a->method}, {"out", a->out}, {"ms", r.timings.total_ms},
+                 {"vertical", UnwrapJson(r.decoded.vertical)}, {"horizontal", UnwrapJson(r.decoded.horizontal)}});
     } else {
       std::cout << "wrote " << r.points << " points to " << a->out << " (" << r.BriefReport() << ")\n";
     }

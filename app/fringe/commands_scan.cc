@@ -24,6 +24,7 @@ std::function<int()> SetupScan(CLI::App* app) {
     std::string pixel_format, trigger;
     bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false;
     pipeline::ScanPlan plan;
+    UnwrapFlags unwrap;
   };
   auto a = std::make_shared<Args>();
   a->plan.device.source.clear();
@@ -46,6 +47,7 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma")
       ->check(FiniteIn(0.05, 5));
   AddCameraOptions(app, &a->plan.device, &a->plan.sync);
+  AddUnwrapOptions(app, &a->unwrap);
   app->add_option("--keep-captures", a->plan.options.keep_captures_dir,
                   "write each frame to this folder as it arrives (kept when the camera is lost mid-scan)");
   app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only");
@@ -61,6 +63,7 @@ std::function<int()> SetupScan(CLI::App* app) {
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
     plan.options.make_mesh = !a->no_mesh;
     plan.options.filter_outliers = !a->no_filter;
+    if (Status u = ApplyUnwrapOptions(a->unwrap, &plan.options.decode); !u.ok()) return Fail(u);
     if (plan.device.backend == "virtual") {
       if (!plan.device.source.empty() && plan.device.source != a->preset && a->preset != "plane500")
         return Fail(Status::InvalidArgument("scan: give the virtual scenario with --preset (not --source)"));

@@ -23,14 +23,129 @@ struct GroupFrames {
   std::vector<cv::Mat> frames;
 };
 
+// The larger |wrapped second difference| along x and y (0 where a neighbour is missing, NaN
+// outside `valid`): near zero on any smooth surface, the jump itself at a depth edge.
+cv::Mat PhaseCurvature(const cv::Mat& wrapped, const cv::Mat& valid) {
+  const int w = wrapped.cols, h = wrapped.rows;
+  cv::Mat out(wrapped.size(), CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const float* p = wrapped.ptr<float>(y);
+      const uint8_t* m = valid.ptr<uint8_t>(y);
+      float* c = out.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!m[x]) {
+          c[x] = NAN;
+          continue;
+        }
+        double v = 0;
+        if (x > 0 && x + 1 < w && m[x - 1] && m[x + 1])
+          v = std::abs(std::remainder(p[x + 1] - 2.0 * p[x] + p[x - 1], 2 * M_PI));
+        if (y > 0 && y + 1 < h && valid.ptr<uint8_t>(y - 1)[x] && valid.ptr<uint8_t>(y + 1)[x]) {
+          const double cy = wrapped.ptr<float>(y + 1)[x] - 2.0 * p[x] + wrapped.ptr<float>(y - 1)[x];
+          v = std::max(v, std::abs(std::remainder(cy, 2 * M_PI)));
+        }
+        c[x] = static_cast<float>(v);
+      }
+    }
+  });
+  return out;
+}
+
+// The largest |ln I''(p) − ln I''(q)| over the valid 4-neighbours q (0 alone, NaN outside `valid`).
+cv::Mat LogModulationStep(const cv::Mat& modulation, const cv::Mat& valid) {
+  cv::Mat lg;
+  cv::log(cv::max(modulation, 1e-3f), lg);
+  const int w = lg.cols, h = lg.rows;
+  cv::Mat out(lg.size(), CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const float* l = lg.ptr<float>(y);
+      const uint8_t* m = valid.ptr<uint8_t>(y);
+      float* o = out.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!m[x]) {
+          o[x] = NAN;
+          continue;
+        }
+        float v = 0;
+        if (x > 0 && m[x - 1]) v = std::max(v, std::abs(l[x] - l[x - 1]));
+        if (x + 1 < w && m[x + 1]) v = std::max(v, std::abs(l[x] - l[x + 1]));
+        if (y > 0 && valid.ptr<uint8_t>(y - 1)[x]) v = std::max(v, std::abs(l[x] - lg.ptr<float>(y - 1)[x]));
+        if (y + 1 < h && valid.ptr<uint8_t>(y + 1)[x]) v = std::max(v, std::abs(l[x] - lg.ptr<float>(y + 1)[x]));
+        o[x] = v;
+      }
+    }
+  });
+  return out;
+}
+
+// A region whose markers disagree holds an edge the flood crossed unseen (a depth step of nearly
+// whole fringes): it is unwrapped again from its markers themselves, all at once, so that each
+// part takes the turn of the markers on it and the fronts meet where the quality is worst.
+void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& regions, const std::vector<TurnVote>& votes, int bins,
+                        AbsoluteReport* report, cv::Mat* absolute, Status* resolved) {
+  if (regions.empty()) return;
+  std::vector<char> split(report->regions.size(), 0);
+  bool any = false;
+  for (size_t r = 0; r < report->regions.size(); ++r) {
+    const RegionTurns& rt = report->regions[r];
+    if (!rt.resolved && rt.votes >= 2) split[r] = 1, any = true;
+  }
+  if (!any) return;
+  cv::Mat area(regions.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < regions.rows; ++y) {
+    const int* reg = regions.ptr<int>(y);
+    uint8_t* a = area.ptr<uint8_t>(y);
+    for (int x = 0; x < regions.cols; ++x) a[x] = reg[x] >= 0 && split[reg[x]] ? 255 : 0;
+  }
+  std::vector<UnwrapSeed> seeds;
+  for (const TurnVote& v : votes)
+    if (area.ptr<uint8_t>(v.pixel.y)[v.pixel.x]) seeds.push_back({v.pixel, static_cast<float>(v.reference)});
+  // The fronts should meet at the edge. Where the phase is continuous modulo 2π across it, the
+  // change of slope may still show, and the modulation changes (another surface: albedo,
+  // distance, orientation), so both are added to the quality.
+  cv::Mat quality = PhaseDerivativeQuality(wrapped, area) + 2.0 * PhaseCurvature(wrapped, area) +
+                    6.0 * LogModulationStep(modulation, area);
+  cv::Mat seeded;
+  // Radius: beyond a marker's footprint (a 21-pixel crosshair is about 28 camera pixels).
+  UnwrapFromSeeds(wrapped, area, quality, seeds, bins, 24, &seeded);
+  long filled = 0;
+  for (int y = 0; y < area.rows; ++y) {
+    const uint8_t* a = area.ptr<uint8_t>(y);
+    const float* sd = seeded.ptr<float>(y);
+    float* out = absolute->ptr<float>(y);
+    for (int x = 0; x < area.cols; ++x)
+      if (a[x] && std::isfinite(sd[x])) out[x] = sd[x], ++filled;
+  }
+  for (size_t r = 0; r < report->regions.size(); ++r) {
+    if (!split[r]) continue;
+    RegionTurns& rt = report->regions[r];
+    rt.resolved = true;
+    ++report->resolved_regions;
+    report->unresolved_pixels -= rt.pixels;
+    report->notes.push_back("region " + std::to_string(r) + ": its markers disagree (" + std::to_string(rt.agreeing) +
+                            " of " + std::to_string(rt.votes) + " on one turn), so it was unwrapped again from the " +
+                            std::to_string(rt.votes) + " markers at once");
+  }
+  if (filled > 0) *resolved = Status::Ok();
+}
+
+const GroupFrames* FindGroup(const std::vector<GroupFrames>& groups, Direction dir) {
+  for (const auto& g : groups)
+    if (g.group->direction == dir) return &g;
+  return nullptr;
+}
+
 Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<GroupFrames>& sets,
-                       const std::vector<GroupFrames>& grays, const DecodeOptions& opt,
-                       float scale, DirectionMaps* out, cv::Mat* mask) {
+                       const std::vector<GroupFrames>& grays, const std::vector<GroupFrames>& line_sets,
+                       const DecodeOptions& opt, float scale, DirectionMaps* out, cv::Mat* mask) {
   // Coarse to fine.
   std::sort(sets.begin(), sets.end(), [](const GroupFrames& a, const GroupFrames& b) {
     return a.group->pitch_px > b.group->pitch_px;
   });
   const int extent = seq.Extent(dir);
+  const char* dir_name = DirectionName(dir);
   const double min_mod = opt.min_modulation * scale;
   PhaseOptions popt;
   popt.saturation_level = opt.saturation_level;
@@ -46,29 +161,57 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
     cv::bitwise_and(*mask, maps[i].valid, *mask);
   }
   const PatternGroup& finest = *sets.back().group;
-  cv::Mat& absolute = out->absolute;
-  if (sets.front().group->pitch_px >= extent - 1e-9) {
-    // Temporal: the coarsest set spans the projector in one period, so its phase is absolute.
-    if (sets.size() == 1) {
-      maps.front().phase.copyTo(absolute);
+  const GroupFrames* gray = FindGroup(grays, dir);
+  const GroupFrames* lines = FindGroup(line_sets, dir);
+  const bool has_temporal = sets.front().group->pitch_px >= extent - 1e-9;
+  const bool has_gray = gray && sets.size() == 1;
+  const bool has_cue = (has_temporal && sets.size() > 1) || has_gray;
+
+  UnwrapMethod unwrap = opt.unwrap;
+  if (unwrap == UnwrapMethod::kAuto)
+    unwrap = has_temporal ? UnwrapMethod::kTemporal : has_gray ? UnwrapMethod::kGrayCode : UnwrapMethod::kQualityGuided;
+  const std::string side = std::string(dir_name) + " fringes";
+  if (unwrap == UnwrapMethod::kTemporal && !has_temporal)
+    return Status::Unsupported("--unwrap temporal: the " + side + " have no 1-period cue set (pitch = projector " +
+                               (dir == Direction::kVertical ? "width" : "height") +
+                               "); use --unwrap quality for one fringe set");
+  if (unwrap == UnwrapMethod::kGrayCode && !has_gray)
+    return Status::Unsupported("--unwrap gray: the " + side + " have no Gray code (or more than one phase set)");
+  const bool spatial = unwrap == UnwrapMethod::kQualityGuided || unwrap == UnwrapMethod::kRaster;
+  if (!spatial && opt.absolute != AbsoluteMethod::kAuto && opt.absolute != AbsoluteMethod::kCue)
+    return Status::InvalidArgument(std::string("--absolute ") + AbsoluteMethodName(opt.absolute) +
+                                   " needs spatial unwrapping (--unwrap quality or raster); --unwrap " +
+                                   UnwrapMethodName(unwrap) + " is absolute through the cue");
+  out->unwrap = unwrap;
+  out->relative = false;
+  out->report = AbsoluteReport{};
+  out->regions.release();
+  out->region_count = 0;
+  out->failed_pixels = 0;
+  out->unwrap_failed.release();
+
+  // The cue's absolute phase (temporal or Gray code), when the sets have one and it is wanted.
+  auto cue_absolute = [&](cv::Mat* absolute) -> Status {
+    if (has_temporal) {
+      // The coarsest set spans the projector in one period, so its phase is absolute.
+      if (sets.size() == 1) {
+        maps.front().phase.copyTo(*absolute);
+        return Status::Ok();
+      }
+      cv::Mat previous = maps.front().phase;
+      for (size_t i = 1; i < sets.size(); ++i) {
+        cv::Mat next = i + 1 == sets.size() ? *absolute : cv::Mat();
+        UnwrapTemporal(previous, sets[i - 1].group->pitch_px / sets[i].group->pitch_px, maps[i].phase,
+                       opt.max_unwrap_residual, &next);
+        if (i + 1 == sets.size()) *absolute = next;
+        previous = next;
+      }
+      return Status::Ok();
     }
-    cv::Mat previous = maps.front().phase;
-    for (size_t i = 1; i < sets.size(); ++i) {
-      cv::Mat next = i + 1 == sets.size() ? absolute : cv::Mat();
-      UnwrapTemporal(previous, sets[i - 1].group->pitch_px / sets[i].group->pitch_px,
-                     maps[i].phase, opt.max_unwrap_residual, &next);
-      if (i + 1 == sets.size()) absolute = next;
-      previous = next;
-    }
-  } else {
-    const GroupFrames* gray = nullptr;
-    for (const auto& g : grays)
-      if (g.group->direction == dir) gray = &g;
     if (!gray || sets.size() != 1) {
-      return Status::Unsupported(std::string("cannot unwrap the ") + DirectionName(dir) +
-                                 " fringes: add a 1-period cue set (pitch = projector " +
+      return Status::Unsupported("cannot unwrap the " + side + ": add a 1-period cue set (pitch = projector " +
                                  (dir == Direction::kVertical ? "width" : "height") +
-                                 ") or a Gray code for a single phase set");
+                                 ") or a Gray code for a single phase set, or unwrap spatially (--unwrap quality)");
     }
     if (std::abs(gray->group->stripe_px * 2.0 - finest.pitch_px) > 1e-6) {
       return Status::BadInput("Gray code stripe_px (" + std::to_string(gray->group->stripe_px) +
@@ -79,14 +222,118 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
     if (!gray->group->inverse) threshold = maps.back().bias;
     FRINGE_RETURN_IF_ERROR(DecodeGrayCode(gray->frames, gray->group->bits, gray->group->inverse,
                                           opt.gray_min_contrast * scale, threshold, &stripe));
-    UnwrapWithGrayCode(maps.back().phase, stripe, &absolute);
+    UnwrapWithGrayCode(maps.back().phase, stripe, absolute);
+    return Status::Ok();
+  };
+
+  cv::Mat& absolute = out->absolute;
+  AbsoluteReport& report = out->report;
+  if (!spatial) {
+    FRINGE_RETURN_IF_ERROR(cue_absolute(&absolute));
+    out->absolute_method = AbsoluteMethod::kCue;
+    report.method = AbsoluteMethod::kCue;
+  } else {
+    const PhaseMaps& fm = maps.back();
+    SpatialUnwrapOptions so = opt.spatial;
+    so.method = unwrap == UnwrapMethod::kRaster ? SpatialMethod::kRaster : SpatialMethod::kQualityGuided;
+    cv::Mat domain;
+    if (so.method == SpatialMethod::kQualityGuided) {
+      // Valid pixels, cut at discontinuities: there the derivative is far above any fringe slope.
+      const cv::Mat q = PhaseDerivativeQuality(fm.phase, *mask);
+      domain = *mask & (q <= opt.max_phase_derivative);  // NaN compares false: invalid stays out
+      // A depth edge can jump by nearly a whole fringe, which no derivative shows; the change of
+      // slope across it does (jump lines are such changes by design, so not for them).
+      if (opt.max_phase_curvature > 0 && !finest.HasJumps())
+        domain &= ~(PhaseCurvature(fm.phase, domain) > opt.max_phase_curvature);
+    }
+    // Raster: an empty mask, every pixel with a phase is on its path.
+    SpatialUnwrapResult sr;
+    FRINGE_RETURN_IF_ERROR(UnwrapSpatial(fm.phase, domain, so, &sr).WithContext(
+        std::string("spatial unwrapping (") + UnwrapMethodName(unwrap) + ") of the " + side));
+    cv::Mat relative = sr.unwrapped;
+    relative.setTo(NAN, *mask == 0);
+    out->regions = sr.regions;
+    out->region_count = static_cast<int>(sr.region_list.size());
+    out->unwrap_failed = sr.failed & *mask;
+    out->failed_pixels = cv::countNonZero(out->unwrap_failed);
+
+    // Which reference fixes each region's 2π·k.
+    const bool has_markers = finest.HasMarkers(), has_jumps = finest.HasJumps(), has_lines = lines != nullptr;
+    AbsoluteMethod method = opt.absolute;
+    if (method == AbsoluteMethod::kAuto) {
+      if (has_markers && opt.rig) method = AbsoluteMethod::kMarkers;
+      else if (has_jumps) method = AbsoluteMethod::kPhaseJump;
+      else if (has_lines) method = AbsoluteMethod::kCenterline;
+      else if (has_cue) method = AbsoluteMethod::kCue;
+      else method = AbsoluteMethod::kNone;
+      if (has_markers && !opt.rig)
+        report.notes.push_back("the " + side + " carry markers, but without a calibration (the rig) they cannot be "
+                               "placed on their epipolar curves; " +
+                               (method == AbsoluteMethod::kNone ? std::string("the phase stays relative")
+                                                                : std::string("using ") + AbsoluteMethodName(method)));
+    }
+    report.method = method;
+    out->absolute_method = method;
+    std::vector<TurnVote> votes;
+    int min_votes = opt.references.min_line_votes;
+    const std::string what = std::string("--absolute ") + AbsoluteMethodName(method) + ": ";
+    switch (method) {
+      case AbsoluteMethod::kNone:
+        break;
+      case AbsoluteMethod::kCue: {
+        if (!has_cue)
+          return Status::Unsupported(what + "the " + side + " have no cue (a 1-period set or a Gray code)");
+        cv::Mat cue;
+        FRINGE_RETURN_IF_ERROR(cue_absolute(&cue));
+        CueVotes(cue, relative, &votes);
+        break;
+      }
+      case AbsoluteMethod::kMarkers:
+        if (!has_markers)
+          return Status::Unsupported(what + "sequence.json describes no markers in the finest " + side + " set");
+        if (!opt.rig)
+          return Status::Unsupported(what + "the markers are searched along their epipolar curves, which needs the "
+                                            "calibration of the camera and projector (--calib)");
+        FRINGE_RETURN_IF_ERROR(MarkerVotes(DataModulation(fm), fm.phase, relative, *mask, finest, *opt.rig,
+                                           opt.references, &votes, &report));
+        min_votes = 1;
+        break;
+      case AbsoluteMethod::kPhaseJump:
+        if (!has_jumps)
+          return Status::Unsupported(what + "sequence.json describes no jump_positions_px in the finest " + side + " set");
+        PhaseJumpVotes(fm.phase, relative, *mask, finest, opt.references, &votes, &report);
+        break;
+      case AbsoluteMethod::kCenterline:
+        if (!has_lines)
+          return Status::Unsupported(what + "sequence.json describes no reference-line image (a \"lines\" set) for the " + side);
+        LineVotes(lines->frames[0], fm.bias, fm.modulation, fm.phase, relative, *mask, *lines->group, finest,
+                  opt.references, &votes, &report);
+        break;
+      case AbsoluteMethod::kAuto: break;
+    }
+    if (method == AbsoluteMethod::kNone) {
+      relative.copyTo(absolute);
+      out->relative = true;
+    } else {
+      Status resolved = ResolveRegionTurns(relative, out->regions, out->region_count, votes, min_votes,
+                                           opt.references.min_vote_share, &report, &absolute);
+      if (method == AbsoluteMethod::kMarkers) ReseedSplitRegions(fm.phase, fm.modulation, out->regions, votes, so.bins, &report, &absolute, &resolved);
+      FRINGE_RETURN_IF_ERROR(resolved);
+      if (has_jumps) RemovePhaseJumps(finest, &absolute);
+    }
   }
   out->present = true;
   out->pitch_px = finest.pitch_px;
   out->wrapped = maps.back().phase;
   out->modulation = maps.back().modulation;
   out->bias = maps.back().bias;
-  PhaseToProjectorCoordinate(absolute, finest.pitch_px, extent, &out->coordinate);
+  if (out->relative) {
+    // An unknown shift: no projector range to check against.
+    out->coordinate.create(absolute.size(), CV_32F);
+    absolute.convertTo(out->coordinate, CV_32F, finest.pitch_px / (2.0 * M_PI));
+  } else {
+    PhaseToProjectorCoordinate(absolute, finest.pitch_px, extent, &out->coordinate);
+  }
   return Status::Ok();
 }
 
@@ -104,6 +351,12 @@ bool DecodeOptions::Check(std::string* why) const {
   if (!(gray_min_contrast >= 0)) return fail("gray_min_contrast: must be >= 0");
   if (!(min_valid_fraction >= 0 && min_valid_fraction <= 1))
     return fail("min_valid_fraction: must be in [0, 1]");
+  if (!(max_phase_derivative > 0)) return fail("max_phase_derivative: must be > 0");
+  std::string inner;
+  if (!spatial.Check(&inner) || !references.Check(&inner)) {
+    if (why) *why = inner;
+    return false;
+  }
   return true;
 }
 
@@ -155,7 +408,7 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
   result->full_scale = depth == CV_16U ? 65535.0 : 255.0;
 
   // Split frames into sets (grey conversion for colour frames).
-  std::vector<GroupFrames> phase_v, phase_h, grays;
+  std::vector<GroupFrames> phase_v, phase_h, grays, line_sets;
   size_t next = 0;
   for (const auto& g : seq.groups) {
     GroupFrames gf;
@@ -180,6 +433,8 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
       (g.direction == Direction::kVertical ? phase_v : phase_h).push_back(gf);
     } else if (g.type == GroupType::kGrayCode) {
       grays.push_back(gf);
+    } else if (g.type == GroupType::kLines) {
+      line_sets.push_back(gf);
     }
   }
   if (phase_v.empty() && phase_h.empty()) return Status::BadInput("sequence has no phase-shift set");
@@ -189,10 +444,10 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
   result->mask.create(size, CV_8U);
   result->mask.setTo(255);
   if (!phase_v.empty())
-    FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kVertical, phase_v, grays, opt, scale,
+    FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kVertical, phase_v, grays, line_sets, opt, scale,
                                            &result->vertical, &result->mask));
   if (!phase_h.empty())
-    FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kHorizontal, phase_h, grays, opt, scale,
+    FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kHorizontal, phase_h, grays, line_sets, opt, scale,
                                            &result->horizontal, &result->mask));
   const DirectionMaps& main = result->vertical.present ? result->vertical : result->horizontal;
   result->texture.create(size, CV_32F);

@@ -1,11 +1,23 @@
 #pragma once
 // Decodes a whole capture set described by a PatternSequence into projector coordinates.
 //
-// For each fringe direction present: wrapped phase of every phase-shift set, then absolute phase
-// of the finest set — temporally (hierarchical, coarse to fine) when the coarsest set has a single
-// period, or with the Gray code of that direction — then u^p (or v^p) = Φ·pitch/2π.
+// For each fringe direction present: wrapped phase of every phase-shift set, then the absolute
+// phase of the finest set, then u^p (or v^p) = Φ·pitch/2π. The fringe order comes from
+//   temporal  the coarser sets, coarse to fine, when the coarsest has a single period;
+//   gray      the Gray code of that direction;
+//   quality / raster  the finest set alone, unwrapped spatially (spatial_unwrap.h), each region
+//             then made absolute by a reference (absolute_phase.h): the sets' cue, markers, the
+//             reference-line image ("centerline") or phase-jump lines — or left relative
+//             (`absolute = kNone`: an unknown 2π·k per region, DirectionMaps::relative).
+// `auto` picks temporal, else gray, else quality; and for spatial unwrapping markers, else phase
+// jumps, else the reference-line image, else the cue, else none — whatever sequence.json
+// describes. Raster, the scan-line baseline, follows every pixel with a phase (it has no notion
+// of validity on its path); quality-guided unwrapping floods the valid pixels, cut where the
+// phase derivative exceeds `max_phase_derivative` or its second difference exceeds
+// `max_phase_curvature` (a discontinuity, even one of nearly a whole fringe), region by region.
 // A pixel is valid when, in every set used, I'' ≥ min_modulation, γ ≥ min_gamma, no frame is
-// saturated, the temporal unwrapping is self-consistent and the Gray code has contrast.
+// saturated, the temporal unwrapping is self-consistent, the Gray code has contrast, and (spatial)
+// its region was unwrapped and resolved.
 
 #include <opencv2/core.hpp>
 
@@ -13,7 +25,12 @@
 #include <vector>
 
 #include "core/base/status.h"
+#include <optional>
+
+#include "core/decode/absolute_phase.h"
 #include "core/decode/phase.h"
+#include "core/decode/spatial_unwrap.h"
+#include "core/geometry/calibration_io.h"
 #include "core/patterns/sequence.h"
 
 namespace fringe::decode {
@@ -31,6 +48,18 @@ struct DecodeOptions {
   double gray_min_contrast = 4.0;
   /// Below this fraction of usable pixels the decode fails with "no fringe contrast".
   double min_valid_fraction = 0.005;
+  UnwrapMethod unwrap = UnwrapMethod::kAuto;
+  AbsoluteMethod absolute = AbsoluteMethod::kAuto;
+  /// Spatial unwrapping (its `method` follows `unwrap`).
+  SpatialUnwrapOptions spatial;
+  /// Quality-guided: a phase derivative Q above this (rad/pixel) is a discontinuity, not fringe.
+  double max_phase_derivative = 1.0;
+  /// Quality-guided: a wrapped second difference above this (rad) is a depth edge; 0 = off.
+  /// (Not applied to sets with phase-jump lines, which are such edges by design.)
+  double max_phase_curvature = 0.3;
+  ReferenceOptions references;
+  /// The calibrated rig: markers are searched along their epipolar curves in it.
+  std::optional<geometry::RigCalibration> rig;
   bool Check(std::string* why) const;
 };
 
@@ -44,6 +73,15 @@ struct DirectionMaps {
   cv::Mat modulation;    ///< CV_32F I'' of the finest set (DN)
   cv::Mat bias;          ///< CV_32F I' of the finest set (DN)
   std::vector<PhaseMaps> sets;  ///< maps of every phase-shift set, coarse to fine
+  UnwrapMethod unwrap = UnwrapMethod::kAuto;        ///< the method used
+  AbsoluteMethod absolute_method = AbsoluteMethod::kAuto;  ///< the reference used (kNone: relative)
+  /// The phase is relative: each region has an unknown 2π·k (and coordinate an unknown shift).
+  bool relative = false;
+  cv::Mat regions;         ///< CV_32S spatial regions (−1 none), empty for temporal/gray
+  int region_count = 0;
+  cv::Mat unwrap_failed;   ///< CV_8U 255 where the phase was valid but was not unwrapped
+  int failed_pixels = 0;
+  AbsoluteReport report;   ///< references found, regions resolved, notes
 };
 
 struct DecodeResult {

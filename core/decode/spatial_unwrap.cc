@@ -74,6 +74,80 @@ void FloodRegion(const cv::Mat& wrapped, const cv::Mat& quality, const cv::Mat& 
   }
 }
 
+}  // namespace
+
+void UnwrapFromSeeds(const cv::Mat& wrapped, const cv::Mat& mask, const cv::Mat& quality,
+                     const std::vector<UnwrapSeed>& seeds, int bins, int seed_radius, cv::Mat* unwrapped,
+                     cv::Mat* owner) {
+  const int w = wrapped.cols, h = wrapped.rows;
+  unwrapped->create(wrapped.size(), CV_32F);
+  unwrapped->setTo(NAN);
+  cv::Mat own(wrapped.size(), CV_32S, cv::Scalar(-1));
+  const float* psi = wrapped.ptr<float>();
+  const float* q = quality.ptr<float>();
+  const uint8_t* m = mask.ptr<uint8_t>();
+  float* phi = unwrapped->ptr<float>();
+  int32_t* o = own.ptr<int32_t>();
+  bins = std::clamp(bins, 1, 65536);
+  const float to_bin = bins / kQualityMax;
+  auto bin_of = [&](int i) { return std::isfinite(q[i]) ? std::min(bins - 1, static_cast<int>(q[i] * to_bin)) : bins - 1; };
+  // FIFO buckets: a vector and a read position each.
+  std::vector<std::vector<int32_t>> buckets(bins);
+  std::vector<size_t> head(bins, 0);
+  int current = bins;
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    const cv::Point p = seeds[k].pixel;
+    if (p.x < 0 || p.y < 0 || p.x >= w || p.y >= h) continue;
+    const int i = p.y * w + p.x;
+    if (!m[i] || !std::isfinite(psi[i]) || !std::isnan(phi[i])) continue;
+    // The seed's own wrapped phase, moved to the reference's turn.
+    phi[i] = Follow(seeds[k].phase, psi[i]);
+    o[i] = static_cast<int32_t>(k);
+    // Every seed starts at once, with the pixels around it it reaches breadth first within
+    // `seed_radius`, whatever the quality there (a marker lowers the modulation around itself).
+    std::vector<int32_t> ring = {i};
+    for (size_t r = 0; r < ring.size(); ++r) {
+      const int c = ring[r];
+      buckets[0].push_back(c);
+      const int cx = c % w, cy = c / w;
+      const int nb[4] = {cx > 0 ? c - 1 : -1, cx + 1 < w ? c + 1 : -1, cy > 0 ? c - w : -1, cy + 1 < h ? c + w : -1};
+      for (int n : nb) {
+        if (n < 0 || !m[n] || !std::isnan(phi[n]) || !std::isfinite(psi[n])) continue;
+        if (std::abs(n % w - p.x) > seed_radius || std::abs(n / w - p.y) > seed_radius) continue;
+        phi[n] = Follow(phi[c], psi[n]);
+        o[n] = static_cast<int32_t>(k);
+        ring.push_back(n);
+      }
+    }
+    current = 0;
+  }
+  auto visit = [&](int from, int to) {
+    if (!m[to] || !std::isnan(phi[to]) || !std::isfinite(psi[to])) return;
+    phi[to] = Follow(phi[from], psi[to]);
+    o[to] = o[from];
+    const int b = bin_of(to);
+    buckets[b].push_back(to);
+    current = std::min(current, b);
+  };
+  for (;;) {
+    while (current < bins && head[current] == buckets[current].size()) {
+      buckets[current].clear();
+      head[current] = 0;
+      ++current;
+    }
+    if (current == bins) break;
+    const int i = buckets[current][head[current]++];
+    const int x = i % w, y = i / w;
+    if (x > 0) visit(i, i - 1);
+    if (x + 1 < w) visit(i, i + 1);
+    if (y > 0) visit(i, i - w);
+    if (y + 1 < h) visit(i, i + w);
+  }
+  if (owner) *owner = own;
+}
+
+namespace {
+
 // Scan-line unwrapping of every valid pixel from `start` (one path for all of them, as the
 // method has).
 void Raster(const cv::Mat& wrapped, const cv::Mat& valid, cv::Point start, cv::Mat* unwrapped) {

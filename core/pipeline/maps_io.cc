@@ -72,8 +72,23 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
     if (!d->present) continue;
     const std::string s = d == &r.vertical ? "_u" : "_v";
     FRINGE_RETURN_IF_ERROR(write("wrapped_phase" + s, d->wrapped, true, 0, 2 * M_PI));
-    FRINGE_RETURN_IF_ERROR(write("absolute_phase" + s, d->absolute, true));
-    FRINGE_RETURN_IF_ERROR(write("projector" + s, d->coordinate, true));
+    if (d->relative) {
+      // Spatially unwrapped without a reference: each region is off by its own 2π·k, so there is
+      // no absolute phase and no projector coordinate to write.
+      FRINGE_RETURN_IF_ERROR(write("relative_phase" + s, d->absolute, true));
+    } else {
+      FRINGE_RETURN_IF_ERROR(write("absolute_phase" + s, d->absolute, true));
+      FRINGE_RETURN_IF_ERROR(write("projector" + s, d->coordinate, true));
+    }
+    if (!d->regions.empty()) {
+      cv::Mat regions;
+      d->regions.convertTo(regions, CV_32F);
+      regions.setTo(NAN, d->regions < 0);
+      FRINGE_RETURN_IF_ERROR(write("regions" + s, regions, true));
+      if (!d->unwrap_failed.empty())
+        FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / ("unwrap_failed" + s + ".png")).string(),
+                                                    d->unwrap_failed));
+    }
   }
   const decode::DirectionMaps& m = r.vertical.present ? r.vertical : r.horizontal;
   FRINGE_RETURN_IF_ERROR(write("modulation", m.modulation, true));

@@ -82,7 +82,25 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
                    ScanResult* r, std::shared_ptr<const reconstruct::Triangulator> tri) {
   const auto t0 = Clock::now();
   if (job && !job->BeginStage("decode", 1)) return Status::Cancelled();
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &r->decoded));
+  const decode::DecodeOptions* dopt = &opt.decode;
+  decode::DecodeOptions with_rig;
+  if (!opt.decode.rig) {  // markers are searched along epipolar curves of this rig
+    with_rig = opt.decode;
+    with_rig.rig = rig;
+    dopt = &with_rig;
+  }
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, *dopt, &r->decoded));
+  for (const auto* d : {&r->decoded.vertical, &r->decoded.horizontal}) {
+    if (d->present && d->relative && opt.decode.absolute != decode::AbsoluteMethod::kNone) {
+      return Status::Unsupported(
+          std::string("the ") + patterns::DirectionName(d == &r->decoded.vertical ? patterns::Direction::kVertical
+                                                                                   : patterns::Direction::kHorizontal) +
+          " fringes were unwrapped spatially (" + decode::UnwrapMethodName(d->unwrap) +
+          ") and nothing gives their absolute phase (no cue, markers, reference lines or phase jumps in "
+          "sequence.json): each region is known only up to whole fringes, so the points would be off by "
+          "10 mm or more. Scan with a reference, or pass --absolute none to accept the unknown offset");
+    }
+  }
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
   if (!tri) {

@@ -56,6 +56,41 @@ TEST_F(CliTest, ListsPresets) {
   for (const char* p : {"plane500", "sphere", "step"}) EXPECT_NE(r.out.find(p), std::string::npos);
 }
 
+TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) {
+  const Result list = RunFringe({"simulate", "--list"});
+  for (const char* p : {"step-1freq", "step-markers", "step-centerline", "step-phase-jump", "relief-markers"})
+    EXPECT_NE(list.out.find(p), std::string::npos) << p;
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "step-1freq", "--out", P("one")}).code, 0);
+  const Result dec = RunFringe({"decode", "--captures", P("one"), "--unwrap", "quality", "--out", P("one_maps"), "--json"});
+  ASSERT_EQ(dec.code, 0) << dec.err;
+  const json j = dec.Json();
+  EXPECT_TRUE(j["relative"].get<bool>());
+  EXPECT_EQ(j["vertical"]["unwrap"], "quality");
+  EXPECT_EQ(j["vertical"]["absolute"], "none");
+  EXPECT_GE(j["vertical"]["regions"].get<int>(), 2);  // the step's shadow splits the view
+  EXPECT_TRUE(fs::exists(P("one_maps/relative_phase_u.tiff")));
+  EXPECT_FALSE(fs::exists(P("one_maps/absolute_phase_u.tiff")));
+  const Result text = RunFringe({"decode", "--captures", P("one"), "--out", P("one_maps2")});
+  EXPECT_NE(text.out.find("RELATIVE"), std::string::npos) << text.out;
+  ExpectFails({"reconstruct", "--captures", P("one"), "--unwrap", "quality", "--out", P("one.ply")},
+              "--absolute none", P("one.ply"));
+  const Result accepted = RunFringe({"reconstruct", "--captures", P("one"), "--absolute", "none", "--out", P("one.ply"), "--json"});
+  ASSERT_EQ(accepted.code, 0) << accepted.err;
+  EXPECT_TRUE(accepted.Json()["vertical"]["relative"].get<bool>());
+  // Methods the sequence cannot serve, and unknown names.
+  ExpectFails({"decode", "--captures", P("one"), "--unwrap", "temporal", "--out", P("no_maps")}, "no 1-period cue",
+              P("no_maps"));
+  ExpectFails({"decode", "--captures", P("one"), "--absolute", "centerline", "--out", P("no_maps")},
+              "no reference-line image", P("no_maps"));
+  EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--unwrap", "spiral", "--out", P("no_maps")}).code, 2);
+  EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--search-window", "1,2,3", "--out", P("no_maps")}).code, 2);
+  // The 6-image set with spatial unwrapping: the cue only fixes each region's order.
+  const Result cue = RunFringe({"decode", "--captures", P("sim"), "--unwrap", "quality", "--out", P("cue_maps"), "--json"});
+  ASSERT_EQ(cue.code, 0) << cue.err;
+  EXPECT_EQ(cue.Json()["vertical"]["absolute"], "cue");
+  EXPECT_FALSE(cue.Json()["relative"].get<bool>());
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});

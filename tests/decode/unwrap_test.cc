@@ -160,7 +160,13 @@ TEST(DecodeSequence, WrongCountsSizesAndSequencesAreBadInput) {
   EXPECT_NE(s.message().find("frame 3: size 160x128"), std::string::npos) << s.message();
   PatternSequence only_fine;
   only_fine.AddPhaseShift(Direction::kVertical, 64, 3);
+  // One fringe set: unwrapped spatially by default (relative), and temporal unwrapping is refused.
   s = DecodeSequence(only_fine, std::vector<cv::Mat>(frames.begin(), frames.begin() + 3), {}, &r);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_TRUE(r.vertical.relative);
+  DecodeOptions temporal;
+  temporal.unwrap = UnwrapMethod::kTemporal;
+  s = DecodeSequence(only_fine, std::vector<cv::Mat>(frames.begin(), frames.begin() + 3), temporal, &r);
   EXPECT_EQ(s.code(), base::StatusCode::kUnsupported);
   EXPECT_NE(s.message().find("1-period cue"), std::string::npos);
 }

@@ -124,6 +124,40 @@ TEST(Scan, OtherEncodingsReachTheSameAccuracy) {
   EXPECT_LE(Evaluate(xy, 0).rms_mm, 0.10);
 }
 
+// Three images with markers (phase_shifting.md §3), searched along epipolar curves of the scan's
+// own calibration. Same noise as above, so the same bound; every region of the step (its shadow
+// splits the view) must get its fringe order, so no point is a fringe off. (Reference lines and
+// phase jumps: decode_test's AbsolutePhase tests, against the projector truth.)
+TEST(Scan, ThreeImageScanWithMarkersIsAbsolute) {
+  {
+    const Scanned s = ScanPreset("step-markers");
+    const TruthEvaluation ev = Evaluate(s, 0);
+    EXPECT_LE(ev.rms_mm, 0.15);
+    EXPECT_LE(ev.outlier_fraction, 0.001);
+    EXPECT_GE(ev.valid_fraction, 0.95);
+  }
+}
+
+// One fringe set and nothing else: the scan refuses (each region a whole number of fringes off
+// is 10 mm or more), unless the unknown offset is accepted.
+TEST(Scan, RelativePhaseIsRefusedUnlessAccepted) {
+  auto sc = sim::MakePreset("step-1freq");
+  ASSERT_TRUE(sc.ok());
+  devices::DeviceSet dev = devices::MakeVirtualDevices(*sc);
+  ScanResult r;
+  Status st = RunScan(dev, sc->sequence, sc->rig, {}, nullptr, &r);
+  EXPECT_EQ(st.code(), base::StatusCode::kUnsupported);
+  EXPECT_NE(st.message().find("--absolute none"), std::string::npos) << st.message();
+  ScanOptions accept;
+  accept.decode.absolute = decode::AbsoluteMethod::kNone;
+  accept.make_mesh = false;
+  devices::DeviceSet dev2 = devices::MakeVirtualDevices(*sc);
+  st = RunScan(dev2, sc->sequence, sc->rig, accept, nullptr, &r);
+  ASSERT_TRUE(st.ok()) << st.ToString();
+  EXPECT_TRUE(r.decoded.vertical.relative);
+  EXPECT_GT(r.points, 1000000u);
+}
+
 TEST(Scan, CancelMidwayLeavesNoPartialResult) {
   auto sc = sim::MakePreset("plane500");
   ASSERT_TRUE(sc.ok());

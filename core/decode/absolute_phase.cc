@@ -1,0 +1,541 @@
+#include "core/decode/absolute_phase.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+namespace fringe::decode {
+namespace {
+
+using base::Status;
+using patterns::Direction;
+using patterns::Marker;
+using patterns::PatternGroup;
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+inline double Wrap(double a) { return std::remainder(a, kTwoPi); }  // (−π, π]
+
+bool InWindow(const cv::Rect& window, const cv::Size& size, int x, int y) {
+  if (x < 0 || y < 0 || x >= size.width || y >= size.height) return false;
+  return window.empty() || window.contains(cv::Point(x, y));
+}
+
+// Bilinear sample of a CV_32F map; NaN when any of the four neighbours is NaN or outside.
+float Sample(const cv::Mat& m, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) return NAN;
+  const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
+  const float* r0 = m.ptr<float>(y0);
+  const float* r1 = m.ptr<float>(y0 + 1);
+  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]);
+}
+
+// The axis along which the wrapped phase changes most at (x, y): (1, 0) or (0, 1), signed so
+// that the phase increases along it. False when a neighbour is missing.
+bool GradientAxis(const cv::Mat& wrapped, const cv::Mat& valid, int x, int y, cv::Point* axis, double* slope) {
+  if (x < 1 || y < 1 || x + 1 >= wrapped.cols || y + 1 >= wrapped.rows) return false;
+  auto ok = [&](int xx, int yy) { return valid.ptr<uint8_t>(yy)[xx] != 0; };
+  if (!ok(x - 1, y) || !ok(x + 1, y) || !ok(x, y - 1) || !ok(x, y + 1)) return false;
+  const double gx = 0.5 * Wrap(wrapped.ptr<float>(y)[x + 1] - wrapped.ptr<float>(y)[x - 1]);
+  const double gy = 0.5 * Wrap(wrapped.ptr<float>(y + 1)[x] - wrapped.ptr<float>(y - 1)[x]);
+  if (std::abs(gx) >= std::abs(gy)) {
+    *axis = cv::Point(gx >= 0 ? 1 : -1, 0);
+    *slope = std::abs(gx);
+  } else {
+    *axis = cv::Point(0, gy >= 0 ? 1 : -1);
+    *slope = std::abs(gy);
+  }
+  return true;
+}
+
+// The line whose phase `phase` is (within `tolerance`) gets a vote at `pixel` and a pixel more.
+void NameLine(double phase, const std::vector<double>& line_phases, double relative, cv::Point pixel, double tolerance,
+              ReferenceHit* hits, std::vector<TurnVote>* votes) {
+  for (size_t j = 0; j < line_phases.size(); ++j) {
+    if (std::abs(Wrap(phase - line_phases[j])) > tolerance) continue;
+    votes->push_back({pixel, line_phases[j], relative});
+    ReferenceHit& h = hits[j];
+    if (h.pixels++ == 0) h.pixel = cv::Point2f(static_cast<float>(pixel.x), static_cast<float>(pixel.y));
+    h.found = true;
+    return;
+  }
+}
+
+std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), f, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+const char* UnwrapMethodName(UnwrapMethod m) {
+  switch (m) {
+    case UnwrapMethod::kAuto: return "auto";
+    case UnwrapMethod::kTemporal: return "temporal";
+    case UnwrapMethod::kGrayCode: return "gray";
+    case UnwrapMethod::kQualityGuided: return "quality";
+    case UnwrapMethod::kRaster: return "raster";
+  }
+  return "?";
+}
+
+const char* AbsoluteMethodName(AbsoluteMethod m) {
+  switch (m) {
+    case AbsoluteMethod::kAuto: return "auto";
+    case AbsoluteMethod::kCue: return "cue";
+    case AbsoluteMethod::kMarkers: return "markers";
+    case AbsoluteMethod::kCenterline: return "centerline";
+    case AbsoluteMethod::kPhaseJump: return "phase-jump";
+    case AbsoluteMethod::kNone: return "none";
+  }
+  return "?";
+}
+
+bool ParseUnwrapMethod(const std::string& name, UnwrapMethod* out) {
+  for (auto m : {UnwrapMethod::kAuto, UnwrapMethod::kTemporal, UnwrapMethod::kGrayCode,
+                 UnwrapMethod::kQualityGuided, UnwrapMethod::kRaster})
+    if (name == UnwrapMethodName(m)) {
+      *out = m;
+      return true;
+    }
+  return false;
+}
+
+bool ParseAbsoluteMethod(const std::string& name, AbsoluteMethod* out) {
+  for (auto m : {AbsoluteMethod::kAuto, AbsoluteMethod::kCue, AbsoluteMethod::kMarkers,
+                 AbsoluteMethod::kCenterline, AbsoluteMethod::kPhaseJump, AbsoluteMethod::kNone})
+    if (name == AbsoluteMethodName(m)) {
+      *out = m;
+      return true;
+    }
+  return false;
+}
+
+std::string UnwrapMethodNames() { return "auto|temporal|gray|quality|raster"; }
+std::string AbsoluteMethodNames() { return "auto|cue|markers|centerline|phase-jump|none"; }
+
+bool ReferenceOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(line_tolerance_rad > 0 && line_tolerance_rad < M_PI)) return fail("line_tolerance_rad: must be in (0, pi)");
+  if (min_line_votes < 1) return fail("min_line_votes: must be >= 1");
+  if (!(min_vote_share > 0.5 && min_vote_share <= 1)) return fail("min_vote_share: must be in (0.5, 1]");
+  if (!(marker_min_dip > 0 && marker_min_dip < 1)) return fail("marker_min_dip: must be in (0, 1)");
+  if (!(marker_min_ratio >= 1)) return fail("marker_min_ratio: must be >= 1");
+  if (!(depth_min_mm > 0 && depth_max_mm > depth_min_mm)) return fail("depth range: need 0 < min < max");
+  if (search_window.width < 0 || search_window.height < 0) return fail("search_window: negative size");
+  return true;
+}
+
+void LineVotes(const cv::Mat& lines_frame, const cv::Mat& bias, const cv::Mat& modulation,
+               const cv::Mat& wrapped, const cv::Mat& relative, const cv::Mat& valid,
+               const PatternGroup& lines, const PatternGroup& fine, const ReferenceOptions& opt,
+               std::vector<TurnVote>* votes, AbsoluteReport* report) {
+  cv::Mat frame;
+  lines_frame.convertTo(frame, CV_32F);
+  const size_t first = report->references.size();
+  std::vector<double> phases;
+  for (size_t j = 0; j < lines.positions_px.size(); ++j) {
+    ReferenceHit h;
+    h.what = "line " + std::to_string(j) + " (" + (lines.direction == Direction::kVertical ? "u" : "v") +
+             Fmt(" = %.1f px)", lines.positions_px[j]);
+    report->references.push_back(h);
+    phases.push_back(fine.PatternPhase(lines.positions_px[j]));
+  }
+  auto ratio = [&](int x, int y) -> double {
+    const float m = modulation.ptr<float>(y)[x];
+    if (!(m > 0)) return NAN;
+    return (frame.ptr<float>(y)[x] - (bias.ptr<float>(y)[x] - m)) / (2.0 * m);
+  };
+  for (int y = 1; y + 1 < frame.rows; ++y) {
+    for (int x = 1; x + 1 < frame.cols; ++x) {
+      if (!valid.ptr<uint8_t>(y)[x] || !InWindow(opt.search_window, frame.size(), x, y)) continue;
+      const double r = ratio(x, y);
+      if (!(r > 0.5)) continue;
+      cv::Point a;
+      double slope;
+      if (!GradientAxis(wrapped, valid, x, y, &a, &slope)) continue;
+      const double before = ratio(x - a.x, y - a.y), after = ratio(x + a.x, y + a.y);
+      if (!(r >= before && r > after)) continue;  // the brightest across the line
+      const double psi = wrapped.ptr<float>(y)[x];
+      const float rel = relative.ptr<float>(y)[x];
+      if (!std::isfinite(rel)) continue;
+      NameLine(psi, phases, rel, cv::Point(x, y), opt.line_tolerance_rad, &report->references[first], votes);
+    }
+  }
+  for (size_t j = first; j < report->references.size(); ++j)
+    if (!report->references[j].found)
+      report->references[j].why = "no bright line pixel with this line's fringe phase in the reference-line image";
+}
+
+void PhaseJumpVotes(const cv::Mat& wrapped, const cv::Mat& relative, const cv::Mat& valid,
+                    const PatternGroup& fine, const ReferenceOptions& opt, std::vector<TurnVote>* votes,
+                    AbsoluteReport* report) {
+  const double jump = fine.jump_rad;
+  const size_t first = report->references.size();
+  std::vector<double> left;  // pattern phase just before each line
+  for (size_t j = 0; j < fine.jump_positions_px.size(); ++j) {
+    ReferenceHit h;
+    h.what = "jump line " + std::to_string(j) + " (" + (fine.direction == Direction::kVertical ? "u" : "v") +
+             Fmt(" = %.1f px)", fine.jump_positions_px[j]);
+    report->references.push_back(h);
+    left.push_back(fine.PatternPhase(fine.jump_positions_px[j] - 1e-9));
+  }
+  const int w = wrapped.cols, h = wrapped.rows;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!valid.ptr<uint8_t>(y)[x] || !InWindow(opt.search_window, wrapped.size(), x, y)) continue;
+      cv::Point a;
+      double slope;
+      if (!GradientAxis(wrapped, valid, x, y, &a, &slope)) continue;
+      // Seven samples along the gradient, p − 3a … p + 3a.
+      double psi[7], rel[7];
+      bool ok = true;
+      for (int i = -3; i <= 3 && ok; ++i) {
+        const int xx = x + i * a.x, yy = y + i * a.y;
+        if (xx < 0 || yy < 0 || xx >= w || yy >= h || !valid.ptr<uint8_t>(yy)[xx]) {
+          ok = false;
+          break;
+        }
+        psi[i + 3] = wrapped.ptr<float>(yy)[xx];
+        rel[i + 3] = relative.ptr<float>(yy)[xx];
+      }
+      if (!ok) continue;
+      double d[6];
+      for (int i = 0; i < 6; ++i) d[i] = Wrap(psi[i + 1] - psi[i]);
+      const double g = 0.25 * (d[0] + d[1] + d[4] + d[5]);  // the slope on both sides
+      const double tol = 0.25 * jump;
+      if (std::abs(d[0] - g) > tol || std::abs(d[1] - g) > tol || std::abs(d[4] - g) > tol ||
+          std::abs(d[5] - g) > tol)
+        continue;
+      const double e = Wrap(psi[4] - psi[2]) - 2 * g;  // the extra rise between p − a and p + a
+      if (std::abs(e - jump) > 0.4 * jump) continue;
+      // Non-maximum suppression along the axis: the extra rise is largest where the line is.
+      auto extra = [&](int s) -> double {
+        const int xa = x + (s - 1) * a.x, ya = y + (s - 1) * a.y, xb = x + (s + 1) * a.x, yb = y + (s + 1) * a.y;
+        if (!valid.ptr<uint8_t>(ya)[xa] || !valid.ptr<uint8_t>(yb)[xb]) return -1e9;
+        return Wrap(wrapped.ptr<float>(yb)[xb] - wrapped.ptr<float>(ya)[xa]) - 2 * g;
+      };
+      if (!(e >= extra(-1) && e > extra(1))) continue;
+      // The pattern phase just before the line, from both sides (midway between p − a and p + a).
+      const double before = psi[2] + g, after = psi[4] - g - jump;
+      const double at = before + 0.5 * Wrap(after - before);
+      if (!std::isfinite(rel[2]) || !std::isfinite(rel[4])) continue;
+      const double rel_at = 0.5 * (rel[2] + g + rel[4] - g - jump);
+      NameLine(at, left, rel_at, cv::Point(x, y), opt.line_tolerance_rad, &report->references[first], votes);
+    }
+  }
+  for (size_t j = first; j < report->references.size(); ++j)
+    if (!report->references[j].found)
+      report->references[j].why = Fmt("no %.0f-degree phase jump with this line's fringe phase found", jump * 180 / M_PI);
+}
+
+namespace {
+
+// Projector offsets (pixels from the marker centre) inside the footprint and in a ring around it.
+void MarkerStencil(const Marker& m, std::vector<cv::Point2d>* inside, std::vector<cv::Point2d>* ring) {
+  Marker at0 = m;
+  at0.u = at0.v = 0;
+  const int hw = static_cast<int>(std::ceil(m.HalfWidth())), hh = static_cast<int>(std::ceil(m.HalfHeight()));
+  const int step = hh > 20 ? 2 : 1;
+  for (int dv = -hh; dv <= hh; dv += step)
+    for (int du = -hw; du <= hw; ++du)
+      if (at0.Contains(du, dv)) inside->push_back(cv::Point2d(du, dv));
+  // The ring: 2 to 5 px beyond the footprint's box, and the corners a cross leaves dark.
+  const int rw = hw + 5, rh = hh + 5;
+  auto near_footprint = [&](int du, int dv) {
+    for (int a = -2; a <= 2; ++a)
+      for (int b = -2; b <= 2; ++b)
+        if (at0.Contains(du + a, dv + b)) return true;
+    return false;
+  };
+  for (int dv = -rh; dv <= rh; dv += step)
+    for (int du = -rw; du <= rw; ++du)
+      if (!near_footprint(du, dv) && (std::abs(du) <= rw && std::abs(dv) <= rh)) ring->push_back(cv::Point2d(du, dv));
+  // Keep the ring about as large as the footprint (evenly thinned).
+  if (ring->size() > 2 * inside->size() + 16) {
+    const size_t keep = 2 * inside->size() + 16;
+    std::vector<cv::Point2d> thin;
+    for (size_t i = 0; i < keep; ++i) thin.push_back((*ring)[i * ring->size() / keep]);
+    ring->swap(thin);
+  }
+}
+
+}  // namespace
+
+Status MarkerVotes(const cv::Mat& gamma, const cv::Mat& wrapped, const cv::Mat& relative, const cv::Mat& valid,
+                   const PatternGroup& fine, const geometry::RigCalibration& rig, const ReferenceOptions& opt,
+                   std::vector<TurnVote>* votes, AbsoluteReport* report) {
+  // γ with NaN where invalid, so that a sample touching an invalid pixel does not count.
+  cv::Mat g(gamma.size(), CV_32F);
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x)
+      g.ptr<float>(y)[x] = valid.ptr<uint8_t>(y)[x] ? gamma.ptr<float>(y)[x] : NAN;
+  const geometry::Rigid3 camera_from_projector = rig.projector_from_camera.Inverse();
+  const bool vertical = fine.direction == Direction::kVertical;
+  const cv::Size size = gamma.size();
+  int found = 0;
+  std::string first_why;
+  for (size_t mi = 0; mi < fine.markers.size(); ++mi) {
+    const Marker& m = fine.markers[mi];
+    ReferenceHit hit;
+    hit.what = "marker " + std::to_string(mi) + " (" + patterns::MarkerShapeName(m.shape) +
+               Fmt(" at projector %.0f, %.0f)", m.u, m.v);
+    std::vector<cv::Point2d> inside, ring;
+    MarkerStencil(m, &inside, &ring);
+    // Normalised projector rays of the centre and of every stencil point (independent of depth).
+    auto ray = [&](double u, double v, Eigen::Vector3d* r) {
+      Eigen::Vector2d xn;
+      if (!rig.projector.PixelToNormalized(Eigen::Vector2d(u, v), &xn)) return false;
+      *r = Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+      return true;
+    };
+    Eigen::Vector3d centre_ray;
+    std::vector<Eigen::Vector3d> in_rays, ring_rays;
+    bool rays_ok = ray(m.u, m.v, &centre_ray);
+    for (const auto& o : inside) {
+      Eigen::Vector3d r;
+      if (ray(m.u + o.x, m.v + o.y, &r)) in_rays.push_back(r);
+    }
+    for (const auto& o : ring) {
+      Eigen::Vector3d r;
+      if (ray(m.u + o.x, m.v + o.y, &r)) ring_rays.push_back(r);
+    }
+    auto to_camera = [&](const Eigen::Vector3d& r, double depth, Eigen::Vector2d* px) {
+      return rig.camera.Project(camera_from_projector * (r * depth), px);
+    };
+    // Depth samples uniform in 1/Z, about two per camera pixel of the curve.
+    double length = 0;
+    Eigen::Vector2d prev;
+    bool have_prev = false;
+    const int coarse = 64;
+    for (int i = 0; i <= coarse && rays_ok; ++i) {
+      const double inv = 1 / opt.depth_max_mm + (1 / opt.depth_min_mm - 1 / opt.depth_max_mm) * i / coarse;
+      Eigen::Vector2d px;
+      if (!to_camera(centre_ray, 1 / inv, &px)) {
+        have_prev = false;
+        continue;
+      }
+      const bool in = InWindow(opt.search_window, size, static_cast<int>(std::lround(px.x())),
+                               static_cast<int>(std::lround(px.y())));
+      if (have_prev && in) length += (px - prev).norm();
+      prev = px;
+      have_prev = in;
+    }
+    const double target = fine.PatternPhase(vertical ? m.u : m.v);
+    const int n = std::clamp(static_cast<int>(2 * length * 1.2), 16, 40000);
+    struct Candidate {
+      Eigen::Vector2d px;
+      double dip;
+    };
+    std::vector<Candidate> cands;
+    int searched = 0;
+    for (int i = 0; i <= n && length > 0; ++i) {
+      const double inv = 1 / opt.depth_max_mm + (1 / opt.depth_min_mm - 1 / opt.depth_max_mm) * i / n;
+      const double depth = 1 / inv;
+      Eigen::Vector2d c;
+      if (!to_camera(centre_ray, depth, &c)) continue;
+      const int cx = static_cast<int>(std::lround(c.x())), cy = static_cast<int>(std::lround(c.y()));
+      if (!InWindow(opt.search_window, size, cx, cy) || !valid.ptr<uint8_t>(cy)[cx]) continue;
+      ++searched;
+      const float psi = Sample(wrapped, c.x(), c.y());
+      if (!std::isfinite(psi) || std::abs(Wrap(psi - target)) > 0.8) continue;
+      double sum_in = 0, sum_ring = 0;
+      int n_in = 0, n_ring = 0;
+      for (const auto& r : in_rays) {
+        Eigen::Vector2d px;
+        if (!to_camera(r, depth, &px)) continue;
+        const float v = Sample(g, px.x(), px.y());
+        if (std::isfinite(v)) sum_in += v, ++n_in;
+      }
+      for (const auto& r : ring_rays) {
+        Eigen::Vector2d px;
+        if (!to_camera(r, depth, &px)) continue;
+        const float v = Sample(g, px.x(), px.y());
+        if (std::isfinite(v)) sum_ring += v, ++n_ring;
+      }
+      if (n_in < 0.6 * in_rays.size() || n_ring < 0.6 * ring_rays.size() || sum_ring <= 0) continue;
+      cands.push_back({c, 1.0 - (sum_in / n_in) / (sum_ring / n_ring)});
+    }
+    // The marker's size in the camera: how far the stencil reaches from the centre.
+    double radius = 8;
+    if (!cands.empty()) {
+      const auto best = std::max_element(cands.begin(), cands.end(),
+                                         [](const Candidate& a, const Candidate& b) { return a.dip < b.dip; });
+      Eigen::Vector3d edge;
+      if (ray(m.u + m.HalfWidth() + m.HalfHeight(), m.v, &edge)) {
+        // Centre to the stencil's far edge, projected at the middle of the depth range.
+        Eigen::Vector2d a, b;
+        const double mid = 2 / (1 / opt.depth_min_mm + 1 / opt.depth_max_mm);
+        if (to_camera(centre_ray, mid, &a) && to_camera(edge, mid, &b)) radius = std::max(8.0, (a - b).norm());
+      }
+      double second = 0;
+      for (const auto& c : cands)
+        if ((c.px - best->px).norm() > 2 * radius) second = std::max(second, c.dip);
+      hit.score = best->dip;
+      if (best->dip < opt.marker_min_dip) {
+        hit.why = Fmt("not found along its epipolar curve (projector depth %.0f-%.0f mm): best gamma dip %.3f",
+                      opt.depth_min_mm, opt.depth_max_mm, best->dip) +
+                  Fmt(" < %.3f", opt.marker_min_dip);
+      } else if (best->dip < opt.marker_min_ratio * second) {
+        hit.why = Fmt("ambiguous along its epipolar curve: gamma dip %.3f, and %.3f elsewhere", best->dip, second);
+      } else {
+        hit.found = true;
+        hit.pixel = cv::Point2f(static_cast<float>(best->px.x()), static_cast<float>(best->px.y()));
+        hit.pixels = 1;
+        // The relative phase at the marker centre (nearest finite pixel of its 3x3).
+        const int bx = static_cast<int>(std::lround(best->px.x())), by = static_cast<int>(std::lround(best->px.y()));
+        double rel = NAN;
+        for (int r = 0; r <= 1 && !std::isfinite(rel); ++r)
+          for (int dy = -r; dy <= r && !std::isfinite(rel); ++dy)
+            for (int dx = -r; dx <= r && !std::isfinite(rel); ++dx) {
+              const int xx = bx + dx, yy = by + dy;
+              if (xx >= 0 && yy >= 0 && xx < size.width && yy < size.height) {
+                const float v = relative.ptr<float>(yy)[xx];
+                if (std::isfinite(v)) {
+                  // The pixel is within a pixel or two of the marker centre, so its pattern phase
+                  // is the marker's plus its wrapped difference from it.
+                  rel = v;
+                  votes->push_back({cv::Point(xx, yy), target + Wrap(wrapped.ptr<float>(yy)[xx] - target), v});
+                }
+              }
+            }
+        if (!std::isfinite(rel)) {
+          hit.found = false;
+          hit.why = "found, but no unwrapped phase at it";
+        } else {
+          ++found;
+        }
+      }
+    } else if (!rays_ok || length <= 0) {
+      hit.why = "its epipolar curve does not cross the camera image" +
+                std::string(opt.search_window.empty() ? "" : " inside the search window");
+    } else {
+      hit.why = "not found along its epipolar curve" + Fmt(" (projector depth %.0f-%.0f mm, %.0f pixels searched)",
+                                                           opt.depth_min_mm, opt.depth_max_mm, searched) +
+                ": no point with the marker's fringe phase and a gamma ring around it";
+    }
+    if (!hit.found) {
+      report->notes.push_back(hit.what + ": " + hit.why);
+      if (first_why.empty()) first_why = hit.what + ": " + hit.why;
+    }
+    report->references.push_back(hit);
+  }
+  if (found == 0) {
+    return Status::NoSignal("absolute phase (markers): none of the " + std::to_string(fine.markers.size()) +
+                            " markers was found on the gamma map along its epipolar curve" +
+                            (opt.search_window.empty() ? "" : " inside the search window") + "; " + first_why);
+  }
+  return Status::Ok();
+}
+
+void CueVotes(const cv::Mat& absolute, const cv::Mat& relative, std::vector<TurnVote>* votes) {
+  for (int y = 0; y < absolute.rows; ++y) {
+    const float* a = absolute.ptr<float>(y);
+    const float* r = relative.ptr<float>(y);
+    for (int x = 0; x < absolute.cols; ++x)
+      if (std::isfinite(a[x]) && std::isfinite(r[x])) votes->push_back({cv::Point(x, y), a[x], r[x]});
+  }
+}
+
+Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions, int region_count,
+                          const std::vector<TurnVote>& votes, int min_votes, double min_share,
+                          AbsoluteReport* report, cv::Mat* pattern_phase) {
+  const int count = regions.empty() ? 1 : region_count;
+  std::vector<std::map<int, int>> hist(count);
+  report->regions.assign(count, RegionTurns{});
+  for (const TurnVote& v : votes) {
+    const int r = regions.empty() ? 0 : regions.ptr<int>(v.pixel.y)[v.pixel.x];
+    if (r < 0 || r >= count) continue;
+    const double turns = (v.reference - v.relative) / kTwoPi;
+    if (!std::isfinite(turns) || std::abs(turns) > 1e6) continue;
+    ++hist[r][static_cast<int>(std::lround(turns))];
+    ++report->regions[r].votes;
+  }
+  for (int y = 0; y < relative.rows; ++y) {
+    const float* rel = relative.ptr<float>(y);
+    const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
+    for (int x = 0; x < relative.cols; ++x) {
+      if (!std::isfinite(rel[x])) continue;
+      const int r = reg ? reg[x] : 0;
+      if (r >= 0 && r < count) ++report->regions[r].pixels;
+    }
+  }
+  report->resolved_regions = 0;
+  report->unresolved_pixels = 0;
+  for (int r = 0; r < count; ++r) {
+    RegionTurns& rt = report->regions[r];
+    for (const auto& [k, n] : hist[r])
+      if (n > rt.agreeing) rt.agreeing = n, rt.turns = k;
+    rt.resolved = rt.votes >= min_votes && rt.agreeing >= min_share * rt.votes;
+    if (rt.resolved) {
+      ++report->resolved_regions;
+    } else if (rt.pixels > 0) {
+      report->unresolved_pixels += rt.pixels;
+      if (rt.pixels >= 1000) {
+        report->notes.push_back("region " + std::to_string(r) + " (" + std::to_string(rt.pixels) + " pixels): " +
+                                (rt.votes == 0 ? std::string("no reference in it")
+                                               : std::to_string(rt.votes) + " votes, " +
+                                                     std::to_string(rt.agreeing) + " agreeing (too few or split)") +
+                                "; left out");
+      }
+    }
+  }
+  pattern_phase->create(relative.size(), CV_32F);
+  for (int y = 0; y < relative.rows; ++y) {
+    const float* rel = relative.ptr<float>(y);
+    const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
+    float* out = pattern_phase->ptr<float>(y);
+    for (int x = 0; x < relative.cols; ++x) {
+      const int r = reg ? reg[x] : 0;
+      out[x] = std::isfinite(rel[x]) && r >= 0 && r < count && report->regions[r].resolved
+                   ? static_cast<float>(rel[x] + kTwoPi * report->regions[r].turns)
+                   : NAN;
+    }
+  }
+  if (report->resolved_regions == 0) {
+    std::string detail;
+    for (int r = 0; r < count; ++r) {
+      const RegionTurns& rt = report->regions[r];
+      if (rt.votes == 0) continue;
+      if (detail.size() > 200) {
+        detail += ", …";
+        break;
+      }
+      detail += (detail.empty() ? "" : ", ") + std::string("region ") + std::to_string(r) + " " +
+                std::to_string(rt.agreeing) + " of " + std::to_string(rt.votes) + " agree";
+    }
+    return Status::NoSignal(std::string("absolute phase (") + AbsoluteMethodName(report->method) +
+                            "): no region of the unwrapped map holds enough agreeing references (" +
+                            std::to_string(votes.size()) + " votes" + (detail.empty() ? "" : ": " + detail) +
+                            "; need " + std::to_string(min_votes) + " and " +
+                            std::to_string(static_cast<int>(min_share * 100)) + "% agreeing)");
+  }
+  return Status::Ok();
+}
+
+void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase) {
+  std::vector<double> left;
+  for (double u : fine.jump_positions_px) left.push_back(fine.PatternPhase(u - 1e-9));
+  const double jump = fine.jump_rad;
+  for (int y = 0; y < phase->rows; ++y) {
+    float* p = phase->ptr<float>(y);
+    for (int x = 0; x < phase->cols; ++x) {
+      if (!std::isfinite(p[x])) continue;
+      int n = 0;
+      bool inside = false;
+      for (double l : left) {
+        if (p[x] >= l + jump) ++n;
+        else if (p[x] >= l) inside = true;
+      }
+      p[x] = inside ? NAN : static_cast<float>(p[x] - n * jump);
+    }
+  }
+}
+
+}  // namespace fringe::decode

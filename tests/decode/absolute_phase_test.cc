@@ -1,0 +1,205 @@
+// Absolute phase from one fringe set: markers on the γ map along epipolar curves, reference
+// lines, phase-jump lines, and the choice of method from sequence.json (phase_shifting.md §3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "core/decode/absolute_phase.h"
+#include "core/decode/decoder.h"
+#include "core/sim/presets.h"
+#include "core/sim/renderer.h"
+
+namespace fringe::decode {
+namespace {
+
+using base::Status;
+
+struct Rendered {
+  sim::Scenario scenario;
+  std::vector<cv::Mat> frames;
+  sim::GroundTruth truth;
+};
+
+// Renders once per preset (the tests share the full-size captures).
+const Rendered& Render(const std::string& preset) {
+  static std::map<std::string, Rendered> cache;
+  if (auto it = cache.find(preset); it != cache.end()) return it->second;
+  Rendered& r = cache[preset];
+  auto sc = sim::MakePreset(preset);
+  EXPECT_TRUE(sc.ok()) << sc.status().ToString();
+  r.scenario = *sc;
+  sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+  EXPECT_TRUE(rig.RenderSequence(sc->sequence, &r.frames).ok());
+  r.truth = rig.Truth();
+  return r;
+}
+
+// Fraction of truth pixels whose decoded u is within `tol` projector pixels, and of those decoded,
+// the fraction more than half a fringe off (a wrong fringe order).
+struct Accuracy {
+  int truth = 0, decoded = 0, close = 0, wrong_order = 0;
+};
+
+Accuracy Check(const DecodeResult& d, const sim::GroundTruth& t, double pitch, double tol = 0.5) {
+  Accuracy a;
+  for (int y = 0; y < t.mask.rows; ++y)
+    for (int x = 0; x < t.mask.cols; ++x) {
+      if (!t.mask.at<uint8_t>(y, x)) continue;
+      ++a.truth;
+      const float u = d.vertical.coordinate.at<float>(y, x);
+      if (!d.mask.at<uint8_t>(y, x) || !std::isfinite(u)) continue;
+      ++a.decoded;
+      const double e = std::abs(u - t.projector.at<cv::Vec2f>(y, x)[0]);
+      a.close += e <= tol;
+      a.wrong_order += e > 0.5 * pitch;
+    }
+  return a;
+}
+
+TEST(AbsolutePhase, MarkersAreFoundWhereTheProjectorPutThem) {
+  const Rendered& r = Render("step-markers");
+  DecodeOptions opt;
+  opt.rig = r.scenario.rig;
+  DecodeResult d;
+  ASSERT_TRUE(DecodeSequence(r.scenario.sequence, r.frames, opt, &d).ok());
+  EXPECT_EQ(d.vertical.unwrap, UnwrapMethod::kQualityGuided);
+  EXPECT_EQ(d.vertical.absolute_method, AbsoluteMethod::kMarkers);
+  const auto& markers = r.scenario.sequence.groups[0].markers;
+  ASSERT_EQ(d.vertical.report.references.size(), markers.size());
+  int found = 0;
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const ReferenceHit& h = d.vertical.report.references[i];
+    if (!h.found) continue;
+    ++found;
+    // The truth at the found pixel: the projector pixel the camera sees there.
+    const cv::Vec2f uv = r.truth.projector.at<cv::Vec2f>(cvRound(h.pixel.y), cvRound(h.pixel.x));
+    EXPECT_NEAR(uv[0], markers[i].u, 1.5) << h.what;
+    EXPECT_NEAR(uv[1], markers[i].v, 1.5) << h.what;
+  }
+  EXPECT_GE(found, 12);  // the 20 cover the projector; the camera sees most of it
+  const Accuracy a = Check(d, r.truth, 64);
+  EXPECT_EQ(a.wrong_order, 0);
+  EXPECT_GE(a.close, 0.99 * a.truth);
+}
+
+TEST(AbsolutePhase, ReferenceLinesAndPhaseJumpsGiveEachRegionItsOrder) {
+  for (const char* preset : {"step-centerline", "step-phase-jump"}) {
+    SCOPED_TRACE(preset);
+    const Rendered& r = Render(preset);
+    DecodeResult d;
+    ASSERT_TRUE(DecodeSequence(r.scenario.sequence, r.frames, {}, &d).ok());
+    EXPECT_EQ(d.vertical.absolute_method,
+              std::string(preset) == "step-centerline" ? AbsoluteMethod::kCenterline : AbsoluteMethod::kPhaseJump);
+    // The step's shadow splits the view in two regions; each holds a line.
+    EXPECT_GE(d.vertical.report.resolved_regions, 2);
+    for (const auto& h : d.vertical.report.references) EXPECT_TRUE(h.found) << h.what << ": " << h.why;
+    const Accuracy a = Check(d, r.truth, 64);
+    EXPECT_EQ(a.wrong_order, 0);
+    EXPECT_GE(a.close, 0.99 * a.truth);
+  }
+}
+
+TEST(AbsolutePhase, OneFringeSetWithoutReferenceStaysRelativeAndSaysSo) {
+  const Rendered& r = Render("step-1freq");
+  DecodeResult d;
+  ASSERT_TRUE(DecodeSequence(r.scenario.sequence, r.frames, {}, &d).ok());
+  EXPECT_TRUE(d.vertical.relative);
+  EXPECT_EQ(d.vertical.absolute_method, AbsoluteMethod::kNone);
+  EXPECT_GE(d.vertical.region_count, 2);
+  DecodeOptions temporal;
+  temporal.unwrap = UnwrapMethod::kTemporal;
+  Status s = DecodeSequence(r.scenario.sequence, r.frames, temporal, &d);
+  EXPECT_EQ(s.code(), base::StatusCode::kUnsupported);
+  EXPECT_NE(s.message().find("no 1-period cue"), std::string::npos) << s.message();
+  DecodeOptions markers;
+  markers.absolute = AbsoluteMethod::kMarkers;
+  s = DecodeSequence(r.scenario.sequence, r.frames, markers, &d);
+  EXPECT_NE(s.message().find("describes no markers"), std::string::npos) << s.message();
+}
+
+TEST(AbsolutePhase, MarkersWithoutARigOrOutOfSightAreNamed) {
+  const Rendered& r = Render("step-markers");
+  DecodeResult d;
+  // No rig: auto falls back to a relative phase and says why; asked for explicitly, it fails.
+  ASSERT_TRUE(DecodeSequence(r.scenario.sequence, r.frames, {}, &d).ok());
+  EXPECT_TRUE(d.vertical.relative);
+  ASSERT_FALSE(d.vertical.report.notes.empty());
+  EXPECT_NE(d.vertical.report.notes[0].find("without a calibration"), std::string::npos);
+  DecodeOptions opt;
+  opt.absolute = AbsoluteMethod::kMarkers;
+  Status s = DecodeSequence(r.scenario.sequence, r.frames, opt, &d);
+  EXPECT_EQ(s.code(), base::StatusCode::kUnsupported);
+  EXPECT_NE(s.message().find("calibration"), std::string::npos) << s.message();
+  // A search window over a marker-free patch: nothing found, and the message says what was searched.
+  opt.rig = r.scenario.rig;
+  opt.references.search_window = cv::Rect(560, 20, 60, 40);
+  s = DecodeSequence(r.scenario.sequence, r.frames, opt, &d);
+  EXPECT_EQ(s.code(), base::StatusCode::kNoSignal);
+  EXPECT_NE(s.message().find("markers"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("search window"), std::string::npos) << s.message();
+}
+
+TEST(AbsolutePhase, MarkersOnTheReliefSceneAreTrue) {
+  const Rendered& r = Render("relief-markers");
+  DecodeOptions opt;
+  opt.rig = r.scenario.rig;
+  DecodeResult d;
+  Status s = DecodeSequence(r.scenario.sequence, r.frames, opt, &d);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  const auto& markers = r.scenario.sequence.groups[0].markers;
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const ReferenceHit& h = d.vertical.report.references[i];
+    if (!h.found) continue;
+    const cv::Vec2f uv = r.truth.projector.at<cv::Vec2f>(cvRound(h.pixel.y), cvRound(h.pixel.x));
+    EXPECT_NEAR(uv[0], markers[i].u, 1.5) << h.what << " at " << h.pixel;
+    EXPECT_NEAR(uv[1], markers[i].v, 1.5) << h.what << " at " << h.pixel;
+  }
+  // The relief's top and bottom edges stand one fringe (to 0.07 rad) in front of the wall over
+  // ~300 px, so the phase is continuous there and the flood joins relief and wall in one region;
+  // the markers on the two disagree, which is seen, and the region is unwrapped again from its
+  // markers. Where the fronts meet is decided by curvature and modulation steps, which this edge
+  // barely has: 2.2 % of the pixels still take the wall's order (the 0.1 % aimed for is not
+  // reached; see docs/algorithms.md, "Absolute phase").
+  bool reseeded = false;
+  for (const auto& n : d.vertical.report.notes) reseeded |= n.find("markers disagree") != std::string::npos;
+  EXPECT_TRUE(reseeded);
+  const Accuracy a = Check(d, r.truth, 64);
+  EXPECT_LE(a.wrong_order, 0.03 * a.decoded);
+  EXPECT_GE(a.close, 0.95 * a.truth);
+}
+
+TEST(AbsolutePhase, SequenceDescribesReferencesAndRefusesAmbiguousLines) {
+  auto sc = sim::MakePreset("step-phase-jump");
+  ASSERT_TRUE(sc.ok());
+  auto back = patterns::PatternSequence::FromJson(sc->sequence.ToJson());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->groups[0].jump_positions_px, sc->sequence.groups[0].jump_positions_px);
+  EXPECT_NEAR(back->groups[0].jump_rad, M_PI / 6, 1e-12);
+  auto markers = sim::MakePreset("step-markers");
+  back = patterns::PatternSequence::FromJson(markers->sequence.ToJson());
+  ASSERT_TRUE(back.ok());
+  ASSERT_EQ(back->groups[0].markers.size(), 20u);
+  EXPECT_EQ(back->groups[0].markers[5].v, markers->sequence.groups[0].markers[5].v);
+  // Two jump lines whose fringe phase is the same (the second one period minus its 30° on) could
+  // not be told apart.
+  patterns::PatternSequence bad = sc->sequence;
+  bad.groups[0].jump_positions_px = {200, 200 + 64 * (1 - 1.0 / 12)};
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("cannot be told apart"), std::string::npos) << why;
+  auto lines = sim::MakePreset("step-centerline");
+  bad = lines->sequence;
+  bad.groups[1].positions_px = {100, 164};
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("positions_px"), std::string::npos) << why;
+  // A marker field with a wrong type names the field.
+  std::string text = markers->sequence.ToJson();
+  text.replace(text.find("\"shape\": \"cross\""), 16, "\"shape\": \"star\"");
+  auto parsed = patterns::PatternSequence::FromJson(text);
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_NE(parsed.status().message().find("markers[0].shape"), std::string::npos) << parsed.status().message();
+}
+
+}  // namespace
+}  // namespace fringe::decode
