@@ -118,6 +118,34 @@ TEST(AbsolutePhase, OneFringeSetWithoutReferenceStaysRelativeAndSaysSo) {
   EXPECT_NE(s.message().find("describes no markers"), std::string::npos) << s.message();
 }
 
+// The comparison on step-1freq, whose 3 images are the fine set of `step`: raster
+// unwrapping carries the shadow's noise along its rows (> 1 % of the lit pixels a turn off);
+// quality-guided agrees with the temporal decode of the 6 images up to one turn per region.
+TEST(AbsolutePhase, QualityGuidedAgreesWithTemporalWhereRasterFails) {
+  const Rendered& one = Render("step-1freq");
+  const Rendered& six = Render("step");
+  DecodeResult temporal;
+  ASSERT_TRUE(DecodeSequence(six.scenario.sequence, six.frames, {}, &temporal).ok());
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(cv::norm(one.frames[i], six.frames[i], cv::NORM_INF), 0);
+  DecodeOptions opt;
+  opt.absolute = AbsoluteMethod::kNone;
+  opt.unwrap = UnwrapMethod::kRaster;
+  DecodeResult raster, quality;
+  ASSERT_TRUE(DecodeSequence(one.scenario.sequence, one.frames, opt, &raster).ok());
+  opt.unwrap = UnwrapMethod::kQualityGuided;
+  ASSERT_TRUE(DecodeSequence(one.scenario.sequence, one.frames, opt, &quality).ok());
+  const cv::Mat lit = one.truth.mask;
+  const TurnAgreement r = CompareUpToTurns(raster.vertical.absolute, temporal.vertical.absolute, {}, lit);
+  const TurnAgreement q =
+      CompareUpToTurns(quality.vertical.absolute, temporal.vertical.absolute, quality.vertical.regions, lit);
+  EXPECT_GT(r.compared, 1200000);
+  EXPECT_GT(1 - r.Fraction(), 0.01) << "raster should fail at the step";
+  EXPECT_GT(q.compared, 1200000);
+  EXPECT_LE(1 - q.Fraction(), 0.001);
+  std::printf("lit pixels a turn off: raster %d of %d, quality-guided %d of %d\n", r.compared - r.agreeing, r.compared,
+              q.compared - q.agreeing, q.compared);
+}
+
 TEST(AbsolutePhase, MarkersWithoutARigOrOutOfSightAreNamed) {
   const Rendered& r = Render("step-markers");
   DecodeResult d;

@@ -5,6 +5,7 @@
 // reason, when the data folder is absent.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 
+#include "core/decode/spatial_unwrap.h"
 #include "core/geometry/calibration_io.h"
 #include "tests/support/run_fringe.h"
 
@@ -135,6 +137,48 @@ TEST_F(ProcamSlstudio, ProjectorAndStereoCalibrationFromCaptureFolders) {
     cv::FileStorage fs(out, cv::FileStorage::READ);
     EXPECT_GT(static_cast<double>(fs["projector_calibration"]["fx_std"]), 0.0);
     EXPECT_NEAR(static_cast<double>(fs["stereo_calibration"]["rms_px"]), stereo, 1e-9);
+  }
+}
+
+// Spatial unwrapping on real captures (issue 9): the 3 fine vertical images of each pose alone,
+// unwrapped quality-guided, agree with the temporally unwrapped 12-image decode up to one whole
+// number of turns per region on at least 99 % of the pixels both have.
+TEST_F(ProcamSlstudio, ThreeFineImagesUnwrapSpatiallyLikeTheTemporalDecode) {
+  for (size_t i = 0; i < folders_.size(); ++i) {
+    SCOPED_TRACE(folders_[i]);
+    std::ifstream in(fs::path(folders_[i]) / "sequence.json");
+    json seq = json::parse(in);
+    seq["groups"] = json::array({seq["groups"][0]});  // the fine vertical set only
+    const fs::path three = root_ / ("three_" + std::to_string(i));
+    fs::create_directories(three);
+    std::ofstream(three / "sequence.json") << seq.dump(1);
+    const fs::path maps3 = root_ / ("maps3_" + std::to_string(i)), maps = root_ / ("maps_" + std::to_string(i));
+    const auto rel = RunFringe({"decode", "--captures", three.string(), "--unwrap", "quality", "--out", maps3.string(), "--json"});
+    ASSERT_EQ(rel.code, 0) << rel.err;
+    EXPECT_TRUE(rel.Json()["relative"].get<bool>());
+    const auto full = RunFringe({"decode", "--captures", folders_[i], "--out", maps.string()});
+    ASSERT_EQ(full.code, 0) << full.err;
+    const cv::Mat relative = cv::imread((maps3 / "relative_phase_u.tiff").string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat absolute = cv::imread((maps / "absolute_phase_u.tiff").string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat regions_f = cv::imread((maps3 / "regions_u.tiff").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(relative.empty() || absolute.empty() || regions_f.empty());
+    cv::Mat regions(regions_f.size(), CV_32S);
+    for (int k = 0; k < static_cast<int>(regions_f.total()); ++k) {
+      const float r = regions_f.at<float>(k);
+      regions.at<int>(k) = std::isfinite(r) ? static_cast<int>(r) : -1;
+    }
+    const decode::TurnAgreement t = decode::CompareUpToTurns(relative, absolute, regions, {});
+    EXPECT_GT(t.compared, 100000);
+    EXPECT_GE(t.Fraction(), 0.99) << t.agreeing << " of " << t.compared;
+    // Many regions are specks cut off by noise; the largest (index 0) must carry a large part of it
+    // and agree on its own, with one offset.
+    const cv::Mat largest = regions == 0;
+    const decode::TurnAgreement big = decode::CompareUpToTurns(relative, absolute, {}, largest);
+    EXPECT_GE(big.compared, 0.4 * t.compared);  // measured 50–69 %: the dark squares cut the board
+    EXPECT_GE(big.Fraction(), 0.99);
+    std::printf("pose %zu: %d of %d pixels agree up to a turn per region (%.4f), %d regions; the largest: %d of %d\n",
+                i, t.agreeing, t.compared, t.Fraction(), rel.Json()["vertical"]["regions"].get<int>(), big.agreeing,
+                big.compared);
   }
 }
 
