@@ -34,10 +34,12 @@ void PrintJson(const nlohmann::json& j);
 
 /// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator FiniteIn(double lo, double hi);
-/// --unwrap, --absolute, --search-window and --depth-range of fringe decode/reconstruct/scan;
+/// --unwrap, --absolute, --search-window, --depth-range and --colour-calib of fringe
+/// decode/reconstruct/scan;
 /// the returned function applies the parsed strings to the options (false + message on error).
 struct UnwrapFlags {
   std::string unwrap = "auto", absolute = "auto", window, depth;
+  std::string colour_calib;  ///< --colour-calib: crosstalk compensation of colour single shots
 };
 void AddUnwrapOptions(CLI::App* app, UnwrapFlags* flags);
 base::Status ApplyUnwrapOptions(const UnwrapFlags& flags, decode::DecodeOptions* options);

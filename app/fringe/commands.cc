@@ -11,6 +11,7 @@
 #include "core/mesh/filters.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/organized_mesh.h"
+#include "core/pipeline/colour_calibration.h"
 #include "core/pipeline/evaluate.h"
 #include "core/pipeline/maps_io.h"
 #include "core/pipeline/scan.h"
@@ -46,6 +47,8 @@ void AddUnwrapOptions(CLI::App* app, UnwrapFlags* f) {
                       " (auto: what sequence.json describes; none: accept an unknown offset per region)");
   app->add_option("--search-window", f->window, "camera region searched for markers and lines: X,Y,W,H pixels");
   app->add_option("--depth-range", f->depth, "marker search along epipolar curves: MIN,MAX projector depth (mm)");
+  app->add_option("--colour-calib", f->colour_calib,
+                  "colour YAML (fringe calibrate colour): separate the camera's mixed channels of colour single shots");
 }
 
 Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
@@ -80,6 +83,11 @@ Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
       return Status::InvalidArgument("--depth-range: expected MIN,MAX mm with 0 < MIN < MAX, got '" + f.depth + "'");
     o->references.depth_min_mm = v[0];
     o->references.depth_max_mm = v[1];
+  }
+  if (!f.colour_calib.empty()) {
+    auto c = pipeline::ReadColourCalibration(f.colour_calib);
+    if (!c.ok()) return c.status();
+    o->colour = *c;
   }
   return Status::Ok();
 }

@@ -6,8 +6,10 @@
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/devices/folder_camera.h"
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/calibrate.h"
+#include "core/pipeline/colour_calibration.h"
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
@@ -143,6 +145,74 @@ struct Session {
   base::JobContext job;
   bool progress;
 };
+
+// --- calibrate colour --------------------------------------------------------------------------
+struct ColourArgs {
+  std::string device = "virtual", preset = "plane500-rgb", captures, out;
+  bool json = false;
+};
+
+int RunColour(const ColourArgs* c) {
+  patterns::PatternSequence seq;
+  std::vector<cv::Mat> frames;
+  if (c->device == "virtual") {
+    auto sc = sim::MakePreset(c->preset);
+    if (!sc.ok()) return Fail(sc.status());
+    if (!sc->render.colour_camera)
+      return Fail(Status::InvalidArgument("calibrate colour: preset '" + c->preset +
+                                          "' has a mono camera; use a colour one (plane500-rgb)"));
+    bool packed = false;
+    for (const auto& g : sc->sequence.groups) packed |= g.rgb_packed;
+    if (!packed)
+      return Fail(Status::InvalidArgument("calibrate colour: preset '" + c->preset + "' has no rgb_packed fringe set"));
+    seq = pipeline::ColourCalibrationSequence(sc->sequence);
+    sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+    int frame = 0;
+    for (size_t gi = 0; gi < seq.groups.size(); ++gi) {
+      if (seq.groups[gi].rgb_packed) {
+        frames.push_back(rig.RenderRgbPacked(seq, static_cast<int>(gi)));
+        frame += seq.groups[gi].FrameCount();
+      } else {
+        frames.push_back(rig.RenderFrame(seq, frame++));
+      }
+    }
+  } else if (c->device == "folder") {
+    if (c->captures.empty()) return Fail(Status::InvalidArgument("calibrate colour --device folder needs --captures DIR"));
+    auto folder = devices::OpenCaptureFolder(c->captures);
+    if (!folder.ok()) return Fail(folder.status());
+    Status s = devices::LoadCaptures(*folder, &frames);
+    if (!s.ok()) return Fail(s);
+    seq = folder->sequence;
+  } else {
+    return Fail(Status::InvalidArgument("--device: unknown '" + c->device + "' (virtual, folder)"));
+  }
+  auto r = pipeline::CalibrateColour(seq, frames);
+  if (!r.ok()) return Fail(r.status().WithContext(c->device == "folder" ? c->captures : "calibrate colour"));
+  if (!c->out.empty()) {
+    Status s = pipeline::WriteColourCalibration(c->out, *r);
+    if (!s.ok()) return Fail(s);
+  }
+  json mixing = json::array();
+  for (int i = 0; i < 3; ++i)
+    mixing.push_back({r->compensation.mixing(i, 0), r->compensation.mixing(i, 1), r->compensation.mixing(i, 2)});
+  const json j = {{"mixing", mixing},
+                  {"black", {r->compensation.black[0], r->compensation.black[1], r->compensation.black[2]}},
+                  {"pixels", r->pixels},
+                  {"periodic_phase_error_before_rad", r->periodic_phase_error_before_rad},
+                  {"periodic_phase_error_after_rad", r->periodic_phase_error_after_rad}};
+  if (c->json) {
+    PrintJson(j);
+  } else {
+    std::printf("colour crosstalk (camera R, G, B rows from projector R, G, B columns):\n");
+    for (int i = 0; i < 3; ++i)
+      std::printf("  %.3f %.3f %.3f\n", r->compensation.mixing(i, 0), r->compensation.mixing(i, 1),
+                  r->compensation.mixing(i, 2));
+    std::printf("periodic phase error %.4f rad -> %.4f rad compensated (%.1fx)\n", r->periodic_phase_error_before_rad,
+                r->periodic_phase_error_after_rad,
+                r->periodic_phase_error_before_rad / std::max(1e-12, r->periodic_phase_error_after_rad));
+  }
+  return 0;
+}
 
 // --- calibrate gamma ---------------------------------------------------------------------------
 int RunGamma(const GammaArgs* g) {
@@ -334,6 +404,16 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
       "gamma", "projector transfer curve from a grey ramp, the pre-compensation LUT, and the phase error "
                "it removes (virtual device or a recorded ramp folder)");
   auto g = std::make_shared<GammaArgs>();
+  CLI::App* colour = app->add_subcommand(
+      "colour", "colour camera crosstalk and channel gains (the 3x3 matrix) from black, red, green and blue "
+                "flats, and the periodic phase error its compensation removes from a colour single shot");
+  auto co = std::make_shared<ColourArgs>();
+  colour->add_option("--device", co->device, "virtual (renders the set) | folder (recorded: --captures)");
+  colour->add_option("--preset", co->preset, "virtual: a colour-camera scene (plane500-rgb)");
+  colour->add_option("--captures,--source", co->captures,
+                     "folder: captures of black, red, green, blue flats and an rgb_packed shot (sequence.json)");
+  colour->add_option("--out", co->out, "output colour YAML; fringe scan/reconstruct --colour-calib reads it");
+  colour->add_flag("--json", co->json, "print a JSON summary");
   gamma->add_option("--device", g->device, "virtual (projects the ramp) | folder (recorded: --captures)");
   gamma->add_option("--preset", g->preset, "virtual: the scene (a flat one for the phase check)");
   gamma->add_option("--gamma", g->gamma, "virtual: the simulated projector's exponent")->check(FiniteIn(0.05, 5));
@@ -363,7 +443,8 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
     s->add_option("--max-unwrap-residual", a->max_unwrap_residual,
                   "decode: largest accepted coarse-to-fine disagreement (rad, < pi)");
   }
-  return [a, g, cam, proj, stereo, gamma]() {
+  return [a, g, co, cam, proj, stereo, gamma, colour]() {
+    if (colour->parsed()) return RunColour(co.get());
     if (gamma->parsed()) return RunGamma(g.get());
     if (cam->parsed()) return RunCamera(a.get());
     if (stereo->parsed() && a->captures.empty()) return RunStereoImages(a.get());

@@ -353,6 +353,10 @@ bool DecodeOptions::Check(std::string* why) const {
     return fail("min_valid_fraction: must be in [0, 1]");
   if (!(max_phase_derivative > 0)) return fail("max_phase_derivative: must be > 0");
   std::string inner;
+  if (colour && !colour->Check(&inner)) {
+    if (why) *why = "colour: " + inner;
+    return false;
+  }
   if (!spatial.Check(&inner) || !references.Check(&inner)) {
     if (why) *why = inner;
     return false;
@@ -417,9 +421,7 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
       const cv::Mat& colour = frames[next++];
       if (colour.channels() != 3)
         return Status::BadInput("frame " + std::to_string(next - 1) + ": rgb_packed set needs a colour image");
-      std::vector<cv::Mat> bgr;
-      cv::split(colour, bgr);
-      gf.frames = {bgr[2], bgr[1], bgr[0]};
+      SplitRgbPacked(colour, opt.colour ? &*opt.colour : nullptr, opt.saturation_level, &gf.frames);
     } else {
       for (int k = 0; k < g.FrameCount(); ++k) {
         cv::Mat f = frames[next++];
@@ -427,6 +429,12 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
         else if (f.channels() != 1)
           return Status::BadInput("frame " + std::to_string(next - 1) + ": unsupported channel count");
         gf.frames.push_back(f);
+      }
+      if (g.rgb_packed && g.channel_order != "rgb") {
+        // Three grey captures in the projector's channel order: put them in R, G, B order.
+        std::vector<cv::Mat> ordered(3);
+        for (int k = 0; k < 3; ++k) ordered[g.channel_order[k] == 'r' ? 0 : g.channel_order[k] == 'g' ? 1 : 2] = gf.frames[k];
+        gf.frames = ordered;
       }
     }
     if (g.type == GroupType::kPhaseShift) {

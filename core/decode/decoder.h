@@ -28,6 +28,7 @@
 #include <optional>
 
 #include "core/decode/absolute_phase.h"
+#include "core/decode/colour.h"
 #include "core/decode/phase.h"
 #include "core/decode/spatial_unwrap.h"
 #include "core/geometry/calibration_io.h"
@@ -60,6 +61,8 @@ struct DecodeOptions {
   ReferenceOptions references;
   /// The calibrated rig: markers are searched along their epipolar curves in it.
   std::optional<geometry::RigCalibration> rig;
+  /// Colour single shot: separates the camera's mixed channels (`fringe calibrate colour`).
+  std::optional<ColourCompensation> colour;
   bool Check(std::string* why) const;
 };
 

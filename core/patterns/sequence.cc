@@ -89,6 +89,15 @@ double PatternGroup::Shift(int k) const {
   return 2.0 * M_PI * (k - 0.5 * (steps - 1)) / steps;
 }
 
+cv::Vec3d PatternGroup::EvaluateRgb(int k, double u, double offset, double amplitude, double w) const {
+  if (type == GroupType::kPhaseShift && rgb_packed)
+    return {Evaluate(0, u, offset, amplitude, w), Evaluate(1, u, offset, amplitude, w), Evaluate(2, u, offset, amplitude, w)};
+  const double v = Evaluate(k, u, offset, amplitude, w);
+  if (type == GroupType::kFlat && channel != "rgb")
+    return {channel == "r" ? v : 0.0, channel == "g" ? v : 0.0, channel == "b" ? v : 0.0};
+  return {v, v, v};
+}
+
 double PatternGroup::PatternPhase(double u) const {
   double phase = 2.0 * M_PI * u / pitch_px;
   for (double j : jump_positions_px)
@@ -146,6 +155,11 @@ bool PatternGroup::Check(int extent, std::string* why) const {
       return fail("shifts_rad: has " + std::to_string(shifts_rad.size()) + " values, steps is " +
                   std::to_string(steps));
     if (rgb_packed && steps != 3) return fail("rgb_packed: needs steps = 3");
+    if (rgb_packed) {
+      std::string sorted = channel_order;
+      std::sort(sorted.begin(), sorted.end());
+      if (sorted != "bgr") return fail("channel_order: '" + channel_order + "' must name r, g and b once each (e.g. rgb, gbr)");
+    }
     // The shifts must separate offset, cos and sin: the normal matrix of [1, cos δ, sin δ] is regular.
     double m[3][3] = {};
     for (int k = 0; k < steps; ++k) {
@@ -191,6 +205,9 @@ bool PatternGroup::Check(int extent, std::string* why) const {
           return fail("markers[" + std::to_string(i) + "]: centre must be a projector pixel");
       }
     }
+  } else if (type == GroupType::kFlat) {
+    if (channel != "rgb" && channel != "r" && channel != "g" && channel != "b")
+      return fail("channel: '" + channel + "' (rgb, r, g or b)");
   } else if (type == GroupType::kLines) {
     if (positions_px.empty()) return fail("positions_px: needs at least one line");
     if (positions_px.size() > 64) return fail("positions_px: at most 64 lines");
@@ -438,6 +455,7 @@ std::string PatternSequence::ToJson() const {
       o["steps"] = g.steps;
       if (!g.shifts_rad.empty()) o["shifts_rad"] = g.shifts_rad;
       if (g.rgb_packed) o["rgb_packed"] = true;
+      if (g.rgb_packed && g.channel_order != "rgb") o["channel_order"] = g.channel_order;
       if (!g.jump_positions_px.empty()) {
         o["jump_positions_px"] = g.jump_positions_px;
         o["jump_rad"] = g.jump_rad;
@@ -453,6 +471,7 @@ std::string PatternSequence::ToJson() const {
       o["width_px"] = g.width_px;
     } else if (g.type == GroupType::kFlat) {
       o["level"] = g.level;
+      if (g.channel != "rgb") o["channel"] = g.channel;
     } else if (g.type == GroupType::kGrayCode) {
       o["stripe_px"] = g.stripe_px;
       o["bits"] = g.bits;
@@ -545,6 +564,8 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
         field = at + "level";
         g.level = FiniteNumber(o.at("level"));
         if (!(g.level >= 0 && g.level <= 1)) return Status::BadInput(field + ": must be within [0, 1]");
+        field = at + "channel";
+        g.channel = o.value("channel", std::string("rgb"));
       } else {
         return Status::BadInput(field + ": unknown type '" + type + "' (phase_shift, gray_code, white, black, flat, lines)");
       }
@@ -577,6 +598,8 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
         }
         field = at + "rgb_packed";
         g.rgb_packed = o.value("rgb_packed", false);
+        field = at + "channel_order";
+        g.channel_order = o.value("channel_order", std::string("rgb"));
         if (o.contains("jump_positions_px")) {
           field = at + "jump_positions_px";
           if (!o["jump_positions_px"].is_array() || o["jump_positions_px"].size() > 64)

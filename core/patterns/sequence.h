@@ -73,7 +73,12 @@ struct PatternGroup {
   int bits = 5;           ///< Gray code: number of bits (frames without inverses)
   bool inverse = true;    ///< Gray code: each bit followed by its inverse
   bool rgb_packed = false;  ///< phase shift with 3 steps packed into R, G, B of one image
+  /// rgb_packed with three grey captures (a mono camera, the projector showing its channels in
+  /// turn): which projector channel each capture holds, in capture order ("rgb", "gbr", …).
+  std::string channel_order = "rgb";
   double level = 0.5;       ///< flat: the uniform drive level 0..1 (gamma ramps)
+  /// flat: the projector channel lit, "rgb" (white, default), "r", "g" or "b" (colour calibration)
+  std::string channel = "rgb";
   std::vector<double> jump_positions_px;  ///< phase shift: phase-jump lines u_j (ascending)
   double jump_rad = M_PI / 6;             ///< phase shift: the jump at each line (30°)
   std::vector<Marker> markers;            ///< phase shift: embedded markers
@@ -84,6 +89,10 @@ struct PatternGroup {
 
   int FrameCount() const;
   double Shift(int k) const;  ///< δ_k
+  /// The projector's (R, G, B) drive levels (0..1) of frame k of this set, before the sequence's
+  /// pre-compensation: an rgb_packed set shows all three steps at once (k ignored), a flat frame
+  /// its channel, every other frame grey.
+  cv::Vec3d EvaluateRgb(int k, double u, double offset, double amplitude, double w = 0) const;
   /// Projector intensity (0..1) of frame k at coordinate u across the fringes (u for vertical
   /// sets, v for horizontal ones); `w` is the other coordinate (only markers depend on it).
   double Evaluate(int k, double u, double offset, double amplitude, double w = 0) const;

@@ -68,6 +68,14 @@ Status AddRelief(Scene* scene) {
   return Status::Ok();
 }
 
+// A colour camera under a colour projector (rows: camera R, G, B; columns: projector R, G, B):
+// green strongest, strong G–R and G–B coupling, weak R–B (phase_shifting.md §10).
+cv::Matx33d ColourCameraMixing() {
+  return cv::Matx33d(0.80, 0.22, 0.03,
+                     0.18, 1.00, 0.20,
+                     0.03, 0.25, 0.75);
+}
+
 void AddStep(Scene* scene) {
   PlaneObject low = Wall(500);
   PlaneObject high = Wall(480);
@@ -112,6 +120,8 @@ std::vector<PresetInfo> ListPresets() {
       {"step-centerline", "step-1freq + a reference-line image: the centre line and two more (4 images)"},
       {"step-phase-jump", "step-1freq whose fringes jump 30 degrees at the centre line and two more lines (3 images)"},
       {"relief-markers", "the relief mesh in front of a wall, one 3-step set with 20 embedded markers (3 images)"},
+      {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
+                       "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
 }
 
@@ -164,6 +174,13 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
       lines.width_px = 2;
       s.sequence.groups.push_back(lines);
     }
+  } else if (name == "plane500-rgb") {
+    s.scene.planes.push_back(Wall(500));
+    s.sequence = SingleFringeSet();
+    s.sequence.groups[0].rgb_packed = true;
+    s.sequence.groups[0].jump_positions_px = patterns::ReferenceLinePositions(1024, 64);
+    s.render.colour_camera = true;
+    s.render.colour_mixing = ColourCameraMixing();
   } else if (name == "relief-markers") {
     FRINGE_RETURN_IF_ERROR(AddRelief(&s.scene));
     s.sequence = SingleFringeSet();
@@ -191,6 +208,9 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     return Status::InvalidArgument("unknown preset '" + name + "' (known: " + names + ")");
   }
   s.sequence.NameFiles();
+  // A colour camera takes an rgb_packed set in one shot.
+  for (auto& g : s.sequence.groups)
+    if (g.rgb_packed && s.render.colour_camera) g.files.resize(1);
   return s;
 }
 
@@ -243,7 +263,15 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
   const int n = sc.sequence.FrameCount();
   if (job && !job->BeginStage("render", n + 1)) return Status::Cancelled();
   int frame = 0;
-  for (const auto& g : sc.sequence.groups) {
+  for (size_t gi = 0; gi < sc.sequence.groups.size(); ++gi) {
+    const auto& g = sc.sequence.groups[gi];
+    if (g.rgb_packed && g.files.size() == 1) {  // one colour shot of the three steps
+      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / g.files[0]).string(),
+                                        rig.RenderRgbPacked(sc.sequence, static_cast<int>(gi))));
+      frame += g.FrameCount();
+      if (job && !job->Step()) return Status::Cancelled();
+      continue;
+    }
     for (const auto& file : g.files) {
       FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / file).string(), rig.RenderFrame(sc.sequence, frame)));
       ++frame;

@@ -22,6 +22,11 @@ bool RenderOptions::Check(std::string* why) const {
   if (!(blur_sigma_px >= 0)) return fail("blur_sigma_px: must be >= 0");
   if (!(noise_sigma >= 0)) return fail("noise_sigma: must be >= 0");
   if (bit_depth != 8 && bit_depth != 16) return fail("bit_depth: must be 8 or 16");
+  for (int c = 0; c < 3; ++c)
+    for (int p = 0; p < 3; ++p)
+      if (!(colour_mixing(c, p) >= 0 && colour_mixing(c, p) <= 4)) return fail("colour_mixing: entries must be in [0, 4]");
+  for (int c = 0; c < 3; ++c)
+    if (!(colour_mixing(c, c) > 0)) return fail("colour_mixing: the diagonal must be > 0");
   return true;
 }
 
@@ -89,7 +94,7 @@ void VirtualRig::Prepare() {
   }, 8);
 }
 
-cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, int index) const {
+cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, int index, bool linear) const {
   const int s = options_.supersampling;
   const int w = rig_.camera.width, h = rig_.camera.height;
   const float full = options_.bit_depth == 8 ? 255.f : 65535.f;
@@ -106,8 +111,11 @@ cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, in
             const Sample& sm = row[i];
             float v = sm.ambient;
             if (sm.direct > 0) {
-              float value = std::clamp(pattern(sm.u, sm.v), 0.0f, 1.0f);
-              if (gamma != 1.0f) value = std::pow(value, gamma);
+              float value = pattern(sm.u, sm.v);
+              if (!linear) {
+                value = std::clamp(value, 0.0f, 1.0f);
+                if (gamma != 1.0f) value = std::pow(value, gamma);
+              }
               v += sm.direct * value;
             }
             sum += v;
@@ -132,15 +140,68 @@ cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, in
   return out;
 }
 
+cv::Mat VirtualRig::FinishColour(const std::function<cv::Vec3d(float, float)>& rgb, int index) const {
+  const cv::Matx33d& m = options_.colour_mixing;
+  const double gamma = options_.gamma;
+  auto linear = [&](const cv::Vec3d& v) {
+    cv::Vec3d out;
+    for (int p = 0; p < 3; ++p) out[p] = std::pow(std::clamp(v[p], 0.0, 1.0), gamma);
+    return out;
+  };
+  std::vector<cv::Mat> bgr(3);
+  for (int c = 0; c < 3; ++c) {  // camera R, G, B
+    bgr[2 - c] = Finish([&](float u, float v) {
+      const cv::Vec3d p = linear(rgb(u, v));
+      return static_cast<float>(m(c, 0) * p[0] + m(c, 1) * p[1] + m(c, 2) * p[2]);
+    }, 3 * index + c, true);
+  }
+  cv::Mat out;
+  cv::merge(bgr, out);
+  return out;
+}
+
 cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index) const {
   const patterns::FrameRef f = seq.Frame(index);
   const patterns::PatternGroup& g = seq.groups[f.group];
   const bool vertical = g.direction == patterns::Direction::kVertical;
   const double offset = seq.offset, amplitude = seq.amplitude;
   const int k = f.index;
+  if (options_.colour_camera) {
+    // A colour camera sees the projector's channels; a grey frame lights all three.
+    patterns::PatternGroup one = g;
+    one.rgb_packed = false;  // frame by frame (the channel-sequential projector)
+    return FinishColour([&](float u, float v) {
+      cv::Vec3d rgb = one.EvaluateRgb(k, vertical ? u : v, offset, amplitude, vertical ? v : u);
+      for (int p = 0; p < 3; ++p) rgb[p] = seq.Precompensate(rgb[p]);
+      return rgb;
+    }, index);
+  }
   return Finish([&](float u, float v) {
     return static_cast<float>(seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude, vertical ? v : u)));
   }, index);
+}
+
+cv::Mat VirtualRig::RenderRgbPacked(const patterns::PatternSequence& seq, int group) const {
+  FRINGE_CHECK(group >= 0 && group < static_cast<int>(seq.groups.size()));
+  const patterns::PatternGroup& g = seq.groups[group];
+  FRINGE_CHECK(g.rgb_packed);
+  int first = 0;
+  for (int i = 0; i < group; ++i) first += seq.groups[i].FrameCount();
+  const bool vertical = g.direction == patterns::Direction::kVertical;
+  auto rgb = [&](float u, float v) {
+    cv::Vec3d c = g.EvaluateRgb(0, vertical ? u : v, seq.offset, seq.amplitude, vertical ? v : u);
+    for (int p = 0; p < 3; ++p) c[p] = seq.Precompensate(c[p]);
+    return c;
+  };
+  if (options_.colour_camera) return FinishColour(rgb, first);
+  // A mono camera under all three channels at once: their sum (through the diagonal gains).
+  const cv::Matx33d& m = options_.colour_mixing;
+  return Finish([&](float u, float v) {
+    const cv::Vec3d c = rgb(u, v);
+    double sum = 0;
+    for (int p = 0; p < 3; ++p) sum += m(p, p) * std::pow(std::clamp(c[p], 0.0, 1.0), options_.gamma);
+    return static_cast<float>(sum / 3);
+  }, first, true);
 }
 
 cv::Mat VirtualRig::RenderUniform(double level, int index) const {

@@ -32,6 +32,11 @@ struct RenderOptions {
   double blur_sigma_px = 0;  ///< camera optical blur, Gaussian σ in pixels (0 = none)
   double noise_sigma = 1.0;  ///< camera noise σ in 8-bit DN (×257 for 16-bit)
   int bit_depth = 8;         ///< 8 or 16
+  /// A colour camera (BGR captures): camera channel c sees Σ_p colour_mixing(c, p) · projector
+  /// channel p (R, G, B order; rows = camera, columns = projector): per-channel gains on the
+  /// diagonal (imbalance), crosstalk off it. Ambient light is white to every camera channel.
+  bool colour_camera = false;
+  cv::Matx33d colour_mixing = cv::Matx33d::eye();
   uint64_t seed = 1;         ///< noise seed (frame k uses seed + k)
   bool Check(std::string* why) const;
 };
@@ -47,8 +52,12 @@ class VirtualRig {
  public:
   VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options);
 
-  /// Renders frame `index` of `sequence` (continuous band-limited pattern, see sequence.h).
+  /// Renders frame `index` of `sequence` (continuous band-limited pattern, see sequence.h): grey,
+  /// or BGR through `colour_mixing` for a colour camera.
   cv::Mat RenderFrame(const patterns::PatternSequence& sequence, int index) const;
+  /// An rgb_packed set as one capture: the three steps at once in R, G, B (a colour camera: BGR;
+  /// a mono camera sees their sum through the diagonal gains).
+  cv::Mat RenderRgbPacked(const patterns::PatternSequence& sequence, int group) const;
   /// Renders the scene under a uniform projector level (1 = full white: a board image).
   cv::Mat RenderUniform(double level, int index) const;
   /// Renders an arbitrary projector image (bilinear sampling of its pixels; grey, 8 or 16-bit).
@@ -69,7 +78,10 @@ class VirtualRig {
     float direct;    ///< ρ · gain · n·l
   };
   void Prepare();
-  cv::Mat Finish(const std::function<float(float, float)>& pattern, int index) const;
+  /// `linear`: the pattern already includes the projector's gamma.
+  cv::Mat Finish(const std::function<float(float, float)>& pattern, int index, bool linear = false) const;
+  /// Camera channel images (BGR merged) for projector RGB levels `rgb(u, v)` (before gamma).
+  cv::Mat FinishColour(const std::function<cv::Vec3d(float, float)>& rgb, int index) const;
   bool TraceSample(double px, double py, Sample* s, float* depth, Eigen::Vector2f* uv) const;
 
   geometry::RigCalibration rig_;

@@ -91,6 +91,33 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
   EXPECT_FALSE(cue.Json()["relative"].get<bool>());
 }
 
+// Colour single shot: the calibration's contract keys, and --colour-calib applied by reconstruct.
+TEST_F(CliTest, CalibrateColourThenReconstructTheColourShot) {
+  const Result cal = RunFringe({"calibrate", "colour", "--device", "virtual", "--out", P("colour.yaml"), "--json"});
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  const json c = cal.Json();
+  const double before = c["periodic_phase_error_before_rad"].get<double>();
+  const double after = c["periodic_phase_error_after_rad"].get<double>();
+  EXPECT_GE(before, 3 * after);
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500-rgb", "--out", P("rgb")}).code, 0);
+  double rms[2];
+  for (int with = 0; with < 2; ++with) {
+    std::vector<std::string> args = {"reconstruct", "--captures", P("rgb"), "--out", P("rgb.ply")};
+    if (with) args.insert(args.end(), {"--colour-calib", P("colour.yaml")});
+    ASSERT_EQ(RunFringe(args).code, 0);
+    const Result ev = RunFringe({"evaluate", "--cloud", P("rgb.ply"), "--truth", P("rgb"), "--json"});
+    ASSERT_EQ(ev.code, 0) << ev.err;
+    rms[with] = ev.Json()["rms_mm"].get<double>();
+  }
+  EXPECT_LE(rms[1], 0.15);  // demixing amplifies the noise a little: 0.128 mm measured
+  EXPECT_GE(rms[0], 3 * rms[1]);
+  // Not a colour calibration; a mono preset.
+  ExpectFails({"reconstruct", "--captures", P("rgb"), "--colour-calib", P("sim/calibration.yaml"), "--out", P("x.ply")},
+              "colour_mixing", P("x.ply"));
+  ExpectFails({"calibrate", "colour", "--device", "virtual", "--preset", "plane500", "--out", P("c2.yaml")},
+              "mono camera", P("c2.yaml"));
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});
