@@ -120,6 +120,10 @@ std::vector<PresetInfo> ListPresets() {
       {"step-centerline", "step-1freq + a reference-line image: the centre line and two more (4 images)"},
       {"step-phase-jump", "step-1freq whose fringes jump 30 degrees at the centre line and two more lines (3 images)"},
       {"relief-markers", "the relief mesh in front of a wall, one 3-step set with 20 embedded markers (3 images)"},
+      {"sphere-moving", "the sphere moving 2 mm along x between the 3 sequential B/W exposures of a 3-step set "
+                        "(30-degree jump lines); the truth is the middle exposure"},
+      {"sphere-moving-rgb", "the same sphere and motion in one colour shot (3 steps in R, G, B; the colour camera of "
+                            "plane500-rgb): no motion within the exposure"},
       {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
                        "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
@@ -173,6 +177,20 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
       lines.positions_px = patterns::ReferenceLinePositions(1024, 64);
       lines.width_px = 2;
       s.sequence.groups.push_back(lines);
+    }
+  } else if (name == "sphere-moving" || name == "sphere-moving-rgb") {
+    SphereObject sp;
+    sp.center = Eigen::Vector3d(0, 0, 520);
+    sp.radius = 80;
+    sp.albedo = 0.9;
+    s.scene.spheres.push_back(sp);
+    s.motion_mm_per_frame = Eigen::Vector3d(2, 0, 0);
+    s.sequence = SingleFringeSet();
+    s.sequence.groups[0].jump_positions_px = patterns::ReferenceLinePositions(1024, 64);
+    if (name == "sphere-moving-rgb") {
+      s.sequence.groups[0].rgb_packed = true;
+      s.render.colour_camera = true;
+      s.render.colour_mixing = ColourCameraMixing();
     }
   } else if (name == "plane500-rgb") {
     s.scene.planes.push_back(Wall(500));
@@ -262,19 +280,30 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
   VirtualRig rig(sc.rig, sc.scene, sc.render);
   const int n = sc.sequence.FrameCount();
   if (job && !job->BeginStage("render", n + 1)) return Status::Cancelled();
-  int frame = 0;
+  // Exposures (captures): a moving scene is rendered again for each.
+  int exposures = 0;
+  for (const auto& g : sc.sequence.groups) exposures += static_cast<int>(g.files.size());
+  const bool moving = sc.motion_mm_per_frame.norm() > 0;
+  int frame = 0, exposure = 0;
+  auto rig_for = [&](int e) {
+    return VirtualRig(sc.rig, sc.scene.Moved((e - 0.5 * (exposures - 1)) * sc.motion_mm_per_frame), sc.render);
+  };
   for (size_t gi = 0; gi < sc.sequence.groups.size(); ++gi) {
     const auto& g = sc.sequence.groups[gi];
     if (g.rgb_packed && g.files.size() == 1) {  // one colour shot of the three steps
-      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / g.files[0]).string(),
-                                        rig.RenderRgbPacked(sc.sequence, static_cast<int>(gi))));
+      const cv::Mat shot = moving ? rig_for(exposure).RenderRgbPacked(sc.sequence, static_cast<int>(gi))
+                                  : rig.RenderRgbPacked(sc.sequence, static_cast<int>(gi));
+      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / g.files[0]).string(), shot));
       frame += g.FrameCount();
+      ++exposure;
       if (job && !job->Step()) return Status::Cancelled();
       continue;
     }
     for (const auto& file : g.files) {
-      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / file).string(), rig.RenderFrame(sc.sequence, frame)));
+      const cv::Mat image = moving ? rig_for(exposure).RenderFrame(sc.sequence, frame) : rig.RenderFrame(sc.sequence, frame);
+      FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / file).string(), image));
       ++frame;
+      ++exposure;
       if (job && !job->Step()) return Status::Cancelled();
     }
   }

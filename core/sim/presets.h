@@ -20,6 +20,10 @@ struct Scenario {
   Scene scene;
   patterns::PatternSequence sequence;
   RenderOptions render;
+  /// Motion of the scene's objects between exposures (mm per capture, camera frame): exposure e
+  /// of n sees them moved by (e − (n − 1)/2)·motion, so the ground truth is the middle one. A
+  /// colour single shot is one exposure and does not move.
+  Eigen::Vector3d motion_mm_per_frame = Eigen::Vector3d::Zero();
 };
 
 struct PresetInfo {

@@ -200,4 +200,12 @@ bool Scene::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double
   return found;
 }
 
+Scene Scene::Moved(const Eigen::Vector3d& d) const {
+  Scene s = *this;
+  for (auto& p : s.planes)
+    if (!p.background) p.center += d;
+  for (auto& sp : s.spheres) sp.center += d;
+  return s;
+}
+
 }  // namespace fringe::sim

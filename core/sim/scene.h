@@ -70,6 +70,9 @@ class Scene {
   std::vector<PlaneObject> planes;
   std::vector<SphereObject> spheres;
   std::vector<std::shared_ptr<const MeshObject>> meshes;
+  /// Objects that move between exposures (all but `background` planes); meshes do not move.
+  /// The scene with those objects moved by `d` (mm, camera frame).
+  Scene Moved(const Eigen::Vector3d& d) const;
 
   /// Nearest intersection with t in (t_min, t_max). Returns false when nothing is hit.
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min,
