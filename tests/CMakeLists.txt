@@ -15,7 +15,8 @@ fringe_add_test(reconstruct_test SOURCES reconstruct/triangulator_test.cc LINKS 
 fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipeline)
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
-fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
+fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
+                 pipeline/live3d_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
 # Aravis's fake GigE camera on loopback, in a private network namespace.
 add_executable(aravis_test devices/aravis_test.cc)

@@ -14,6 +14,7 @@
 #include "core/decode/spatial_unwrap.h"
 #include "core/decode/unwrap.h"
 #include "core/devices/virtual_devices.h"
+#include "core/pipeline/live3d.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
 
@@ -82,13 +83,15 @@ std::function<int()> SetupBench(CLI::App* app) {
     const double rss_before = PeakRssMb();
     const std::string size = std::to_string(frames[0].cols) + "x" + std::to_string(frames[0].rows);
     json results = json::array();
-    auto add = [&](const std::string& name, double ms, const char* peer, double peer_ms) {
-      json r = {{"name", name}, {"size", size}, {"median_ms", ms}};
+    auto add = [&](const std::string& name, double ms, const char* peer, double peer_ms,
+                   const std::string& at = std::string()) {
+      const std::string& sz = at.empty() ? size : at;
+      json r = {{"name", name}, {"size", sz}, {"median_ms", ms}};
       r["peer"] = peer ? json(peer) : json(nullptr);
       r["peer_median_ms"] = peer ? json(peer_ms) : json(nullptr);
       results.push_back(r);
       if (!a->json) {
-        std::printf("%-28s %9s %9.3f ms", name.c_str(), size.c_str(), ms);
+        std::printf("%-28s %9s %9.3f ms", name.c_str(), sz.c_str(), ms);
         if (peer) std::printf("   %s %9.3f ms (%.1fx)", peer, peer_ms, peer_ms / ms);
         std::printf("\n");
       }
@@ -177,6 +180,56 @@ std::function<int()> SetupBench(CLI::App* app) {
         if (wrong.contains("peer_wrong_pixels_on_step")) std::printf(", peer %d", wrong["peer_wrong_pixels_on_step"].get<int>());
         std::printf(" of %d\n", mine.compared);
       }
+    }
+
+    // One live 3D frame (the work of fringe stream's decode and display stages, one after the
+    // other): 3 images of the moving sphere → wrapped phase → quality-guided unwrapping → absolute
+    // by its jump lines → points. Peer: OpenCV's 3-step PSP phase map + its unwrapping of the
+    // same images (no absolute phase, no points).
+    for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {
+      auto moving = sim::MakePreset("sphere-moving");
+      if (!moving.ok()) return Fail(moving.status());
+      const sim::Scenario live = pipeline::ResizeCamera(*moving, w, h);
+      auto src = pipeline::MakeVirtualLiveSource(live, 1);
+      if (!src.ok()) return Fail(src.status());
+      std::vector<cv::Mat> cycle;
+      s = (*src)->Capture(0, &cycle);
+      if (!s.ok()) return Fail(s);
+      pipeline::ScanOptions lo;
+      lo.triangulation.compute_normals = false;
+      lo.decode.rig = live.rig;
+      auto ltri = reconstruct::Triangulator::Create(live.rig, lo.triangulation);
+      if (!ltri.ok()) return Fail(ltri.status());
+      decode::DecodeResult ld;
+      geometry::PointCloud lc;
+      s = decode::DecodeSequence(live.sequence, cycle, lo.decode, &ld);
+      if (!s.ok()) return Fail(s);
+      const double ours = MedianMs(a->repeat, [&] {
+        (void)decode::DecodeSequence(live.sequence, cycle, lo.decode, &ld);
+        (void)(*ltri)->Triangulate(ld, &lc);
+      });
+      double peer_ms = 0;
+      const char* peer = nullptr;
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+      {
+        auto params = cv::makePtr<cv::structured_light::SinusoidalPattern::Params>();
+        params->width = live.sequence.projector_width;
+        params->height = live.sequence.projector_height;
+        params->nbrOfPeriods = 16;
+        params->methodId = cv::structured_light::PSP;
+        params->horizontal = false;
+        params->setMarkers = false;
+        auto psp = cv::structured_light::SinusoidalPattern::create(params);
+        cv::Mat wrapped, shadow, unwrapped;
+        peer_ms = MedianMs(std::max(3, a->repeat / 4), [&] {
+          psp->computePhaseMap(cycle, wrapped, shadow);
+          psp->unwrapPhaseMap(wrapped, unwrapped, cv::Size(w, h), shadow);
+        });
+        peer = "cv::structured_light::SinusoidalPattern(PSP) computePhaseMap + unwrapPhaseMap";
+      }
+#endif
+      add("live3d_frame", ours, peer, peer_ms, std::to_string(w) + "x" + std::to_string(h));
+      results.back().update({{"points", lc.CountValid()}, {"fps_bound", 1000.0 / ours}});
     }
 
     pipeline::ScanOptions opt;

@@ -55,5 +55,6 @@ void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::Sy
 std::function<int()> SetupBench(CLI::App* app);
 std::function<int()> SetupDevices(CLI::App* app);  // commands_devices.cc
 std::function<int()> SetupLatency(CLI::App* app);
+std::function<int()> SetupStream(CLI::App* app);  // commands_stream.cc
 
 }  // namespace fringe::cli

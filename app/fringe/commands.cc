@@ -519,6 +519,8 @@ const std::vector<Command>& Commands() {
       {"devices", "list the cameras this machine can use (virtual, Aravis GenICam, V4L2 webcams)", SetupDevices},
       {"latency", "measure the projector->camera delay with a flashing pattern", SetupLatency},
       {"bench", "time the kernels and the full scan against OpenCV (medians)", SetupBench},
+      {"stream", "live 3D: acquire, unwrap and triangulate on three threads (virtual moving scene or a folder)",
+       SetupStream},
   };
   return commands;
 }

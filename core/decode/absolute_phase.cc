@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <map>
 
+#include "core/base/parallel.h"
+#include "core/decode/fast_math.h"
+
 namespace fringe::decode {
 namespace {
 
@@ -15,7 +18,12 @@ using patterns::PatternGroup;
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
-inline double Wrap(double a) { return std::remainder(a, kTwoPi); }  // (−π, π]
+// [−π, π]; std::remainder is a slow library call in these per-pixel loops.
+inline double Wrap(double a) { return a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)); }
+inline float WrapF(float a) {
+  constexpr float k2Pi = 6.283185307179586f, kInv = 0.15915494309189535f;
+  return a - k2Pi * RoundNearest(a * kInv);
+}
 
 bool InWindow(const cv::Rect& window, const cv::Size& size, int x, int y) {
   if (x < 0 || y < 0 || x >= size.width || y >= size.height) return false;
@@ -61,6 +69,37 @@ void NameLine(double phase, const std::vector<double>& line_phases, double relat
     h.found = true;
     return;
   }
+}
+
+// Keeps the votes from `first` on whose line (same reference phase) has at least `min_same`
+// other votes within `radius` pixels: a reference line is a curve of such pixels, noise and
+// motion make isolated ones.
+void KeepCoherentVotes(cv::Size size, size_t first, int radius, int min_same, std::vector<TurnVote>* votes) {
+  if (votes->size() <= first) return;
+  std::vector<double> lines;
+  cv::Mat label(size, CV_16S, cv::Scalar(-1));
+  std::vector<short> id(votes->size() - first);
+  for (size_t i = first; i < votes->size(); ++i) {
+    const double r = (*votes)[i].reference;
+    size_t k = 0;
+    while (k < lines.size() && lines[k] != r) ++k;
+    if (k == lines.size()) lines.push_back(r);
+    id[i - first] = static_cast<short>(k);
+    label.at<short>((*votes)[i].pixel) = static_cast<short>(k);
+  }
+  size_t out = first;
+  for (size_t i = first; i < votes->size(); ++i) {
+    const cv::Point p = (*votes)[i].pixel;
+    int same = 0;
+    for (int dy = -radius; dy <= radius; ++dy)
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const int x = p.x + dx, y = p.y + dy;
+        if ((dx || dy) && x >= 0 && y >= 0 && x < size.width && y < size.height && label.at<short>(y, x) == id[i - first])
+          ++same;
+      }
+    if (same >= min_same) (*votes)[out++] = (*votes)[i];
+  }
+  votes->resize(out);
 }
 
 std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
@@ -147,6 +186,7 @@ void LineVotes(const cv::Mat& lines_frame, const cv::Mat& bias, const cv::Mat& m
     report->references.push_back(h);
     phases.push_back(fine.PatternPhase(lines.positions_px[j]));
   }
+  const size_t first_vote = votes->size();
   auto ratio = [&](int x, int y) -> double {
     const float m = modulation.ptr<float>(y)[x];
     if (!(m > 0)) return NAN;
@@ -168,6 +208,7 @@ void LineVotes(const cv::Mat& lines_frame, const cv::Mat& bias, const cv::Mat& m
       NameLine(psi, phases, rel, cv::Point(x, y), opt.line_tolerance_rad, &report->references[first], votes);
     }
   }
+  KeepCoherentVotes(frame.size(), first_vote, 2, 2, votes);
   for (size_t j = first; j < report->references.size(); ++j)
     if (!report->references[j].found)
       report->references[j].why = "no bright line pixel with this line's fringe phase in the reference-line image";
@@ -187,9 +228,35 @@ void PhaseJumpVotes(const cv::Mat& wrapped, const cv::Mat& relative, const cv::M
     left.push_back(fine.PatternPhase(fine.jump_positions_px[j] - 1e-9));
   }
   const int w = wrapped.cols, h = wrapped.rows;
-  for (int y = 0; y < h; ++y) {
+  // Row blocks in parallel, each with its own votes and hit counts, merged in row order.
+  const int block = 32;
+  const int blocks = (h + block - 1) / block;
+  std::vector<std::vector<TurnVote>> block_votes(blocks);
+  std::vector<std::vector<ReferenceHit>> block_hits(blocks, std::vector<ReferenceHit>(left.size()));
+  base::ParallelForRows(blocks, [&](int b0, int b1) {
+   for (int b = b0; b < b1; ++b) {
+    std::vector<TurnVote>* votes_here = &block_votes[b];
+    ReferenceHit* hits_here = block_hits[b].data();
+    for (int y = b * block; y < std::min(h, (b + 1) * block); ++y) {
+    const float* row = wrapped.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       if (!valid.ptr<uint8_t>(y)[x] || !InWindow(opt.search_window, wrapped.size(), x, y)) continue;
+      // Cheap test first: on a jump the two-pixel rise differs from the next two pixels' by
+      // about the jump, along x or y; on smooth fringes the two agree (most pixels stop here).
+      {
+        const float j = static_cast<float>(0.5 * jump);
+        bool maybe = false;
+        if (x >= 3 && x + 3 < w) {
+          const float rc = WrapF(row[x + 1] - row[x - 1]);
+          maybe = std::abs(rc - WrapF(row[x + 3] - row[x + 1])) > j || std::abs(rc - WrapF(row[x - 1] - row[x - 3])) > j;
+        }
+        if (!maybe && y >= 3 && y + 3 < h) {
+          auto at = [&](int dy) { return wrapped.ptr<float>(y + dy)[x]; };
+          const float rc = WrapF(at(1) - at(-1));
+          maybe = std::abs(rc - WrapF(at(3) - at(1))) > j || std::abs(rc - WrapF(at(-1) - at(-3))) > j;
+        }
+        if (!maybe) continue;
+      }
       cv::Point a;
       double slope;
       if (!GradientAxis(wrapped, valid, x, y, &a, &slope)) continue;
@@ -227,9 +294,23 @@ void PhaseJumpVotes(const cv::Mat& wrapped, const cv::Mat& relative, const cv::M
       const double at = before + 0.5 * Wrap(after - before);
       if (!std::isfinite(rel[2]) || !std::isfinite(rel[4])) continue;
       const double rel_at = 0.5 * (rel[2] + g + rel[4] - g - jump);
-      NameLine(at, left, rel_at, cv::Point(x, y), opt.line_tolerance_rad, &report->references[first], votes);
+      NameLine(at, left, rel_at, cv::Point(x, y), opt.line_tolerance_rad, hits_here, votes_here);
     }
   }
+   }
+  }, 1);
+  const size_t first_vote = votes->size();
+  for (int b = 0; b < blocks; ++b) {
+    votes->insert(votes->end(), block_votes[b].begin(), block_votes[b].end());
+    for (size_t j = 0; j < left.size(); ++j) {
+      const ReferenceHit& bh = block_hits[b][j];
+      ReferenceHit& hit = report->references[first + j];
+      if (bh.pixels > 0 && hit.pixels == 0) hit.pixel = bh.pixel;
+      hit.pixels += bh.pixels;
+      hit.found = hit.found || bh.found;
+    }
+  }
+  KeepCoherentVotes(wrapped.size(), first_vote, 2, 2, votes);
   for (size_t j = first; j < report->references.size(); ++j)
     if (!report->references[j].found)
       report->references[j].why = Fmt("no %.0f-degree phase jump with this line's fringe phase found", jump * 180 / M_PI);

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/base/parallel.h"
+#include "core/decode/fast_math.h"
 #include "core/decode/phase.h"
 #include "core/decode/unwrap.h"
 
@@ -38,14 +39,18 @@ cv::Mat PhaseCurvature(const cv::Mat& wrapped, const cv::Mat& valid) {
           c[x] = NAN;
           continue;
         }
-        double v = 0;
-        if (x > 0 && x + 1 < w && m[x - 1] && m[x + 1])
-          v = std::abs(std::remainder(p[x + 1] - 2.0 * p[x] + p[x - 1], 2 * M_PI));
-        if (y > 0 && y + 1 < h && valid.ptr<uint8_t>(y - 1)[x] && valid.ptr<uint8_t>(y + 1)[x]) {
-          const double cy = wrapped.ptr<float>(y + 1)[x] - 2.0 * p[x] + wrapped.ptr<float>(y - 1)[x];
-          v = std::max(v, std::abs(std::remainder(cy, 2 * M_PI)));
+        // Wrapped to [−π, π] with the FPU's rounding (std::remainder is a slow library call).
+        constexpr float kTwoPi = 6.283185307179586f, kInv = 0.15915494309189535f;
+        float v = 0;
+        if (x > 0 && x + 1 < w && m[x - 1] && m[x + 1]) {
+          const float cx = p[x + 1] - 2.0f * p[x] + p[x - 1];
+          v = std::abs(cx - kTwoPi * RoundNearest(cx * kInv));
         }
-        c[x] = static_cast<float>(v);
+        if (y > 0 && y + 1 < h && valid.ptr<uint8_t>(y - 1)[x] && valid.ptr<uint8_t>(y + 1)[x]) {
+          const float cy = wrapped.ptr<float>(y + 1)[x] - 2.0f * p[x] + wrapped.ptr<float>(y - 1)[x];
+          v = std::max(v, std::abs(cy - kTwoPi * RoundNearest(cy * kInv)));
+        }
+        c[x] = v;
       }
     }
   });

@@ -118,6 +118,26 @@ TEST_F(CliTest, CalibrateColourThenReconstructTheColourShot) {
               "mono camera", P("c2.yaml"));
 }
 
+// Live 3D: the contract keys (the rates are machine-dependent: `fringe stream` reports them).
+TEST_F(CliTest, StreamReportsRateLatencyAndDrops) {
+  const Result r = RunFringe({"stream", "--device", "virtual", "--preset", "sphere-moving", "--size", "320x240",
+                              "--seconds", "1", "--cycles", "2", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  for (const char* k : {"fps_3d", "latency_ms_median", "latency_ms_p95", "frames", "dropped"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_GT(j["frames"].get<int>(), 0);
+  EXPECT_EQ(j["size"], "320x240");
+  // A folder replayed, and bad input.
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "step-phase-jump", "--out", P("jump")}).code, 0);
+  const Result f = RunFringe({"stream", "--device", "folder", "--source", P("jump"), "--seconds", "0.5", "--fps", "5", "--json"});
+  ASSERT_EQ(f.code, 0) << f.err;
+  EXPECT_GT(f.Json()["frames"].get<int>(), 0);
+  EXPECT_EQ(RunFringe({"stream", "--size", "640by480", "--seconds", "0.1"}).code, 2);
+  EXPECT_NE(RunFringe({"stream", "--device", "folder", "--seconds", "0.1"}).code, 0);
+  ExpectFails({"stream", "--device", "virtual", "--preset", "step-1freq", "--size", "320x256", "--seconds", "0.2",
+               "--cycles", "1"}, "--absolute none", P("never"));
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});
@@ -320,11 +340,18 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
   const json j = r.Json();
   EXPECT_TRUE(j.contains("machine"));
   bool peer = false;
-  std::set<std::string> names;
+  std::set<std::string> names, live_sizes;
   for (const auto& e : j["results"]) {
     for (const char* k : {"name", "size", "median_ms", "peer", "peer_median_ms"}) EXPECT_TRUE(e.contains(k)) << k;
-    // Timed on the preset's own frames (plane500: 1280x1024), with the peer on the same input.
-    EXPECT_EQ(e["size"], "1280x1024") << e.dump();
+    // Timed on the preset's own frames (plane500: 1280x1024), with the peer on the same input;
+    // live 3D frames at both of the issue's sizes.
+    const std::string name = e["name"].get<std::string>();
+    if (name == "live3d_frame") {
+      live_sizes.insert(e["size"].get<std::string>());
+      EXPECT_GT(e["points"].get<int>(), 10000) << e.dump();
+    } else {
+      EXPECT_EQ(e["size"], "1280x1024") << e.dump();
+    }
     EXPECT_TRUE(std::isfinite(e["median_ms"].get<double>()) && e["median_ms"].get<double>() > 0) << e.dump();
     EXPECT_EQ(e["peer"].is_null(), e["peer_median_ms"].is_null()) << e.dump();
     if (!e["peer"].is_null()) EXPECT_GT(e["peer_median_ms"].get<double>(), 0) << e.dump();
@@ -336,10 +363,11 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
       EXPECT_LE(e["wrong_pixels_on_step"].get<int>(), e["compared_pixels_on_step"].get<int>() / 1000);
       if (!e["peer"].is_null()) EXPECT_TRUE(e.contains("peer_wrong_pixels_on_step")) << e.dump();
     }
-    names.insert(e["name"].get<std::string>());
+    names.insert(name + (name == "live3d_frame" ? "@" + e["size"].get<std::string>() : ""));
   }
   EXPECT_TRUE(peer);
-  EXPECT_EQ(names.size(), j["results"].size());  // each benchmark once
+  EXPECT_EQ(names.size(), j["results"].size());  // each benchmark once (live 3D once per size)
+  EXPECT_EQ(live_sizes, (std::set<std::string>{"640x480", "1280x1024"}));
   EXPECT_TRUE(names.count("wrapped_phase_3step"));
   EXPECT_TRUE(names.count("quality_unwrap"));
 }
