@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/base/atomic_file.h"
 #include "core/devices/factory.h"
 #include "core/patterns/design.h"
 #include "core/mesh/mesh_io.h"
@@ -98,7 +99,12 @@ std::function<int()> SetupScan(CLI::App* app) {
     if (!s.ok()) return Fail(s);
     mesh::WriteOptions wo;
     wo.binary = !a->ascii;
-    s = plan.options.make_mesh ? mesh::WriteMesh(a->out, r->mesh, wo) : mesh::WritePointCloud(a->out, r->cloud, wo);
+    if (plan.options.make_mesh && base::LowerExtension(a->out) == "obj") {
+      // OBJ meshes carry the fringe-free texture: OUT.obj + OUT.mtl + OUT.png.
+      s = mesh::WriteTexturedObj(a->out, r->mesh, pipeline::ScanTexture(*r), wo);
+    } else {
+      s = plan.options.make_mesh ? mesh::WriteMesh(a->out, r->mesh, wo) : mesh::WritePointCloud(a->out, r->cloud, wo);
+    }
     if (!s.ok()) return Fail(s);
     if (!a->project.empty()) {
       auto project = pipeline::LoadProject(a->project);

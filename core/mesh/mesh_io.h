@@ -3,9 +3,13 @@
 // normals, RGB colours, quality, faces) and OBJ (v with optional RGB, vn, f). Writers are atomic
 // (temp + rename); readers reject malformed files with a message naming the file and what is wrong.
 
+#include <opencv2/core.hpp>
+
 #include <string>
+#include <vector>
 
 #include "core/base/status.h"
+#include "core/geometry/camera.h"
 #include "core/geometry/point_cloud.h"
 
 namespace fringe::mesh {
@@ -22,6 +26,22 @@ base::Status WriteMesh(const std::string& path, const geometry::TriangleMesh& me
                        const WriteOptions& options = {});
 base::Status WritePointCloud(const std::string& path, const geometry::PointCloud& cloud,
                              const WriteOptions& options = {});
+
+/// An image mapped onto a mesh: 8-bit grey or BGR, and each vertex's (u, v) in it, OBJ style
+/// (u right, v up, both in [0, 1]; NaN where the vertex does not project into the image).
+struct Texture {
+  cv::Mat image;
+  std::vector<Eigen::Vector2f> uv;
+};
+
+/// The UVs of `mesh`'s vertices in an image taken by `camera` (points in its frame, mm).
+std::vector<Eigen::Vector2f> CameraUvs(const geometry::TriangleMesh& mesh, const geometry::PinholeCamera& camera);
+
+/// OBJ with its material and texture: `path` (.obj, with vt per vertex), the .mtl and .png of
+/// the same stem next to it (map_Kd). Each file is written atomically, the texture and material
+/// first, the OBJ last. Faces touching a vertex without a UV are written without one.
+base::Status WriteTexturedObj(const std::string& path, const geometry::TriangleMesh& mesh, const Texture& texture,
+                              const WriteOptions& options = {});
 
 /// Reads by extension (.ply or .obj). Faces with more than 3 corners are fanned into triangles.
 base::StatusOr<geometry::TriangleMesh> ReadMesh(const std::string& path);

@@ -4,6 +4,9 @@
 #include <limits>
 #include <sstream>
 
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 
@@ -146,6 +149,80 @@ Status WriteObj(const std::string& path, const TriangleMesh& mesh, const WriteOp
       } else {
         n = std::snprintf(buf, sizeof(buf), "f %d %d %d\n", f[0] + 1, f[1] + 1, f[2] + 1);
       }
+      out.write(buf, n);
+    }
+    out.close();
+    if (!out) return Status::IoError("write failed (disk full?)");
+    return Status::Ok();
+  });
+}
+
+std::vector<Eigen::Vector2f> CameraUvs(const TriangleMesh& mesh, const geometry::PinholeCamera& camera) {
+  std::vector<Eigen::Vector2f> uv(mesh.vertices.size(), Eigen::Vector2f(NAN, NAN));
+  for (size_t i = 0; i < uv.size(); ++i) {
+    const Eigen::Vector3f& p = mesh.vertices.points[i];
+    Eigen::Vector2d px;
+    if (!std::isfinite(p.z()) || !camera.Project(p.cast<double>(), &px)) continue;
+    // Pixel centres at integers: the image spans [-0.5, size - 0.5].
+    const double u = (px.x() + 0.5) / camera.width, v = 1.0 - (px.y() + 0.5) / camera.height;
+    if (u >= 0 && u <= 1 && v >= 0 && v <= 1) uv[i] = Eigen::Vector2f(static_cast<float>(u), static_cast<float>(v));
+  }
+  return uv;
+}
+
+Status WriteTexturedObj(const std::string& path, const TriangleMesh& mesh, const Texture& texture,
+                        const WriteOptions& opt) {
+  namespace fs = std::filesystem;
+  const PointCloud& v = mesh.vertices;
+  if (texture.image.empty() || texture.image.depth() != CV_8U ||
+      (texture.image.channels() != 1 && texture.image.channels() != 3))
+    return Status::InvalidArgument(path + ": the texture must be an 8-bit grey or colour image");
+  if (texture.uv.size() != v.size())
+    return Status::InvalidArgument(path + ": " + std::to_string(texture.uv.size()) + " UVs for " +
+                                   std::to_string(v.size()) + " vertices");
+  const fs::path obj(path);
+  const std::string stem = obj.stem().string();
+  const fs::path png = obj.parent_path() / (stem + ".png"), mtl = obj.parent_path() / (stem + ".mtl");
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", texture.image, bytes)) return Status::IoError(png.string() + ": cannot encode the texture");
+  FRINGE_RETURN_IF_ERROR(base::WriteTextFileAtomically(png.string(), std::string(bytes.begin(), bytes.end())));
+  FRINGE_RETURN_IF_ERROR(base::WriteTextFileAtomically(
+      mtl.string(), "# written by Fringe Studio\nnewmtl scan\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd " +
+                        stem + ".png\n"));
+  const bool has_n = opt.normals && v.normals.size() == v.size() && !v.normals.empty();
+  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) return Status::IoError("cannot open for writing");
+    out << "# written by Fringe Studio (units: mm)\nmtllib " << stem << ".mtl\nusemtl scan\n";
+    char buf[200];
+    for (const auto& p : v.points) {
+      const int n = std::snprintf(buf, sizeof(buf), "v %.6g %.6g %.6g\n", p.x(), p.y(), p.z());
+      out.write(buf, n);
+    }
+    // vt for every vertex (0 0 for one without a UV, which no face then references through it).
+    for (const auto& t : texture.uv) {
+      const bool ok = std::isfinite(t.x());
+      const int n = std::snprintf(buf, sizeof(buf), "vt %.6g %.6g\n", ok ? t.x() : 0.0f, ok ? t.y() : 0.0f);
+      out.write(buf, n);
+    }
+    if (has_n) {
+      for (const auto& nn : v.normals) {
+        const int n = std::snprintf(buf, sizeof(buf), "vn %.5g %.5g %.5g\n", nn.x(), nn.y(), nn.z());
+        out.write(buf, n);
+      }
+    }
+    for (const auto& f : mesh.faces) {
+      const bool uv = std::isfinite(texture.uv[f[0]].x()) && std::isfinite(texture.uv[f[1]].x()) &&
+                      std::isfinite(texture.uv[f[2]].x());
+      int n = std::snprintf(buf, sizeof(buf), "f");
+      for (int k = 0; k < 3; ++k) {
+        const int i = f[k] + 1;
+        if (uv && has_n) n += std::snprintf(buf + n, sizeof(buf) - n, " %d/%d/%d", i, i, i);
+        else if (uv) n += std::snprintf(buf + n, sizeof(buf) - n, " %d/%d", i, i);
+        else if (has_n) n += std::snprintf(buf + n, sizeof(buf) - n, " %d//%d", i, i);
+        else n += std::snprintf(buf + n, sizeof(buf) - n, " %d", i);
+      }
+      buf[n++] = '\n';
       out.write(buf, n);
     }
     out.close();

@@ -308,4 +308,12 @@ Status RunPreparedScan(PreparedScan& p, base::JobContext* job, ScanResult* resul
   return Status::Ok();
 }
 
+mesh::Texture ScanTexture(const ScanResult& r) {
+  mesh::Texture t;
+  if (r.decoded.texture.empty()) return t;
+  r.decoded.texture.convertTo(t.image, CV_8U, 255.0 / r.decoded.full_scale);  // saturates
+  t.uv = mesh::CameraUvs(r.mesh, r.setup.rig.camera);
+  return t;
+}
+
 }  // namespace fringe::pipeline

@@ -19,6 +19,7 @@
 #include "core/devices/sync.h"
 #include "core/patterns/design.h"
 #include "core/mesh/filters.h"
+#include "core/mesh/mesh_io.h"
 #include "core/mesh/organized_mesh.h"
 #include "core/reconstruct/triangulator.h"
 
@@ -72,6 +73,10 @@ struct ScanResult {
   /// One line: "1310720 px, 1302211 points (99.35%), 2598532 faces, 54 ms".
   std::string BriefReport() const;
 };
+
+/// The fringe-free texture I' + I'' of a scan (markers and fringes vanish in it) as an 8-bit
+/// image, with the UVs of the scan's mesh vertices in it: for mesh::WriteTexturedObj.
+mesh::Texture ScanTexture(const ScanResult& result);
 
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
 /// status (kCancelled when the job is stopped); on any failure `result` is left empty, never

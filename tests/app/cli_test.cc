@@ -84,6 +84,15 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
               "no reference-line image", P("no_maps"));
   EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--unwrap", "spiral", "--out", P("no_maps")}).code, 2);
   EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--search-window", "1,2,3", "--out", P("no_maps")}).code, 2);
+  // A 3-image scan from a pattern kind, meshed to OBJ with its fringe-free texture.
+  const Result scan = RunFringe({"scan", "--pattern", "jump", "--out", P("jump_scan.obj"), "--json"});
+  ASSERT_EQ(scan.code, 0) << scan.err;
+  EXPECT_EQ(scan.Json()["frames"].get<int>(), 3);
+  EXPECT_GT(scan.Json()["faces"].get<int>(), 1000000);
+  EXPECT_TRUE(fs::exists(P("jump_scan.mtl")));
+  const cv::Mat tex = cv::imread(P("jump_scan.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(tex.cols, 1280);
+  EXPECT_EQ(tex.type(), CV_8UC1);
   // The 6-image set with spatial unwrapping: the cue only fixes each region's order.
   const Result cue = RunFringe({"decode", "--captures", P("sim"), "--unwrap", "quality", "--out", P("cue_maps"), "--json"});
   ASSERT_EQ(cue.code, 0) << cue.err;

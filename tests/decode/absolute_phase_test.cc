@@ -78,6 +78,13 @@ TEST(AbsolutePhase, MarkersAreFoundWhereTheProjectorPutThem) {
     EXPECT_NEAR(uv[1], markers[i].v, 1.5) << h.what;
   }
   EXPECT_GE(found, 12);  // the 20 cover the projector; the camera sees most of it
+  // The texture I' + I'' hides them (the maximum of the fringe is unchanged), γ does not.
+  for (const auto& h : d.vertical.report.references) {
+    if (!h.found) continue;
+    const cv::Point c(cvRound(h.pixel.x), cvRound(h.pixel.y)), off = c + cv::Point(0, 30);
+    EXPECT_NEAR(d.texture.at<float>(c), d.texture.at<float>(off), 4.0) << h.what;  // σ ≈ 1 DN each
+    EXPECT_LT(d.gamma.at<float>(c), 0.8 * d.gamma.at<float>(off)) << h.what;
+  }
   const Accuracy a = Check(d, r.truth, 64);
   EXPECT_EQ(a.wrong_order, 0);
   EXPECT_GE(a.close, 0.99 * a.truth);

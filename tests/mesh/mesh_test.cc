@@ -88,6 +88,49 @@ TEST_F(MeshIoTest, ObjRoundTripAndOptionsDropAttributes) {
   EXPECT_EQ(b->faces.size(), 2u);
 }
 
+// OBJ with its texture: vt from the camera projection, the .mtl naming the .png, and faces
+// referencing UVs only where all three corners have one.
+TEST_F(MeshIoTest, TexturedObjCarriesUvsMaterialAndImage) {
+  TriangleMesh m = SampleMesh();
+  geometry::PinholeCamera cam;
+  cam.width = 64;
+  cam.height = 48;
+  cam.fx = cam.fy = 100;
+  cam.cx = 31.5;
+  cam.cy = 23.5;
+  m.vertices.points[4] = Eigen::Vector3f(400, 0, 500);  // outside the image: no UV
+  Texture t;
+  t.image = cv::Mat(48, 64, CV_8U, cv::Scalar(128));
+  t.uv = CameraUvs(m, cam);
+  // Vertex 0 projects to the principal point: the image centre.
+  EXPECT_NEAR(t.uv[0].x(), 0.5, 1e-6);
+  EXPECT_NEAR(t.uv[0].y(), 0.5, 1e-6);
+  EXPECT_FALSE(std::isfinite(t.uv[4].x()));
+  ASSERT_TRUE(WriteTexturedObj(P("scan.obj"), m, t).ok());
+  EXPECT_TRUE(fs::exists(P("scan.png")));
+  std::ifstream mtl(P("scan.mtl"));
+  const std::string mtl_text((std::istreambuf_iterator<char>(mtl)), {});
+  EXPECT_NE(mtl_text.find("map_Kd scan.png"), std::string::npos);
+  std::ifstream obj(P("scan.obj"));
+  std::string line;
+  int vt = 0;
+  std::vector<std::string> faces;
+  while (std::getline(obj, line)) {
+    if (line.rfind("vt ", 0) == 0) ++vt;
+    if (line.rfind("f ", 0) == 0) faces.push_back(line);
+  }
+  EXPECT_EQ(vt, 5);
+  ASSERT_EQ(faces.size(), 2u);
+  EXPECT_EQ(faces[0], "f 1/1/1 2/2/2 3/3/3");
+  EXPECT_EQ(faces[1], "f 3//3 4//4 5//5");  // vertex 5 has no UV
+  auto back = ReadMesh(P("scan.obj"));  // still a mesh any reader takes
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->faces.size(), 2u);
+  t.uv.pop_back();
+  EXPECT_EQ(WriteTexturedObj(P("bad.obj"), m, t).code(), base::StatusCode::kInvalidArgument);
+  EXPECT_FALSE(fs::exists(P("bad.obj")));
+}
+
 TEST_F(MeshIoTest, PointCloudsSkipInvalidPoints) {
   PointCloud c;
   c.width = 2;
