@@ -10,6 +10,7 @@
 #include <QLabel>
 #include <QPlainTextEdit>
 #include <QProgressBar>
+#include <QSignalBlocker>
 #include <QPushButton>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -40,6 +41,12 @@ const char* kMapNames[] = {"Camera", "Wrapped phase", "Unwrapped phase", "Modula
 MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
     : QMainWindow(parent), options_(options) {
   preview_ = new LivePreview(this);
+  live3d_ = new Live3dRunner(this);
+  connect(live3d_, &Live3dRunner::frameReady, this, &MainWindow::OnLive3dFrame);
+  connect(live3d_, &Live3dRunner::failed, this, [this](const QString& m) {
+    setLive3d(false);
+    if (!closing_) ShowError("Live 3D stopped", m);
+  });
   controller_ = new ScanController(this);
   jobs_ = new JobRunner(this);
   projector_ = new ProjectorWindow(this);
@@ -164,6 +171,11 @@ void MainWindow::BuildUi() {
   live_action_->setShortcut(QKeySequence("Ctrl+L"));
   live_action_->setToolTip("Live preview of the maps (Ctrl+L)");
   connect(live_action_, &QAction::toggled, this, &MainWindow::setLivePreview);
+  live3d_action_ = bar->addAction("Live 3D");
+  live3d_action_->setCheckable(true);
+  live3d_action_->setShortcut(QKeySequence("Ctrl+Shift+L"));
+  live3d_action_->setToolTip("Live 3D: the scene reconstructed continuously, 3 threads (Ctrl+Shift+L)");
+  connect(live3d_action_, &QAction::toggled, this, [this](bool on) { setLive3d(on); });
   scan_action_ = bar->addAction("Scan");
   scan_action_->setShortcuts({QKeySequence("Ctrl+R"), QKeySequence(Qt::Key_F5)});
   scan_action_->setToolTip("Run a scan (Ctrl+R / F5)");
@@ -318,6 +330,63 @@ void MainWindow::setLivePreview(bool on) {
   UpdateStatus();
 }
 
+bool MainWindow::setLive3d(bool on) {
+  auto uncheck = [this] {
+    const QSignalBlocker block(live3d_action_);
+    live3d_action_->setChecked(false);
+  };
+  if (!on) {
+    live3d_->stop();
+    if (live3d_view_id_ >= 0) {
+      view3d()->scene().RemoveScan(live3d_view_id_);
+      live3d_view_id_ = -1;
+      view3d()->update();
+    }
+    uncheck();
+    UpdateStatus();
+    return true;
+  }
+  if (device_ != "virtual") {
+    uncheck();
+    ShowError("Live 3D", "Live 3D runs on the virtual scanner here; for recorded captures use "
+                         "`fringe stream --device folder --source DIR`.");
+    return false;
+  }
+  auto sc = sim::MakePreset(virtual_panel_->scene().toStdString());
+  if (!sc.ok()) {
+    uncheck();
+    ShowError("Live 3D", QString::fromStdString(sc.status().ToString()));
+    return false;
+  }
+  setLivePreview(false);  // one user of the virtual scene's CPU at a time
+  pipeline::LiveOptions opt;
+  opt.rate_3d_hz = 60;
+  opt.scan = scan_panel_->scanOptions();
+  opt.scan.make_mesh = false;
+  opt.scan.filter_outliers = false;
+  opt.scan.triangulation.compute_normals = false;
+  // One fringe set without a reference: show the shape with its unknown offset rather than refuse.
+  if (opt.scan.decode.absolute == decode::AbsoluteMethod::kAuto && !decode::HasAbsoluteReference(sc->sequence))
+    opt.scan.decode.absolute = decode::AbsoluteMethod::kNone;
+  live3d_->start(pipeline::ResizeCamera(*sc, 640, 480), opt);
+  if (live3d_action_->isChecked() != on) {
+    const QSignalBlocker block(live3d_action_);
+    live3d_action_->setChecked(true);
+  }
+  tabs_->setCurrentIndex(tabs_->count() - 1);
+  UpdateStatus();
+  return true;
+}
+
+void MainWindow::OnLive3dFrame() {
+  auto cloud = live3d_->takeLatest();
+  if (!cloud || !live3d_->running()) return;
+  if (live3d_view_id_ >= 0) view3d()->scene().RemoveScan(live3d_view_id_);
+  live3d_view_id_ = view3d()->scene().AddScan(geometry::TriangleMesh{*cloud, {}});
+  view3d()->scene().SetColorMode(live3d_view_id_, static_cast<viz::ColorMode>(view3d_panel_->colorMode()));
+  view3d()->update();
+}
+
 void MainWindow::OnPreviewFrame() {
   if (auto f = preview_->takeLatest()) shown_preview_ = f;
   if (!shown_preview_) return;
@@ -428,11 +497,16 @@ double MainWindow::previewFps() const { return preview_->fps(); }
 
 void MainWindow::UpdateStatus() {
   const QString dev = device_description_;
-  device_label_->setText(dev + (preview_->running() ? " — live" : controller_->busy() ? " — scanning" : " — idle") +
+  device_label_->setText(dev + (live3d_->running() ? " — live 3D" : preview_->running() ? " — live" : controller_->busy() ? " — scanning" : " — idle") +
                          (patternsShown() ? " — patterns on" : ""));
   calib_label_->setText("calibration: " + calibrationText());
   calib_label_->setToolTip(calib_label_->text());
-  fps_label_->setText(preview_->running() ? QString("preview %1 fps").arg(preview_->fps(), 0, 'f', 1) : "preview off");
+  if (live3d_->running()) {
+    fps_label_->setText(QString("Live 3D %1 fps, latency %2 ms").arg(live3d_->fps(), 0, 'f', 0)
+                            .arg(live3d_->latencyMs(), 0, 'f', 0));
+  } else {
+    fps_label_->setText(preview_->running() ? QString("preview %1 fps").arg(preview_->fps(), 0, 'f', 1) : "preview off");
+  }
 }
 
 void MainWindow::MarkUnsaved(bool unsaved) {
@@ -467,6 +541,7 @@ void MainWindow::closeEvent(QCloseEvent* e) {
   jobs_->cancel();
   jobs_->join();
   preview_->stop();
+  live3d_->stop();
   if (options_.use_settings) SaveSettings();
   e->accept();
 }

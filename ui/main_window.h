@@ -19,6 +19,7 @@
 
 #include "core/devices/sync.h"
 #include "core/pipeline/scan.h"
+#include "ui/live3d_runner.h"
 #include "ui/live_preview.h"
 #include "ui/scan_controller.h"
 
@@ -75,6 +76,10 @@ class MainWindow : public QMainWindow {
   bool startScan();
   void cancelScan();
   void setLivePreview(bool on);
+  /// Live 3D: the virtual scanner's scene (640×480) through the three-stage pipeline, the 3D view
+  /// updated with every frame, fps and latency in the status bar. False with a message for a
+  /// device it cannot run on (a real camera, a folder).
+  bool setLive3d(bool on);
   /// Switches to the virtual scanner with a preset, a capture folder, or a real camera
   /// ("aravis" + id, "v4l2" + /dev/videoN; its projector is the projector window, shown at once).
   /// Shows a message and keeps the previous device on failure (a camera in use, gone).
@@ -123,6 +128,9 @@ class MainWindow : public QMainWindow {
   MapView* mapView(const QString& name) const;
   ProjectorWindow* projectorWindow() const { return projector_; }
   LivePreview* livePreview() const { return preview_; }
+  Live3dRunner* live3d() const { return live3d_; }
+  /// The 3D view's id of the Live 3D cloud (−1 when none is shown).
+  int live3dViewId() const { return live3d_view_id_; }
   ScanController* scanController() const { return controller_; }
   QString device() const { return device_; }
   QString source() const { return source_; }
@@ -155,6 +163,7 @@ class MainWindow : public QMainWindow {
   void BuildMenus();
   void RestartPreview();
   void OnPreviewFrame();
+  void OnLive3dFrame();
   void OnScanFinished(std::shared_ptr<const ScanSnapshot> snap);
   void ShowScanMaps(int row);
   void ShowError(const QString& title, const QString& message);
@@ -196,6 +205,7 @@ class MainWindow : public QMainWindow {
   QComboBox* screen_combo_ = nullptr;
   QPushButton* show_patterns_ = nullptr;
   QAction* live_action_ = nullptr;
+  QAction* live3d_action_ = nullptr;
   QAction* scan_action_ = nullptr;
   QAction* cancel_action_ = nullptr;
   ScanPanel* scan_panel_ = nullptr;
@@ -219,6 +229,8 @@ class MainWindow : public QMainWindow {
   QTimer* log_timer_ = nullptr;
 
   LivePreview* preview_ = nullptr;
+  Live3dRunner* live3d_ = nullptr;
+  int live3d_view_id_ = -1;
   ScanController* controller_ = nullptr;
   JobRunner* jobs_ = nullptr;
   std::shared_ptr<const PreviewFrame> shown_preview_;

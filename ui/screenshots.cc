@@ -1,6 +1,7 @@
 #include "ui/screenshots.h"
 
 #include <QDir>
+#include <QElapsedTimer>
 #include <QTabWidget>
 #include <QTemporaryDir>
 #include <QTimer>
@@ -9,6 +10,9 @@
 #include "ui/calibration_wizard.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
+#include "ui/scan_list.h"
+#include "ui/scan_panel.h"
+#include "ui/viz/scene_view.h"
 #include "ui/vtk_view.h"
 
 namespace fringe::ui {
@@ -69,6 +73,46 @@ void TakeWizardScreenshots(MainWindow* w, const QString& dir, std::function<void
   wizard->next();  // the views page loads the folders
 }
 
+// A 3-image scan (step-markers: spatial unwrapping, absolute by the markers) in the 3D view, then
+// Live 3D on the moving sphere, then `done`.
+void TakeThreeImageAndLive3dScreenshots(MainWindow* w, const QString& dir, std::function<void(int)> done) {
+  if (!w->openDevice("virtual", "step-markers")) return done(1);
+  auto design = patterns::PatternDesign::Parse("markers:steps=3:periods=16:dirs=v");
+  if (!design.ok()) return done(1);
+  w->scanPanel()->setDesign(*design);
+  auto added = std::make_shared<QMetaObject::Connection>();
+  *added = QObject::connect(w, &MainWindow::scanAdded, w, [w, dir, done, added](int) {
+    QObject::disconnect(*added);
+    w->tabs()->setCurrentIndex(w->tabs()->count() - 1);
+    w->view3d()->update();
+    QTimer::singleShot(1000, w, [w, dir, done] {
+      if (!w->grab().save(dir + "/studio_3image_scan.png")) return done(1);
+      // Only the live cloud in the view.
+      for (int r = 0; r < w->scanList()->entryCount(); ++r) w->view3d()->scene().SetVisible(w->scanList()->entry(r).view_id, false);
+      if (!w->openDevice("virtual", "sphere-moving") || !w->setLive3d(true)) return done(1);
+      // Pre-rendering the moving scene, then a few seconds of frames.
+      auto poll = std::make_shared<QTimer>();
+      poll->setInterval(500);
+      auto started = std::make_shared<QElapsedTimer>();
+      started->start();
+      QObject::connect(poll.get(), &QTimer::timeout, w, [w, dir, done, poll, started] {
+        // Enough frames, and the status bar (refreshed every 500 ms) showing their rate.
+        if ((w->live3d()->frames() < 60 || w->live3d()->fps() <= 0 || w->statusText().contains("Live 3D 0 fps")) &&
+            started->elapsed() < 120000)
+          return;
+        poll->stop();
+        const bool ok = w->live3d()->frames() >= 60 && w->grab().save(dir + "/studio_live3d.png");
+        w->setLive3d(false);
+        done(ok ? 0 : 1);
+      });
+      poll->start();
+    });
+  });
+  QTimer::singleShot(500, w, [w, done] {
+    if (!w->startScan()) done(1);
+  });
+}
+
 }  // namespace
 
 void TakeScreenshots(MainWindow* w, const QString& dir, std::function<void(int)> done) {
@@ -89,11 +133,20 @@ void TakeScreenshots(MainWindow* w, const QString& dir, std::function<void(int)>
         done(1);
         return;
       }
-      if (last) TakeWizardScreenshots(w, dir, done);
+      if (last) {
+        TakeWizardScreenshots(w, dir, [w, dir, done](int code) {
+          if (code != 0) return done(code);
+          TakeThreeImageAndLive3dScreenshots(w, dir, done);
+        });
+      }
       else (*next)(tab + 1);
     });
   };
-  QObject::connect(w, &MainWindow::scanAdded, w, [next](int) { (*next)(0); });
+  auto first_scan = std::make_shared<QMetaObject::Connection>();
+  *first_scan = QObject::connect(w, &MainWindow::scanAdded, w, [next, first_scan](int) {
+    QObject::disconnect(*first_scan);  // later scans (the 3-image one) have their own handler
+    (*next)(0);
+  });
   QTimer::singleShot(1500, w, [w, done] {
     if (!w->startScan()) done(1);
   });

@@ -13,7 +13,10 @@ VirtualPanel::VirtualPanel(QWidget* parent) : QWidget(parent) {
   auto* f = new QFormLayout(this);
   scene_ = new QComboBox;
   scene_->setObjectName("scene");
-  for (const char* p : {"plane500", "sphere", "step", "mesh", "board"}) {
+  // The single-camera grey scenes; the 3-image ones go with their pattern kinds (markers, jump,
+  // lines, single) and the moving sphere with Live 3D.
+  for (const char* p : {"plane500", "sphere", "step", "mesh", "board", "step-1freq", "step-markers", "step-phase-jump",
+                        "step-centerline", "relief-markers", "sphere-moving"}) {
     for (const auto& info : sim::ListPresets())
       if (info.name == p) {
         scene_->addItem(QString::fromStdString(info.name), QString::fromStdString(info.name));

@@ -344,6 +344,22 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
 
 }  // namespace
 
+bool HasAbsoluteReference(const PatternSequence& seq) {
+  for (auto dir : {Direction::kVertical, Direction::kHorizontal}) {
+    bool phase = false, reference = false;
+    for (const auto& g : seq.groups) {
+      if (g.direction != dir) continue;
+      if (g.type == GroupType::kPhaseShift) {
+        phase = true;
+        reference |= g.HasJumps() || g.HasMarkers() || g.pitch_px >= seq.Extent(dir) - 1e-9;
+      }
+      reference |= g.type == GroupType::kGrayCode || g.type == GroupType::kLines;
+    }
+    if (phase && !reference) return false;
+  }
+  return true;
+}
+
 bool DecodeOptions::Check(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why) *why = m;

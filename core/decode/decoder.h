@@ -98,6 +98,10 @@ struct DecodeResult {
   double full_scale = 255;   ///< the captures' full-scale DN
 };
 
+/// Whether every fringe direction of `sequence` can be made absolute: a cue (a 1-period set or a
+/// Gray code), jump lines, markers or a reference-line image. Without, a decode is relative.
+bool HasAbsoluteReference(const patterns::PatternSequence& sequence);
+
 /// Decoding again into the same `result` reuses its buffers (no reallocation at a fixed size);
 /// on failure `result` holds no usable maps.
 /// `frames` are the captures in sequence order (sequence.FrameCount() of them), single channel

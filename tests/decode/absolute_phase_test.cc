@@ -238,3 +238,20 @@ TEST(AbsolutePhase, SequenceDescribesReferencesAndRefusesAmbiguousLines) {
 
 }  // namespace
 }  // namespace fringe::decode
+
+namespace fringe::decode {
+namespace {
+
+TEST(AbsolutePhase, SequencesSayWhetherTheyCanBeMadeAbsolute) {
+  for (const char* p : {"step", "plane500-gray", "plane500-3freq", "plane500-xy", "step-markers", "step-phase-jump",
+                        "step-centerline", "plane500-rgb"})
+    EXPECT_TRUE(HasAbsoluteReference(sim::MakePreset(p)->sequence)) << p;
+  EXPECT_FALSE(HasAbsoluteReference(sim::MakePreset("step-1freq")->sequence));
+  // A horizontal set without a cue beside a vertical one with a cue: not for both directions.
+  patterns::PatternSequence mixed = sim::MakePreset("step")->sequence;
+  mixed.AddPhaseShift(patterns::Direction::kHorizontal, 48, 3);
+  EXPECT_FALSE(HasAbsoluteReference(mixed));
+}
+
+}  // namespace
+}  // namespace fringe::decode

@@ -82,6 +82,32 @@ class StudioTest : public QObject {
   void initTestCase() { dir_ = fs::temp_directory_path() / ("fringe_ui_" + std::to_string(::getpid())); fs::create_directories(dir_); }
   void cleanupTestCase() { fs::remove_all(dir_); }
 
+  // Live 3D: the moving sphere through the three-stage pipeline, each new cloud replacing the
+  // last in the 3D view, fps and latency in the status bar; live frames are not scans.
+  void live3dModeUpdatesTheViewWithEveryFrame() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openDevice("virtual", "sphere-moving"));
+    QVERIFY(w.setLive3d(true));
+    QCOMPARE(w.tabs()->currentIndex(), w.tabs()->count() - 1);
+    QTRY_VERIFY_WITH_TIMEOUT(w.live3d()->frames() >= 3 && w.live3dViewId() >= 0, 90000);
+    const int first = w.live3dViewId();
+    QTRY_VERIFY_WITH_TIMEOUT(w.live3dViewId() != first, 20000);  // the next frame replaced it
+    QTRY_VERIFY_WITH_TIMEOUT(w.statusText().contains("Live 3D") && w.statusText().contains("latency"), 5000);
+    QVERIFY(w.live3d()->latencyMs() > 0);
+    QCOMPARE(w.scanList()->entryCount(), 0);
+    QVERIFY(w.setLive3d(false));
+    QVERIFY(!w.live3d()->running());
+    QCOMPARE(w.live3dViewId(), -1);
+    // On a folder device it says where Live 3D runs instead.
+    const std::string folder = (dir_ / "live_folder").string();
+    QVERIFY(sim::WriteScenario(*sim::MakePreset("step-phase-jump"), folder).ok());
+    QVERIFY(w.openDevice("folder", QString::fromStdString(folder)));
+    QVERIFY(!w.setLive3d(true));
+    QVERIFY2(TakeMessages(&w).join(" ").contains("fringe stream"), qPrintable(w.lastError()));
+  }
+
   void scanAddsAnEntryWithTheExpectedPointCount() {
     MainWindow w(TestOptions());
     w.show();

@@ -1,0 +1,50 @@
+#pragma once
+// The studio's Live 3D mode: pipeline::RunLive (acquire → wrap/unwrap → triangulate, three
+// threads) on a worker, fed by the virtual scanner's moving scene. The newest cloud replaces an
+// unread one, so a slow view skips frames instead of queueing them; fps and latency are those of
+// the pipeline.
+
+#include <QObject>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "core/pipeline/live3d.h"
+
+namespace fringe::ui {
+
+class Live3dRunner : public QObject {
+  Q_OBJECT
+ public:
+  explicit Live3dRunner(QObject* parent = nullptr);
+  ~Live3dRunner() override;
+
+  /// Pre-renders `cycles` pattern cycles of `scenario` on the worker, then runs the pipeline until
+  /// stop(). A running session is stopped first.
+  void start(sim::Scenario scenario, pipeline::LiveOptions options, int cycles = 12);
+  /// Stops and waits for the worker.
+  void stop();
+  bool running() const { return running_.load(); }
+  /// The newest cloud not yet taken (nullptr if none): the GUI calls this on frameReady.
+  std::shared_ptr<const geometry::PointCloud> takeLatest();
+  double fps() const { return fps_.load(); }              ///< 3D frames over the last second
+  double latencyMs() const { return latency_ms_.load(); }  ///< of the newest frame
+  long frames() const { return frames_.load(); }
+  long dropped() const { return dropped_.load(); }
+
+ signals:
+  void frameReady();
+  void failed(const QString& message);
+
+ private:
+  std::thread worker_;
+  std::atomic<bool> stop_{false}, running_{false}, notified_{false};
+  std::atomic<double> fps_{0}, latency_ms_{0};
+  std::atomic<long> frames_{0}, dropped_{0};
+  std::mutex mutex_;
+  std::shared_ptr<const geometry::PointCloud> latest_;
+};
+
+}  // namespace fringe::ui
