@@ -231,6 +231,10 @@ void MainWindow::BuildDocks() {
   scan_dock->setWidget(scan_panel_);
   addDockWidget(Qt::LeftDockWidgetArea, scan_dock);
   connect(scan_panel_, &ScanPanel::changed, this, [this] { rebuild_timer_->start(); });
+  // The marker/line search window is dragged on the γ map (phase_shifting.md §3).
+  MapView* gamma_view = maps_[4].second;
+  gamma_view->setWindowSelectable(true);
+  connect(gamma_view, &MapView::searchWindowSelected, scan_panel_, &ScanPanel::setSearchWindow);
   auto* virt_dock = new QDockWidget("Virtual scanner", this);
   virt_dock->setObjectName("virtual_dock");
   virtual_panel_ = new VirtualPanel;

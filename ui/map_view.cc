@@ -213,7 +213,37 @@ void MapView::setProfileColumn(bool column) {
 }
 
 void MapView::mouseMoveEvent(QMouseEvent* e) {
-  if (auto p = pixelAt(e->pos())) probe(p->x(), p->y());
+  if (auto p = pixelAt(e->pos())) {
+    probe(p->x(), p->y());
+    if (drag_from_) {
+      window_ = QRect(*drag_from_, *p).normalized();
+      update();
+    }
+  }
+}
+
+void MapView::mousePressEvent(QMouseEvent* e) {
+  if (!selectable_) return QWidget::mousePressEvent(e);
+  if (e->button() == Qt::RightButton) {
+    setSearchWindow({});
+    emit searchWindowSelected({});
+    return;
+  }
+  if (e->button() == Qt::LeftButton) drag_from_ = pixelAt(e->pos());
+}
+
+void MapView::mouseReleaseEvent(QMouseEvent* e) {
+  if (!selectable_ || !drag_from_ || e->button() != Qt::LeftButton) return QWidget::mouseReleaseEvent(e);
+  const std::optional<QPoint> to = pixelAt(e->pos());
+  if (to) window_ = QRect(*drag_from_, *to).normalized();
+  drag_from_.reset();
+  update();
+  if (window_.width() > 2 && window_.height() > 2) emit searchWindowSelected(window_);
+}
+
+void MapView::setSearchWindow(const QRect& r) {
+  window_ = r.normalized();
+  update();
 }
 
 void MapView::paintEvent(QPaintEvent*) {
@@ -229,6 +259,13 @@ void MapView::paintEvent(QPaintEvent*) {
     return;
   }
   p.drawImage(r, image_);  // already at (about) the displayed size
+  if (!window_.isEmpty() && map_.cols > 0 && map_.rows > 0) {
+    const double sx = static_cast<double>(r.width()) / map_.cols, sy = static_cast<double>(r.height()) / map_.rows;
+    const QRectF w(r.left() + window_.x() * sx, r.top() + window_.y() * sy, window_.width() * sx, window_.height() * sy);
+    p.setPen(QPen(QColor(255, 255, 255), 2, Qt::DashLine));
+    p.drawRect(w);
+    p.drawText(w.adjusted(4, 2, 0, 0), Qt::AlignLeft | Qt::AlignTop, "search window");
+  }
   // Colour bar with labelled ends and middle.
   const QRect bar(r.right() + 10, r.top(), kBarWidth, r.height());
   for (int y = 0; y < bar.height(); ++y) {

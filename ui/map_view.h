@@ -49,13 +49,22 @@ class MapView : public QWidget {
   /// The profile plot follows the probed pixel's row (default) or its column.
   void setProfileColumn(bool column);
   bool profileColumn() const { return profile_column_; }
+  /// A map on which a rectangle can be dragged (the marker search window over γ): press, drag,
+  /// release selects it; a right-click clears it. Drawn dashed over the map.
+  void setWindowSelectable(bool on) { selectable_ = on; }
+  void setSearchWindow(const QRect& image_rect);
+  QRect searchWindow() const { return window_; }
 
  signals:
   void probed(int x, int y, double value);
+  /// A rectangle was dragged (image pixels) or cleared (empty).
+  void searchWindowSelected(const QRect& image_rect);
 
  protected:
   void paintEvent(QPaintEvent*) override;
   void mouseMoveEvent(QMouseEvent* e) override;
+  void mousePressEvent(QMouseEvent* e) override;
+  void mouseReleaseEvent(QMouseEvent* e) override;
   void resizeEvent(QResizeEvent* e) override;
 
  private:
@@ -70,6 +79,9 @@ class MapView : public QWidget {
   ProfilePlot* profile_;
   bool profile_column_ = false;
   QPoint last_probe_{-1, -1};
+  bool selectable_ = false;
+  std::optional<QPoint> drag_from_;  ///< image pixel where a drag started
+  QRect window_;                     ///< image pixels
 };
 
 /// A map view with its profile plot below, for a tab.

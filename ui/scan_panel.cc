@@ -4,6 +4,7 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
+#include <QLabel>
 #include <QHBoxLayout>
 #include <QLineEdit>
 #include <QSettings>
@@ -77,6 +78,14 @@ ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
   }
   method_->setToolTip("How camera pixels and projector phase become 3D points");
   f->addRow("Triangulation", method_);
+  window_label_ = new QLabel;
+  window_label_->setObjectName("searchWindow");
+  window_label_->setWordWrap(true);
+  window_label_->setToolTip("Markers and reference lines are searched here: drag a rectangle on the "
+                            "Data modulation γ map (right-click there clears it), e.g. to leave out dark or "
+                            "saturated areas");
+  f->addRow("Search window", window_label_);
+  setSearchWindow({});
   auto emit_changed = [this] {
     UpdateDesignText();
     emit changed();
@@ -117,8 +126,20 @@ void ScanPanel::setDesign(const patterns::PatternDesign& d) {
   horizontal_->setChecked(d.horizontal);
 }
 
+void ScanPanel::setSearchWindow(const QRect& w) {
+  search_window_ = w.normalized();
+  window_label_->setText(search_window_.isEmpty()
+                             ? QString("whole image (drag on the γ map)")
+                             : QString("%1, %2  %3 × %4 px").arg(search_window_.x()).arg(search_window_.y())
+                                   .arg(search_window_.width()).arg(search_window_.height()));
+  emit changed();
+}
+
 pipeline::ScanOptions ScanPanel::scanOptions() const {
   pipeline::ScanOptions o;
+  if (!search_window_.isEmpty())
+    o.decode.references.search_window =
+        cv::Rect(search_window_.x(), search_window_.y(), search_window_.width(), search_window_.height());
   o.decode.min_modulation = min_mod_->value();
   o.decode.min_gamma = min_gamma_->value();
   reconstruct::ParseMethod(methodName().toStdString(), &o.triangulation.method);

@@ -33,6 +33,10 @@ class ScanPanel : public QWidget {
   void setMethod(const QString& name);
   /// With a recording, the pattern comes from its sequence.json: the design widgets are disabled.
   void setFolderMode(bool folder);
+  /// The camera region searched for markers and reference lines (image pixels; empty = all),
+  /// drawn over the γ map; part of scanOptions().
+  void setSearchWindow(const QRect& window);
+  QRect searchWindow() const { return search_window_; }
   void saveSettings(QSettings& s) const;
   void restoreSettings(const QSettings& s);
 
@@ -52,6 +56,8 @@ class ScanPanel : public QWidget {
   QDoubleSpinBox* min_mod_ = nullptr;
   QDoubleSpinBox* min_gamma_ = nullptr;
   QComboBox* method_ = nullptr;
+  QLabel* window_label_ = nullptr;
+  QRect search_window_;
   bool folder_ = false;
 };
 

@@ -1,5 +1,6 @@
 #include "ui/screenshots.h"
 
+#include <QCoreApplication>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QTabWidget>
@@ -87,6 +88,16 @@ void TakeThreeImageAndLive3dScreenshots(MainWindow* w, const QString& dir, std::
     w->view3d()->update();
     QTimer::singleShot(1000, w, [w, dir, done] {
       if (!w->grab().save(dir + "/studio_3image_scan.png")) return done(1);
+      // The marker search window over the γ map of that scan.
+      w->tabs()->setCurrentIndex(4);
+      const QRect window(80, 60, 1120, 900);
+      if (MapView* g = w->mapView(w->tabs()->tabText(4))) g->setSearchWindow(window);
+      w->scanPanel()->setSearchWindow(window);
+      QCoreApplication::processEvents();
+      if (!w->grab().save(dir + "/studio_search_window.png")) return done(1);
+      w->scanPanel()->setSearchWindow({});
+      if (MapView* g = w->mapView(w->tabs()->tabText(4))) g->setSearchWindow({});
+      w->tabs()->setCurrentIndex(w->tabs()->count() - 1);
       // Only the live cloud in the view.
       for (int r = 0; r < w->scanList()->entryCount(); ++r) w->view3d()->scene().SetVisible(w->scanList()->entry(r).view_id, false);
       if (!w->openDevice("virtual", "sphere-moving") || !w->setLive3d(true)) return done(1);

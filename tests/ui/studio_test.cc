@@ -108,6 +108,34 @@ class StudioTest : public QObject {
     QVERIFY2(TakeMessages(&w).join(" ").contains("fringe stream"), qPrintable(w.lastError()));
   }
 
+  // The search window for markers and reference lines: dragged on the γ map, shown there and in
+  // the scan settings, part of the plan a scan runs; a right-click clears it.
+  void searchWindowIsDraggedOnTheGammaMap() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    w.tabs()->setCurrentIndex(4);
+    ui::MapView* v = w.mapView("Data modulation γ");
+    v->setMap(cv::Mat(1024, 1280, CV_32F, cv::Scalar(0.5)), 0, 1);
+    QTest::qWait(50);
+    const QPoint a = v->rect().center() - QPoint(60, 40), b = v->rect().center() + QPoint(60, 40);
+    const auto pa = v->pixelAt(a), pb = v->pixelAt(b);
+    QVERIFY(pa && pb);
+    QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, a);
+    QTest::mouseMove(v, b);
+    QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, b);
+    const cv::Rect got = w.currentPlan().options.decode.references.search_window;
+    QCOMPARE(got.x, pa->x());
+    QCOMPARE(got.y, pa->y());
+    QCOMPARE(got.x + got.width, pb->x() + 1);  // both end pixels inside
+    QCOMPARE(got.y + got.height, pb->y() + 1);
+    QVERIFY(w.scanPanel()->findChild<QLabel*>("searchWindow")->text().contains("×"));
+    QCOMPARE(v->searchWindow(), QRect(*pa, *pb).normalized());
+    QTest::mouseClick(v, Qt::RightButton, Qt::NoModifier, v->rect().center());
+    QVERIFY(w.currentPlan().options.decode.references.search_window.empty());
+    QVERIFY(v->searchWindow().isEmpty());
+  }
+
   void scanAddsAnEntryWithTheExpectedPointCount() {
     MainWindow w(TestOptions());
     w.show();
