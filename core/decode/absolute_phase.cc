@@ -538,14 +538,26 @@ Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions, int r
     ++hist[r][static_cast<int>(std::lround(turns))];
     ++report->regions[r].votes;
   }
-  for (int y = 0; y < relative.rows; ++y) {
-    const float* rel = relative.ptr<float>(y);
-    const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
-    for (int x = 0; x < relative.cols; ++x) {
-      if (!std::isfinite(rel[x])) continue;
-      const int r = reg ? reg[x] : 0;
-      if (r >= 0 && r < count) ++report->regions[r].pixels;
-    }
+  {
+    // Pixels per region, counted in row blocks in parallel.
+    const int block = 64, blocks = (relative.rows + block - 1) / block;
+    std::vector<std::vector<int>> counts(blocks, std::vector<int>(count, 0));
+    base::ParallelForRows(blocks, [&](int b0, int b1) {
+      for (int b = b0; b < b1; ++b) {
+        std::vector<int>& c = counts[b];
+        for (int y = b * block; y < std::min(relative.rows, (b + 1) * block); ++y) {
+          const float* rel = relative.ptr<float>(y);
+          const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
+          for (int x = 0; x < relative.cols; ++x) {
+            if (!std::isfinite(rel[x])) continue;
+            const int r = reg ? reg[x] : 0;
+            if (r >= 0 && r < count) ++c[r];
+          }
+        }
+      }
+    }, 1);
+    for (const auto& c : counts)
+      for (int r = 0; r < count; ++r) report->regions[r].pixels += c[r];
   }
   report->resolved_regions = 0;
   report->unresolved_pixels = 0;
@@ -568,17 +580,19 @@ Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions, int r
     }
   }
   pattern_phase->create(relative.size(), CV_32F);
-  for (int y = 0; y < relative.rows; ++y) {
-    const float* rel = relative.ptr<float>(y);
-    const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
-    float* out = pattern_phase->ptr<float>(y);
-    for (int x = 0; x < relative.cols; ++x) {
-      const int r = reg ? reg[x] : 0;
-      out[x] = std::isfinite(rel[x]) && r >= 0 && r < count && report->regions[r].resolved
-                   ? static_cast<float>(rel[x] + kTwoPi * report->regions[r].turns)
-                   : NAN;
+  base::ParallelForRows(relative.rows, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const float* rel = relative.ptr<float>(y);
+      const int* reg = regions.empty() ? nullptr : regions.ptr<int>(y);
+      float* out = pattern_phase->ptr<float>(y);
+      for (int x = 0; x < relative.cols; ++x) {
+        const int r = reg ? reg[x] : 0;
+        out[x] = std::isfinite(rel[x]) && r >= 0 && r < count && report->regions[r].resolved
+                     ? static_cast<float>(rel[x] + kTwoPi * report->regions[r].turns)
+                     : NAN;
+      }
     }
-  }
+  });
   if (report->resolved_regions == 0) {
     std::string detail;
     for (int r = 0; r < count; ++r) {
@@ -604,19 +618,21 @@ void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase) {
   std::vector<double> left;
   for (double u : fine.jump_positions_px) left.push_back(fine.PatternPhase(u - 1e-9));
   const double jump = fine.jump_rad;
-  for (int y = 0; y < phase->rows; ++y) {
-    float* p = phase->ptr<float>(y);
-    for (int x = 0; x < phase->cols; ++x) {
-      if (!std::isfinite(p[x])) continue;
-      int n = 0;
-      bool inside = false;
-      for (double l : left) {
-        if (p[x] >= l + jump) ++n;
-        else if (p[x] >= l) inside = true;
+  base::ParallelForRows(phase->rows, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      float* p = phase->ptr<float>(y);
+      for (int x = 0; x < phase->cols; ++x) {
+        if (!std::isfinite(p[x])) continue;
+        int n = 0;
+        bool inside = false;
+        for (double l : left) {
+          if (p[x] >= l + jump) ++n;
+          else if (p[x] >= l) inside = true;
+        }
+        p[x] = inside ? NAN : static_cast<float>(p[x] - n * jump);
       }
-      p[x] = inside ? NAN : static_cast<float>(p[x] - n * jump);
     }
-  }
+  });
 }
 
 }  // namespace fringe::decode
