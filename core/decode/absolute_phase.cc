@@ -7,6 +7,7 @@
 
 #include "core/base/parallel.h"
 #include "core/decode/fast_math.h"
+#include "core/decode/spatial_unwrap.h"
 
 namespace fringe::decode {
 namespace {
@@ -20,10 +21,6 @@ constexpr double kTwoPi = 2.0 * M_PI;
 
 // [−π, π]; std::remainder is a slow library call in these per-pixel loops.
 inline double Wrap(double a) { return a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)); }
-inline float WrapF(float a) {
-  constexpr float k2Pi = 6.283185307179586f, kInv = 0.15915494309189535f;
-  return a - k2Pi * RoundNearest(a * kInv);
-}
 
 bool InWindow(const cv::Rect& window, const cv::Size& size, int x, int y) {
   if (x < 0 || y < 0 || x >= size.width || y >= size.height) return false;
@@ -247,13 +244,13 @@ void PhaseJumpVotes(const cv::Mat& wrapped, const cv::Mat& relative, const cv::M
         const float j = static_cast<float>(0.5 * jump);
         bool maybe = false;
         if (x >= 3 && x + 3 < w) {
-          const float rc = WrapF(row[x + 1] - row[x - 1]);
-          maybe = std::abs(rc - WrapF(row[x + 3] - row[x + 1])) > j || std::abs(rc - WrapF(row[x - 1] - row[x - 3])) > j;
+          const float rc = WrapPi(row[x + 1] - row[x - 1]);
+          maybe = std::abs(rc - WrapPi(row[x + 3] - row[x + 1])) > j || std::abs(rc - WrapPi(row[x - 1] - row[x - 3])) > j;
         }
         if (!maybe && y >= 3 && y + 3 < h) {
           auto at = [&](int dy) { return wrapped.ptr<float>(y + dy)[x]; };
-          const float rc = WrapF(at(1) - at(-1));
-          maybe = std::abs(rc - WrapF(at(3) - at(1))) > j || std::abs(rc - WrapF(at(-1) - at(-3))) > j;
+          const float rc = WrapPi(at(1) - at(-1));
+          maybe = std::abs(rc - WrapPi(at(3) - at(1))) > j || std::abs(rc - WrapPi(at(-1) - at(-3))) > j;
         }
         if (!maybe) continue;
       }
@@ -633,6 +630,54 @@ void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase) {
       }
     }
   });
+}
+
+void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& regions, const std::vector<TurnVote>& votes, int bins,
+                        AbsoluteReport* report, cv::Mat* absolute, base::Status* resolved) {
+  if (regions.empty()) return;
+  std::vector<char> split(report->regions.size(), 0);
+  bool any = false;
+  for (size_t r = 0; r < report->regions.size(); ++r) {
+    const RegionTurns& rt = report->regions[r];
+    if (!rt.resolved && rt.votes >= 2) split[r] = 1, any = true;
+  }
+  if (!any) return;
+  cv::Mat area(regions.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < regions.rows; ++y) {
+    const int* reg = regions.ptr<int>(y);
+    uint8_t* a = area.ptr<uint8_t>(y);
+    for (int x = 0; x < regions.cols; ++x) a[x] = reg[x] >= 0 && split[reg[x]] ? 255 : 0;
+  }
+  std::vector<UnwrapSeed> seeds;
+  for (const TurnVote& v : votes)
+    if (area.ptr<uint8_t>(v.pixel.y)[v.pixel.x]) seeds.push_back({v.pixel, static_cast<float>(v.reference)});
+  // The fronts should meet at the edge. Where the phase is continuous modulo 2π across it, the
+  // change of slope may still show, and the modulation changes (another surface: albedo,
+  // distance, orientation), so both are added to the quality.
+  cv::Mat quality = PhaseDerivativeQuality(wrapped, area) + 2.0 * PhaseCurvature(wrapped, area) +
+                    6.0 * LogModulationStep(modulation, area);
+  cv::Mat seeded;
+  // Radius: beyond a marker's footprint (a 21-pixel crosshair is about 28 camera pixels).
+  UnwrapFromSeeds(wrapped, area, quality, seeds, bins, 24, &seeded);
+  long filled = 0;
+  for (int y = 0; y < area.rows; ++y) {
+    const uint8_t* a = area.ptr<uint8_t>(y);
+    const float* sd = seeded.ptr<float>(y);
+    float* out = absolute->ptr<float>(y);
+    for (int x = 0; x < area.cols; ++x)
+      if (a[x] && std::isfinite(sd[x])) out[x] = sd[x], ++filled;
+  }
+  for (size_t r = 0; r < report->regions.size(); ++r) {
+    if (!split[r]) continue;
+    RegionTurns& rt = report->regions[r];
+    rt.resolved = true;
+    ++report->resolved_regions;
+    report->unresolved_pixels -= rt.pixels;
+    report->notes.push_back("region " + std::to_string(r) + ": its markers disagree (" + std::to_string(rt.agreeing) +
+                            " of " + std::to_string(rt.votes) + " on one turn), so it was unwrapped again from the " +
+                            std::to_string(rt.votes) + " markers at once");
+  }
+  if (filled > 0) *resolved = base::Status::Ok();
 }
 
 }  // namespace fringe::decode

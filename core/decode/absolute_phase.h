@@ -128,6 +128,16 @@ base::Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions,
                                 const std::vector<TurnVote>& votes, int min_votes, double min_share,
                                 AbsoluteReport* report, cv::Mat* pattern_phase);
 
+/// After ResolveRegionTurns with markers: a region whose markers disagree holds an edge the
+/// flood crossed unseen (a depth step of nearly whole fringes). It is unwrapped again from its
+/// markers all at once (UnwrapFromSeeds: each claims 24 px, then FIFO fronts ordered by
+/// Q + 2·PhaseCurvature + 6·LogModulationStep meet where slope or modulation changes), its
+/// pixels written into `pattern_phase`, its report entry marked resolved with a note, and
+/// `resolved` set to Ok when anything was filled.
+void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& regions,
+                        const std::vector<TurnVote>& votes, int bins, AbsoluteReport* report,
+                        cv::Mat* pattern_phase, base::Status* resolved);
+
 /// Absolute phase 2πu/pitch from the pattern phase of a set with jump lines (NaN inside a jump).
 void RemovePhaseJumps(const patterns::PatternGroup& fine, cv::Mat* phase);
 

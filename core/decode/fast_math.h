@@ -32,4 +32,10 @@ inline float RoundNearest(float x) {
   return (x + kMagic) - kMagic;
 }
 
+/// a wrapped to [−π, π] (for |a| < 2^21·2π): a library-call-free std::remainder(a, 2π).
+inline float WrapPi(float a) {
+  constexpr float kTwoPi = 6.283185307179586f, kInvTwoPi = 0.15915494309189535f;
+  return a - kTwoPi * RoundNearest(a * kInvTwoPi);
+}
+
 }  // namespace fringe::decode

@@ -21,7 +21,7 @@ constexpr float kInvTwoPi = 0.15915494309189535f;
 const float kQualityMax = kPi * std::sqrt(2.0f);
 
 // The wrapped difference a − b in [−π, π].
-inline float Wrap(float d) { return d - kTwoPi * RoundNearest(d * kInvTwoPi); }
+inline float Wrap(float d) { return WrapPi(d); }
 
 // ψ moved by whole turns next to φ.
 inline float Follow(float phi, float psi) { return psi + kTwoPi * RoundNearest((phi - psi) * kInvTwoPi); }
@@ -401,6 +401,62 @@ TurnAgreement CompareUpToTurns(const cv::Mat& relative, const cv::Mat& reference
     }
   }
   return t;
+}
+
+cv::Mat PhaseCurvature(const cv::Mat& wrapped, const cv::Mat& valid) {
+  const int w = wrapped.cols, h = wrapped.rows;
+  cv::Mat out(wrapped.size(), CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const float* p = wrapped.ptr<float>(y);
+      const uint8_t* m = valid.ptr<uint8_t>(y);
+      float* c = out.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!m[x]) {
+          c[x] = NAN;
+          continue;
+        }
+        float v = 0;
+        if (x > 0 && x + 1 < w && m[x - 1] && m[x + 1]) {
+          const float cx = p[x + 1] - 2.0f * p[x] + p[x - 1];
+          v = std::abs(WrapPi(cx));
+        }
+        if (y > 0 && y + 1 < h && valid.ptr<uint8_t>(y - 1)[x] && valid.ptr<uint8_t>(y + 1)[x]) {
+          const float cy = wrapped.ptr<float>(y + 1)[x] - 2.0f * p[x] + wrapped.ptr<float>(y - 1)[x];
+          v = std::max(v, std::abs(WrapPi(cy)));
+        }
+        c[x] = v;
+      }
+    }
+  });
+  return out;
+}
+
+cv::Mat LogModulationStep(const cv::Mat& modulation, const cv::Mat& valid) {
+  cv::Mat lg;
+  cv::log(cv::max(modulation, 1e-3f), lg);
+  const int w = lg.cols, h = lg.rows;
+  cv::Mat out(lg.size(), CV_32F);
+  base::ParallelForRows(h, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const float* l = lg.ptr<float>(y);
+      const uint8_t* m = valid.ptr<uint8_t>(y);
+      float* o = out.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!m[x]) {
+          o[x] = NAN;
+          continue;
+        }
+        float v = 0;
+        if (x > 0 && m[x - 1]) v = std::max(v, std::abs(l[x] - l[x - 1]));
+        if (x + 1 < w && m[x + 1]) v = std::max(v, std::abs(l[x] - l[x + 1]));
+        if (y > 0 && valid.ptr<uint8_t>(y - 1)[x]) v = std::max(v, std::abs(l[x] - lg.ptr<float>(y - 1)[x]));
+        if (y + 1 < h && valid.ptr<uint8_t>(y + 1)[x]) v = std::max(v, std::abs(l[x] - lg.ptr<float>(y + 1)[x]));
+        o[x] = v;
+      }
+    }
+  });
+  return out;
 }
 
 }  // namespace fringe::decode

@@ -71,6 +71,14 @@ struct SpatialUnwrapResult {
 /// The phase-derivative quality map (see above); invalid pixels are NaN.
 cv::Mat PhaseDerivativeQuality(const cv::Mat& wrapped, const cv::Mat& valid);
 
+/// The larger |wrapped second difference| along x and y (0 where a neighbour is missing, NaN
+/// outside `valid`): near zero on any smooth surface, the jump itself at a depth edge.
+cv::Mat PhaseCurvature(const cv::Mat& wrapped, const cv::Mat& valid);
+
+/// The largest |ln I''(p) − ln I''(q)| over the valid 4-neighbours q (0 alone, NaN outside
+/// `valid`): where the modulation steps, as it does from one surface to another.
+cv::Mat LogModulationStep(const cv::Mat& modulation, const cv::Mat& valid);
+
 /// `wrapped`: CV_32F (NaN = invalid); `mask`: empty or CV_8U of the same size (0 = invalid).
 /// kBadInput names what is wrong with the inputs or options. kNoSignal: no valid pixel, a
 /// reference pixel without valid phase, or (unless all_regions) a chosen region smaller than
