@@ -90,6 +90,35 @@ TEST(AbsolutePhase, MarkersAreFoundWhereTheProjectorPutThem) {
   EXPECT_GE(a.close, 0.99 * a.truth);
 }
 
+// The stripe markers (short 1 x 20, long 5 x 60) are found like the crosshairs.
+TEST(AbsolutePhase, ShortAndLongMarkersAreFoundToo) {
+  auto sc = sim::MakePreset("step-markers");
+  ASSERT_TRUE(sc.ok());
+  auto& markers = sc->sequence.groups[0].markers;
+  for (size_t i = 0; i < markers.size(); ++i)
+    markers[i].shape = i % 2 ? patterns::MarkerShape::kLong : patterns::MarkerShape::kShort;
+  sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+  std::vector<cv::Mat> frames;
+  ASSERT_TRUE(rig.RenderSequence(sc->sequence, &frames).ok());
+  const sim::GroundTruth truth = rig.Truth();
+  DecodeOptions opt;
+  opt.rig = sc->rig;
+  DecodeResult d;
+  ASSERT_TRUE(DecodeSequence(sc->sequence, frames, opt, &d).ok());
+  int found[2] = {0, 0};
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const ReferenceHit& h = d.vertical.report.references[i];
+    if (!h.found) continue;
+    ++found[i % 2];
+    const cv::Vec2f uv = truth.projector.at<cv::Vec2f>(cvRound(h.pixel.y), cvRound(h.pixel.x));
+    EXPECT_NEAR(uv[0], markers[i].u, 1.5) << h.what;
+    EXPECT_NEAR(uv[1], markers[i].v, 1.5) << h.what;
+  }
+  EXPECT_GE(found[0], 5);  // short ones (10 in the projector, most in view)
+  EXPECT_GE(found[1], 5);  // long ones
+  EXPECT_EQ(Check(d, truth, 64).wrong_order, 0);
+}
+
 TEST(AbsolutePhase, ReferenceLinesAndPhaseJumpsGiveEachRegionItsOrder) {
   for (const char* preset : {"step-centerline", "step-phase-jump"}) {
     SCOPED_TRACE(preset);

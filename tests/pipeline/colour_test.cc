@@ -60,6 +60,28 @@ TEST(Colour, CrosstalkIsMeasuredAndItsCompensationRemovesThePeriodicError) {
   std::filesystem::remove(path);
 }
 
+// The reverse: colour captures for a mono (not rgb_packed) set are converted to grey, the
+// documented fallback, and decode as the grey ones do.
+TEST(Colour, ColourCapturesOfAMonoSetDecodeAsGrey) {
+  sim::Scenario sc = testing_support::SmallScenario("plane500");
+  sim::VirtualRig rig(sc.rig, sc.scene, sc.render);
+  std::vector<cv::Mat> grey, colour;
+  ASSERT_TRUE(rig.RenderSequence(sc.sequence, &grey).ok());
+  for (const auto& g : grey) {
+    cv::Mat c;
+    cv::cvtColor(g, c, cv::COLOR_GRAY2BGR);
+    colour.push_back(c);
+  }
+  decode::DecodeResult a, b;
+  ASSERT_TRUE(decode::DecodeSequence(sc.sequence, grey, {}, &a).ok());
+  ASSERT_TRUE(decode::DecodeSequence(sc.sequence, colour, {}, &b).ok());
+  EXPECT_EQ(cv::countNonZero(a.mask != b.mask), 0);
+  cv::Mat ua = a.vertical.coordinate.clone(), ub = b.vertical.coordinate.clone();
+  ua.setTo(0, a.mask == 0);
+  ub.setTo(0, b.mask == 0);
+  EXPECT_LT(cv::norm(ua, ub, cv::NORM_INF), 1e-4);
+}
+
 TEST(Colour, MonoCapturesMissingFlatsAndSingularMatricesAreNamed) {
   ColourSet c = Render();
   // A mono camera's captures: no crosstalk to measure.
