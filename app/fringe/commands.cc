@@ -411,24 +411,24 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
   app->add_option("--calib", a->calib, "camera calibration of the truth (default: TRUTH/calibration.yaml)");
   app->add_flag("--plane", a->plane, "flat-board report: fit a plane, RMS, peak-to-peak, error map, row profile");
   app->add_option("--error-maps", a->error_maps,
-                  "--plane: write <cloud>_error.png (false colour) and <cloud>_error.tiff (mm) and "
-                  "<cloud>_profile.csv into this folder");
-  app->add_option("--range", a->range, "--plane: colour range of the error maps, ± mm (default: 3 x the RMS)");
+                  "write <cloud>_error.png (false colour) and <cloud>_error.tiff (signed mm per camera pixel) into "
+                  "this folder; --plane adds <cloud>_profile.csv");
+  app->add_option("--range", a->range, "colour range of the error maps, ± mm (default: 3 x the RMS)");
   app->add_option("--profile-row", a->profile_row, "--plane: error map row of the profile (default: the middle)");
   app->add_option("--edge-margin", a->margin, "ignore truth pixels this close to edges/jumps (px)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     if (a->plane == !a->truth.empty())
       return Fail(Status::InvalidArgument("evaluate: give exactly one of --truth DIR or --plane"));
+    if (!a->error_maps.empty()) {
+      std::error_code ec;
+      fs::create_directories(a->error_maps, ec);
+      if (ec) return Fail(Status::IoError(a->error_maps + ": cannot create folder: " + ec.message()));
+    }
     if (a->plane) {
       json boards = json::array();
       double ss = 0, p2p = 0;
       size_t n = 0;
-      if (!a->error_maps.empty()) {
-        std::error_code ec;
-        fs::create_directories(a->error_maps, ec);
-        if (ec) return Fail(Status::IoError(a->error_maps + ": cannot create folder: " + ec.message()));
-      }
       for (const auto& path : a->clouds) {
         auto in = mesh::ReadMesh(path);
         if (!in.ok()) return Fail(in.status());
@@ -489,12 +489,23 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
     eo.edge_margin_px = a->margin;
     auto ev = pipeline::EvaluateAgainstTruth(cloud, *truth, rig->camera, eo);
     if (!ev.ok()) return Fail(ev.status().WithContext(a->clouds[0]));
+    std::string error_png;
+    if (!a->error_maps.empty()) {
+      const std::string stem = (fs::path(a->error_maps) / fs::path(a->clouds[0]).stem()).string();
+      error_png = stem + "_error.png";
+      Status s = pipeline::WriteImageAtomically(error_png,
+                                                pipeline::ErrorMapImage(ev->error_map, a->range > 0 ? a->range : 3 * ev->rms_mm));
+      if (s.ok()) s = pipeline::WriteImageAtomically(stem + "_error.tiff", ev->error_map);
+      if (!s.ok()) return Fail(s);
+    }
     if (a->json) {
-      PrintJson({{"rms_mm", ev->rms_mm}, {"mean_mm", ev->mean_mm}, {"max_mm", ev->max_mm},
-                 {"rms_along_ray_mm", ev->rms_along_ray_mm},
-                 {"valid_fraction", ev->valid_fraction}, {"points", ev->points},
-                 {"truth_pixels", ev->truth_pixels}, {"outliers", ev->outliers},
-                 {"outlier_fraction", ev->outlier_fraction}});
+      json j = {{"rms_mm", ev->rms_mm}, {"mean_mm", ev->mean_mm}, {"max_mm", ev->max_mm},
+                {"rms_along_ray_mm", ev->rms_along_ray_mm},
+                {"valid_fraction", ev->valid_fraction}, {"points", ev->points},
+                {"truth_pixels", ev->truth_pixels}, {"outliers", ev->outliers},
+                {"outlier_fraction", ev->outlier_fraction}};
+      if (!error_png.empty()) j["error_map"] = error_png;
+      PrintJson(j);
     } else {
       std::printf("%zu points vs truth: RMS %.4f mm, mean %.4f mm, max %.4f mm, %.2f%% of %zu truth px, "
                   "%.3f%% outliers (> 1 mm)\n",

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/imgproc/detail/gcgraph.hpp>
 
 #include "core/base/parallel.h"
 #include "core/decode/fast_math.h"
@@ -18,6 +22,8 @@ using patterns::Marker;
 using patterns::PatternGroup;
 
 constexpr double kTwoPi = 2.0 * M_PI;
+// CutTurnLabels: a pair of neighbours costs exp(−cost/kCutCostScale) to separate.
+constexpr double kCutCostScale = 0.1;
 
 // [−π, π]; std::remainder is a slow library call in these per-pixel loops.
 inline double Wrap(double a) { return a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)); }
@@ -632,7 +638,276 @@ void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase) {
   });
 }
 
-void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& regions, const std::vector<TurnVote>& votes, int bins,
+namespace {
+
+constexpr int kFreeTurn = std::numeric_limits<int>::min() + 1;
+
+// A Potts labelling problem: nodes, weighted links, per node an optional imposed label and
+// "anchors" (label, weight): the node pays the weight unless it takes that label.
+struct PottsProblem {
+  struct Link {
+    int p, q;
+    double weight;
+  };
+  int nodes = 0;
+  std::vector<Link> links;
+  std::vector<int> fixed;  // kFreeTurn or the label imposed
+  std::vector<std::vector<std::pair<int, double>>> anchors;  // empty, or per node
+
+  double Unary(int i, int l) const {
+    double e = 0;
+    if (!anchors.empty())
+      for (const auto& [al, aw] : anchors[i]) e += al != l ? aw : 0;
+    return e;
+  }
+  double Energy(const std::vector<int>& label) const {
+    double e = 0;
+    for (const Link& l : links) e += label[l.p] != label[l.q] ? l.weight : 0;
+    if (!anchors.empty())
+      for (int i = 0; i < nodes; ++i) e += Unary(i, label[i]);
+    return e;
+  }
+};
+
+// α-expansion (Boykov, Veksler & Zabih 2001) from `label` (which must respect `fixed`): each
+// turn in turn is expanded by one max-flow; a move is kept only if it lowers the energy, and the
+// loop ends when no turn's expansion has changed anything since its last one.
+void ExpandPotts(const PottsProblem& problem, const std::vector<int>& turns, std::vector<int>* label) {
+  if (turns.size() < 2) return;
+  constexpr double kHard = 1e12;
+  double energy = problem.Energy(*label);
+  std::vector<int> seen(turns.size(), -1);
+  int moves = 0;
+  for (int pass = 0; pass < 4 * static_cast<int>(turns.size()); ++pass) {
+    const size_t ti = pass % turns.size();
+    if (seen[ti] == moves) {
+      if (std::all_of(seen.begin(), seen.end(), [&](int s) { return s == moves; })) break;
+      continue;
+    }
+    const int alpha = turns[ti];
+    cv::detail::GCGraph<double> graph(static_cast<unsigned>(problem.nodes), static_cast<unsigned>(problem.links.size() * 2));
+    std::vector<double> source(problem.nodes, 0.0), sink(problem.nodes, 0.0);  // cost of taking α / of keeping
+    for (int i = 0; i < problem.nodes; ++i) {
+      graph.addVtx();
+      const int l = (*label)[i];
+      if (l == alpha) continue;
+      const int f = problem.fixed[i];
+      if (f == alpha) sink[i] += kHard;
+      else if (f != kFreeTurn) source[i] += kHard;
+      if (!problem.anchors.empty()) sink[i] += problem.Unary(i, l), source[i] += problem.Unary(i, alpha);
+    }
+    // Potts V(a, b) = w·[a ≠ b]: with x = 1 for "take α", E(x_p, x_q) =
+    // A + (C − A)·x_p − C·x_q + (B + C − A)·(1 − x_p)·x_q (Kolmogorov & Zabih 2004), where
+    // A = V(l_p, l_q), B = V(l_p, α), C = V(α, l_q).
+    for (const PottsProblem::Link& k : problem.links) {
+      const int lp = (*label)[k.p], lq = (*label)[k.q];
+      const double a = lp != lq ? k.weight : 0, b = lp != alpha ? k.weight : 0, c = lq != alpha ? k.weight : 0;
+      if (c - a > 0) source[k.p] += c - a;
+      else sink[k.p] += a - c;
+      sink[k.q] += c;
+      if (b + c - a > 0) graph.addEdges(k.p, k.q, b + c - a, 0);
+    }
+    for (int i = 0; i < problem.nodes; ++i) graph.addTermWeights(i, source[i], sink[i]);
+    graph.maxFlow();
+    std::vector<int> moved = *label;
+    for (int i = 0; i < problem.nodes; ++i)
+      if (!graph.inSourceSegment(i)) moved[i] = alpha;
+    const double e = problem.Energy(moved);
+    if (e < energy - 1e-9 * (1 + energy)) {
+      *label = std::move(moved);
+      energy = e;
+      ++moves;
+    }
+    seen[ti] = moves;
+  }
+}
+
+}  // namespace
+
+void CutTurnLabels(const cv::Mat& relative, const cv::Mat& area, const cv::Mat& cost,
+                   const std::vector<TurnVote>& votes, int seed_radius, cv::Mat* turns, int* labels_used) {
+  const int w = area.cols, h = area.rows;
+  turns->create(area.size(), CV_32S);
+  turns->setTo(kNoTurn);
+  if (labels_used) *labels_used = 0;
+  // The graph: one node per area pixel with a relative phase, an edge per pair of 4-neighbours
+  // whose relative phases are continuous.
+  cv::Mat index(area.size(), CV_32S, cv::Scalar(-1));
+  std::vector<cv::Point> pixel;
+  std::vector<float> costs;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* a = area.ptr<uint8_t>(y);
+    const float* rel = relative.ptr<float>(y);
+    const float* c = cost.ptr<float>(y);
+    int* id = index.ptr<int>(y);
+    for (int x = 0; x < w; ++x) {
+      if (!a[x] || !std::isfinite(rel[x])) continue;
+      id[x] = static_cast<int>(pixel.size());
+      pixel.push_back({x, y});
+      if (std::isfinite(c[x])) costs.push_back(c[x]);
+    }
+  }
+  const int n = static_cast<int>(pixel.size());
+  const auto linked = [&](cv::Point p, cv::Point q) {
+    if (q.x < 0 || q.y < 0 || q.x >= w || q.y >= h) return -1;
+    const int j = index.ptr<int>(q.y)[q.x];
+    if (j < 0 || std::abs(relative.ptr<float>(q.y)[q.x] - relative.ptr<float>(p.y)[p.x]) > M_PI) return -1;
+    return j;
+  };
+  // The turns: that of every vote on the graph, the most voted first.
+  std::map<int, int> count;
+  std::vector<std::pair<int, int>> seeds;  // node, turn
+  for (const TurnVote& v : votes) {
+    if (v.pixel.x < 0 || v.pixel.y < 0 || v.pixel.x >= w || v.pixel.y >= h) continue;
+    const int i = index.ptr<int>(v.pixel.y)[v.pixel.x];
+    if (i < 0) continue;
+    const int k = static_cast<int>(std::lround((v.reference - v.relative) / kTwoPi));
+    ++count[k];
+    seeds.push_back({i, k});
+  }
+  if (count.empty()) return;
+  std::vector<int> labels;
+  for (const auto& [k, c] : count) labels.push_back(k);
+  std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) { return count[a] > count[b]; });
+  if (labels_used) *labels_used = static_cast<int>(labels.size());
+
+  PottsProblem fine;
+  fine.nodes = n;
+  // Seeds: the pixels of the square of `seed_radius` around each vote that the graph connects to
+  // it inside the square take its turn; where seeds of different turns meet neither is imposed.
+  constexpr int kConflict = std::numeric_limits<int>::min() + 2;
+  fine.fixed.assign(n, kFreeTurn);
+  {
+    std::vector<int> stamp(n, -1), queue;
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      const auto [start, k] = seeds[s];
+      const cv::Point c = pixel[start];
+      queue.assign(1, start);
+      stamp[start] = static_cast<int>(s);
+      for (size_t head = 0; head < queue.size(); ++head) {
+        const int i = queue[head];
+        fine.fixed[i] = fine.fixed[i] == kFreeTurn || fine.fixed[i] == k ? k : kConflict;
+        const cv::Point p = pixel[i];
+        for (const cv::Point d : {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)}) {
+          const cv::Point q = p + d;
+          if (std::abs(q.x - c.x) > seed_radius || std::abs(q.y - c.y) > seed_radius) continue;
+          const int j = linked(p, q);
+          if (j >= 0 && stamp[j] != static_cast<int>(s)) stamp[j] = static_cast<int>(s), queue.push_back(j);
+        }
+      }
+    }
+    for (int& f : fine.fixed)
+      if (f == kConflict) f = kFreeTurn;
+  }
+  // Separating two neighbours costs exp(−(c/c0)²), c the larger cost of the two and c0 twice the
+  // median cost (the noise): about 0.8 on a smooth surface, below 0.04 at 3.7× the median.
+  double c0 = 1;
+  if (!costs.empty()) {
+    std::nth_element(costs.begin(), costs.begin() + costs.size() / 2, costs.end());
+    c0 = std::max(2.0 * costs[costs.size() / 2], 1e-3);
+  }
+  fine.links.reserve(static_cast<size_t>(n) * 2);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point p = pixel[i];
+    for (const cv::Point d : {cv::Point(1, 0), cv::Point(0, 1)}) {
+      const int j = linked(p, p + d);
+      if (j < 0) continue;
+      const double c = std::max(cost.ptr<float>(p.y)[p.x], cost.ptr<float>(p.y + d.y)[p.x + d.x]) / c0;
+      fine.links.push_back({i, j, std::isfinite(c) ? std::exp(-c * c) : 0.0});
+    }
+  }
+
+  // Coarse to fine: a max-flow over a megapixel grid takes seconds. First the pixels of each
+  // 8×8 block that links stronger than kStrong join (a smooth patch of one surface) become one
+  // node, linked to the others by the sum of the links between them, which is the same problem
+  // with those pixels kept together; then the pixels within 8 of where its turns meet are solved
+  // again one by one, the others staying as they are.
+  constexpr int kBlock = 8;
+  constexpr double kStrong = 0.5;
+  std::vector<int> group(n);
+  int groups = 0;
+  {
+    std::vector<int> root(n);
+    for (int i = 0; i < n; ++i) root[i] = i;
+    const auto find = [&](int i) {
+      while (root[i] != i) i = root[i] = root[root[i]];
+      return i;
+    };
+    for (const auto& l : fine.links) {
+      const cv::Point a = pixel[l.p], b = pixel[l.q];
+      if (l.weight >= kStrong && a.x / kBlock == b.x / kBlock && a.y / kBlock == b.y / kBlock) {
+        const int ra = find(l.p), rb = find(l.q);
+        if (ra != rb) root[std::max(ra, rb)] = std::min(ra, rb);
+      }
+    }
+    for (int i = 0; i < n; ++i) group[i] = find(i) == i ? groups++ : group[find(i)];
+  }
+  PottsProblem coarse;
+  coarse.nodes = groups;
+  coarse.fixed.assign(groups, kFreeTurn);
+  {
+    std::vector<char> conflict(groups, 0);
+    for (int i = 0; i < n; ++i) {
+      const int f = fine.fixed[i];
+      if (f == kFreeTurn) continue;
+      int& g = coarse.fixed[group[i]];
+      if (g == kFreeTurn) g = f;
+      else if (g != f) conflict[group[i]] = 1;
+    }
+    for (int g = 0; g < groups; ++g)
+      if (conflict[g]) coarse.fixed[g] = kFreeTurn;
+    std::vector<PottsProblem::Link> between;
+    for (const auto& l : fine.links) {
+      const int a = group[l.p], b = group[l.q];
+      if (a != b) between.push_back({std::min(a, b), std::max(a, b), l.weight});
+    }
+    std::sort(between.begin(), between.end(),
+              [](const auto& x, const auto& y) { return x.p != y.p ? x.p < y.p : x.q < y.q; });
+    for (const auto& l : between) {
+      if (!coarse.links.empty() && coarse.links.back().p == l.p && coarse.links.back().q == l.q)
+        coarse.links.back().weight += l.weight;
+      else
+        coarse.links.push_back(l);
+    }
+  }
+  std::vector<int> coarse_label(groups, labels[0]);
+  for (int g = 0; g < groups; ++g)
+    if (coarse.fixed[g] != kFreeTurn) coarse_label[g] = coarse.fixed[g];
+  ExpandPotts(coarse, labels, &coarse_label);
+
+  std::vector<int> label(n);
+  for (int i = 0; i < n; ++i) label[i] = fine.fixed[i] != kFreeTurn ? fine.fixed[i] : coarse_label[group[i]];
+  // The band: pixels within kBlock (Chebyshev) of a link between different turns.
+  cv::Mat band(area.size(), CV_8U, cv::Scalar(0));
+  for (const auto& l : fine.links) {
+    if (label[l.p] == label[l.q]) continue;
+    const cv::Point a = pixel[l.p];
+    cv::rectangle(band, cv::Rect(a.x - kBlock, a.y - kBlock, 2 * kBlock + 2, 2 * kBlock + 2), cv::Scalar(255), cv::FILLED);
+  }
+  std::vector<int> local(n, -1), members;
+  for (int i = 0; i < n; ++i)
+    if (band.ptr<uint8_t>(pixel[i].y)[pixel[i].x]) local[i] = static_cast<int>(members.size()), members.push_back(i);
+  if (!members.empty()) {
+    PottsProblem refine;
+    refine.nodes = static_cast<int>(members.size());
+    refine.fixed.resize(members.size());
+    refine.anchors.resize(members.size());
+    std::vector<int> band_label(members.size());
+    for (size_t m = 0; m < members.size(); ++m) refine.fixed[m] = fine.fixed[members[m]], band_label[m] = label[members[m]];
+    for (const auto& l : fine.links) {
+      const int a = local[l.p], b = local[l.q];
+      if (a >= 0 && b >= 0) refine.links.push_back({a, b, l.weight});
+      else if (a >= 0) refine.anchors[a].push_back({label[l.q], l.weight});
+      else if (b >= 0) refine.anchors[b].push_back({label[l.p], l.weight});
+    }
+    ExpandPotts(refine, labels, &band_label);
+    for (size_t m = 0; m < members.size(); ++m) label[members[m]] = band_label[m];
+  }
+  for (int i = 0; i < n; ++i) turns->ptr<int>(pixel[i].y)[pixel[i].x] = label[i];
+}
+
+void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& relative,
+                        const cv::Mat& regions, const std::vector<TurnVote>& votes, int edge_erosion_px,
                         AbsoluteReport* report, cv::Mat* absolute, base::Status* resolved) {
   if (regions.empty()) return;
   std::vector<char> split(report->regions.size(), 0);
@@ -648,24 +923,40 @@ void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const
     uint8_t* a = area.ptr<uint8_t>(y);
     for (int x = 0; x < regions.cols; ++x) a[x] = reg[x] >= 0 && split[reg[x]] ? 255 : 0;
   }
-  std::vector<UnwrapSeed> seeds;
-  for (const TurnVote& v : votes)
-    if (area.ptr<uint8_t>(v.pixel.y)[v.pixel.x]) seeds.push_back({v.pixel, static_cast<float>(v.reference)});
-  // The fronts should meet at the edge. Where the phase is continuous modulo 2π across it, the
-  // change of slope may still show, and the modulation changes (another surface: albedo,
-  // distance, orientation), so both are added to the quality.
-  cv::Mat quality = PhaseDerivativeQuality(wrapped, area) + 2.0 * PhaseCurvature(wrapped, area) +
-                    6.0 * LogModulationStep(modulation, area);
-  cv::Mat seeded;
+  // Where the phase is continuous modulo 2π across an edge the change of slope may still show,
+  // and the modulation changes (another surface: albedo, distance, orientation).
+  const cv::Mat cost = PhaseDerivativeQuality(wrapped, area) + 2.0 * PhaseCurvature(wrapped, area) +
+                       6.0 * LogModulationStep(modulation, area);
+  cv::Mat turns;
+  int labels = 0;
   // Radius: beyond a marker's footprint (a 21-pixel crosshair is about 28 camera pixels).
-  UnwrapFromSeeds(wrapped, area, quality, seeds, bins, 24, &seeded);
+  CutTurnLabels(relative, area, cost, votes, 24, &turns, &labels);
+  // Where two turns meet is a depth edge: the pixels on it and within edge_erosion_px of it mix
+  // both surfaces.
+  cv::Mat edge(area.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < area.rows; ++y) {
+    const int* k = turns.ptr<int>(y);
+    const int* below = y + 1 < area.rows ? turns.ptr<int>(y + 1) : nullptr;
+    uint8_t* e = edge.ptr<uint8_t>(y);
+    for (int x = 0; x < area.cols; ++x) {
+      if (k[x] == kNoTurn) continue;
+      if (x + 1 < area.cols && k[x + 1] != kNoTurn && k[x + 1] != k[x]) e[x] = e[x + 1] = 255;
+      if (below && below[x] != kNoTurn && below[x] != k[x]) e[x] = edge.ptr<uint8_t>(y + 1)[x] = 255;
+    }
+  }
+  if (edge_erosion_px > 0) {
+    const int size = 2 * edge_erosion_px + 1;
+    cv::dilate(edge, edge, cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(size, size)));
+  }
   long filled = 0;
   for (int y = 0; y < area.rows; ++y) {
     const uint8_t* a = area.ptr<uint8_t>(y);
-    const float* sd = seeded.ptr<float>(y);
+    const uint8_t* e = edge.ptr<uint8_t>(y);
+    const int* k = turns.ptr<int>(y);
+    const float* rel = relative.ptr<float>(y);
     float* out = absolute->ptr<float>(y);
     for (int x = 0; x < area.cols; ++x)
-      if (a[x] && std::isfinite(sd[x])) out[x] = sd[x], ++filled;
+      if (a[x] && !e[x] && k[x] != kNoTurn) out[x] = static_cast<float>(rel[x] + kTwoPi * k[x]), ++filled;
   }
   for (size_t r = 0; r < report->regions.size(); ++r) {
     if (!split[r]) continue;
@@ -674,8 +965,8 @@ void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const
     ++report->resolved_regions;
     report->unresolved_pixels -= rt.pixels;
     report->notes.push_back("region " + std::to_string(r) + ": its markers disagree (" + std::to_string(rt.agreeing) +
-                            " of " + std::to_string(rt.votes) + " on one turn), so it was unwrapped again from the " +
-                            std::to_string(rt.votes) + " markers at once");
+                            " of " + std::to_string(rt.votes) + " on one turn), so it was cut into " +
+                            std::to_string(labels) + " parts of one turn each along its weakest edges");
   }
   if (filled > 0) *resolved = base::Status::Ok();
 }

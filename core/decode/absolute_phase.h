@@ -29,6 +29,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -128,15 +129,29 @@ base::Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions,
                                 const std::vector<TurnVote>& votes, int min_votes, double min_share,
                                 AbsoluteReport* report, cv::Mat* pattern_phase);
 
+/// No turn (CutTurnLabels' output outside its area).
+constexpr int kNoTurn = std::numeric_limits<int>::min();
+
+/// Seeded segmentation of an area into parts of one turn each: every vote in `area` (CV_8U)
+/// names a turn k = round((reference − relative)/2π), and imposes it on the square of
+/// `seed_radius` around it. The other pixels take the turns that minimise the sum, over
+/// 4-neighbour pairs of different turns, of exp(−max(cost_p, cost_q)/0.1) (Potts; pairs whose
+/// relative phases differ by more than π are not linked): the parts meet along the cheapest
+/// closed line between seeds of different turns, through high `cost` where there is some and
+/// straight across where there is none. Minimised by α-expansion (Boykov, Veksler & Zabih 2001)
+/// with OpenCV's max-flow. `turns`: CV_32S, kNoTurn outside the area (or where relative is
+/// NaN); `labels` (optional): the number of distinct turns voted.
+void CutTurnLabels(const cv::Mat& relative, const cv::Mat& area, const cv::Mat& cost,
+                   const std::vector<TurnVote>& votes, int seed_radius, cv::Mat* turns, int* labels = nullptr);
+
 /// After ResolveRegionTurns with markers: a region whose markers disagree holds an edge the
-/// flood crossed unseen (a depth step of nearly whole fringes). It is unwrapped again from its
-/// markers all at once (UnwrapFromSeeds: each claims 24 px, then FIFO fronts ordered by
-/// Q + 2·PhaseCurvature + 6·LogModulationStep meet where slope or modulation changes), its
-/// pixels written into `pattern_phase`, its report entry marked resolved with a note, and
-/// `resolved` set to Ok when anything was filled.
-void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& regions,
-                        const std::vector<TurnVote>& votes, int bins, AbsoluteReport* report,
-                        cv::Mat* pattern_phase, base::Status* resolved);
+/// flood crossed unseen (a depth step of nearly whole fringes). It is cut into parts of one turn
+/// each (CutTurnLabels with the cost Q + 2·PhaseCurvature + 6·LogModulationStep and 24-pixel
+/// seeds), its pixels written into `pattern_phase`, its report entry marked resolved with a
+/// note, and `resolved` set to Ok when anything was filled.
+void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& relative,
+                        const cv::Mat& regions, const std::vector<TurnVote>& votes, int edge_erosion_px,
+                        AbsoluteReport* report, cv::Mat* pattern_phase, base::Status* resolved);
 
 /// Absolute phase 2πu/pitch from the pattern phase of a set with jump lines (NaN inside a jump).
 void RemovePhaseJumps(const patterns::PatternGroup& fine, cv::Mat* phase);

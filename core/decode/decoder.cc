@@ -138,6 +138,13 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
       // slope across it does (jump lines are such changes by design, so not for them).
       if (opt.max_phase_curvature > 0 && !finest.HasJumps())
         domain &= ~(PhaseCurvature(fm.phase, domain) > opt.max_phase_curvature);
+      if (opt.edge_erosion_px > 0) {
+        const cv::Mat cut = *mask & ~domain;
+        cv::Mat near;
+        const int k = 2 * opt.edge_erosion_px + 1;
+        cv::dilate(cut, near, cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(k, k)));
+        domain &= ~near;
+      }
     }
     // Raster: an empty mask, every pixel with a phase is on its path.
     SpatialUnwrapResult sr;
@@ -210,7 +217,7 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
     } else {
       Status resolved = ResolveRegionTurns(relative, out->regions, out->region_count, votes, min_votes,
                                            opt.references.min_vote_share, &report, &absolute);
-      if (method == AbsoluteMethod::kMarkers) ReseedSplitRegions(fm.phase, fm.modulation, out->regions, votes, so.bins, &report, &absolute, &resolved);
+      if (method == AbsoluteMethod::kMarkers) ReseedSplitRegions(fm.phase, fm.modulation, relative, out->regions, votes, opt.edge_erosion_px, &report, &absolute, &resolved);
       FRINGE_RETURN_IF_ERROR(resolved);
       if (has_jumps) RemovePhaseJumps(finest, &absolute);
     }
@@ -261,6 +268,7 @@ bool DecodeOptions::Check(std::string* why) const {
   if (!(min_valid_fraction >= 0 && min_valid_fraction <= 1))
     return fail("min_valid_fraction: must be in [0, 1]");
   if (!(max_phase_derivative > 0)) return fail("max_phase_derivative: must be > 0");
+  if (edge_erosion_px < 0 || edge_erosion_px > 16) return fail("edge_erosion_px: must be in [0, 16]");
   std::string inner;
   if (colour && !colour->Check(&inner)) {
     if (why) *why = "colour: " + inner;

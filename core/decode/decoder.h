@@ -14,7 +14,8 @@
 // describes. Raster, the scan-line baseline, follows every pixel with a phase (it has no notion
 // of validity on its path); quality-guided unwrapping floods the valid pixels, cut where the
 // phase derivative exceeds `max_phase_derivative` or its second difference exceeds
-// `max_phase_curvature` (a discontinuity, even one of nearly a whole fringe), region by region.
+// `max_phase_curvature` (a discontinuity, even one of nearly a whole fringe), and
+// `edge_erosion_px` around such cuts (mixed pixels), region by region.
 // A pixel is valid when, in every set used, I'' ≥ min_modulation, γ ≥ min_gamma, no frame is
 // saturated, the temporal unwrapping is self-consistent, the Gray code has contrast, and (spatial)
 // its region was unwrapped and resolved.
@@ -58,6 +59,10 @@ struct DecodeOptions {
   /// Quality-guided: a wrapped second difference above this (rad) is a depth edge; 0 = off.
   /// (Not applied to sets with phase-jump lines, which are such edges by design.)
   double max_phase_curvature = 0.3;
+  /// Quality-guided: pixels this close (px along a row or column) to a cut discontinuity are left
+  /// out too. They are mixed pixels (the lens blurs both surfaces into them): at a depth edge of
+  /// nearly a whole fringe their phase sits between the two and either fringe order can be wrong.
+  int edge_erosion_px = 1;
   ReferenceOptions references;
   /// The calibrated rig: markers are searched along their epipolar curves in it.
   std::optional<geometry::RigCalibration> rig;

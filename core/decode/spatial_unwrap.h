@@ -86,25 +86,6 @@ cv::Mat LogModulationStep(const cv::Mat& modulation, const cv::Mat& valid);
 base::Status UnwrapSpatial(const cv::Mat& wrapped, const cv::Mat& mask, const SpatialUnwrapOptions& options,
                            SpatialUnwrapResult* out);
 
-/// A pixel whose unwrapped phase is known (an absolute reference).
-struct UnwrapSeed {
-  cv::Point pixel;
-  float phase = 0;
-};
-
-/// Quality-guided flood from several seeds at once (phase_shifting.md §3 with the references as
-/// starts): every seed is served first, with the pixels within `seed_radius` (Chebyshev) it
-/// reaches breadth first (so that a seed is not walled in by low quality at itself, such as a
-/// marker's own lowered modulation), then each pixel of `mask` takes its value from the
-/// neighbour the flood reaches it from first, lowest quality value first, first in first out
-/// within a bucket, so fronts of equal quality advance together and meet where the quality is
-/// worst between the seeds. `quality`: high = bad, on [0, π√2] (larger values share the last
-/// bucket), NaN invalid. Pixels no seed reaches stay NaN. `owner` (optional, CV_32S): the index
-/// of the seed each pixel was reached from, −1 for none.
-void UnwrapFromSeeds(const cv::Mat& wrapped, const cv::Mat& mask, const cv::Mat& quality,
-                     const std::vector<UnwrapSeed>& seeds, int bins, int seed_radius, cv::Mat* unwrapped,
-                     cv::Mat* owner = nullptr);
-
 /// How a relative phase agrees with a reference phase (the temporal decode, the truth) up to one
 /// whole number of turns per region.
 struct TurnAgreement {

@@ -65,6 +65,8 @@ base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud&
     return true;
   };
   cv::Mat hit(h, w, CV_8U, cv::Scalar(0));
+  ev.error_map.create(h, w, CV_32F);
+  ev.error_map.setTo(NAN);
   double sum = 0, sum2 = 0, maxabs = 0, sum2_ray = 0;
   for (const auto& p : cloud.points) {
     if (!geometry::PointCloud::IsValid(p)) continue;
@@ -97,6 +99,7 @@ base::StatusOr<TruthEvaluation> EvaluateAgainstTruth(const geometry::PointCloud&
     if (std::abs(e) > opt.outlier_mm) ++ev.outliers;
     ++ev.points;
     hit.at<uint8_t>(y, x) = 255;
+    ev.error_map.at<float>(y, x) = static_cast<float>(e);
   }
   if (ev.points == 0) return Status::BadInput("no point of the cloud falls on the ground truth");
   ev.mean_mm = sum / ev.points;

@@ -32,6 +32,7 @@ struct TruthEvaluation {
   size_t outside = 0;         ///< points that fall on no considered truth pixel
   size_t outliers = 0;        ///< compared points with |error| > outlier_mm
   double outlier_fraction = 0;  ///< outliers / points
+  cv::Mat error_map;            ///< CV_32F signed error (mm) per truth pixel, NaN where no point
 };
 
 /// Each point is projected into the (exact) camera onto pixel (x, y); its error is its distance

@@ -152,11 +152,24 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
                           "--out", P("cloud.ply"), "--json"});
   ASSERT_EQ(rec.code, 0) << rec.err;
   EXPECT_GT(rec.Json()["points"].get<int>(), 1290000);
-  const Result ev = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--truth", P("sim"), "--json"});
+  const Result ev = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--truth", P("sim"), "--json", "--error-maps",
+                              P("truth_err")});
   ASSERT_EQ(ev.code, 0) << ev.err;
   const json j = ev.Json();
   for (const char* k : {"rms_mm", "mean_mm", "max_mm", "valid_fraction", "outlier_fraction"})
     EXPECT_TRUE(j.contains(k)) << k;
+  // The error per camera pixel: its RMS is the reported one, and the preview is there.
+  EXPECT_EQ(j["error_map"], P("truth_err/cloud_error.png"));
+  const cv::Mat err = cv::imread(P("truth_err/cloud_error.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(err.type(), CV_32F);
+  double ss = 0;
+  long n = 0;
+  for (int y = 0; y < err.rows; ++y)
+    for (int x = 0; x < err.cols; ++x)
+      if (const float e = err.at<float>(y, x); std::isfinite(e)) ss += e * e, ++n;
+  EXPECT_EQ(n, j["points"].get<long>());
+  EXPECT_NEAR(std::sqrt(ss / n), j["rms_mm"].get<double>(), 1e-4);
+  EXPECT_FALSE(cv::imread(P("truth_err/cloud_error.png")).empty());
   EXPECT_LE(j["rms_mm"].get<double>(), 0.10);
   EXPECT_LE(j["outlier_fraction"].get<double>(), 0.001);
   EXPECT_GE(j["valid_fraction"].get<double>(), 0.99);
@@ -363,14 +376,18 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
     }
     EXPECT_TRUE(std::isfinite(e["median_ms"].get<double>()) && e["median_ms"].get<double>() > 0) << e.dump();
     EXPECT_EQ(e["peer"].is_null(), e["peer_median_ms"].is_null()) << e.dump();
-    if (!e["peer"].is_null()) EXPECT_GT(e["peer_median_ms"].get<double>(), 0) << e.dump();
+    if (!e["peer"].is_null()) {
+      EXPECT_GT(e["peer_median_ms"].get<double>(), 0) << e.dump();
+    }
     if (e["name"] == "wrapped_phase_3step") peer = !e["peer"].is_null();
     if (e["name"] == "quality_unwrap") {
       // Spatial unwrapping on the 20 mm step: ours keeps every pixel in its turn there.
       ASSERT_TRUE(e.contains("wrong_pixels_on_step") && e.contains("compared_pixels_on_step")) << e.dump();
       EXPECT_GT(e["compared_pixels_on_step"].get<int>(), 1000000);
       EXPECT_LE(e["wrong_pixels_on_step"].get<int>(), e["compared_pixels_on_step"].get<int>() / 1000);
-      if (!e["peer"].is_null()) EXPECT_TRUE(e.contains("peer_wrong_pixels_on_step")) << e.dump();
+      if (!e["peer"].is_null()) {
+        EXPECT_TRUE(e.contains("peer_wrong_pixels_on_step")) << e.dump();
+      }
     }
     names.insert(name + (name == "live3d_frame" ? "@" + e["size"].get<std::string>() : ""));
   }

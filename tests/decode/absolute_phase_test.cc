@@ -221,16 +221,69 @@ TEST(AbsolutePhase, MarkersOnTheReliefSceneAreTrue) {
   }
   // The relief's top and bottom edges stand one fringe (to 0.07 rad) in front of the wall over
   // ~300 px, so the phase is continuous there and the flood joins relief and wall in one region;
-  // the markers on the two disagree, which is seen, and the region is unwrapped again from its
-  // markers. Where the fronts meet is decided by curvature and modulation steps, which this edge
-  // barely has: 2.2 % of the pixels still take the wall's order (the 0.1 % aimed for is not
-  // reached; see docs/algorithms.md, "Absolute phase").
-  bool reseeded = false;
-  for (const auto& n : d.vertical.report.notes) reseeded |= n.find("markers disagree") != std::string::npos;
-  EXPECT_TRUE(reseeded);
+  // the markers on the two disagree, which is seen, and the region is cut into parts of one
+  // order along its weakest edges — across the stretch with no evidence too (the seeded flood
+  // that came before left 2.2 % of the pixels a fringe off there).
+  bool cut = false;
+  for (const auto& n : d.vertical.report.notes) cut |= n.find("markers disagree") != std::string::npos;
+  EXPECT_TRUE(cut);
   const Accuracy a = Check(d, r.truth, 64);
-  EXPECT_LE(a.wrong_order, 0.03 * a.decoded);
+  EXPECT_LE(a.wrong_order, 0.001 * a.decoded) << a.wrong_order << " of " << a.decoded;
   EXPECT_GE(a.close, 0.95 * a.truth);
+}
+
+// A continuous relative map over two surfaces whose true orders differ by one turn inside a
+// rectangle: its outline shows in the cost on three sides and along part of the fourth; a 60-pixel
+// stretch of the top shows nothing. The cut follows the outline and crosses the stretch straight.
+TEST(AbsolutePhase, TurnCutFollowsTheEdgeAndBridgesItsGaps) {
+  const int w = 320, h = 240;
+  const cv::Rect inner(80, 60, 160, 120);
+  cv::Mat relative(h, w, CV_32F), area(h, w, CV_8U, cv::Scalar(255)), cost(h, w, CV_32F);
+  cv::RNG rng(7);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      relative.at<float>(y, x) = 0.05f * x;
+      cost.at<float>(y, x) = static_cast<float>(rng.uniform(0.15, 0.45));
+    }
+  // Edge evidence on the outline rows/columns just inside the rectangle (cost ≈ 4× the noise).
+  for (int x = inner.x; x < inner.br().x; ++x) {
+    if (x < 110 || x >= 170) cost.at<float>(inner.y, x) = 1.2f;  // the gap: x in [110, 170)
+    cost.at<float>(inner.br().y - 1, x) = 1.2f;
+  }
+  for (int y = inner.y; y < inner.br().y; ++y) cost.at<float>(y, inner.x) = cost.at<float>(y, inner.br().x - 1) = 1.2f;
+  // Votes: three inside (turn 1), five outside (turn 0); a vote carries reference − relative.
+  std::vector<TurnVote> votes;
+  const auto vote = [&](int x, int y, int k) {
+    votes.push_back({cv::Point(x, y), relative.at<float>(y, x) + 2 * M_PI * k, relative.at<float>(y, x)});
+  };
+  vote(120, 100, 1), vote(200, 150, 1), vote(160, 120, 1);
+  vote(20, 20, 0), vote(300, 20, 0), vote(20, 220, 0), vote(300, 220, 0), vote(160, 25, 0);
+  cv::Mat turns;
+  int labels = 0;
+  CutTurnLabels(relative, area, cost, votes, 8, &turns, &labels);
+  EXPECT_EQ(labels, 2);
+  int wrong = 0, wrong_far = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int truth = inner.contains({x, y}) ? 1 : 0;
+      if (turns.at<int>(y, x) == truth) continue;
+      ++wrong;
+      // Off by more than a pixel from the outline.
+      const cv::Rect grown(inner.x - 2, inner.y - 2, inner.width + 4, inner.height + 4);
+      const cv::Rect shrunk(inner.x + 2, inner.y + 2, inner.width - 4, inner.height - 4);
+      wrong_far += grown.contains({x, y}) && !shrunk.contains({x, y}) ? 0 : 1;
+    }
+  EXPECT_EQ(wrong_far, 0);
+  EXPECT_LE(wrong, 2 * (inner.width + inner.height));  // at most the outline's own pixels
+  // One turn voted: everything takes it.
+  std::vector<TurnVote> one(votes.begin() + 3, votes.end());
+  CutTurnLabels(relative, area, cost, one, 8, &turns, &labels);
+  EXPECT_EQ(labels, 1);
+  EXPECT_EQ(cv::countNonZero(turns != 0), 0);
+  // Outside the area: no turn.
+  area(cv::Rect(0, 0, 10, 10)).setTo(0);
+  CutTurnLabels(relative, area, cost, votes, 8, &turns, &labels);
+  EXPECT_EQ(turns.at<int>(5, 5), kNoTurn);
 }
 
 TEST(AbsolutePhase, SequenceDescribesReferencesAndRefusesAmbiguousLines) {
