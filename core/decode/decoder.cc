@@ -22,7 +22,46 @@ using patterns::PatternSequence;
 struct GroupFrames {
   const PatternGroup* group = nullptr;
   std::vector<cv::Mat> frames;
+  std::vector<cv::Mat> colour;  ///< the BGR captures when they were colour (not rgb_packed)
 };
+
+// I' + I'' of each camera channel of a colour-captured phase set (B, G, R), undoing the camera's
+// channel mixing with `compensation`.
+void ColourTexture(const std::vector<cv::Mat>& bgr, const std::vector<double>& shifts,
+                   const ColourCompensation* compensation, cv::Mat* out) {
+  const int n = static_cast<int>(bgr.size());
+  std::vector<double> c(n), s(n);
+  for (int k = 0; k < n; ++k) c[k] = std::cos(shifts[k]), s[k] = std::sin(shifts[k]);
+  const cv::Size size = bgr[0].size();
+  out->create(size, CV_32FC3);
+  cv::Matx33d inverse = cv::Matx33d::eye();
+  cv::Vec3d black(0, 0, 0);
+  if (compensation) inverse = compensation->mixing.inv(), black = compensation->black;
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    std::vector<double> sum(3), re(3), im(3);
+    for (int y = r0; y < r1; ++y) {
+      cv::Vec3f* o = out->ptr<cv::Vec3f>(y);
+      for (int x = 0; x < size.width; ++x) {
+        std::fill(sum.begin(), sum.end(), 0.0);
+        std::fill(re.begin(), re.end(), 0.0);
+        std::fill(im.begin(), im.end(), 0.0);
+        for (int k = 0; k < n; ++k) {
+          for (int ch = 0; ch < 3; ++ch) {
+            const double v = bgr[k].depth() == CV_16U ? bgr[k].ptr<cv::Vec3w>(y)[x][ch] : bgr[k].ptr<cv::Vec3b>(y)[x][ch];
+            sum[ch] += v;
+            re[ch] += v * c[k];
+            im[ch] += v * s[k];
+          }
+        }
+        cv::Vec3d rgb;  // camera R, G, B
+        for (int ch = 0; ch < 3; ++ch)
+          rgb[2 - ch] = sum[ch] / n + 2.0 / n * std::hypot(re[ch], im[ch]);
+        if (compensation) rgb = inverse * (rgb - black);
+        o[x] = cv::Vec3f(static_cast<float>(rgb[2]), static_cast<float>(rgb[1]), static_cast<float>(rgb[0]));
+      }
+    }
+  });
+}
 
 const GroupFrames* FindGroup(const std::vector<GroupFrames>& groups, Direction dir) {
   for (const auto& g : groups)
@@ -342,7 +381,18 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
     } else {
       for (int k = 0; k < g.FrameCount(); ++k) {
         cv::Mat f = frames[next++];
-        if (f.channels() == 3) cv::cvtColor(f, f, cv::COLOR_BGR2GRAY);
+        if (f.channels() == 3) {
+          if (g.type == GroupType::kPhaseShift && !g.rgb_packed) gf.colour.push_back(f);
+          // A pixel with one channel clipped is saturated, though its grey may not be: it is
+          // made full scale so that the saturation test drops it.
+          const double full = f.depth() == CV_16U ? 65535.0 : 255.0;
+          const double level = opt.saturation_level > 0 ? std::min(opt.saturation_level, full) : full;
+          std::vector<cv::Mat> channels;
+          cv::split(f, channels);
+          const cv::Mat clipped = cv::max(cv::max(channels[0], channels[1]), channels[2]) >= level;
+          cv::cvtColor(f, f, cv::COLOR_BGR2GRAY);
+          f.setTo(cv::Scalar(full), clipped);
+        }
         else if (f.channels() != 1)
           return Status::BadInput("frame " + std::to_string(next - 1) + ": unsupported channel count");
         gf.frames.push_back(f);
@@ -375,6 +425,16 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
     FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kHorizontal, phase_h, grays, line_sets, opt, scale,
                                            &result->horizontal, &result->mask));
   const DirectionMaps& main = result->vertical.present ? result->vertical : result->horizontal;
+  {
+    const GroupFrames& fine = (result->vertical.present ? phase_v : phase_h).back();
+    if (!fine.colour.empty() && fine.colour.size() == fine.frames.size()) {
+      const PatternGroup& g = *fine.group;
+      ColourTexture(fine.colour, g.shifts_rad.empty() ? UniformShifts(g.steps) : g.shifts_rad,
+                    opt.colour ? &*opt.colour : nullptr, &result->colour_texture);
+    } else {
+      result->colour_texture.release();
+    }
+  }
   result->texture.create(size, CV_32F);
   result->gamma.create(size, CV_32F);
   result->quality.create(size, CV_32F);

@@ -97,6 +97,11 @@ struct DecodeResult {
   DirectionMaps horizontal;  ///< horizontal fringes: projector row v^p
   cv::Mat mask;              ///< CV_8U 255 = usable for triangulation
   cv::Mat texture;           ///< CV_32F I' + I'' (fringe-free image, DN)
+  /// CV_32FC3 B, G, R texture I' + I'' per camera channel, when the finest set of the main
+  /// direction was captured in colour (not an rgb_packed shot); empty otherwise. With
+  /// DecodeOptions::colour the camera's channel mixing is undone (M⁻¹(texture − black)), which
+  /// gives the surface's colour under the projector's white.
+  cv::Mat colour_texture;
   cv::Mat gamma;             ///< CV_32F data modulation of the finest set
   cv::Mat quality;           ///< CV_32F per-pixel quality in [0, 1] (γ, 0 where masked)
   double valid_fraction = 0;
@@ -110,7 +115,8 @@ bool HasAbsoluteReference(const patterns::PatternSequence& sequence);
 /// Decoding again into the same `result` reuses its buffers (no reallocation at a fixed size);
 /// on failure `result` holds no usable maps.
 /// `frames` are the captures in sequence order (sequence.FrameCount() of them), single channel
-/// 8/16-bit (colour images are converted to grey; an rgb_packed set may give one colour image).
+/// 8/16-bit (colour images are converted to grey and give the colour texture; an rgb_packed set
+/// may give one colour image).
 /// Fails with kBadInput for wrong counts/sizes/types (naming the frame), kNoSignal with
 /// "no fringe contrast: X% of pixels usable" when too few pixels pass the mask, kUnsupported when
 /// a direction's sets cannot be unwrapped (no 1-period cue and no Gray code).

@@ -98,6 +98,11 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
   r.texture.convertTo(tex8, CV_8U, 255.0 / r.full_scale);
   FRINGE_RETURN_IF_ERROR(write("texture", r.texture, false));
   FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / "texture.png").string(), tex8));
+  if (!r.colour_texture.empty()) {
+    cv::Mat colour8;
+    r.colour_texture.convertTo(colour8, CV_8UC3, 255.0 / r.full_scale);
+    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / "colour_texture.png").string(), colour8));
+  }
   return WriteImageAtomically((fs::path(dir) / "mask.png").string(), r.mask);
 }
 

@@ -13,7 +13,7 @@ namespace fringe::pipeline {
 /// and a .png preview of each float map (8-bit, min–max scaled; invalid pixels black).
 /// A spatially unwrapped direction adds regions_{u,v}.tiff (region index, NaN none) and
 /// unwrap_failed_{u,v}.png; left relative, it writes relative_phase_{u,v}.tiff instead of the
-/// absolute phase and no projector coordinate.
+/// absolute phase and no projector coordinate. Colour captures add colour_texture.png (BGR).
 base::Status WriteDecodeMaps(const decode::DecodeResult& result, const std::string& dir);
 
 /// 8-bit preview of a float map: values scaled from [lo, hi] (lo = hi: the map's finite min/max).

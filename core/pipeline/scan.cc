@@ -311,7 +311,10 @@ Status RunPreparedScan(PreparedScan& p, base::JobContext* job, ScanResult* resul
 mesh::Texture ScanTexture(const ScanResult& r) {
   mesh::Texture t;
   if (r.decoded.texture.empty()) return t;
-  r.decoded.texture.convertTo(t.image, CV_8U, 255.0 / r.decoded.full_scale);  // saturates
+  if (!r.decoded.colour_texture.empty())
+    r.decoded.colour_texture.convertTo(t.image, CV_8UC3, 255.0 / r.decoded.full_scale);  // BGR, saturates
+  else
+    r.decoded.texture.convertTo(t.image, CV_8U, 255.0 / r.decoded.full_scale);
   t.uv = mesh::CameraUvs(r.mesh, r.setup.rig.camera);
   return t;
 }

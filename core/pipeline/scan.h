@@ -75,7 +75,8 @@ struct ScanResult {
 };
 
 /// The fringe-free texture I' + I'' of a scan (markers and fringes vanish in it) as an 8-bit
-/// image, with the UVs of the scan's mesh vertices in it: for mesh::WriteTexturedObj.
+/// image — grey, or BGR from a colour camera (DecodeResult::colour_texture) — with the UVs of
+/// the scan's mesh vertices in it: for mesh::WriteTexturedObj.
 mesh::Texture ScanTexture(const ScanResult& result);
 
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's

@@ -165,6 +165,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
       const float* __restrict coord =
           (use_u ? dec.vertical.coordinate : dec.horizontal.coordinate).ptr<float>(y);
       const float* tex = dec.texture.ptr<float>(y);
+      const cv::Vec3f* ctex = dec.colour_texture.empty() ? nullptr : dec.colour_texture.ptr<cv::Vec3f>(y);
       const float* q = dec.quality.ptr<float>(y);
       float* __restrict z = zbuf.data();
       if (closed_form) {
@@ -208,8 +209,13 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
           continue;
         }
         pts[x] = Eigen::Vector3f(z[x] * ray[x][0], z[x] * ray[x][1], z[x]);
-        const uint8_t g = static_cast<uint8_t>(std::clamp(tex[x] * tex_scale, 0.0f, 255.0f) + 0.5f);
-        cloud->colors[base + x] = {g, g, g};
+        const auto level = [&](float t) { return static_cast<uint8_t>(std::clamp(t * tex_scale, 0.0f, 255.0f) + 0.5f); };
+        if (ctex) {
+          cloud->colors[base + x] = {level(ctex[x][2]), level(ctex[x][1]), level(ctex[x][0])};
+        } else {
+          const uint8_t g = level(tex[x]);
+          cloud->colors[base + x] = {g, g, g};
+        }
         cloud->quality[base + x] = q[x];
       }
     }

@@ -124,6 +124,8 @@ std::vector<PresetInfo> ListPresets() {
                         "(30-degree jump lines); the truth is the middle exposure"},
       {"sphere-moving-rgb", "the same sphere and motion in one colour shot (3 steps in R, G, B; the colour camera of "
                             "plane500-rgb): no motion within the exposure"},
+      {"sphere-colour", "an orange sphere (r = 80 mm, 520 mm) before a light-blue wall at 650 mm, the 6 images taken by "
+                        "the colour camera of plane500-rgb: grey phase, colour texture"},
       {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
                        "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
@@ -192,6 +194,18 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
       s.render.colour_camera = true;
       s.render.colour_mixing = ColourCameraMixing();
     }
+  } else if (name == "sphere-colour") {
+    SphereObject sp;
+    sp.center = Eigen::Vector3d(0, 0, 520);
+    sp.radius = 80;
+    sp.albedo = 0.5;  // its red is 0.5 × 1.67: no channel clips
+    sp.colour = Eigen::Vector3d(1.0, 0.55, 0.25);
+    s.scene.spheres.push_back(sp);
+    PlaneObject wall = Wall(650, 0.55, true);
+    wall.colour = Eigen::Vector3d(0.45, 0.75, 1.0);
+    s.scene.planes.push_back(wall);
+    s.render.colour_camera = true;
+    s.render.colour_mixing = ColourCameraMixing();
   } else if (name == "plane500-rgb") {
     s.scene.planes.push_back(Wall(500));
     s.sequence = SingleFringeSet();

@@ -43,6 +43,7 @@ bool VirtualRig::TraceSample(double px, double py, Sample* s, float* depth,
                              Eigen::Vector2f* uv) const {
   s->u = s->v = NAN;
   s->ambient = s->direct = 0;
+  s->colour[0] = s->colour[1] = s->colour[2] = 1.0f;
   *depth = NAN;
   *uv = Eigen::Vector2f(NAN, NAN);
   Eigen::Vector2d xn;
@@ -53,6 +54,7 @@ bool VirtualRig::TraceSample(double px, double py, Sample* s, float* depth,
   const Eigen::Vector3d x = hit.t * dir;
   *depth = static_cast<float>(x.z());
   s->ambient = static_cast<float>(hit.albedo * options_.ambient);
+  for (int c = 0; c < 3; ++c) s->colour[c] = hit.colour[c];
   // Lit? In front of the projector, inside its image, facing it and not occluded.
   Eigen::Vector2d p;
   const Eigen::Vector3d x_in_proj = rig_.projector_from_camera * x;
@@ -76,7 +78,7 @@ bool VirtualRig::TraceSample(double px, double py, Sample* s, float* depth,
 void VirtualRig::Prepare() {
   const int s = options_.supersampling;
   const int w = rig_.camera.width, h = rig_.camera.height;
-  samples_.assign(static_cast<size_t>(w) * s * h * s, Sample{NAN, NAN, 0, 0});
+  samples_.assign(static_cast<size_t>(w) * s * h * s, Sample{NAN, NAN, 0, 0, {1, 1, 1}});
   base::ParallelForRows(h, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
       for (int x = 0; x < w; ++x) {
@@ -94,7 +96,7 @@ void VirtualRig::Prepare() {
   }, 8);
 }
 
-cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, int index, bool linear) const {
+cv::Mat VirtualRig::Finish(const PatternFn& pattern, int index, bool linear, int channel) const {
   const int s = options_.supersampling;
   const int w = rig_.camera.width, h = rig_.camera.height;
   const float full = options_.bit_depth == 8 ? 255.f : 65535.f;
@@ -109,9 +111,9 @@ cv::Mat VirtualRig::Finish(const std::function<float(float, float)>& pattern, in
           const Sample* row = &samples_[(static_cast<size_t>(y) * s + j) * w * s + static_cast<size_t>(x) * s];
           for (int i = 0; i < s; ++i) {
             const Sample& sm = row[i];
-            float v = sm.ambient;
+            float v = channel >= 0 ? sm.ambient * sm.colour[channel] : sm.ambient;
             if (sm.direct > 0) {
-              float value = pattern(sm.u, sm.v);
+              float value = pattern(sm.u, sm.v, sm.colour);
               if (!linear) {
                 value = std::clamp(value, 0.0f, 1.0f);
                 if (gamma != 1.0f) value = std::pow(value, gamma);
@@ -150,10 +152,10 @@ cv::Mat VirtualRig::FinishColour(const std::function<cv::Vec3d(float, float)>& r
   };
   std::vector<cv::Mat> bgr(3);
   for (int c = 0; c < 3; ++c) {  // camera R, G, B
-    bgr[2 - c] = Finish([&](float u, float v) {
+    bgr[2 - c] = Finish([&](float u, float v, const float* colour) {
       const cv::Vec3d p = linear(rgb(u, v));
-      return static_cast<float>(m(c, 0) * p[0] + m(c, 1) * p[1] + m(c, 2) * p[2]);
-    }, 3 * index + c, true);
+      return static_cast<float>(m(c, 0) * colour[0] * p[0] + m(c, 1) * colour[1] * p[1] + m(c, 2) * colour[2] * p[2]);
+    }, 3 * index + c, true, c);
   }
   cv::Mat out;
   cv::merge(bgr, out);
@@ -176,7 +178,7 @@ cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index)
       return rgb;
     }, index);
   }
-  return Finish([&](float u, float v) {
+  return Finish([&](float u, float v, const float*) {
     return static_cast<float>(seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude, vertical ? v : u)));
   }, index);
 }
@@ -196,24 +198,24 @@ cv::Mat VirtualRig::RenderRgbPacked(const patterns::PatternSequence& seq, int gr
   if (options_.colour_camera) return FinishColour(rgb, first);
   // A mono camera under all three channels at once: their sum (through the diagonal gains).
   const cv::Matx33d& m = options_.colour_mixing;
-  return Finish([&](float u, float v) {
+  return Finish([&](float u, float v, const float* colour) {
     const cv::Vec3d c = rgb(u, v);
     double sum = 0;
-    for (int p = 0; p < 3; ++p) sum += m(p, p) * std::pow(std::clamp(c[p], 0.0, 1.0), options_.gamma);
+    for (int p = 0; p < 3; ++p) sum += m(p, p) * colour[p] * std::pow(std::clamp(c[p], 0.0, 1.0), options_.gamma);
     return static_cast<float>(sum / 3);
   }, first, true);
 }
 
 cv::Mat VirtualRig::RenderUniform(double level, int index) const {
   const float v = static_cast<float>(level);
-  return Finish([v](float, float) { return v; }, index);
+  return Finish([v](float, float, const float*) { return v; }, index);
 }
 
 cv::Mat VirtualRig::RenderImage(const cv::Mat& image, int index) const {
   FRINGE_CHECK(!image.empty() && image.channels() == 1);
   cv::Mat f;
   image.convertTo(f, CV_32F, image.depth() == CV_16U ? 1.0 / 65535 : image.depth() == CV_8U ? 1.0 / 255 : 1.0);
-  return Finish([&](float u, float v) {
+  return Finish([&](float u, float v, const float*) {
     const float x = std::clamp(u, 0.0f, static_cast<float>(f.cols - 1));
     const float y = std::clamp(v, 0.0f, static_cast<float>(f.rows - 1));
     const int x0 = std::min(static_cast<int>(x), f.cols - 2 < 0 ? 0 : f.cols - 2);
@@ -245,6 +247,7 @@ GroundTruth VirtualRig::Truth() const {
   t.projector.create(h, w, CV_32FC2);
   t.mask.create(h, w, CV_8U);
   t.albedo.create(h, w, CV_32F);
+  t.colour.create(h, w, CV_32FC3);
   base::ParallelForRows(h, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
       for (int x = 0; x < w; ++x) {
@@ -265,6 +268,7 @@ GroundTruth VirtualRig::Truth() const {
         t.mask.ptr<uint8_t>(y)[x] = lit ? 255 : 0;
         const float a = options_.ambient > 0 ? s.ambient / static_cast<float>(options_.ambient) : 0.f;
         t.albedo.ptr<float>(y)[x] = a;
+        t.colour.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(a * s.colour[0], a * s.colour[1], a * s.colour[2]);
       }
     }
   }, 16);

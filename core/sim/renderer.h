@@ -46,6 +46,7 @@ struct GroundTruth {
   cv::Mat projector;  ///< CV_32FC2 projector (u, v) of the surface point (NaN: not lit / outside)
   cv::Mat mask;       ///< CV_8U 255 where the whole pixel sees surface lit by the projector
   cv::Mat albedo;     ///< CV_32F ρ
+  cv::Mat colour;     ///< CV_32FC3 R, G, B reflectance ρ·c (in memory only, not written)
 };
 
 class VirtualRig {
@@ -76,10 +77,14 @@ class VirtualRig {
     float u, v;      ///< projector coordinates (NaN = not lit)
     float ambient;   ///< ρ · ambient
     float direct;    ///< ρ · gain · n·l
+    float colour[3];  ///< the surface's R, G, B relative to ρ (Hit::colour)
   };
+  /// A pattern value at projector (u, v) for a sample of surface colour `colour` (R, G, B).
+  using PatternFn = std::function<float(float u, float v, const float* colour)>;
   void Prepare();
-  /// `linear`: the pattern already includes the projector's gamma.
-  cv::Mat Finish(const std::function<float(float, float)>& pattern, int index, bool linear = false) const;
+  /// `linear`: the pattern already includes the projector's gamma. `channel` ≥ 0: a colour
+  /// camera's channel (R, G, B = 0, 1, 2), whose ambient light the surface colour scales.
+  cv::Mat Finish(const PatternFn& pattern, int index, bool linear = false, int channel = -1) const;
   /// Camera channel images (BGR merged) for projector RGB levels `rgb(u, v)` (before gamma).
   cv::Mat FinishColour(const std::function<cv::Vec3d(float, float)>& rgb, int index) const;
   bool TraceSample(double px, double py, Sample* s, float* depth, Eigen::Vector2f* uv) const;

@@ -19,6 +19,7 @@ bool IntersectPlane(const PlaneObject& p, const Eigen::Vector3d& o, const Eigen:
   const double a = q.dot(p.axis_u), b = q.dot(p.axis_v);
   if (std::abs(a) > p.half_u || std::abs(b) > p.half_v) return false;
   double albedo = p.albedo;
+  bool dark = false;
   if (p.checker_mm > 0) {
     // Squares counted from the rectangle's corner so a bounded board has whole squares.
     const double ua = p.checker_cols > 0 ? a + 0.5 * p.checker_cols * p.checker_mm : a;
@@ -27,11 +28,12 @@ bool IntersectPlane(const PlaneObject& p, const Eigen::Vector3d& o, const Eigen:
     const long j = static_cast<long>(std::floor(vb / p.checker_mm));
     const bool inside = (p.checker_cols <= 0 || (i >= 0 && i < p.checker_cols)) &&
                         (p.checker_rows <= 0 || (j >= 0 && j < p.checker_rows));
-    if (inside && ((i + j) & 1)) albedo = p.checker_albedo;
+    if (inside && ((i + j) & 1)) albedo = p.checker_albedo, dark = true;
   }
   hit->t = t;
   hit->normal = den < 0 ? n : -n;
   hit->albedo = albedo;
+  hit->colour = dark ? Eigen::Vector3f::Ones() : Chroma(p.colour);
   return true;
 }
 
@@ -50,6 +52,7 @@ bool IntersectSphere(const SphereObject& s, const Eigen::Vector3d& o, const Eige
   if (n.dot(d) > 0) n = -n;
   hit->normal = n;
   hit->albedo = s.albedo;
+  hit->colour = Chroma(s.colour);
   return true;
 }
 
@@ -67,6 +70,12 @@ bool RayBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const Eigen::V
 }
 
 }  // namespace
+
+Eigen::Vector3f Chroma(const Eigen::Vector3d& rgb) {
+  const double mean = rgb.mean();
+  if (!(mean > 0) || !rgb.allFinite() || rgb.minCoeff() < 0) return Eigen::Vector3f::Ones();
+  return (rgb / mean).cast<float>();
+}
 
 MeshObject::MeshObject(geometry::TriangleMesh mesh, double albedo)
     : mesh_(std::move(mesh)), albedo_(albedo) {
@@ -155,8 +164,14 @@ bool MeshObject::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, d
           return (0.299 * colors[vi][0] + 0.587 * colors[vi][1] + 0.114 * colors[vi][2]) / 255.0;
         };
         hit->albedo = (1 - u - v) * grey(f[0]) + u * grey(f[1]) + v * grey(f[2]);
+        Eigen::Vector3d rgb = Eigen::Vector3d::Zero();
+        for (int k = 0; k < 3; ++k)
+          rgb += (k == 0 ? 1 - u - v : k == 1 ? u : v) *
+                 Eigen::Vector3d(colors[f[k]][0], colors[f[k]][1], colors[f[k]][2]);
+        hit->colour = Chroma(rgb);
       } else {
         hit->albedo = albedo_;
+        hit->colour = Eigen::Vector3f::Ones();
       }
       found = true;
     }

@@ -20,7 +20,12 @@ struct Hit {
   double t = std::numeric_limits<double>::infinity();  ///< ray parameter (direction need not be unit)
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();    ///< unit, facing the ray origin
   double albedo = 0;                                   ///< diffuse reflectance 0..1
+  /// The surface's colour: R, G, B reflectance relative to `albedo` (mean 1; white = 1, 1, 1).
+  Eigen::Vector3f colour = Eigen::Vector3f::Ones();
 };
+
+/// `rgb` (any positive scale) as a colour of mean 1 (Hit::colour); white for black or invalid.
+Eigen::Vector3f Chroma(const Eigen::Vector3d& rgb);
 
 /// A rectangle centre ± half_u·axis_u ± half_v·axis_v (infinite when half sizes are infinite).
 struct PlaneObject {
@@ -33,6 +38,7 @@ struct PlaneObject {
   double checker_mm = 0;       ///< > 0: checkerboard of this square size (dark squares use checker_albedo)
   double checker_albedo = 0.1;
   int checker_cols = 0, checker_rows = 0;  ///< squares of the pattern (0 = unbounded pattern)
+  Eigen::Vector3d colour = Eigen::Vector3d::Ones();  ///< R, G, B (its chroma colours the light squares)
   bool background = false;  ///< a wall behind the object: TransformScene leaves it in place
   Eigen::Vector3d Normal() const { return axis_u.cross(axis_v).normalized(); }
 };
@@ -41,9 +47,11 @@ struct SphereObject {
   Eigen::Vector3d center = Eigen::Vector3d(0, 0, 500);
   double radius = 50;
   double albedo = 0.9;
+  Eigen::Vector3d colour = Eigen::Vector3d::Ones();  ///< R, G, B (its chroma, see Chroma)
 };
 
-/// Triangle mesh with per-vertex albedo (grey of the vertex colour, or `albedo`).
+/// Triangle mesh with per-vertex albedo (grey of the vertex colour, or `albedo`) and colour (the
+/// vertex colour's chroma, or white).
 class MeshObject {
  public:
   MeshObject(geometry::TriangleMesh mesh, double albedo);

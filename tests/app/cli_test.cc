@@ -93,6 +93,13 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
   const cv::Mat tex = cv::imread(P("jump_scan.png"), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(tex.cols, 1280);
   EXPECT_EQ(tex.type(), CV_8UC1);
+  // A colour camera: the texture is in colour (the orange sphere: red above blue).
+  const Result colour = RunFringe({"scan", "--preset", "sphere-colour", "--out", P("colour_scan.obj"), "--json"});
+  ASSERT_EQ(colour.code, 0) << colour.err;
+  const cv::Mat ctex = cv::imread(P("colour_scan.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(ctex.type(), CV_8UC3);
+  const cv::Vec3b centre = ctex.at<cv::Vec3b>(500, 700);
+  EXPECT_GT(centre[2], centre[0] + 20) << centre;
   // The 6-image set with spatial unwrapping: the cue only fixes each region's order.
   const Result cue = RunFringe({"decode", "--captures", P("sim"), "--unwrap", "quality", "--out", P("cue_maps"), "--json"});
   ASSERT_EQ(cue.code, 0) << cue.err;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/decode/decoder.h"
 #include "core/pipeline/evaluate.h"
 #include "core/reconstruct/cubic.h"
@@ -174,6 +176,70 @@ TEST(Triangulator, HorizontalFringesAloneUseTheProjectorRow) {
   sc->sequence.NameFiles();
   const Outcome r = Reconstruct(*sc, Method::kNonlinear);
   EXPECT_LT(r.ev.max_mm, 0.005);
+}
+
+// A colour camera under the ordinary (grey) fringes: the phase from grey, and per channel the
+// fringe-free I' + I'' — the surface's colour once the camera's channel mixing is undone.
+TEST(Triangulator, ColourCamerasGiveTheSurfaceColour) {
+  auto sc = sim::MakePreset("sphere-colour");
+  ASSERT_TRUE(sc.ok());
+  // Ambient light is white to every camera channel, not mixed through the projector's channels,
+  // so undoing the mixing would bend it: a faint one keeps the comparison to the surface alone.
+  sc->render.ambient = 1e-3;
+  sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+  std::vector<cv::Mat> frames;
+  ASSERT_TRUE(rig.RenderSequence(sc->sequence, &frames).ok());
+  ASSERT_EQ(frames[0].channels(), 3);
+  const sim::GroundTruth truth = rig.Truth();
+  decode::DecodeOptions opt;
+  opt.colour = decode::ColourCompensation{sc->render.colour_mixing, {0, 0, 0}};
+  decode::DecodeResult mixed, dec;
+  ASSERT_TRUE(decode::DecodeSequence(sc->sequence, frames, {}, &mixed).ok());
+  ASSERT_TRUE(decode::DecodeSequence(sc->sequence, frames, opt, &dec).ok());
+  ASSERT_EQ(dec.colour_texture.type(), CV_32FC3);
+  // Chroma (R, G, B over their mean) against the scene's, over the lit surface.
+  const auto chroma = [](cv::Vec3f bgr) {
+    const float m = (bgr[0] + bgr[1] + bgr[2]) / 3;
+    return cv::Vec3f(bgr[2] / m, bgr[1] / m, bgr[0] / m);
+  };
+  std::vector<double> err, err_mixed;
+  for (int y = 0; y < truth.mask.rows; y += 4)
+    for (int x = 0; x < truth.mask.cols; x += 4) {
+      if (!truth.mask.at<uint8_t>(y, x) || !dec.mask.at<uint8_t>(y, x)) continue;
+      const cv::Vec3f t = truth.colour.at<cv::Vec3f>(y, x);
+      const cv::Vec3f want = chroma(cv::Vec3f(t[2], t[1], t[0]));
+      err.push_back(cv::norm(chroma(dec.colour_texture.at<cv::Vec3f>(y, x)) - want));
+      err_mixed.push_back(cv::norm(chroma(mixed.colour_texture.at<cv::Vec3f>(y, x)) - want));
+    }
+  ASSERT_GT(err.size(), 40000u);
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  // Left: the noise, σ = 1 DN on channels of 50–200 DN (0.5–2 % each; 0.016 measured). The
+  // camera's own mixing is far off.
+  EXPECT_LT(median(err), 0.025);
+  EXPECT_GT(median(err_mixed), 0.15);
+  // The cloud carries it: the sphere is orange (R > G > B), the wall light blue (B > G > R).
+  TriangulationOptions o;
+  auto tri = Triangulator::Create(sc->rig, o);
+  ASSERT_TRUE(tri.ok());
+  geometry::PointCloud cloud;
+  ASSERT_TRUE((*tri)->Triangulate(dec, &cloud).ok());
+  const auto rgb_at = [&](int x, int y) { return cloud.colors[static_cast<size_t>(y) * truth.mask.cols + x]; };
+  const auto sphere = rgb_at(700, 500), wall = rgb_at(1100, 500);
+  EXPECT_TRUE(sphere[0] > sphere[1] && sphere[1] > sphere[2]) << int(sphere[0]) << " " << int(sphere[1]) << " " << int(sphere[2]);
+  EXPECT_TRUE(wall[2] > wall[1] && wall[1] > wall[0]) << int(wall[0]) << " " << int(wall[1]) << " " << int(wall[2]);
+  // One clipped channel makes the pixel saturated, though its grey is not.
+  frames[1].at<cv::Vec3b>(500, 1100)[0] = 255;
+  ASSERT_TRUE(decode::DecodeSequence(sc->sequence, frames, opt, &dec).ok());
+  EXPECT_EQ(dec.mask.at<uint8_t>(500, 1100), 0);
+  EXPECT_NE(dec.mask.at<uint8_t>(500, 1101), 0);
+  // Grey captures have no colour texture.
+  std::vector<cv::Mat> grey(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) cv::cvtColor(frames[i], grey[i], cv::COLOR_BGR2GRAY);
+  ASSERT_TRUE(decode::DecodeSequence(sc->sequence, grey, {}, &dec).ok());
+  EXPECT_TRUE(dec.colour_texture.empty());
 }
 
 TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
