@@ -93,8 +93,22 @@ MapView::MapView(const QString& title, const QString& unit, Style style, QWidget
 }
 
 void MapView::setMap(const cv::Mat& map, double lo, double hi) {
-  map_ = map;
-  if (map.empty()) {
+  if (map.channels() == 3 && (map.depth() == CV_8U || map.depth() == CV_16U)) {
+    // A colour capture (BGR) is shown and probed as its grey, the image the decoder works on.
+    // A plain loop: cv::cvtColor could let the GUI thread join OpenCV's thread pool.
+    cv::Mat grey(map.size(), CV_32F);
+    for (int y = 0; y < map.rows; ++y) {
+      float* g = grey.ptr<float>(y);
+      for (int x = 0; x < map.cols; ++x) {
+        const cv::Vec3d c = map.depth() == CV_8U ? cv::Vec3d(map.ptr<cv::Vec3b>(y)[x]) : cv::Vec3d(map.ptr<cv::Vec3w>(y)[x]);
+        g[x] = static_cast<float>(0.114 * c[0] + 0.587 * c[1] + 0.299 * c[2]);
+      }
+    }
+    map_ = grey;
+  } else {
+    map_ = map;
+  }
+  if (map_.empty()) {
     image_ = QImage();
     update();
     return;
@@ -102,7 +116,7 @@ void MapView::setMap(const cv::Mat& map, double lo, double hi) {
   if (lo == hi) {
     double mn = 1e300, mx = -1e300;
     cv::Mat f;
-    map.convertTo(f, CV_32F);
+    map_.convertTo(f, CV_32F);
     for (int y = 0; y < f.rows; y += 2) {  // every other row is plenty for a colour range
       const float* r = f.ptr<float>(y);
       for (int x = 0; x < f.cols; ++x)

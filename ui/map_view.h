@@ -34,6 +34,7 @@ class MapView : public QWidget {
   explicit MapView(const QString& title, const QString& unit, Style style, QWidget* parent = nullptr);
 
   /// Shows `map` (CV_32F, NaN = invalid; or CV_8U/CV_16U for grey). lo = hi = 0: finite min/max.
+  /// A float or 8/16-bit map; a BGR capture is shown (and probed) as its grey.
   void setMap(const cv::Mat& map, double lo = 0, double hi = 0);
   const cv::Mat& map() const { return map_; }
   /// Map value at image pixel (x, y), nullopt outside or NaN.

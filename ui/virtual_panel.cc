@@ -14,9 +14,9 @@ VirtualPanel::VirtualPanel(QWidget* parent) : QWidget(parent) {
   scene_ = new QComboBox;
   scene_->setObjectName("scene");
   // The single-camera grey scenes; the 3-image ones go with their pattern kinds (markers, jump,
-  // lines, single) and the moving sphere with Live 3D.
+  // lines, single), the moving sphere with Live 3D, and sphere-colour has a colour camera.
   for (const char* p : {"plane500", "sphere", "step", "mesh", "board", "step-1freq", "step-markers", "step-phase-jump",
-                        "step-centerline", "relief-markers", "sphere-moving"}) {
+                        "step-centerline", "relief-markers", "sphere-moving", "sphere-colour"}) {
     for (const auto& info : sim::ListPresets())
       if (info.name == p) {
         scene_->addItem(QString::fromStdString(info.name), QString::fromStdString(info.name));

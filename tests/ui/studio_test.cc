@@ -108,6 +108,36 @@ class StudioTest : public QObject {
     QVERIFY2(TakeMessages(&w).join(" ").contains("fringe stream"), qPrintable(w.lastError()));
   }
 
+  // A colour capture (a folder of colour shots, a colour camera) shows as its grey.
+  void colourCapturesShowAsGrey() {
+    ui::MapView v("Camera", "DN", ui::MapView::Style::kGrey);
+    v.resize(400, 300);
+    cv::Mat bgr(64, 80, CV_8UC3, cv::Scalar(10, 100, 200));
+    v.setMap(bgr, 0, 255);
+    QCOMPARE(v.map().channels(), 1);
+    const auto g = v.valueAt(40, 30);
+    QVERIFY(g);
+    QVERIFY(std::abs(*g - (0.114 * 10 + 0.587 * 100 + 0.299 * 200)) < 1e-3);
+  }
+
+  // The virtual colour camera: the scan's mesh carries the sphere's orange (the camera's
+  // mixing makes it yellower; only the order of the channels is checked).
+  void colourCameraScanIsColoured() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openDevice("virtual", "sphere-colour"));
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QVERIFY(w.startScan());
+    QVERIFY(added.wait(120000));
+    const auto& r = w.scanList()->entry(0).result;
+    QVERIFY(r && !r->decoded.colour_texture.empty());
+    const cv::Vec3f centre = r->decoded.colour_texture.at<cv::Vec3f>(500, 700);  // B, G, R
+    QVERIFY2(centre[2] > centre[0] + 20, qPrintable(QString("%1 %2 %3").arg(centre[0]).arg(centre[1]).arg(centre[2])));
+    QVERIFY(!r->mesh.vertices.colors.empty());
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
   // The search window for markers and reference lines: dragged on the γ map, shown there and in
   // the scan settings, part of the plan a scan runs; a right-click clears it.
   void searchWindowIsDraggedOnTheGammaMap() {
