@@ -22,8 +22,6 @@ using patterns::Marker;
 using patterns::PatternGroup;
 
 constexpr double kTwoPi = 2.0 * M_PI;
-// CutTurnLabels: a pair of neighbours costs exp(−cost/kCutCostScale) to separate.
-constexpr double kCutCostScale = 0.1;
 
 // [−π, π]; std::remainder is a slow library call in these per-pixel loops.
 inline double Wrap(double a) { return a - kTwoPi * std::nearbyint(a * (1.0 / kTwoPi)); }
@@ -699,19 +697,26 @@ void ExpandPotts(const PottsProblem& problem, const std::vector<int>& turns, std
     // Potts V(a, b) = w·[a ≠ b]: with x = 1 for "take α", E(x_p, x_q) =
     // A + (C − A)·x_p − C·x_q + (B + C − A)·(1 − x_p)·x_q (Kolmogorov & Zabih 2004), where
     // A = V(l_p, l_q), B = V(l_p, α), C = V(α, l_q).
+    bool linked = false;
     for (const PottsProblem::Link& k : problem.links) {
       const int lp = (*label)[k.p], lq = (*label)[k.q];
       const double a = lp != lq ? k.weight : 0, b = lp != alpha ? k.weight : 0, c = lq != alpha ? k.weight : 0;
       if (c - a > 0) source[k.p] += c - a;
       else sink[k.p] += a - c;
       sink[k.q] += c;
-      if (b + c - a > 0) graph.addEdges(k.p, k.q, b + c - a, 0);
+      if (b + c - a > 0) graph.addEdges(k.p, k.q, b + c - a, 0), linked = true;
     }
-    for (int i = 0; i < problem.nodes; ++i) graph.addTermWeights(i, source[i], sink[i]);
-    graph.maxFlow();
     std::vector<int> moved = *label;
-    for (int i = 0; i < problem.nodes; ++i)
-      if (!graph.inSourceSegment(i)) moved[i] = alpha;
+    if (linked) {
+      for (int i = 0; i < problem.nodes; ++i) graph.addTermWeights(i, source[i], sink[i]);
+      graph.maxFlow();
+      for (int i = 0; i < problem.nodes; ++i)
+        if (!graph.inSourceSegment(i)) moved[i] = alpha;
+    } else {
+      // No pairs (max-flow needs at least one edge): each node on its own.
+      for (int i = 0; i < problem.nodes; ++i)
+        if (source[i] < sink[i]) moved[i] = alpha;
+    }
     const double e = problem.Energy(moved);
     if (e < energy - 1e-9 * (1 + energy)) {
       *label = std::move(moved);

@@ -133,22 +133,26 @@ base::Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions,
 constexpr int kNoTurn = std::numeric_limits<int>::min();
 
 /// Seeded segmentation of an area into parts of one turn each: every vote in `area` (CV_8U)
-/// names a turn k = round((reference − relative)/2π), and imposes it on the square of
-/// `seed_radius` around it. The other pixels take the turns that minimise the sum, over
-/// 4-neighbour pairs of different turns, of exp(−max(cost_p, cost_q)/0.1) (Potts; pairs whose
-/// relative phases differ by more than π are not linked): the parts meet along the cheapest
-/// closed line between seeds of different turns, through high `cost` where there is some and
-/// straight across where there is none. Minimised by α-expansion (Boykov, Veksler & Zabih 2001)
-/// with OpenCV's max-flow. `turns`: CV_32S, kNoTurn outside the area (or where relative is
-/// NaN); `labels` (optional): the number of distinct turns voted.
+/// names a turn k = round((reference − relative)/2π) and imposes it on the pixels the graph
+/// connects to it inside the square of `seed_radius` around it (where seeds of different turns
+/// meet, neither is imposed). The other pixels take the turns that minimise the sum, over
+/// 4-neighbour pairs of different turns, of exp(−(c/c0)²), c the larger `cost` of the two and c0
+/// twice its median over the area (Potts; pairs whose relative phases differ by more than π are
+/// not linked). The parts meet along the cheapest closed line between seeds of different turns:
+/// through high cost where there is some, straight across where there is none. Minimised by
+/// α-expansion (Boykov, Veksler & Zabih 2001) with OpenCV's max-flow, coarse to fine (the
+/// pixels of 8×8 blocks joined by links ≥ 0.5 first, then a band of 8 px around where the turns
+/// meet, pixel by pixel). `turns`: CV_32S, kNoTurn outside the area (or where relative is NaN);
+/// `labels` (optional): the number of distinct turns voted.
 void CutTurnLabels(const cv::Mat& relative, const cv::Mat& area, const cv::Mat& cost,
                    const std::vector<TurnVote>& votes, int seed_radius, cv::Mat* turns, int* labels = nullptr);
 
 /// After ResolveRegionTurns with markers: a region whose markers disagree holds an edge the
 /// flood crossed unseen (a depth step of nearly whole fringes). It is cut into parts of one turn
 /// each (CutTurnLabels with the cost Q + 2·PhaseCurvature + 6·LogModulationStep and 24-pixel
-/// seeds), its pixels written into `pattern_phase`, its report entry marked resolved with a
-/// note, and `resolved` set to Ok when anything was filled.
+/// seeds), its pixels written into `pattern_phase` except those within `edge_erosion_px` of where
+/// two turns meet (mixed pixels of the edge), its report entry marked resolved with a note, and
+/// `resolved` set to Ok when anything was filled.
 void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const cv::Mat& relative,
                         const cv::Mat& regions, const std::vector<TurnVote>& votes, int edge_erosion_px,
                         AbsoluteReport* report, cv::Mat* pattern_phase, base::Status* resolved);

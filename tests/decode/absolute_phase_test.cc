@@ -284,6 +284,23 @@ TEST(AbsolutePhase, TurnCutFollowsTheEdgeAndBridgesItsGaps) {
   area(cv::Rect(0, 0, 10, 10)).setTo(0);
   CutTurnLabels(relative, area, cost, votes, 8, &turns, &labels);
   EXPECT_EQ(turns.at<int>(5, 5), kNoTurn);
+  // A tiny area with two turns voted inside one block: seeds in conflict, nothing to cut along;
+  // every pixel still gets one of the voted turns.
+  cv::Mat tiny(h, w, CV_8U, cv::Scalar(0));
+  tiny(cv::Rect(17, 17, 5, 5)).setTo(255);
+  const std::vector<TurnVote> two = {{cv::Point(18, 18), relative.at<float>(18, 18) + 2 * M_PI, relative.at<float>(18, 18)},
+                                     {cv::Point(20, 20), relative.at<float>(20, 20) - 2 * M_PI, relative.at<float>(20, 20)}};
+  CutTurnLabels(relative, tiny, cost, two, 1, &turns, &labels);
+  EXPECT_EQ(labels, 2);
+  for (int y = 17; y < 22; ++y)
+    for (int x = 17; x < 22; ++x) EXPECT_TRUE(turns.at<int>(y, x) == 1 || turns.at<int>(y, x) == -1);
+  // A single pixel with a vote of each turn on it.
+  cv::Mat one_px(h, w, CV_8U, cv::Scalar(0));
+  one_px.at<uint8_t>(30, 30) = 255;
+  const std::vector<TurnVote> both = {{cv::Point(30, 30), relative.at<float>(30, 30) + 2 * M_PI, relative.at<float>(30, 30)},
+                                      {cv::Point(30, 30), relative.at<float>(30, 30), relative.at<float>(30, 30)}};
+  CutTurnLabels(relative, one_px, cost, both, 4, &turns, &labels);
+  EXPECT_TRUE(turns.at<int>(30, 30) == 0 || turns.at<int>(30, 30) == 1);
 }
 
 TEST(AbsolutePhase, SequenceDescribesReferencesAndRefusesAmbiguousLines) {
