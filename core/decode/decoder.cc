@@ -63,6 +63,74 @@ void ColourTexture(const std::vector<cv::Mat>& bgr, const std::vector<double>& s
   });
 }
 
+// A Gray code alone (no phase-shift set): the coordinate is the centre of the decoded stripe,
+// u = s·w + (w − 1)/2 for stripe s of width w. Without inverses each bit is thresholded at the
+// mean of the all-white and all-black frames, which the sequence must then have.
+Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const cv::Mat& white, const cv::Mat& black,
+                      const DecodeOptions& opt, float scale, DirectionMaps* out, cv::Mat* mask) {
+  const PatternGroup& g = *gray.group;
+  const char* dir_name = DirectionName(g.direction);
+  const bool flats = !white.empty() && !black.empty();
+  if (!g.inverse && !flats)
+    return Status::BadInput(std::string("Gray code of the ") + dir_name +
+                            " fringes has no inverses, so the sequence needs a white and a black frame to threshold it");
+  const cv::Size size = gray.frames[0].size();
+  cv::Mat bias(size, CV_32F, cv::Scalar(0)), modulation(size, CV_32F, cv::Scalar(0));
+  if (flats) {
+    cv::Mat w, b;
+    white.convertTo(w, CV_32F);
+    black.convertTo(b, CV_32F);
+    bias = 0.5 * (w + b);
+    modulation = 0.5 * (w - b);
+  } else {
+    // Each bit and its inverse: their mean is the bias, half their difference the modulation.
+    for (int k = 0; k < g.bits; ++k) {
+      cv::Mat a, i;
+      gray.frames[2 * k].convertTo(a, CV_32F);
+      gray.frames[2 * k + 1].convertTo(i, CV_32F);
+      bias += (a + i) * (0.5 / g.bits);
+      modulation += cv::abs(a - i) * (0.5 / g.bits);
+    }
+  }
+  cv::Mat stripe;
+  FRINGE_RETURN_IF_ERROR(DecodeGrayCode(gray.frames, g.bits, g.inverse, opt.gray_min_contrast * scale,
+                                        g.inverse ? cv::Mat() : bias, &stripe));
+  const int extent = seq.Extent(g.direction);
+  const float min_mod = static_cast<float>(opt.min_modulation * scale), min_gamma = static_cast<float>(opt.min_gamma);
+  out->coordinate.create(size, CV_32F);
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const int* s = stripe.ptr<int>(y);
+      const float* b = bias.ptr<float>(y);
+      const float* m = modulation.ptr<float>(y);
+      float* u = out->coordinate.ptr<float>(y);
+      uint8_t* k = mask->ptr<uint8_t>(y);
+      for (int x = 0; x < size.width; ++x) {
+        const double c = s[x] * g.stripe_px + 0.5 * (g.stripe_px - 1);
+        const bool ok = s[x] >= 0 && m[x] >= min_mod && b[x] > 0 && m[x] >= min_gamma * b[x] && c <= extent - 1;
+        u[x] = ok ? static_cast<float>(c) : NAN;
+        if (!ok) k[x] = 0;
+      }
+    }
+  });
+  out->present = true;
+  out->pitch_px = g.stripe_px;
+  out->unwrap = UnwrapMethod::kGrayCode;
+  out->absolute_method = AbsoluteMethod::kCue;
+  out->relative = false;
+  out->wrapped.release();
+  out->absolute.release();
+  out->sets.clear();
+  out->regions.release();
+  out->region_count = 0;
+  out->unwrap_failed.release();
+  out->failed_pixels = 0;
+  out->report = AbsoluteReport{};
+  out->bias = bias;
+  out->modulation = modulation;
+  return Status::Ok();
+}
+
 const GroupFrames* FindGroup(const std::vector<GroupFrames>& groups, Direction dir) {
   for (const auto& g : groups)
     if (g.group->direction == dir) return &g;
@@ -369,6 +437,7 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
 
   // Split frames into sets (grey conversion for colour frames).
   std::vector<GroupFrames> phase_v, phase_h, grays, line_sets;
+  cv::Mat white, black;  // the first all-white and all-black frames, if any
   size_t next = 0;
   for (const auto& g : seq.groups) {
     GroupFrames gf;
@@ -410,14 +479,26 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
       grays.push_back(gf);
     } else if (g.type == GroupType::kLines) {
       line_sets.push_back(gf);
+    } else if (g.type == GroupType::kWhite && white.empty() && !gf.frames.empty()) {
+      white = gf.frames[0];
+    } else if (g.type == GroupType::kBlack && black.empty() && !gf.frames.empty()) {
+      black = gf.frames[0];
     }
   }
-  if (phase_v.empty() && phase_h.empty()) return Status::BadInput("sequence has no phase-shift set");
+  const bool gray_only = phase_v.empty() && phase_h.empty();
+  if (gray_only && grays.empty()) return Status::BadInput("sequence has no phase-shift set and no Gray code");
 
   result->vertical.present = result->horizontal.present = false;
   result->full_scale = depth == CV_16U ? 65535.0 : 255.0;
   result->mask.create(size, CV_8U);
   result->mask.setTo(255);
+  if (gray_only) {
+    for (const GroupFrames& g : grays) {
+      DirectionMaps* d = g.group->direction == Direction::kVertical ? &result->vertical : &result->horizontal;
+      if (d->present) continue;  // the first Gray code of a direction
+      FRINGE_RETURN_IF_ERROR(DecodeGrayOnly(seq, g, white, black, opt, scale, d, &result->mask));
+    }
+  }
   if (!phase_v.empty())
     FRINGE_RETURN_IF_ERROR(DecodeDirection(seq, Direction::kVertical, phase_v, grays, line_sets, opt, scale,
                                            &result->vertical, &result->mask));
@@ -426,8 +507,9 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
                                            &result->horizontal, &result->mask));
   const DirectionMaps& main = result->vertical.present ? result->vertical : result->horizontal;
   {
-    const GroupFrames& fine = (result->vertical.present ? phase_v : phase_h).back();
-    if (!fine.colour.empty() && fine.colour.size() == fine.frames.size()) {
+    const std::vector<GroupFrames>& sets = result->vertical.present ? phase_v : phase_h;
+    if (!sets.empty() && !sets.back().colour.empty() && sets.back().colour.size() == sets.back().frames.size()) {
+      const GroupFrames& fine = sets.back();
       const PatternGroup& g = *fine.group;
       ColourTexture(fine.colour, g.shifts_rad.empty() ? UniformShifts(g.steps) : g.shifts_rad,
                     opt.colour ? &*opt.colour : nullptr, &result->colour_texture);

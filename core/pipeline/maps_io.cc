@@ -71,6 +71,11 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
   for (const auto* d : {&r.vertical, &r.horizontal}) {
     if (!d->present) continue;
     const std::string s = d == &r.vertical ? "_u" : "_v";
+    if (d->wrapped.empty()) {
+      // A Gray code alone: the projector coordinate is all there is.
+      FRINGE_RETURN_IF_ERROR(write("projector" + s, d->coordinate, true));
+      continue;
+    }
     FRINGE_RETURN_IF_ERROR(write("wrapped_phase" + s, d->wrapped, true, 0, 2 * M_PI));
     if (d->relative) {
       // Spatially unwrapped without a reference: each region is off by its own 2π·k, so there is

@@ -154,6 +154,34 @@ TEST_F(CliTest, StreamReportsRateLatencyAndDrops) {
                "--cycles", "1"}, "--absolute none", P("never"));
 }
 
+// A Gray-code-only capture (plane500-gray without its phase set: 5 bits of 32-pixel stripes with
+// inverses) reconstructs on its own, to the stripe centres: the error is the rounding to a
+// 32-pixel stripe, RMS 32/√12 = 9.2 projector px, about 9 mm here.
+TEST_F(CliTest, GrayCodeAloneReconstructs) {
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500-gray", "--out", P("gray_only")}).code, 0);
+  json seq;
+  {
+    std::ifstream in(P("gray_only/sequence.json"));
+    in >> seq;
+  }
+  json groups = json::array();
+  for (const auto& g : seq["groups"])
+    if (g["type"] != "phase_shift") groups.push_back(g);
+  seq["groups"] = groups;
+  {
+    std::ofstream out(P("gray_only/sequence.json"));
+    out << seq.dump(1);
+  }
+  const Result rec = RunFringe({"reconstruct", "--captures", P("gray_only"), "--out", P("gray_only.ply"), "--json"});
+  ASSERT_EQ(rec.code, 0) << rec.err;
+  EXPECT_EQ(rec.Json()["vertical"]["unwrap"], "gray");
+  const Result ev = RunFringe({"evaluate", "--cloud", P("gray_only.ply"), "--truth", P("gray_only"), "--json"});
+  ASSERT_EQ(ev.code, 0) << ev.err;
+  EXPECT_GE(ev.Json()["valid_fraction"].get<double>(), 0.95);
+  EXPECT_LT(ev.Json()["rms_mm"].get<double>(), 12.0);
+  EXPECT_LT(std::abs(ev.Json()["mean_mm"].get<double>()), 1.0);
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});

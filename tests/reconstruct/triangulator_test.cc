@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include <opencv2/imgproc.hpp>
@@ -240,6 +241,70 @@ TEST(Triangulator, ColourCamerasGiveTheSurfaceColour) {
   for (size_t i = 0; i < frames.size(); ++i) cv::cvtColor(frames[i], grey[i], cv::COLOR_BGR2GRAY);
   ASSERT_TRUE(decode::DecodeSequence(sc->sequence, grey, {}, &dec).ok());
   EXPECT_TRUE(dec.colour_texture.empty());
+}
+
+// A Gray code alone — white, black and 10 column bits without inverses, as many scanners project
+// — reconstructs on its own, to the centre of each decoded 1-pixel projector stripe.
+TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentres) {
+  auto sc = sim::MakePreset("plane500");
+  ASSERT_TRUE(sc.ok());
+  patterns::PatternSequence seq;
+  seq.projector_width = sc->sequence.projector_width;
+  seq.projector_height = sc->sequence.projector_height;
+  patterns::PatternGroup white, black;
+  white.type = patterns::GroupType::kWhite;
+  black.type = patterns::GroupType::kBlack;
+  seq.groups = {white, black};
+  seq.AddGrayCode(patterns::Direction::kVertical, 1, false);
+  ASSERT_EQ(seq.groups.back().bits, 10);
+  std::string why;
+  ASSERT_TRUE(seq.Check(&why)) << why;
+  sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
+  std::vector<cv::Mat> frames;
+  ASSERT_TRUE(rig.RenderSequence(seq, &frames).ok());
+  ASSERT_EQ(frames.size(), 12u);
+  decode::DecodeResult dec;
+  ASSERT_TRUE(decode::DecodeSequence(seq, frames, {}, &dec).ok());
+  ASSERT_TRUE(dec.vertical.present);
+  const sim::GroundTruth truth = rig.Truth();
+  double sum = 0, sum2 = 0;
+  long n = 0, far = 0, truth_px = 0;
+  for (int y = 0; y < truth.mask.rows; ++y)
+    for (int x = 0; x < truth.mask.cols; ++x) {
+      if (!truth.mask.at<uint8_t>(y, x)) continue;
+      ++truth_px;
+      const float u = dec.vertical.coordinate.at<float>(y, x);
+      if (!dec.mask.at<uint8_t>(y, x) || !std::isfinite(u)) continue;
+      const double e = u - truth.projector.at<cv::Vec2f>(y, x)[0];
+      sum += e, sum2 += e * e, ++n, far += std::abs(e) > 2;
+    }
+  ASSERT_GT(n, 0.95 * truth_px);
+  // Rounding to the stripe centre: uniform within ±0.5 px, RMS 1/√12 = 0.29 px; a bit read wrong
+  // where the camera pixel straddles a stripe edge moves it by one stripe.
+  EXPECT_NEAR(sum / n, 0, 0.05);
+  EXPECT_LT(std::sqrt(sum2 / n), 0.45) << std::sqrt(sum2 / n);
+  EXPECT_LT(far, 0.001 * n) << far;
+  TriangulationOptions o;
+  auto tri = Triangulator::Create(sc->rig, o);
+  ASSERT_TRUE(tri.ok());
+  geometry::PointCloud cloud;
+  ASSERT_TRUE((*tri)->Triangulate(dec, &cloud).ok());
+  auto ev = pipeline::EvaluateAgainstTruth(cloud, truth, sc->rig.camera, {});
+  ASSERT_TRUE(ev.ok());
+  // In depth the rounding is 0.32 mm RMS here (1 projector px ≈ 1 mm at 500 mm), ~4× the
+  // 3-step fringes' noise; no point is off by a stripe.
+  EXPECT_LT(ev->rms_mm, 0.45);
+  EXPECT_LT(ev->outlier_fraction, 0.01);
+  EXPECT_GE(ev->valid_fraction, 0.99);
+  // Without inverses and without white/black frames there is nothing to threshold against.
+  patterns::PatternSequence bare;
+  bare.projector_width = seq.projector_width;
+  bare.projector_height = seq.projector_height;
+  bare.AddGrayCode(patterns::Direction::kVertical, 1, false);
+  const std::vector<cv::Mat> bits(frames.begin() + 2, frames.end());
+  const base::Status s = decode::DecodeSequence(bare, bits, {}, &dec);
+  EXPECT_EQ(s.code(), base::StatusCode::kBadInput);
+  EXPECT_NE(s.message().find("white and a black frame"), std::string::npos) << s.message();
 }
 
 TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
