@@ -116,7 +116,8 @@ bool HasAbsoluteReference(const patterns::PatternSequence& sequence);
 /// on failure `result` holds no usable maps.
 /// `frames` are the captures in sequence order (sequence.FrameCount() of them), single channel
 /// 8/16-bit (colour images are converted to grey and give the colour texture; an rgb_packed set
-/// may give one colour image).
+/// may give one colour image). Without a phase-shift set, a Gray code alone gives the centre of
+/// each decoded stripe as the coordinate (`wrapped`, `absolute` and `sets` stay empty).
 /// Fails with kBadInput for wrong counts/sizes/types (naming the frame), kNoSignal with
 /// "no fringe contrast: X% of pixels usable" when too few pixels pass the mask, kUnsupported when
 /// a direction's sets cannot be unwrapped (no 1-period cue and no Gray code).
