@@ -261,6 +261,11 @@ std::function<int()> SetupDecode(CLI::App* app) {
                   100 * r.valid_fraction, a->out.c_str());
       for (const auto* d : {&r.vertical, &r.horizontal}) {
         if (!d->present) continue;
+        if (d->wrapped.empty()) {  // a Gray code alone
+          std::printf("  %s: Gray code alone, the centres of %g-pixel stripes\n",
+                      d == &r.vertical ? "projector columns" : "projector rows", d->pitch_px);
+          continue;
+        }
         std::printf("  %s fringes: unwrap %s, absolute %s", d == &r.vertical ? "vertical" : "horizontal",
                     decode::UnwrapMethodName(d->unwrap), decode::AbsoluteMethodName(d->absolute_method));
         if (d->region_count > 0) std::printf(", %d regions", d->region_count);

@@ -180,6 +180,11 @@ TEST_F(CliTest, GrayCodeAloneReconstructs) {
   EXPECT_GE(ev.Json()["valid_fraction"].get<double>(), 0.95);
   EXPECT_LT(ev.Json()["rms_mm"].get<double>(), 12.0);
   EXPECT_LT(std::abs(ev.Json()["mean_mm"].get<double>()), 1.0);
+  const Result dec = RunFringe({"decode", "--captures", P("gray_only"), "--out", P("gray_only_maps")});
+  ASSERT_EQ(dec.code, 0) << dec.err;
+  EXPECT_NE(dec.out.find("Gray code alone, the centres of 32-pixel stripes"), std::string::npos) << dec.out;
+  EXPECT_TRUE(fs::exists(P("gray_only_maps/projector_u.tiff")));
+  EXPECT_FALSE(fs::exists(P("gray_only_maps/wrapped_phase_u.tiff")));
 }
 
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
