@@ -102,7 +102,80 @@ PatternSequence StandardFringes(Direction dir = Direction::kVertical) {
   return s;
 }
 
+// The Tardif–Roy scene (graycode_mrf.md §7) for camera `index` of a row `baseline_mm` apart:
+// camera 0 at the origin, camera i at x = −i·baseline (parallel axes, the same intrinsics), the
+// projector fixed 150 mm to camera 0's right. Two fronto-parallel planes with random colour
+// checkerboards: a back plane at 800 mm and a front one at 700 mm over the left of the view.
+Scenario PlanesGrayScenario(int index, double baseline_mm) {
+  Scenario s;
+  s.name = "planes-gray";
+  s.rig.camera = geometry::PinholeCamera::FromFov(1008, 1018, 0);
+  s.rig.camera.fx = s.rig.camera.fy = 1500.0;
+  s.rig.camera.cx = 503.5;
+  s.rig.camera.cy = 508.5;
+  s.rig.camera.distortion = {0, 0, 0, 0, 0};
+  s.rig.projector.width = 1024;
+  s.rig.projector.height = 768;
+  s.rig.projector.fx = s.rig.projector.fy = 1500.0;
+  s.rig.projector.cx = 511.5;
+  s.rig.projector.cy = 383.5;
+  const geometry::Rigid3 projector_from_camera0 =
+      geometry::Rigid3::LookAt(Eigen::Vector3d(150, 0, 0), Eigen::Vector3d(0, 0, 750));
+  const Eigen::Vector3d at(-index * baseline_mm, 0, 0);  // camera i's centre in camera 0's frame
+  geometry::Rigid3 camera0_from_camera;
+  camera0_from_camera.translation = at;
+  s.rig.projector_from_camera = projector_from_camera0 * camera0_from_camera;
+  PlaneObject back = Wall(800, 0.9);
+  back.checker_mm = 24;
+  back.checker_albedo = 0.1;
+  back.checker_seed = 11;
+  PlaneObject front = Wall(700, 0.9);
+  front.center = Eigen::Vector3d(-160, 0, 700);
+  front.half_u = 170;  // x from −330 to +10 mm
+  front.half_v = 400;
+  front.checker_mm = 21;
+  front.checker_albedo = 0.1;
+  front.checker_seed = 23;
+  s.scene.planes = {front, back};
+  for (auto& p : s.scene.planes) p.center -= at;
+  s.sequence.projector_width = 1024;
+  s.sequence.projector_height = 768;
+  s.sequence.AddGrayCode(Direction::kVertical, 1, true);
+  s.sequence.AddGrayCode(Direction::kHorizontal, 1, true);
+  s.render.supersampling = 3;
+  s.render.noise_sigma = 2;
+  s.render.ambient = 0.05;
+  return s;
+}
+
 }  // namespace
+
+base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Size sensor, double pixel_scale) {
+  if (index < 0 || index > 64) return Status::InvalidArgument("planes-gray camera index must be in 0..64");
+  if (!(baseline_mm >= 0 && baseline_mm <= 200)) return Status::InvalidArgument("planes-gray baseline must be in [0, 200] mm");
+  if (!(pixel_scale >= 0.1 && pixel_scale <= 4)) return Status::InvalidArgument("planes-gray pixel scale must be in [0.1, 4]");
+  Scenario s = PlanesGrayScenario(index, baseline_mm);
+  geometry::PinholeCamera& c = s.rig.camera;
+  c.fx *= pixel_scale;
+  c.fy *= pixel_scale;
+  int w = static_cast<int>(std::lround(c.width * pixel_scale)), h = static_cast<int>(std::lround(c.height * pixel_scale));
+  if (sensor.width > 0 && sensor.height > 0) {
+    if (sensor.width < 16 || sensor.height < 16 || sensor.width > 4096 || sensor.height > 4096)
+      return Status::InvalidArgument("planes-gray sensor must be 16..4096 pixels a side");
+    w = sensor.width;
+    h = sensor.height;
+  }
+  c.width = w;
+  c.height = h;
+  c.cx = 0.5 * (w - 1);
+  c.cy = 0.5 * (h - 1);
+  // Enough samples per projector pixel that stripes finer than a camera pixel really mix.
+  s.render.supersampling = std::min(8, std::max(3, static_cast<int>(std::ceil(3.0 / pixel_scale))));
+  for (const auto& p : ListPresets())
+    if (p.name == s.name) s.description = p.description;
+  s.sequence.NameFiles();
+  return s;
+}
 
 std::vector<PresetInfo> ListPresets() {
   return {
@@ -126,6 +199,10 @@ std::vector<PresetInfo> ListPresets() {
                             "plane500-rgb): no motion within the exposure"},
       {"sphere-colour", "an orange sphere (r = 80 mm, 520 mm) before a light-blue wall at 650 mm, the 6 images taken by "
                         "the colour camera of plane500-rgb: grey phase, colour texture"},
+      {"relief-gray", "the relief mesh before its wall, Gray code alone without inverses: white + black + 10 column "
+                      "bits (12 images)"},
+      {"planes-gray", "Tardif-Roy scene: planes at 700 and 800 mm with random colour checkerboards, a 1008x1018 "
+                      "camera, x and y Gray code with inverses, T = 10 (40 images); truth has the projector codes"},
       {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
                        "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
@@ -234,6 +311,18 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     s.scene.planes.push_back(board);
   } else if (name == "mesh") {
     FRINGE_RETURN_IF_ERROR(AddRelief(&s.scene));
+  } else if (name == "relief-gray") {
+    FRINGE_RETURN_IF_ERROR(AddRelief(&s.scene));
+    s.sequence.groups.clear();
+    patterns::PatternGroup white, black;
+    white.type = patterns::GroupType::kWhite;
+    black.type = patterns::GroupType::kBlack;
+    s.sequence.groups = {white, black};
+    s.sequence.AddGrayCode(Direction::kVertical, 1, false);
+  } else if (name == "planes-gray") {
+    const std::string description = s.description;
+    s = PlanesGrayScenario(0, 0);
+    s.description = description;
   } else {
     std::string names;
     for (const auto& p : ListPresets()) names += (names.empty() ? "" : ", ") + p.name;
@@ -328,6 +417,21 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
   FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/projector_u.tiff").string(), uv[0]));
   FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/projector_v.tiff").string(), uv[1]));
   FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / "truth/mask.png").string(), t.mask));
+  // Gray-code sequences: the stripe index each pixel centre sees (the projector's code), NaN where
+  // the pixel has no truth.
+  for (const auto& g : sc.sequence.groups) {
+    if (g.type != patterns::GroupType::kGrayCode) continue;
+    const bool vertical = g.direction == Direction::kVertical;
+    cv::Mat code(t.mask.size(), CV_32F);
+    for (int y = 0; y < code.rows; ++y)
+      for (int x = 0; x < code.cols; ++x) {
+        const float c = uv[vertical ? 0 : 1].ptr<float>(y)[x];
+        code.ptr<float>(y)[x] = std::isfinite(c) && t.mask.ptr<uint8_t>(y)[x]
+                                    ? static_cast<float>(std::floor((std::floor(c + 0.5) + 0.5) / g.stripe_px))
+                                    : NAN;
+      }
+    FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / (vertical ? "truth/code_u.tiff" : "truth/code_v.tiff")).string(), code));
+  }
   FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "calibration.yaml").string(), sc.rig));
   FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "truth/calibration.yaml").string(), sc.rig));
   // sequence.json last: a folder with it is complete.

@@ -2,7 +2,8 @@
 // Named scenarios of the virtual scanner (`fringe simulate --list`): a rig, a scene, the pattern
 // sequence and the render options. Writing a scenario produces a capture folder that the CLI and
 // the folder camera can decode: frame PNGs, sequence.json, calibration.yaml (the exact rig) and
-// ground truth (truth/depth.tiff, truth/projector_u.tiff, truth/projector_v.tiff, truth/mask.png).
+// ground truth (truth/depth.tiff, truth/projector_u.tiff, truth/projector_v.tiff, truth/mask.png; with a Gray code
+// truth/code_u.tiff, truth/code_v.tiff, the stripe index at each pixel centre).
 
 #include <string>
 #include <vector>
@@ -39,6 +40,14 @@ base::StatusOr<Scenario> MakePreset(const std::string& name);
 /// The standard virtual rig: camera 1280×1024 (f = 2000 px, mild barrel distortion), projector
 /// 1024×768 (f = 1500 px) 200 mm to the camera's right, toed in towards (0, 0, 500) mm.
 geometry::RigCalibration StandardRig();
+
+/// The planes-gray scene (graycode_mrf.md §7) seen by camera `index` of a row of identical cameras
+/// `baseline_mm` apart (camera i at x = −i·baseline in camera 0's frame, the projector fixed):
+/// camera i's disparity to camera 0 is f·i·baseline/Z. Index 0 is the preset itself.
+/// `sensor` crops the camera's sensor around its centre (empty: the full 1008×1018); `pixel_scale`
+/// scales its focal length and sensor (0.5: a camera pixel sees two projector pixels, ρ ≈ 0.5).
+base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Size sensor = cv::Size(),
+                                          double pixel_scale = 1.0);
 
 /// Where resources/ lives: $FRINGE_RESOURCE_DIR, else the source tree, else the install prefix.
 std::string ResourceDir();

@@ -21,6 +21,7 @@ bool RenderOptions::Check(std::string* why) const {
   if (!(gamma > 0)) return fail("gamma: must be > 0");
   if (!(blur_sigma_px >= 0)) return fail("blur_sigma_px: must be >= 0");
   if (!(noise_sigma >= 0)) return fail("noise_sigma: must be >= 0");
+  if (!(contrast_reduction >= 0 && contrast_reduction <= 100)) return fail("contrast_reduction: must be in [0, 100] percent");
   if (bit_depth != 8 && bit_depth != 16) return fail("bit_depth: must be 8 or 16");
   for (int c = 0; c < 3; ++c)
     for (int p = 0; p < 3; ++p)
@@ -101,6 +102,7 @@ cv::Mat VirtualRig::Finish(const PatternFn& pattern, int index, bool linear, int
   const int w = rig_.camera.width, h = rig_.camera.height;
   const float full = options_.bit_depth == 8 ? 255.f : 65535.f;
   const float gamma = static_cast<float>(options_.gamma);
+  const float keep = static_cast<float>(1.0 - options_.contrast_reduction / 100.0);
   cv::Mat radiance(h, w, CV_32F);
   base::ParallelForRows(h, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
@@ -118,6 +120,7 @@ cv::Mat VirtualRig::Finish(const PatternFn& pattern, int index, bool linear, int
                 value = std::clamp(value, 0.0f, 1.0f);
                 if (gamma != 1.0f) value = std::pow(value, gamma);
               }
+              if (keep != 1.0f) value = 0.5f + keep * (value - 0.5f);
               v += sm.direct * value;
             }
             sum += v;
@@ -238,6 +241,35 @@ Status VirtualRig::RenderSequence(const patterns::PatternSequence& seq, std::vec
     if (job && !job->Step()) return Status::Cancelled();
   }
   return Status::Ok();
+}
+
+void DegradeCaptures(const std::vector<cv::Mat>& frames, double full_scale, double contrast_reduction_percent,
+                     double noise_sigma, uint64_t seed, std::vector<cv::Mat>* out) {
+  out->assign(frames.size(), cv::Mat());
+  if (frames.empty()) return;
+  const cv::Size size = frames[0].size();
+  const double to8 = 255.0 / full_scale;
+  cv::Mat mean(size, CV_32F, cv::Scalar(0));
+  for (const cv::Mat& f : frames) {
+    cv::Mat g;
+    f.convertTo(g, CV_32F, to8 / static_cast<double>(frames.size()));
+    mean += g;
+  }
+  const double keep = 1.0 - contrast_reduction_percent / 100.0;
+  base::ParallelForRows(static_cast<int>(frames.size()), [&](int k0, int k1) {
+   for (int k = k0; k < k1; ++k) {
+    cv::Mat g;
+    frames[k].convertTo(g, CV_32F, to8);
+    g = mean + keep * (g - mean);
+    if (noise_sigma > 0) {
+      cv::Mat noise(size, CV_32F);
+      cv::RNG rng(seed + static_cast<uint64_t>(k) * 7919u);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);
+      g += noise;
+    }
+    g.convertTo((*out)[k], CV_8U);  // rounds and saturates
+   }
+  }, 1);
 }
 
 GroundTruth VirtualRig::Truth() const {

@@ -31,6 +31,9 @@ struct RenderOptions {
   double gamma = 1.0;        ///< projector transfer exponent (1 = linear; 2.2 = an uncompensated projector)
   double blur_sigma_px = 0;  ///< camera optical blur, Gaussian σ in pixels (0 = none)
   double noise_sigma = 1.0;  ///< camera noise σ in 8-bit DN (×257 for 16-bit)
+  /// Contrast reduction K in percent (0..100): I' = μ + (1 − K/100)·(I − μ), μ the pixel's mean
+  /// of its full-white and black levels (graycode_mrf.md §7); applied before noise.
+  double contrast_reduction = 0;
   int bit_depth = 8;         ///< 8 or 16
   /// A colour camera (BGR captures): camera channel c sees Σ_p colour_mixing(c, p) · projector
   /// channel p (R, G, B order; rows = camera, columns = projector): per-channel gains on the
@@ -40,6 +43,13 @@ struct RenderOptions {
   uint64_t seed = 1;         ///< noise seed (frame k uses seed + k)
   bool Check(std::string* why) const;
 };
+
+/// The same degradation applied to clean captures of one sequence (CV_8U/16U/32F, any scale):
+/// I' = μ + (1 − K/100)·(I − μ) with μ each pixel's mean over `frames` (with inverse pairs, the
+/// mean of its white and black), then Gaussian noise σ (8-bit DN) and quantisation to 8 bits
+/// (`full_scale` is the value of 8-bit 255 in the inputs). Frame k draws its noise from seed + k.
+void DegradeCaptures(const std::vector<cv::Mat>& frames, double full_scale, double contrast_reduction_percent,
+                     double noise_sigma, uint64_t seed, std::vector<cv::Mat>* out);
 
 struct GroundTruth {
   cv::Mat depth;      ///< CV_32F Z in mm at each pixel centre (NaN: no surface)

@@ -28,6 +28,24 @@ bool IntersectPlane(const PlaneObject& p, const Eigen::Vector3d& o, const Eigen:
     const long j = static_cast<long>(std::floor(vb / p.checker_mm));
     const bool inside = (p.checker_cols <= 0 || (i >= 0 && i < p.checker_cols)) &&
                         (p.checker_rows <= 0 || (j >= 0 && j < p.checker_rows));
+    if (inside && p.checker_seed > 0) {
+      // A hash of the square: albedo uniform in [checker_albedo, albedo], and a colour.
+      auto mix = [](uint64_t z) {
+        z += 0x9E3779B97F4A7C15ull;
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+      };
+      const uint64_t k = mix(mix(static_cast<uint64_t>(p.checker_seed)) ^ (static_cast<uint64_t>(i) * 0x1000193u) ^
+                             (static_cast<uint64_t>(j) << 32));
+      auto unit = [&](int n) { return static_cast<double>((mix(k + static_cast<uint64_t>(n)) >> 11) & 0xFFFFF) / 1048575.0; };
+      albedo = p.checker_albedo + (p.albedo - p.checker_albedo) * unit(0);
+      hit->t = t;
+      hit->normal = den < 0 ? n : -n;
+      hit->albedo = albedo;
+      hit->colour = Chroma(Eigen::Vector3d(0.3 + unit(1), 0.3 + unit(2), 0.3 + unit(3)));
+      return true;
+    }
     if (inside && ((i + j) & 1)) albedo = p.checker_albedo, dark = true;
   }
   hit->t = t;

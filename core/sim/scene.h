@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
@@ -38,6 +39,9 @@ struct PlaneObject {
   double checker_mm = 0;       ///< > 0: checkerboard of this square size (dark squares use checker_albedo)
   double checker_albedo = 0.1;
   int checker_cols = 0, checker_rows = 0;  ///< squares of the pattern (0 = unbounded pattern)
+  /// > 0: every square has its own random albedo in [checker_albedo, albedo] and a random colour
+  /// (drawn from this seed and the square's index) instead of alternating light and dark.
+  uint32_t checker_seed = 0;
   Eigen::Vector3d colour = Eigen::Vector3d::Ones();  ///< R, G, B (its chroma colours the light squares)
   bool background = false;  ///< a wall behind the object: TransformScene leaves it in place
   Eigen::Vector3d Normal() const { return axis_u.cross(axis_v).normalized(); }
