@@ -7,6 +7,7 @@
 
 #include "core/base/parallel.h"
 #include "core/decode/fast_math.h"
+#include "core/decode/graycode.h"
 #include "core/decode/phase.h"
 #include "core/decode/unwrap.h"
 
@@ -63,9 +64,11 @@ void ColourTexture(const std::vector<cv::Mat>& bgr, const std::vector<double>& s
   });
 }
 
-// A Gray code alone (no phase-shift set): the coordinate is the centre of the decoded stripe,
-// u = s·w + (w − 1)/2 for stripe s of width w. Without inverses each bit is thresholded at the
-// mean of the all-white and all-black frames, which the sequence must then have.
+// A Gray code alone (no phase-shift set, or DecodeOptions::gray_code_only): each pixel is decoded
+// with a confidence per bit and labelled by `options.gray` (graycode.h: P, Q, or the MRF M1/M2);
+// the coordinate is the centre of the labelled stripe, u = s·w + (w − 1)/2 for stripe s of width w.
+// Without inverses each bit is thresholded at the mean of the all-white and all-black frames,
+// which the sequence must then have.
 Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const cv::Mat& white, const cv::Mat& black,
                       const DecodeOptions& opt, float scale, DirectionMaps* out, cv::Mat* mask) {
   const PatternGroup& g = *gray.group;
@@ -81,7 +84,7 @@ Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const
     white.convertTo(w, CV_32F);
     black.convertTo(b, CV_32F);
     bias = 0.5 * (w + b);
-    modulation = 0.5 * (w - b);
+    modulation = 0.5 * cv::abs(w - b);
   } else {
     // Each bit and its inverse: their mean is the bias, half their difference the modulation.
     for (int k = 0; k < g.bits; ++k) {
@@ -92,27 +95,52 @@ Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const
       modulation += cv::abs(a - i) * (0.5 / g.bits);
     }
   }
-  cv::Mat stripe;
-  FRINGE_RETURN_IF_ERROR(DecodeGrayCode(gray.frames, g.bits, g.inverse, opt.gray_min_contrast * scale,
-                                        g.inverse ? cv::Mat() : bias, &stripe));
   const int extent = seq.Extent(g.direction);
-  const float min_mod = static_cast<float>(opt.min_modulation * scale), min_gamma = static_cast<float>(opt.min_gamma);
+  const long stripes = static_cast<long>(std::ceil(extent / g.stripe_px - 1e-9));
+  GrayBits bits;
+  Status st = DecodeGrayBits(gray.frames, g.bits, g.inverse, g.inverse ? cv::Mat() : white,
+                             g.inverse ? cv::Mat() : black, stripes, opt.gray, 255.0 * scale, &bits);
+  if (!st.ok()) return st.WithContext(std::string(dir_name) + " Gray code");
+  cv::Mat position;
+  GrayDecodeSummary& sum = out->gray;
+  sum = GrayDecodeSummary{};
+  FRINGE_RETURN_IF_ERROR(LabelGrayCode(bits, opt.gray, &position, &sum.label));
+  sum.used = true;
+  sum.labeling = opt.gray.labeling;
+  sum.bits = g.bits;
+  sum.rho = bits.rho;
+  sum.rho_estimated = bits.rho_estimated;
+  sum.required_bits = bits.required_bits;
+  sum.pixels = bits.pixels;
+  sum.lit = bits.lit;
+  sum.sites = bits.site_count;
+  sum.confident_fraction = bits.lit > 0 ? static_cast<double>(bits.confident_total) / (static_cast<double>(bits.lit) * g.bits) : 0;
+  out->confident_bits = bits.confident_bits;
   out->coordinate.create(size, CV_32F);
+  if (opt.gray.refine_edges) {
+    // Along the camera's rows for vertical stripes, its columns for horizontal ones.
+    RefineStripeEdges(bits, position, g.stripe_px, g.direction == Direction::kVertical, &out->coordinate,
+                      &sum.refined);
+  }
+  std::atomic<long> labelled{0};
   base::ParallelForRows(size.height, [&](int r0, int r1) {
+    long n = 0;
     for (int y = r0; y < r1; ++y) {
-      const int* s = stripe.ptr<int>(y);
-      const float* b = bias.ptr<float>(y);
-      const float* m = modulation.ptr<float>(y);
+      const int* s = position.ptr<int>(y);
       float* u = out->coordinate.ptr<float>(y);
       uint8_t* k = mask->ptr<uint8_t>(y);
       for (int x = 0; x < size.width; ++x) {
-        const double c = s[x] * g.stripe_px + 0.5 * (g.stripe_px - 1);
-        const bool ok = s[x] >= 0 && m[x] >= min_mod && b[x] > 0 && m[x] >= min_gamma * b[x] && c <= extent - 1;
+        const double c = opt.gray.refine_edges ? u[x] : s[x] * g.stripe_px + 0.5 * (g.stripe_px - 1);
+        const bool ok = s[x] >= 0 && c >= -0.5 && c <= extent - 0.5;
         u[x] = ok ? static_cast<float>(c) : NAN;
         if (!ok) k[x] = 0;
+        n += ok;
       }
     }
+    labelled += n;
   });
+  sum.labelled = labelled.load();
+  sum.unmatched = sum.pixels - sum.labelled;
   out->present = true;
   out->pitch_px = g.stripe_px;
   out->unwrap = UnwrapMethod::kGrayCode;
@@ -381,6 +409,10 @@ bool DecodeOptions::Check(std::string* why) const {
     if (why) *why = "colour: " + inner;
     return false;
   }
+  if (!gray.Check(&inner)) {
+    if (why) *why = "gray: " + inner;
+    return false;
+  }
   if (!spatial.Check(&inner) || !references.Check(&inner)) {
     if (why) *why = inner;
     return false;
@@ -484,6 +516,11 @@ Status DecodeInto(const PatternSequence& seq, const std::vector<cv::Mat>& frames
     } else if (g.type == GroupType::kBlack && black.empty() && !gf.frames.empty()) {
       black = gf.frames[0];
     }
+  }
+  if (opt.gray_code_only) {
+    if (grays.empty()) return Status::BadInput("Gray-code decoding: the sequence has no gray_code group");
+    phase_v.clear();
+    phase_h.clear();
   }
   const bool gray_only = phase_v.empty() && phase_h.empty();
   if (gray_only && grays.empty()) return Status::BadInput("sequence has no phase-shift set and no Gray code");

@@ -30,6 +30,7 @@
 
 #include "core/decode/absolute_phase.h"
 #include "core/decode/colour.h"
+#include "core/decode/graycode.h"
 #include "core/decode/phase.h"
 #include "core/decode/spatial_unwrap.h"
 #include "core/geometry/calibration_io.h"
@@ -68,7 +69,28 @@ struct DecodeOptions {
   std::optional<geometry::RigCalibration> rig;
   /// Colour single shot: separates the camera's mixed channels (`fringe calibrate colour`).
   std::optional<ColourCompensation> colour;
+  /// Decode the Gray codes alone, ignoring any phase-shift sets (`--method graycode`).
+  bool gray_code_only = false;
+  /// How a Gray code alone is decoded and labelled (graycode.h: confidence model, MRF, ρ).
+  GrayCodeOptions gray;
   bool Check(std::string* why) const;
+};
+
+/// What decoding a Gray code alone found (graycode.h).
+struct GrayDecodeSummary {
+  bool used = false;
+  GrayLabeling labeling = GrayLabeling::kM1;
+  int bits = 0;
+  double rho = 0;              ///< camera pixels per projector stripe the validity rule used
+  bool rho_estimated = false;
+  int required_bits = 0;       ///< confident bits a pixel needed to take part
+  long pixels = 0, lit = 0;    ///< camera pixels; those with contrast above K_r
+  long sites = 0;              ///< pixels that took part (enough confident bits)
+  long labelled = 0;           ///< pixels given a stripe
+  long unmatched = 0;          ///< pixels left without one (never guessed)
+  long refined = 0;            ///< pixels placed between stripe edges (the rest: stripe centres)
+  double confident_fraction = 0;  ///< confident bits / (bits × lit pixels)
+  GrayLabelReport label;       ///< ICM iterations and energy (M1, M2)
 };
 
 /// Result for one fringe direction.
@@ -90,6 +112,9 @@ struct DirectionMaps {
   cv::Mat unwrap_failed;   ///< CV_8U 255 where the phase was valid but was not unwrapped
   int failed_pixels = 0;
   AbsoluteReport report;   ///< references found, regions resolved, notes
+  /// A Gray code alone: CV_8U confident bits per pixel (the decode-quality map) and the summary.
+  cv::Mat confident_bits;
+  GrayDecodeSummary gray;
 };
 
 struct DecodeResult {

@@ -30,6 +30,10 @@ const std::vector<UnwrapCueInfo>& UnwrapCues() {
       {UnwrapCue::kSingle, "single", "Fringes alone (relative)",
        "one N-step set, unwrapped spatially: the shape is known up to a whole number of fringes per region, "
        "so scans need --absolute none (for moving objects, or a reference added later)"},
+      {UnwrapCue::kGrayOnly, "graycode", "Gray code alone",
+       "no fringes: a Gray code of 1-pixel stripes with inverses (2 x 10 images per direction at 1024 px), each "
+       "pixel decoded with a confidence per bit and the uncertain bits filled by the MRF (Tardif & Roy); robust "
+       "to low contrast and to camera pixels that see several projector pixels"},
   };
   return table;
 }
@@ -107,6 +111,7 @@ PatternSequence PatternDesign::MakeSequence(int width, int height) const {
         s.AddPhaseShift(d, extent / periods, steps);
         s.groups.back().jump_positions_px = ReferenceLinePositions(static_cast<int>(extent), extent / periods);
         break;
+      case UnwrapCue::kGrayOnly: s.AddGrayCode(d, 1, true); break;
       case UnwrapCue::kLines: {
         s.AddPhaseShift(d, extent / periods, steps);
         PatternGroup lines;

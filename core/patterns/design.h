@@ -8,6 +8,7 @@
 //   "cue"                              fringes + a 1-period cue, 3 steps, 16 periods, vertical
 //   "gray:steps=4:periods=32:dirs=vh"  fringes + Gray code, both directions
 //   "markers"                          3 images: fringes with embedded markers (ReferenceMarkers)
+//   "graycode:dirs=vh"                 Gray code alone, columns and rows (2 × 2 × 10 images at 1024×768)
 // A JSON object with the same keys is accepted too: {"kind":"gray","steps":4,"periods":32,"dirs":"vh"}.
 //
 //   auto d = PatternDesign::Parse("three:steps=4:periods=25");
@@ -31,6 +32,9 @@ enum class UnwrapCue {
   kPhaseJump,       ///< "jump": the fringes jump 30° at three reference lines
   kLines,           ///< "lines": one more image with three reference lines (the centerline and two)
   kSingle,          ///< "single": the fringes alone; relative, unless --absolute none is accepted
+  /// "graycode": no fringes, a Gray code of 1-pixel stripes with inverses per direction, decoded
+  /// alone (graycode_mrf.md: per-pixel confidence and the MRF; `steps` and `periods` unused)
+  kGrayOnly,
 };
 
 /// One row of the table the studio's combo box and the CLI's --help are built from.

@@ -222,11 +222,24 @@ bool PatternGroup::Check(int extent, std::string* why) const {
     if (std::ldexp(stripe_px, bits) < extent)
       return fail("bits: " + std::to_string(bits) + " bits of " + std::to_string(stripe_px) +
                   " px stripes do not cover " + std::to_string(extent) + " px");
+    if (bits > 1 && std::ldexp(stripe_px, bits - 1) >= extent) {
+      int need = 1;
+      while (std::ldexp(stripe_px, need) < extent) ++need;
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "bits: %d bits of %g px stripes address %g px, but the projector's %d px need only "
+                    "%d bits (more bits than the projector needs)", bits, stripe_px, std::ldexp(stripe_px, bits),
+                    extent, need);
+      return fail(buf);
+    }
   }
   if (!files.empty() && static_cast<int>(files.size()) != FrameCount() &&
       !(rgb_packed && files.size() == 1)) {
-    return fail("files: has " + std::to_string(files.size()) + " entries, the set has " +
-                std::to_string(FrameCount()) + " frames");
+    std::string what = "files: has " + std::to_string(files.size()) + " entries, the set has " +
+                       std::to_string(FrameCount()) + " frames";
+    if (type == GroupType::kGrayCode && inverse && static_cast<int>(files.size()) < FrameCount())
+      what += " (" + std::to_string(bits) + " bits, each followed by its inverse: an inverse pattern is missing, "
+              "or set \"inverse\": false)";
+    return fail(what);
   }
   return true;
 }

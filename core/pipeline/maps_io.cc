@@ -72,8 +72,14 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
     if (!d->present) continue;
     const std::string s = d == &r.vertical ? "_u" : "_v";
     if (d->wrapped.empty()) {
-      // A Gray code alone: the projector coordinate is all there is.
+      // A Gray code alone: the projector coordinate, and the confident bits per pixel (the
+      // decode-quality map: 0 = black, every bit confident = white).
       FRINGE_RETURN_IF_ERROR(write("projector" + s, d->coordinate, true));
+      if (!d->confident_bits.empty() && d->gray.bits > 0) {
+        cv::Mat q;
+        d->confident_bits.convertTo(q, CV_32F);
+        FRINGE_RETURN_IF_ERROR(write("confident_bits" + s, q, true, 0, d->gray.bits));
+      }
       continue;
     }
     FRINGE_RETURN_IF_ERROR(write("wrapped_phase" + s, d->wrapped, true, 0, 2 * M_PI));

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <cmath>
 
 #include "core/patterns/design.h"
@@ -178,8 +180,25 @@ TEST(PatternDesign, OneSetDesignsCarryTheirReferences) {
         EXPECT_EQ(s.FrameCount(), k == "lines" ? 8 : 6) << kind;
         EXPECT_EQ(s.groups[0].HasMarkers(), k == "markers");
         EXPECT_EQ(s.groups[0].HasJumps(), k == "jump");
-        if (k == "jump") EXPECT_EQ(s.groups[0].jump_positions_px.size(), 3u);
+        if (k == "jump") {
+          EXPECT_EQ(s.groups[0].jump_positions_px.size(), 3u);
+        }
       }
+    }
+  }
+  // Gray code alone: 1-pixel stripes with inverses, as many bits as each direction needs.
+  for (auto [w, h, frames] : {std::tuple{1024, 768, 40}, std::tuple{1920, 1080, 44}, std::tuple{800, 600, 40}}) {
+    auto g = PatternDesign::Parse("graycode:dirs=vh");
+    ASSERT_TRUE(g.ok()) << g.status().ToString();
+    const PatternSequence s = g->MakeSequence(w, h);
+    std::string why;
+    EXPECT_TRUE(s.Check(&why)) << why;
+    EXPECT_EQ(s.FrameCount(), frames) << w;
+    ASSERT_EQ(s.groups.size(), 2u);
+    for (const auto& grp : s.groups) {
+      EXPECT_EQ(grp.type, GroupType::kGrayCode);
+      EXPECT_TRUE(grp.inverse);
+      EXPECT_EQ(grp.stripe_px, 1.0);
     }
   }
   // A marker leaves the fringe's maximum and lowers its contrast (the texture hides it).

@@ -245,7 +245,7 @@ TEST(Triangulator, ColourCamerasGiveTheSurfaceColour) {
 
 // A Gray code alone — white, black and 10 column bits without inverses, as many scanners project
 // — reconstructs on its own, to the centre of each decoded 1-pixel projector stripe.
-TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentres) {
+TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentresAndRefinesByTheirEdges) {
   auto sc = sim::MakePreset("plane500");
   ASSERT_TRUE(sc.ok());
   patterns::PatternSequence seq;
@@ -264,7 +264,9 @@ TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentres) {
   ASSERT_TRUE(rig.RenderSequence(seq, &frames).ok());
   ASSERT_EQ(frames.size(), 12u);
   decode::DecodeResult dec;
-  ASSERT_TRUE(decode::DecodeSequence(seq, frames, {}, &dec).ok());
+  decode::DecodeOptions centres;
+  centres.gray.refine_edges = false;  // first the stripe centres alone
+  ASSERT_TRUE(decode::DecodeSequence(seq, frames, centres, &dec).ok());
   ASSERT_TRUE(dec.vertical.present);
   const sim::GroundTruth truth = rig.Truth();
   double sum = 0, sum2 = 0;
@@ -296,6 +298,28 @@ TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentres) {
   EXPECT_LT(ev->rms_mm, 0.45);
   EXPECT_LT(ev->outlier_fraction, 0.01);
   EXPECT_GE(ev->valid_fraction, 0.99);
+  // Refined between the stripe edges (the default): the rounding staircase is gone, down to the
+  // noise of reading the edges (σ = 1 DN).
+  decode::DecodeResult refined;
+  ASSERT_TRUE(decode::DecodeSequence(seq, frames, {}, &refined).ok());
+  EXPECT_GT(refined.vertical.gray.refined, 0.9 * refined.vertical.gray.labelled);  // 94 %: the rest lack an edge pair
+  double rsum2 = 0;
+  long rn = 0;
+  for (int y = 0; y < truth.mask.rows; ++y)
+    for (int x = 0; x < truth.mask.cols; ++x) {
+      const float u = refined.vertical.coordinate.at<float>(y, x);
+      if (!truth.mask.at<uint8_t>(y, x) || !refined.mask.at<uint8_t>(y, x) || !std::isfinite(u)) continue;
+      const double e = u - truth.projector.at<cv::Vec2f>(y, x)[0];
+      rsum2 += e * e, ++rn;
+    }
+  ASSERT_GT(rn, 0.95 * truth_px);
+  EXPECT_LT(std::sqrt(rsum2 / rn), 0.5 * std::sqrt(sum2 / n)) << std::sqrt(rsum2 / rn);
+  geometry::PointCloud refined_cloud;
+  ASSERT_TRUE((*tri)->Triangulate(refined, &refined_cloud).ok());
+  auto rev = pipeline::EvaluateAgainstTruth(refined_cloud, truth, sc->rig.camera, {});
+  ASSERT_TRUE(rev.ok());
+  EXPECT_LT(rev->rms_mm, 0.5 * ev->rms_mm) << rev->rms_mm;
+  EXPECT_LT(rev->outlier_fraction, 0.001);
   // Without inverses and without white/black frames there is nothing to threshold against.
   patterns::PatternSequence bare;
   bare.projector_width = seq.projector_width;
