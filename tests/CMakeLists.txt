@@ -11,6 +11,7 @@ fringe_add_test(geometry_test SOURCES geometry/camera_test.cc geometry/calibrati
 fringe_add_test(patterns_test SOURCES patterns/sequence_test.cc LINKS fringe::patterns)
 fringe_add_test(decode_test SOURCES decode/phase_test.cc decode/unwrap_test.cc decode/spatial_unwrap_test.cc
                  decode/absolute_phase_test.cc LINKS fringe::decode fringe::sim)
+fringe_add_test(graycode_test SOURCES decode/graycode_test.cc LINKS fringe::pipeline)
 fringe_add_test(reconstruct_test SOURCES reconstruct/triangulator_test.cc LINKS ${FRINGE_ALL})
 fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipeline)
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)

@@ -1,6 +1,6 @@
 # The command-line tool: a table of subcommands over the core (COLMAP exe/colmap.cc style).
 add_library(fringe_cli STATIC commands.cc commands_scan.cc commands_calibrate.cc commands_devices.cc commands_stream.cc
-            bench.cc)
+            commands_experiment.cc bench.cc)
 target_include_directories(fringe_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fringe_cli PUBLIC fringe::pipeline CLI11::CLI11 nlohmann_json::nlohmann_json
                                  opencv_imgcodecs)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "app/fringe/cli.h"
+#include "core/decode/graycode.h"
 #include "core/decode/phase.h"
 #include "core/decode/spatial_unwrap.h"
 #include "core/decode/unwrap.h"
@@ -22,6 +23,7 @@
 #include <opencv2/phase_unwrapping/histogramphaseunwrapping.hpp>
 #endif
 #ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+#include <opencv2/structured_light/graycodepattern.hpp>
 #include <opencv2/structured_light/sinusoidalpattern.hpp>
 #endif
 
@@ -274,6 +276,73 @@ std::function<int()> SetupBench(CLI::App* app) {
       });
       if (!ls.ok()) return Fail(ls);
       add("live_preview_frame", live_ms, nullptr, 0);
+    }
+    // Gray code (graycode_mrf.md): a 1280x1024 capture of the planes-gray scene, x and y codes with
+    // inverses (40 images), 40 % contrast reduction and σ = 5 DN so that the MRF has work.
+    {
+      auto gs = sim::PlanesGrayCamera(0, 0, cv::Size(1280, 1024));
+      if (!gs.ok()) return Fail(gs.status());
+      gs->render.supersampling = 1;
+      gs->render.noise_sigma = 5;
+      gs->render.contrast_reduction = 40;
+      sim::VirtualRig grig(gs->rig, gs->scene, gs->render);
+      std::vector<cv::Mat> gframes;
+      if (base::Status gsr = grig.RenderSequence(gs->sequence, &gframes); !gsr.ok()) return Fail(gsr);
+      const std::string gsize = std::to_string(gframes[0].cols) + "x" + std::to_string(gframes[0].rows);
+      const std::vector<cv::Mat> gx(gframes.begin(), gframes.begin() + 20), gy(gframes.begin() + 20, gframes.end());
+      decode::GrayCodeOptions plain;
+      plain.labeling = decode::GrayLabeling::kRaw;
+      plain.refine_edges = false;
+      decode::GrayBits bx, by;
+      cv::Mat px, py;
+      decode::GrayLabelReport rep;
+      base::Status gst;
+      const double ours = MedianMs(a->repeat, [&] {
+        gst = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, plain, 255, &bx);
+        if (gst.ok()) gst = decode::DecodeGrayBits(gy, 10, true, {}, {}, 768, plain, 255, &by);
+        if (gst.ok()) gst = decode::LabelGrayCode(bx, plain, &px, &rep);
+        if (gst.ok()) gst = decode::LabelGrayCode(by, plain, &py, &rep);
+      });
+      if (!gst.ok()) return Fail(gst);
+      const char* gpeer = nullptr;
+      double gpeer_ms = 0;
+#ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
+      {
+        cv::structured_light::GrayCodePattern::Params gp;
+        gp.width = 1024;
+        gp.height = 768;
+        auto gray = cv::structured_light::GrayCodePattern::create(gp);
+        // OpenCV's order is ours: column bits then row bits, most significant first, each followed
+        // by its inverse.
+        gpeer_ms = MedianMs(std::max(3, a->repeat / 7), [&] {
+          cv::Point proj;
+          long bad = 0;
+          for (int y = 0; y < gframes[0].rows; ++y)
+            for (int x = 0; x < gframes[0].cols; ++x) bad += gray->getProjPixel(gframes, x, y, proj);
+          (void)bad;
+        });
+        gpeer = "cv::structured_light::GrayCodePattern::getProjPixel (every pixel)";
+      }
+#endif
+      add("graycode_decode_xy_inverse", ours, gpeer, gpeer_ms, gsize);
+      // One ICM iteration (M1) and M1 to convergence, per direction x (1024 columns).
+      decode::GrayCodeOptions m1;
+      m1.labeling = decode::GrayLabeling::kM1;
+      m1.refine_edges = false;
+      decode::GrayBits b1;
+      if (base::Status b = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, m1, 255, &b1); !b.ok()) return Fail(b);
+      decode::GrayCodeOptions one = m1;
+      one.max_iterations = 1;
+      add("graycode_icm_iteration_m1", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, one, &px, &rep); }),
+          nullptr, 0, gsize);
+      add("graycode_m1_to_convergence", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, m1, &px, &rep); }),
+          nullptr, 0, gsize);
+      decode::GrayCodeOptions m2 = m1;
+      m2.labeling = decode::GrayLabeling::kM2;
+      decode::GrayBits b2;
+      if (base::Status b = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, m2, 255, &b2); !b.ok()) return Fail(b);
+      add("graycode_m2_to_convergence", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b2, m2, &px, &rep); }),
+          nullptr, 0, gsize);
     }
     const double peak = PeakRssMb();
     json machine = {{"cpu", CpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()},

@@ -40,11 +40,18 @@ CLI::Validator FiniteIn(double lo, double hi);
 struct UnwrapFlags {
   std::string unwrap = "auto", absolute = "auto", window, depth;
   std::string colour_calib;  ///< --colour-calib: crosstalk compensation of colour single shots
+  std::string mrf = "m1", smoothness = "l1";  ///< Gray code alone: labelling and MRF smoothness
+  double xi = 0.4, k_c = 0.1, k_r = 15, rho = 0;
+  int margin = 1;
+  uint64_t seed = 1;
+  bool stripe_centres = false;  ///< Gray code alone: no sub-pixel refinement by the stripe edges
 };
 void AddUnwrapOptions(CLI::App* app, UnwrapFlags* flags);
 base::Status ApplyUnwrapOptions(const UnwrapFlags& flags, decode::DecodeOptions* options);
 /// The JSON of how one direction was unwrapped and made absolute (null when absent).
 nlohmann::json UnwrapJson(const decode::DirectionMaps& d);
+/// The JSON of a Gray code alone (confident_fraction, icm_iterations, energy, …), null when absent.
+nlohmann::json GrayJson(const decode::DirectionMaps& d);
 /// Prints the decoder's notes (markers not found, regions left out) to stderr.
 void PrintDecodeNotes(const decode::DecodeResult& r);
 

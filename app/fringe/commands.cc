@@ -25,6 +25,7 @@ using nlohmann::json;
 
 std::function<int()> SetupScan(CLI::App* app);       // commands_scan.cc
 std::function<int()> SetupCalibrate(CLI::App* app);  // commands_calibrate.cc
+std::function<int()> SetupExperiment(CLI::App* app);  // commands_experiment.cc
 
 int Fail(const Status& status) {
   std::cerr << "fringe: " << status.ToString() << "\n";
@@ -49,6 +50,23 @@ void AddUnwrapOptions(CLI::App* app, UnwrapFlags* f) {
   app->add_option("--depth-range", f->depth, "marker search along epipolar curves: MIN,MAX projector depth (mm)");
   app->add_option("--colour-calib", f->colour_calib,
                   "colour YAML (fringe calibrate colour): separate the camera's mixed channels of colour single shots");
+  app->add_option("--mrf", f->mrf,
+                  "Gray code alone: none (raw codes, P), filter (raw codes through a 5x5 low-pass, Q), m1 or m2 "
+                  "(the MRF with confidence model M1/M2, solved by ICM)");
+  app->add_option("--xi", f->xi, "Gray-code MRF: smoothness weight xi")->check(FiniteIn(0, 1e6));
+  app->add_option("--kc", f->k_c, "Gray code: a bit is confident when |bit - inverse| > KC x contrast")
+      ->check(FiniteIn(1e-6, 0.999999));
+  app->add_option("--kr", f->k_r, "Gray code: a pixel sees the projector when its contrast > KR (8-bit DN)")
+      ->check(FiniteIn(0, 254));
+  app->add_option("--rho", f->rho,
+                  "Gray code: camera pixels per projector stripe for the validity rule (0 = estimate from the data)")
+      ->check(FiniteIn(0, 1e4));
+  app->add_option("--margin", f->margin, "Gray code: confident bits a pixel may lack beyond those rho cannot resolve")
+      ->check(CLI::Range(0, 4));
+  app->add_option("--smoothness", f->smoothness, "Gray-code MRF smoothness: l1 or l2");
+  app->add_option("--mrf-seed", f->seed, "Gray-code MRF: seed of ICM's random visiting order");
+  app->add_flag("--stripe-centres", f->stripe_centres,
+                "Gray code alone: give each pixel its stripe's centre (no refinement by the stripe edges)");
 }
 
 Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
@@ -84,6 +102,18 @@ Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
     o->references.depth_min_mm = v[0];
     o->references.depth_max_mm = v[1];
   }
+  if (!decode::ParseGrayLabeling(f.mrf, &o->gray.labeling))
+    return Status::InvalidArgument("--mrf: unknown '" + f.mrf + "' (" + decode::GrayLabelingNames() + ")");
+  if (f.smoothness == "l1") o->gray.smoothness = decode::GraySmoothness::kL1;
+  else if (f.smoothness == "l2") o->gray.smoothness = decode::GraySmoothness::kL2;
+  else return Status::InvalidArgument("--smoothness: unknown '" + f.smoothness + "' (l1, l2)");
+  o->gray.xi = f.xi;
+  o->gray.k_c = f.k_c;
+  o->gray.k_r = f.k_r;
+  o->gray.rho = f.rho;
+  o->gray.margin = f.margin;
+  o->gray.seed = f.seed;
+  o->gray.refine_edges = !f.stripe_centres;
   if (!f.colour_calib.empty()) {
     auto c = pipeline::ReadColourCalibration(f.colour_calib);
     if (!c.ok()) return c.status();
@@ -116,6 +146,28 @@ json UnwrapJson(const decode::DirectionMaps& d) {
   return j;
 }
 
+json GrayJson(const decode::DirectionMaps& d) {
+  if (!d.present || !d.gray.used) return nullptr;
+  const decode::GrayDecodeSummary& g = d.gray;
+  return {{"mrf", decode::GrayLabelingName(g.labeling)},
+          {"bits", g.bits},
+          {"rho", g.rho},
+          {"rho_estimated", g.rho_estimated},
+          {"required_bits", g.required_bits},
+          {"pixels", g.pixels},
+          {"lit_pixels", g.lit},
+          {"sites", g.sites},
+          {"labelled_pixels", g.labelled},
+          {"unmatched_pixels", g.unmatched},
+          {"confident_fraction", g.confident_fraction},
+          {"icm_iterations", g.label.icm_iterations},
+          {"energy", g.label.energy},
+          {"initial_energy", g.label.initial_energy},
+          {"changed_pixels", g.label.changed},
+          {"refined_pixels", g.refined},
+          {"ms_per_iteration", g.label.ms_per_iteration}};
+}
+
 void PrintDecodeNotes(const decode::DecodeResult& r) {
   for (const auto* d : {&r.vertical, &r.horizontal})
     if (d->present)
@@ -135,7 +187,7 @@ std::function<int()> SetupSimulate(CLI::App* app) {
     std::string preset = "plane500", out, board;
     bool list = false, json = false, no_fringes = false;
     int views = 8;
-    double noise = -1;
+    double noise = -1, contrast_reduction = -1;
     int seed = 1;
     int supersampling = 0;
   };
@@ -145,6 +197,10 @@ std::function<int()> SetupSimulate(CLI::App* app) {
   app->add_flag("--list", a->list, "list the presets and exit");
   app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
   app->add_option("--seed", a->seed, "noise seed");
+  app->add_option("--contrast-reduction", a->contrast_reduction,
+                  "reduce the pattern contrast by K percent: I' = mu + (1 - K/100)(I - mu), mu the pixel's mean of "
+                  "white and black")
+      ->check(FiniteIn(0, 100));
   app->add_option("--supersampling", a->supersampling, "samples per pixel side (1..8)")->check(CLI::Range(1, 8));
   app->add_option("--board", a->board,
                   "instead of a preset: a calibration set of this chessboard (e.g. chessboard:9x6:25mm) in "
@@ -182,6 +238,7 @@ std::function<int()> SetupSimulate(CLI::App* app) {
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
     if (a->noise >= 0) sc->render.noise_sigma = a->noise;
+    if (a->contrast_reduction >= 0) sc->render.contrast_reduction = a->contrast_reduction;
     if (a->supersampling > 0) sc->render.supersampling = a->supersampling;
     sc->render.seed = static_cast<uint64_t>(a->seed);
     std::string why;
@@ -215,7 +272,7 @@ std::string DefaultCalibration(const std::string& captures, const std::string& g
 // --- decode ------------------------------------------------------------------------------------
 std::function<int()> SetupDecode(CLI::App* app) {
   struct Args {
-    std::string captures, out, calib;
+    std::string captures, out, calib, method = "auto";
     bool json = false;
     decode::DecodeOptions opt;
     UnwrapFlags unwrap;
@@ -223,6 +280,9 @@ std::function<int()> SetupDecode(CLI::App* app) {
   auto a = std::make_shared<Args>();
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--out", a->out, "output folder for the maps (created)")->required();
+  app->add_option("--method", a->method,
+                  "auto (phase shifting when the sequence has it, else its Gray code) or graycode (the Gray codes "
+                  "alone, see --mrf)");
   app->add_option("--calib", a->calib,
                   "rig calibration for the marker search (default: CAPTURES/calibration.yaml when present)");
   AddUnwrapOptions(app, &a->unwrap);
@@ -234,6 +294,8 @@ std::function<int()> SetupDecode(CLI::App* app) {
   return [a]() {
     Status s = ApplyUnwrapOptions(a->unwrap, &a->opt);
     if (!s.ok()) return Fail(s);
+    if (a->method == "graycode") a->opt.gray_code_only = true;
+    else if (a->method != "auto") return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (auto, graycode)"));
     devices::CaptureFolder folder;
     std::vector<cv::Mat> frames;
     s = LoadFolder(a->captures, &folder, &frames);
@@ -253,17 +315,52 @@ std::function<int()> SetupDecode(CLI::App* app) {
     PrintDecodeNotes(r);
     const bool relative = (r.vertical.present && r.vertical.relative) || (r.horizontal.present && r.horizontal.relative);
     if (a->json) {
-      PrintJson({{"valid_fraction", r.valid_fraction}, {"width", r.mask.cols}, {"height", r.mask.rows},
-                 {"out", a->out}, {"relative", relative}, {"vertical", UnwrapJson(r.vertical)},
-                 {"horizontal", UnwrapJson(r.horizontal)}});
+      json j = {{"valid_fraction", r.valid_fraction}, {"width", r.mask.cols}, {"height", r.mask.rows},
+                {"out", a->out}, {"relative", relative}, {"vertical", UnwrapJson(r.vertical)},
+                {"horizontal", UnwrapJson(r.horizontal)}};
+      // A Gray code alone: the totals over its directions (each direction's own under "gray").
+      double confident = 0, lit = 0, energy = 0;
+      int iterations = 0;
+      bool gray = false;
+      for (const auto* d : {&r.vertical, &r.horizontal}) {
+        if (!d->present || !d->gray.used) continue;
+        gray = true;
+        confident += d->gray.confident_fraction * d->gray.lit;
+        lit += d->gray.lit;
+        energy += d->gray.label.energy;
+        iterations = std::max(iterations, d->gray.label.icm_iterations);
+        j[d == &r.vertical ? "vertical" : "horizontal"]["gray"] = GrayJson(*d);
+      }
+      if (gray) {
+        j["method"] = "graycode";
+        j["mrf"] = a->unwrap.mrf;
+        j["confident_fraction"] = lit > 0 ? confident / lit : 0.0;
+        j["icm_iterations"] = iterations;
+        j["energy"] = energy;
+        long unmatched = 0;
+        for (const auto* d : {&r.vertical, &r.horizontal})
+          if (d->present && d->gray.used) unmatched = std::max(unmatched, d->gray.unmatched);
+        j["unmatched_pixels"] = unmatched;
+      } else {
+        j["method"] = "phase";
+      }
+      PrintJson(j);
     } else {
       std::printf("decoded %dx%d: %.2f%% usable; maps in %s\n", r.mask.cols, r.mask.rows,
                   100 * r.valid_fraction, a->out.c_str());
       for (const auto* d : {&r.vertical, &r.horizontal}) {
         if (!d->present) continue;
         if (d->wrapped.empty()) {  // a Gray code alone
-          std::printf("  %s: Gray code alone, the centres of %g-pixel stripes\n",
-                      d == &r.vertical ? "projector columns" : "projector rows", d->pitch_px);
+          const decode::GrayDecodeSummary& g = d->gray;
+          const double refined = g.labelled > 0 ? 100.0 * g.refined / g.labelled : 0.0;
+          std::printf("  %s: Gray code alone (%g-pixel stripes), %.1f%% of the pixels placed between stripe edges, "
+                      "the rest at stripe centres; %s, %.1f%% of the bits confident, rho %.2f%s, %ld pixels unmatched",
+                      d == &r.vertical ? "projector columns" : "projector rows", d->pitch_px, refined,
+                      decode::GrayLabelingName(g.labeling), 100 * g.confident_fraction, g.rho,
+                      g.rho_estimated ? " (estimated)" : "", g.unmatched);
+          if (g.label.icm_iterations > 0)
+            std::printf(", ICM %d iterations, energy %.4g", g.label.icm_iterations, g.label.energy);
+          std::printf("\n");
           continue;
         }
         std::printf("  %s fringes: unwrap %s, absolute %s", d == &r.vertical ? "vertical" : "horizontal",
@@ -282,11 +379,14 @@ std::function<int()> SetupDecode(CLI::App* app) {
 // --- reconstruct -------------------------------------------------------------------------------
 std::function<int()> SetupReconstruct(CLI::App* app) {
   struct Args {
-    std::string captures, calib, out, method = "nonlinear";
+    std::string captures, calib, out, method = "nonlinear", decode = "auto";
     bool json = false, ascii = false, no_filter = false;
     UnwrapFlags unwrap;
   };
   auto a = std::make_shared<Args>();
+  app->add_option("--decode", a->decode,
+                  "auto (phase shifting when the sequence has it, else its Gray code) or graycode (the Gray codes "
+                  "alone, see --mrf)");
   app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
   app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
   AddUnwrapOptions(app, &a->unwrap);
@@ -302,6 +402,8 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     opt.make_mesh = false;
     opt.filter_outliers = !a->no_filter;
     if (Status u = ApplyUnwrapOptions(a->unwrap, &opt.decode); !u.ok()) return Fail(u);
+    if (a->decode == "graycode") opt.decode.gray_code_only = true;
+    else if (a->decode != "auto") return Fail(Status::InvalidArgument("--decode: unknown '" + a->decode + "' (auto, graycode)"));
     const std::string calib = DefaultCalibration(a->captures, a->calib);
     auto rig = geometry::ReadRigCalibration(calib);
     if (!rig.ok()) return Fail(rig.status());
@@ -535,6 +637,7 @@ const std::vector<Command>& Commands() {
       {"devices", "list the cameras this machine can use (virtual, Aravis GenICam, V4L2 webcams)", SetupDevices},
       {"latency", "measure the projector->camera delay with a flashing pattern", SetupLatency},
       {"bench", "time the kernels and the full scan against OpenCV (medians)", SetupBench},
+      {"experiment", "reproduce a source's study on the virtual scanner (graycode-degradation)", SetupExperiment},
       {"stream", "live 3D: acquire, unwrap and triangulate on three threads (virtual moving scene or a folder)",
        SetupStream},
   };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -182,9 +183,107 @@ TEST_F(CliTest, GrayCodeAloneReconstructs) {
   EXPECT_LT(std::abs(ev.Json()["mean_mm"].get<double>()), 1.0);
   const Result dec = RunFringe({"decode", "--captures", P("gray_only"), "--out", P("gray_only_maps")});
   ASSERT_EQ(dec.code, 0) << dec.err;
-  EXPECT_NE(dec.out.find("Gray code alone, the centres of 32-pixel stripes"), std::string::npos) << dec.out;
+  EXPECT_NE(dec.out.find("Gray code alone (32-pixel stripes)"), std::string::npos) << dec.out;
   EXPECT_TRUE(fs::exists(P("gray_only_maps/projector_u.tiff")));
   EXPECT_FALSE(fs::exists(P("gray_only_maps/wrapped_phase_u.tiff")));
+}
+
+// A Gray-only capture of an object without inverses (white + black + 10 column bits), as
+// docs/file-formats.md describes it: clean edges, and the stripe edges remove the staircase.
+TEST_F(CliTest, GrayOnlyCaptureOfAnObjectReconstructs) {
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "relief-gray", "--out", P("relief_gray")}).code, 0);
+  json seq;
+  {
+    std::ifstream in(P("relief_gray/sequence.json"));
+    in >> seq;
+  }
+  ASSERT_EQ(seq["groups"].size(), 3u);
+  EXPECT_EQ(seq["groups"][0]["type"], "white");
+  EXPECT_EQ(seq["groups"][1]["type"], "black");
+  EXPECT_EQ(seq["groups"][2]["type"], "gray_code");
+  EXPECT_EQ(seq["groups"][2]["bits"], 10);
+  EXPECT_EQ(seq["groups"][2]["inverse"], false);
+  double rms[2] = {0, 0};
+  for (int centres = 0; centres < 2; ++centres) {
+    std::vector<std::string> args = {"reconstruct", "--captures", P("relief_gray"), "--out", P("relief_gray.ply"), "--json"};
+    if (centres) args.push_back("--stripe-centres");
+    const Result rec = RunFringe(args);
+    ASSERT_EQ(rec.code, 0) << rec.err;
+    const Result ev = RunFringe({"evaluate", "--cloud", P("relief_gray.ply"), "--truth", P("relief_gray"), "--json"});
+    ASSERT_EQ(ev.code, 0) << ev.err;
+    const json j = ev.Json();
+    rms[centres] = j["rms_mm"].get<double>();
+    EXPECT_GE(j["valid_fraction"].get<double>(), 0.99) << centres;
+    // Clean edges: no stray stripes (> 1 mm off). The centres' staircase itself passes 1 mm on
+    // the relief's steepest slopes, at 0.26 % of the points.
+    EXPECT_LT(j["outlier_fraction"].get<double>(), centres ? 0.01 : 0.001) << centres;
+  }
+  // Stripe centres: a staircase of ±½ projector pixel (≈ 0.3 mm here); the edges remove most of it,
+  // down to the 6-image phase-shift scan's level on this scene (0.18 mm).
+  EXPECT_LT(rms[0], 0.22) << rms[0];
+  EXPECT_GT(rms[1], 1.5 * rms[0]) << rms[1] << " vs " << rms[0];
+}
+
+// Gray code on the Tardif–Roy scene: the MRF decode's JSON, the degradation and the study.
+TEST_F(CliTest, GrayCodeMrfDecodeAndDegradationStudy) {
+  const Result sim = RunFringe({"simulate", "--preset", "planes-gray", "--out", P("planes_gray"), "--contrast-reduction",
+                                "40", "--noise", "5", "--supersampling", "1", "--json"});
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  EXPECT_EQ(sim.Json()["frames"], 40);
+  EXPECT_TRUE(fs::exists(P("planes_gray/truth/code_u.tiff")));
+  EXPECT_TRUE(fs::exists(P("planes_gray/truth/code_v.tiff")));
+  std::map<std::string, json> out;
+  for (const char* mrf : {"none", "m1", "m2"}) {
+    const Result dec = RunFringe({"decode", "--captures", P("planes_gray"), "--out", P(std::string("pg_") + mrf),
+                                  "--method", "graycode", "--mrf", mrf, "--json"});
+    ASSERT_EQ(dec.code, 0) << dec.err;
+    out[mrf] = dec.Json();
+    for (const char* k : {"confident_fraction", "icm_iterations", "energy"}) EXPECT_TRUE(out[mrf].contains(k)) << k;
+    const double c = out[mrf]["confident_fraction"].get<double>();
+    EXPECT_GT(c, 0.5);
+    EXPECT_LT(c, 1.0);  // at K = 40 % and σ = 5 some bits are uncertain
+    EXPECT_TRUE(fs::exists(P(std::string("pg_") + mrf + "/confident_bits_u.png")));
+  }
+  EXPECT_EQ(out["none"]["icm_iterations"], 0);
+  EXPECT_GE(out["m1"]["icm_iterations"].get<int>(), 1);
+  EXPECT_GT(out["m2"]["energy"].get<double>(), 0);
+  EXPECT_EQ(out["m1"]["confident_fraction"], out["none"]["confident_fraction"]);
+  // The MRF's codes are closer to the truth than the raw ones.
+  const cv::Mat truth = cv::imread(P("planes_gray/truth/code_u.tiff"), cv::IMREAD_UNCHANGED);
+  auto error = [&](const char* mrf) {
+    const cv::Mat u = cv::imread(P(std::string("pg_") + mrf + "/projector_u.tiff"), cv::IMREAD_UNCHANGED);
+    double sum = 0;
+    long n = 0;
+    for (int y = 0; y < u.rows; ++y)
+      for (int x = 0; x < u.cols; ++x)
+        if (std::isfinite(u.at<float>(y, x)) && std::isfinite(truth.at<float>(y, x)))
+          sum += std::abs(u.at<float>(y, x) - truth.at<float>(y, x)), ++n;
+    return sum / std::max(n, 1L);
+  };
+  EXPECT_LT(error("m1"), error("none"));
+  EXPECT_EQ(RunFringe({"decode", "--captures", P("planes_gray"), "--out", P("pg_bad"), "--method", "graycode",
+                       "--mrf", "bogus"}).code, 2);
+  // A phase-shift capture has no Gray code to decode alone.
+  const Result no_gray = RunFringe({"decode", "--captures", P("sim"), "--out", P("pg_bad"), "--method", "graycode"});
+  EXPECT_NE(no_gray.code, 0);
+  EXPECT_NE(no_gray.err.find("no gray_code group"), std::string::npos) << no_gray.err;
+
+  const Result ex = RunFringe({"experiment", "graycode-degradation", "--out", P("study"), "--width", "96", "--height",
+                               "80", "--cameras", "2", "--json"});
+  ASSERT_EQ(ex.code, 0) << ex.err;
+  std::ifstream csv(P("study/results.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "K,method,code_error_px,disparity_error_px,recovered_pixels");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 7 * 4);  // K = 0..60 step 10, P, Q, M1, M2
+  std::ifstream xi(P("study/xi.csv"));
+  std::getline(xi, line);
+  EXPECT_EQ(line, "xi,method,code_error_px");
+  for (const char* png : {"code_error.png", "disparity_error.png", "recovered_pixels.png", "xi.png"})
+    EXPECT_FALSE(cv::imread(P(std::string("study/") + png)).empty()) << png;
+  EXPECT_EQ(RunFringe({"experiment", "nonsense", "--out", P("study2")}).code, 2);
 }
 
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
