@@ -49,6 +49,17 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
   frame->modulation = take(d.modulation);
   frame->gamma = masked(dec.gamma);
   frame->quality = take(dec.quality);
+  if (!d.confident_bits.empty() && d.gray.bits > 0) {
+    d.confident_bits.convertTo(frame->confident_bits, CV_32F);
+    if (d.gray.lit < d.gray.pixels) {
+      // Pixels without contrast have no bits at all: NaN (black), not 0 confident.
+      cv::Mat unlit = d.confident_bits == 0;
+      frame->confident_bits.setTo(std::numeric_limits<float>::quiet_NaN(), unlit);
+    }
+    frame->bits = d.gray.bits;
+  }
+  // A Gray code alone has no phase: its projector coordinate stands in for the unwrapped phase.
+  if (d.absolute.empty() && d.gray.used) frame->unwrapped = masked(d.coordinate);
   frame->valid_fraction = dec.valid_fraction;
   return frame;
 }

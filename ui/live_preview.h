@@ -25,6 +25,8 @@ struct PreviewFrame {
   cv::Mat modulation;  ///< I'' (DN)
   cv::Mat gamma;       ///< I''/I'
   cv::Mat quality;     ///< 0..1, 0 where masked
+  cv::Mat confident_bits;  ///< a Gray code alone: confident bits per pixel (CV_32F, NaN unlit); else empty
+  int bits = 0;            ///< … out of this many
   double valid_fraction = 0;
   long number = 0;     ///< counts decoded previews
 };

@@ -34,7 +34,7 @@ namespace fringe::ui {
 namespace {
 
 const char* kMapNames[] = {"Camera", "Wrapped phase", "Unwrapped phase", "Modulation", "Data modulation γ",
-                           "Quality"};
+                           "Quality", "Confident bits"};
 
 }  // namespace
 
@@ -187,8 +187,8 @@ void MainWindow::BuildUi() {
 
   tabs_ = new QTabWidget;
   tabs_->setObjectName("tabs");
-  const QString units[] = {"DN", "rad", "rad", "DN", "", ""};
-  for (int i = 0; i < 6; ++i) {
+  const QString units[] = {"DN", "rad", "rad", "DN", "", "", "bits"};
+  for (int i = 0; i < 7; ++i) {
     auto* v = new MapView(kMapNames[i], units[i], i == 0 ? MapView::Style::kGrey : MapView::Style::kFalseColor);
     maps_.emplace_back(kMapNames[i], v);
     tabs_->addTab(MakeMapTab(v), kMapNames[i]);
@@ -406,6 +406,11 @@ void MainWindow::OnPreviewFrame() {
     case 3: v->setMap(p.modulation); break;
     case 4: v->setMap(p.gamma, 0, 1); break;
     case 5: v->setMap(p.quality, 0, 1); break;
+    case 6:
+      v->setEmptyText(p.camera.empty() ? "no data yet: start the live preview or run a scan"
+                                       : "confident bits per pixel: for a Gray code alone (pattern \"Gray code alone\")");
+      v->setMap(p.confident_bits, 0, std::max(1, p.bits));
+      break;
     default: break;
   }
 }

@@ -260,6 +260,11 @@ void MapView::setSearchWindow(const QRect& r) {
   update();
 }
 
+void MapView::setEmptyText(const QString& text) {
+  empty_text_ = text;
+  update();
+}
+
 void MapView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), palette().window());
@@ -269,7 +274,7 @@ void MapView::paintEvent(QPaintEvent*) {
   p.drawText(rect().adjusted(6, 2, -6, 0), Qt::AlignLeft | Qt::AlignTop, header);
   const QRect r = ImageRect();
   if (r.isEmpty()) {
-    p.drawText(rect(), Qt::AlignCenter, "no data yet: start the live preview or run a scan");
+    p.drawText(rect(), Qt::AlignCenter, empty_text_);
     return;
   }
   p.drawImage(r, image_);  // already at (about) the displayed size

@@ -36,6 +36,8 @@ class MapView : public QWidget {
   /// Shows `map` (CV_32F, NaN = invalid; or CV_8U/CV_16U for grey). lo = hi = 0: finite min/max.
   /// A float or 8/16-bit map; a BGR capture is shown (and probed) as its grey.
   void setMap(const cv::Mat& map, double lo = 0, double hi = 0);
+  /// What an empty map says (default: "no data yet: start the live preview or run a scan").
+  void setEmptyText(const QString& text);
   const cv::Mat& map() const { return map_; }
   /// Map value at image pixel (x, y), nullopt outside or NaN.
   std::optional<double> valueAt(int x, int y) const;
@@ -71,6 +73,7 @@ class MapView : public QWidget {
  private:
   QRect ImageRect() const;
   void RebuildImage();
+  QString empty_text_ = "no data yet: start the live preview or run a scan";
   QString title_, unit_;
   Style style_;
   cv::Mat map_;

@@ -157,6 +157,10 @@ void ScanPanel::setFolderMode(bool folder) {
 }
 
 void ScanPanel::UpdateDesignText() {
+  // A Gray code alone has no fringes: steps and periods do not apply.
+  const bool fringes = cue_->currentData().toString() != patterns::UnwrapCueName(patterns::UnwrapCue::kGrayOnly);
+  steps_->setEnabled(!folder_ && fringes);
+  periods_->setEnabled(!folder_ && fringes);
   design_text_->setText(folder_ ? "the recording's sequence.json" : QString::fromStdString(design().ToString()));
 }
 

@@ -74,8 +74,24 @@ void TakeWizardScreenshots(MainWindow* w, const QString& dir, std::function<void
   wizard->next();  // the views page loads the folders
 }
 
+// A Gray-code scan of the step (Gray code alone, the MRF) with its confident-bits map, then `done`.
+void TakeGrayCodeScreenshot(MainWindow* w, const QString& dir, std::function<void(int)> done) {
+  if (!w->openDevice("virtual", "step")) return done(1);
+  auto design = patterns::PatternDesign::Parse("graycode:dirs=v");
+  if (!design.ok()) return done(1);
+  w->scanPanel()->setDesign(*design);
+  auto added = std::make_shared<QMetaObject::Connection>();
+  *added = QObject::connect(w, &MainWindow::scanAdded, w, [w, dir, done, added](int) {
+    QObject::disconnect(*added);
+    for (int i = 0; i < w->tabs()->count(); ++i)
+      if (w->tabs()->tabText(i) == "Confident bits") w->tabs()->setCurrentIndex(i);
+    QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_gray_code.png") ? 0 : 1); });
+  });
+  if (!w->startScan()) done(1);
+}
+
 // A 3-image scan (step-markers: spatial unwrapping, absolute by the markers) in the 3D view, then
-// Live 3D on the moving sphere, then `done`.
+// Live 3D on the moving sphere, then the Gray-code scan, then `done`.
 void TakeThreeImageAndLive3dScreenshots(MainWindow* w, const QString& dir, std::function<void(int)> done) {
   if (!w->openDevice("virtual", "step-markers")) return done(1);
   auto design = patterns::PatternDesign::Parse("markers:steps=3:periods=16:dirs=v");
@@ -114,7 +130,8 @@ void TakeThreeImageAndLive3dScreenshots(MainWindow* w, const QString& dir, std::
         poll->stop();
         const bool ok = w->live3d()->frames() >= 60 && w->grab().save(dir + "/studio_live3d.png");
         w->setLive3d(false);
-        done(ok ? 0 : 1);
+        if (!ok) return done(1);
+        TakeGrayCodeScreenshot(w, dir, done);
       });
       poll->start();
     });

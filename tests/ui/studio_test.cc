@@ -138,6 +138,52 @@ class StudioTest : public QObject {
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
+  // Gray code as a scan method: chosen in the pattern panel, scanned, decoded alone (the MRF),
+  // and its decode-quality map (confident bits per pixel) among the map tabs.
+  void grayCodeScanShowsConfidentBits() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openDevice("virtual", "plane500"));
+    auto* combo = w.scanPanel()->findChild<QComboBox*>("pattern");
+    QVERIFY(combo);
+    const int at = combo->findData("graycode");
+    QVERIFY(at >= 0);
+    combo->setCurrentIndex(at);  // as a user picks it
+    QCOMPARE(w.scanPanel()->design().cue, patterns::UnwrapCue::kGrayOnly);
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QVERIFY(w.startScan());
+    QVERIFY(added.wait(120000));
+    const auto& r = w.scanList()->entry(0).result;
+    QVERIFY(r);
+    QCOMPARE(static_cast<int>(r->captures.size()), 20);  // 10 bits and their inverses
+    QVERIFY(r->decoded.vertical.gray.used);
+    QCOMPARE(r->decoded.vertical.gray.labeling, decode::GrayLabeling::kM1);
+    QVERIFY(r->points > 1000000);
+    // The projector column at the centre, against the simulation's truth (refined by the edges).
+    auto sc = sim::MakePreset("plane500");
+    const sim::GroundTruth truth = sim::VirtualRig(sc->rig, sc->scene, sc->render).Truth();
+    const double u = r->decoded.vertical.coordinate.at<float>(512, 640);
+    QVERIFY2(std::abs(u - truth.projector.at<cv::Vec2f>(512, 640)[0]) < 0.5, qPrintable(QString::number(u)));
+    // The confident-bits tab: every bit confident on the lit board.
+    const int tab = [&] {
+      for (int i = 0; i < w.tabs()->count(); ++i)
+        if (w.tabs()->tabText(i) == "Confident bits") return i;
+      return -1;
+    }();
+    QVERIFY(tab >= 0);
+    w.tabs()->setCurrentIndex(tab);
+    ui::MapView* v = w.mapView("Confident bits");
+    QVERIFY(v);
+    QTRY_VERIFY_WITH_TIMEOUT(!v->map().empty(), 30000);
+    QVERIFY(v->valueAt(640, 512).has_value());
+    // Every bit is confident but where the camera pixel straddles a stripe edge (one bit there).
+    QVERIFY(*v->valueAt(640, 512) >= 9.0 && *v->valueAt(640, 512) <= 10.0);
+    const double mean = cv::mean(v->map()(cv::Rect(620, 492, 41, 41)))[0];
+    QVERIFY2(mean > 9.5, qPrintable(QString::number(mean)));
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
   // The search window for markers and reference lines: dragged on the γ map, shown there and in
   // the scan settings, part of the plan a scan runs; a right-click clears it.
   void searchWindowIsDraggedOnTheGammaMap() {
