@@ -148,7 +148,82 @@ Scenario PlanesGrayScenario(int index, double baseline_mm) {
   return s;
 }
 
+// The two-camera rig: the left camera is StandardRig's; the right one, with its own intrinsics and
+// distortion, 160 mm to its right, both toed in towards (0, 0, 500); the projector between them
+// and above. Vertical + horizontal 3-step fringes of 16 periods, unwrapped through 4 and 1 periods
+// (18 images), an uncompensated projector (γ = 2.2), a flat board at 500 mm.
+StereoScenario StereoPlane(const std::string& name) {
+  StereoScenario s;
+  s.name = name;
+  geometry::PinholeCamera left = StandardRig().camera;
+  geometry::PinholeCamera right = left;
+  right.fx = 1985.0;
+  right.fy = 1988.0;
+  right.cx = 636.8;
+  right.cy = 514.2;
+  right.distortion = {-0.06, 0.03, 0.0, 0.0, 0.0};
+  geometry::PinholeCamera projector = StandardRig().projector;
+  const geometry::Rigid3 projector_from_left =
+      geometry::Rigid3::LookAt(Eigen::Vector3d(80, -40, 0), Eigen::Vector3d(0, 0, 500));
+  const geometry::Rigid3 right_from_left =
+      geometry::Rigid3::LookAt(Eigen::Vector3d(160, 0, 0), Eigen::Vector3d(0, 0, 500));
+  // Three frequencies (1, 4, 16 periods) per direction: the uncompensated γ's phase error, times
+  // 16 through a 1-period cue, would exceed what temporal unwrapping accepts; times 4 it does not.
+  PatternSequence seq;
+  seq.projector_width = 1024;
+  seq.projector_height = 768;
+  seq.AddMultiFrequency(Direction::kVertical, {1024.0, 256.0, 64.0}, 3);
+  seq.AddMultiFrequency(Direction::kHorizontal, {768.0, 192.0, 48.0}, 3);
+  seq.NameFiles();
+  RenderOptions render;
+  render.gamma = 2.2;
+  if (name == "stereo-plane-distorted") render.step_gain = {0.8, 0.6, 1.0};
+  Scene scene;
+  scene.planes.push_back(Wall(500));
+  s.left.rig.camera = left;
+  s.left.rig.projector = projector;
+  s.left.rig.projector_from_camera = projector_from_left;
+  s.left.scene = scene;
+  s.left.sequence = seq;
+  s.left.render = render;
+  s.right = s.left;
+  s.right.rig.camera = right;
+  s.right.rig.projector_from_camera = projector_from_left * right_from_left.Inverse();
+  TransformScene(right_from_left, &s.right.scene);
+  s.right.render.seed = render.seed + 1000;  // its own noise
+  s.stereo.camera = left;
+  s.stereo.projector = right;
+  s.stereo.projector_from_camera = right_from_left;
+  return s;
+}
+
 }  // namespace
+
+bool IsStereoPreset(const std::string& name) { return name == "stereo-plane" || name == "stereo-plane-distorted"; }
+
+base::StatusOr<StereoScenario> MakeStereoPreset(const std::string& name) {
+  if (!IsStereoPreset(name)) return Status::InvalidArgument("'" + name + "' is not a stereo preset (stereo-plane, stereo-plane-distorted)");
+  StereoScenario s = StereoPlane(name);
+  for (const auto& p : ListPresets())
+    if (p.name == name) s.description = p.description;
+  s.left.name = s.right.name = name;
+  s.left.description = s.right.description = s.description;
+  return s;
+}
+
+Status WriteStereoScenario(const StereoScenario& sc, const std::string& dir, base::JobContext* job) {
+  std::error_code ec;
+  if (dir.empty()) return Status::InvalidArgument("simulate: the output folder name is empty");
+  const bool existed = fs::exists(dir, ec);
+  if (existed && !fs::is_directory(dir, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  fs::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
+  Status st = WriteScenario(sc.left, (fs::path(dir) / "left").string(), job);
+  if (st.ok()) st = WriteScenario(sc.right, (fs::path(dir) / "right").string(), job);
+  if (st.ok()) st = geometry::WriteRigCalibration((fs::path(dir) / "stereo.yaml").string(), sc.stereo);
+  if (!st.ok() && !existed) fs::remove_all(dir, ec);
+  return st;
+}
 
 base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Size sensor, double pixel_scale) {
   if (index < 0 || index > 64) return Status::InvalidArgument("planes-gray camera index must be in 0..64");
@@ -203,6 +278,10 @@ std::vector<PresetInfo> ListPresets() {
                       "bits (12 images)"},
       {"planes-gray", "Tardif-Roy scene: planes at 700 and 800 mm with random colour checkerboards, a 1008x1018 "
                       "camera, x and y Gray code with inverses, T = 10 (40 images); truth has the projector codes"},
+      {"stereo-plane", "two cameras (each with its own distortion) + a projector with gamma 2.2, uncompensated, a board "
+                       "at 500 mm; vertical + horizontal 3-step fringes at 1, 4, 16 periods (18 images per camera): DIR/left, DIR/right, "
+                       "DIR/stereo.yaml"},
+      {"stereo-plane-distorted", "stereo-plane with the distorted patterns (0.8 I1, 0.6 I2, I3) of the source"},
       {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
                        "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
@@ -319,6 +398,11 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     black.type = patterns::GroupType::kBlack;
     s.sequence.groups = {white, black};
     s.sequence.AddGrayCode(Direction::kVertical, 1, false);
+  } else if (IsStereoPreset(name)) {
+    const std::string description = s.description;
+    s = StereoPlane(name).left;  // the left camera's view; `fringe simulate` writes both
+    s.name = name;
+    s.description = description;
   } else if (name == "planes-gray") {
     const std::string description = s.description;
     s = PlanesGrayScenario(0, 0);

@@ -49,6 +49,23 @@ geometry::RigCalibration StandardRig();
 base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Size sensor = cv::Size(),
                                           double pixel_scale = 1.0);
 
+/// A two-camera scenario (phase_shifting.md §8): the same scene and projected sequence seen by a
+/// left and a right camera, each with its own intrinsics and distortion. `left`/`right` are each
+/// camera with the projector (their calibration.yaml); `stereo` holds the left camera as
+/// `camera`, the right one as `projector` and right_from_left (the `fringe calibrate stereo` form).
+struct StereoScenario {
+  std::string name, description;
+  Scenario left, right;
+  geometry::RigCalibration stereo;
+};
+bool IsStereoPreset(const std::string& name);
+/// stereo-plane, stereo-plane-distorted. (MakePreset of these names gives the left camera's scenario.)
+base::StatusOr<StereoScenario> MakeStereoPreset(const std::string& name);
+/// DIR/left and DIR/right (capture folders with truth; each calibration.yaml is that camera +
+/// the projector) and DIR/stereo.yaml (the two cameras).
+base::Status WriteStereoScenario(const StereoScenario& scenario, const std::string& dir,
+                                 base::JobContext* job = nullptr);
+
 /// Where resources/ lives: $FRINGE_RESOURCE_DIR, else the source tree, else the install prefix.
 std::string ResourceDir();
 

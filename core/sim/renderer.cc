@@ -22,6 +22,9 @@ bool RenderOptions::Check(std::string* why) const {
   if (!(blur_sigma_px >= 0)) return fail("blur_sigma_px: must be >= 0");
   if (!(noise_sigma >= 0)) return fail("noise_sigma: must be >= 0");
   if (!(contrast_reduction >= 0 && contrast_reduction <= 100)) return fail("contrast_reduction: must be in [0, 100] percent");
+  if (step_gain.size() > 64) return fail("step_gain: at most 64 steps");
+  for (double g : step_gain)
+    if (!(g >= 0 && g <= 2)) return fail("step_gain: each gain must be in [0, 2]");
   if (bit_depth != 8 && bit_depth != 16) return fail("bit_depth: must be 8 or 16");
   for (int c = 0; c < 3; ++c)
     for (int p = 0; p < 3; ++p)
@@ -181,8 +184,17 @@ cv::Mat VirtualRig::RenderFrame(const patterns::PatternSequence& seq, int index)
       return rgb;
     }, index);
   }
+  // Distorted patterns: the finest phase-shift set of each direction (the fringes whose phase is
+  // measured; coarser sets only give the fringe order).
+  double gain = 1.0;
+  if (g.type == patterns::GroupType::kPhaseShift && !options_.step_gain.empty()) {
+    double finest = g.pitch_px;
+    for (const auto& o : seq.groups)
+      if (o.type == patterns::GroupType::kPhaseShift && o.direction == g.direction) finest = std::min(finest, o.pitch_px);
+    if (g.pitch_px == finest) gain = options_.step_gain[static_cast<size_t>(k) % options_.step_gain.size()];
+  }
   return Finish([&](float u, float v, const float*) {
-    return static_cast<float>(seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude, vertical ? v : u)));
+    return static_cast<float>(gain * seq.Precompensate(g.Evaluate(k, vertical ? u : v, offset, amplitude, vertical ? v : u)));
   }, index);
 }
 

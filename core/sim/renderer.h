@@ -34,6 +34,10 @@ struct RenderOptions {
   /// Contrast reduction K in percent (0..100): I' = μ + (1 − K/100)·(I − μ), μ the pixel's mean
   /// of its full-white and black levels (graycode_mrf.md §7); applied before noise.
   double contrast_reduction = 0;
+  /// Distorted patterns: phase step k of the finest phase-shift set of each direction (the fringes
+  /// whose phase is measured) is projected at step_gain[k] of its intensity (0.8, 0.6, 1: the
+  /// source's (0.8 I1, 0.6 I2, I3)); empty = all 1.
+  std::vector<double> step_gain;
   int bit_depth = 8;         ///< 8 or 16
   /// A colour camera (BGR captures): camera channel c sees Σ_p colour_mixing(c, p) · projector
   /// channel p (R, G, B order; rows = camera, columns = projector): per-channel gains on the
