@@ -16,6 +16,7 @@
 #include "core/pipeline/maps_io.h"
 #include "core/pipeline/scan.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/reconstruct/stereo_phase.h"
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
@@ -235,6 +236,29 @@ std::function<int()> SetupSimulate(CLI::App* app) {
       else std::cout << "wrote " << a->views << " views of " << board->ToString() << " to " << a->out << "\n";
       return 0;
     }
+    if (sim::IsStereoPreset(a->preset)) {
+      auto st = sim::MakeStereoPreset(a->preset);
+      if (!st.ok()) return Fail(st.status());
+      for (sim::Scenario* c : {&st->left, &st->right}) {
+        if (a->noise >= 0) c->render.noise_sigma = a->noise;
+        if (a->contrast_reduction >= 0) c->render.contrast_reduction = a->contrast_reduction;
+        if (a->supersampling > 0) c->render.supersampling = a->supersampling;
+        c->render.seed = static_cast<uint64_t>(a->seed) + (c == &st->right ? 1000u : 0u);
+        std::string why;
+        if (!c->render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
+      }
+      Status s = sim::WriteStereoScenario(*st, a->out);
+      if (!s.ok()) return Fail(s);
+      if (a->json) {
+        PrintJson({{"preset", st->name}, {"out", a->out}, {"frames", st->left.sequence.FrameCount()},
+                   {"left", (fs::path(a->out) / "left").string()}, {"right", (fs::path(a->out) / "right").string()},
+                   {"stereo", (fs::path(a->out) / "stereo.yaml").string()}});
+      } else {
+        std::cout << "wrote " << st->left.sequence.FrameCount() << " frames per camera of '" << st->name << "' to "
+                  << a->out << "/left and /right, the two cameras in stereo.yaml\n";
+      }
+      return 0;
+    }
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
     if (a->noise >= 0) sc->render.noise_sigma = a->noise;
@@ -377,17 +401,72 @@ std::function<int()> SetupDecode(CLI::App* app) {
 }
 
 // --- reconstruct -------------------------------------------------------------------------------
+// Two cameras (phase_shifting.md §8): each folder decoded alone, matched by phase, triangulated.
+int ReconstructStereo(const std::string& left_dir, const std::string& right_dir, const std::string& calib,
+                      const std::string& out, const UnwrapFlags& unwrap, const reconstruct::StereoPhaseOptions& so,
+                      bool ascii, bool json_out) {
+  if (left_dir.empty() || right_dir.empty() || calib.empty())
+    return Fail(Status::InvalidArgument("reconstruct --stereo: give --captures-left, --captures-right and --calib stereo.yaml"));
+  decode::DecodeOptions dopt;
+  if (Status u = ApplyUnwrapOptions(unwrap, &dopt); !u.ok()) return Fail(u);
+  auto stereo = geometry::ReadRigCalibration(calib);
+  if (!stereo.ok()) return Fail(stereo.status());
+  decode::DecodeResult dec[2];
+  patterns::PatternSequence seqs[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string& dir = k == 0 ? left_dir : right_dir;
+    devices::CaptureFolder folder;
+    std::vector<cv::Mat> frames;
+    Status s = LoadFolder(dir, &folder, &frames);
+    if (!s.ok()) return Fail(s);
+    s = decode::DecodeSequence(folder.sequence, frames, dopt, &dec[k]);
+    if (!s.ok()) return Fail(s.WithContext(dir));
+    seqs[k] = folder.sequence;
+  }
+  if (seqs[0].projector_width != seqs[1].projector_width || seqs[0].projector_height != seqs[1].projector_height)
+    return Fail(Status::BadInput("reconstruct --stereo: the two folders' sequence.json describe different projectors"));
+  geometry::PointCloud cloud;
+  reconstruct::StereoPhaseReport rep;
+  Status s = reconstruct::TriangulateStereoPhase(dec[0], dec[1], *stereo,
+                                                 cv::Size(seqs[0].projector_width, seqs[0].projector_height), so,
+                                                 &cloud, &rep);
+  if (!s.ok()) return Fail(s.WithContext(calib));
+  mesh::WriteOptions wo;
+  wo.binary = !ascii;
+  s = mesh::WritePointCloud(out, cloud, wo);
+  if (!s.ok()) return Fail(s);
+  if (json_out) {
+    PrintJson({{"points", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
+               {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
+               {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out}, {"method", "stereo-phase"}});
+  } else {
+    std::printf("wrote %ld points to %s (stereo: %ld of %ld left pixels matched; %ld off the epipolar band, %ld "
+                "inconsistent; epipolar RMS %.3f px)\n",
+                rep.matched, out.c_str(), rep.matched, rep.candidates, rep.off_epipolar, rep.inconsistent,
+                rep.epipolar_rms_px);
+  }
+  return 0;
+}
+
 std::function<int()> SetupReconstruct(CLI::App* app) {
   struct Args {
-    std::string captures, calib, out, method = "nonlinear", decode = "auto";
-    bool json = false, ascii = false, no_filter = false;
+    std::string captures, calib, out, method = "nonlinear", decode = "auto", left, right;
+    bool json = false, ascii = false, no_filter = false, stereo = false;
     UnwrapFlags unwrap;
+    reconstruct::StereoPhaseOptions stereo_options;
   };
   auto a = std::make_shared<Args>();
+  app->add_flag("--stereo", a->stereo,
+                "two cameras, the projector uncalibrated: match left and right pixels by their two phases in the "
+                "epipolar band, triangulate with the cameras (needs --captures-left, --captures-right, --calib stereo.yaml)");
+  app->add_option("--captures-left", a->left, "--stereo: the left camera's capture folder");
+  app->add_option("--captures-right", a->right, "--stereo: the right camera's capture folder");
+  app->add_option("--epipolar-band", a->stereo_options.epipolar_band_px, "--stereo: width of the epipolar band (rows)")
+      ->check(FiniteIn(0.1, 50));
   app->add_option("--decode", a->decode,
                   "auto (phase shifting when the sequence has it, else its Gray code) or graycode (the Gray codes "
                   "alone, see --mrf)");
-  app->add_option("--captures", a->captures, "capture folder with sequence.json")->required();
+  app->add_option("--captures", a->captures, "capture folder with sequence.json");
   app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
   AddUnwrapOptions(app, &a->unwrap);
   app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
@@ -396,6 +475,8 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
+    if (a->stereo) return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->stereo_options, a->ascii, a->json);
+    if (a->captures.empty()) return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo)"));
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));

@@ -180,6 +180,47 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
   return Status::Ok();
 }
 
+bool LookupInverseMap(const cv::Mat& inverse_i, double pu, double pv, cv::Point2f* out, bool nearest_fallback) {
+  CV_Assert(inverse_i.type() == CV_32FC2);
+  const cv::Size proj = inverse_i.size();
+  if (!std::isfinite(pu) || !std::isfinite(pv)) return false;
+  const int x0 = static_cast<int>(std::floor(pu)), y0 = static_cast<int>(std::floor(pv));
+  const double fx = pu - x0, fy = pv - y0;
+  // Bilinear over the projector pixels of non-zero weight (an integer position needs only itself).
+  if (x0 >= 0 && y0 >= 0 && x0 < proj.width && y0 < proj.height) {
+    cv::Vec2d sum(0, 0);
+    double weight = 0;
+    bool complete = true;
+    for (int j = 0; j < 2 && complete; ++j)
+      for (int i = 0; i < 2 && complete; ++i) {
+        const double wgt = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
+        if (wgt <= 1e-9) continue;
+        if (x0 + i >= proj.width || y0 + j >= proj.height) {
+          complete = false;
+          break;
+        }
+        const cv::Vec2f c = inverse_i.at<cv::Vec2f>(y0 + j, x0 + i);
+        if (!std::isfinite(c[0])) {
+          complete = false;
+          break;
+        }
+        sum += wgt * cv::Vec2d(c[0], c[1]);
+        weight += wgt;
+      }
+    if (complete && weight > 0) {
+      *out = cv::Point2f(static_cast<float>(sum[0] / weight), static_cast<float>(sum[1] / weight));
+      return true;
+    }
+  }
+  if (!nearest_fallback) return false;
+  const int xn = static_cast<int>(std::lround(pu)), yn = static_cast<int>(std::lround(pv));
+  if (xn < 0 || yn < 0 || xn >= proj.width || yn >= proj.height) return false;
+  const cv::Vec2f r = inverse_i.at<cv::Vec2f>(yn, xn);
+  if (!std::isfinite(r[0])) return false;
+  *out = cv::Point2f(r[0], r[1]);
+  return true;
+}
+
 Status MatchThroughProjector(const cv::Mat& u0, const cv::Mat& v0, const cv::Mat& inverse_i, const cv::Mat& u_i,
                              const cv::Mat& v_i, double round_trip_px, cv::Mat* match, MatchReport* report) {
   if (u0.type() != CV_32F || v0.type() != CV_32F || u0.size() != v0.size())
@@ -191,45 +232,7 @@ Status MatchThroughProjector(const cv::Mat& u0, const cv::Mat& v0, const cv::Mat
   if (!(round_trip_px > 0)) return Status::InvalidArgument("match: round_trip_px must be > 0");
   *report = MatchReport{};
   match->create(u0.size(), CV_32FC2);
-  const cv::Size proj = inverse_i.size();
-  // Camera i's position at projector (pu, pv): bilinear between the four surrounding projector
-  // pixels when all are known, else the nearest one.
-  auto lookup = [&](double pu, double pv, cv::Point2f* out) {
-    const int x0 = static_cast<int>(std::floor(pu)), y0 = static_cast<int>(std::floor(pv));
-    const double fx = pu - x0, fy = pv - y0;
-    // Bilinear over the projector pixels of non-zero weight (an integer position needs only itself).
-    if (x0 >= 0 && y0 >= 0 && x0 < proj.width && y0 < proj.height) {
-      cv::Vec2d sum(0, 0);
-      double weight = 0;
-      bool complete = true;
-      for (int j = 0; j < 2 && complete; ++j)
-        for (int i = 0; i < 2 && complete; ++i) {
-          const double wgt = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
-          if (wgt <= 1e-9) continue;
-          if (x0 + i >= proj.width || y0 + j >= proj.height) {
-            complete = false;
-            break;
-          }
-          const cv::Vec2f c = inverse_i.at<cv::Vec2f>(y0 + j, x0 + i);
-          if (!std::isfinite(c[0])) {
-            complete = false;
-            break;
-          }
-          sum += wgt * cv::Vec2d(c[0], c[1]);
-          weight += wgt;
-        }
-      if (complete && weight > 0) {
-        *out = cv::Point2f(static_cast<float>(sum[0] / weight), static_cast<float>(sum[1] / weight));
-        return true;
-      }
-    }
-    const int xn = static_cast<int>(std::lround(pu)), yn = static_cast<int>(std::lround(pv));
-    if (xn < 0 || yn < 0 || xn >= proj.width || yn >= proj.height) return false;
-    const cv::Vec2f r = inverse_i.at<cv::Vec2f>(yn, xn);
-    if (!std::isfinite(r[0])) return false;
-    *out = cv::Point2f(r[0], r[1]);
-    return true;
-  };
+  auto lookup = [&](double pu, double pv, cv::Point2f* out) { return LookupInverseMap(inverse_i, pu, pv, out); };
   for (int y = 0; y < u0.rows; ++y) {
     cv::Vec2f* out = match->ptr<cv::Vec2f>(y);
     for (int x = 0; x < u0.cols; ++x) {

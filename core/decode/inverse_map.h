@@ -40,6 +40,10 @@ struct InverseMapReport {
 base::Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projector,
                                  const InverseMapOptions& options, cv::Mat* inverse, InverseMapReport* report);
 
+/// Camera position at projector (pu, pv): bilinear over the projector pixels of non-zero weight
+/// when all of them are known, else (with `nearest_fallback`) the nearest one. False when none is.
+bool LookupInverseMap(const cv::Mat& inverse, double pu, double pv, cv::Point2f* out, bool nearest_fallback = true);
+
 struct MatchReport {
   long candidates = 0;    ///< camera-0 pixels with a projector position
   long no_inverse = 0;    ///< … whose projector pixel camera i never saw

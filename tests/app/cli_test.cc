@@ -286,6 +286,36 @@ TEST_F(CliTest, GrayCodeMrfDecodeAndDegradationStudy) {
   EXPECT_EQ(RunFringe({"experiment", "nonsense", "--out", P("study2")}).code, 2);
 }
 
+// Two cameras and an uncalibrated projector: the stereo preset's layout and `reconstruct --stereo`.
+TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
+  const Result sim = RunFringe({"simulate", "--preset", "stereo-plane", "--out", P("stereo"), "--supersampling", "1", "--json"});
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  for (const char* f : {"left/sequence.json", "right/sequence.json", "stereo.yaml", "left/calibration.yaml",
+                        "left/truth/depth.tiff"})
+    EXPECT_TRUE(fs::exists(P(std::string("stereo/") + f))) << f;
+  const Result rec = RunFringe({"reconstruct", "--stereo", "--captures-left", P("stereo/left"), "--captures-right",
+                                P("stereo/right"), "--calib", P("stereo/stereo.yaml"), "--out", P("stereo.ply"), "--json"});
+  ASSERT_EQ(rec.code, 0) << rec.err;
+  EXPECT_GT(rec.Json()["points"].get<long>(), 400000);
+  const Result single = RunFringe({"reconstruct", "--captures", P("stereo/left"), "--out", P("stereo_single.ply")});
+  ASSERT_EQ(single.code, 0) << single.err;
+  double rms[2];
+  for (int k = 0; k < 2; ++k) {
+    const Result ev = RunFringe({"evaluate", "--cloud", P(k ? "stereo_single.ply" : "stereo.ply"), "--plane", "--json"});
+    ASSERT_EQ(ev.code, 0) << ev.err;
+    rms[k] = ev.Json()["rms_mm"].get<double>();
+  }
+  EXPECT_GT(rms[1], 5 * rms[0]) << rms[0] << " vs " << rms[1];  // the projector's gamma cancels
+  // Bad input: a folder missing, and captures with one fringe direction only.
+  EXPECT_EQ(RunFringe({"reconstruct", "--stereo", "--captures-left", P("stereo/left"), "--calib", P("stereo/stereo.yaml"),
+                       "--out", P("stereo_bad.ply")}).code, 2);
+  const Result one_dir = RunFringe({"reconstruct", "--stereo", "--captures-left", P("sim"), "--captures-right",
+                                    P("stereo/right"), "--calib", P("stereo/stereo.yaml"), "--out", P("stereo_bad.ply")});
+  EXPECT_NE(one_dir.code, 0);
+  EXPECT_NE(one_dir.err.find("both directions"), std::string::npos) << one_dir.err;
+  EXPECT_FALSE(fs::exists(P("stereo_bad.ply")));
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});

@@ -10,6 +10,7 @@
 #include "core/decode/decoder.h"
 #include "core/pipeline/evaluate.h"
 #include "core/reconstruct/cubic.h"
+#include "core/reconstruct/stereo_phase.h"
 #include "core/reconstruct/triangulator.h"
 #include "core/sim/presets.h"
 
@@ -358,6 +359,69 @@ TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
   EXPECT_TRUE(ParseMethod("eight-image", &m));
   EXPECT_EQ(m, Method::kEightImage);
   EXPECT_FALSE(ParseMethod("magic", &m));
+}
+
+}  // namespace
+}  // namespace fringe::reconstruct
+
+namespace fringe::reconstruct {
+namespace {
+
+// Combined phase shifting + stereo (phase_shifting.md §8): the projector's gamma (2.2, not
+// compensated) and pattern errors are the same for both cameras at a surface point, so matching
+// by phase cancels them; single-camera phase shifting on the same left captures does not.
+struct StereoRun {
+  double single_rms = 0, stereo_rms = 0, stereo_coverage = 0, stereo_outliers = 0;
+  StereoPhaseReport report;
+};
+
+StereoRun RunStereo(const std::string& preset, double max_unwrap_residual) {
+  StereoRun out;
+  auto sc = sim::MakeStereoPreset(preset);
+  EXPECT_TRUE(sc.ok());
+  decode::DecodeOptions dopt;
+  dopt.max_unwrap_residual = max_unwrap_residual;
+  decode::DecodeResult dec[2];
+  sim::GroundTruth truth;
+  for (int k = 0; k < 2; ++k) {
+    const sim::Scenario& c = k == 0 ? sc->left : sc->right;
+    sim::VirtualRig rig(c.rig, c.scene, c.render);
+    std::vector<cv::Mat> frames;
+    EXPECT_TRUE(rig.RenderSequence(c.sequence, &frames).ok());
+    EXPECT_TRUE(decode::DecodeSequence(c.sequence, frames, dopt, &dec[k]).ok());
+    if (k == 0) truth = rig.Truth();
+  }
+  auto tri = Triangulator::Create(sc->left.rig, {});
+  EXPECT_TRUE(tri.ok());
+  geometry::PointCloud single, stereo;
+  EXPECT_TRUE((*tri)->Triangulate(dec[0], &single).ok());
+  const base::Status s = TriangulateStereoPhase(dec[0], dec[1], sc->stereo, cv::Size(1024, 768), {}, &stereo, &out.report);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  auto es = pipeline::EvaluateAgainstTruth(single, truth, sc->left.rig.camera, {});
+  auto ec = pipeline::EvaluateAgainstTruth(stereo, truth, sc->left.rig.camera, {});
+  EXPECT_TRUE(es.ok() && ec.ok());
+  out.single_rms = es->rms_mm;
+  out.stereo_rms = ec->rms_mm;
+  out.stereo_coverage = ec->valid_fraction;
+  out.stereo_outliers = ec->outlier_fraction;
+  std::printf("%-24s single %.4f mm, stereo %.4f mm (%.1fx), stereo covers %.1f%%, epipolar RMS %.3f px\n",
+              preset.c_str(), out.single_rms, out.stereo_rms, out.single_rms / out.stereo_rms, 100 * out.stereo_coverage,
+              out.report.epipolar_rms_px);
+  return out;
+}
+
+TEST(StereoPhase, MatchingByPhaseCancelsTheProjectorsErrors) {
+  const StereoRun plain = RunStereo("stereo-plane", 1.2);
+  EXPECT_GT(plain.single_rms, 5 * plain.stereo_rms);
+  EXPECT_GT(plain.stereo_coverage, 0.4);  // where both cameras see the board
+  EXPECT_LT(plain.stereo_outliers, 0.001);
+  EXPECT_LT(plain.report.epipolar_rms_px, 0.5);
+  const StereoRun distorted = RunStereo("stereo-plane-distorted", 1.2);
+  EXPECT_GT(distorted.single_rms, 5 * distorted.stereo_rms);
+  // The distorted fine phase disagrees with the coarse sets' prediction by more than the default
+  // 1.2 rad at many pixels, which temporal unwrapping then leaves out (both methods alike).
+  EXPECT_GT(distorted.stereo_coverage, 0.15);
+  EXPECT_LT(distorted.stereo_outliers, 0.005);
 }
 
 }  // namespace

@@ -1,0 +1,180 @@
+#include "core/reconstruct/stereo_phase.h"
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include "core/base/parallel.h"
+
+namespace fringe::reconstruct {
+
+using base::Status;
+
+bool StereoPhaseOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(epipolar_band_px > 0 && epipolar_band_px <= 50)) return fail("epipolar_band_px: must be in (0, 50]");
+  if (!(consistency_px > 0 && consistency_px <= 20)) return fail("consistency_px: must be in (0, 20]");
+  if (!(max_ray_gap_mm > 0)) return fail("max_ray_gap_mm: must be > 0");
+  std::string inner;
+  if (!inverse.Check(&inner)) {
+    if (why) *why = "inverse: " + inner;
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Bilinear sample of a CV_32F map at (x, y); false when a needed neighbour is NaN or outside.
+bool Sample(const cv::Mat& m, double x, double y, double* out) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) return false;
+  const double fx = x - x0, fy = y - y0;
+  const float a = m.at<float>(y0, x0), b = m.at<float>(y0, x0 + 1), c = m.at<float>(y0 + 1, x0),
+              d = m.at<float>(y0 + 1, x0 + 1);
+  if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(c) || !std::isfinite(d)) return false;
+  *out = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+  return true;
+}
+
+}  // namespace
+
+Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
+                              const geometry::RigCalibration& stereo, cv::Size projector,
+                              const StereoPhaseOptions& options, geometry::PointCloud* cloud,
+                              StereoPhaseReport* report) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidArgument("stereo options: " + why);
+  for (const auto* d : {&left, &right}) {
+    const char* which = d == &left ? "left" : "right";
+    if (!d->vertical.present || !d->horizontal.present || d->vertical.coordinate.empty() ||
+        d->horizontal.coordinate.empty())
+      return Status::BadInput(std::string("stereo: the ") + which +
+                              " captures need fringes in both directions (vertical and horizontal), each with an "
+                              "absolute phase");
+    if (d->vertical.relative || d->horizontal.relative)
+      return Status::BadInput(std::string("stereo: the ") + which + " phase is relative: the sets need a cue or a reference");
+  }
+  const cv::Size ls = left.mask.size(), rs = right.mask.size();
+  if (ls.width != stereo.camera.width || ls.height != stereo.camera.height)
+    return Status::BadInput("stereo: the left captures are " + std::to_string(ls.width) + "x" + std::to_string(ls.height) +
+                            " but the calibration's left camera is " + std::to_string(stereo.camera.width) + "x" +
+                            std::to_string(stereo.camera.height));
+  if (rs.width != stereo.projector.width || rs.height != stereo.projector.height)
+    return Status::BadInput("stereo: the right captures are " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
+                            " but the calibration's right camera is " + std::to_string(stereo.projector.width) + "x" +
+                            std::to_string(stereo.projector.height));
+  if (projector.width < 2 || projector.height < 2) return Status::InvalidArgument("stereo: projector size");
+  *report = StereoPhaseReport{};
+  // Projector coordinates, NaN outside each decode's mask.
+  auto coords = [](const decode::DecodeResult& d, cv::Mat* u, cv::Mat* v) {
+    *u = d.vertical.coordinate.clone();
+    *v = d.horizontal.coordinate.clone();
+    u->setTo(NAN, d.mask == 0);
+    v->setTo(NAN, d.mask == 0);
+  };
+  cv::Mat lu, lv, ru, rv;
+  coords(left, &lu, &lv);
+  coords(right, &ru, &rv);
+  cv::Mat right_inverse, left_inverse;
+  decode::InverseMapReport ir;
+  FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(ru, rv, projector, options.inverse, &right_inverse, &ir));
+  FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(lu, lv, projector, options.inverse, &left_inverse, &ir));
+
+  const Eigen::Matrix3d R = stereo.projector_from_camera.rotation;
+  const Eigen::Vector3d t = stereo.projector_from_camera.translation;
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const Eigen::Matrix3d E = tx * R;  // x_rᵀ E x_l = 0 in normalized coordinates
+  const double f_right = 0.5 * (stereo.projector.fx + stereo.projector.fy);
+  const double half_band = 0.5 * options.epipolar_band_px;
+
+  cloud->width = ls.width;
+  cloud->height = ls.height;
+  cloud->points.assign(static_cast<size_t>(ls.area()), Eigen::Vector3f(NAN, NAN, NAN));
+  cloud->colors.assign(static_cast<size_t>(ls.area()), {0, 0, 0});
+  cloud->quality.assign(static_cast<size_t>(ls.area()), 0.0f);
+  cloud->normals.clear();
+  std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
+  std::mutex mutex;
+  double epi_ss = 0;
+  const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
+  base::ParallelForRows(ls.height, [&](int r0, int r1) {
+    long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
+    double ss = 0;
+    for (int y = r0; y < r1; ++y) {
+      for (int x = 0; x < ls.width; ++x) {
+        const float pu = lu.at<float>(y, x), pv = lv.at<float>(y, x);
+        if (!std::isfinite(pu) || !std::isfinite(pv)) continue;
+        ++c_n;
+        cv::Point2f m;
+        if (!decode::LookupInverseMap(right_inverse, pu, pv, &m, false)) {
+          ++nm;
+          continue;
+        }
+        Eigen::Vector2d xl, xr;
+        if (!stereo.camera.PixelToNormalized(Eigen::Vector2d(x, y), &xl) ||
+            !stereo.projector.PixelToNormalized(Eigen::Vector2d(m.x, m.y), &xr)) {
+          ++nm;
+          continue;
+        }
+        const Eigen::Vector3d hl(xl.x(), xl.y(), 1), hr(xr.x(), xr.y(), 1);
+        const Eigen::Vector3d line = E * hl;
+        const double dist = std::fabs(hr.dot(line)) / std::max(1e-12, std::hypot(line.x(), line.y())) * f_right;
+        if (dist > half_band) {
+          ++of;
+          continue;
+        }
+        // Left–right: the right position's phases lead back to this pixel.
+        double qu, qv;
+        cv::Point2f back;
+        if (!Sample(ru, m.x, m.y, &qu) || !Sample(rv, m.x, m.y, &qv) ||
+            !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
+            std::hypot(back.x - x, back.y - y) > options.consistency_px) {
+          ++inc;
+          continue;
+        }
+        // Midpoint of the rays X = a·hl (left) and R X + t = b·hr (right), in the left frame.
+        const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
+        Eigen::Matrix<double, 3, 2> A;
+        A.col(0) = d1;
+        A.col(1) = -d2;
+        const Eigen::Vector2d ab = A.colPivHouseholderQr().solve(c2);
+        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
+        if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
+          ++gp;
+          continue;
+        }
+        const size_t i = static_cast<size_t>(y) * ls.width + x;
+        cloud->points[i] = (0.5 * (p1 + p2)).cast<float>();
+        const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
+        const auto gb = static_cast<uint8_t>(g);
+        cloud->colors[i] = {gb, gb, gb};
+        cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
+        ss += dist * dist;
+        ++ok;
+      }
+    }
+    candidates += c_n, no_match += nm, off += of, inconsistent += inc, gap += gp, matched += ok;
+    std::lock_guard<std::mutex> lock(mutex);
+    epi_ss += ss;
+  });
+  report->candidates = candidates;
+  report->no_match = no_match;
+  report->off_epipolar = off;
+  report->inconsistent = inconsistent;
+  report->ray_gap = gap;
+  report->matched = matched;
+  report->epipolar_rms_px = matched > 0 ? std::sqrt(epi_ss / matched) : 0;
+  if (matched == 0)
+    return Status::NoSignal("stereo: no left pixel found its match in the right camera (" + std::to_string(report->candidates) +
+                            " candidates, " + std::to_string(report->off_epipolar) + " off the epipolar band): do the "
+                            "two cameras see the same projected fringes, and is the stereo calibration theirs?");
+  return Status::Ok();
+}
+
+}  // namespace fringe::reconstruct

@@ -1,0 +1,54 @@
+#pragma once
+// Combined phase shifting + stereo (phase_shifting.md §8): two calibrated cameras and a projector
+// that needs no calibration. Each camera decodes the absolute phase in two directions, as
+// projector coordinates (u^p, v^p); the phases only guide the matching, so the projector's gamma
+// and pattern errors, which both cameras see at the same surface point, cancel.
+//
+// Matching a left pixel: the right position whose two phases equal the left pixel's, found
+// through the right camera's inverse projector map (decode/inverse_map.h: homography quads, so
+// sub-pixel by interpolating the phase maps), kept only
+//   - inside the epipolar band: its distance to the left pixel's epipolar curve (the line in
+//     undistorted coordinates) ≤ half of `epipolar_band_px`;
+//   - left–right consistent: the right position's phases, looked up in the left inverse map, lead
+//     back to within `consistency_px` of the left pixel.
+// Triangulation: both pixels undistorted by their camera's nonlinear model, then the midpoint of
+// the common perpendicular of the two rays (camera-left frame, mm).
+
+#include <opencv2/core.hpp>
+
+#include "core/base/status.h"
+#include "core/decode/decoder.h"
+#include "core/decode/inverse_map.h"
+#include "core/geometry/calibration_io.h"
+#include "core/geometry/point_cloud.h"
+
+namespace fringe::reconstruct {
+
+struct StereoPhaseOptions {
+  double epipolar_band_px = 4.0;  ///< full width of the band searched around the epipolar curve (rows)
+  double consistency_px = 1.0;    ///< left–right round trip tolerance (left pixels)
+  double max_ray_gap_mm = 2.0;    ///< the two rays must pass this close (a wrong match does not)
+  decode::InverseMapOptions inverse;
+  bool Check(std::string* why) const;
+};
+
+struct StereoPhaseReport {
+  long candidates = 0;      ///< left pixels with both projector coordinates
+  long no_match = 0;        ///< … whose phases the right camera never saw
+  long off_epipolar = 0;    ///< … matched outside the epipolar band
+  long inconsistent = 0;    ///< … failing the left–right check
+  long ray_gap = 0;         ///< … whose rays pass too far apart
+  long matched = 0;         ///< triangulated points
+  double epipolar_rms_px = 0;  ///< distance of the kept matches to their epipolar curve
+};
+
+/// `stereo`: the left camera as `camera`, the right one as `projector`, right_from_left as
+/// `projector_from_camera` (what `fringe calibrate stereo` writes). `left`/`right`: decodes with
+/// both fringe directions and absolute phase. `projector`: the projector's size in pixels.
+/// `cloud`: organized on the left camera's grid (NaN where unmatched), coloured by the left texture.
+base::Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
+                                    const geometry::RigCalibration& stereo, cv::Size projector,
+                                    const StereoPhaseOptions& options, geometry::PointCloud* cloud,
+                                    StereoPhaseReport* report);
+
+}  // namespace fringe::reconstruct
