@@ -403,12 +403,13 @@ std::function<int()> SetupDecode(CLI::App* app) {
 // --- reconstruct -------------------------------------------------------------------------------
 // Two cameras (phase_shifting.md §8): each folder decoded alone, matched by phase, triangulated.
 int ReconstructStereo(const std::string& left_dir, const std::string& right_dir, const std::string& calib,
-                      const std::string& out, const UnwrapFlags& unwrap, const reconstruct::StereoPhaseOptions& so,
-                      bool ascii, bool json_out) {
+                      const std::string& out, const UnwrapFlags& unwrap, double max_unwrap_residual,
+                      const reconstruct::StereoPhaseOptions& so, bool ascii, bool json_out) {
   if (left_dir.empty() || right_dir.empty() || calib.empty())
     return Fail(Status::InvalidArgument("reconstruct --stereo: give --captures-left, --captures-right and --calib stereo.yaml"));
   decode::DecodeOptions dopt;
   if (Status u = ApplyUnwrapOptions(unwrap, &dopt); !u.ok()) return Fail(u);
+  if (max_unwrap_residual > 0) dopt.max_unwrap_residual = max_unwrap_residual;
   auto stereo = geometry::ReadRigCalibration(calib);
   if (!stereo.ok()) return Fail(stereo.status());
   decode::DecodeResult dec[2];
@@ -452,6 +453,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   struct Args {
     std::string captures, calib, out, method = "nonlinear", decode = "auto", left, right;
     bool json = false, ascii = false, no_filter = false, stereo = false;
+    double max_unwrap_residual = 0;
     UnwrapFlags unwrap;
     reconstruct::StereoPhaseOptions stereo_options;
   };
@@ -463,6 +465,9 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_option("--captures-right", a->right, "--stereo: the right camera's capture folder");
   app->add_option("--epipolar-band", a->stereo_options.epipolar_band_px, "--stereo: width of the epipolar band (rows)")
       ->check(FiniteIn(0.1, 50));
+  app->add_option("--max-unwrap-residual", a->max_unwrap_residual,
+                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi; default 1.2)")
+      ->check(FiniteIn(0.01, 3.14159));
   app->add_option("--decode", a->decode,
                   "auto (phase shifting when the sequence has it, else its Gray code) or graycode (the Gray codes "
                   "alone, see --mrf)");
@@ -475,7 +480,9 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
-    if (a->stereo) return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->stereo_options, a->ascii, a->json);
+    if (a->stereo)
+      return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->max_unwrap_residual, a->stereo_options,
+                               a->ascii, a->json);
     if (a->captures.empty()) return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo)"));
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
@@ -483,6 +490,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     opt.make_mesh = false;
     opt.filter_outliers = !a->no_filter;
     if (Status u = ApplyUnwrapOptions(a->unwrap, &opt.decode); !u.ok()) return Fail(u);
+    if (a->max_unwrap_residual > 0) opt.decode.max_unwrap_residual = a->max_unwrap_residual;
     if (a->decode == "graycode") opt.decode.gray_code_only = true;
     else if (a->decode != "auto") return Fail(Status::InvalidArgument("--decode: unknown '" + a->decode + "' (auto, graycode)"));
     const std::string calib = DefaultCalibration(a->captures, a->calib);

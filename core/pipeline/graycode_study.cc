@@ -146,14 +146,23 @@ cv::Mat Plot(const std::string& title, const std::string& xlabel, const std::str
                      static_cast<int>(H - bottom - (p.y - y0) / (y1 - y0) * (H - top - bottom)));
   };
   const cv::Scalar black(0, 0, 0), grid(225, 225, 225);
+  // x ticks at the data's x values when there are few of them (K = 0, 10, …), else at fifths.
+  std::vector<double> xticks;
+  if (!series.empty())
+    for (const auto& p : series[0].second) xticks.push_back(p.x);
+  if (xticks.size() < 2 || xticks.size() > 12) {
+    xticks.clear();
+    for (int k = 0; k <= 5; ++k) xticks.push_back(x0 + (x1 - x0) * k / 5);
+  }
   for (int k = 0; k <= 5; ++k) {
-    const double yv = y0 + (y1 - y0) * k / 5, xv = x0 + (x1 - x0) * k / 5;
+    const double yv = y0 + (y1 - y0) * k / 5;
     cv::line(img, px({x0, yv}), px({x1, yv}), grid, 1);
     cv::putText(img, cv::format("%.3g", yv), px({x0, yv}) + cv::Point(-70, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
                 cv::LINE_AA);
-    cv::putText(img, cv::format("%.3g", xv), px({xv, y0}) + cv::Point(-12, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, black,
-                1, cv::LINE_AA);
   }
+  for (double xv : xticks)
+    cv::putText(img, cv::format("%.3g", xv), px({xv, y0}) + cv::Point(-12, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
+                cv::LINE_AA);
   cv::rectangle(img, px({x0, y1}), px({x1, y0}), black, 1);
   cv::putText(img, title, cv::Point(left, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
   cv::putText(img, xlabel, cv::Point(W / 2 - 60, H - 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
@@ -165,7 +174,9 @@ cv::Mat Plot(const std::string& title, const std::string& xlabel, const std::str
     for (size_t k = 0; k < pts.size(); ++k) {
       if (!std::isfinite(pts[k].y)) continue;
       cv::circle(img, px(pts[k]), 4, c, cv::FILLED, cv::LINE_AA);
-      if (k + 1 < pts.size() && std::isfinite(pts[k + 1].y)) cv::line(img, px(pts[k]), px(pts[k + 1]), c, 2, cv::LINE_AA);
+      // Earlier series are drawn wider, so that equal curves (M1 = M2) stay visible under each other.
+      const int width = 2 + 2 * static_cast<int>(series.size() - 1 - s);
+      if (k + 1 < pts.size() && std::isfinite(pts[k + 1].y)) cv::line(img, px(pts[k]), px(pts[k + 1]), c, width, cv::LINE_AA);
     }
     const int ly = top + 20 + 24 * static_cast<int>(s);
     cv::line(img, cv::Point(W - right + 15, ly - 5), cv::Point(W - right + 45, ly - 5), c, 2, cv::LINE_AA);
