@@ -218,7 +218,7 @@ TEST_F(CliTest, GrayOnlyCaptureOfAnObjectReconstructs) {
     // the relief's steepest slopes, at 0.26 % of the points.
     EXPECT_LT(j["outlier_fraction"].get<double>(), centres ? 0.01 : 0.001) << centres;
   }
-  // Stripe centres: a staircase of ±½ projector pixel (≈ 0.3 mm here); the edges remove most of it,
+  // Stripe centres: a staircase of ±½ projector pixel (0.42 mm here); the edges remove most of it,
   // down to the 6-image phase-shift scan's level on this scene (0.18 mm).
   EXPECT_LT(rms[0], 0.22) << rms[0];
   EXPECT_GT(rms[1], 1.5 * rms[0]) << rms[1] << " vs " << rms[0];
