@@ -293,6 +293,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       decode::GrayCodeOptions plain;
       plain.labeling = decode::GrayLabeling::kRaw;
       plain.refine_edges = false;
+      plain.texture = false;  // the projector pixel only, as getProjPixel gives
       decode::GrayBits bx, by;
       cv::Mat px, py;
       decode::GrayLabelReport rep;

@@ -78,23 +78,6 @@ Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const
     return Status::BadInput(std::string("Gray code of the ") + dir_name +
                             " fringes has no inverses, so the sequence needs a white and a black frame to threshold it");
   const cv::Size size = gray.frames[0].size();
-  cv::Mat bias(size, CV_32F, cv::Scalar(0)), modulation(size, CV_32F, cv::Scalar(0));
-  if (flats) {
-    cv::Mat w, b;
-    white.convertTo(w, CV_32F);
-    black.convertTo(b, CV_32F);
-    bias = 0.5 * (w + b);
-    modulation = 0.5 * cv::abs(w - b);
-  } else {
-    // Each bit and its inverse: their mean is the bias, half their difference the modulation.
-    for (int k = 0; k < g.bits; ++k) {
-      cv::Mat a, i;
-      gray.frames[2 * k].convertTo(a, CV_32F);
-      gray.frames[2 * k + 1].convertTo(i, CV_32F);
-      bias += (a + i) * (0.5 / g.bits);
-      modulation += cv::abs(a - i) * (0.5 / g.bits);
-    }
-  }
   const int extent = seq.Extent(g.direction);
   const long stripes = static_cast<long>(std::ceil(extent / g.stripe_px - 1e-9));
   GrayBits bits;
@@ -154,8 +137,9 @@ Status DecodeGrayOnly(const PatternSequence& seq, const GroupFrames& gray, const
   out->unwrap_failed.release();
   out->failed_pixels = 0;
   out->report = AbsoluteReport{};
-  out->bias = bias;
-  out->modulation = modulation;
+  // I' and I'' (the texture) come from the same pass over the frames as the bits.
+  out->bias = bits.bias;
+  out->modulation = bits.modulation;
   return Status::Ok();
 }
 

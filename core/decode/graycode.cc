@@ -7,6 +7,7 @@
 #include <mutex>
 #include <numeric>
 #include <random>
+#include <type_traits>
 
 #include "core/base/parallel.h"
 
@@ -153,6 +154,14 @@ Status DecodeGrayBits(const std::vector<cv::Mat>& frames, int bits, bool inverse
   g.unknown.create(size, CV_32S);
   g.confident_bits.create(size, CV_8U);
   g.contrast.create(size, CV_32F);
+  const bool texture = options.texture;
+  if (texture) {
+    g.bias.create(size, CV_32F);
+    g.modulation.create(size, CV_32F);
+  } else {
+    g.bias.release();
+    g.modulation.release();
+  }
   g.sites.create(size, CV_8U);
   const bool m2 = options.labeling == GrayLabeling::kM2;
   g.h.clear();
@@ -192,7 +201,7 @@ Status DecodeGrayBits(const std::vector<cv::Mat>& frames, int bits, bool inverse
     const int w = size.width;
     std::vector<float> flat_rows(flats ? 2 * static_cast<size_t>(w) : 0);
     std::vector<T> lo_t(w), hi_t(w);
-    std::vector<float> lo(w), hi(w), dbuf(static_cast<size_t>(bits) * w), limit(w);
+    std::vector<float> lo(w), hi(w), dbuf(static_cast<size_t>(bits) * w), limit(w), pair_total(w), swing(w);
     std::vector<uint32_t> nbuf(w), seen(w);
     std::vector<double> ps(bits, 0.0), ms(bits, 0.0);
     std::vector<long> os(bits, 0);
@@ -240,6 +249,7 @@ Status DecodeGrayBits(const std::vector<cv::Mat>& frames, int bits, bool inverse
         limit[x] = kc * delta;
         cbuf[x] = ubuf[x] = 0;
         nbuf[x] = 0;
+        pair_total[x] = swing[x] = 0;
       }
       for (int b = 0; b < bits; ++b) {
         const int t = bits - 1 - b;  // frame b (coarsest first) is bit t
@@ -248,7 +258,19 @@ Status DecodeGrayBits(const std::vector<cv::Mat>& frames, int bits, bool inverse
           const T* a = (*src)[2 * b].template ptr<T>(y);
           const T* i = (*src)[2 * b + 1].template ptr<T>(y);
           float* __restrict dd = d;
-          for (int x = 0; x < w; ++x) dd[x] = static_cast<float>(static_cast<int>(a[x]) - static_cast<int>(i[x]));
+          float* __restrict pt = pair_total.data();
+          float* __restrict sw = swing.data();
+          // Integer arithmetic first for 8/16-bit frames: it vectorises better.
+          if constexpr (std::is_integral_v<T>) {
+            for (int x = 0; x < w; ++x) dd[x] = static_cast<float>(static_cast<int>(a[x]) - static_cast<int>(i[x]));
+          } else {
+            for (int x = 0; x < w; ++x) dd[x] = a[x] - i[x];
+          }
+          if (texture)
+            for (int x = 0; x < w; ++x) {
+              pt[x] += static_cast<float>(a[x]) + static_cast<float>(i[x]);
+              sw[x] += std::fabs(dd[x]);
+            }
         } else {
           const T* a = (*src)[b].template ptr<T>(y);
           for (int x = 0; x < w; ++x) d[x] = 2.0f * static_cast<float>(a[x]) - (wr[x] + br[x]);
@@ -273,6 +295,15 @@ Status DecodeGrayBits(const std::vector<cv::Mat>& frames, int bits, bool inverse
             const float ramp = (std::fabs(d[x]) + limit[x]) / (2 * limit[x]);
             h[x] = !seen[x] ? 0.0f : std::fabs(d[x]) > limit[x] ? 1.0f : ramp;
           }
+        }
+      }
+      if (texture) {
+        float* bias = g.bias.ptr<float>(y);
+        float* modulation = g.modulation.ptr<float>(y);
+        const float k = 0.5f / static_cast<float>(bits);
+        for (int x = 0; x < w; ++x) {
+          bias[x] = inverse ? k * pair_total[x] : 0.5f * (wr[x] + br[x]);
+          modulation[x] = inverse ? k * swing[x] : 0.5f * std::fabs(wr[x] - br[x]);
         }
       }
       uint8_t* conf = g.confident_bits.ptr<uint8_t>(y);

@@ -59,6 +59,8 @@ struct GrayCodeOptions {
   /// (RefineStripeEdges); off, a pixel gets its stripe's centre. Needs the per-bit differences,
   /// which DecodeGrayBits then keeps.
   bool refine_edges = true;
+  /// Also give I' and I'' (GrayBits::bias, modulation: the texture), in the same pass.
+  bool texture = true;
   bool Check(std::string* why) const;
 };
 
@@ -70,6 +72,9 @@ struct GrayBits {
   cv::Mat unknown;          ///< CV_32S bits with H_t < 1
   cv::Mat confident_bits;   ///< CV_8U number of bits with H_t = 1 (0 where δ ≤ K_r)
   cv::Mat contrast;         ///< CV_32F δ
+  /// CV_32F I' and I'' (with GrayCodeOptions::texture): with inverses the mean of all frames and the mean |bit − inverse|/2;
+  /// without, (W + B)/2 and |W − B|/2 (the texture is I' + I'').
+  cv::Mat bias, modulation;
   cv::Mat sites;            ///< CV_8U 255 at sites (pixels that take part)
   std::vector<cv::Mat> h;   ///< M2 only: CV_32F H_t per bit t
   std::vector<cv::Mat> d;   ///< refine_edges only: CV_32F d_t per bit t

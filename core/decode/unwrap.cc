@@ -4,6 +4,7 @@
 
 #include "core/base/parallel.h"
 #include "core/decode/fast_math.h"
+#include "core/decode/graycode.h"
 
 namespace fringe::decode {
 
@@ -67,8 +68,7 @@ base::Status DecodeGrayCode(const std::vector<cv::Mat>& images, int bits, bool i
           weak += std::fabs(d) < mc;
           gray = (gray << 1) | (d > 0 ? 1u : 0u);
         }
-        unsigned binary = gray;  // Gray -> binary
-        for (unsigned s = gray >> 1; s; s >>= 1) binary ^= s;
+        const unsigned binary = IndexFromGray(gray);
         // Across a stripe edge exactly one Gray bit changes, so one weak bit is expected there;
         // its wrong value moves the stripe by one, which the half-period scheme tolerates.
         out[x] = weak <= 1 ? static_cast<int>(binary) : -1;
