@@ -168,7 +168,7 @@ bool MainWindow::importMesh(const QString& path) {
   ScanEntry e;
   e.name = QFileInfo(path).completeBaseName();
   e.color = ScanColor(scan_list_->entryCount());
-  e.view_id = view3d()->scene().AddScan(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}} : result->mesh);
+  e.view_id = view3d()->scene().AddScan(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}, {}} : result->mesh);
   e.result = result;
   e.imported = true;
   scan_list_->addEntry(e);
@@ -249,7 +249,7 @@ bool MainWindow::openProject(const QString& dir) {
       auto r = pipeline::LoadProjectScan(d, ps, o);
       if (!r.ok()) return r.status();
       auto scan = std::make_shared<pipeline::ScanResult>(std::move(r).value());
-      loaded->polys.push_back(viz::ToPolyData(scan->mesh.faces.empty() ? geometry::TriangleMesh{scan->cloud, {}} : scan->mesh));
+      loaded->polys.push_back(viz::ToPolyData(scan->mesh.faces.empty() ? geometry::TriangleMesh{scan->cloud, {}, {}} : scan->mesh));
       loaded->scans.push_back(std::move(scan));
       if (!job->Step(ps.name)) return base::Status::Cancelled();
     }

@@ -19,7 +19,7 @@ namespace {
 geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry::RigCalibration& rig,
                                    const pipeline::ScanOptions& options) {
   constexpr size_t kMaxFaces = 400000;
-  if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}};
+  if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}, {}};
   if (r.mesh.faces.size() <= kMaxFaces || !r.cloud.organized()) return r.mesh;
   const int stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(r.mesh.faces.size()) / kMaxFaces)));
   geometry::PointCloud sub;

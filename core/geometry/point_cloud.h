@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace fringe::geometry {
@@ -20,6 +21,10 @@ struct PointCloud {
   std::vector<Eigen::Vector3f> normals;
   std::vector<std::array<uint8_t, 3>> colors;  ///< RGB
   std::vector<float> quality;                  ///< 0..1, higher is better
+  /// The projector pixel (u^p, v^p) that lit each point (NaN for a direction not decoded): with
+  /// the projector fixed to the object, equal projector coordinates in two views are the same
+  /// surface point (phase_shifting.md §11).
+  std::vector<Eigen::Vector2f> projector;
 
   bool organized() const { return height > 1 && static_cast<size_t>(width) * height == points.size(); }
   size_t size() const { return points.size(); }
@@ -38,6 +43,7 @@ struct PointCloud {
       if (!normals.empty()) out.normals.push_back(normals[i]);
       if (!colors.empty()) out.colors.push_back(colors[i]);
       if (!quality.empty()) out.quality.push_back(quality[i]);
+      if (!projector.empty()) out.projector.push_back(projector[i]);
     }
     out.width = static_cast<int>(out.points.size());
     out.height = 1;
@@ -50,6 +56,9 @@ struct PointCloud {
 struct TriangleMesh {
   PointCloud vertices;
   std::vector<std::array<int, 3>> faces;
+  /// The length unit a file declared ("mm", "cm", "m", "in"; empty when it declared none). Readers
+  /// keep the numbers as written; writers always write millimetres.
+  std::string units;
 };
 
 }  // namespace fringe::geometry

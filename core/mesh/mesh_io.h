@@ -1,7 +1,8 @@
 #pragma once
 // Reading and writing point clouds and meshes: PLY (binary little-endian or ASCII; positions,
-// normals, RGB colours, quality, faces) and OBJ (v with optional RGB, vn, f). Writers are atomic
-// (temp + rename); readers reject malformed files with a message naming the file and what is wrong.
+// normals, RGB colours, quality, projector coordinates proj_u/proj_v, faces, and the unit a
+// comment declares) and OBJ (v with optional RGB, vn, f). Writers are atomic (temp + rename);
+// readers reject malformed files with a message naming the file and what is wrong.
 
 #include <opencv2/core.hpp>
 
@@ -19,6 +20,7 @@ struct WriteOptions {
   bool colors = true;    ///< write colours when the data has them
   bool normals = true;   ///< write normals when the data has them
   bool quality = true;   ///< PLY only: write per-vertex quality when present
+  bool projector = true; ///< PLY only: write the projector coordinates (proj_u, proj_v) when present
 };
 
 /// Writes by extension (.ply or .obj). Invalid (NaN) points of a face-less cloud are skipped.

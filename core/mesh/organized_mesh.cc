@@ -112,6 +112,7 @@ Status MeshOrganized(const PointCloud& cloud, const OrganizedMeshOptions& opt,
   out.normals.resize(cloud.normals.empty() ? 0 : next);
   out.colors.resize(cloud.colors.empty() ? 0 : next);
   out.quality.resize(cloud.quality.empty() ? 0 : next);
+  out.projector.resize(cloud.projector.empty() ? 0 : next);
   std::vector<int> remap(p.size());
   base::ParallelForRows(h, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
@@ -123,6 +124,7 @@ Status MeshOrganized(const PointCloud& cloud, const OrganizedMeshOptions& opt,
         if (!out.normals.empty()) out.normals[k] = cloud.normals[i];
         if (!out.colors.empty()) out.colors[k] = cloud.colors[i];
         if (!out.quality.empty()) out.quality[k] = cloud.quality[i];
+        if (!out.projector.empty()) out.projector[k] = cloud.projector[i];
         ++k;
       }
     }
@@ -147,6 +149,7 @@ geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& v, const geome
   if (!v.colors.empty()) grid.colors.assign(n, {0, 0, 0});
   if (!v.quality.empty()) grid.quality.assign(n, 0.f);
   if (!v.normals.empty()) grid.normals.assign(n, Eigen::Vector3f::Zero());
+  if (!v.projector.empty()) grid.projector.assign(n, Eigen::Vector2f::Constant(NAN));
   for (size_t i = 0; i < v.points.size(); ++i) {
     Eigen::Vector2d px;
     if (!cam.Project(v.points[i].cast<double>(), &px)) continue;
@@ -158,6 +161,7 @@ geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& v, const geome
     if (!v.colors.empty()) grid.colors[k] = v.colors[i];
     if (!v.quality.empty()) grid.quality[k] = v.quality[i];
     if (!v.normals.empty()) grid.normals[k] = v.normals[i];
+    if (!v.projector.empty()) grid.projector[k] = v.projector[i];
   }
   return grid;
 }

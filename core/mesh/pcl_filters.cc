@@ -34,6 +34,7 @@ base::Status RemoveStatisticalOutliersPcl(const OutlierFilterOptions& opt,
     if (!compact.normals.empty()) out.normals.push_back(compact.normals[idx]);
     if (!compact.colors.empty()) out.colors.push_back(compact.colors[idx]);
     if (!compact.quality.empty()) out.quality.push_back(compact.quality[idx]);
+    if (!compact.projector.empty()) out.projector.push_back(compact.projector[idx]);
   }
   out.width = static_cast<int>(out.points.size());
   out.height = 1;

@@ -1,4 +1,5 @@
 // PLY (Turk 1994) reader and writer.
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -98,8 +99,27 @@ class BodyReader {
   std::istringstream ascii_;
 };
 
+// The unit a header comment declares ("comment units: mm", "comment ... (units: m)",
+// "comment unit meters"): "mm", "cm", "m" or "in", or empty.
+std::string DeclaredUnit(const std::string& comment) {
+  std::string lower;
+  for (char c : comment) lower += (c == ':' || c == '(' || c == ')' || c == '=' || c == ',') ? ' ' : std::tolower(static_cast<unsigned char>(c));
+  std::istringstream ss(lower);
+  std::string word, prev;
+  while (ss >> word) {
+    if (prev == "units" || prev == "unit") {
+      if (word == "mm" || word == "millimeter" || word == "millimeters" || word == "millimetre" || word == "millimetres") return "mm";
+      if (word == "cm" || word == "centimeter" || word == "centimeters" || word == "centimetre" || word == "centimetres") return "cm";
+      if (word == "m" || word == "meter" || word == "meters" || word == "metre" || word == "metres") return "m";
+      if (word == "in" || word == "inch" || word == "inches") return "in";
+    }
+    prev = word;
+  }
+  return "";
+}
+
 Status ParseHeader(const std::string& data, Format* format, std::vector<Element>* elements,
-                   size_t* body) {
+                   size_t* body, std::string* units) {
   if (data.compare(0, 3, "ply") != 0 || (data.size() > 3 && data[3] != '\n' && data[3] != '\r'))
     return Status::BadInput("not a PLY file (no 'ply' magic line)");
   const size_t end = data.find("end_header");
@@ -118,6 +138,7 @@ Status ParseHeader(const std::string& data, Format* format, std::vector<Element>
     std::string key;
     ls >> key;
     const std::string where = "header line " + std::to_string(line_no) + ": ";
+    if (key == "comment" && units->empty()) *units = DeclaredUnit(line.substr(7));
     if (key.empty() || key == "ply" || key == "comment" || key == "obj_info") continue;
     if (key == "format") {
       std::string f, version;
@@ -173,7 +194,8 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
   Format format = Format::kAscii;
   std::vector<Element> elements;
   size_t body = 0;
-  Status s = ParseHeader(data, &format, &elements, &body);
+  std::string units;
+  Status s = ParseHeader(data, &format, &elements, &body, &units);
   if (!s.ok()) return s.WithContext(path);
 
   // One vertex and at most one face element (attributes of a second one would mix with the first).
@@ -187,6 +209,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
                             "' element");
 
   TriangleMesh mesh;
+  mesh.units = units;
   PointCloud& v = mesh.vertices;
   BodyReader reader(data, body, format);
   for (const Element& e : elements) {
@@ -203,7 +226,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
       return Status::BadInput(path + ": element '" + e.name + "' count exceeds the file size");
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iq = -1;
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iq = -1, ipu = -1, ipv = -1;
     int ifaces = -1;
     for (size_t k = 0; k < e.props.size(); ++k) {
       const std::string& n = e.props[k].name;
@@ -213,6 +236,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
       else if (n == "red" || n == "r") ir = kk; else if (n == "green" || n == "g") ig = kk;
       else if (n == "blue" || n == "b") ib = kk;
       else if (n == "quality" || n == "confidence" || n == "scalar_quality") iq = kk;
+      else if (n == "proj_u") ipu = kk; else if (n == "proj_v") ipv = kk;
       else if (n == "vertex_indices" || n == "vertex_index") ifaces = kk;
     }
     if (is_vertex) {
@@ -222,6 +246,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
       if (inx >= 0 && iny >= 0 && inz >= 0) v.normals.resize(e.count);
       if (ir >= 0 && ig >= 0 && ib >= 0) v.colors.resize(e.count);
       if (iq >= 0) v.quality.resize(e.count);
+      if (ipu >= 0 && ipv >= 0) v.projector.resize(e.count);
     }
     if (is_face && ifaces < 0) return Status::BadInput(path + ": face element lacks vertex_indices");
     std::vector<double> vals(e.props.size());
@@ -271,6 +296,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
           v.colors[i] = {to8(vals[ir]), to8(vals[ig]), to8(vals[ib])};
         }
         if (!v.quality.empty()) v.quality[i] = static_cast<float>(vals[iq]);
+        if (!v.projector.empty()) v.projector[i] = Eigen::Vector2f(vals[ipu], vals[ipv]);
       }
     }
   }
@@ -291,6 +317,7 @@ Status WritePly(const std::string& path, const TriangleMesh& mesh, const WriteOp
   const bool has_n = opt.normals && v.normals.size() == v.size() && !v.normals.empty();
   const bool has_c = opt.colors && v.colors.size() == v.size() && !v.colors.empty();
   const bool has_q = opt.quality && v.quality.size() == v.size() && !v.quality.empty();
+  const bool has_p = opt.projector && v.projector.size() == v.size() && !v.projector.empty();
   return base::WriteFileAtomically(path, [&](const std::string& temp) {
     std::ofstream out(temp, std::ios::binary);
     if (!out) return Status::IoError("cannot open for writing");
@@ -301,11 +328,12 @@ Status WritePly(const std::string& path, const TriangleMesh& mesh, const WriteOp
     if (has_n) out << "property float nx\nproperty float ny\nproperty float nz\n";
     if (has_c) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
     if (has_q) out << "property float quality\n";
+    if (has_p) out << "property float proj_u\nproperty float proj_v\n";
     out << "element face " << mesh.faces.size() << "\n";
     out << "property list uchar int vertex_indices\nend_header\n";
     if (opt.binary) {
       std::vector<char> buf;
-      const size_t stride = 12 + (has_n ? 12 : 0) + (has_c ? 3 : 0) + (has_q ? 4 : 0);
+      const size_t stride = 12 + (has_n ? 12 : 0) + (has_c ? 3 : 0) + (has_q ? 4 : 0) + (has_p ? 8 : 0);
       buf.resize(stride * v.size());
       char* p = buf.data();
       for (size_t i = 0; i < v.size(); ++i) {
@@ -314,6 +342,7 @@ Status WritePly(const std::string& path, const TriangleMesh& mesh, const WriteOp
         if (has_n) { std::memcpy(p, v.normals[i].data(), 12); p += 12; }
         if (has_c) { std::memcpy(p, v.colors[i].data(), 3); p += 3; }
         if (has_q) { std::memcpy(p, &v.quality[i], 4); p += 4; }
+        if (has_p) { std::memcpy(p, v.projector[i].data(), 8); p += 8; }
       }
       out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
       buf.assign(13 * mesh.faces.size(), 0);
@@ -331,6 +360,7 @@ Status WritePly(const std::string& path, const TriangleMesh& mesh, const WriteOp
         if (has_n) out << ' ' << v.normals[i].x() << ' ' << v.normals[i].y() << ' ' << v.normals[i].z();
         if (has_c) out << ' ' << int(v.colors[i][0]) << ' ' << int(v.colors[i][1]) << ' ' << int(v.colors[i][2]);
         if (has_q) out << ' ' << v.quality[i];
+        if (has_p) out << ' ' << v.projector[i].x() << ' ' << v.projector[i].y();
         out << '\n';
       }
       for (const auto& f : mesh.faces) out << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';

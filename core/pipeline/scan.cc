@@ -39,7 +39,8 @@ size_t ScanResult::MemoryBytes() const {
   auto mat = [](const cv::Mat& m) { return m.empty() ? size_t{0} : m.total() * m.elemSize(); };
   auto cloud_bytes = [](const geometry::PointCloud& c) {
     return c.points.capacity() * sizeof(c.points[0]) + c.normals.capacity() * sizeof(c.normals[0]) +
-           c.colors.capacity() * sizeof(c.colors[0]) + c.quality.capacity() * sizeof(float);
+           c.colors.capacity() * sizeof(c.colors[0]) + c.quality.capacity() * sizeof(float) +
+           c.projector.capacity() * sizeof(c.projector[0]);
   };
   size_t n = 0;
   for (const auto& f : captures) n += mat(f);
@@ -123,6 +124,7 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
     r->mesh.vertices.normals.clear();
     r->mesh.vertices.colors.clear();
     r->mesh.vertices.quality.clear();
+    r->mesh.vertices.projector.clear();
   } else {
     if (job && !job->BeginStage("mesh", 1)) return Status::Cancelled();
     mesh::OrganizedMeshOptions m = opt.meshing;

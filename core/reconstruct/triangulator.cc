@@ -127,7 +127,12 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
                             std::to_string(rig_.camera.width) + "x" +
                             std::to_string(rig_.camera.height));
   }
-  const bool use_u = dec.vertical.present;
+  // With both directions decoded, the one across the baseline: the camera centre in the projector
+  // frame is t, and u^p changes with depth in proportion to t_x, v^p to t_y (a camera above the
+  // projector sees vertical fringes move along themselves: no depth in u^p).
+  const Eigen::Vector3d& baseline = rig_.projector_from_camera.translation;
+  const bool use_u = dec.vertical.present &&
+                     (!dec.horizontal.present || std::abs(baseline.x()) >= std::abs(baseline.y()));
   if (options_.method == Method::kEightImage && !(dec.vertical.present && dec.horizontal.present)) {
     return Status::BadInput(
         "the eight-image method needs vertical and horizontal fringes in the captures");
@@ -142,6 +147,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
   cloud->points.resize(n);
   cloud->quality.resize(n);
   cloud->colors.resize(n);
+  cloud->projector.resize(n);
   cloud->normals.clear();
   if (depth) depth->create(size, CV_32F);
 
@@ -167,6 +173,8 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
       const float* tex = dec.texture.ptr<float>(y);
       const cv::Vec3f* ctex = dec.colour_texture.empty() ? nullptr : dec.colour_texture.ptr<cv::Vec3f>(y);
       const float* q = dec.quality.ptr<float>(y);
+      const float* pu = dec.vertical.present ? dec.vertical.coordinate.ptr<float>(y) : nullptr;
+      const float* pv = dec.horizontal.present ? dec.horizontal.coordinate.ptr<float>(y) : nullptr;
       float* __restrict z = zbuf.data();
       if (closed_form) {
         // Vectorised: depth for every pixel, NaN where masked or out of range.
@@ -206,8 +214,10 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
           pts[x] = Eigen::Vector3f::Constant(NAN);
           cloud->colors[base + x] = {0, 0, 0};
           cloud->quality[base + x] = 0.0f;
+          cloud->projector[base + x] = Eigen::Vector2f::Constant(NAN);
           continue;
         }
+        cloud->projector[base + x] = Eigen::Vector2f(pu ? pu[x] : NAN, pv ? pv[x] : NAN);
         pts[x] = Eigen::Vector3f(z[x] * ray[x][0], z[x] * ray[x][1], z[x]);
         const auto level = [&](float t) { return static_cast<uint8_t>(std::clamp(t * tex_scale, 0.0f, 255.0f) + 0.5f); };
         if (ctex) {

@@ -15,7 +15,9 @@
 //               (X/Z)(1 + k1 ((X/Z)² + (Y/Z)²)) in projector coordinates; along the camera ray
 //               X = a'Z + b', Y = a''Z + b'' this is O Z³ + P Z² + Q Z + T = 0 (spec §5), solved by
 //               Cardano, taking the real root nearest the k1 = 0 solution Z0 = b'/(e − a')
-// Horizontal fringes alone use the second projector row (v^p) instead of the first.
+// Horizontal fringes alone use the second projector row (v^p) instead of the first; with both
+// directions the methods that need one use the one across the baseline (u^p when the camera sits
+// beside the projector, v^p when above or below it).
 //
 //   auto tri = Triangulator::Create(rig, {});
 //   tri->Triangulate(decoded, &cloud, &depth);
@@ -74,7 +76,8 @@ class Triangulator {
       const geometry::RigCalibration& rig, const TriangulationOptions& options);
 
   /// Organized cloud (one point per camera pixel, NaN where invalid) with colour from the
-  /// texture, quality from the decode, and normals; `depth` (optional) gets CV_32F Z in mm.
+  /// texture, quality from the decode, the projector coordinates (u^p, v^p; NaN for a direction
+  /// not decoded) and normals; `depth` (optional) gets CV_32F Z in mm.
   /// Fails with kBadInput when the decode's size differs from the calibration's camera, or when
   /// the method needs a fringe direction the captures lack.
   base::Status Triangulate(const decode::DecodeResult& decoded, geometry::PointCloud* cloud,

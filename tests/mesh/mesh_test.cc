@@ -72,6 +72,35 @@ TEST_F(MeshIoTest, PlyBinaryAndAsciiRoundTrip) {
   }
 }
 
+TEST_F(MeshIoTest, PlyCarriesProjectorCoordinatesAndItsDeclaredUnit) {
+  TriangleMesh m = SampleMesh();
+  for (int i = 0; i < 5; ++i) m.vertices.projector.emplace_back(100.25f + i, i == 2 ? NAN : 300.5f - i);
+  for (bool binary : {true, false}) {
+    WriteOptions o;
+    o.binary = binary;
+    const std::string p = P(binary ? "pb.ply" : "pa.ply");
+    ASSERT_TRUE(WriteMesh(p, m, o).ok());
+    auto back = ReadMesh(p);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->units, "mm");  // the writer says so
+    ASSERT_EQ(back->vertices.projector.size(), 5u);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_FLOAT_EQ(back->vertices.projector[i].x(), 100.25f + i);
+      if (i == 2) EXPECT_TRUE(std::isnan(back->vertices.projector[i].y()));
+      else EXPECT_FLOAT_EQ(back->vertices.projector[i].y(), 300.5f - i);
+    }
+  }
+  const std::string body = "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+  const std::pair<const char*, const char*> units[] = {{"comment units: m", "m"}, {"comment unit meters", "m"},
+                                                       {"comment scanned in cm (units = cm)", "cm"},
+                                                       {"comment Units: Inches", "in"}, {"comment some scanner", ""}};
+  for (const auto& [comment, unit] : units) {
+    auto r = ReadMesh(Write("u.ply", std::string("ply\nformat ascii 1.0\n") + comment + "\n" + body));
+    ASSERT_TRUE(r.ok()) << comment;
+    EXPECT_EQ(r->units, unit) << comment;
+  }
+}
+
 TEST_F(MeshIoTest, ObjRoundTripAndOptionsDropAttributes) {
   const TriangleMesh m = SampleMesh();
   ASSERT_TRUE(WriteMesh(P("m.obj"), m).ok());
