@@ -16,6 +16,7 @@ fringe_add_test(reconstruct_test SOURCES reconstruct/triangulator_test.cc LINKS 
 fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipeline)
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
+fringe_add_test(registration_test SOURCES registration/registration_test.cc LINKS ${FRINGE_ALL} fringe::registration)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
                  pipeline/live3d_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
@@ -26,7 +27,7 @@ fringe_set_options(aravis_test)
 add_test(NAME aravis_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh $<TARGET_FILE:aravis_test> --gtest_brief=1)
 # RUN_SERIAL: its latency test times the fake camera's answers to triggers, which a loaded machine delays (docs/devices.md).
 set_tests_properties(aravis_test PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
-fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli LABELS "unit;slow")
+fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli fringe::registration LABELS "unit;slow")
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
 target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
 add_dependencies(reliability_test fringe)

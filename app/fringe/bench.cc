@@ -9,6 +9,8 @@
 #include <iostream>
 #include <thread>
 
+#include <opencv2/calib3d.hpp>
+
 #include "app/fringe/cli.h"
 #include "core/decode/graycode.h"
 #include "core/decode/phase.h"
@@ -17,6 +19,9 @@
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/live3d.h"
 #include "core/pipeline/scan.h"
+#include "core/reconstruct/stereo_phase.h"
+#include "core/reconstruct/stereo_visibility.h"
+#include "core/registration/registration.h"
 #include "core/sim/presets.h"
 
 #ifdef FRINGE_HAVE_CV_PHASE_UNWRAPPING
@@ -67,7 +72,7 @@ double PeakRssMb() {
 
 std::function<int()> SetupBench(CLI::App* app) {
   struct Args {
-    bool json = false;
+    bool json = false, no_multiview = false;
     int repeat = 21;
     std::string preset = "plane500";
   };
@@ -75,6 +80,8 @@ std::function<int()> SetupBench(CLI::App* app) {
   app->add_option("--repeat", a->repeat, "timed runs per benchmark (median reported)")->check(CLI::Range(1, 1000));
   app->add_option("--preset", a->preset, "scene rendered as input");
   app->add_flag("--json", a->json, "print the results as JSON");
+  app->add_flag("--no-multiview", a->no_multiview,
+                "skip the two-camera matching and the six-view registration (their inputs take ~15 s to render)");
   return [a]() {
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
@@ -344,6 +351,83 @@ std::function<int()> SetupBench(CLI::App* app) {
       if (base::Status b = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, m2, 255, &b2); !b.ok()) return Fail(b);
       add("graycode_m2_to_convergence", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b2, m2, &px, &rep); }),
           nullptr, 0, gsize);
+    }
+    if (!a->no_multiview) {
+      // Two cameras, 1280x1024 each: phase–phase matching (stereo-plane, 18 images per camera) and
+      // the visibility-modulated pattern (stereo-plane-vm, 3 images); OpenCV's semi-global block
+      // matcher on the same pair, rectified, as the peer (it matches texture, not phase).
+      for (const char* preset : {"stereo-plane", "stereo-plane-vm"}) {
+        auto st = sim::MakeStereoPreset(preset);
+        if (!st.ok()) return Fail(st.status());
+        decode::DecodeResult sd[2];
+        std::vector<cv::Mat> views[2];
+        for (int k = 0; k < 2; ++k) {
+          sim::Scenario& c = k == 0 ? st->left : st->right;
+          c.render.supersampling = 1;
+          sim::VirtualRig rig(c.rig, c.scene, c.render);
+          if (base::Status s = rig.RenderSequence(c.sequence, &views[k]); !s.ok()) return Fail(s);
+          if (base::Status s = decode::DecodeSequence(c.sequence, views[k], {}, &sd[k]); !s.ok()) return Fail(s);
+        }
+        geometry::PointCloud cloud;
+        reconstruct::StereoPhaseReport rep;
+        const bool vm = std::string(preset) == "stereo-plane-vm";
+        // The rays are made once per rig (as a live loop would), the matching timed per pair.
+        const reconstruct::StereoRays rays = reconstruct::MakeStereoRays(st->stereo);
+        const double ours = MedianMs(std::max(3, a->repeat / 3), [&] {
+          if (vm) (void)reconstruct::TriangulateStereoVisibility(sd[0], sd[1], st->stereo, {}, &cloud, &rep, &rays);
+          else (void)reconstruct::TriangulateStereoPhase(sd[0], sd[1], st->stereo, cv::Size(1024, 768), {}, &cloud, &rep, &rays);
+        });
+        const geometry::PinholeCamera& l = st->stereo.camera;
+        const geometry::PinholeCamera& r = st->stereo.projector;
+        auto k_of = [](const geometry::PinholeCamera& c) { return cv::Matx33d(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1); };
+        auto d_of = [](const geometry::PinholeCamera& c) { return cv::Mat(std::vector<double>(c.distortion.begin(), c.distortion.end()), true); };
+        cv::Mat rot(3, 3, CV_64F), tr(3, 1, CV_64F);
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) rot.at<double>(i, j) = st->stereo.projector_from_camera.rotation(i, j);
+          tr.at<double>(i) = st->stereo.projector_from_camera.translation[i];
+        }
+        cv::Mat r1, r2, p1, p2, q, m1[2], m2[2];
+        const cv::Size sz(l.width, l.height);
+        cv::stereoRectify(k_of(l), d_of(l), k_of(r), d_of(r), sz, rot, tr, r1, r2, p1, p2, q);
+        cv::initUndistortRectifyMap(k_of(l), d_of(l), r1, p1, sz, CV_32FC1, m1[0], m2[0]);
+        cv::initUndistortRectifyMap(k_of(r), d_of(r), r2, p2, sz, CV_32FC1, m1[1], m2[1]);
+        cv::Mat rect[2];
+        for (int k = 0; k < 2; ++k) {
+          cv::Mat grey;
+          views[k][0].convertTo(grey, CV_8U);
+          cv::remap(grey, rect[k], m1[k], m2[k], cv::INTER_LINEAR);
+        }
+        auto sgbm = cv::StereoSGBM::create(0, 256, 5);
+        cv::Mat disparity;
+        const double peer = MedianMs(std::max(3, a->repeat / 7), [&] { sgbm->compute(rect[0], rect[1], disparity); });
+        add(vm ? "stereo_visibility_match" : "stereo_phase_match", ours, "cv::StereoSGBM (rectified, 256 disparities)", peer,
+            std::to_string(l.width) + "x" + std::to_string(l.height));
+      }
+      // Six views of the relief (~326 k points each), registered by phase pairs and by features.
+      auto mv = sim::MakeMultiViewPreset("views-relief", 6);
+      if (!mv.ok()) return Fail(mv.status());
+      std::vector<registration::ScanView> scans;
+      size_t view_points = 0;
+      for (size_t i = 0; i < mv->views.size(); ++i) {
+        sim::Scenario& c = mv->views[i];
+        c.render.supersampling = 1;
+        sim::VirtualRig rig(c.rig, c.scene, c.render);
+        std::vector<cv::Mat> fr;
+        if (base::Status s = rig.RenderSequence(c.sequence, &fr); !s.ok()) return Fail(s);
+        pipeline::ScanOptions so;
+        so.make_mesh = false;
+        pipeline::ScanResult sr;
+        if (base::Status s = pipeline::ProcessCaptures(fr, c.sequence, c.rig, so, nullptr, &sr); !s.ok()) return Fail(s);
+        scans.push_back({mv->view_names[i], sr.cloud.Compacted()});
+        view_points += scans.back().cloud.size();
+      }
+      const std::string vsize = "6x" + std::to_string(view_points / 6000) + "k";
+      for (registration::Method m : {registration::Method::kPhase, registration::Method::kFeatures}) {
+        registration::RegistrationOptions ro;
+        ro.method = m;
+        const double ms = MedianMs(std::max(1, a->repeat / 7), [&] { (void)registration::RegisterViews(scans, ro); });
+        add(std::string("register_6_views_") + registration::MethodName(m), ms, nullptr, 0, vsize);
+      }
     }
     const double peak = PeakRssMb();
     json machine = {{"cpu", CpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()},

@@ -63,5 +63,6 @@ std::function<int()> SetupBench(CLI::App* app);
 std::function<int()> SetupDevices(CLI::App* app);  // commands_devices.cc
 std::function<int()> SetupLatency(CLI::App* app);
 std::function<int()> SetupStream(CLI::App* app);  // commands_stream.cc
+std::function<int()> SetupRegister(CLI::App* app);  // commands_register.cc
 
 }  // namespace fringe::cli

@@ -17,6 +17,7 @@
 #include "core/pipeline/scan.h"
 #include "core/pipeline/virtual_calibration.h"
 #include "core/reconstruct/stereo_phase.h"
+#include "core/reconstruct/stereo_visibility.h"
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
@@ -206,10 +207,11 @@ std::function<int()> SetupSimulate(CLI::App* app) {
   app->add_option("--board", a->board,
                   "instead of a preset: a calibration set of this chessboard (e.g. chessboard:9x6:25mm) in "
                   "--views poses: board_NN.png, view_NN/ fringe captures, the exact calibration.yaml");
-  app->add_option("--views", a->views, "calibration set: number of board poses")->check(CLI::Range(1, 200));
+  CLI::Option* app_views = app->add_option("--views", a->views, "calibration set: number of board poses; views-relief: number of "
+                                           "camera poses (6)")->check(CLI::Range(1, 200));
   app->add_flag("--no-fringes", a->no_fringes, "calibration set: board images only (camera calibration)");
   app->add_flag("--json", a->json, "print a JSON summary");
-  return [a]() {
+  return [a, app_views]() {
     if (a->list) {
       json j = json::array();
       for (const auto& p : sim::ListPresets()) {
@@ -234,6 +236,30 @@ std::function<int()> SetupSimulate(CLI::App* app) {
       if (!s.ok()) return Fail(s);
       if (a->json) PrintJson({{"board", board->ToString()}, {"views", a->views}, {"out", a->out}, {"fringes", set.fringes}});
       else std::cout << "wrote " << a->views << " views of " << board->ToString() << " to " << a->out << "\n";
+      return 0;
+    }
+    if (sim::IsMultiViewPreset(a->preset)) {
+      const int views = app_views->count() > 0 ? a->views : 6;
+      auto mv = sim::MakeMultiViewPreset(a->preset, views);
+      if (!mv.ok()) return Fail(mv.status());
+      for (size_t i = 0; i < mv->views.size(); ++i) {
+        sim::Scenario& c = mv->views[i];
+        if (a->noise >= 0) c.render.noise_sigma = a->noise;
+        if (a->contrast_reduction >= 0) c.render.contrast_reduction = a->contrast_reduction;
+        if (a->supersampling > 0) c.render.supersampling = a->supersampling;
+        c.render.seed = static_cast<uint64_t>(a->seed) + 1000u * i;
+        std::string why;
+        if (!c.render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
+      }
+      Status s = sim::WriteMultiViewScenario(*mv, a->out);
+      if (!s.ok()) return Fail(s);
+      if (a->json) {
+        PrintJson({{"preset", mv->name}, {"out", a->out}, {"views", mv->view_names},
+                   {"frames", mv->views[0].sequence.FrameCount()}, {"poses", (fs::path(a->out) / "poses.json").string()}});
+      } else {
+        std::cout << "wrote " << mv->views.size() << " views of '" << mv->name << "' (" << mv->views[0].sequence.FrameCount()
+                  << " frames each) to " << a->out << ", the true poses in poses.json\n";
+      }
       return 0;
     }
     if (sim::IsStereoPreset(a->preset)) {
@@ -428,9 +454,19 @@ int ReconstructStereo(const std::string& left_dir, const std::string& right_dir,
     return Fail(Status::BadInput("reconstruct --stereo: the two folders' sequence.json describe different projectors"));
   geometry::PointCloud cloud;
   reconstruct::StereoPhaseReport rep;
-  Status s = reconstruct::TriangulateStereoPhase(dec[0], dec[1], *stereo,
-                                                 cv::Size(seqs[0].projector_width, seqs[0].projector_height), so,
-                                                 &cloud, &rep);
+  // A visibility-modulated set (one direction, γ naming the row) is matched by phase + γ.
+  bool visibility = false;
+  for (const auto& g : seqs[0].groups) visibility |= g.VisibilityModulated();
+  Status s;
+  if (visibility) {
+    reconstruct::StereoVisibilityOptions vo;
+    vo.epipolar_band_px = so.epipolar_band_px;
+    vo.max_ray_gap_mm = so.max_ray_gap_mm;
+    s = reconstruct::TriangulateStereoVisibility(dec[0], dec[1], *stereo, vo, &cloud, &rep);
+  } else {
+    s = reconstruct::TriangulateStereoPhase(dec[0], dec[1], *stereo, cv::Size(seqs[0].projector_width, seqs[0].projector_height),
+                                            so, &cloud, &rep);
+  }
   if (!s.ok()) return Fail(s.WithContext(calib));
   mesh::WriteOptions wo;
   wo.binary = !ascii;
@@ -439,7 +475,8 @@ int ReconstructStereo(const std::string& left_dir, const std::string& right_dir,
   if (json_out) {
     PrintJson({{"points", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
                {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
-               {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out}, {"method", "stereo-phase"}});
+               {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out},
+               {"method", visibility ? "stereo-visibility" : "stereo-phase"}});
   } else {
     std::printf("wrote %ld points to %s (stereo: %ld of %ld left pixels matched; %ld off the epipolar band, %ld "
                 "inconsistent; epipolar RMS %.3f px)\n",
@@ -721,6 +758,7 @@ const std::vector<Command>& Commands() {
       {"decode", "captures -> phase, modulation and quality maps (float TIFF + PNG previews)", SetupDecode},
       {"reconstruct", "captures + calibration -> point cloud", SetupReconstruct},
       {"mesh", "filter and mesh a point cloud, or convert PLY <-> OBJ", SetupMesh},
+      {"register", "several scans of one object -> their poses (poses.json) and one merged model", SetupRegister},
       {"evaluate", "compare a cloud with ground truth, or fit a plane (flat-board report)", SetupEvaluate},
       {"calibrate", "calibrate a camera, a camera + projector rig or two cameras from board views", SetupCalibrate},
       {"devices", "list the cameras this machine can use (virtual, Aravis GenICam, V4L2 webcams)", SetupDevices},

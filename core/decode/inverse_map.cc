@@ -115,53 +115,78 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
     max_edge = 4.0 * median + 1.0;
   }
   report->max_edge_px = max_edge;
-  cv::Mat sum(projector, CV_64FC2, cv::Scalar(0, 0));
-  cv::Mat count(projector, CV_32S, cv::Scalar(0));
-  for (int y = 0; y + 1 < h; ++y) {
-    const float* u0 = u.ptr<float>(y);
-    const float* u1 = u.ptr<float>(y + 1);
-    const float* v0 = v.ptr<float>(y);
-    const float* v1 = v.ptr<float>(y + 1);
-    for (int x = 0; x + 1 < w; ++x) {
-      const cv::Point2d p[4] = {{u0[x], v0[x]}, {u0[x + 1], v0[x + 1]}, {u1[x + 1], v1[x + 1]}, {u1[x], v1[x]}};
-      bool finite = true;
-      for (const auto& q : p) finite = finite && std::isfinite(q.x) && std::isfinite(q.y);
-      if (!finite) continue;
-      ++report->quads;
-      double longest = 0;
-      for (int a = 0; a < 4; ++a)
-        for (int b = a + 1; b < 4; ++b) longest = std::max(longest, std::hypot(p[a].x - p[b].x, p[a].y - p[b].y));
-      if (longest > max_edge) {
-        ++report->discontinuous;
-        continue;
-      }
-      double area = 0, m[9], inv[9];
-      if (!Convex(p, &area) || area < options.min_area_px2 || !SquareToQuad(p, m) || !Invert3(m, inv)) {
-        ++report->degenerate;
-        continue;
-      }
-      double lo_x = p[0].x, hi_x = p[0].x, lo_y = p[0].y, hi_y = p[0].y;
-      for (const auto& q : p) {
-        lo_x = std::min(lo_x, q.x), hi_x = std::max(hi_x, q.x);
-        lo_y = std::min(lo_y, q.y), hi_y = std::max(hi_y, q.y);
-      }
-      const int ax0 = std::max(0, static_cast<int>(std::ceil(lo_x - 1e-9)));
-      const int ax1 = std::min(projector.width - 1, static_cast<int>(std::floor(hi_x + 1e-9)));
-      const int ay0 = std::max(0, static_cast<int>(std::ceil(lo_y - 1e-9)));
-      const int ay1 = std::min(projector.height - 1, static_cast<int>(std::floor(hi_y + 1e-9)));
-      constexpr double kTol = 1e-6;
-      for (int ay = ay0; ay <= ay1; ++ay) {
-        for (int ax = ax0; ax <= ax1; ++ax) {
-          const double wz = inv[6] * ax + inv[7] * ay + inv[8];
-          if (std::fabs(wz) < 1e-15) continue;
-          const double s = (inv[0] * ax + inv[1] * ay + inv[2]) / wz;
-          const double t = (inv[3] * ax + inv[4] * ay + inv[5]) / wz;
-          if (s < -kTol || s > 1 + kTol || t < -kTol || t > 1 + kTol) continue;
-          sum.at<cv::Vec2d>(ay, ax) += cv::Vec2d(x + std::clamp(s, 0.0, 1.0), y + std::clamp(t, 0.0, 1.0));
-          ++count.at<int>(ay, ax);
+  // Quads in row bands, one band per thread, each accumulating into its own sums (merged below).
+  const int bands = std::max(1, std::min(cv::getNumThreads(), 8));
+  std::vector<cv::Mat> sums(bands), counts(bands);
+  std::vector<long> quads(bands, 0), discontinuous(bands, 0), degenerate(bands, 0);
+  const double max_edge2 = max_edge * max_edge;
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& range) {
+    for (int band = range.start; band < range.end; ++band) {
+      cv::Mat& sum = sums[band];
+      cv::Mat& count = counts[band];
+      sum = cv::Mat(projector, CV_64FC2, cv::Scalar(0, 0));
+      count = cv::Mat(projector, CV_32S, cv::Scalar(0));
+      const int y_begin = (h - 1) * band / bands, y_end = (h - 1) * (band + 1) / bands;
+      for (int y = y_begin; y < y_end; ++y) {
+        const float* u0 = u.ptr<float>(y);
+        const float* u1 = u.ptr<float>(y + 1);
+        const float* v0 = v.ptr<float>(y);
+        const float* v1 = v.ptr<float>(y + 1);
+        for (int x = 0; x + 1 < w; ++x) {
+          const cv::Point2d p[4] = {{u0[x], v0[x]}, {u0[x + 1], v0[x + 1]}, {u1[x + 1], v1[x + 1]}, {u1[x], v1[x]}};
+          bool finite = true;
+          for (const auto& q : p) finite = finite && std::isfinite(q.x) && std::isfinite(q.y);
+          if (!finite) continue;
+          ++quads[band];
+          double longest2 = 0;
+          for (int a = 0; a < 4; ++a)
+            for (int b = a + 1; b < 4; ++b) {
+              const double dx = p[a].x - p[b].x, dy = p[a].y - p[b].y;
+              longest2 = std::max(longest2, dx * dx + dy * dy);
+            }
+          if (longest2 > max_edge2) {
+            ++discontinuous[band];
+            continue;
+          }
+          double area = 0, m[9], inv[9];
+          if (!Convex(p, &area) || area < options.min_area_px2 || !SquareToQuad(p, m) || !Invert3(m, inv)) {
+            ++degenerate[band];
+            continue;
+          }
+          double lo_x = p[0].x, hi_x = p[0].x, lo_y = p[0].y, hi_y = p[0].y;
+          for (const auto& q : p) {
+            lo_x = std::min(lo_x, q.x), hi_x = std::max(hi_x, q.x);
+            lo_y = std::min(lo_y, q.y), hi_y = std::max(hi_y, q.y);
+          }
+          const int ax0 = std::max(0, static_cast<int>(std::ceil(lo_x - 1e-9)));
+          const int ax1 = std::min(projector.width - 1, static_cast<int>(std::floor(hi_x + 1e-9)));
+          const int ay0 = std::max(0, static_cast<int>(std::ceil(lo_y - 1e-9)));
+          const int ay1 = std::min(projector.height - 1, static_cast<int>(std::floor(hi_y + 1e-9)));
+          constexpr double kTol = 1e-6;
+          for (int ay = ay0; ay <= ay1; ++ay) {
+            for (int ax = ax0; ax <= ax1; ++ax) {
+              const double wz = inv[6] * ax + inv[7] * ay + inv[8];
+              if (std::fabs(wz) < 1e-15) continue;
+              const double s = (inv[0] * ax + inv[1] * ay + inv[2]) / wz;
+              const double t = (inv[3] * ax + inv[4] * ay + inv[5]) / wz;
+              if (s < -kTol || s > 1 + kTol || t < -kTol || t > 1 + kTol) continue;
+              sum.at<cv::Vec2d>(ay, ax) += cv::Vec2d(x + std::clamp(s, 0.0, 1.0), y + std::clamp(t, 0.0, 1.0));
+              ++count.at<int>(ay, ax);
+            }
+          }
         }
       }
     }
+  });
+  cv::Mat sum = sums[0], count = counts[0];
+  for (int band = 1; band < bands; ++band) {
+    sum += sums[band];
+    count += counts[band];
+  }
+  for (int band = 0; band < bands; ++band) {
+    report->quads += quads[band];
+    report->discontinuous += discontinuous[band];
+    report->degenerate += degenerate[band];
   }
   inverse->create(projector, CV_32FC2);
   for (int y = 0; y < projector.height; ++y) {

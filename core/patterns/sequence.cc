@@ -98,6 +98,13 @@ cv::Vec3d PatternGroup::EvaluateRgb(int k, double u, double offset, double ampli
   return {v, v, v};
 }
 
+double PatternGroup::VisibilityDip(double w) const {
+  if (!(visibility_period_px > 0)) return 0;
+  const double t = w / visibility_period_px;
+  const double f = t - std::floor(t);
+  return visibility_depth * (1.0 - std::abs(2.0 * f - 1.0));
+}
+
 double PatternGroup::PatternPhase(double u) const {
   double phase = 2.0 * M_PI * u / pitch_px;
   for (double j : jump_positions_px)
@@ -118,6 +125,11 @@ double PatternGroup::Evaluate(int k, double u, double offset, double amplitude, 
             break;
           }
         }
+      }
+      if (visibility_period_px > 0) {
+        const double d = VisibilityDip(w) * a;
+        o += d;
+        a -= d;
       }
       return o + a * std::cos(PatternPhase(u) + Shift(k));
     }
@@ -155,6 +167,11 @@ bool PatternGroup::Check(int extent, std::string* why) const {
       return fail("shifts_rad: has " + std::to_string(shifts_rad.size()) + " values, steps is " +
                   std::to_string(steps));
     if (rgb_packed && steps != 3) return fail("rgb_packed: needs steps = 3");
+    if (visibility_period_px != 0) {
+      if (!(visibility_period_px >= 8)) return fail("visibility_period_px: must be >= 8 projector pixels (or 0: none)");
+      if (!(visibility_depth > 0 && visibility_depth <= 0.95)) return fail("visibility_depth: must be in (0, 0.95]");
+      if (!markers.empty()) return fail("visibility_period_px: a visibility-modulated set cannot carry markers");
+    }
     if (rgb_packed) {
       std::string sorted = channel_order;
       std::sort(sorted.begin(), sorted.end());
@@ -473,6 +490,10 @@ std::string PatternSequence::ToJson() const {
         o["jump_positions_px"] = g.jump_positions_px;
         o["jump_rad"] = g.jump_rad;
       }
+      if (g.visibility_period_px > 0) {
+        o["visibility_period_px"] = g.visibility_period_px;
+        o["visibility_depth"] = g.visibility_depth;
+      }
       if (!g.markers.empty()) {
         json ms = json::array();
         for (const Marker& m : g.markers) ms.push_back({{"u", m.u}, {"v", m.v}, {"shape", MarkerShapeName(m.shape)}});
@@ -620,6 +641,12 @@ base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& tex
           for (const auto& v : o["jump_positions_px"]) g.jump_positions_px.push_back(FiniteNumber(v));
           field = at + "jump_rad";
           if (o.contains("jump_rad")) g.jump_rad = FiniteNumber(o["jump_rad"]);
+        }
+        if (o.contains("visibility_period_px")) {
+          field = at + "visibility_period_px";
+          g.visibility_period_px = FiniteNumber(o["visibility_period_px"]);
+          field = at + "visibility_depth";
+          if (o.contains("visibility_depth")) g.visibility_depth = FiniteNumber(o["visibility_depth"]);
         }
         if (o.contains("markers")) {
           field = at + "markers";

@@ -83,6 +83,13 @@ struct PatternGroup {
   double jump_rad = M_PI / 6;             ///< phase shift: the jump at each line (30°)
   std::vector<Marker> markers;            ///< phase shift: embedded markers
   double marker_delta = 0.15;             ///< phase shift: δ of the markers, fraction of full scale
+  /// phase shift, visibility-modulated (phase_shifting.md §9): > 0 modulates the fringe visibility
+  /// along the other projector axis w as a triangle wave of this period (projector pixels):
+  /// I_k = [I' + δI(w)] + [I'' − δI(w)] cos(φ + δ_k), δI(w) = visibility_depth · I'' · tri(w / T_v),
+  /// tri rising 0 → 1 → 0 over a period, so the maximum I' + I'' stays constant and the data
+  /// modulation γ = (I'' − δI)/(I' + δI) names w within half a period.
+  double visibility_period_px = 0;
+  double visibility_depth = 0.5;  ///< δI at the triangle's peak, fraction of I'' (0, 0.95]
   std::vector<double> positions_px;       ///< lines: line centres across the fringe direction
   double width_px = 2;                    ///< lines: line width in projector pixels
   std::vector<std::string> files;  ///< capture file of each frame, relative to sequence.json
@@ -99,7 +106,10 @@ struct PatternGroup {
   /// The fringe phase the set shows at u: 2πu/pitch plus the jumps at and before u.
   double PatternPhase(double u) const;
   /// Frames of this set vary along one projector axis only (no markers).
-  bool OneDimensional() const { return markers.empty(); }
+  bool OneDimensional() const { return markers.empty() && !VisibilityModulated(); }
+  bool VisibilityModulated() const { return type == GroupType::kPhaseShift && visibility_period_px > 0; }
+  /// δI / I'' at w (0 without modulation): visibility_depth · tri(w / T_v).
+  double VisibilityDip(double w) const;
   /// Whether the set carries an absolute-phase reference (jump lines or markers).
   bool HasJumps() const { return !jump_positions_px.empty(); }
   bool HasMarkers() const { return !markers.empty(); }

@@ -29,6 +29,17 @@ bool StereoPhaseOptions::Check(std::string* why) const {
 
 namespace {
 
+// The parameters (a, b) of the closest points a·d1 and c2 + b·d2 of two rays (the 2×2 normal
+// equations of min |a d1 − b d2 − c2|²); false for parallel rays.
+bool ClosestOnRays(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, Eigen::Vector2d* ab) {
+  const double a11 = d1.dot(d1), a12 = -d1.dot(d2), a22 = d2.dot(d2);
+  const double b1 = d1.dot(c2), b2 = -d2.dot(c2);
+  const double det = a11 * a22 - a12 * a12;
+  if (!(std::abs(det) > 1e-12 * a11 * a22)) return false;
+  *ab = Eigen::Vector2d((b1 * a22 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
+  return true;
+}
+
 // Bilinear sample of a CV_32F map at (x, y); false when a needed neighbour is NaN or outside.
 bool Sample(const cv::Mat& m, double x, double y, double* out) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -43,10 +54,40 @@ bool Sample(const cv::Mat& m, double x, double y, double* out) {
 
 }  // namespace
 
+StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
+  StereoRays r;
+  auto make = [](const geometry::PinholeCamera& c) {
+    cv::Mat m(c.height, c.width, CV_32FC2);
+    base::ParallelForRows(c.height, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < c.width; ++x) {
+          Eigen::Vector2d n;
+          m.at<cv::Vec2f>(y, x) = c.PixelToNormalized(Eigen::Vector2d(x, y), &n) ? cv::Vec2f(n.x(), n.y()) : cv::Vec2f(NAN, NAN);
+        }
+    });
+    return m;
+  };
+  r.left = make(stereo.camera);
+  r.right = make(stereo.projector);
+  return r;
+}
+
+bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= rays.cols || y0 + 1 >= rays.rows) return false;
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const cv::Vec2f a = rays.at<cv::Vec2f>(y0, x0), b = rays.at<cv::Vec2f>(y0, x0 + 1), c = rays.at<cv::Vec2f>(y0 + 1, x0),
+                  d = rays.at<cv::Vec2f>(y0 + 1, x0 + 1);
+  const cv::Vec2f v = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+  if (!std::isfinite(v[0]) || !std::isfinite(v[1])) return false;
+  *ray = Eigen::Vector2d(v[0], v[1]);
+  return true;
+}
+
 Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
                               const geometry::RigCalibration& stereo, cv::Size projector,
                               const StereoPhaseOptions& options, geometry::PointCloud* cloud,
-                              StereoPhaseReport* report) {
+                              StereoPhaseReport* report, const StereoRays* given_rays) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidArgument("stereo options: " + why);
   for (const auto* d : {&left, &right}) {
@@ -85,6 +126,11 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
   FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(ru, rv, projector, options.inverse, &right_inverse, &ir));
   FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(lu, lv, projector, options.inverse, &left_inverse, &ir));
 
+  StereoRays own;
+  if (!given_rays || cv::Size(given_rays->left.cols, given_rays->left.rows) != ls ||
+                      cv::Size(given_rays->right.cols, given_rays->right.rows) != rs) own = MakeStereoRays(stereo);
+  const StereoRays& rays = (given_rays && cv::Size(given_rays->left.cols, given_rays->left.rows) == ls &&
+                                 cv::Size(given_rays->right.cols, given_rays->right.rows) == rs) ? *given_rays : own;
   const Eigen::Matrix3d R = stereo.projector_from_camera.rotation;
   const Eigen::Vector3d t = stereo.projector_from_camera.translation;
   Eigen::Matrix3d tx;
@@ -98,6 +144,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
   cloud->points.assign(static_cast<size_t>(ls.area()), Eigen::Vector3f(NAN, NAN, NAN));
   cloud->colors.assign(static_cast<size_t>(ls.area()), {0, 0, 0});
   cloud->quality.assign(static_cast<size_t>(ls.area()), 0.0f);
+  cloud->projector.assign(static_cast<size_t>(ls.area()), Eigen::Vector2f::Constant(NAN));
   cloud->normals.clear();
   std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
   std::mutex mutex;
@@ -116,15 +163,15 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
           ++nm;
           continue;
         }
-        Eigen::Vector2d xl, xr;
-        if (!stereo.camera.PixelToNormalized(Eigen::Vector2d(x, y), &xl) ||
-            !stereo.projector.PixelToNormalized(Eigen::Vector2d(m.x, m.y), &xr)) {
+        const cv::Vec2f rl = rays.left.at<cv::Vec2f>(y, x);
+        Eigen::Vector2d xr;
+        if (!std::isfinite(rl[0]) || !RayAt(rays.right, m.x, m.y, &xr)) {
           ++nm;
           continue;
         }
-        const Eigen::Vector3d hl(xl.x(), xl.y(), 1), hr(xr.x(), xr.y(), 1);
+        const Eigen::Vector3d hl(rl[0], rl[1], 1), hr(xr.x(), xr.y(), 1);
         const Eigen::Vector3d line = E * hl;
-        const double dist = std::fabs(hr.dot(line)) / std::max(1e-12, std::hypot(line.x(), line.y())) * f_right;
+        const double dist = std::fabs(hr.dot(line)) / std::max(1e-12, std::sqrt(line.x() * line.x() + line.y() * line.y())) * f_right;
         if (dist > half_band) {
           ++of;
           continue;
@@ -134,16 +181,17 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         cv::Point2f back;
         if (!Sample(ru, m.x, m.y, &qu) || !Sample(rv, m.x, m.y, &qv) ||
             !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
-            std::hypot(back.x - x, back.y - y) > options.consistency_px) {
+            (back.x - x) * (back.x - x) + (back.y - y) * (back.y - y) > options.consistency_px * options.consistency_px) {
           ++inc;
           continue;
         }
         // Midpoint of the rays X = a·hl (left) and R X + t = b·hr (right), in the left frame.
         const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
-        Eigen::Matrix<double, 3, 2> A;
-        A.col(0) = d1;
-        A.col(1) = -d2;
-        const Eigen::Vector2d ab = A.colPivHouseholderQr().solve(c2);
+        Eigen::Vector2d ab;
+        if (!ClosestOnRays(d1, d2, c2, &ab)) {
+          ++gp;
+          continue;
+        }
         const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
         if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
           ++gp;
@@ -155,6 +203,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         const auto gb = static_cast<uint8_t>(g);
         cloud->colors[i] = {gb, gb, gb};
         cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
+        cloud->projector[i] = Eigen::Vector2f(pu, pv);
         ss += dist * dist;
         ++ok;
       }

@@ -42,6 +42,16 @@ struct StereoPhaseReport {
   double epipolar_rms_px = 0;  ///< distance of the kept matches to their epipolar curve
 };
 
+/// Each camera's undistorted normalized ray (x, y) at every pixel (CV_32FC2), made once per rig and
+/// shared by every pair matched with it: undistorting each pixel again would dominate the matching.
+/// Sub-pixel positions are interpolated bilinearly (distortion is smooth over a pixel).
+struct StereoRays {
+  cv::Mat left, right;
+};
+StereoRays MakeStereoRays(const geometry::RigCalibration& stereo);
+/// The ray of `rays` at sub-pixel (x, y); false outside or where the model has no inverse.
+bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray);
+
 /// `stereo`: the left camera as `camera`, the right one as `projector`, right_from_left as
 /// `projector_from_camera` (what `fringe calibrate stereo` writes). `left`/`right`: decodes with
 /// both fringe directions and absolute phase. `projector`: the projector's size in pixels.
@@ -49,6 +59,6 @@ struct StereoPhaseReport {
 base::Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
                                     const geometry::RigCalibration& stereo, cv::Size projector,
                                     const StereoPhaseOptions& options, geometry::PointCloud* cloud,
-                                    StereoPhaseReport* report);
+                                    StereoPhaseReport* report, const StereoRays* rays = nullptr);
 
 }  // namespace fringe::reconstruct

@@ -7,6 +7,7 @@
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 #include "core/patterns/design.h"
+#include "core/registration/poses_io.h"
 
 #ifndef FRINGE_SOURCE_RESOURCE_DIR
 #define FRINGE_SOURCE_RESOURCE_DIR ""
@@ -172,14 +173,30 @@ StereoScenario StereoPlane(const std::string& name) {
   PatternSequence seq;
   seq.projector_width = 1024;
   seq.projector_height = 768;
-  seq.AddMultiFrequency(Direction::kVertical, {1024.0, 256.0, 64.0}, 3);
-  seq.AddMultiFrequency(Direction::kHorizontal, {768.0, 192.0, 48.0}, 3);
+  const bool vm = name == "stereo-relief-vm" || name == "stereo-plane-vm";
+  if (vm) {
+    // The visibility-modulated set (§9): 16 periods of vertical fringes with 30° jump lines, the
+    // visibility a triangle wave of 96 projector rows (8 periods down the image), 3 images.
+    seq.AddPhaseShift(Direction::kVertical, 64.0, 3);
+    seq.groups.back().jump_positions_px = patterns::ReferenceLinePositions(1024, 64);
+    seq.groups.back().visibility_period_px = 96;
+    seq.groups.back().visibility_depth = 0.5;
+  } else {
+    seq.AddMultiFrequency(Direction::kVertical, {1024.0, 256.0, 64.0}, 3);
+    seq.AddMultiFrequency(Direction::kHorizontal, {768.0, 192.0, 48.0}, 3);
+  }
   seq.NameFiles();
   RenderOptions render;
   render.gamma = 2.2;
   if (name == "stereo-plane-distorted") render.step_gain = {0.8, 0.6, 1.0};
   Scene scene;
-  scene.planes.push_back(Wall(500));
+  if (name == "stereo-relief-vm") {
+    (void)AddRelief(&scene);  // the relief mesh at 520 mm before a wall at 600 mm
+    // One world for both cameras: the wall moves into the right camera's frame with the rest.
+    for (auto& p : scene.planes) p.background = false;
+  } else {
+    scene.planes.push_back(Wall(500));
+  }
   s.left.rig.camera = left;
   s.left.rig.projector = projector;
   s.left.rig.projector_from_camera = projector_from_left;
@@ -199,11 +216,17 @@ StereoScenario StereoPlane(const std::string& name) {
 
 }  // namespace
 
-bool IsStereoPreset(const std::string& name) { return name == "stereo-plane" || name == "stereo-plane-distorted"; }
+bool IsStereoPreset(const std::string& name) {
+  return name == "stereo-plane" || name == "stereo-plane-distorted" || name == "stereo-relief-vm" || name == "stereo-plane-vm";
+}
 
 base::StatusOr<StereoScenario> MakeStereoPreset(const std::string& name) {
-  if (!IsStereoPreset(name)) return Status::InvalidArgument("'" + name + "' is not a stereo preset (stereo-plane, stereo-plane-distorted)");
+  if (!IsStereoPreset(name))
+    return Status::InvalidArgument("'" + name + "' is not a stereo preset (stereo-plane, stereo-plane-distorted, stereo-relief-vm, "
+                                   "stereo-plane-vm)");
   StereoScenario s = StereoPlane(name);
+  if (name == "stereo-relief-vm" && s.left.scene.meshes.empty())
+    return Status::IoError(ResourceDir() + "/meshes/relief.ply: cannot read the relief mesh");
   for (const auto& p : ListPresets())
     if (p.name == name) s.description = p.description;
   s.left.name = s.right.name = name;
@@ -221,6 +244,78 @@ Status WriteStereoScenario(const StereoScenario& sc, const std::string& dir, bas
   Status st = WriteScenario(sc.left, (fs::path(dir) / "left").string(), job);
   if (st.ok()) st = WriteScenario(sc.right, (fs::path(dir) / "right").string(), job);
   if (st.ok()) st = geometry::WriteRigCalibration((fs::path(dir) / "stereo.yaml").string(), sc.stereo);
+  if (!st.ok() && !existed) fs::remove_all(dir, ec);
+  return st;
+}
+
+bool IsMultiViewPreset(const std::string& name) { return name == "views-relief"; }
+
+base::StatusOr<MultiViewScenario> MakeMultiViewPreset(const std::string& name, int views, double pixel_scale) {
+  if (!IsMultiViewPreset(name)) return Status::InvalidArgument("'" + name + "' is not a multi-view preset (views-relief)");
+  if (views < 2 || views > 36) return Status::InvalidArgument("views-relief: --views must be 2..36 (got " + std::to_string(views) + ")");
+  if (!(pixel_scale >= 0.1 && pixel_scale <= 2)) return Status::InvalidArgument("views-relief: pixel scale must be in [0.1, 2]");
+  auto mesh = mesh::ReadPly(ResourceDir() + "/meshes/relief.ply");
+  if (!mesh.ok()) return mesh.status();
+  MultiViewScenario mv;
+  mv.name = name;
+  for (const auto& p : ListPresets())
+    if (p.name == name) mv.description = p.description;
+  // Object frame: the relief centred at the origin, its face towards -z.
+  const geometry::Rigid3 projector_from_object =
+      geometry::Rigid3::LookAt(Eigen::Vector3d(0, 0, -560), Eigen::Vector3d::Zero());
+  geometry::PinholeCamera camera = StandardRig().camera;
+  camera.fx *= pixel_scale;
+  camera.fy *= pixel_scale;
+  camera.width = static_cast<int>(std::lround(camera.width * pixel_scale));
+  camera.height = static_cast<int>(std::lround(camera.height * pixel_scale));
+  camera.cx = (camera.cx + 0.5) * pixel_scale - 0.5;
+  camera.cy = (camera.cy + 0.5) * pixel_scale - 0.5;
+  PatternSequence seq;
+  seq.projector_width = 1024;
+  seq.projector_height = 768;
+  seq.AddMultiFrequency(Direction::kVertical, {1024.0 / 16.0, 1024.0}, 3);
+  seq.AddMultiFrequency(Direction::kHorizontal, {768.0 / 16.0, 768.0}, 3);
+  seq.NameFiles();
+  const double cone = 25.0 * M_PI / 180.0, distance = 520.0;
+  geometry::Rigid3 camera0_from_object;
+  for (int i = 0; i < views; ++i) {
+    const double azimuth = 2.0 * M_PI * i / views + M_PI / 6.0;
+    const Eigen::Vector3d at = distance * Eigen::Vector3d(std::sin(cone) * std::cos(azimuth), std::sin(cone) * std::sin(azimuth),
+                                                          -std::cos(cone));
+    const geometry::Rigid3 camera_from_object = geometry::Rigid3::LookAt(at, Eigen::Vector3d::Zero());
+    if (i == 0) camera0_from_object = camera_from_object;
+    Scenario s;
+    s.name = name;
+    s.description = mv.description;
+    s.rig.camera = camera;
+    s.rig.projector = StandardRig().projector;
+    s.rig.projector_from_camera = projector_from_object * camera_from_object.Inverse();
+    geometry::TriangleMesh m = *mesh;
+    for (auto& p : m.vertices.points) p = (camera_from_object * p.cast<double>()).cast<float>();
+    s.scene.meshes.push_back(std::make_shared<MeshObject>(std::move(m), 0.8));
+    s.sequence = seq;
+    s.render.seed = 1 + 1000u * static_cast<unsigned>(i);
+    mv.views.push_back(std::move(s));
+    mv.view_names.push_back("view" + std::to_string(i));
+    mv.world_from_view.push_back(camera0_from_object * camera_from_object.Inverse());
+  }
+  return mv;
+}
+
+Status WriteMultiViewScenario(const MultiViewScenario& sc, const std::string& dir, base::JobContext* job) {
+  std::error_code ec;
+  if (dir.empty()) return Status::InvalidArgument("simulate: the output folder name is empty");
+  const bool existed = fs::exists(dir, ec);
+  if (existed && !fs::is_directory(dir, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  fs::create_directories(dir, ec);
+  if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
+  Status st;
+  std::vector<registration::NamedPose> poses;
+  for (size_t i = 0; i < sc.views.size() && st.ok(); ++i) {
+    st = WriteScenario(sc.views[i], (fs::path(dir) / sc.view_names[i]).string(), job);
+    poses.push_back({sc.view_names[i], true, sc.world_from_view[i], {}});
+  }
+  if (st.ok()) st = registration::WritePoses((fs::path(dir) / "poses.json").string(), poses);
   if (!st.ok() && !existed) fs::remove_all(dir, ec);
   return st;
 }
@@ -282,6 +377,13 @@ std::vector<PresetInfo> ListPresets() {
                        "at 500 mm; vertical + horizontal 3-step fringes at 1, 4, 16 periods (18 images per camera): DIR/left, DIR/right, "
                        "DIR/stereo.yaml"},
       {"stereo-plane-distorted", "stereo-plane with the distorted patterns (0.8 I1, 0.6 I2, I3) of the source"},
+      {"stereo-relief-vm", "the relief mesh before a wall seen by the two cameras of stereo-plane, the visibility-modulated "
+                           "pattern: 3 images of vertical fringes with 30-degree jump lines, visibility a triangle wave "
+                           "down the rows (period 96 projector px); projector gamma 2.2 uncompensated"},
+      {"stereo-plane-vm", "stereo-relief-vm on the flat board at 500 mm (the flat-board comparison)"},
+      {"views-relief", "the relief mesh seen from --views (6) camera poses on a 25-degree cone, the projector fixed to it: "
+                       "DIR/view0.. capture folders (12 images each, with calibration.yaml) and the true poses in "
+                       "DIR/poses.json"},
       {"plane500-rgb", "plane500 as one colour image: the 3 steps in R, G, B, a colour camera with channel crosstalk and "
                        "imbalance (green strongest), 30-degree jump lines for the absolute phase"},
   };
@@ -398,6 +500,10 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     black.type = patterns::GroupType::kBlack;
     s.sequence.groups = {white, black};
     s.sequence.AddGrayCode(Direction::kVertical, 1, false);
+  } else if (IsMultiViewPreset(name)) {
+    auto mv = MakeMultiViewPreset(name);
+    if (!mv.ok()) return mv.status();
+    s = mv->views[0];  // the first view; `fringe simulate` writes them all
   } else if (IsStereoPreset(name)) {
     const std::string description = s.description;
     s = StereoPlane(name).left;  // the left camera's view; `fringe simulate` writes both

@@ -66,6 +66,27 @@ base::StatusOr<StereoScenario> MakeStereoPreset(const std::string& name);
 base::Status WriteStereoScenario(const StereoScenario& scenario, const std::string& dir,
                                  base::JobContext* job = nullptr);
 
+/// Several views of one object (phase_shifting.md §11): the projector stays fixed to the object
+/// while the camera moves around it. `views[i]` is camera i with the projector (its own
+/// calibration.yaml); `world_from_view[i]` its true pose, the world being view 0's camera frame.
+struct MultiViewScenario {
+  std::string name, description;
+  std::vector<std::string> view_names;  ///< view0, view1, ...
+  std::vector<Scenario> views;
+  std::vector<geometry::Rigid3> world_from_view;
+};
+bool IsMultiViewPreset(const std::string& name);
+/// views-relief: the relief mesh alone (no wall), the projector 560 mm in front of it on its axis,
+/// `views` cameras (StandardRig's) 520 mm away on a 25° cone around that axis, looking at its
+/// centre; vertical + horizontal 3-step fringes (16 periods + 1-period cue, 12 images per view).
+/// `pixel_scale` scales the cameras' focal length and sensor (tests use 0.5).
+base::StatusOr<MultiViewScenario> MakeMultiViewPreset(const std::string& name, int views = 6,
+                                                      double pixel_scale = 1.0);
+/// DIR/<view name> capture folders (each with its calibration.yaml and truth) and DIR/poses.json
+/// (the true world_from_view of each, registration/poses_io.h).
+base::Status WriteMultiViewScenario(const MultiViewScenario& scenario, const std::string& dir,
+                                    base::JobContext* job = nullptr);
+
 /// Where resources/ lives: $FRINGE_RESOURCE_DIR, else the source tree, else the install prefix.
 std::string ResourceDir();
 

@@ -15,6 +15,8 @@
 #include "tests/support/run_fringe.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/registration/poses_io.h"
+#include "core/registration/registration.h"
 
 namespace fringe::cli {
 namespace {
@@ -316,6 +318,76 @@ TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
   EXPECT_FALSE(fs::exists(P("stereo_bad.ply")));
 }
 
+TEST_F(CliTest, ViewsReliefRegistersByPhaseAndByFeatures) {
+  const Result sim = RunFringe({"simulate", "--preset", "views-relief", "--views", "3", "--out", P("views"), "--supersampling",
+                                "1", "--json"});
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  EXPECT_EQ(sim.Json()["views"].size(), 3u);
+  std::vector<std::string> scans;
+  for (int i = 0; i < 3; ++i) {
+    const std::string v = P("views/view" + std::to_string(i));
+    ASSERT_TRUE(fs::exists(v + "/calibration.yaml"));
+    scans.push_back(P("scan" + std::to_string(i) + ".ply"));
+    const Result rec = RunFringe({"reconstruct", "--captures", v, "--out", scans.back()});
+    ASSERT_EQ(rec.code, 0) << rec.err;
+  }
+  auto truth = registration::ReadPoses(P("views/poses.json"));
+  ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+  ASSERT_EQ(truth->size(), 3u);
+  const std::pair<const char*, std::pair<double, double>> methods[] = {{"phase", {0.1, 0.05}}, {"features", {0.5, 0.2}}};
+  for (const auto& [method, bound] : methods) {
+    SCOPED_TRACE(method);
+    std::vector<std::string> args = {"register", "--scans"};
+    args.insert(args.end(), scans.begin(), scans.end());
+    for (const std::string& a : {std::string("--method"), std::string(method), std::string("--out"),
+                                 P(std::string("merged_") + method + ".ply"), std::string("--poses"),
+                                 P(std::string("poses_") + method + ".json"), std::string("--json")})
+      args.push_back(a);
+    const Result reg = RunFringe(args);
+    ASSERT_EQ(reg.code, 0) << reg.err;
+    const json j = reg.Json();
+    EXPECT_EQ(j["registered"].get<int>(), 3);
+    EXPECT_GT(j["merged_points"].get<long>(), 50000);
+    for (const auto& v : j["views"]) {
+      for (const char* k : {"name", "rotation", "translation", "rms_mm", "overlap"}) EXPECT_TRUE(v.contains(k)) << k;
+    }
+    auto est = registration::ReadPoses(P(std::string("poses_") + method + ".json"));
+    ASSERT_TRUE(est.ok()) << est.status().ToString();
+    for (size_t i = 0; i < 3; ++i) {
+      const geometry::Rigid3& t = (*truth)[i].world_from_view;
+      const geometry::Rigid3& e = (*est)[i].world_from_view;
+      EXPECT_LT((t.translation - e.translation).norm(), bound.first) << i;
+      EXPECT_LT(registration::RotationAngleDeg(t.rotation.transpose() * e.rotation), bound.second) << i;
+    }
+  }
+  // Units: a scan declared in metres is converted; one in metres that says nothing is refused.
+  auto m = mesh::ReadMesh(scans[1]);
+  ASSERT_TRUE(m.ok());
+  for (auto& p : m->vertices.points) p *= 0.001f;
+  ASSERT_TRUE(mesh::WritePointCloud(P("metres.ply"), m->vertices).ok());
+  {
+    std::ifstream in(P("metres.ply"), std::ios::binary);
+    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string from = "comment written by Fringe Studio (units: mm)", to = "comment written by Fringe Studio (units: m) ";
+    const size_t at = data.find(from);
+    ASSERT_NE(at, std::string::npos);
+    std::ofstream((P("declared_m.ply")), std::ios::binary) << data.replace(at, from.size(), to);
+    std::ofstream((P("undeclared_m.ply")), std::ios::binary) << data.replace(at, to.size(), "comment scanned elsewhere            ");
+  }
+  const Result declared = RunFringe({"register", "--scans", scans[0], P("declared_m.ply"), "--poses", P("p_m.json"), "--json"});
+  EXPECT_EQ(declared.code, 0) << declared.err;
+  EXPECT_NE(declared.err.find("converted to mm"), std::string::npos) << declared.err;
+  const Result undeclared = RunFringe({"register", "--scans", scans[0], P("undeclared_m.ply"), "--poses", P("p_u.json")});
+  EXPECT_EQ(undeclared.code, 1);
+  EXPECT_NE(undeclared.err.find("different units"), std::string::npos) << undeclared.err;
+  EXPECT_NE(undeclared.err.find("undeclared_m"), std::string::npos) << undeclared.err;
+  EXPECT_FALSE(fs::exists(P("p_u.json")));
+  // One scan only, and an unknown method.
+  EXPECT_EQ(RunFringe({"register", "--scans", scans[0], "--out", P("one.ply")}).code, 2);
+  EXPECT_EQ(RunFringe({"register", "--scans", scans[0], scans[1], "--method", "magic", "--out", P("m.ply")}).code, 2);
+  EXPECT_FALSE(fs::exists(P("m.ply")));
+}
+
 TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});
@@ -526,7 +598,7 @@ TEST_F(CliTest, UsageErrorsExitNonZero) {
 }
 
 TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
-  const Result r = RunFringe({"bench", "--json", "--repeat", "1"});
+  const Result r = RunFringe({"bench", "--json", "--repeat", "1", "--no-multiview"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.Json();
   EXPECT_TRUE(j.contains("machine"));

@@ -67,6 +67,46 @@ TEST(PatternSequence, RgbPackedPutsStepsInChannels) {
   EXPECT_EQ(rgb.at<cv::Vec3b>(5, 9)[0], s.Render(2).at<uint8_t>(5, 9));  // B = I3
 }
 
+TEST(PatternSequence, VisibilityModulationKeepsTheMaximumAndEncodesTheRow) {
+  PatternSequence s;
+  s.AddPhaseShift(Direction::kVertical, 64, 3);
+  PatternGroup& g = s.groups[0];
+  g.visibility_period_px = 96;
+  g.visibility_depth = 0.5;
+  ASSERT_TRUE(s.Check(nullptr));
+  EXPECT_FALSE(g.OneDimensional());
+  for (double v : {0.0, 12.0, 24.0, 48.0, 60.0, 95.0}) {
+    // Three steps: I' and I'' from the closed form, against the documented model.
+    double i[3];
+    for (int k = 0; k < 3; ++k) i[k] = s.Evaluate(k, 37.0, v);
+    const double mean = (i[0] + i[1] + i[2]) / 3;
+    const double mod = std::sqrt(3 * (i[0] - i[2]) * (i[0] - i[2]) + (2 * i[1] - i[0] - i[2]) * (2 * i[1] - i[0] - i[2])) / 3;
+    const double tri = 1 - std::abs(2 * (v / 96 - std::floor(v / 96)) - 1);
+    const double dip = 0.5 * tri * s.amplitude;
+    EXPECT_NEAR(mean, s.offset + dip, 1e-12) << v;
+    EXPECT_NEAR(mod, s.amplitude - dip, 1e-12) << v;
+    EXPECT_NEAR(mean + mod, s.offset + s.amplitude, 1e-12) << v;  // the maximum stays constant
+  }
+  // Each γ = I''/I' value appears twice per period (rising and falling): a strip narrower than half
+  // a period names the row.
+  auto gamma = [&](double v) { return (s.amplitude - 0.5 * s.amplitude * (1 - std::abs(2 * (v / 96 - std::floor(v / 96)) - 1))) /
+                                      (s.offset + 0.5 * s.amplitude * (1 - std::abs(2 * (v / 96 - std::floor(v / 96)) - 1))); };
+  EXPECT_NEAR(gamma(24), gamma(72), 1e-12);
+  EXPECT_GT(gamma(10), gamma(20));
+  auto back = PatternSequence::FromJson(s.ToJson());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->groups[0].visibility_period_px, 96);
+  EXPECT_EQ(back->groups[0].visibility_depth, 0.5);
+  g.visibility_depth = 1.2;
+  std::string why;
+  EXPECT_FALSE(s.Check(&why));
+  EXPECT_NE(why.find("visibility_depth"), std::string::npos) << why;
+  g.visibility_depth = 0.5;
+  g.visibility_period_px = 3;
+  EXPECT_FALSE(s.Check(&why));
+  EXPECT_NE(why.find("visibility_period_px"), std::string::npos) << why;
+}
+
 TEST(PatternSequence, JsonRoundTrip) {
   auto s = PatternSequence::MultiFrequency(1024, 768, Direction::kVertical, {64, 1024}, 3);
   s.AddGrayCodeForPitch(Direction::kHorizontal, 48);

@@ -11,6 +11,7 @@
 #include "core/pipeline/evaluate.h"
 #include "core/reconstruct/cubic.h"
 #include "core/reconstruct/stereo_phase.h"
+#include "core/reconstruct/stereo_visibility.h"
 #include "core/reconstruct/triangulator.h"
 #include "core/sim/presets.h"
 
@@ -373,6 +374,8 @@ namespace {
 struct StereoRun {
   double single_rms = 0, stereo_rms = 0, stereo_coverage = 0, stereo_outliers = 0;
   StereoPhaseReport report;
+  decode::DecodeResult left, right;
+  geometry::RigCalibration stereo_rig;
 };
 
 StereoRun RunStereo(const std::string& preset, double max_unwrap_residual) {
@@ -404,6 +407,9 @@ StereoRun RunStereo(const std::string& preset, double max_unwrap_residual) {
   out.stereo_rms = ec->rms_mm;
   out.stereo_coverage = ec->valid_fraction;
   out.stereo_outliers = ec->outlier_fraction;
+  out.left = dec[0];
+  out.right = dec[1];
+  out.stereo_rig = sc->stereo;
   std::printf("%-24s single %.4f mm, stereo %.4f mm (%.1fx), stereo covers %.1f%%, epipolar RMS %.3f px\n",
               preset.c_str(), out.single_rms, out.stereo_rms, out.single_rms / out.stereo_rms, 100 * out.stereo_coverage,
               out.report.epipolar_rms_px);
@@ -416,12 +422,110 @@ TEST(StereoPhase, MatchingByPhaseCancelsTheProjectorsErrors) {
   EXPECT_GT(plain.stereo_coverage, 0.4);  // where both cameras see the board
   EXPECT_LT(plain.stereo_outliers, 0.001);
   EXPECT_LT(plain.report.epipolar_rms_px, 0.5);
+  {
+    // Bad input: a calibration for another camera size, and cameras that see different parts of
+    // the projector (no overlap: the right phases point 3000 px away).
+    geometry::PointCloud cloud;
+    StereoPhaseReport rep;
+    geometry::RigCalibration other = plain.stereo_rig;
+    other.camera.width = 640;
+    const base::Status size = TriangulateStereoPhase(plain.left, plain.right, other, cv::Size(1024, 768), {}, &cloud, &rep);
+    EXPECT_EQ(size.code(), base::StatusCode::kBadInput);
+    EXPECT_NE(size.message().find("left captures are 1280x1024"), std::string::npos) << size.ToString();
+    decode::DecodeResult apart = plain.right;
+    apart.vertical.coordinate = apart.vertical.coordinate.clone() + 3000.0;
+    const base::Status none = TriangulateStereoPhase(plain.left, apart, plain.stereo_rig, cv::Size(1024, 768), {}, &cloud, &rep);
+    EXPECT_EQ(none.code(), base::StatusCode::kNoSignal) << none.ToString();
+    EXPECT_NE(none.message().find("same projected fringes"), std::string::npos) << none.ToString();
+  }
   const StereoRun distorted = RunStereo("stereo-plane-distorted", 1.2);
   EXPECT_GT(distorted.single_rms, 5 * distorted.stereo_rms);
   // The distorted fine phase disagrees with the coarse sets' prediction by more than the default
   // 1.2 rad at many pixels, which temporal unwrapping then leaves out (both methods alike).
   EXPECT_GT(distorted.stereo_coverage, 0.15);
   EXPECT_LT(distorted.stereo_outliers, 0.005);
+}
+
+// The visibility-modulated pattern (§9) on two cameras: 3 images, one phase + γ.
+struct VmRun {
+  double single_rms = 0, stereo_rms = 0, wrong = 0, cover_of_overlap = 0;
+  StereoPhaseReport report;
+};
+
+VmRun RunVisibility(const std::string& preset) {
+  VmRun out;
+  auto sc = sim::MakeStereoPreset(preset);
+  EXPECT_TRUE(sc.ok());
+  decode::DecodeResult dec[2];
+  sim::GroundTruth truth[2];
+  for (int k = 0; k < 2; ++k) {
+    const sim::Scenario& c = k == 0 ? sc->left : sc->right;
+    EXPECT_EQ(c.sequence.FrameCount(), 3);
+    sim::VirtualRig rig(c.rig, c.scene, c.render);
+    std::vector<cv::Mat> frames;
+    EXPECT_TRUE(rig.RenderSequence(c.sequence, &frames).ok());
+    const base::Status s = decode::DecodeSequence(c.sequence, frames, {}, &dec[k]);
+    EXPECT_TRUE(s.ok()) << s.ToString();
+    truth[k] = rig.Truth();
+  }
+  auto tri = Triangulator::Create(sc->left.rig, {});
+  EXPECT_TRUE(tri.ok());
+  geometry::PointCloud single, stereo;
+  EXPECT_TRUE((*tri)->Triangulate(dec[0], &single).ok());
+  const base::Status s = TriangulateStereoVisibility(dec[0], dec[1], sc->stereo, {}, &stereo, &out.report);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  auto es = pipeline::EvaluateAgainstTruth(single, truth[0], sc->left.rig.camera, {});
+  auto ec = pipeline::EvaluateAgainstTruth(stereo, truth[0], sc->left.rig.camera, {});
+  EXPECT_TRUE(es.ok() && ec.ok());
+  out.single_rms = es->rms_mm;
+  out.stereo_rms = ec->rms_mm;
+  // The overlap: left pixels whose true surface point the right camera sees too. A match is
+  // correct when its point lies within 1 mm of the truth (one right pixel of disparity is ~0.8 mm).
+  long overlap = 0, correct = 0, matched_in_overlap = 0;
+  const geometry::Rigid3& right_from_left = sc->stereo.projector_from_camera;
+  for (int y = 0; y < truth[0].depth.rows; ++y) {
+    for (int x = 0; x < truth[0].depth.cols; ++x) {
+      const float z = truth[0].depth.at<float>(y, x);
+      if (!std::isfinite(z) || !truth[0].mask.at<uint8_t>(y, x)) continue;
+      Eigen::Vector2d n;
+      if (!sc->left.rig.camera.PixelToNormalized(Eigen::Vector2d(x, y), &n)) continue;
+      const Eigen::Vector3d p(n.x() * z, n.y() * z, z);
+      const Eigen::Vector3d q = right_from_left * p;
+      Eigen::Vector2d px;
+      if (!sc->stereo.projector.Project(q, &px)) continue;
+      const int rx = static_cast<int>(std::lround(px.x())), ry = static_cast<int>(std::lround(px.y()));
+      if (rx < 1 || ry < 1 || rx + 1 >= truth[1].depth.cols || ry + 1 >= truth[1].depth.rows) continue;
+      const float zr = truth[1].depth.at<float>(ry, rx);
+      if (!std::isfinite(zr) || std::abs(zr - q.z()) > 1.0 || !truth[1].mask.at<uint8_t>(ry, rx)) continue;
+      ++overlap;
+      const Eigen::Vector3f& m = stereo.points[static_cast<size_t>(y) * stereo.width + x];
+      if (!geometry::PointCloud::IsValid(m)) continue;
+      ++matched_in_overlap;
+      correct += (m.cast<double>() - p).norm() <= 1.0;
+    }
+  }
+  out.wrong = matched_in_overlap ? 1.0 - static_cast<double>(correct) / matched_in_overlap : 1.0;
+  out.cover_of_overlap = overlap ? static_cast<double>(correct) / overlap : 0.0;
+  std::printf("%-18s single %.4f mm, stereo VM %.4f mm (%.1fx); %ld overlap px, correct matches on %.2f%% of it, "
+              "%.3f%% of the matches wrong; epipolar RMS %.3f px\n",
+              preset.c_str(), out.single_rms, out.stereo_rms, out.single_rms / out.stereo_rms, overlap,
+              100 * out.cover_of_overlap, 100 * out.wrong, out.report.epipolar_rms_px);
+  return out;
+}
+
+TEST(StereoVisibility, ThreeImagesMatchedByPhaseAndModulation) {
+  // Measured: plane 2.95 vs 0.137 mm (21.6x), no wrong match, correct matches on 95.5 % of the
+  // overlap; relief 3.90 vs 0.92 mm (4.2x), 0.38 % wrong, 92.7 % of the overlap. The pixels missing
+  // are the few columns the decoder leaves out at each jump line (in either camera) and, on the
+  // relief, its occlusion edges.
+  const VmRun plane = RunVisibility("stereo-plane-vm");
+  EXPECT_GT(plane.single_rms, 3 * plane.stereo_rms);
+  EXPECT_LT(plane.wrong, 0.01);
+  EXPECT_GT(plane.cover_of_overlap, 0.93);
+  const VmRun relief = RunVisibility("stereo-relief-vm");
+  EXPECT_GT(relief.single_rms, 3 * relief.stereo_rms);
+  EXPECT_LT(relief.wrong, 0.01);
+  EXPECT_GT(relief.cover_of_overlap, 0.85);
 }
 
 }  // namespace

@@ -1,0 +1,308 @@
+#include "core/reconstruct/stereo_visibility.h"
+
+#include <Eigen/Dense>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include "core/base/parallel.h"
+
+namespace fringe::reconstruct {
+using base::Status;
+
+bool StereoVisibilityOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(epipolar_band_px > 0 && epipolar_band_px <= 50)) return fail("epipolar_band_px: must be in (0, 50]");
+  if (!(sigma_epipolar_px > 0) || !(sigma_gamma > 0)) return fail("sigma_epipolar_px, sigma_gamma: must be > 0");
+  if (!(max_gamma_difference > 0 && max_gamma_difference <= 1)) return fail("max_gamma_difference: must be in (0, 1]");
+  if (!(max_ray_gap_mm > 0)) return fail("max_ray_gap_mm: must be > 0");
+  return true;
+}
+
+namespace {
+
+// One right row's valid pixels in column order, for finding where its phase equals a value.
+struct Row {
+  std::vector<int> x;
+  std::vector<float> u;
+};
+
+// The sub-pixel column of `row` where the phase (projector u^p) equals `target`: bisection over
+// the valid pixels (u^p grows along a row), then linear interpolation between two adjacent ones.
+bool Crossing(const Row& row, float target, double* column) {
+  const size_t n = row.u.size();
+  if (n < 2 || target < row.u.front() || target >= row.u.back()) return false;
+  const size_t k = static_cast<size_t>(std::upper_bound(row.u.begin(), row.u.end(), target) - row.u.begin());
+  if (k == 0 || k >= n) return false;
+  const float a = row.u[k - 1], b = row.u[k];
+  // Adjacent pixels that bracket the value (not across a gap or a fold of the phase).
+  if (row.x[k] - row.x[k - 1] != 1 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
+  *column = row.x[k - 1] + (target - a) / (b - a);
+  return true;
+}
+
+bool Sample(const cv::Mat& m, double x, double y, double* out) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) return false;
+  const double fx = x - x0, fy = y - y0;
+  const float a = m.at<float>(y0, x0), b = m.at<float>(y0, x0 + 1), c = m.at<float>(y0 + 1, x0),
+              d = m.at<float>(y0 + 1, x0 + 1);
+  if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(c) || !std::isfinite(d)) return false;
+  *out = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+  return true;
+}
+
+}  // namespace
+
+namespace {
+
+// One camera's side of the matching: its phase rows (for the equal-phase curve), its γ map
+// (NaN where masked) and its model.
+struct Side {
+  const decode::DecodeResult* d;
+  const geometry::PinholeCamera* camera;
+  const cv::Mat* rays;  // its StereoRays map
+  std::vector<Row> rows;
+  cv::Mat phase, gamma;  // u^p and γ, NaN where unusable
+};
+
+bool Usable(const decode::DecodeResult& d, int x, int y) {
+  return d.mask.at<uint8_t>(y, x) != 0 && std::isfinite(d.vertical.coordinate.at<float>(y, x)) &&
+         std::isfinite(d.gamma.at<float>(y, x));
+}
+
+void BuildSide(const decode::DecodeResult& d, const geometry::PinholeCamera& camera, const cv::Mat& rays, Side* side) {
+  side->d = &d;
+  side->camera = &camera;
+  side->rays = &rays;
+  const cv::Size size = d.mask.size();
+  side->rows.assign(size.height, Row{});
+  side->phase = cv::Mat(size, CV_32F, cv::Scalar(NAN));
+  side->gamma = cv::Mat(size, CV_32F, cv::Scalar(NAN));
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      if (Usable(d, x, y)) {
+        side->phase.at<float>(y, x) = d.vertical.coordinate.at<float>(y, x);
+        side->gamma.at<float>(y, x) = d.gamma.at<float>(y, x);
+      }
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      Row& row = side->rows[y];
+      const float* u = side->phase.ptr<float>(y);
+      for (int x = 0; x < size.width; ++x) {
+        if (!std::isfinite(u[x])) continue;
+        if (!row.u.empty() && !(u[x] > row.u.back())) continue;  // keep the row sorted (a fold ends the run)
+        row.x.push_back(x);
+        row.u.push_back(u[x]);
+      }
+    }
+  });
+}
+
+enum class Outcome { kMatched, kNoMatch, kOffEpipolar, kGamma };
+
+// The match in `to` of the pixel of `from` at normalized ray `h` with phase `phi` and modulation
+// `g`; `E` maps from-rays to epipolar lines in `to` (x_toᵀ E x_from = 0); `row_guess` starts the
+// search. The result is `to`'s sub-pixel (column, row) and its signed epipolar distance (px).
+Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d& h, float phi, double g, double row_guess,
+                 const StereoVisibilityOptions& o, double* column, double* row, double* epi) {
+  const int height = static_cast<int>(to.rows.size());
+  const Eigen::Vector3d line = E * h;
+  const double norm = std::max(1e-12, std::hypot(line.x(), line.y()));
+  const double f = 0.5 * (to.camera->fx + to.camera->fy);
+  const double half = 0.5 * o.epipolar_band_px;
+  auto crossing = [&](int r, double* c, double* dist) {
+    if (r < 0 || r >= height || !Crossing(to.rows[r], phi, c)) return false;
+    Eigen::Vector2d xr;
+    if (!RayAt(*to.rays, *c, r, &xr)) return false;
+    *dist = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
+    return true;
+  };
+  // Where the epipolar curve crosses the equal-phase curve: the signed distance is linear in the
+  // row near the crossing (secant steps from the guess).
+  double re = row_guess;
+  bool found = false;
+  for (int it = 0; it < 6; ++it) {
+    int r = static_cast<int>(std::lround(re));
+    double ca, cb, da, db;
+    // A row without the crossing (a gap in the phase, a dropped jump-line pixel): try its neighbours.
+    int tries = 0;
+    while (!(crossing(r, &ca, &da) && crossing(r + 1, &cb, &db)) && tries < 6) r += (++tries % 2 ? tries : -tries);
+    if (tries >= 6 || !(std::abs(db - da) > 1e-6)) break;
+    const double next = r - da / (db - da);
+    found = std::abs(next - re) < 0.5;
+    re = std::clamp(next, 0.0, height - 1.0);
+    if (found) break;
+  }
+  if (!found) return Outcome::kNoMatch;
+  // The strip: γ picks the row, the epipolar distance keeps it near the curve.
+  const int lo = static_cast<int>(std::ceil(re - half)), hi = static_cast<int>(std::floor(re + half));
+  double cost[64], col[64], gam[64], dis[64];
+  const int count = std::min(64, hi - lo + 1);
+  int best = -1;
+  for (int k = 0; k < count; ++k) {
+    cost[k] = INFINITY;
+    double c, d, gr;
+    if (!crossing(lo + k, &c, &d) || !Sample(to.gamma, c, lo + k, &gr)) continue;
+    col[k] = c, gam[k] = gr, dis[k] = d;
+    const double ed = d / o.sigma_epipolar_px, eg = (gr - g) / o.sigma_gamma;
+    cost[k] = ed * ed + eg * eg;
+    if (best < 0 || cost[k] < cost[best]) best = k;
+  }
+  if (best < 0) return Outcome::kNoMatch;
+  if (std::abs(dis[best]) > half) return Outcome::kOffEpipolar;
+  if (std::abs(gam[best] - g) > o.max_gamma_difference) return Outcome::kGamma;
+  *row = lo + best;
+  *column = col[best];
+  *epi = dis[best];
+  if (best > 0 && best + 1 < count && std::isfinite(cost[best - 1]) && std::isfinite(cost[best + 1])) {
+    const double a = cost[best - 1], b = cost[best], c = cost[best + 1];
+    const double den = a - 2 * b + c;
+    if (den > 1e-12) {
+      const double t = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+      *row += t;
+      *column = t < 0 ? col[best] + t * (col[best] - col[best - 1]) : col[best] + t * (col[best + 1] - col[best]);
+      Eigen::Vector2d xr;
+      if (RayAt(*to.rays, *column, *row, &xr))
+        *epi = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
+    }
+  }
+  return Outcome::kMatched;
+}
+
+}  // namespace
+
+Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decode::DecodeResult& right,
+                                   const geometry::RigCalibration& stereo, const StereoVisibilityOptions& options,
+                                   geometry::PointCloud* cloud, StereoPhaseReport* report, const StereoRays* rays) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidArgument("stereo options: " + why);
+  for (const auto* d : {&left, &right}) {
+    const char* which = d == &left ? "left" : "right";
+    if (!d->vertical.present || d->vertical.coordinate.empty() || d->gamma.empty())
+      return Status::BadInput(std::string("stereo (visibility-modulated): the ") + which +
+                              " captures need vertical fringes with an absolute phase and their modulation γ");
+    if (d->vertical.relative)
+      return Status::BadInput(std::string("stereo (visibility-modulated): the ") + which +
+                              " phase is relative: the set needs its jump lines (or another reference)");
+  }
+  const cv::Size ls = left.mask.size(), rs = right.mask.size();
+  if (ls.width != stereo.camera.width || ls.height != stereo.camera.height)
+    return Status::BadInput("stereo: the left captures are " + std::to_string(ls.width) + "x" + std::to_string(ls.height) +
+                            " but the calibration's left camera is " + std::to_string(stereo.camera.width) + "x" +
+                            std::to_string(stereo.camera.height));
+  if (rs.width != stereo.projector.width || rs.height != stereo.projector.height)
+    return Status::BadInput("stereo: the right captures are " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
+                            " but the calibration's right camera is " + std::to_string(stereo.projector.width) + "x" +
+                            std::to_string(stereo.projector.height));
+  *report = StereoPhaseReport{};
+  StereoRays own;
+  const bool given = rays && cv::Size(rays->left.cols, rays->left.rows) == ls && cv::Size(rays->right.cols, rays->right.rows) == rs;
+  if (!given) own = MakeStereoRays(stereo);
+  const StereoRays& use = given ? *rays : own;
+  Side lside, rside;
+  BuildSide(left, stereo.camera, use.left, &lside);
+  BuildSide(right, stereo.projector, use.right, &rside);
+
+  const Eigen::Matrix3d& R = stereo.projector_from_camera.rotation;
+  const Eigen::Vector3d& t = stereo.projector_from_camera.translation;
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  const Eigen::Matrix3d E = tx * R;  // x_rᵀ E x_l = 0; the right-to-left lines are Eᵀ x_r
+
+  cloud->width = ls.width;
+  cloud->height = ls.height;
+  const size_t n = static_cast<size_t>(ls.area());
+  cloud->points.assign(n, Eigen::Vector3f::Constant(NAN));
+  cloud->colors.assign(n, {0, 0, 0});
+  cloud->quality.assign(n, 0.0f);
+  cloud->projector.assign(n, Eigen::Vector2f::Constant(NAN));
+  cloud->normals.clear();
+  std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
+  std::mutex mutex;
+  double epi_ss = 0;
+  const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
+  base::ParallelForRows(ls.height, [&](int y0, int y1) {
+    long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
+    double ss = 0;
+    for (int y = y0; y < y1; ++y) {
+      double guess = y;  // the previous pixel's match row: neighbours match on nearly the same row
+      for (int x = 0; x < ls.width; ++x) {
+        const float phi = lside.phase.at<float>(y, x);
+        if (!std::isfinite(phi)) continue;
+        ++c_n;
+        const double gl = lside.gamma.at<float>(y, x);
+        const cv::Vec2f xl = use.left.at<cv::Vec2f>(y, x);
+        if (!std::isfinite(xl[0])) {
+          ++nm;
+          continue;
+        }
+        const Eigen::Vector3d hl(xl[0], xl[1], 1);
+        double column = 0, row = 0, epi = 0;
+        const Outcome m = MatchOne(rside, E, hl, phi, gl, guess, options, &column, &row, &epi);
+        if (m == Outcome::kMatched) guess = row;
+        if (m != Outcome::kMatched) {
+          (m == Outcome::kOffEpipolar ? of : m == Outcome::kGamma ? inc : nm)++;
+          continue;
+        }
+        // Left–right: the right position, matched back the same way, leads to this pixel. (Where
+        // the right camera sees an occluder lit by the same projector column, it does not.)
+        Eigen::Vector2d xr;
+        double bc = 0, br = 0, be = 0, gr = 0;
+        if (!RayAt(use.right, column, row, &xr) || !Sample(rside.gamma, column, row, &gr)) {
+          ++nm;
+          continue;
+        }
+        const Eigen::Vector3d hr(xr.x(), xr.y(), 1);
+        if (MatchOne(lside, E.transpose(), hr, phi, gr, row, options, &bc, &br, &be) != Outcome::kMatched ||
+            std::hypot(bc - x, br - y) > 1.0) {
+          ++inc;
+          continue;
+        }
+        const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
+        // The rays' closest points a·d1 and c2 + b·d2 (2×2 normal equations).
+        const double a11 = d1.dot(d1), a12 = -d1.dot(d2), a22 = d2.dot(d2), b1 = d1.dot(c2), b2 = -d2.dot(c2);
+        const double det = a11 * a22 - a12 * a12;
+        if (!(std::abs(det) > 1e-12 * a11 * a22)) {
+          ++gp;
+          continue;
+        }
+        const Eigen::Vector2d ab((b1 * a22 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
+        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
+        if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
+          ++gp;
+          continue;
+        }
+        const size_t i = static_cast<size_t>(y) * ls.width + x;
+        cloud->points[i] = (0.5 * (p1 + p2)).cast<float>();
+        const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
+        const auto gb = static_cast<uint8_t>(g);
+        cloud->colors[i] = {gb, gb, gb};
+        cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
+        cloud->projector[i] = Eigen::Vector2f(phi, NAN);
+        ss += epi * epi;
+        ++ok;
+      }
+    }
+    candidates += c_n, no_match += nm, off += of, inconsistent += inc, gap += gp, matched += ok;
+    std::lock_guard<std::mutex> lock(mutex);
+    epi_ss += ss;
+  }, 16);
+  report->candidates = candidates;
+  report->no_match = no_match;
+  report->off_epipolar = off;
+  report->inconsistent = inconsistent;
+  report->ray_gap = gap;
+  report->matched = matched;
+  report->epipolar_rms_px = matched > 0 ? std::sqrt(epi_ss / matched) : 0;
+  if (matched == 0)
+    return Status::NoSignal("stereo: no left pixel found its match in the right camera (" + std::to_string(report->candidates) +
+                            " candidates): do the two cameras see the same projected fringes, and is the stereo "
+                            "calibration theirs?");
+  return Status::Ok();
+}
+
+}  // namespace fringe::reconstruct
