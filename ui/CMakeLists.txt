@@ -8,13 +8,13 @@ set(CMAKE_AUTOMOC ON)
 add_library(fringe_ui STATIC
   vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc live3d_runner.cc
   scan_list.cc main_window.cc main_window_actions.cc main_window_devices.cc camera_panel.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
-  job_runner.cc screenshots.cc calibration_wizard.cc
+  job_runner.cc screenshots.cc calibration_wizard.cc registration_panel.cc
   calibration/calibration_model.cc calibration/board_page.cc calibration/source_page.cc calibration/views_page.cc
   calibration/solve_page.cc calibration/summary_page.cc calibration/image_overlay_view.cc
   calibration/coverage_view.cc calibration/error_bar_chart.cc)
 add_library(fringe::ui ALIAS fringe_ui)
 target_include_directories(fringe_ui PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline Qt6::Widgets Qt6::OpenGLWidgets
+target_link_libraries(fringe_ui PUBLIC fringe::viz fringe::pipeline fringe::registration Qt6::Widgets Qt6::OpenGLWidgets
                                        ${FRINGE_VTK_TARGETS}
                                 PRIVATE opencv_imgproc opencv_calib3d)
 vtk_module_autoinit(TARGETS fringe_ui MODULES ${FRINGE_VTK_TARGETS})

@@ -22,6 +22,7 @@
 #include "ui/job_runner.h"
 #include "ui/map_view.h"
 #include "ui/projector_window.h"
+#include "ui/registration_panel.h"
 #include "ui/scan_list.h"
 #include "ui/scan_panel.h"
 #include "ui/view3d_panel.h"
@@ -267,6 +268,23 @@ void MainWindow::BuildDocks() {
     MarkUnsaved(true);
   });
   connect(scan_list_, &ScanList::renamed, this, [this](int, const QString&) { MarkUnsaved(true); });
+  // Registration of several scans into one model, below the scan list.
+  auto* reg_dock = new QDockWidget("Registration", this);
+  reg_dock->setObjectName("registration_dock");
+  registration_panel_ = new RegistrationPanel(
+      scan_list_, [this]() -> viz::SceneView& { return view3d()->scene(); },
+      [this] {
+        view3d()->update();
+        view3d_panel_->refreshReadout();
+      });
+  reg_dock->setWidget(registration_panel_);
+  addDockWidget(Qt::RightDockWidgetArea, reg_dock);
+  tabifyDockWidget(list_dock, reg_dock);  // a tab beside the scan list: the window stays laptop-sized
+  list_dock->raise();
+  connect(registration_panel_, &RegistrationPanel::error, this, &MainWindow::ShowError);
+  connect(registration_panel_, &RegistrationPanel::registered, this, [this](bool ok) {
+    if (ok) tabs_->setCurrentIndex(tabs_->count() - 1);  // the 3D view shows the registered views
+  });
   connect(scan_list_, &ScanList::removed, this, [this](int id) {
     view3d()->scene().RemoveScan(id);
     view3d_panel_->refreshReadout();
@@ -386,7 +404,7 @@ void MainWindow::OnLive3dFrame() {
   auto cloud = live3d_->takeLatest();
   if (!cloud || !live3d_->running()) return;
   if (live3d_view_id_ >= 0) view3d()->scene().RemoveScan(live3d_view_id_);
-  live3d_view_id_ = view3d()->scene().AddScan(geometry::TriangleMesh{*cloud, {}});
+  live3d_view_id_ = view3d()->scene().AddScan(geometry::TriangleMesh{*cloud, {}, {}});
   view3d()->scene().SetColorMode(live3d_view_id_, static_cast<viz::ColorMode>(view3d_panel_->colorMode()));
   view3d()->update();
 }

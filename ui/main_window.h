@@ -40,6 +40,7 @@ class CameraPanel;
 class JobRunner;
 class MapView;
 class ProjectorWindow;
+class RegistrationPanel;
 class ScanList;
 class ScanPanel;
 class View3dPanel;
@@ -119,6 +120,7 @@ class MainWindow : public QMainWindow {
 
   // --- state (for the status bar and tests) ---
   ScanList* scanList() const { return scan_list_; }
+  RegistrationPanel* registrationPanel() const { return registration_panel_; }
   VtkView* view3d() const;
   View3dPanel* view3dPanel() const { return view3d_panel_; }
   ScanPanel* scanPanel() const { return scan_panel_; }
@@ -215,6 +217,7 @@ class MainWindow : public QMainWindow {
   std::vector<std::pair<QString, MapView*>> maps_;
   View3dPanel* view3d_panel_ = nullptr;
   ScanList* scan_list_ = nullptr;
+  RegistrationPanel* registration_panel_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   QLabel* device_label_ = nullptr;
   QLabel* calib_label_ = nullptr;

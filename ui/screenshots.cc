@@ -2,15 +2,23 @@
 
 #include <QCoreApplication>
 #include <QDir>
+#include <QDockWidget>
+#include <QFile>
+#include <QListWidget>
 #include <QElapsedTimer>
 #include <QTabWidget>
 #include <QTemporaryDir>
 #include <QTimer>
 
+#include "core/mesh/mesh_io.h"
+#include "core/pipeline/scan.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/sim/presets.h"
+#include "core/sim/renderer.h"
 #include "ui/calibration_wizard.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
+#include "ui/registration_panel.h"
 #include "ui/scan_list.h"
 #include "ui/scan_panel.h"
 #include "ui/viz/scene_view.h"
@@ -75,6 +83,38 @@ void TakeWizardScreenshots(MainWindow* w, const QString& dir, std::function<void
 }
 
 // A Gray-code scan of the step (Gray code alone, the MRF) with its confident-bits map, then `done`.
+// Three views of the relief (views-relief, half-resolution cameras) imported as scans, registered by
+// phase in the registration panel, each view in its own colour.
+void TakeRegistrationScreenshot(MainWindow* w, const QString& dir, std::function<void(int)> done) {
+  auto mv = sim::MakeMultiViewPreset("views-relief", 3, 0.5);
+  if (!mv.ok()) return done(1);
+  for (int r = 0; r < w->scanList()->entryCount(); ++r) w->view3d()->scene().SetVisible(w->scanList()->entry(r).view_id, false);
+  for (size_t i = 0; i < mv->views.size(); ++i) {
+    const sim::Scenario& s = mv->views[i];
+    std::vector<cv::Mat> frames;
+    if (!sim::VirtualRig(s.rig, s.scene, s.render).RenderSequence(s.sequence, &frames).ok()) return done(1);
+    pipeline::ScanOptions opt;
+    opt.make_mesh = false;
+    pipeline::ScanResult r;
+    if (!pipeline::ProcessCaptures(frames, s.sequence, s.rig, opt, nullptr, &r).ok()) return done(1);
+    const QString path = dir + "/" + QString::fromStdString(mv->view_names[i]) + ".ply";
+    if (!mesh::WritePointCloud(path.toStdString(), r.cloud).ok() || !w->importMesh(path)) return done(1);
+    QFile::remove(path);
+  }
+  if (auto* dock = w->findChild<QDockWidget*>("registration_dock")) dock->raise();
+  RegistrationPanel* panel = w->registrationPanel();
+  panel->refreshScans();
+  for (int i = 0; i < panel->scanChoice()->count(); ++i)  // only the three views
+    panel->scanChoice()->item(i)->setCheckState(i + 3 >= panel->scanChoice()->count() ? Qt::Checked : Qt::Unchecked);
+  auto got = std::make_shared<QMetaObject::Connection>();
+  *got = QObject::connect(panel, &RegistrationPanel::registered, w, [w, dir, done, got](bool ok) {
+    QObject::disconnect(*got);
+    if (!ok) return done(1);
+    QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_registration.png") ? 0 : 1); });
+  });
+  if (!panel->registerScans()) done(1);
+}
+
 void TakeGrayCodeScreenshot(MainWindow* w, const QString& dir, std::function<void(int)> done) {
   if (!w->openDevice("virtual", "step")) return done(1);
   auto design = patterns::PatternDesign::Parse("graycode:dirs=v");
@@ -85,7 +125,10 @@ void TakeGrayCodeScreenshot(MainWindow* w, const QString& dir, std::function<voi
     QObject::disconnect(*added);
     for (int i = 0; i < w->tabs()->count(); ++i)
       if (w->tabs()->tabText(i) == "Confident bits") w->tabs()->setCurrentIndex(i);
-    QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_gray_code.png") ? 0 : 1); });
+    QTimer::singleShot(1000, w, [w, dir, done] {
+      if (!w->grab().save(dir + "/studio_gray_code.png")) return done(1);
+      TakeRegistrationScreenshot(w, dir, done);
+    });
   });
   if (!w->startScan()) done(1);
 }

@@ -25,6 +25,7 @@
 #include "ui/calibration_wizard.h"
 #include "ui/main_window.h"
 #include "ui/map_view.h"
+#include "ui/registration_panel.h"
 #include "ui/scan_list.h"
 #include "ui/vtk_view.h"
 #include "ui/projector_window.h"
@@ -36,12 +37,17 @@
 #include "core/pipeline/evaluate.h"
 #include "core/pipeline/project.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/registration/registration.h"
+#include "core/sim/presets.h"
+#include "core/sim/renderer.h"
 #include "tests/support/run_fringe.h"
 #include <QCheckBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QLineEdit>
+#include <QListWidget>
+#include <QTableWidget>
 #include <QPushButton>
 #include <QSettings>
 #include <QSpinBox>
@@ -210,6 +216,75 @@ class StudioTest : public QObject {
     QTest::mouseClick(v, Qt::RightButton, Qt::NoModifier, v->rect().center());
     QVERIFY(w.currentPlan().options.decode.references.search_window.empty());
     QVERIFY(v->searchWindow().isEmpty());
+  }
+
+  // Three views of the relief (half-resolution cameras), imported as scans, registered in the
+  // registration panel by phase: the poses against the truth, each view in its own colour or by
+  // its residual, the merged model exported, undo back to the camera frames; too few scans ticked
+  // is refused with a message.
+  void registrationPanelRegistersImportedViews() {
+    auto mv = sim::MakeMultiViewPreset("views-relief", 3, 0.5);
+    QVERIFY(mv.ok());
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    for (size_t i = 0; i < mv->views.size(); ++i) {
+      const sim::Scenario& s = mv->views[i];
+      std::vector<cv::Mat> frames;
+      QVERIFY(sim::VirtualRig(s.rig, s.scene, s.render).RenderSequence(s.sequence, &frames).ok());
+      pipeline::ScanOptions opt;
+      opt.make_mesh = false;
+      pipeline::ScanResult r;
+      QVERIFY(pipeline::ProcessCaptures(frames, s.sequence, s.rig, opt, nullptr, &r).ok());
+      const std::string path = (dir_ / (mv->view_names[i] + ".ply")).string();
+      QVERIFY(mesh::WritePointCloud(path, r.cloud).ok());
+      QVERIFY(w.importMesh(QString::fromStdString(path)));
+    }
+    ui::RegistrationPanel* panel = w.registrationPanel();
+    QVERIFY(panel);
+    auto* dock = w.findChild<QDockWidget*>("registration_dock");
+    QVERIFY(dock);
+    dock->raise();  // its tab beside the scan list, as the user opens it
+    QTRY_VERIFY(panel->isVisible());
+    QCOMPARE(panel->scanChoice()->count(), 3);
+    // One scan ticked: refused with a message, nothing runs.
+    panel->scanChoice()->item(1)->setCheckState(Qt::Unchecked);
+    panel->scanChoice()->item(2)->setCheckState(Qt::Unchecked);
+    QVERIFY(!panel->registerScans());
+    QVERIFY(TakeMessages(&w).join(" ").contains("at least two"));
+    for (int i = 0; i < 3; ++i) panel->scanChoice()->item(i)->setCheckState(Qt::Checked);
+    panel->methodBox()->setCurrentIndex(panel->methodBox()->findData("phase"));
+    QSignalSpy done(panel, &ui::RegistrationPanel::registered);
+    auto* button = panel->findChild<QPushButton*>("registerButton");
+    QVERIFY(button);
+    QTest::mouseClick(button, Qt::LeftButton);
+    QVERIFY(done.wait(60000));
+    QCOMPARE(done.first().first().toBool(), true);
+    const registration::RegistrationResult* r = panel->result();
+    QVERIFY(r);
+    for (size_t i = 0; i < 3; ++i) {
+      QVERIFY(r->views[i].registered);
+      const double dt = (r->views[i].world_from_view.translation - mv->world_from_view[i].translation).norm();
+      QVERIFY2(dt < 0.1, qPrintable(QString::number(dt)));
+    }
+    QCOMPARE(panel->table()->rowCount(), 3);
+    QVERIFY(panel->table()->item(1, 3)->text().toDouble() < 0.5);  // RMS (mm)
+    // The 3D view shows the three views (each its own actor), then coloured by residual.
+    QCOMPARE(w.view3d()->scene().ScanCount(), 3);
+    auto* residuals = panel->findChild<QCheckBox*>("registrationResiduals");
+    QVERIFY(residuals);
+    QTest::mouseClick(residuals, Qt::LeftButton, {}, QPoint(8, residuals->height() / 2));  // on its box
+    QVERIFY(panel->showingResiduals());
+    const std::string merged = (dir_ / "merged.ply").string();
+    QVERIFY(panel->exportMerged(QString::fromStdString(merged)));
+    auto m = mesh::ReadMesh(merged);
+    QVERIFY(m.ok());
+    QVERIFY(m->vertices.size() > 20000);
+    // Exporting where nothing can be written: a message, not a crash.
+    QVERIFY(!panel->exportMerged(QString::fromStdString((dir_ / "no_such_folder" / "m.ply").string())));
+    QVERIFY(!TakeMessages(&w).isEmpty());
+    panel->undo();
+    QCOMPARE(w.view3d()->scene().ScanCount(), 3);
   }
 
   void scanAddsAnEntryWithTheExpectedPointCount() {
