@@ -128,10 +128,9 @@ void BuildProjectorGrid(View* v) {
   }
   v->u0 = static_cast<int>(std::floor(umin)) - 1;
   v->v0 = static_cast<int>(std::floor(vmin)) - 1;
-  // Projector coordinates are bounded by the projector (a few thousand pixels); a corrupt file
-  // cannot make the grid huge.
-  v->gw = std::min(16384, static_cast<int>(std::ceil(umax)) - v->u0 + 2);
-  v->gh = std::min(16384, static_cast<int>(std::ceil(vmax)) - v->v0 + 2);
+  // Coordinates are within ±65536 and span ≤ 16384 px (RegisterViews checks): a bounded grid.
+  v->gw = static_cast<int>(std::ceil(umax)) - v->u0 + 2;
+  v->gh = static_cast<int>(std::ceil(vmax)) - v->v0 + 2;
   const size_t cells = static_cast<size_t>(v->gw) * v->gh;
   std::vector<int> count(cells + 1, 0);
   auto cell_of = [&](const Eigen::Vector2f& p) -> long {
@@ -447,7 +446,8 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
     for (size_t i = 0; i < c.points.size(); ++i) {
       if (!PointCloud::IsValid(c.points[i]) || !c.points[i].allFinite()) continue;
       if (o.method == Method::kPhase) {
-        if (!has_proj || !c.projector[i].allFinite()) continue;
+        // Projector coordinates beyond any projector (a corrupt file) count as missing.
+        if (!has_proj || !c.projector[i].allFinite() || c.projector[i].cwiseAbs().maxCoeff() > 65536.f) continue;
         w.projector.push_back(c.projector[i]);
       }
       w.points.push_back(c.points[i]);
@@ -472,6 +472,16 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
       return Status::BadInput("register: scan '" + scans[v].name + "' is " + std::to_string(ratio) + "× the size of '" +
                               scans[0].name + "' (extent " + std::to_string(Diagonal(views[v].points)) + " vs " +
                               std::to_string(d0) + "): are the scans in different units? Fringe Studio works in mm");
+    }
+  }
+  // One projector's pixels: a span beyond 16384 px (and a grid of that size) is not honest data.
+  if (o.method == Method::kPhase) {
+    for (size_t v = 0; v < n; ++v) {
+      Eigen::Vector2f lo = Eigen::Vector2f::Constant(INFINITY), hi = -lo;
+      for (const auto& q : views[v].projector) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      if ((hi - lo).maxCoeff() > 16384.f)
+        return Status::BadInput("register: scan '" + scans[v].name + "': its projector coordinates (proj_u, proj_v) span " +
+                                "more than 16384 px: not one projector's pixels");
     }
   }
   // Thinned copies with normals (facing each view's own origin, its camera).

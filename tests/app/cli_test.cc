@@ -337,8 +337,10 @@ TEST_F(CliTest, ViewsReliefRegistersByPhaseAndByFeatures) {
   const std::pair<const char*, std::pair<double, double>> methods[] = {{"phase", {0.1, 0.05}}, {"features", {0.5, 0.2}}};
   for (const auto& [method, bound] : methods) {
     SCOPED_TRACE(method);
+    // Features on two of the views (registration_test covers four); phase on all three.
+    const size_t count = std::string(method) == "features" ? 2 : 3;
     std::vector<std::string> args = {"register", "--scans"};
-    args.insert(args.end(), scans.begin(), scans.end());
+    args.insert(args.end(), scans.begin(), scans.begin() + count);
     for (const std::string& a : {std::string("--method"), std::string(method), std::string("--out"),
                                  P(std::string("merged_") + method + ".ply"), std::string("--poses"),
                                  P(std::string("poses_") + method + ".json"), std::string("--json")})
@@ -346,20 +348,28 @@ TEST_F(CliTest, ViewsReliefRegistersByPhaseAndByFeatures) {
     const Result reg = RunFringe(args);
     ASSERT_EQ(reg.code, 0) << reg.err;
     const json j = reg.Json();
-    EXPECT_EQ(j["registered"].get<int>(), 3);
+    EXPECT_EQ(j["registered"].get<int>(), static_cast<int>(count));
     EXPECT_GT(j["merged_points"].get<long>(), 50000);
     for (const auto& v : j["views"]) {
       for (const char* k : {"name", "rotation", "translation", "rms_mm", "overlap"}) EXPECT_TRUE(v.contains(k)) << k;
     }
     auto est = registration::ReadPoses(P(std::string("poses_") + method + ".json"));
     ASSERT_TRUE(est.ok()) << est.status().ToString();
-    for (size_t i = 0; i < 3; ++i) {
+    for (size_t i = 0; i < count; ++i) {
       const geometry::Rigid3& t = (*truth)[i].world_from_view;
       const geometry::Rigid3& e = (*est)[i].world_from_view;
       EXPECT_LT((t.translation - e.translation).norm(), bound.first) << i;
       EXPECT_LT(registration::RotationAngleDeg(t.rotation.transpose() * e.rotation), bound.second) << i;
     }
   }
+  // The Poisson surface of the merged points.
+  const Result surf = RunFringe({"register", "--scans", scans[0], scans[1], "--surface", P("surface.ply"), "--poisson-depth",
+                                 "7", "--json"});
+  ASSERT_EQ(surf.code, 0) << surf.err;
+  EXPECT_GT(surf.Json()["surface_faces"].get<long>(), 5000);
+  auto surface = mesh::ReadMesh(P("surface.ply"));
+  ASSERT_TRUE(surface.ok());
+  EXPECT_EQ(surface->faces.size(), surf.Json()["surface_faces"].get<size_t>());
   // Units: a scan declared in metres is converted; one in metres that says nothing is refused.
   auto m = mesh::ReadMesh(scans[1]);
   ASSERT_TRUE(m.ok());

@@ -461,7 +461,9 @@ VmRun RunVisibility(const std::string& preset) {
   for (int k = 0; k < 2; ++k) {
     const sim::Scenario& c = k == 0 ? sc->left : sc->right;
     EXPECT_EQ(c.sequence.FrameCount(), 3);
-    sim::VirtualRig rig(c.rig, c.scene, c.render);
+    sim::RenderOptions render = c.render;
+    render.supersampling = 1;  // one sample per pixel: the suite's time (both methods see the same images)
+    sim::VirtualRig rig(c.rig, c.scene, render);
     std::vector<cv::Mat> frames;
     EXPECT_TRUE(rig.RenderSequence(c.sequence, &frames).ok());
     const base::Status s = decode::DecodeSequence(c.sequence, frames, {}, &dec[k]);
@@ -514,8 +516,8 @@ VmRun RunVisibility(const std::string& preset) {
 }
 
 TEST(StereoVisibility, ThreeImagesMatchedByPhaseAndModulation) {
-  // Measured: plane 2.95 vs 0.137 mm (21.6x), no wrong match, correct matches on 95.5 % of the
-  // overlap; relief 3.90 vs 0.92 mm (4.2x), 0.38 % wrong, 92.7 % of the overlap. The pixels missing
+  // Measured: plane 2.96 vs 0.137 mm (21.6x), no wrong match, correct matches on 95.7 % of the
+  // overlap; relief 3.90 vs 0.92 mm (4.2x), 0.38 % wrong, 93.4 % of the overlap. The pixels missing
   // are the few columns the decoder leaves out at each jump line (in either camera) and, on the
   // relief, its occlusion edges.
   const VmRun plane = RunVisibility("stereo-plane-vm");

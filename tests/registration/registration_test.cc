@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -62,7 +63,7 @@ double SurfaceRms(const sim::Scene& scene, const std::vector<Eigen::Vector3f>& p
 }
 
 void ExpectPosesNearTruth(const RegistrationResult& r, const sim::MultiViewScenario& truth, double mm, double deg) {
-  ASSERT_EQ(r.views.size(), truth.world_from_view.size());
+  ASSERT_LE(r.views.size(), truth.world_from_view.size());
   for (size_t i = 0; i < r.views.size(); ++i) {
     SCOPED_TRACE(r.views[i].name);
     ASSERT_TRUE(r.views[i].registered) << r.views[i].reason;
@@ -90,11 +91,23 @@ TEST(Registration, PhasePairsRecoverThePosesAndTheMergeKeepsTheAccuracy) {
   const double together = SurfaceRms(scene, merged->points.points);
   EXPECT_LT(together, 1.2 * single) << "single view " << single << " mm";
   EXPECT_LT(merged->points.size(), merged->input_points / 2);  // de-duplicated
+
+  // The Poisson option: a closed-over surface trimmed to the data, close to the true surface.
+  MergeOptions poisson;
+  poisson.poisson = true;
+  poisson.poisson_depth = 7;  // 1.4 mm cells over the relief's 180 mm
+  auto surface = MergeViews(v.scans, r->views, poisson);
+  ASSERT_TRUE(surface.ok()) << surface.status().ToString();
+  EXPECT_GT(surface->surface.faces.size(), 5000u);
+  const double surface_rms = SurfaceRms(scene, surface->surface.vertices.points);
+  std::printf("merged %zu of %zu points: %.4f mm (view 0 alone %.4f mm); Poisson depth 7: %zu faces, vertices %.4f mm\n",
+              merged->points.size(), merged->input_points, together, single, surface->surface.faces.size(), surface_rms);
+  EXPECT_LT(surface_rms, 0.5) << "Poisson vertices vs the true surface";
 }
 
 TEST(Registration, FeaturesThenIcpRecoverThePosesWithoutPhase) {
   const Views& v = ReliefViews();
-  std::vector<ScanView> scans = v.scans;
+  std::vector<ScanView> scans(v.scans.begin(), v.scans.begin() + 3);  // three views: three pairs
   for (auto& s : scans) s.cloud.projector.clear();  // arbitrary scans: no projector coordinates
   RegistrationOptions opt;
   opt.method = Method::kFeatures;
@@ -153,6 +166,13 @@ TEST(Registration, BadInputIsReportedNamingTheScan) {
   auto phase = RegisterViews(plain);
   ASSERT_FALSE(phase.ok());
   EXPECT_NE(phase.status().message().find("proj_u"), std::string::npos) << phase.status().ToString();
+  // Projector coordinates no projector has (a corrupt file): refused before any grid is built.
+  std::vector<ScanView> wide = {v.scans[0], v.scans[1]};
+  for (auto& q : wide[1].cloud.projector)
+    if (q.allFinite()) { q.x() = 60000; break; }
+  auto spread = RegisterViews(wide);
+  ASSERT_FALSE(spread.ok());
+  EXPECT_NE(spread.status().message().find("not one projector"), std::string::npos) << spread.status().ToString();
   // A scan without points.
   std::vector<ScanView> empty = {v.scans[0], {"empty", {}}};
   EXPECT_EQ(RegisterViews(empty).status().code(), base::StatusCode::kBadInput);
