@@ -93,6 +93,16 @@ TEST(PatternSequence, VisibilityModulationKeepsTheMaximumAndEncodesTheRow) {
                                       (s.offset + 0.5 * s.amplitude * (1 - std::abs(2 * (v / 96 - std::floor(v / 96)) - 1))); };
   EXPECT_NEAR(gamma(24), gamma(72), 1e-12);
   EXPECT_GT(gamma(10), gamma(20));
+  // The colour variant: the three steps, modulated alike, in R, G, B of one image.
+  PatternSequence packed = s;
+  packed.groups[0].rgb_packed = true;
+  const cv::Mat rgb = packed.RenderRgbPacked(0);
+  for (int row : {0, 24, 48}) {
+    EXPECT_EQ(rgb.at<cv::Vec3b>(row, 37)[2], s.Render(0).at<uint8_t>(row, 37)) << row;
+    EXPECT_EQ(rgb.at<cv::Vec3b>(row, 37)[1], s.Render(1).at<uint8_t>(row, 37)) << row;
+    EXPECT_EQ(rgb.at<cv::Vec3b>(row, 37)[0], s.Render(2).at<uint8_t>(row, 37)) << row;
+  }
+  EXPECT_NE(s.Render(0).at<uint8_t>(0, 37), s.Render(0).at<uint8_t>(48, 37));  // the rows differ
   auto back = PatternSequence::FromJson(s.ToJson());
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->groups[0].visibility_period_px, 96);
