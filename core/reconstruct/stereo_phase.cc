@@ -27,10 +27,7 @@ bool StereoPhaseOptions::Check(std::string* why) const {
   return true;
 }
 
-namespace {
-
-// The parameters (a, b) of the closest points a·d1 and c2 + b·d2 of two rays (the 2×2 normal
-// equations of min |a d1 − b d2 − c2|²); false for parallel rays.
+// The 2×2 normal equations of min |a d1 − b d2 − c2|².
 bool ClosestOnRays(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, Eigen::Vector2d* ab) {
   const double a11 = d1.dot(d1), a12 = -d1.dot(d2), a22 = d2.dot(d2);
   const double b1 = d1.dot(c2), b2 = -d2.dot(c2);
@@ -41,7 +38,7 @@ bool ClosestOnRays(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const E
 }
 
 // Bilinear sample of a CV_32F map at (x, y); false when a needed neighbour is NaN or outside.
-bool Sample(const cv::Mat& m, double x, double y, double* out) {
+bool SampleMap(const cv::Mat& m, double x, double y, double* out) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) return false;
   const double fx = x - x0, fy = y - y0;
@@ -51,8 +48,6 @@ bool Sample(const cv::Mat& m, double x, double y, double* out) {
   *out = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
   return true;
 }
-
-}  // namespace
 
 StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
   StereoRays r;
@@ -179,7 +174,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         // Left–right: the right position's phases lead back to this pixel.
         double qu, qv;
         cv::Point2f back;
-        if (!Sample(ru, m.x, m.y, &qu) || !Sample(rv, m.x, m.y, &qv) ||
+        if (!SampleMap(ru, m.x, m.y, &qu) || !SampleMap(rv, m.x, m.y, &qv) ||
             !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
             (back.x - x) * (back.x - x) + (back.y - y) * (back.y - y) > options.consistency_px * options.consistency_px) {
           ++inc;

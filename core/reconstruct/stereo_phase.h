@@ -51,6 +51,10 @@ struct StereoRays {
 StereoRays MakeStereoRays(const geometry::RigCalibration& stereo);
 /// The ray of `rays` at sub-pixel (x, y); false outside or where the model has no inverse.
 bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray);
+/// Bilinear sample of a CV_32F map at (x, y); false outside or where a neighbour is NaN.
+bool SampleMap(const cv::Mat& map, double x, double y, double* value);
+/// The parameters (a, b) of the closest points a·d1 and c2 + b·d2 of two rays; false when parallel.
+bool ClosestOnRays(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, Eigen::Vector2d* ab);
 
 /// `stereo`: the left camera as `camera`, the right one as `projector`, right_from_left as
 /// `projector_from_camera` (what `fringe calibrate stereo` writes). `left`/`right`: decodes with

@@ -44,16 +44,6 @@ bool Crossing(const Row& row, float target, double* column) {
   return true;
 }
 
-bool Sample(const cv::Mat& m, double x, double y, double* out) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) return false;
-  const double fx = x - x0, fy = y - y0;
-  const float a = m.at<float>(y0, x0), b = m.at<float>(y0, x0 + 1), c = m.at<float>(y0 + 1, x0),
-              d = m.at<float>(y0 + 1, x0 + 1);
-  if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(c) || !std::isfinite(d)) return false;
-  *out = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
-  return true;
-}
 
 }  // namespace
 
@@ -146,7 +136,7 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
   for (int k = 0; k < count; ++k) {
     cost[k] = INFINITY;
     double c, d, gr;
-    if (!crossing(lo + k, &c, &d) || !Sample(to.gamma, c, lo + k, &gr)) continue;
+    if (!crossing(lo + k, &c, &d) || !SampleMap(to.gamma, c, lo + k, &gr)) continue;
     col[k] = c, gam[k] = gr, dis[k] = d;
     const double ed = d / o.sigma_epipolar_px, eg = (gr - g) / o.sigma_gamma;
     cost[k] = ed * ed + eg * eg;
@@ -252,7 +242,7 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
         // the right camera sees an occluder lit by the same projector column, it does not.)
         Eigen::Vector2d xr;
         double bc = 0, br = 0, be = 0, gr = 0;
-        if (!RayAt(use.right, column, row, &xr) || !Sample(rside.gamma, column, row, &gr)) {
+        if (!RayAt(use.right, column, row, &xr) || !SampleMap(rside.gamma, column, row, &gr)) {
           ++nm;
           continue;
         }
@@ -263,14 +253,11 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
           continue;
         }
         const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
-        // The rays' closest points a·d1 and c2 + b·d2 (2×2 normal equations).
-        const double a11 = d1.dot(d1), a12 = -d1.dot(d2), a22 = d2.dot(d2), b1 = d1.dot(c2), b2 = -d2.dot(c2);
-        const double det = a11 * a22 - a12 * a12;
-        if (!(std::abs(det) > 1e-12 * a11 * a22)) {
+        Eigen::Vector2d ab;
+        if (!ClosestOnRays(d1, d2, c2, &ab)) {
           ++gp;
           continue;
         }
-        const Eigen::Vector2d ab((b1 * a22 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
         const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
         if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
           ++gp;
