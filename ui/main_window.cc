@@ -15,6 +15,7 @@
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QScrollArea>
 #include <QTimer>
 #include <QToolBar>
 
@@ -229,9 +230,17 @@ void MainWindow::BuildDocks() {
   auto* scan_dock = new QDockWidget("Scan settings", this);
   scan_dock->setObjectName("scan_dock");
   scan_panel_ = new ScanPanel;
-  scan_dock->setWidget(scan_panel_);
+  // Scrolls on small screens, like the camera panel (a laptop's 768 lines hold the studio).
+  auto* scan_scroll = new QScrollArea;
+  scan_scroll->setWidget(scan_panel_);
+  scan_scroll->setWidgetResizable(true);
+  scan_scroll->setFrameShape(QFrame::NoFrame);
+  scan_dock->setWidget(scan_scroll);
   addDockWidget(Qt::LeftDockWidgetArea, scan_dock);
-  connect(scan_panel_, &ScanPanel::changed, this, [this] { rebuild_timer_->start(); });
+  connect(scan_panel_, &ScanPanel::changed, this, [this] {
+    rebuild_timer_->start();
+    UpdateStatus();  // the calibration shown follows the two-camera choice
+  });
   // The marker/line search window is dragged on the γ map (phase_shifting.md §3).
   MapView* gamma_view = maps_[4].second;
   gamma_view->setWindowSelectable(true);
@@ -308,11 +317,13 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
   if (device_ == "virtual") plan.device = virtual_panel_->deviceOptions();
   plan.device.backend = device_.toStdString();
   plan.device.source = source_.toStdString();
-  if (!folder_sequence_) plan.pattern = scan_panel_->design().ToString();
+  if (!folder_sequence_ && !scan_panel_->ownPattern()) plan.pattern = scan_panel_->design().ToString();
   plan.options = scan_panel_->scanOptions();
-  if (calibration_) {
-    plan.calibration = calibration_->rig;
-    plan.calibration_label = calibration_->label.toStdString();
+  // Two cameras are triangulated with their own calibration (the projector needs none).
+  const auto& active = plan.options.stereo ? stereo_calibration_ : calibration_;
+  if (active) {
+    plan.calibration = active->rig;
+    plan.calibration_label = active->label.toStdString();
   }
   if (sync_) plan.sync = *sync_;
   if (realCamera()) {
@@ -330,6 +341,7 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
 
 patterns::PatternSequence MainWindow::currentSequence() const {
   if (folder_sequence_) return *folder_sequence_;
+  if (own_sequence_ && scan_panel_->ownPattern()) return *own_sequence_;
   if (realCamera()) {
     const QSize size = ProjectorSize();
     return scan_panel_->design().MakeSequence(size.width(), size.height());
@@ -463,7 +475,11 @@ bool MainWindow::startScan() {
   cancel_action_->setEnabled(true);
   progress_->setValue(0);
   progress_->setVisible(true);
-  FRINGE_LOG(kInfo) << "scan started: " << (folder_sequence_ ? "recorded sequence" : scan_panel_->design().ToString())
+  FRINGE_LOG(kInfo) << "scan started: "
+                    << (folder_sequence_              ? std::string("recorded sequence")
+                        : scan_panel_->ownPattern()   ? std::string("the preset's own sequence")
+                                                      : scan_panel_->design().ToString())
+                    << (scan_panel_->stereo() ? ", two cameras" : "")
                     << ", calibration " << calibrationText().toStdString();
   return true;
 }

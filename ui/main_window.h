@@ -113,6 +113,11 @@ class MainWindow : public QMainWindow {
   /// Back to the device's own calibration (the virtual rig's, a folder's calibration.yaml).
   void clearActiveCalibration();
   const std::optional<ActiveCalibration>& activeCalibration() const { return calibration_; }
+  /// Loads the two cameras' calibration (`fringe calibrate stereo`'s stereo.yaml) for two-camera
+  /// scans; false with a message when invalid. Until one is loaded the device's own is used.
+  bool loadStereoCalibration(const QString& path);
+  const std::optional<ActiveCalibration>& activeStereoCalibration() const { return stereo_calibration_; }
+  /// What scans are triangulated with: the rig calibration, or for two-camera scans the cameras'.
   QString calibrationText() const;
   void showProjectorOn(int screen_index);
   void hideProjector();
@@ -193,6 +198,10 @@ class MainWindow : public QMainWindow {
   std::optional<patterns::PatternSequence> folder_sequence_;
   std::optional<geometry::RigCalibration> device_rig_;  ///< what the device brings
   QString device_rig_source_;
+  std::optional<geometry::RigCalibration> device_stereo_;  ///< the two cameras' calibration the device brings
+  QString device_stereo_source_;
+  std::optional<ActiveCalibration> stereo_calibration_;  ///< a two-camera calibration the user loaded
+  std::optional<patterns::PatternSequence> own_sequence_;  ///< the virtual preset's own sequence
   QString device_description_;  ///< devices::DeviceDescription::description
   std::optional<ActiveCalibration> calibration_;
   QString project_dir_;

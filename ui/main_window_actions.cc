@@ -107,6 +107,11 @@ void MainWindow::BuildMenus() {
     const QString path = QFileDialog::getSaveFileName(this, "Save calibration", "calibration.yaml", "OpenCV YAML (*.yaml)");
     if (!path.isEmpty()) saveCalibration(path);
   });
+  calibrate->addAction("Load two-camera calibration…", this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, "Two-camera calibration (fringe calibrate stereo)", {},
+                                                      "OpenCV YAML (*.yaml *.yml *.xml)");
+    if (!path.isEmpty()) loadStereoCalibration(path);
+  });
   calibrate->addAction("Use the device's own calibration", this, [this] { clearActiveCalibration(); });
   QMenu* scan = menuBar()->addMenu("&Scan");
   scan->addAction(live_action_);
@@ -281,7 +286,7 @@ bool MainWindow::openProject(const QString& dir) {
   if (!project.scans.empty()) {
     const auto& last = project.scans.back();
     if (auto d = patterns::PatternDesign::Parse(last.pattern); d.ok()) scan_panel_->setDesign(*d);
-    scan_panel_->setMethod(QString::fromStdString(last.method));
+    if (!last.stereo) scan_panel_->setMethod(QString::fromStdString(last.method));  // two cameras match by phase
   }
   view3d()->scene().ResetCamera();
   view3d_panel_->refreshReadout();
@@ -325,10 +330,33 @@ void MainWindow::setActiveCalibration(const geometry::RigCalibration& rig, const
 
 void MainWindow::clearActiveCalibration() {
   calibration_.reset();
+  stereo_calibration_.reset();
   UpdateStatus();
 }
 
+bool MainWindow::loadStereoCalibration(const QString& path) {
+  auto rig = geometry::ReadRigCalibration(path.toStdString());
+  if (!rig.ok()) {
+    ShowError("Load two-camera calibration", QString::fromStdString(rig.status().ToString()));
+    return false;
+  }
+  const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
+  QString text = QString::fromStdString(info.date);
+  if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
+  stereo_calibration_ = ActiveCalibration{*rig, path, text};
+  FRINGE_LOG(kInfo) << "two-camera calibration for the following stereo scans: " << path.toStdString();
+  UpdateStatus();
+  return true;
+}
+
 QString MainWindow::calibrationText() const {
+  if (scan_panel_->stereo()) {
+    if (stereo_calibration_)
+      return "two cameras: " + stereo_calibration_->label +
+             (stereo_calibration_->info.isEmpty() ? "" : " (" + stereo_calibration_->info + ")");
+    if (device_stereo_) return device_stereo_source_;
+    return "two cameras: none — load one (Calibrate > Load two-camera calibration…)";
+  }
   if (calibration_) return calibration_->label + (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")");
   if (device_rig_) return device_rig_source_;
   return "none — load one (Calibrate > Load calibration…)";

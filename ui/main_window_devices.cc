@@ -82,6 +82,9 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
   projector_height_ = about->projector_height;
   device_rig_ = about->rig;
   device_rig_source_ = QString::fromStdString(about->rig_source);
+  device_stereo_ = about->stereo;
+  device_stereo_source_ = QString::fromStdString(about->stereo_source);
+  own_sequence_ = about->own_sequence;
   device_description_ = QString::fromStdString(about->description);
   if (device == "virtual") virtual_panel_->setScene(source);
   device_ = device;
@@ -91,6 +94,8 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
   camera_panel_->showNotes({});
   // A recording brings its own sequence and has no scene: those panels do not apply.
   scan_panel_->setFolderMode(folder_sequence_.has_value());
+  scan_panel_->setOwnPatternAvailable(own_sequence_.has_value());
+  scan_panel_->setTwoCameras(about->two_cameras);
   virtual_dock_->setEnabled(device == "virtual");
   if (live_action_->isChecked() && !controller_->busy()) RestartPreview();
   UpdateStatus();
@@ -121,6 +126,11 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
   folder_sequence_.reset();
   device_rig_.reset();
   device_rig_source_.clear();
+  device_stereo_.reset();
+  device_stereo_source_.clear();
+  own_sequence_.reset();
+  scan_panel_->setOwnPatternAvailable(false);
+  scan_panel_->setTwoCameras(false);
   device_ = device;
   source_ = source;
   const devices::CameraInfo info = camera_->Info();

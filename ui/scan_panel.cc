@@ -14,6 +14,21 @@ namespace fringe::ui {
 
 ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
   auto* f = new QFormLayout(this);
+  stereo_ = new QCheckBox("Two cameras (stereo)");
+  stereo_->setObjectName("stereo");
+  stereo_->setEnabled(false);
+  stereo_->setToolTip("Both cameras capture each pattern together and are matched by their two phases: the "
+                      "projector needs no calibration and its gamma cancels (needs a device with two cameras and "
+                      "their calibration, fringe calibrate stereo)");
+  own_pattern_ = new QCheckBox("Preset's own pattern");
+  own_pattern_->setObjectName("ownPattern");
+  own_pattern_->setEnabled(false);
+  own_pattern_->setToolTip("Project the virtual preset's own sequence (e.g. three frequencies, the 3-image "
+                           "visibility-modulated set) instead of the design below");
+  auto* source = new QHBoxLayout;
+  source->addWidget(stereo_);
+  source->addWidget(own_pattern_);
+  f->addRow("Capture", source);
   cue_ = new QComboBox;
   cue_->setObjectName("pattern");
   for (const auto& c : patterns::UnwrapCues()) {
@@ -70,6 +85,16 @@ ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
   min_gamma_->setValue(0.08);
   min_gamma_->setToolTip("Pixels whose data modulation γ = I''/I' is below this are masked: ambient light or saturation");
   f->addRow("Min. γ", min_gamma_);
+  max_residual_ = new QDoubleSpinBox;
+  max_residual_->setObjectName("maxUnwrapResidual");
+  max_residual_->setRange(0.1, 3.1);
+  max_residual_->setSingleStep(0.1);
+  max_residual_->setValue(decode::DecodeOptions{}.max_unwrap_residual);
+  max_residual_->setSuffix(" rad");
+  max_residual_->setToolTip("Temporal unwrapping leaves out pixels whose coarse and fine phases disagree by more than this "
+                            "(a distorting or uncompensated projector needs more; two cameras tolerate 2 rad: the epipolar "
+                            "band rejects a wrong fringe order)");
+  f->addRow("Max. unwrap residual", max_residual_);
   method_ = new QComboBox;
   method_->setObjectName("triangulation");
   for (const auto& m : reconstruct::Methods()) {
@@ -102,8 +127,11 @@ ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
     emit_changed();
   });
   connect(method_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, emit_changed);
+  connect(own_pattern_, &QCheckBox::toggled, this, emit_changed);
+  connect(stereo_, &QCheckBox::toggled, this, emit_changed);
   connect(min_mod_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, emit_changed);
   connect(min_gamma_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, emit_changed);
+  connect(max_residual_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, emit_changed);
   UpdateDesignText();
 }
 
@@ -115,7 +143,7 @@ patterns::PatternDesign ScanPanel::design() const {
   d.periods = periods_->value();
   d.vertical = vertical_->isChecked();
   d.horizontal = horizontal_->isChecked();
-  return pipeline::DesignForMethod(d, scanOptions().triangulation.method);
+  return pipeline::DesignForMethod(d, scanOptions().triangulation.method, stereo());
 }
 
 void ScanPanel::setDesign(const patterns::PatternDesign& d) {
@@ -142,9 +170,24 @@ pipeline::ScanOptions ScanPanel::scanOptions() const {
         cv::Rect(search_window_.x(), search_window_.y(), search_window_.width(), search_window_.height());
   o.decode.min_modulation = min_mod_->value();
   o.decode.min_gamma = min_gamma_->value();
+  o.decode.max_unwrap_residual = max_residual_->value();
   reconstruct::ParseMethod(methodName().toStdString(), &o.triangulation.method);
+  o.stereo = stereo();
   return o;
 }
+
+void ScanPanel::setOwnPatternAvailable(bool available) {
+  own_pattern_->setEnabled(available);
+  UpdateDesignText();
+}
+bool ScanPanel::ownPattern() const { return own_pattern_->isEnabled() && own_pattern_->isChecked(); }
+
+void ScanPanel::setTwoCameras(bool available) {
+  stereo_->setEnabled(available);
+  UpdateDesignText();
+  emit changed();
+}
+bool ScanPanel::stereo() const { return stereo_->isEnabled() && stereo_->isChecked(); }
 
 double ScanPanel::settleMs() const { return settle_->value(); }
 QString ScanPanel::methodName() const { return method_->currentData().toString(); }
@@ -152,16 +195,21 @@ void ScanPanel::setMethod(const QString& name) { method_->setCurrentIndex(std::m
 
 void ScanPanel::setFolderMode(bool folder) {
   folder_ = folder;
-  for (QWidget* w : std::initializer_list<QWidget*>{cue_, steps_, periods_, vertical_, horizontal_}) w->setEnabled(!folder);
   UpdateDesignText();
 }
 
 void ScanPanel::UpdateDesignText() {
   // A Gray code alone has no fringes: steps and periods do not apply.
   const bool fringes = cue_->currentData().toString() != patterns::UnwrapCueName(patterns::UnwrapCue::kGrayOnly);
-  steps_->setEnabled(!folder_ && fringes);
-  periods_->setEnabled(!folder_ && fringes);
-  design_text_->setText(folder_ ? "the recording's sequence.json" : QString::fromStdString(design().ToString()));
+  const bool designed = !folder_ && !ownPattern();
+  for (QWidget* w : std::initializer_list<QWidget*>{cue_, vertical_, horizontal_}) w->setEnabled(designed);
+  steps_->setEnabled(designed && fringes);
+  periods_->setEnabled(designed && fringes);
+  // Two cameras are matched by phase: the triangulation method does not apply.
+  method_->setEnabled(!stereo());
+  design_text_->setText(folder_ ? "the recording's sequence.json"
+                        : ownPattern() ? "the preset's own sequence"
+                                       : QString::fromStdString(design().ToString()));
 }
 
 void ScanPanel::saveSettings(QSettings& s) const {
@@ -170,6 +218,9 @@ void ScanPanel::saveSettings(QSettings& s) const {
   s.setValue("scan/settle_ms", settle_->value());
   s.setValue("scan/min_modulation", min_mod_->value());
   s.setValue("scan/min_gamma", min_gamma_->value());
+  s.setValue("scan/max_unwrap_residual", max_residual_->value());
+  s.setValue("scan/stereo", stereo_->isChecked());
+  s.setValue("scan/own_pattern", own_pattern_->isChecked());
 }
 
 void ScanPanel::restoreSettings(const QSettings& s) {
@@ -180,6 +231,9 @@ void ScanPanel::restoreSettings(const QSettings& s) {
   settle_->setValue(s.value("scan/settle_ms", 0.0).toDouble());
   min_mod_->setValue(s.value("scan/min_modulation", 4.0).toDouble());
   min_gamma_->setValue(s.value("scan/min_gamma", 0.08).toDouble());
+  max_residual_->setValue(s.value("scan/max_unwrap_residual", decode::DecodeOptions{}.max_unwrap_residual).toDouble());
+  stereo_->setChecked(s.value("scan/stereo", false).toBool());
+  own_pattern_->setChecked(s.value("scan/own_pattern", false).toBool());
 }
 
 }  // namespace fringe::ui

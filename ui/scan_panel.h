@@ -33,6 +33,14 @@ class ScanPanel : public QWidget {
   void setMethod(const QString& name);
   /// With a recording, the pattern comes from its sequence.json: the design widgets are disabled.
   void setFolderMode(bool folder);
+  /// A virtual preset brings its own sequence (three frequencies, the visibility-modulated set…):
+  /// the "Preset's own pattern" box can choose it instead of the design.
+  void setOwnPatternAvailable(bool available);
+  bool ownPattern() const;
+  /// The device has two cameras: the "Two cameras" box can make scans match them by phase
+  /// (pipeline::ScanOptions::stereo; the projector needs no calibration, both fringe directions).
+  void setTwoCameras(bool available);
+  bool stereo() const;
   /// The camera region searched for markers and reference lines (image pixels; empty = all),
   /// drawn over the γ map; part of scanOptions().
   void setSearchWindow(const QRect& window);
@@ -55,7 +63,10 @@ class ScanPanel : public QWidget {
   QDoubleSpinBox* settle_ = nullptr;
   QDoubleSpinBox* min_mod_ = nullptr;
   QDoubleSpinBox* min_gamma_ = nullptr;
+  QDoubleSpinBox* max_residual_ = nullptr;
   QComboBox* method_ = nullptr;
+  QCheckBox* own_pattern_ = nullptr;
+  QCheckBox* stereo_ = nullptr;
   QLabel* window_label_ = nullptr;
   QRect search_window_;
   bool folder_ = false;

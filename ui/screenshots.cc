@@ -2,6 +2,7 @@
 
 #include <QCoreApplication>
 #include <QDir>
+#include <QCheckBox>
 #include <QDockWidget>
 #include <QFile>
 #include <QListWidget>
@@ -85,6 +86,29 @@ void TakeWizardScreenshots(MainWindow* w, const QString& dir, std::function<void
 // A Gray-code scan of the step (Gray code alone, the MRF) with its confident-bits map, then `done`.
 // Three views of the relief (views-relief, half-resolution cameras) imported as scans, registered by
 // phase in the registration panel, each view in its own colour.
+// A two-camera scan of the relief with the preset's 3-image visibility-modulated pattern, matched
+// by phase + γ, in the 3D view with the scan settings showing Two cameras; then `done`.
+void TakeStereoScreenshot(MainWindow* w, const QString& dir, std::function<void(int)> done) {
+  if (!w->openDevice("virtual", "stereo-relief-vm")) return done(1);
+  for (int r = 0; r < w->scanList()->entryCount(); ++r) w->view3d()->scene().SetVisible(w->scanList()->entry(r).view_id, false);
+  auto* stereo = w->scanPanel()->findChild<QCheckBox*>("stereo");
+  auto* own = w->scanPanel()->findChild<QCheckBox*>("ownPattern");
+  if (!stereo || !own || !stereo->isEnabled()) return done(1);
+  stereo->setChecked(true);
+  own->setChecked(true);
+  if (auto* dock = w->findChild<QDockWidget*>("scan_dock")) dock->raise();
+  if (auto* dock = w->findChild<QDockWidget*>("scans_dock")) dock->raise();
+  auto added = std::make_shared<QMetaObject::Connection>();
+  *added = QObject::connect(w, &MainWindow::scanAdded, w, [w, dir, done, added](int) {
+    QObject::disconnect(*added);
+    w->tabs()->setCurrentIndex(w->tabs()->count() - 1);
+    w->view3d()->scene().ResetCamera();
+    w->view3d()->update();
+    QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_two_cameras.png") ? 0 : 1); });
+  });
+  if (!w->startScan()) done(1);
+}
+
 void TakeRegistrationScreenshot(MainWindow* w, const QString& dir, std::function<void(int)> done) {
   auto mv = sim::MakeMultiViewPreset("views-relief", 3, 0.5);
   if (!mv.ok()) return done(1);
@@ -110,7 +134,10 @@ void TakeRegistrationScreenshot(MainWindow* w, const QString& dir, std::function
   *got = QObject::connect(panel, &RegistrationPanel::registered, w, [w, dir, done, got](bool ok) {
     QObject::disconnect(*got);
     if (!ok) return done(1);
-    QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_registration.png") ? 0 : 1); });
+    QTimer::singleShot(1000, w, [w, dir, done] {
+      if (!w->grab().save(dir + "/studio_registration.png")) return done(1);
+      TakeStereoScreenshot(w, dir, done);
+    });
   });
   if (!panel->registerScans()) done(1);
 }

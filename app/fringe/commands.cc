@@ -426,61 +426,53 @@ std::function<int()> SetupDecode(CLI::App* app) {
   };
 }
 
-// --- reconstruct -------------------------------------------------------------------------------
-// Two cameras (phase_shifting.md §8): each folder decoded alone, matched by phase, triangulated.
+// --- reconstruct ---------------------------------------------------------------------------------
+// Two cameras (phase_shifting.md §8, §9): pipeline::ProcessStereoCaptures on the two folders.
 int ReconstructStereo(const std::string& left_dir, const std::string& right_dir, const std::string& calib,
                       const std::string& out, const UnwrapFlags& unwrap, double max_unwrap_residual,
-                      const reconstruct::StereoPhaseOptions& so, bool ascii, bool json_out) {
+                      const reconstruct::StereoPhaseOptions& so, bool no_filter, bool ascii, bool json_out) {
   if (left_dir.empty() || right_dir.empty() || calib.empty())
     return Fail(Status::InvalidArgument("reconstruct --stereo: give --captures-left, --captures-right and --calib stereo.yaml"));
-  decode::DecodeOptions dopt;
-  if (Status u = ApplyUnwrapOptions(unwrap, &dopt); !u.ok()) return Fail(u);
-  if (max_unwrap_residual > 0) dopt.max_unwrap_residual = max_unwrap_residual;
+  pipeline::ScanOptions opt;
+  if (Status u = ApplyUnwrapOptions(unwrap, &opt.decode); !u.ok()) return Fail(u);
+  if (max_unwrap_residual > 0) opt.decode.max_unwrap_residual = max_unwrap_residual;
+  opt.stereo = true;
+  opt.stereo_phase = so;
+  opt.stereo_visibility.epipolar_band_px = so.epipolar_band_px;
+  opt.stereo_visibility.max_ray_gap_mm = so.max_ray_gap_mm;
+  opt.make_mesh = false;
+  opt.filter_outliers = !no_filter;
   auto stereo = geometry::ReadRigCalibration(calib);
   if (!stereo.ok()) return Fail(stereo.status());
-  decode::DecodeResult dec[2];
-  patterns::PatternSequence seqs[2];
+  devices::CaptureFolder folders[2];
+  std::vector<cv::Mat> frames[2];
   for (int k = 0; k < 2; ++k) {
-    const std::string& dir = k == 0 ? left_dir : right_dir;
-    devices::CaptureFolder folder;
-    std::vector<cv::Mat> frames;
-    Status s = LoadFolder(dir, &folder, &frames);
+    Status s = LoadFolder(k == 0 ? left_dir : right_dir, &folders[k], &frames[k]);
     if (!s.ok()) return Fail(s);
-    s = decode::DecodeSequence(folder.sequence, frames, dopt, &dec[k]);
-    if (!s.ok()) return Fail(s.WithContext(dir));
-    seqs[k] = folder.sequence;
   }
-  if (seqs[0].projector_width != seqs[1].projector_width || seqs[0].projector_height != seqs[1].projector_height)
-    return Fail(Status::BadInput("reconstruct --stereo: the two folders' sequence.json describe different projectors"));
-  geometry::PointCloud cloud;
-  reconstruct::StereoPhaseReport rep;
-  // A visibility-modulated set (one direction, γ naming the row) is matched by phase + γ.
-  bool visibility = false;
-  for (const auto& g : seqs[0].groups) visibility |= g.VisibilityModulated();
-  Status s;
-  if (visibility) {
-    reconstruct::StereoVisibilityOptions vo;
-    vo.epipolar_band_px = so.epipolar_band_px;
-    vo.max_ray_gap_mm = so.max_ray_gap_mm;
-    s = reconstruct::TriangulateStereoVisibility(dec[0], dec[1], *stereo, vo, &cloud, &rep);
-  } else {
-    s = reconstruct::TriangulateStereoPhase(dec[0], dec[1], *stereo, cv::Size(seqs[0].projector_width, seqs[0].projector_height),
-                                            so, &cloud, &rep);
-  }
+  const auto& seq = folders[0].sequence;
+  if (seq.projector_width != folders[1].sequence.projector_width ||
+      seq.projector_height != folders[1].sequence.projector_height ||
+      seq.FrameCount() != folders[1].sequence.FrameCount())
+    return Fail(Status::BadInput("reconstruct --stereo: " + left_dir + "/sequence.json and " + right_dir +
+                                 "/sequence.json describe different sequences"));
+  pipeline::ScanResult r;
+  Status s = pipeline::ProcessStereoCaptures(frames[0], frames[1], seq, *stereo, opt, nullptr, &r);
   if (!s.ok()) return Fail(s.WithContext(calib));
   mesh::WriteOptions wo;
   wo.binary = !ascii;
-  s = mesh::WritePointCloud(out, cloud, wo);
+  s = mesh::WritePointCloud(out, r.cloud, wo);
   if (!s.ok()) return Fail(s);
+  const reconstruct::StereoPhaseReport& rep = r.stereo_report;
   if (json_out) {
-    PrintJson({{"points", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
+    PrintJson({{"points", r.points}, {"matched", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
                {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
-               {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out},
-               {"method", visibility ? "stereo-visibility" : "stereo-phase"}});
+               {"outliers_removed", r.outliers_removed}, {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out},
+               {"method", pipeline::StereoMethodName(seq)}});
   } else {
-    std::printf("wrote %ld points to %s (stereo: %ld of %ld left pixels matched; %ld off the epipolar band, %ld "
+    std::printf("wrote %zu points to %s (stereo: %ld of %ld left pixels matched; %ld off the epipolar band, %ld "
                 "inconsistent; epipolar RMS %.3f px)\n",
-                rep.matched, out.c_str(), rep.matched, rep.candidates, rep.off_epipolar, rep.inconsistent,
+                r.points, out.c_str(), rep.matched, rep.candidates, rep.off_epipolar, rep.inconsistent,
                 rep.epipolar_rms_px);
   }
   return 0;
@@ -519,7 +511,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   return [a]() {
     if (a->stereo)
       return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->max_unwrap_residual, a->stereo_options,
-                               a->ascii, a->json);
+                               a->no_filter, a->ascii, a->json);
     if (a->captures.empty()) return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo)"));
     pipeline::ScanOptions opt;
     if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))

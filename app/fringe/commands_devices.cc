@@ -1,4 +1,5 @@
 // fringe devices, fringe latency, and the camera/sync options fringe scan shares with them.
+#include <cstdio>
 #include <cmath>
 #include <iostream>
 
@@ -46,6 +47,22 @@ void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::Sy
       ->check(FiniteIn(1, 1000));
   app->add_option("--projector", device->projector,
                   "real camera: external = a projector that runs its own sequence and triggers the camera");
+  app->add_option("--second-camera", device->second_camera,
+                  "real camera: the right camera of a two-camera rig (aravis:ID, v4l2:/dev/videoN) for --stereo; "
+                  "opened with the same settings");
+  app->add_option_function<std::string>(
+         "--projector-size",
+         [device](const std::string& v) {
+           int w = 0, h = 0;
+           char x = 0, extra = 0;
+           if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 ||
+               w > 16384 || h > 16384)
+             throw CLI::ValidationError("--projector-size", "'" + v + "' is not WIDTHxHEIGHT in pixels (1..16384)");
+           device->projector_width = w;
+           device->projector_height = h;
+         },
+         "real camera: the projector's size WxH (default: from the calibration; needed for an external projector "
+         "with --stereo, whose calibration holds two cameras)");
   app->add_option("--fake-scene", device->fake_scene,
                   "aravis: start Aravis's fake GigE camera in process, seeing this virtual scene (needs a "
                   "loopback-only network: unshare -n)");

@@ -39,7 +39,15 @@ std::function<int()> SetupScan(CLI::App* app) {
                   "pattern design (the studio's pattern panel shows it): " + patterns::PatternDesign::Syntax() +
                       "; default: the preset's pattern, or the folder's recording");
   app->add_option("--calib", a->plan.calibration_file,
-                  "rig calibration YAML (virtual: the preset's exact rig; folder: SOURCE/calibration.yaml)");
+                  "rig calibration YAML (virtual: the preset's exact rig; folder: SOURCE/calibration.yaml); with "
+                  "--stereo the two cameras' (fringe calibrate stereo; virtual: exact; folder: SOURCE/stereo.yaml)");
+  app->add_flag("--stereo", a->plan.options.stereo,
+                "two cameras, the projector uncalibrated: both cameras capture each pattern together and are matched "
+                "by phase (a stereo preset such as stereo-plane, a stereo folder with left/ and right/, or "
+                "--second-camera)");
+  app->add_option("--epipolar-band", a->plan.options.stereo_phase.epipolar_band_px,
+                  "--stereo: width of the epipolar band searched (rows)")
+      ->check(FiniteIn(0.1, 50));
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
   app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_option("--project", a->project, "also add the scan (captures, sequence, calibration, mesh) to this project folder");
@@ -62,6 +70,7 @@ std::function<int()> SetupScan(CLI::App* app) {
     if (!parsed.ok()) return Fail(parsed);
     if (!reconstruct::ParseMethod(a->method, &plan.options.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
+    plan.options.stereo_visibility.epipolar_band_px = plan.options.stereo_phase.epipolar_band_px;
     plan.options.make_mesh = !a->no_mesh;
     plan.options.filter_outliers = !a->no_filter;
     if (Status u = ApplyUnwrapOptions(a->unwrap, &plan.options.decode); !u.ok()) return Fail(u);
@@ -121,7 +130,10 @@ std::function<int()> SetupScan(CLI::App* app) {
                  {"pattern", r->setup.pattern}, {"frames", r->setup.sequence.FrameCount()},
                  {"calibration", r->setup.calibration},
                  {"capture_ms", r->timings.capture_ms},
-                 {"process_ms", r->timings.total_ms - r->timings.capture_ms}});
+                 {"process_ms", r->timings.total_ms - r->timings.capture_ms},
+                 {"method", plan.options.stereo ? pipeline::StereoMethodName(r->setup.sequence)
+                                                : reconstruct::MethodName(plan.options.triangulation.method)},
+                 {"stereo", plan.options.stereo}});
     } else {
       std::cout << "scan (" << prepared->devices.description << "): " << r->BriefReport() << " -> " << a->out << "\n";
     }

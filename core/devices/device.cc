@@ -4,8 +4,22 @@
 #include <cmath>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 namespace fringe::devices {
+
+base::Status CaptureTogether(Camera& first, Camera& second, cv::Mat* first_frame, cv::Mat* second_frame) {
+  cv::Mat a, b;
+  base::Status second_status;
+  std::thread other([&] { second_status = second.Capture(&b); });
+  base::Status first_status = first.Capture(&a);
+  other.join();
+  if (!first_status.ok()) return first_status.WithContext("left camera");
+  if (!second_status.ok()) return second_status.WithContext("right camera");
+  *first_frame = std::move(a);
+  *second_frame = std::move(b);
+  return base::Status::Ok();
+}
 
 base::Status Camera::Configure(const CameraSettings& settings, std::vector<std::string>*) {
   if (settings.empty()) return base::Status::Ok();

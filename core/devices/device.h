@@ -99,9 +99,18 @@ struct DeviceSet {
   /// after the camera that talks to it.
   std::shared_ptr<void> keep_alive;
   std::shared_ptr<Camera> camera;
+  /// The right camera of a two-camera rig (phase_shifting.md §8), null for one camera. It sees the
+  /// same projector; a scan captures each pattern with both (CaptureTogether).
+  std::shared_ptr<Camera> second_camera;
   std::shared_ptr<Projector> projector;
   std::string description;
 };
+
+/// One frame from each of two cameras for the pattern on show, both exposures begun together: the
+/// second camera's Capture runs on a thread of its own while the first runs on the caller's (with a
+/// hardware trigger both wait for the same pulse). Errors name the camera ("left camera: …"); on
+/// an error neither frame is kept.
+base::Status CaptureTogether(Camera& first, Camera& second, cv::Mat* first_frame, cv::Mat* second_frame);
 
 /// `camera` behind a mutex: one call at a time from any thread (the studio's live preview, a
 /// scan and the settings panel share one open camera).

@@ -61,21 +61,43 @@ bool DeviceOptions::Check(std::string* why) const {
   return true;
 }
 
-base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& o) {
-  auto sc = sim::MakePreset(o.source.empty() ? "plane500" : o.source);
-  if (!sc.ok()) return sc.status();
+namespace {
+
+// The options' changes to one camera's scenario. The object pose is given in the left (first)
+// camera's frame about `pivot`; `camera_from_left` carries it into this camera's frame.
+void ApplyVirtualOptions(const DeviceOptions& o, const Eigen::Vector3d& pivot, const geometry::Rigid3& camera_from_left,
+                         sim::Scenario* sc) {
   if (o.object_offset_mm != 0 || o.object_yaw_deg != 0 || o.object_pitch_deg != 0) {
-    Eigen::Vector3d pivot(0, 0, 500);
-    if (!sc->scene.spheres.empty()) pivot = sc->scene.spheres[0].center;
-    sim::TransformScene(sim::ObjectPose(pivot, o.object_yaw_deg, o.object_pitch_deg,
-                                        Eigen::Vector3d(0, 0, o.object_offset_mm)),
-                        &sc->scene);
+    const geometry::Rigid3 pose =
+        sim::ObjectPose(pivot, o.object_yaw_deg, o.object_pitch_deg, Eigen::Vector3d(0, 0, o.object_offset_mm));
+    sim::TransformScene(camera_from_left * pose * camera_from_left.Inverse(), &sc->scene);
   }
   if (o.noise_sigma >= 0) sc->render.noise_sigma = o.noise_sigma;
   if (o.projector_gamma > 0) sc->render.gamma = o.projector_gamma;
   if (o.ambient >= 0) sc->render.ambient = o.ambient;
   if (o.supersampling > 0) sc->render.supersampling = o.supersampling;
+}
+
+Eigen::Vector3d Pivot(const sim::Scenario& sc) {
+  return sc.scene.spheres.empty() ? Eigen::Vector3d(0, 0, 500) : sc.scene.spheres[0].center;
+}
+
+}  // namespace
+
+base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& o) {
+  auto sc = sim::MakePreset(o.source.empty() ? "plane500" : o.source);
+  if (!sc.ok()) return sc.status();
+  ApplyVirtualOptions(o, Pivot(*sc), geometry::Rigid3(), &*sc);
   return sc;
+}
+
+base::StatusOr<sim::StereoScenario> VirtualStereoScenario(const DeviceOptions& o) {
+  auto st = sim::MakeStereoPreset(o.source);
+  if (!st.ok()) return st.status();
+  const Eigen::Vector3d pivot = Pivot(st->left);
+  ApplyVirtualOptions(o, pivot, geometry::Rigid3(), &st->left);
+  ApplyVirtualOptions(o, pivot, st->stereo.projector_from_camera, &st->right);
+  return st;
 }
 
 namespace {
@@ -98,6 +120,7 @@ void DescribeScenario(const sim::Scenario& sc, DeviceDescription* d) {
   d->projector_height = sc.rig.projector.height;
   d->rig = sc.rig;
   d->rig_source = "virtual scanner: " + sc.name;
+  d->own_sequence = sc.sequence;
 }
 
 void DescribeFolder(const CaptureFolder& f, DeviceDescription* d) {
@@ -105,6 +128,52 @@ void DescribeFolder(const CaptureFolder& f, DeviceDescription* d) {
   d->projector_width = f.sequence.projector_width;
   d->projector_height = f.sequence.projector_height;
   d->native_sequence = f.sequence;
+}
+
+// A stereo capture folder: DIR/left and DIR/right, each a capture folder of the same sequence.
+bool IsStereoFolder(const std::string& dir) {
+  std::error_code ec;
+  return !std::filesystem::exists(std::filesystem::path(dir) / "sequence.json", ec) &&
+         std::filesystem::exists(std::filesystem::path(dir) / "left" / "sequence.json", ec) &&
+         std::filesystem::exists(std::filesystem::path(dir) / "right" / "sequence.json", ec);
+}
+
+base::StatusOr<OpenedDevices> OpenStereoFolder(const DeviceOptions& o, bool make_devices) {
+  const std::filesystem::path root(o.source);
+  auto left = OpenCaptureFolder((root / "left").string());
+  if (!left.ok()) return left.status();
+  auto right = OpenCaptureFolder((root / "right").string());
+  if (!right.ok()) return right.status();
+  if (left->sequence.FrameCount() != right->sequence.FrameCount() ||
+      left->sequence.projector_width != right->sequence.projector_width ||
+      left->sequence.projector_height != right->sequence.projector_height)
+    return Status::BadInput(o.source + ": left/sequence.json and right/sequence.json describe different sequences (" +
+                            std::to_string(left->sequence.FrameCount()) + " and " +
+                            std::to_string(right->sequence.FrameCount()) + " frames)");
+  OpenedDevices out;
+  DescribeFolder(*left, &out);
+  out.description = "stereo folder " + o.source;
+  out.two_cameras = true;
+  FRINGE_RETURN_IF_ERROR(ReadFolderCalibration(left->dir, &out));
+  const std::string stereo = (root / "stereo.yaml").string();
+  std::error_code ec;
+  if (std::filesystem::exists(stereo, ec)) {
+    auto rig = geometry::ReadRigCalibration(stereo);
+    if (!rig.ok()) return rig.status();
+    out.stereo = *rig;
+    out.stereo_source = stereo;
+  }
+  if (make_devices) {
+    auto l = std::make_shared<FolderCamera>(*left);
+    auto r = std::make_shared<FolderCamera>(*right);
+    l->set_loop(o.loop);
+    r->set_loop(o.loop);
+    out.devices.camera = l;
+    out.devices.second_camera = r;
+    out.devices.projector = std::make_shared<ReplayProjector>(out.projector_width, out.projector_height);
+    out.devices.description = out.description;
+  }
+  return out;
 }
 
 // The projector a real camera is paired with: external, or none (the front end adds one).
@@ -158,26 +227,64 @@ base::StatusOr<OpenedDevices> OpenFakeAravis(const DeviceOptions& o, bool make_d
   return out;
 }
 
-base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_devices) {
-  OpenedDevices out;
-  out.description = o.backend + ":" + o.source;
-  FRINGE_RETURN_IF_ERROR(AddProjector(o, &out));
-  if (!make_devices) return out;
+base::StatusOr<std::shared_ptr<Camera>> OpenRealCameraOnly(const std::string& backend, const std::string& source,
+                                                           const DeviceOptions& o, std::vector<std::string>* notes) {
   std::shared_ptr<Camera> camera;
-  if (o.backend == "aravis") {
-    auto cam = AravisCamera::Open(o.source);
+  if (backend == "aravis") {
+    auto cam = AravisCamera::Open(source);
     if (!cam.ok()) return cam.status();
     camera = std::shared_ptr<Camera>(std::move(cam).value());
   } else {
-    auto cam = VideoCamera::OpenV4l2(o.source);
+    auto cam = VideoCamera::OpenV4l2(source);
     if (!cam.ok()) return cam.status();
     camera = std::shared_ptr<Camera>(std::move(cam).value());
   }
   CameraSettings settings = o.camera;
-  RoundExposureToRefresh(o.refresh_hz, &settings, &out.notes);
-  FRINGE_RETURN_IF_ERROR(camera->Configure(settings, &out.notes));
-  out.devices.camera = camera;
-  out.devices.description = out.description + " (" + camera->Info().name + ")";
+  RoundExposureToRefresh(o.refresh_hz, &settings, notes);
+  FRINGE_RETURN_IF_ERROR(camera->Configure(settings, notes));
+  return camera;
+}
+
+// The second camera's id: aravis:ID or v4l2:NODE (a bare source takes the first camera's backend).
+Status ParseSecondCamera(const DeviceOptions& o, DeviceOptions* second) {
+  *second = o;
+  if (o.second_camera.find(':') == std::string::npos) {
+    second->source = o.second_camera;
+  } else {
+    Status s = ParseDeviceId(o.second_camera, second);
+    if (!s.ok()) return Status::InvalidArgument("second camera: " + s.message());
+  }
+  if (second->backend != "aravis" && second->backend != "v4l2")
+    return Status::InvalidArgument("second camera: '" + o.second_camera + "' is not a real camera (aravis:ID or v4l2:/dev/videoN; "
+                                   "virtual stereo presets and stereo folders bring their second camera)");
+  if (second->source.empty()) return Status::InvalidArgument("second camera: no camera named in '" + o.second_camera + "'");
+  if (second->backend == o.backend && second->source == o.source)
+    return Status::InvalidArgument("second camera: '" + o.second_camera + "' is the first camera");
+  return Status::Ok();
+}
+
+base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_devices) {
+  OpenedDevices out;
+  out.description = o.backend + ":" + o.source;
+  DeviceOptions second;
+  if (!o.second_camera.empty()) {
+    FRINGE_RETURN_IF_ERROR(ParseSecondCamera(o, &second));
+    out.two_cameras = true;
+    out.description += " + " + second.backend + ":" + second.source;
+  }
+  FRINGE_RETURN_IF_ERROR(AddProjector(o, &out));
+  if (!make_devices) return out;
+  auto camera = OpenRealCameraOnly(o.backend, o.source, o, &out.notes);
+  if (!camera.ok()) return camera.status();
+  out.devices.camera = *camera;
+  out.devices.description = out.description + " (" + (*camera)->Info().name + ")";
+  if (out.two_cameras) {
+    std::vector<std::string> notes;
+    auto right = OpenRealCameraOnly(second.backend, second.source, o, &notes);
+    if (!right.ok()) return right.status().WithContext("second camera " + o.second_camera);
+    for (auto& n : notes) out.notes.push_back("second camera: " + n);
+    out.devices.second_camera = *right;
+  }
   return out;
 }
 
@@ -188,6 +295,22 @@ base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
   if (o.backend == "aravis" && !o.fake_scene.empty()) return OpenFakeAravis(o, make_devices);
   if (o.backend == "aravis" || o.backend == "v4l2") return OpenRealCamera(o, make_devices);
   OpenedDevices out;
+  if (!o.second_camera.empty() && (o.backend == "virtual" || o.backend == "folder"))
+    return Status::InvalidArgument("second camera: the " + o.backend + " device brings its own (a stereo preset such as "
+                                   "virtual:stereo-plane, a stereo folder with left/ and right/)");
+  if (o.backend == "virtual" && sim::IsStereoPreset(o.source)) {
+    auto st = VirtualStereoScenario(o);
+    if (!st.ok()) return st.status();
+    DescribeScenario(st->left, &out);
+    out.description = "virtual scanner: " + st->name + " (two cameras)";
+    out.two_cameras = true;
+    out.stereo = st->stereo;
+    out.stereo_source = "virtual scanner: " + st->name + " (two cameras)";
+    if (make_devices) out.devices = MakeVirtualStereoDevices(*st);
+    out.scenario = std::move(st->left);
+    out.second_scenario = std::move(st->right);
+    return out;
+  }
   if (o.backend == "virtual") {
     auto sc = VirtualScenario(o);
     if (!sc.ok()) return sc.status();
@@ -196,6 +319,7 @@ base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
     out.scenario = std::move(sc).value();
     return out;
   }
+  if (IsStereoFolder(o.source)) return OpenStereoFolder(o, make_devices);
   auto folder = OpenCaptureFolder(o.source);
   if (!folder.ok()) return folder.status();
   DescribeFolder(*folder, &out);

@@ -49,6 +49,9 @@ struct DeviceOptions {
   double refresh_hz = 0;
   std::string projector;  ///< "" = the front end supplies one; "external" = see above
   int projector_width = 0, projector_height = 0;  ///< the projector's size (from the calibration)
+  /// A second camera for a two-camera rig (aravis:ID, v4l2:/dev/videoN), opened with the same
+  /// settings as the first. Virtual stereo presets and stereo capture folders bring their own.
+  std::string second_camera;
   std::string fake_scene;   ///< aravis: a preset the in-process fake camera sees
   double fake_delay_ms = 0;  ///< aravis fake: the simulated projector shows each frame this late
   bool Check(std::string* why) const;
@@ -81,15 +84,27 @@ struct DeviceDescription {
   int projector_width = 0, projector_height = 0;
   /// The sequence the device must be driven with (a recording replays its own), if any.
   std::optional<patterns::PatternSequence> native_sequence;
+  /// The sequence a virtual preset projects when no design is given (`fringe scan` without
+  /// --pattern; the studio's "preset's own pattern").
+  std::optional<patterns::PatternSequence> own_sequence;
   /// A calibration that comes with the device: the virtual rig's exact one, or a folder's own
   /// calibration.yaml. Empty when the user must choose one.
   std::optional<geometry::RigCalibration> rig;
   std::string rig_source;  ///< "virtual scanner: plane500" or the calibration.yaml path
+  /// Two cameras: the device has a second (right) camera (a virtual stereo preset, a stereo
+  /// capture folder DIR/left + DIR/right, or DeviceOptions::second_camera).
+  bool two_cameras = false;
+  /// The two cameras' calibration that comes with the device (the `fringe calibrate stereo`
+  /// form: camera = left, projector = right, projector_from_camera = right_from_left): the
+  /// virtual rig's exact one or a stereo folder's stereo.yaml. Empty when the user must choose.
+  std::optional<geometry::RigCalibration> stereo;
+  std::string stereo_source;
 };
 
 struct OpenedDevices : DeviceDescription {
   DeviceSet devices;
   std::optional<sim::Scenario> scenario;  ///< virtual: the scenario as rendered (with the options)
+  std::optional<sim::Scenario> second_scenario;  ///< virtual stereo: the right camera's
   std::vector<std::string> notes;         ///< camera settings the camera clamped or changed
 };
 
@@ -99,6 +114,9 @@ base::StatusOr<DeviceDescription> DescribeDevice(const DeviceOptions& options);
 
 /// The virtual scenario for `options` (preset + pose/noise/gamma changes).
 base::StatusOr<sim::Scenario> VirtualScenario(const DeviceOptions& options);
+/// The same for a two-camera preset (sim::IsStereoPreset): the object pose, given in the left
+/// camera's frame, moves the scene of both.
+base::StatusOr<sim::StereoScenario> VirtualStereoScenario(const DeviceOptions& options);
 
 /// Opens the backend. Errors name the backend, the source and the field.
 base::StatusOr<OpenedDevices> OpenDevices(const DeviceOptions& options);

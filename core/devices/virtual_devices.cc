@@ -46,4 +46,17 @@ DeviceSet MakeVirtualDevices(const sim::Scenario& scenario) {
   return set;
 }
 
+DeviceSet MakeVirtualStereoDevices(const sim::StereoScenario& scenario) {
+  const sim::Scenario& l = scenario.left;
+  const sim::Scenario& r = scenario.right;
+  auto projector = std::make_shared<VirtualProjector>(l.rig.projector.width, l.rig.projector.height);
+  DeviceSet set;
+  set.projector = projector;
+  set.camera = std::make_shared<VirtualCamera>(std::make_shared<const sim::VirtualRig>(l.rig, l.scene, l.render), projector);
+  set.second_camera =
+      std::make_shared<VirtualCamera>(std::make_shared<const sim::VirtualRig>(r.rig, r.scene, r.render), projector);
+  set.description = "virtual scanner: " + scenario.name + " (two cameras)";
+  return set;
+}
+
 }  // namespace fringe::devices

@@ -41,5 +41,7 @@ class VirtualCamera : public Camera {
 
 /// Devices for a scenario (the rig is rendered lazily per capture).
 DeviceSet MakeVirtualDevices(const sim::Scenario& scenario);
+/// Two virtual cameras (left = camera, right = second_camera) lit by one virtual projector.
+DeviceSet MakeVirtualStereoDevices(const sim::StereoScenario& scenario);
 
 }  // namespace fringe::devices

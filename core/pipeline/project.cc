@@ -51,11 +51,16 @@ bool InsideProject(const std::string& rel) {
 }
 
 json ScanJson(const ProjectScan& s) {
-  return {{"name", s.name},         {"folder", s.folder},     {"file", s.file},
-          {"captures", s.captures}, {"sequence", s.sequence}, {"calibration", s.calibration},
-          {"device", s.device},     {"source", s.source},     {"pattern", s.pattern},
-          {"method", s.method},     {"points", s.points},     {"faces", s.faces},
-          {"latency_ms", s.latency_ms}, {"settle_ms", s.settle_ms}};
+  json j = {{"name", s.name},         {"folder", s.folder},     {"file", s.file},
+            {"captures", s.captures}, {"sequence", s.sequence}, {"calibration", s.calibration},
+            {"device", s.device},     {"source", s.source},     {"pattern", s.pattern},
+            {"method", s.method},     {"points", s.points},     {"faces", s.faces},
+            {"latency_ms", s.latency_ms}, {"settle_ms", s.settle_ms}};
+  if (s.stereo) {
+    j["stereo"] = true;
+    j["right_captures"] = s.right_captures;
+  }
+  return j;
 }
 
 Status WriteManifest(const fs::path& root, const Project& p) {
@@ -138,29 +143,47 @@ ProjectScan EntryFor(const std::string& name, const std::string& folder) {
   return ps;
 }
 
+// A two-camera entry: the right camera's frames beside the left's, the two cameras' calibration.
+void MakeStereoEntry(ProjectScan* ps) {
+  const std::string base = "scans/" + ps->folder;
+  ps->stereo = true;
+  ps->right_captures = base + "/captures_right";
+  ps->calibration = base + "/stereo.yaml";
+}
+
 // Writes an in-memory scan into `root/scans/<folder>`.
 Status WriteScan(const fs::path& root, const ScanResult& scan, ProjectScan* ps) {
   std::error_code ec;
+  const bool stereo = scan.setup.options.stereo;
+  if (stereo) MakeStereoEntry(ps);
   fs::create_directories(root / ps->captures, ec);
+  if (!ec && stereo) fs::create_directories(root / ps->right_captures, ec);
   if (ec) return Status::IoError((root / ps->captures).string() + ": cannot create folder: " + ec.message());
   patterns::PatternSequence seq = scan.setup.sequence;
   if (seq.groups.empty()) return Status::InvalidArgument(ps->name + ": the scan does not record its pattern sequence");
   if (static_cast<int>(scan.captures.size()) != seq.FrameCount())
     return Status::InvalidArgument(ps->name + ": " + std::to_string(scan.captures.size()) + " captures but its sequence has " +
                                    std::to_string(seq.FrameCount()) + " frames");
+  if (stereo && scan.right_captures.size() != scan.captures.size())
+    return Status::InvalidArgument(ps->name + ": " + std::to_string(scan.captures.size()) + " left but " +
+                                   std::to_string(scan.right_captures.size()) + " right captures");
   seq.NameFiles();
   int i = 0;
   for (const auto& g : seq.groups)
-    for (const auto& file : g.files)
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->captures / file).string(), scan.captures[i++]));
+    for (const auto& file : g.files) {
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->captures / file).string(), scan.captures[i]));
+      if (stereo) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->right_captures / file).string(), scan.right_captures[i]));
+      ++i;
+    }
   FRINGE_RETURN_IF_ERROR(seq.Save((root / ps->sequence).string()));
+  if (stereo) FRINGE_RETURN_IF_ERROR(seq.Save((root / ps->right_captures / "sequence.json").string()));
   FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((root / ps->calibration).string(), scan.setup.rig));
   if (!scan.mesh.faces.empty()) FRINGE_RETURN_IF_ERROR(mesh::WriteMesh((root / ps->file).string(), scan.mesh));
   else FRINGE_RETURN_IF_ERROR(mesh::WritePointCloud((root / ps->file).string(), scan.cloud));
   ps->device = scan.setup.device;
   ps->source = scan.setup.source;
   ps->pattern = scan.setup.pattern;
-  ps->method = reconstruct::MethodName(scan.setup.options.triangulation.method);
+  ps->method = !stereo ? reconstruct::MethodName(scan.setup.options.triangulation.method) : StereoMethodName(scan.setup.sequence);
   ps->points = scan.points;
   ps->faces = scan.mesh.faces.size();
   ps->latency_ms = scan.setup.sync.latency_ms;
@@ -181,21 +204,27 @@ Status CopyFile(const fs::path& from, const fs::path& to) {
   return Status::Ok();
 }
 
-// Copies a scan stored in another project folder (or a version 1 scan) into a new folder.
-Status CopyScan(const fs::path& from_root, const ProjectScan& from, const fs::path& root, ProjectScan* ps) {
-  auto folder = devices::OpenCaptureFolder((from_root / from.captures).string());
-  if (!folder.ok()) return folder.status().WithContext("copying " + from.name);
+// Copies one capture folder (frames keep their own format: 16-bit TIFF stays TIFF).
+Status CopyCaptures(const fs::path& from, const fs::path& to, const std::string& scan_name) {
+  auto folder = devices::OpenCaptureFolder(from.string());
+  if (!folder.ok()) return folder.status().WithContext("copying " + scan_name);
   patterns::PatternSequence seq = folder->sequence;
   seq.NameFiles();
   size_t i = 0;
   for (auto& g : seq.groups)
     for (auto& file : g.files) {
-      // Keep each frame's own format (16-bit TIFF stays TIFF).
       const std::string own = base::LowerExtension(folder->files[i]);
       if (!own.empty()) file = fs::path(file).replace_extension("." + own).string();
-      FRINGE_RETURN_IF_ERROR(CopyFile(folder->files[i++], root / ps->captures / file));
+      FRINGE_RETURN_IF_ERROR(CopyFile(folder->files[i++], to / file));
     }
-  FRINGE_RETURN_IF_ERROR(seq.Save((root / ps->sequence).string()));
+  return seq.Save((to / "sequence.json").string());
+}
+
+// Copies a scan stored in another project folder (or a version 1 scan) into a new folder.
+Status CopyScan(const fs::path& from_root, const ProjectScan& from, const fs::path& root, ProjectScan* ps) {
+  if (from.stereo) MakeStereoEntry(ps);
+  FRINGE_RETURN_IF_ERROR(CopyCaptures(from_root / from.captures, root / ps->captures, from.name));
+  if (from.stereo) FRINGE_RETURN_IF_ERROR(CopyCaptures(from_root / from.right_captures, root / ps->right_captures, from.name));
   FRINGE_RETURN_IF_ERROR(CopyFile(from_root / from.calibration, root / ps->calibration));
   const std::string mesh_ext = base::LowerExtension(from.file);
   ps->file = "scans/" + ps->folder + "/scan." + (mesh_ext.empty() ? std::string("ply") : mesh_ext);
@@ -425,6 +454,14 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       ps.faces = s.value("faces", size_t{0});
       ps.latency_ms = s.value("latency_ms", 0.0);
       ps.settle_ms = s.value("settle_ms", 0.0);
+      ps.stereo = s.value("stereo", false);
+      if (ps.stereo) {
+        field = "scans[" + std::to_string(i) + "].right_captures";
+        ps.right_captures = s.at("right_captures").get<std::string>();
+        if (!InsideProject(ps.right_captures))
+          return Status::BadInput(path + ": " + field + ": '" + ps.right_captures + "' is not a path inside the project");
+        field = "scans[" + std::to_string(i) + "]";
+      }
       for (const auto& [what, rel] : {std::pair<const char*, const std::string&>{"file", ps.file},
                                       {"captures", ps.captures},
                                       {"calibration", ps.calibration}})
@@ -470,6 +507,21 @@ base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const Project
     if (options.decode) {
       Status s = decode::DecodeSequence(folder->sequence, r.captures, options.decode_options, &r.decoded);
       if (!s.ok()) return s.WithContext(scan.name);
+    }
+  }
+  if (scan.stereo) {
+    r.setup.options.stereo = true;
+    auto right = devices::OpenCaptureFolder((root / scan.right_captures).string());
+    if (!right.ok()) return right.status().WithContext(scan.name);
+    if (right->sequence.FrameCount() != folder->sequence.FrameCount())
+      return Status::BadInput(scan.name + ": " + scan.right_captures + " holds " + std::to_string(right->sequence.FrameCount()) +
+                              " frames, " + scan.captures + " " + std::to_string(folder->sequence.FrameCount()));
+    if (options.captures) {
+      FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*right, &r.right_captures).WithContext(scan.name));
+      if (options.decode) {
+        Status s = decode::DecodeSequence(right->sequence, r.right_captures, options.decode_options, &r.right_decoded);
+        if (!s.ok()) return s.WithContext(scan.name + " (right camera)");
+      }
     }
   }
   return r;

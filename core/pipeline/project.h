@@ -10,6 +10,10 @@
 //   scans/<folder>/scan.ply            the mesh (or the cloud when the scan has no faces)
 //   scans/<folder>/captures/           the frames (lossless PNG, 16-bit kept) + sequence.json
 //   scans/<folder>/calibration.yaml    the rig calibration the scan was made with
+// A two-camera scan (phase_shifting.md §8) has "stereo": true and "right_captures" in its entry:
+//   scans/<folder>/captures/           the left camera's frames + sequence.json
+//   scans/<folder>/captures_right/     the right camera's frames + sequence.json
+//   scans/<folder>/stereo.yaml         the two cameras' calibration ("calibration" names it)
 // Paths in project.json are relative to the project folder.
 //
 // Saving never overwrites what the current project.json refers to: a new scan goes into a folder
@@ -39,7 +43,9 @@ struct ProjectScan {
   std::string file;         ///< mesh or cloud, relative to the project folder
   std::string captures;     ///< folder with sequence.json and the frames
   std::string sequence;     ///< sequence.json of the captures
-  std::string calibration;  ///< rig calibration YAML
+  std::string calibration;  ///< rig calibration YAML (a two-camera scan: the two cameras')
+  bool stereo = false;         ///< two cameras: `captures` is the left camera's, this the right's
+  std::string right_captures;  ///< folder with the right camera's frames (two cameras only)
   std::string device, source, pattern, method;
   size_t points = 0;
   size_t faces = 0;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <cstdio>
 
 #include "core/base/logging.h"
@@ -32,6 +33,14 @@ bool ScanOptions::Check(std::string* why) const {
     if (why) *why = "outliers." + w;
     return false;
   }
+  if (stereo && !stereo_phase.Check(&w)) {
+    if (why) *why = "stereo_phase." + w;
+    return false;
+  }
+  if (stereo && !stereo_visibility.Check(&w)) {
+    if (why) *why = "stereo_visibility." + w;
+    return false;
+  }
   return true;
 }
 
@@ -44,11 +53,15 @@ size_t ScanResult::MemoryBytes() const {
   };
   size_t n = 0;
   for (const auto& f : captures) n += mat(f);
-  for (const auto* d : {&decoded.vertical, &decoded.horizontal}) {
-    n += mat(d->absolute) + mat(d->coordinate);
-    for (const auto& s : d->sets) n += mat(s.phase) + mat(s.bias) + mat(s.modulation) + mat(s.valid);
+  for (const auto& f : right_captures) n += mat(f);
+  for (const auto* dr : {&decoded, &right_decoded}) {
+    for (const auto* d : {&dr->vertical, &dr->horizontal}) {
+      n += mat(d->absolute) + mat(d->coordinate);
+      for (const auto& s : d->sets) n += mat(s.phase) + mat(s.bias) + mat(s.modulation) + mat(s.valid);
+    }
+    n += mat(dr->mask) + mat(dr->texture) + mat(dr->gamma) + mat(dr->quality);
   }
-  n += mat(decoded.mask) + mat(decoded.texture) + mat(decoded.gamma) + mat(decoded.quality) + mat(depth);
+  n += mat(depth);
   n += cloud_bytes(cloud) + cloud_bytes(mesh.vertices) + mesh.faces.capacity() * sizeof(mesh.faces[0]);
   return n;
 }
@@ -76,6 +89,47 @@ void FillSummary(ScanResult* r) {
   st["filter_ms"] = r->timings.filter_ms;
   st["mesh_ms"] = r->timings.mesh_ms;
   st["total_ms"] = r->timings.total_ms;
+  if (r->setup.options.stereo) {
+    st["stereo_candidates"] = static_cast<double>(r->stereo_report.candidates);
+    st["stereo_matched"] = static_cast<double>(r->stereo_report.matched);
+    st["stereo_inconsistent"] = static_cast<double>(r->stereo_report.inconsistent);
+    st["epipolar_rms_px"] = r->stereo_report.epipolar_rms_px;
+  }
+}
+
+// Filter + mesh of a triangulated cloud (both the one-camera and the two-camera paths), then the
+// timings from t0 (decode start), t1 (triangulation start), t2 (triangulation end).
+Status FinishCloud(const ScanOptions& opt, double focal_px, base::JobContext* job, ScanResult* r, Clock::time_point t0,
+                   Clock::time_point t1, Clock::time_point t2) {
+  r->outliers_removed = 0;
+  if (opt.filter_outliers) {
+    if (job && !job->BeginStage("filter", 1)) return Status::Cancelled();
+    FRINGE_RETURN_IF_ERROR(mesh::RemoveStatisticalOutliers(opt.outliers, &r->cloud, &r->outliers_removed));
+  }
+  const auto t3 = Clock::now();
+  r->points = r->cloud.CountValid();
+  if (!opt.make_mesh) {  // clear, keeping capacity for the next scan
+    r->mesh.faces.clear();
+    r->mesh.vertices.points.clear();
+    r->mesh.vertices.normals.clear();
+    r->mesh.vertices.colors.clear();
+    r->mesh.vertices.quality.clear();
+    r->mesh.vertices.projector.clear();
+  } else {
+    if (job && !job->BeginStage("mesh", 1)) return Status::Cancelled();
+    mesh::OrganizedMeshOptions m = opt.meshing;
+    if (!(m.focal_px > 0)) m.focal_px = focal_px;
+    FRINGE_RETURN_IF_ERROR(mesh::MeshOrganized(r->cloud, m, &r->mesh));
+  }
+  const auto t4 = Clock::now();
+  if (job && !job->Step()) return Status::Cancelled();
+  r->timings = ScanTimings{};
+  r->timings.decode_ms = Ms(t0, t1);
+  r->timings.triangulate_ms = Ms(t1, t2);
+  r->timings.filter_ms = Ms(t2, t3);
+  r->timings.mesh_ms = Ms(t3, t4);
+  r->timings.total_ms = Ms(t0, t4);
+  return Status::Ok();
 }
 
 Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
@@ -111,35 +165,52 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
   }
   FRINGE_RETURN_IF_ERROR(tri->Triangulate(r->decoded, &r->cloud, &r->depth));
   const auto t2 = Clock::now();
-  r->outliers_removed = 0;
-  if (opt.filter_outliers) {
-    if (job && !job->BeginStage("filter", 1)) return Status::Cancelled();
-    FRINGE_RETURN_IF_ERROR(mesh::RemoveStatisticalOutliers(opt.outliers, &r->cloud, &r->outliers_removed));
-  }
-  const auto t3 = Clock::now();
-  r->points = r->cloud.CountValid();
-  if (!opt.make_mesh) {  // clear, keeping capacity for the next scan
-    r->mesh.faces.clear();
-    r->mesh.vertices.points.clear();
-    r->mesh.vertices.normals.clear();
-    r->mesh.vertices.colors.clear();
-    r->mesh.vertices.quality.clear();
-    r->mesh.vertices.projector.clear();
+  return FinishCloud(opt, 0.5 * (rig.camera.fx + rig.camera.fy), job, r, t0, t1, t2);
+}
+
+bool VisibilityModulated(const patterns::PatternSequence& seq) {
+  for (const auto& g : seq.groups)
+    if (g.VisibilityModulated()) return true;
+  return false;
+}
+
+Status ProcessStereoInto(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
+                         const patterns::PatternSequence& seq, const geometry::RigCalibration& stereo,
+                         const ScanOptions& opt, base::JobContext* job, ScanResult* r,
+                         const reconstruct::StereoRays* rays) {
+  if (left.size() != right.size())
+    return Status::BadInput("two cameras: " + std::to_string(left.size()) + " left frames but " +
+                            std::to_string(right.size()) + " right frames");
+  const auto t0 = Clock::now();
+  if (job && !job->BeginStage("decode", 2)) return Status::Cancelled();
+  decode::DecodeOptions dopt = opt.decode;
+  dopt.rig.reset();  // markers need the projector's calibration, which two cameras do without
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, left, dopt, &r->decoded).WithContext("left camera"));
+  if (job && !job->Step("left camera")) return Status::Cancelled();
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, right, dopt, &r->right_decoded).WithContext("right camera"));
+  if (job && !job->Step("right camera")) return Status::Cancelled();
+  const auto t1 = Clock::now();
+  if (job && !job->BeginStage("match", 1)) return Status::Cancelled();
+  r->stereo_report = {};
+  if (VisibilityModulated(seq)) {
+    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoVisibility(r->decoded, r->right_decoded, stereo, opt.stereo_visibility,
+                                                                    &r->cloud, &r->stereo_report, rays));
   } else {
-    if (job && !job->BeginStage("mesh", 1)) return Status::Cancelled();
-    mesh::OrganizedMeshOptions m = opt.meshing;
-    if (!(m.focal_px > 0)) m.focal_px = 0.5 * (rig.camera.fx + rig.camera.fy);
-    FRINGE_RETURN_IF_ERROR(mesh::MeshOrganized(r->cloud, m, &r->mesh));
+    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoPhase(r->decoded, r->right_decoded, stereo,
+                                                               cv::Size(seq.projector_width, seq.projector_height),
+                                                               opt.stereo_phase, &r->cloud, &r->stereo_report, rays));
   }
-  const auto t4 = Clock::now();
-  if (job && !job->Step()) return Status::Cancelled();
-  r->timings = ScanTimings{};
-  r->timings.decode_ms = Ms(t0, t1);
-  r->timings.triangulate_ms = Ms(t1, t2);
-  r->timings.filter_ms = Ms(t2, t3);
-  r->timings.mesh_ms = Ms(t3, t4);
-  r->timings.total_ms = Ms(t0, t4);
-  return Status::Ok();
+  // Depth on the left camera's grid, as the one-camera triangulator gives it.
+  r->depth.create(r->cloud.height, r->cloud.width, CV_32F);
+  for (int y = 0; y < r->cloud.height; ++y) {
+    float* d = r->depth.ptr<float>(y);
+    for (int x = 0; x < r->cloud.width; ++x) {
+      const auto& p = r->cloud.points[static_cast<size_t>(y) * r->cloud.width + x];
+      d[x] = geometry::PointCloud::IsValid(p) ? p.z() : std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  const auto t2 = Clock::now();
+  return FinishCloud(opt, 0.5 * (stereo.camera.fx + stereo.camera.fy), job, r, t0, t1, t2);
 }
 
 }  // namespace
@@ -168,21 +239,58 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
   return Status::Ok();
 }
 
+std::string StereoMethodName(const patterns::PatternSequence& sequence) {
+  return VisibilityModulated(sequence) ? "stereo-visibility" : "stereo-phase";
+}
+
+Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
+                             const patterns::PatternSequence& seq, const geometry::RigCalibration& stereo,
+                             const ScanOptions& opt, base::JobContext* job, ScanResult* out,
+                             const reconstruct::StereoRays* rays) {
+  std::string why;
+  ScanOptions o = opt;
+  o.stereo = true;
+  Status s = o.Check(&why) ? ProcessStereoInto(left, right, seq, stereo, o, job, out, rays)
+                           : Status::InvalidArgument("scan options: " + why);
+  if (s.ok() && out->points == 0)
+    s = Status::NoSignal("two cameras: no point survived the filter (the matches were isolated specks)");
+  if (!s.ok()) {
+    *out = ScanResult{};
+    return s;
+  }
+  out->captures = left;
+  out->right_captures = right;
+  out->setup.sequence = seq;
+  if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
+    out->setup.sequence.NameFiles();
+  out->setup.rig = stereo;
+  out->setup.options = o;
+  FillSummary(out);
+  return Status::Ok();
+}
+
 Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
                const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
                ScanResult* out) {
   if (!dev.camera || !dev.projector) return Status::InvalidArgument("scan: no camera or projector");
+  const bool two = opt.stereo;
+  if (two && !dev.second_camera)
+    return Status::InvalidArgument("scan: a two-camera scan needs a second camera (a stereo preset, a stereo folder, "
+                                   "or a second camera id)");
   *out = ScanResult{};
   const auto t0 = Clock::now();
-  std::vector<cv::Mat> frames;
+  std::vector<cv::Mat> frames, right_frames;
   const int n = seq.FrameCount();
   if (job && !job->BeginStage("capture", n)) return Status::Cancelled();
   patterns::PatternSequence named = seq;
   named.NameFiles();
   const std::string& keep = opt.keep_captures_dir;
+  const std::filesystem::path keep_left = two ? std::filesystem::path(keep) / "left" : std::filesystem::path(keep);
+  const std::filesystem::path keep_right = std::filesystem::path(keep) / "right";
   if (!keep.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(keep, ec);
+    std::filesystem::create_directories(keep_left, ec);
+    if (!ec && two) std::filesystem::create_directories(keep_right, ec);
     if (ec) return Status::IoError(keep + ": cannot create the capture folder: " + ec.message());
   }
   auto kept_note = [&](int captured) {
@@ -192,21 +300,27 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   for (int i = 0; i < n; ++i) {
     Status shown = dev.projector->Show(seq, i);
     if (!shown.ok()) return shown.WithContext("projector" + kept_note(i));
-    cv::Mat f;
-    Status captured = dev.camera->Capture(&f);
+    cv::Mat f, g;
+    Status captured = two ? devices::CaptureTogether(*dev.camera, *dev.second_camera, &f, &g) : dev.camera->Capture(&f);
     if (!captured.ok()) return captured.WithContext("camera, frame " + std::to_string(i + 1) + "/" + std::to_string(n) + kept_note(i));
     if (!keep.empty()) {
       const auto ref = named.Frame(i);
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically(
-          (std::filesystem::path(keep) / named.groups[ref.group].files[ref.index]).string(), f));
+      const std::string& file = named.groups[ref.group].files[ref.index];
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_left / file).string(), f));
+      if (two) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_right / file).string(), g));
     }
     frames.push_back(f);
+    if (two) right_frames.push_back(g);
     if (job && !job->Step("frame " + std::to_string(i + 1) + "/" + std::to_string(n)))
       return Status::Cancelled();
   }
   const double capture_ms = Ms(t0, Clock::now());
-  if (!keep.empty()) FRINGE_RETURN_IF_ERROR(named.Save((std::filesystem::path(keep) / "sequence.json").string()));
-  FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
+  if (!keep.empty()) {
+    FRINGE_RETURN_IF_ERROR(named.Save((keep_left / "sequence.json").string()));
+    if (two) FRINGE_RETURN_IF_ERROR(named.Save((keep_right / "sequence.json").string()));
+  }
+  if (two) FRINGE_RETURN_IF_ERROR(ProcessStereoCaptures(frames, right_frames, seq, rig, opt, job, out));
+  else FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
   out->timings.capture_ms = capture_ms;
   out->timings.total_ms += capture_ms;
   FillSummary(out);
@@ -214,8 +328,9 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   return Status::Ok();
 }
 
-patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method) {
-  if (reconstruct::MethodInfoFor(method).needs_both_directions) design.horizontal = true;
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method, bool stereo) {
+  if (stereo) design.vertical = true;
+  if (stereo || reconstruct::MethodInfoFor(method).needs_both_directions) design.horizontal = true;
   return design;
 }
 
@@ -228,6 +343,11 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   if (!described.ok()) return described.status();
   PreparedScan p;
   ScanSetup& s = p.setup;
+  const bool stereo = plan.options.stereo;
+  const std::string device_name = plan.device.backend + ":" + plan.device.source;
+  if (stereo && !described->two_cameras)
+    return Status::InvalidArgument(device_name + ": one camera; a two-camera scan needs a second one (a stereo preset such "
+                                   "as virtual:stereo-plane, a stereo folder with left/ and right/, or a second camera id)");
   if (plan.calibration) {
     s.rig = *plan.calibration;
     s.calibration = plan.calibration_label.empty() ? "studio calibration" : plan.calibration_label;
@@ -236,24 +356,36 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
     if (!rig.ok()) return rig.status();
     s.rig = *rig;
     s.calibration = plan.calibration_file;
-  } else if (described->rig) {
+  } else if (stereo && described->stereo) {
+    s.rig = *described->stereo;
+    s.calibration = described->stereo_source;
+  } else if (!stereo && described->rig) {
     s.rig = *described->rig;
     s.calibration = described->rig_source;
+  } else if (stereo) {
+    return Status::BadInput(device_name +
+                            ": no two-camera calibration: the device brings none; calibrate the pair (fringe calibrate "
+                            "stereo) and give it (fringe scan --calib stereo.yaml, or the studio's Calibrate > Load "
+                            "two-camera calibration…)");
   } else {
-    return Status::BadInput(plan.device.backend + ":" + plan.device.source +
+    return Status::BadInput(device_name +
                             ": no calibration: the device brings none (a folder without calibration.yaml, a real "
                             "camera); choose a rig calibration (fringe scan --calib FILE, or Calibrate > Load "
                             "calibration… in the studio)");
   }
   devices::DeviceOptions device = plan.device;
-  if (device.projector_width == 0) {
+  if (device.projector_width == 0 && !stereo) {  // two cameras: the projector is uncalibrated
     device.projector_width = s.rig.projector.width;
     device.projector_height = s.rig.projector.height;
+  } else if (device.projector_width == 0 && described->rig) {
+    device.projector_width = described->rig->projector.width;
+    device.projector_height = described->rig->projector.height;
   }
   base::StatusOr<devices::OpenedDevices> opened = devices::OpenedDevices{};
   if (plan.camera) {
     static_cast<devices::DeviceDescription&>(*opened) = *described;
     opened->devices.camera = plan.camera;
+    opened->devices.second_camera = plan.second_camera;
     opened->devices.description = described->description;
   } else {
     opened = devices::OpenDevices(device);
@@ -280,7 +412,7 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   } else if (!plan.pattern.empty()) {
     auto design = patterns::PatternDesign::Parse(plan.pattern);
     if (!design.ok()) return design.status();
-    const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method);
+    const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method, stereo);
     s.sequence = d.MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
     s.pattern = d.ToString();
   } else if (opened->scenario) {
@@ -290,15 +422,24 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
                                    patterns::PatternDesign::Syntax() + ")");
   }
   if (!plan.gamma_lut.empty()) s.sequence.precompensation = plan.gamma_lut;
+  auto size_text = [](int w, int h) { return std::to_string(w) + "x" + std::to_string(h); };
   const auto info = p.devices.camera->Info();
+  const std::string left = stereo ? "left camera" : "camera";
   if (info.width && (info.width != s.rig.camera.width || info.height != s.rig.camera.height))
-    return Status::BadInput(s.calibration + ": calibration is for a " + std::to_string(s.rig.camera.width) + "x" +
-                            std::to_string(s.rig.camera.height) + " camera, the camera gives " +
-                            std::to_string(info.width) + "x" + std::to_string(info.height));
-  if (s.rig.projector.width != s.sequence.projector_width || s.rig.projector.height != s.sequence.projector_height)
-    return Status::BadInput(s.calibration + ": calibration is for a " + std::to_string(s.rig.projector.width) + "x" +
-                            std::to_string(s.rig.projector.height) + " projector, the patterns are " +
-                            std::to_string(s.sequence.projector_width) + "x" + std::to_string(s.sequence.projector_height));
+    return Status::BadInput(s.calibration + ": calibration is for a " + size_text(s.rig.camera.width, s.rig.camera.height) +
+                            " " + left + ", the " + left + " gives " + size_text(info.width, info.height));
+  if (stereo) {
+    if (!p.devices.second_camera)
+      return Status::InvalidArgument(device_name + ": the second camera is not open");
+    const auto right = p.devices.second_camera->Info();
+    if (right.width && (right.width != s.rig.projector.width || right.height != s.rig.projector.height))
+      return Status::BadInput(s.calibration + ": calibration is for a " +
+                              size_text(s.rig.projector.width, s.rig.projector.height) + " right camera, the right camera gives " +
+                              size_text(right.width, right.height));
+  } else if (s.rig.projector.width != s.sequence.projector_width || s.rig.projector.height != s.sequence.projector_height) {
+    return Status::BadInput(s.calibration + ": calibration is for a " + size_text(s.rig.projector.width, s.rig.projector.height) +
+                            " projector, the patterns are " + size_text(s.sequence.projector_width, s.sequence.projector_height));
+  }
   return p;
 }
 

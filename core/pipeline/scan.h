@@ -21,6 +21,8 @@
 #include "core/mesh/filters.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/organized_mesh.h"
+#include "core/reconstruct/stereo_phase.h"
+#include "core/reconstruct/stereo_visibility.h"
 #include "core/reconstruct/triangulator.h"
 
 namespace fringe::pipeline {
@@ -35,6 +37,14 @@ struct ScanOptions {
   /// When set, each frame is written to this folder as it arrives (frame_NNN.png; sequence.json
   /// once all are in), so a camera lost mid-scan or a crash keeps what was captured.
   std::string keep_captures_dir;
+  /// Two cameras (phase_shifting.md §8, §9): each pattern is captured by both cameras together,
+  /// both are decoded and matched by phase (and γ for a visibility-modulated sequence). The rig
+  /// given with it is then the two cameras' calibration (camera = left, projector = the right
+  /// camera, projector_from_camera = right_from_left); the projector needs no calibration. The
+  /// captures are kept as keep_captures_dir/left and /right.
+  bool stereo = false;
+  reconstruct::StereoPhaseOptions stereo_phase;
+  reconstruct::StereoVisibilityOptions stereo_visibility;
   bool Check(std::string* why) const;
 };
 
@@ -49,6 +59,7 @@ struct ScanSetup {
   std::string source;       ///< preset or capture folder
   std::string pattern;      ///< patterns::PatternDesign text, when the sequence came from one
   std::string calibration;  ///< where the calibration came from (a file, or "virtual scanner: PRESET")
+  ///< (for options.stereo: the two cameras' calibration, `rig` in the stereo form)
   patterns::PatternSequence sequence;  ///< exactly what was projected, frame files named
   geometry::RigCalibration rig;        ///< the calibration the scan was triangulated with
   ScanOptions options;
@@ -58,8 +69,12 @@ struct ScanSetup {
 
 struct ScanResult {
   ScanSetup setup;  ///< filled in by RunScan/ProcessCaptures (sequence, rig, options); callers add the rest
-  std::vector<cv::Mat> captures;
+  std::vector<cv::Mat> captures;  ///< the (left) camera's frames
   decode::DecodeResult decoded;
+  /// Two-camera scans (setup.options.stereo): the right camera's frames, its decode, the matching.
+  std::vector<cv::Mat> right_captures;
+  decode::DecodeResult right_decoded;
+  reconstruct::StereoPhaseReport stereo_report;
   geometry::PointCloud cloud;   ///< organized, camera frame, mm
   cv::Mat depth;                ///< CV_32F Z (mm), NaN where invalid
   geometry::TriangleMesh mesh;  ///< empty faces when make_mesh is false
@@ -95,6 +110,21 @@ base::Status ProcessCaptures(const std::vector<cv::Mat>& frames,
                              base::JobContext* job, ScanResult* result,
                              std::shared_ptr<const reconstruct::Triangulator> triangulator = nullptr);
 
+/// The two-camera counterpart of ProcessCaptures: `left`/`right` are the two cameras' frames of
+/// `sequence`, `stereo` their calibration (the stereo form). Each is decoded, then matched
+/// (TriangulateStereoVisibility for a visibility-modulated sequence, else TriangulateStereoPhase);
+/// the cloud is organized on the left camera's grid, then filtered and meshed as one camera's.
+/// Fails kBadInput when the frame counts or sizes disagree with the sequence or calibration,
+/// kNoSignal when nothing matches (cameras that do not overlap). On failure `result` is emptied.
+base::Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
+                                   const patterns::PatternSequence& sequence, const geometry::RigCalibration& stereo,
+                                   const ScanOptions& options, base::JobContext* job, ScanResult* result,
+                                   const reconstruct::StereoRays* rays = nullptr);
+
+/// "stereo-visibility" for a visibility-modulated sequence (matched by phase + γ), else
+/// "stereo-phase": how ProcessStereoCaptures matches it (the CLI's JSON, the project's "method").
+std::string StereoMethodName(const patterns::PatternSequence& sequence);
+
 /// Everything a scan is made from, as the CLI's flags and the studio's panels give it. The CLI and
 /// the studio both turn one into devices, a sequence and a calibration with PrepareScan(), so the
 /// same plan scans the same way from either.
@@ -107,7 +137,8 @@ struct ScanPlan {
   std::optional<geometry::RigCalibration> calibration;
   std::string calibration_label;
   /// …or a rig calibration YAML; neither = the device's own (the virtual rig's exact one, or
-  /// a capture folder's calibration.yaml).
+  /// a capture folder's calibration.yaml). With options.stereo these are the two cameras'
+  /// calibration, and the device's own is its DeviceDescription::stereo.
   std::string calibration_file;
   std::vector<double> gamma_lut;  ///< pre-compensation LUT (calib gamma), empty = none
   ScanOptions options;
@@ -117,6 +148,7 @@ struct ScanPlan {
   /// The camera to use instead of opening `device` (the studio keeps a real camera open between
   /// live preview and scans; its settings are the camera's own, `device.camera` is not applied).
   std::shared_ptr<devices::Camera> camera;
+  std::shared_ptr<devices::Camera> second_camera;  ///< …and its second camera, for a stereo scan
   /// Waits after each pattern: the measured latency and a settle time (devices/sync.h).
   devices::SyncOptions sync;
 };
@@ -127,12 +159,15 @@ struct PreparedScan {
 };
 
 /// The design a scan with `method` projects: both fringe directions when the method reads
-/// absolute u and v (eight-image), the design as given otherwise. The studio's panel shows it.
-patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method);
+/// absolute u and v (eight-image) or the scan matches two cameras by their two phases (`stereo`),
+/// the design as given otherwise. The studio's panel shows it.
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method, bool stereo = false);
 
 /// Opens the devices and resolves sequence and calibration. Fails (kBadInput/kInvalidArgument)
 /// naming the field: unknown device or preset, a bad design, a design for a folder, no
-/// calibration for a folder without calibration.yaml, a calibration for another camera size.
+/// calibration for a folder without calibration.yaml, a calibration for another camera size;
+/// for a stereo scan also a device without a second camera and a calibration whose right camera
+/// has another size than the second camera.
 base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan);
 
 /// RunScan with the prepared devices and setup; `result->setup` is the prepared setup.

@@ -308,11 +308,31 @@ TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
     rms[k] = ev.Json()["rms_mm"].get<double>();
   }
   EXPECT_GT(rms[1], 5 * rms[0]) << rms[0] << " vs " << rms[1];  // the projector's gamma cancels
-  // Bad input: a folder missing, and captures with one fringe direction only.
+  // The same folders as a two-camera device: `fringe scan --stereo` replays both cameras, matches
+  // them with DIR/stereo.yaml, and the project keeps both cameras' frames.
+  const Result scan = RunFringe({"scan", "--device", "folder:" + P("stereo"), "--stereo", "--out", P("stereo_scan.ply"),
+                                 "--project", P("stereo_project"), "--json"});
+  ASSERT_EQ(scan.code, 0) << scan.err;
+  EXPECT_EQ(scan.Json()["method"], "stereo-phase");
+  EXPECT_EQ(scan.Json()["calibration"], P("stereo/stereo.yaml"));
+  EXPECT_EQ(scan.Json()["points"].get<long>(), rec.Json()["points"].get<long>());  // the same frames, the same match
+  std::ifstream manifest(P("stereo_project/project.json"));
+  const nlohmann::json project = nlohmann::json::parse(manifest);
+  EXPECT_TRUE(project["scans"][0]["stereo"].get<bool>());
+  EXPECT_TRUE(fs::exists(P("stereo_project/" + project["scans"][0]["right_captures"].get<std::string>() + "/frame_017.png")));
+  const Result one_camera = RunFringe({"scan", "--preset", "plane500", "--stereo", "--out", P("stereo_bad.ply")});
+  EXPECT_NE(one_camera.code, 0);
+  EXPECT_NE(one_camera.err.find("second one"), std::string::npos) << one_camera.err;
+  // Bad input: a folder missing, two folders of different sequences, captures with one fringe
+  // direction only.
   EXPECT_EQ(RunFringe({"reconstruct", "--stereo", "--captures-left", P("stereo/left"), "--calib", P("stereo/stereo.yaml"),
                        "--out", P("stereo_bad.ply")}).code, 2);
-  const Result one_dir = RunFringe({"reconstruct", "--stereo", "--captures-left", P("sim"), "--captures-right",
-                                    P("stereo/right"), "--calib", P("stereo/stereo.yaml"), "--out", P("stereo_bad.ply")});
+  const Result unlike = RunFringe({"reconstruct", "--stereo", "--captures-left", P("sim"), "--captures-right",
+                                   P("stereo/right"), "--calib", P("stereo/stereo.yaml"), "--out", P("stereo_bad.ply")});
+  EXPECT_NE(unlike.code, 0);
+  EXPECT_NE(unlike.err.find("different sequences"), std::string::npos) << unlike.err;
+  const Result one_dir = RunFringe({"reconstruct", "--stereo", "--captures-left", P("sim"), "--captures-right", P("sim"),
+                                    "--calib", P("stereo/stereo.yaml"), "--out", P("stereo_bad.ply")});
   EXPECT_NE(one_dir.code, 0);
   EXPECT_NE(one_dir.err.find("both directions"), std::string::npos) << one_dir.err;
   EXPECT_FALSE(fs::exists(P("stereo_bad.ply")));

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "core/devices/aravis_fake.h"
@@ -339,6 +341,95 @@ TEST(VideoCamera, RecordedWebcamFramesScanLikeTheFolderReplay) {
   EXPECT_NEAR(double(via_video.points), double(direct.points), 0.005 * direct.points);
   EXPECT_GT(via_video.points, 0.9 * 320 * 256);
   fs::remove_all(dir);
+}
+
+// Two cameras captured together: each Capture waits (up to 5 s) for the other to have begun, so
+// captures one after the other fail here.
+class RendezvousCamera : public Camera {
+ public:
+  RendezvousCamera(std::atomic<int>* started, int value, bool fail = false)
+      : started_(started), value_(value), fail_(fail) {}
+  CameraInfo Info() const override { return {"rendezvous", 4, 4, 8}; }
+  base::Status Capture(cv::Mat* frame) override {
+    started_->fetch_add(1);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (started_->load() % 2 != 0 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (started_->load() % 2 != 0) return base::Status::IoError("the other camera never started its exposure");
+    if (fail_) return base::Status::IoError("cable pulled");
+    *frame = cv::Mat(4, 4, CV_8U, cv::Scalar(value_));
+    return base::Status::Ok();
+  }
+
+ private:
+  std::atomic<int>* started_;
+  int value_;
+  bool fail_;
+};
+
+TEST(TwoCameras, CaptureTogetherExposesBothAtOnceAndNamesTheFailingCamera) {
+  std::atomic<int> started{0};
+  RendezvousCamera left(&started, 1), right(&started, 2), unplugged(&started, 3, true);
+  cv::Mat a, b;
+  base::Status s = CaptureTogether(left, right, &a, &b);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(a.at<uint8_t>(0, 0), 1);
+  EXPECT_EQ(b.at<uint8_t>(0, 0), 2);
+  cv::Mat c, d;
+  s = CaptureTogether(left, unplugged, &c, &d);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("right camera"), std::string::npos) << s.ToString();
+  EXPECT_NE(s.message().find("cable pulled"), std::string::npos) << s.ToString();
+  EXPECT_TRUE(c.empty() && d.empty());  // neither frame is kept
+}
+
+TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
+  DeviceOptions o;
+  o.source = "stereo-plane";
+  o.supersampling = 1;
+  auto about = DescribeDevice(o);
+  ASSERT_TRUE(about.ok()) << about.status().ToString();
+  EXPECT_TRUE(about->two_cameras);
+  ASSERT_TRUE(about->stereo && about->rig && about->own_sequence);
+  EXPECT_EQ(about->own_sequence->FrameCount(), 18);
+  auto opened = OpenDevices(o);
+  ASSERT_TRUE(opened.ok()) << opened.status().ToString();
+  ASSERT_TRUE(opened->devices.second_camera && opened->second_scenario);
+  ASSERT_TRUE(opened->devices.projector->Show(*about->own_sequence, 7).ok());
+  cv::Mat l, r;
+  ASSERT_TRUE(CaptureTogether(*opened->devices.camera, *opened->devices.second_camera, &l, &r).ok());
+  ASSERT_EQ(r.size(), cv::Size(1280, 1024));
+  // Each camera renders its own view of the pattern the one projector shows.
+  const sim::Scenario& right = *opened->second_scenario;
+  const cv::Mat expected = sim::VirtualRig(right.rig, right.scene, right.render).RenderFrame(*about->own_sequence, 7);
+  EXPECT_EQ(cv::norm(r, expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(l, r, cv::NORM_L1) / l.total(), 5.0);  // another viewpoint, another image
+  // The object pose, given in the left camera's frame, moves the board for both cameras.
+  o.object_offset_mm = 50;
+  auto moved = VirtualStereoScenario(o);
+  ASSERT_TRUE(moved.ok());
+  EXPECT_NEAR(moved->left.scene.planes[0].center.z(), 550, 1e-9);
+  const Eigen::Vector3d seen = moved->stereo.projector_from_camera * Eigen::Vector3d(0, 0, 550);
+  EXPECT_LT((moved->right.scene.planes[0].center - seen).norm(), 1e-9);
+  // Second cameras: the virtual scanner and folders bring their own; a real pair needs two cameras.
+  o.second_camera = "v4l2:/dev/video9";
+  auto refused = DescribeDevice(o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("brings its own"), std::string::npos) << refused.status().ToString();
+  DeviceOptions pair;
+  pair.backend = "v4l2";
+  pair.source = "/dev/video0";
+  pair.second_camera = "/dev/video0";
+  EXPECT_NE(DescribeDevice(pair).status().message().find("is the first camera"), std::string::npos);
+  pair.second_camera = "virtual:plane500";
+  EXPECT_NE(DescribeDevice(pair).status().message().find("not a real camera"), std::string::npos);
+  pair.second_camera = "/dev/video1";
+  auto described = DescribeDevice(pair);
+  ASSERT_TRUE(described.ok()) << described.status().ToString();
+  EXPECT_TRUE(described->two_cameras);
+  EXPECT_NE(described->description.find("v4l2:/dev/video1"), std::string::npos);
+  auto missing = OpenDevices(pair);  // no video nodes on this machine: the first camera is named
+  EXPECT_FALSE(missing.ok());
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "core/sim/presets.h"
+#include "tests/support/small_scenario.h"
 
 namespace fringe::pipeline {
 namespace {
@@ -312,6 +313,153 @@ TEST_F(ProjectTest, BadManifestsAreRefusedNamingTheField) {
   EXPECT_NE(LoadProject(dir_.string()).status().message().find("scans[0]"), std::string::npos);
   write("[1, 2");
   EXPECT_FALSE(LoadProject(dir_.string()).ok());
+}
+
+// Two cameras and an uncalibrated projector (phase_shifting.md §8) through the one scan path:
+// the virtual two-camera rig captures each pattern with both cameras together; the kept captures
+// (DIR/left, DIR/right) open again as a stereo folder device that PrepareScan resolves with its
+// stereo.yaml; the cloud is matched by phase and beats one camera on the same left frames (the
+// projector's gamma 2.2 cancels); a project keeps both cameras' frames and the calibration.
+TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
+  const sim::StereoScenario st = testing_support::SmallStereoScenario("stereo-plane");
+  const fs::path kept = dir_ / "kept";
+  devices::DeviceSet rig = devices::MakeVirtualStereoDevices(st);
+  ASSERT_TRUE(rig.second_camera);
+  ScanOptions opt;
+  opt.stereo = true;
+  opt.keep_captures_dir = kept.string();
+  // The uncompensated gamma's phase error, times 4 from one frequency to the next, exceeds the
+  // default 1.2 rad temporal unwrapping accepts at many pixels; allow it (as --max-unwrap-residual).
+  opt.decode.max_unwrap_residual = 2.0;
+  auto direct = std::make_shared<ScanResult>();
+  Status s = RunScan(rig, st.left.sequence, st.stereo, opt, nullptr, direct.get());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_EQ(direct->right_captures.size(), direct->captures.size());
+  EXPECT_EQ(direct->captures.size(), 18u);
+  EXPECT_TRUE(fs::exists(kept / "left" / "sequence.json") && fs::exists(kept / "right" / "sequence.json"));
+  ASSERT_TRUE(geometry::WriteRigCalibration((kept / "stereo.yaml").string(), st.stereo).ok());
+
+  ScanPlan plan;
+  plan.device.backend = "folder";
+  plan.device.source = kept.string();
+  plan.options.stereo = true;
+  plan.options.decode.max_unwrap_residual = 2.0;
+  auto prepared = PrepareScan(plan);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
+  EXPECT_EQ(prepared->setup.calibration, (kept / "stereo.yaml").string());
+  auto r = std::make_shared<ScanResult>();
+  s = RunPreparedScan(*prepared, nullptr, r.get());
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(r->points, direct->points);  // the replay is the same frames
+  EXPECT_EQ(r->summary.statistics.at("stereo_matched"), static_cast<double>(r->stereo_report.matched));
+  EXPECT_GT(r->mesh.faces.size(), r->points);
+
+  // Against the truth: both cameras' board (where both see it), and one camera on the same frames.
+  const sim::GroundTruth truth = sim::VirtualRig(st.left.rig, st.left.scene, st.left.render).Truth();
+  auto two = EvaluateAgainstTruth(r->cloud, truth, st.left.rig.camera, {});
+  ScanResult single;
+  ASSERT_TRUE(ProcessCaptures(r->captures, r->setup.sequence, st.left.rig, {}, nullptr, &single).ok());
+  auto one = EvaluateAgainstTruth(single.cloud, truth, st.left.rig.camera, {});
+  ASSERT_TRUE(two.ok() && one.ok());
+  // The overlap: lit left pixels whose true point the right camera sees lit too.
+  const sim::GroundTruth right_truth = sim::VirtualRig(st.right.rig, st.right.scene, st.right.render).Truth();
+  long overlap = 0, matched = 0;
+  for (int y = 0; y < truth.depth.rows; ++y)
+    for (int x = 0; x < truth.depth.cols; ++x) {
+      const float z = truth.depth.at<float>(y, x);
+      Eigen::Vector2d n, px;
+      if (!std::isfinite(z) || !truth.mask.at<uint8_t>(y, x) || !st.left.rig.camera.PixelToNormalized({x, y}, &n)) continue;
+      if (!st.stereo.projector.Project(st.stereo.projector_from_camera * Eigen::Vector3d(n.x() * z, n.y() * z, z), &px)) continue;
+      const int rx = static_cast<int>(std::lround(px.x())), ry = static_cast<int>(std::lround(px.y()));
+      if (rx < 0 || ry < 0 || rx >= right_truth.mask.cols || ry >= right_truth.mask.rows || !right_truth.mask.at<uint8_t>(ry, rx))
+        continue;
+      ++overlap;
+      matched += geometry::PointCloud::IsValid(r->cloud.points[static_cast<size_t>(y) * r->cloud.width + x]);
+    }
+  std::printf("two cameras (320x256): %.4f mm on %.1f%% of the overlap (%.1f%% of the image), one camera %.4f mm (%.1fx)\n",
+              two->rms_mm, 100.0 * matched / std::max(1L, overlap), 100 * two->valid_fraction, one->rms_mm,
+              one->rms_mm / two->rms_mm);
+  const auto& rep = r->stereo_report;
+  std::printf("candidates %ld, no match %ld, off epipolar %ld, inconsistent %ld, ray gap %ld, matched %ld; decoded %.3f / %.3f\n",
+              rep.candidates, rep.no_match, rep.off_epipolar, rep.inconsistent, rep.ray_gap, rep.matched,
+              r->decoded.valid_fraction, r->right_decoded.valid_fraction);
+  EXPECT_GT(one->rms_mm, 3 * two->rms_mm);
+  EXPECT_GT(matched, 0.95 * overlap);  // measured 98.3 %
+  EXPECT_LT(two->outlier_fraction, 0.002);
+
+  // The project keeps both cameras' frames and their calibration, and reads them back.
+  Project p;
+  ASSERT_TRUE(SaveProject((dir_ / "proj").string(), {{"pair", r, {}, {}}}, &p).ok());
+  ASSERT_EQ(p.scans.size(), 1u);
+  EXPECT_TRUE(p.scans[0].stereo);
+  EXPECT_EQ(p.scans[0].method, "stereo-phase");
+  EXPECT_TRUE(fs::exists(dir_ / "proj" / p.scans[0].right_captures / "sequence.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "proj" / "scans" / "pair" / "stereo.yaml"));
+  auto loaded = LoadProject((dir_ / "proj").string());
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  ASSERT_TRUE(loaded->scans[0].stereo);
+  auto back = LoadProjectScan((dir_ / "proj").string(), loaded->scans[0]);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_TRUE(back->setup.options.stereo);
+  ASSERT_EQ(back->right_captures.size(), 18u);
+  ScanResult again;
+  ASSERT_TRUE(ProcessStereoCaptures(back->captures, back->right_captures, back->setup.sequence, back->setup.rig,
+                                    plan.options, nullptr, &again).ok());
+  EXPECT_EQ(again.points, r->points);
+  // Copied into another project (a stored scan, not in memory): both folders go along.
+  Project copy;
+  ASSERT_TRUE(SaveProject((dir_ / "copy").string(), {{"pair", nullptr, (dir_ / "proj").string(), loaded->scans[0]}}, &copy).ok());
+  EXPECT_TRUE(copy.scans[0].stereo);
+  auto copied = LoadProjectScan((dir_ / "copy").string(), copy.scans[0]);
+  ASSERT_TRUE(copied.ok()) << copied.status().ToString();
+  EXPECT_EQ(copied->right_captures.size(), 18u);
+
+  // Bad input. One camera asked for two:
+  ScanPlan one_camera;
+  one_camera.device.source = "plane500";
+  one_camera.options.stereo = true;
+  auto refused = PrepareScan(one_camera);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("second one"), std::string::npos) << refused.status().ToString();
+  // A calibration whose right camera is not the second camera's size:
+  geometry::RigCalibration wrong = st.stereo;
+  wrong.projector = testing_support::ScaledCamera(st.right.rig.camera, 2.0);
+  plan.calibration = wrong;
+  refused = PrepareScan(plan);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), base::StatusCode::kBadInput);
+  EXPECT_NE(refused.status().message().find("right camera gives 320x256"), std::string::npos) << refused.status().ToString();
+  // Cameras that do not overlap: the right one turned away sees no fringes the left one sees.
+  sim::StereoScenario apart = st;
+  apart.right.scene.planes[0].center.z() = -500;  // its board behind it
+  devices::DeviceSet away = devices::MakeVirtualStereoDevices(apart);
+  ScanOptions no_keep;
+  no_keep.stereo = true;
+  ScanResult none;
+  s = RunScan(away, st.left.sequence, st.stereo, no_keep, nullptr, &none);
+  EXPECT_FALSE(s.ok());
+  EXPECT_TRUE(none.captures.empty() && none.right_captures.empty());  // never a partial result
+  // A stereo folder whose right camera recorded another sequence:
+  fs::remove(kept / "right" / "frame_017.png");
+  patterns::PatternSequence shorter = st.left.sequence;
+  shorter.groups.pop_back();
+  shorter.NameFiles();
+  ASSERT_TRUE(shorter.Save((kept / "right" / "sequence.json").string()).ok());
+  plan.calibration.reset();
+  refused = PrepareScan(plan);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("different sequences"), std::string::npos) << refused.status().ToString();
+  // A manifest whose right captures leave the project:
+  auto manifest = base::ReadTextFile((dir_ / "proj" / "project.json").string());
+  ASSERT_TRUE(manifest.ok());
+  std::string text = *manifest;
+  const std::string from = "\"" + p.scans[0].right_captures + "\"";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "\"../elsewhere\"");
+  ASSERT_TRUE(base::WriteTextFileAtomically((dir_ / "proj" / "project.json").string(), text).ok());
+  auto bad = LoadProject((dir_ / "proj").string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("right_captures"), std::string::npos) << bad.status().ToString();
 }
 
 TEST(FolderCamera, MissingFrameAndExhaustionAreReported) {

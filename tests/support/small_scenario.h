@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "core/sim/presets.h"
@@ -21,6 +22,32 @@ inline sim::Scenario SmallScenario(const std::string& preset) {
   c.cx = 160.3;
   c.cy = 127.4;
   return sc;
+}
+
+/// A camera model seen through a sensor `scale` times as large a side (pixel centres kept).
+inline geometry::PinholeCamera ScaledCamera(geometry::PinholeCamera c, double scale) {
+  c.width = static_cast<int>(std::lround(c.width * scale));
+  c.height = static_cast<int>(std::lround(c.height * scale));
+  c.fx *= scale;
+  c.fy *= scale;
+  c.cx = (c.cx + 0.5) * scale - 0.5;
+  c.cy = (c.cy + 0.5) * scale - 0.5;
+  return c;
+}
+
+/// A two-camera preset with both cameras scaled by `scale` (0.25: 320 x 256), the projector,
+/// scene and pattern as in the preset, one sample per pixel: a two-camera scan in a second.
+inline sim::StereoScenario SmallStereoScenario(const std::string& preset, double scale = 0.25) {
+  auto s = sim::MakeStereoPreset(preset);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  sim::StereoScenario st = *s;
+  for (sim::Scenario* c : {&st.left, &st.right}) {
+    c->rig.camera = ScaledCamera(c->rig.camera, scale);
+    c->render.supersampling = 1;
+  }
+  st.stereo.camera = st.left.rig.camera;
+  st.stereo.projector = st.right.rig.camera;
+  return st;
 }
 
 }  // namespace fringe::testing_support

@@ -41,6 +41,7 @@
 #include "core/sim/presets.h"
 #include "core/sim/renderer.h"
 #include "tests/support/run_fringe.h"
+#include "tests/support/small_scenario.h"
 #include <QCheckBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
@@ -506,6 +507,76 @@ class StudioTest : public QObject {
       QTRY_VERIFY(w.findChild<ui::CalibrationWizard*>() == nullptr);  // deleted on close
     }
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
+  // Two cameras: a device with two (the virtual stereo preset, a stereo capture folder) enables the
+  // scan panel's "Two cameras" box; ticked, a scan captures both cameras and matches them by phase
+  // with their own calibration (the status bar names it), and the project keeps both cameras'
+  // frames. Without a two-camera calibration the scan says how to load one.
+  void stereoScanModeMatchesTwoCamerasAndKeepsBothInTheProject() {
+    const sim::StereoScenario st = testing_support::SmallStereoScenario("stereo-plane");
+    const fs::path folder = dir_ / "stereo_folder";
+    QVERIFY(sim::WriteStereoScenario(st, folder.string()).ok());
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    auto* box = w.scanPanel()->findChild<QCheckBox*>("stereo");
+    auto* own = w.scanPanel()->findChild<QCheckBox*>("ownPattern");
+    auto* method = w.scanPanel()->findChild<QComboBox*>("triangulation");
+    QVERIFY(box && own && method);
+    QVERIFY(w.openDevice("virtual", "plane500"));
+    QVERIFY(!box->isEnabled());
+    QVERIFY(own->isEnabled());  // every preset has its own pattern
+    QVERIFY(w.openDevice("virtual", "stereo-plane"));
+    QVERIFY(box->isEnabled());
+    QVERIFY(w.openDevice("folder", QString::fromStdString(folder.string())));
+    QVERIFY(box->isEnabled());
+    QVERIFY(!own->isEnabled());  // a recording replays its own sequence
+    w.findChild<QDockWidget*>("scan_dock")->raise();
+    QTest::mouseClick(box, Qt::LeftButton, {}, QPoint(8, box->height() / 2));
+    QVERIFY(box->isChecked());
+    QVERIFY(!method->isEnabled());  // matched by phase: no triangulation method
+    // The uncompensated gamma (2.2) needs more unwrapping tolerance; the epipolar band catches a
+    // wrong fringe order.
+    auto* residual = w.scanPanel()->findChild<QDoubleSpinBox*>("maxUnwrapResidual");
+    QVERIFY(residual);
+    residual->setValue(2.0);
+    QTRY_VERIFY(w.statusText().contains("stereo.yaml"));
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QVERIFY(w.startScan());
+    QVERIFY(added.wait(120000));
+    const auto r = w.scanList()->entry(0).result;
+    QVERIFY(r && r->setup.options.stereo);
+    QCOMPARE(static_cast<int>(r->right_captures.size()), 18);
+    const sim::GroundTruth truth = sim::VirtualRig(st.left.rig, st.left.scene, st.left.render).Truth();
+    auto ev = pipeline::EvaluateAgainstTruth(r->cloud, truth, st.left.rig.camera, {});
+    QVERIFY(ev.ok());
+    // One camera gives 4.5 mm on these frames (pipeline_test); two cameras 0.27 mm on 98 % of the image.
+    QVERIFY2(ev->rms_mm < 0.5 && ev->valid_fraction > 0.9,
+             qPrintable(QString("%1 mm on %2").arg(ev->rms_mm).arg(ev->valid_fraction)));
+    // Saved and reopened: both cameras' frames, decoded again.
+    const QString project = QString::fromStdString((dir_ / "stereo_project").string());
+    QVERIFY(w.saveProject(project));
+    MainWindow w2(TestOptions());
+    QVERIFY(w2.openProject(project));
+    const auto back = w2.scanList()->entry(0).result;
+    QVERIFY(back && back->setup.options.stereo);
+    QCOMPARE(static_cast<int>(back->right_captures.size()), 18);
+    QVERIFY(back->right_decoded.vertical.present);
+    // No two-camera calibration: the scan says where to load one; loading one scans again.
+    fs::rename(folder / "stereo.yaml", dir_ / "stereo_moved.yaml");
+    QVERIFY(w.openDevice("folder", QString::fromStdString(folder.string())));
+    QSignalSpy ended(&w, &MainWindow::scanEnded);
+    if (w.startScan()) QVERIFY(ended.wait(60000));
+    QVERIFY2(TakeMessages(&w).join(" ").contains("Load two-camera calibration"), qPrintable(w.lastError()));
+    QCOMPARE(w.scanList()->entryCount(), 1);
+    QVERIFY(w.loadStereoCalibration(QString::fromStdString((dir_ / "stereo_moved.yaml").string())));
+    QVERIFY(w.statusText().contains("stereo_moved.yaml"));
+    QVERIFY(w.startScan());
+    QVERIFY(added.wait(120000));
+    QCOMPARE(w.scanList()->entryCount(), 2);
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+    w2.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
   void failingDeviceShowsAMessageAndStaysUsable() {
