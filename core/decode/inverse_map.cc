@@ -18,6 +18,10 @@ bool InverseMapOptions::Check(std::string* why) const {
     if (why) *why = "min_area_px2: must be >= 0";
     return false;
   }
+  if (threads < 0 || threads > 64) {
+    if (why) *why = "threads: must be in [0, 64] (0 = all)";
+    return false;
+  }
   return true;
 }
 
@@ -98,8 +102,9 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
   if (max_edge <= 0) {
     // The typical projector distance between neighbouring camera pixels.
     std::vector<float> edges;
-    for (int y = 0; y + 1 < h; y += 3)
-      for (int x = 0; x + 1 < w; x += 3) {
+    // A sample of every 5th pixel each way (~100 k edges at 1280x1024) gives the median.
+    for (int y = 0; y + 1 < h; y += 5)
+      for (int x = 0; x + 1 < w; x += 5) {
         const float a = u.ptr<float>(y)[x], b = u.ptr<float>(y)[x + 1], c = v.ptr<float>(y)[x], d = v.ptr<float>(y)[x + 1];
         const float e = u.ptr<float>(y + 1)[x], f = v.ptr<float>(y + 1)[x];
         if (std::isfinite(a) && std::isfinite(b) && std::isfinite(c) && std::isfinite(d))
@@ -116,7 +121,7 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
   }
   report->max_edge_px = max_edge;
   // Quads in row bands, one band per thread, each accumulating into its own sums (merged below).
-  const int bands = std::max(1, std::min(cv::getNumThreads(), 8));
+  const int bands = options.threads > 0 ? std::min(options.threads, 8) : std::max(1, std::min(cv::getNumThreads(), 8));
   std::vector<cv::Mat> sums(bands), counts(bands);
   std::vector<long> quads(bands, 0), discontinuous(bands, 0), degenerate(bands, 0);
   const double max_edge2 = max_edge * max_edge;
@@ -148,11 +153,6 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
             ++discontinuous[band];
             continue;
           }
-          double area = 0, m[9], inv[9];
-          if (!Convex(p, &area) || area < options.min_area_px2 || !SquareToQuad(p, m) || !Invert3(m, inv)) {
-            ++degenerate[band];
-            continue;
-          }
           double lo_x = p[0].x, hi_x = p[0].x, lo_y = p[0].y, hi_y = p[0].y;
           for (const auto& q : p) {
             lo_x = std::min(lo_x, q.x), hi_x = std::max(hi_x, q.x);
@@ -162,6 +162,14 @@ Status InverseProjectorMap(const cv::Mat& u, const cv::Mat& v, cv::Size projecto
           const int ax1 = std::min(projector.width - 1, static_cast<int>(std::floor(hi_x + 1e-9)));
           const int ay0 = std::max(0, static_cast<int>(std::ceil(lo_y - 1e-9)));
           const int ay1 = std::min(projector.height - 1, static_cast<int>(std::floor(hi_y + 1e-9)));
+          // A quad smaller than a projector pixel often covers none (nearly half of them when a
+          // camera pixel sees 0.75 projector pixels): nothing to set up for it.
+          if (ax0 > ax1 || ay0 > ay1) continue;
+          double area = 0, m[9], inv[9];
+          if (!Convex(p, &area) || area < options.min_area_px2 || !SquareToQuad(p, m) || !Invert3(m, inv)) {
+            ++degenerate[band];
+            continue;
+          }
           constexpr double kTol = 1e-6;
           for (int ay = ay0; ay <= ay1; ++ay) {
             for (int ax = ax0; ax <= ax1; ++ax) {

@@ -24,6 +24,9 @@ namespace fringe::decode {
 struct InverseMapOptions {
   double max_edge_px = 0;       ///< 0 = 4 × the median quad edge + 1 projector pixel
   double min_area_px2 = 1e-3;   ///< smaller quads are degenerate
+  /// Threads building the map: 0 = OpenCV's pool; 1 = the calling thread alone (for callers that
+  /// build two maps at once, one per thread: no partial maps to merge).
+  int threads = 0;
   bool Check(std::string* why) const;
 };
 

@@ -1,6 +1,8 @@
 #include "core/reconstruct/stereo_phase.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -48,6 +50,50 @@ bool SampleMap(const cv::Mat& m, double x, double y, double* out) {
   *out = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
   return true;
 }
+
+namespace {
+// SampleMap of two maps of one size at one position (the weights computed once).
+bool SampleMaps(const cv::Mat& m1, const cv::Mat& m2, double x, double y, double* out1, double* out2) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= m1.cols || y0 + 1 >= m1.rows) return false;
+  const double fx = x - x0, fy = y - y0;
+  const float* a0 = m1.ptr<float>(y0) + x0;
+  const float* a1 = m1.ptr<float>(y0 + 1) + x0;
+  const float* b0 = m2.ptr<float>(y0) + x0;
+  const float* b1 = m2.ptr<float>(y0 + 1) + x0;
+  if (!std::isfinite(a0[0] + a0[1] + a1[0] + a1[1] + b0[0] + b0[1] + b1[0] + b1[1])) return false;
+  const double w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+  *out1 = w00 * a0[0] + w01 * a0[1] + w10 * a1[0] + w11 * a1[1];
+  *out2 = w00 * b0[0] + w01 * b0[1] + w10 * b1[0] + w11 * b1[1];
+  return true;
+}
+// decode::LookupInverseMap without the nearest fallback, inlined for the per-pixel loop: the
+// bilinear mean over the projector pixels of non-zero weight, all of them known.
+inline bool LookupInverse(const cv::Mat& inverse, double pu, double pv, cv::Point2f* out) {
+  const int x0 = static_cast<int>(std::floor(pu)), y0 = static_cast<int>(std::floor(pv));
+  if (x0 < 0 || y0 < 0 || x0 >= inverse.cols || y0 >= inverse.rows) return false;
+  const double fx = pu - x0, fy = pv - y0;
+  double sx = 0, sy = 0, weight = 0;
+  for (int j = 0; j < 2; ++j) {
+    const double wy = j ? fy : 1 - fy;
+    if (wy <= 1e-9) continue;
+    if (y0 + j >= inverse.rows) return false;
+    const cv::Vec2f* row = inverse.ptr<cv::Vec2f>(y0 + j) + x0;
+    for (int i = 0; i < 2; ++i) {
+      const double w = (i ? fx : 1 - fx) * wy;
+      if (w <= 1e-9) continue;
+      if (x0 + i >= inverse.cols || !std::isfinite(row[i][0])) return false;
+      sx += w * row[i][0];
+      sy += w * row[i][1];
+      weight += w;
+    }
+  }
+  if (!(weight > 0)) return false;
+  *out = cv::Point2f(static_cast<float>(sx / weight), static_cast<float>(sy / weight));
+  return true;
+}
+
+}  // namespace
 
 StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
   StereoRays r;
@@ -108,18 +154,41 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
   *report = StereoPhaseReport{};
   // Projector coordinates, NaN outside each decode's mask.
   auto coords = [](const decode::DecodeResult& d, cv::Mat* u, cv::Mat* v) {
-    *u = d.vertical.coordinate.clone();
-    *v = d.horizontal.coordinate.clone();
-    u->setTo(NAN, d.mask == 0);
-    v->setTo(NAN, d.mask == 0);
+    const cv::Mat& cu = d.vertical.coordinate;
+    const cv::Mat& cv_ = d.horizontal.coordinate;
+    u->create(cu.size(), CV_32F);
+    v->create(cu.size(), CV_32F);
+    base::ParallelForRows(cu.rows, [&](int r0, int r1) {
+      for (int y = r0; y < r1; ++y) {
+        const float* a = cu.ptr<float>(y);
+        const float* b = cv_.ptr<float>(y);
+        const uint8_t* k = d.mask.ptr<uint8_t>(y);
+        float* ou = u->ptr<float>(y);
+        float* ov = v->ptr<float>(y);
+        for (int x = 0; x < cu.cols; ++x) {
+          ou[x] = k[x] ? a[x] : NAN;
+          ov[x] = k[x] ? b[x] : NAN;
+        }
+      }
+    });
   };
   cv::Mat lu, lv, ru, rv;
   coords(left, &lu, &lv);
   coords(right, &ru, &rv);
+  // The two inverse maps at once, one per thread (each alone on its thread needs no partial maps
+  // merged); on one core they are built one after the other.
   cv::Mat right_inverse, left_inverse;
-  decode::InverseMapReport ir;
-  FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(ru, rv, projector, options.inverse, &right_inverse, &ir));
-  FRINGE_RETURN_IF_ERROR(decode::InverseProjectorMap(lu, lv, projector, options.inverse, &left_inverse, &ir));
+  decode::InverseMapReport ir[2];
+  Status built[2];
+  decode::InverseMapOptions one = options.inverse;
+  if (one.threads == 0) one.threads = cv::getNumThreads() >= 2 ? 1 : 0;
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k)
+      built[k] = k == 0 ? decode::InverseProjectorMap(ru, rv, projector, one, &right_inverse, &ir[0])
+                        : decode::InverseProjectorMap(lu, lv, projector, one, &left_inverse, &ir[1]);
+  });
+  FRINGE_RETURN_IF_ERROR(built[0]);
+  FRINGE_RETURN_IF_ERROR(built[1]);
 
   StereoRays own;
   if (!given_rays || cv::Size(given_rays->left.cols, given_rays->left.rows) != ls ||
@@ -136,10 +205,12 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
 
   cloud->width = ls.width;
   cloud->height = ls.height;
-  cloud->points.assign(static_cast<size_t>(ls.area()), Eigen::Vector3f(NAN, NAN, NAN));
-  cloud->colors.assign(static_cast<size_t>(ls.area()), {0, 0, 0});
-  cloud->quality.assign(static_cast<size_t>(ls.area()), 0.0f);
-  cloud->projector.assign(static_cast<size_t>(ls.area()), Eigen::Vector2f::Constant(NAN));
+  // Sized here, each row's entries reset by its own thread below (one pass over the memory).
+  const size_t n_px = static_cast<size_t>(ls.area());
+  cloud->points.resize(n_px);
+  cloud->colors.resize(n_px);
+  cloud->quality.resize(n_px);
+  cloud->projector.resize(n_px);
   cloud->normals.clear();
   std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
   std::mutex mutex;
@@ -149,12 +220,19 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
     long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
     double ss = 0;
     for (int y = r0; y < r1; ++y) {
+      const float* lu_row = lu.ptr<float>(y);
+      const float* lv_row = lv.ptr<float>(y);
+      const size_t row0 = static_cast<size_t>(y) * ls.width;
+      std::fill_n(cloud->points.begin() + row0, ls.width, Eigen::Vector3f(NAN, NAN, NAN));
+      std::fill_n(cloud->colors.begin() + row0, ls.width, std::array<uint8_t, 3>{0, 0, 0});
+      std::fill_n(cloud->quality.begin() + row0, ls.width, 0.0f);
+      std::fill_n(cloud->projector.begin() + row0, ls.width, Eigen::Vector2f::Constant(NAN));
       for (int x = 0; x < ls.width; ++x) {
-        const float pu = lu.at<float>(y, x), pv = lv.at<float>(y, x);
+        const float pu = lu_row[x], pv = lv_row[x];
         if (!std::isfinite(pu) || !std::isfinite(pv)) continue;
         ++c_n;
         cv::Point2f m;
-        if (!decode::LookupInverseMap(right_inverse, pu, pv, &m, false)) {
+        if (!LookupInverse(right_inverse, pu, pv, &m)) {
           ++nm;
           continue;
         }
@@ -174,8 +252,8 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         // Left–right: the right position's phases lead back to this pixel.
         double qu, qv;
         cv::Point2f back;
-        if (!SampleMap(ru, m.x, m.y, &qu) || !SampleMap(rv, m.x, m.y, &qv) ||
-            !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
+        if (!SampleMaps(ru, rv, m.x, m.y, &qu, &qv) ||
+            !LookupInverse(left_inverse, qu, qv, &back) ||
             (back.x - x) * (back.x - x) + (back.y - y) * (back.y - y) > options.consistency_px * options.consistency_px) {
           ++inc;
           continue;

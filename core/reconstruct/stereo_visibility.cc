@@ -24,26 +24,43 @@ bool StereoVisibilityOptions::Check(std::string* why) const {
 
 namespace {
 
-// One right row's valid pixels in column order, for finding where its phase equals a value.
-struct Row {
+// A run of adjacent valid pixels of a row whose phase grows, for finding where it equals a value.
+struct Run {
   std::vector<int> x;
   std::vector<float> u;
 };
 
-// The sub-pixel column of `row` where the phase (projector u^p) equals `target`: bisection over
-// the valid pixels (u^p grows along a row), then linear interpolation between two adjacent ones.
-bool Crossing(const Row& row, float target, double* column) {
-  const size_t n = row.u.size();
-  if (n < 2 || target < row.u.front() || target >= row.u.back()) return false;
-  const size_t k = static_cast<size_t>(std::upper_bound(row.u.begin(), row.u.end(), target) - row.u.begin());
+// One row's valid pixels: the longest-so-far increasing run through the row (`main`, u^p grows
+// along a row of a plain surface), and the runs it skips where the phase folds back (the far
+// side of an occluding edge), each increasing in its own right.
+struct Row {
+  Run main;
+  std::vector<Run> folds;
+};
+
+// The sub-pixel column of `run` where the phase (projector u^p) equals `target`: bisection over
+// the valid pixels, then linear interpolation between two adjacent ones.
+bool Crossing(const Run& run, float target, double* column) {
+  const size_t n = run.u.size();
+  if (n < 2 || target < run.u.front() || target >= run.u.back()) return false;
+  const size_t k = static_cast<size_t>(std::upper_bound(run.u.begin(), run.u.end(), target) - run.u.begin());
   if (k == 0 || k >= n) return false;
-  const float a = row.u[k - 1], b = row.u[k];
+  const float a = run.u[k - 1], b = run.u[k];
   // Adjacent pixels that bracket the value (not across a gap or a fold of the phase).
-  if (row.x[k] - row.x[k - 1] != 1 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
-  *column = row.x[k - 1] + (target - a) / (b - a);
+  if (run.x[k] - run.x[k - 1] != 1 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
+  *column = run.x[k - 1] + (target - a) / (b - a);
   return true;
 }
 
+// Every column of `row` where the phase equals `target` (the main run's, then the folds'); at
+// most `max` of them.
+int Crossings(const Row& row, float target, double* columns, int max) {
+  int n = 0;
+  if (Crossing(row.main, target, &columns[n])) ++n;
+  for (const Run& f : row.folds)
+    if (n < max && Crossing(f, target, &columns[n])) ++n;
+  return n;
+}
 
 }  // namespace
 
@@ -82,12 +99,28 @@ void BuildSide(const decode::DecodeResult& d, const geometry::PinholeCamera& cam
     for (int y = r0; y < r1; ++y) {
       Row& row = side->rows[y];
       const float* u = side->phase.ptr<float>(y);
+      Run fold;
+      auto close = [&] {
+        if (fold.x.size() >= 2) row.folds.push_back(std::move(fold));
+        fold = Run{};
+      };
       for (int x = 0; x < size.width; ++x) {
-        if (!std::isfinite(u[x])) continue;
-        if (!row.u.empty() && !(u[x] > row.u.back())) continue;  // keep the row sorted (a fold ends the run)
-        row.x.push_back(x);
-        row.u.push_back(u[x]);
+        if (!std::isfinite(u[x])) {
+          close();
+          continue;
+        }
+        if (row.main.u.empty() || u[x] > row.main.u.back()) {
+          close();
+          row.main.x.push_back(x);
+          row.main.u.push_back(u[x]);
+          continue;
+        }
+        // Below the main run's phase: the phase folded back; a run of its own.
+        if (!fold.x.empty() && !(x == fold.x.back() + 1 && u[x] > fold.u.back())) close();
+        fold.x.push_back(x);
+        fold.u.push_back(u[x]);
       }
+      close();
     }
   });
 }
@@ -104,30 +137,65 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
   const double norm = std::max(1e-12, std::hypot(line.x(), line.y()));
   const double f = 0.5 * (to.camera->fx + to.camera->fy);
   const double half = 0.5 * o.epipolar_band_px;
+  // The crossing of row r nearest the epipolar curve (a row crosses the phase once, or once more
+  // per fold) and its signed distance to it.
   auto crossing = [&](int r, double* c, double* dist) {
-    if (r < 0 || r >= height || !Crossing(to.rows[r], phi, c)) return false;
-    Eigen::Vector2d xr;
-    if (!RayAt(*to.rays, *c, r, &xr)) return false;
-    *dist = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
-    return true;
+    if (r < 0 || r >= height) return false;
+    double cols[4];
+    const int n = Crossings(to.rows[r], phi, cols, 4);
+    bool any = false;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector2d xr;
+      if (!RayAt(*to.rays, cols[i], r, &xr)) continue;
+      const double d = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
+      if (!any || std::abs(d) < std::abs(*dist)) *c = cols[i], *dist = d;
+      any = true;
+    }
+    return any;
   };
   // Where the epipolar curve crosses the equal-phase curve: the signed distance is linear in the
   // row near the crossing (secant steps from the guess).
+  auto refine = [&](double start, double* at) {
+    double re = start;
+    for (int it = 0; it < 6; ++it) {
+      int r = static_cast<int>(std::lround(re));
+      double ca, cb, da, db;
+      // A row without the crossing (a gap in the phase, a dropped jump-line pixel): try its neighbours.
+      int tries = 0;
+      while (!(crossing(r, &ca, &da) && crossing(r + 1, &cb, &db)) && tries < 6) r += (++tries % 2 ? tries : -tries);
+      if (tries >= 6 || !(std::abs(db - da) > 1e-6)) return false;
+      const double next = r - da / (db - da);
+      const bool converged = std::abs(next - re) < 0.5;
+      re = std::clamp(next, 0.0, height - 1.0);
+      if (converged) {
+        *at = re;
+        return true;
+      }
+    }
+    return false;
+  };
   double re = row_guess;
-  bool found = false;
-  for (int it = 0; it < 6; ++it) {
-    int r = static_cast<int>(std::lround(re));
-    double ca, cb, da, db;
-    // A row without the crossing (a gap in the phase, a dropped jump-line pixel): try its neighbours.
-    int tries = 0;
-    while (!(crossing(r, &ca, &da) && crossing(r + 1, &cb, &db)) && tries < 6) r += (++tries % 2 ? tries : -tries);
-    if (tries >= 6 || !(std::abs(db - da) > 1e-6)) break;
-    const double next = r - da / (db - da);
-    found = std::abs(next - re) < 0.5;
-    re = std::clamp(next, 0.0, height - 1.0);
-    if (found) break;
+  if (!refine(row_guess, &re)) {
+    // The guess is off (the first pixels of a row whose match lies where the guess row has no
+    // phase, e.g. above the part of the right image the projector lights): a coarse scan of the
+    // rows for the sign change of the epipolar distance nearest the guess, then the same steps.
+    constexpr int kStep = 4;
+    double best_row = -1, prev_d = 0;
+    int prev_r = -1;
+    for (int r = 0; r < height; r += kStep) {
+      double c, d;
+      if (!crossing(r, &c, &d)) {
+        prev_r = -1;
+        continue;
+      }
+      if (prev_r >= 0 && prev_d * d <= 0) {
+        const double at = prev_r + (r - prev_r) * prev_d / (prev_d - d + (prev_d == d ? 1e-12 : 0));
+        if (best_row < 0 || std::abs(at - row_guess) < std::abs(best_row - row_guess)) best_row = at;
+      }
+      prev_r = r, prev_d = d;
+    }
+    if (best_row < 0 || !refine(best_row, &re)) return Outcome::kNoMatch;
   }
-  if (!found) return Outcome::kNoMatch;
   // The strip: γ picks the row, the epipolar distance keeps it near the curve.
   const int lo = static_cast<int>(std::ceil(re - half)), hi = static_cast<int>(std::floor(re + half));
   double cost[64], col[64], gam[64], dis[64];

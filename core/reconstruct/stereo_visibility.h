@@ -6,7 +6,11 @@
 //
 // Matching a left pixel (phase Φ, modulation γ):
 //   1. the equal-phase curve in the right camera: on each right row, the sub-pixel column where
-//      the right phase equals Φ (rows are searched by bisection: u^p grows along a row);
+//      the right phase equals Φ (rows are searched by bisection: u^p grows along a row; where it
+//      folds back behind an occluding edge, each run is searched and the crossing nearest the
+//      epipolar curve taken). The row where the epipolar curve crosses it is found by secant
+//      steps from the previous pixel's match, else from a coarse scan of the rows (the first
+//      pixels of a row whose match lies where the guess row has no phase);
 //   2. the epipolar strip: the rows within ± epipolar_band_px / 2 of where the left pixel's
 //      epipolar curve crosses that equal-phase curve. The strip must stay narrower than half a
 //      visibility period in camera rows, where γ is monotonic;

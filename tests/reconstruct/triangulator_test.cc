@@ -516,18 +516,18 @@ VmRun RunVisibility(const std::string& preset) {
 }
 
 TEST(StereoVisibility, ThreeImagesMatchedByPhaseAndModulation) {
-  // Measured: plane 2.96 vs 0.137 mm (21.6x), no wrong match, correct matches on 95.7 % of the
-  // overlap; relief 3.90 vs 0.92 mm (4.2x), 0.38 % wrong, 93.4 % of the overlap. The pixels missing
-  // are the few columns the decoder leaves out at each jump line (in either camera) and, on the
-  // relief, its occlusion edges.
+  // Measured: plane 2.96 vs 0.137 mm (21.5x), no wrong match, correct matches on 99.19 % of the
+  // overlap; relief 3.90 vs 0.46 mm (8.4x), 0.39 % wrong, 96.2 % of the overlap. The plane's
+  // missing pixels are the borders of what each camera decodes; the relief's are also where the
+  // two cameras' γ differ on its slopes and at its occlusion edges.
   const VmRun plane = RunVisibility("stereo-plane-vm");
   EXPECT_GT(plane.single_rms, 3 * plane.stereo_rms);
   EXPECT_LT(plane.wrong, 0.01);
-  EXPECT_GT(plane.cover_of_overlap, 0.93);
+  EXPECT_GT(plane.cover_of_overlap, 0.99);
   const VmRun relief = RunVisibility("stereo-relief-vm");
   EXPECT_GT(relief.single_rms, 3 * relief.stereo_rms);
   EXPECT_LT(relief.wrong, 0.01);
-  EXPECT_GT(relief.cover_of_overlap, 0.85);
+  EXPECT_GT(relief.cover_of_overlap, 0.95);
 }
 
 }  // namespace
