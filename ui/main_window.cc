@@ -16,6 +16,7 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QTimer>
 #include <QToolBar>
 
@@ -235,6 +236,10 @@ void MainWindow::BuildDocks() {
   scan_scroll->setWidget(scan_panel_);
   scan_scroll->setWidgetResizable(true);
   scan_scroll->setFrameShape(QFrame::NoFrame);
+  // Only down: the panel keeps its width (and the window its laptop size: the height scrolls).
+  scan_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  scan_scroll->setMinimumWidth(scan_panel_->minimumSizeHint().width() +
+                               scan_scroll->verticalScrollBar()->sizeHint().width());
   scan_dock->setWidget(scan_scroll);
   addDockWidget(Qt::LeftDockWidgetArea, scan_dock);
   connect(scan_panel_, &ScanPanel::changed, this, [this] {
@@ -291,6 +296,7 @@ void MainWindow::BuildDocks() {
   tabifyDockWidget(list_dock, reg_dock);  // a tab beside the scan list: the window stays laptop-sized
   list_dock->raise();
   connect(registration_panel_, &RegistrationPanel::error, this, &MainWindow::ShowError);
+  connect(registration_panel_, &RegistrationPanel::viewsColoured, view3d_panel_, &View3dPanel::showColorMode);
   connect(registration_panel_, &RegistrationPanel::registered, this, [this](bool ok) {
     if (ok) tabs_->setCurrentIndex(tabs_->count() - 1);  // the 3D view shows the registered views
   });
@@ -308,6 +314,8 @@ void MainWindow::BuildDocks() {
   log_->setMaximumBlockCount(2000);
   log_dock->setWidget(log_);
   addDockWidget(Qt::BottomDockWidgetArea, log_dock);
+  // A few lines of log: the height goes to the panels and the view (the scan settings scroll).
+  resizeDocks({log_dock}, {110}, Qt::Vertical);
 }
 
 pipeline::ScanPlan MainWindow::currentPlan() const {

@@ -225,6 +225,7 @@ void RegistrationPanel::ShowViews() {
   shown_ = true;
   scene.ResetCamera();
   repaint_();
+  emit viewsColoured(static_cast<int>(residuals_->isChecked() ? viz::ColorMode::kQuality : viz::ColorMode::kSolid));
 }
 
 void RegistrationPanel::RestoreViews() {

@@ -56,6 +56,8 @@ class RegistrationPanel : public QWidget {
 
  signals:
   void registered(bool ok);
+  /// The views are shown in `mode` (viz::ColorMode: solid list colours, or quality = residual).
+  void viewsColoured(int mode);
   void error(const QString& title, const QString& message);
 
  private:

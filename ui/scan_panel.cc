@@ -14,21 +14,19 @@ namespace fringe::ui {
 
 ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
   auto* f = new QFormLayout(this);
-  stereo_ = new QCheckBox("Two cameras (stereo)");
+  stereo_ = new QCheckBox("Two cameras");
   stereo_->setObjectName("stereo");
   stereo_->setEnabled(false);
   stereo_->setToolTip("Both cameras capture each pattern together and are matched by their two phases: the "
                       "projector needs no calibration and its gamma cancels (needs a device with two cameras and "
                       "their calibration, fringe calibrate stereo)");
-  own_pattern_ = new QCheckBox("Preset's own pattern");
+  own_pattern_ = new QCheckBox("Preset's pattern");
   own_pattern_->setObjectName("ownPattern");
   own_pattern_->setEnabled(false);
   own_pattern_->setToolTip("Project the virtual preset's own sequence (e.g. three frequencies, the 3-image "
                            "visibility-modulated set) instead of the design below");
-  auto* source = new QHBoxLayout;
-  source->addWidget(stereo_);
-  source->addWidget(own_pattern_);
-  f->addRow("Capture", source);
+  f->addRow("Cameras", stereo_);
+  f->addRow("Pattern source", own_pattern_);
   cue_ = new QComboBox;
   cue_->setObjectName("pattern");
   for (const auto& c : patterns::UnwrapCues()) {

@@ -3,6 +3,7 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDockWidget>
 #include <QFile>
 #include <QListWidget>
@@ -102,6 +103,8 @@ void TakeStereoScreenshot(MainWindow* w, const QString& dir, std::function<void(
   *added = QObject::connect(w, &MainWindow::scanAdded, w, [w, dir, done, added](int) {
     QObject::disconnect(*added);
     w->tabs()->setCurrentIndex(w->tabs()->count() - 1);
+    // By depth: the relief's shape (its texture shows the visibility modulation).
+    if (auto* colour = w->findChild<QComboBox*>("colorBy")) colour->setCurrentIndex(colour->findText("depth"));
     w->view3d()->scene().ResetCamera();
     w->view3d()->update();
     QTimer::singleShot(1000, w, [w, dir, done] { done(w->grab().save(dir + "/studio_two_cameras.png") ? 0 : 1); });

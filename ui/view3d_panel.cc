@@ -1,5 +1,7 @@
 #include "ui/view3d_panel.h"
 
+#include <QSignalBlocker>
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -98,6 +100,12 @@ View3dPanel::View3dPanel(QWidget* parent) : QWidget(parent) {
 }
 
 int View3dPanel::colorMode() const { return color_->currentData().toInt(); }
+
+void View3dPanel::showColorMode(int mode) {
+  const QSignalBlocker block(color_);
+  const int at = color_->findData(mode);
+  if (at >= 0) color_->setCurrentIndex(at);
+}
 
 void View3dPanel::refreshReadout() {
   // What was picked or measured may belong to a scan that is gone or hidden now.

@@ -19,6 +19,9 @@ class View3dPanel : public QWidget {
   explicit View3dPanel(QWidget* parent = nullptr);
   VtkView* view() const { return view_; }
   int colorMode() const;  ///< viz::ColorMode of the "Colour by" box
+  /// Shows `mode` in the "Colour by" box without recolouring the scans (another panel coloured
+  /// them so: the registration panel's views in their list colours or by residual).
+  void showColorMode(int mode);
   QString readout() const { return readout_text_; }
   /// Shows the bounds of what is visible (call after scans are added, hidden or removed).
   void refreshReadout();

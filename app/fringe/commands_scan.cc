@@ -45,6 +45,11 @@ std::function<int()> SetupScan(CLI::App* app) {
                 "two cameras, the projector uncalibrated: both cameras capture each pattern together and are matched "
                 "by phase (a stereo preset such as stereo-plane, a stereo folder with left/ and right/, or "
                 "--second-camera)");
+  app->add_option("--max-unwrap-residual", a->plan.options.decode.max_unwrap_residual,
+                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi; default 1.2; an "
+                  "uncompensated projector needs more, and two cameras tolerate it: the epipolar band rejects a wrong "
+                  "fringe order)")
+      ->check(FiniteIn(0.01, 3.14159));
   app->add_option("--epipolar-band", a->plan.options.stereo_phase.epipolar_band_px,
                   "--stereo: width of the epipolar band searched (rows)")
       ->check(FiniteIn(0.1, 50));

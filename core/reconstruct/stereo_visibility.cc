@@ -1,5 +1,7 @@
 #include "core/reconstruct/stereo_visibility.h"
 
+#include <cstdint>
+
 #include <Eigen/Dense>
 #include <atomic>
 #include <cmath>
@@ -40,10 +42,23 @@ struct Row {
 
 // The sub-pixel column of `run` where the phase (projector u^p) equals `target`: bisection over
 // the valid pixels, then linear interpolation between two adjacent ones.
-bool Crossing(const Run& run, float target, double* column) {
+// `hint` (optional) is where the last search in this run ended: neighbouring left pixels look for
+// neighbouring columns, so it is tried (and its neighbours) before the bisection.
+bool Crossing(const Run& run, float target, double* column, uint32_t* hint = nullptr) {
   const size_t n = run.u.size();
   if (n < 2 || target < run.u.front() || target >= run.u.back()) return false;
-  const size_t k = static_cast<size_t>(std::upper_bound(run.u.begin(), run.u.end(), target) - run.u.begin());
+  // k: the first pixel whose phase exceeds the target (what upper_bound gives).
+  size_t k = 0;
+  if (hint) {
+    const size_t h = *hint;
+    for (size_t c : {h, h + 1, h - 1})
+      if (c >= 1 && c < n && run.u[c - 1] <= target && target < run.u[c]) {
+        k = c;
+        break;
+      }
+  }
+  if (k == 0) k = static_cast<size_t>(std::upper_bound(run.u.begin(), run.u.end(), target) - run.u.begin());
+  if (hint) *hint = static_cast<uint32_t>(k);
   if (k == 0 || k >= n) return false;
   const float a = run.u[k - 1], b = run.u[k];
   // Adjacent pixels that bracket the value (not across a gap or a fold of the phase).
@@ -54,9 +69,9 @@ bool Crossing(const Run& run, float target, double* column) {
 
 // Every column of `row` where the phase equals `target` (the main run's, then the folds'); at
 // most `max` of them.
-int Crossings(const Row& row, float target, double* columns, int max) {
+int Crossings(const Row& row, float target, double* columns, int max, uint32_t* hint = nullptr) {
   int n = 0;
-  if (Crossing(row.main, target, &columns[n])) ++n;
+  if (Crossing(row.main, target, &columns[n], hint)) ++n;
   for (const Run& f : row.folds)
     if (n < max && Crossing(f, target, &columns[n])) ++n;
   return n;
@@ -131,7 +146,7 @@ enum class Outcome { kMatched, kNoMatch, kOffEpipolar, kGamma };
 // `g`; `E` maps from-rays to epipolar lines in `to` (x_toᵀ E x_from = 0); `row_guess` starts the
 // search. The result is `to`'s sub-pixel (column, row) and its signed epipolar distance (px).
 Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d& h, float phi, double g, double row_guess,
-                 const StereoVisibilityOptions& o, double* column, double* row, double* epi) {
+                 const StereoVisibilityOptions& o, std::vector<uint32_t>* hints, double* column, double* row, double* epi) {
   const int height = static_cast<int>(to.rows.size());
   const Eigen::Vector3d line = E * h;
   const double norm = std::max(1e-12, std::hypot(line.x(), line.y()));
@@ -142,7 +157,7 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
   auto crossing = [&](int r, double* c, double* dist) {
     if (r < 0 || r >= height) return false;
     double cols[4];
-    const int n = Crossings(to.rows[r], phi, cols, 4);
+    const int n = Crossings(to.rows[r], phi, cols, 4, &(*hints)[r]);
     bool any = false;
     for (int i = 0; i < n; ++i) {
       Eigen::Vector2d xr;
@@ -285,6 +300,8 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
   const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
   base::ParallelForRows(ls.height, [&](int y0, int y1) {
     long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
+    // Per row of each side, where this thread's last crossing search ended.
+    std::vector<uint32_t> right_hints(rs.height, 0), left_hints(ls.height, 0);
     double ss = 0;
     for (int y = y0; y < y1; ++y) {
       double guess = y;  // the previous pixel's match row: neighbours match on nearly the same row
@@ -300,7 +317,7 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
         }
         const Eigen::Vector3d hl(xl[0], xl[1], 1);
         double column = 0, row = 0, epi = 0;
-        const Outcome m = MatchOne(rside, E, hl, phi, gl, guess, options, &column, &row, &epi);
+        const Outcome m = MatchOne(rside, E, hl, phi, gl, guess, options, &right_hints, &column, &row, &epi);
         if (m == Outcome::kMatched) guess = row;
         if (m != Outcome::kMatched) {
           (m == Outcome::kOffEpipolar ? of : m == Outcome::kGamma ? inc : nm)++;
@@ -315,7 +332,7 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
           continue;
         }
         const Eigen::Vector3d hr(xr.x(), xr.y(), 1);
-        if (MatchOne(lside, E.transpose(), hr, phi, gr, row, options, &bc, &br, &be) != Outcome::kMatched ||
+        if (MatchOne(lside, E.transpose(), hr, phi, gr, row, options, &left_hints, &bc, &br, &be) != Outcome::kMatched ||
             std::hypot(bc - x, br - y) > 1.0) {
           ++inc;
           continue;

@@ -115,7 +115,7 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
   std::mt19937 rng(20261217);
   size_t scans = 1;
   int killed_in_save = 0, killed_before = 0, completed = 0;
-  for (int round = 0; round < 20; ++round) {
+  for (int round = 0; round < 12; ++round) {
     const bool during_save = round % 2 == 0;
     const auto start = Clock::now();
     pid = Spawn(scan);

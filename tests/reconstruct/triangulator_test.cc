@@ -12,7 +12,9 @@
 #include "core/reconstruct/cubic.h"
 #include "core/reconstruct/stereo_phase.h"
 #include "core/reconstruct/stereo_visibility.h"
+#include "core/decode/colour.h"
 #include "core/reconstruct/triangulator.h"
+#include "tests/support/small_scenario.h"
 #include "core/sim/presets.h"
 
 namespace fringe::reconstruct {
@@ -360,6 +362,48 @@ TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
   EXPECT_TRUE(ParseMethod("eight-image", &m));
   EXPECT_EQ(m, Method::kEightImage);
   EXPECT_FALSE(ParseMethod("magic", &m));
+}
+
+// The colour variant (§9): the three visibility-modulated steps packed into R, G, B of one
+// projector image, one colour shot per camera through a camera whose channels mix (crosstalk up
+// to 25 %), separated by the known mixing (fringe calibrate colour), then matched by phase + γ.
+// Half-size cameras (640x512), one sample per pixel.
+TEST(StereoVisibility, ColourSingleShotPacksTheThreeStepsInOneImage) {
+  const sim::StereoScenario st = testing_support::SmallStereoScenario("stereo-plane-vm", 0.5);
+  const cv::Matx33d mixing(0.80, 0.22, 0.03, 0.18, 1.00, 0.20, 0.03, 0.25, 0.75);
+  decode::DecodeOptions dopt;
+  dopt.colour = decode::ColourCompensation{mixing, {0, 0, 0}};
+  decode::DecodeResult dec[2];
+  sim::GroundTruth truth;
+  for (int k = 0; k < 2; ++k) {
+    sim::Scenario c = k == 0 ? st.left : st.right;
+    c.render.colour_camera = true;
+    c.render.colour_mixing = mixing;
+    c.sequence.groups[0].rgb_packed = true;
+    c.sequence.NameFiles();
+    c.sequence.groups[0].files.resize(1);  // one colour shot
+    const sim::VirtualRig rig(c.rig, c.scene, c.render);
+    const std::vector<cv::Mat> shot = {rig.RenderRgbPacked(c.sequence, 0)};
+    ASSERT_EQ(shot[0].type(), CV_8UC3);
+    const base::Status s = decode::DecodeSequence(c.sequence, shot, dopt, &dec[k]);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+    if (k == 0) truth = rig.Truth();
+  }
+  geometry::PointCloud single, stereo;
+  auto tri = Triangulator::Create(st.left.rig, {});
+  ASSERT_TRUE(tri.ok());
+  ASSERT_TRUE((*tri)->Triangulate(dec[0], &single).ok());
+  StereoPhaseReport rep;
+  const base::Status s = TriangulateStereoVisibility(dec[0], dec[1], st.stereo, {}, &stereo, &rep);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  auto es = pipeline::EvaluateAgainstTruth(single, truth, st.left.rig.camera, {});
+  auto ec = pipeline::EvaluateAgainstTruth(stereo, truth, st.left.rig.camera, {});
+  ASSERT_TRUE(es.ok() && ec.ok());
+  std::printf("colour single shot (640x512): single %.4f mm, stereo VM %.4f mm (%.1fx) on %.1f%% of the left image\n",
+              es->rms_mm, ec->rms_mm, es->rms_mm / ec->rms_mm, 100 * ec->valid_fraction);
+  EXPECT_GT(es->rms_mm, 3 * ec->rms_mm);
+  EXPECT_GT(ec->valid_fraction, 0.9);
+  EXPECT_LT(ec->outlier_fraction, 0.001);
 }
 
 }  // namespace

@@ -272,10 +272,13 @@ class StudioTest : public QObject {
     QVERIFY(panel->table()->item(1, 3)->text().toDouble() < 0.5);  // RMS (mm)
     // The 3D view shows the three views (each its own actor), then coloured by residual.
     QCOMPARE(w.view3d()->scene().ScanCount(), 3);
+    // The 3D view's "Colour by" box says what the views show: their list colours, then residuals.
+    QCOMPARE(w.view3dPanel()->colorMode(), static_cast<int>(viz::ColorMode::kSolid));
     auto* residuals = panel->findChild<QCheckBox*>("registrationResiduals");
     QVERIFY(residuals);
     QTest::mouseClick(residuals, Qt::LeftButton, {}, QPoint(8, residuals->height() / 2));  // on its box
     QVERIFY(panel->showingResiduals());
+    QCOMPARE(w.view3dPanel()->colorMode(), static_cast<int>(viz::ColorMode::kQuality));
     const std::string merged = (dir_ / "merged.ply").string();
     QVERIFY(panel->exportMerged(QString::fromStdString(merged)));
     auto m = mesh::ReadMesh(merged);
