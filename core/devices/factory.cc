@@ -292,7 +292,11 @@ base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_d
 base::StatusOr<OpenedDevices> Open(const DeviceOptions& o, bool make_devices) {
   std::string why;
   if (!o.Check(&why)) return Status::InvalidArgument(why);
-  if (o.backend == "aravis" && !o.fake_scene.empty()) return OpenFakeAravis(o, make_devices);
+  if (o.backend == "aravis" && !o.fake_scene.empty()) {
+    if (!o.second_camera.empty())
+      return Status::InvalidArgument("second camera: the in-process fake camera (--fake-scene) is one camera");
+    return OpenFakeAravis(o, make_devices);
+  }
   if (o.backend == "aravis" || o.backend == "v4l2") return OpenRealCamera(o, make_devices);
   OpenedDevices out;
   if (!o.second_camera.empty() && (o.backend == "virtual" || o.backend == "folder"))

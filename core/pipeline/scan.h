@@ -58,8 +58,9 @@ struct ScanSetup {
   std::string device;       ///< devices::BackendNames(): "virtual", "folder", "aravis", "v4l2"
   std::string source;       ///< preset or capture folder
   std::string pattern;      ///< patterns::PatternDesign text, when the sequence came from one
-  std::string calibration;  ///< where the calibration came from (a file, or "virtual scanner: PRESET")
-  ///< (for options.stereo: the two cameras' calibration, `rig` in the stereo form)
+  /// Where the calibration came from (a file, or "virtual scanner: PRESET"); for options.stereo
+  /// the two cameras' calibration, `rig` then in the stereo form.
+  std::string calibration;
   patterns::PatternSequence sequence;  ///< exactly what was projected, frame files named
   geometry::RigCalibration rig;        ///< the calibration the scan was triangulated with
   ScanOptions options;

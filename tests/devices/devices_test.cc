@@ -430,6 +430,11 @@ TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
   EXPECT_NE(described->description.find("v4l2:/dev/video1"), std::string::npos);
   auto missing = OpenDevices(pair);  // no video nodes on this machine: the first camera is named
   EXPECT_FALSE(missing.ok());
+  DeviceOptions fake;
+  fake.backend = "aravis";
+  fake.fake_scene = "plane500";
+  fake.second_camera = "aravis:FS02";
+  EXPECT_NE(DescribeDevice(fake).status().message().find("is one camera"), std::string::npos);
 }
 
 }  // namespace
