@@ -298,16 +298,25 @@ bool MainWindow::openProject(const QString& dir) {
   return true;
 }
 
-bool MainWindow::loadCalibration(const QString& path) {
+namespace {
+// A calibration file as the status bar shows it: the rig, its path, "RMS 0.34 px, DATE".
+base::StatusOr<ActiveCalibration> ReadActiveCalibration(const QString& path) {
   auto rig = geometry::ReadRigCalibration(path.toStdString());
-  if (!rig.ok()) {
-    ShowError("Load calibration", QString::fromStdString(rig.status().ToString()));
-    return false;
-  }
+  if (!rig.ok()) return rig.status();
   const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
   QString text = QString::fromStdString(info.date);
   if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
-  setActiveCalibration(*rig, path, text);
+  return ActiveCalibration{*rig, path, text};
+}
+}  // namespace
+
+bool MainWindow::loadCalibration(const QString& path) {
+  auto c = ReadActiveCalibration(path);
+  if (!c.ok()) {
+    ShowError("Load calibration", QString::fromStdString(c.status().ToString()));
+    return false;
+  }
+  setActiveCalibration(c->rig, c->label, c->info);
   return true;
 }
 
@@ -335,15 +344,12 @@ void MainWindow::clearActiveCalibration() {
 }
 
 bool MainWindow::loadStereoCalibration(const QString& path) {
-  auto rig = geometry::ReadRigCalibration(path.toStdString());
-  if (!rig.ok()) {
-    ShowError("Load two-camera calibration", QString::fromStdString(rig.status().ToString()));
+  auto c = ReadActiveCalibration(path);
+  if (!c.ok()) {
+    ShowError("Load two-camera calibration", QString::fromStdString(c.status().ToString()));
     return false;
   }
-  const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
-  QString text = QString::fromStdString(info.date);
-  if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
-  stereo_calibration_ = ActiveCalibration{*rig, path, text};
+  stereo_calibration_ = *c;
   FRINGE_LOG(kInfo) << "two-camera calibration for the following stereo scans: " << path.toStdString();
   UpdateStatus();
   return true;

@@ -213,6 +213,18 @@ Status ProcessStereoInto(const std::vector<cv::Mat>& left, const std::vector<cv:
   return FinishCloud(opt, 0.5 * (stereo.camera.fx + stereo.camera.fy), job, r, t0, t1, t2);
 }
 
+// What a processed result records of how it was made (its sequence with file names, the rig, the
+// options), and its summary.
+void KeepSetup(const patterns::PatternSequence& seq, const geometry::RigCalibration& rig, const ScanOptions& opt,
+               ScanResult* out) {
+  out->setup.sequence = seq;
+  if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
+    out->setup.sequence.NameFiles();
+  out->setup.rig = rig;
+  out->setup.options = opt;
+  FillSummary(out);
+}
+
 }  // namespace
 
 Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
@@ -230,12 +242,7 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     return s;
   }
   out->captures = frames;
-  out->setup.sequence = seq;
-  if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
-    out->setup.sequence.NameFiles();
-  out->setup.rig = rig;
-  out->setup.options = opt;
-  FillSummary(out);
+  KeepSetup(seq, rig, opt, out);
   return Status::Ok();
 }
 
@@ -260,12 +267,7 @@ Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector
   }
   out->captures = left;
   out->right_captures = right;
-  out->setup.sequence = seq;
-  if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
-    out->setup.sequence.NameFiles();
-  out->setup.rig = stereo;
-  out->setup.options = o;
-  FillSummary(out);
+  KeepSetup(seq, stereo, o, out);
   return Status::Ok();
 }
 

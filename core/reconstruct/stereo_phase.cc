@@ -67,32 +67,6 @@ bool SampleMaps(const cv::Mat& m1, const cv::Mat& m2, double x, double y, double
   *out2 = w00 * b0[0] + w01 * b0[1] + w10 * b1[0] + w11 * b1[1];
   return true;
 }
-// decode::LookupInverseMap without the nearest fallback, inlined for the per-pixel loop: the
-// bilinear mean over the projector pixels of non-zero weight, all of them known.
-inline bool LookupInverse(const cv::Mat& inverse, double pu, double pv, cv::Point2f* out) {
-  const int x0 = static_cast<int>(std::floor(pu)), y0 = static_cast<int>(std::floor(pv));
-  if (x0 < 0 || y0 < 0 || x0 >= inverse.cols || y0 >= inverse.rows) return false;
-  const double fx = pu - x0, fy = pv - y0;
-  double sx = 0, sy = 0, weight = 0;
-  for (int j = 0; j < 2; ++j) {
-    const double wy = j ? fy : 1 - fy;
-    if (wy <= 1e-9) continue;
-    if (y0 + j >= inverse.rows) return false;
-    const cv::Vec2f* row = inverse.ptr<cv::Vec2f>(y0 + j) + x0;
-    for (int i = 0; i < 2; ++i) {
-      const double w = (i ? fx : 1 - fx) * wy;
-      if (w <= 1e-9) continue;
-      if (x0 + i >= inverse.cols || !std::isfinite(row[i][0])) return false;
-      sx += w * row[i][0];
-      sy += w * row[i][1];
-      weight += w;
-    }
-  }
-  if (!(weight > 0)) return false;
-  *out = cv::Point2f(static_cast<float>(sx / weight), static_cast<float>(sy / weight));
-  return true;
-}
-
 }  // namespace
 
 StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
@@ -232,7 +206,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         if (!std::isfinite(pu) || !std::isfinite(pv)) continue;
         ++c_n;
         cv::Point2f m;
-        if (!LookupInverse(right_inverse, pu, pv, &m)) {
+        if (!decode::LookupInverseMap(right_inverse, pu, pv, &m, false)) {
           ++nm;
           continue;
         }
@@ -253,7 +227,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         double qu, qv;
         cv::Point2f back;
         if (!SampleMaps(ru, rv, m.x, m.y, &qu, &qv) ||
-            !LookupInverse(left_inverse, qu, qv, &back) ||
+            !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
             (back.x - x) * (back.x - x) + (back.y - y) * (back.y - y) > options.consistency_px * options.consistency_px) {
           ++inc;
           continue;
