@@ -21,6 +21,7 @@ bool StereoVisibilityOptions::Check(std::string* why) const {
   if (!(sigma_epipolar_px > 0) || !(sigma_gamma > 0)) return fail("sigma_epipolar_px, sigma_gamma: must be > 0");
   if (!(max_gamma_difference > 0 && max_gamma_difference <= 1)) return fail("max_gamma_difference: must be in (0, 1]");
   if (!(max_ray_gap_mm > 0)) return fail("max_ray_gap_mm: must be > 0");
+  if (!(max_back_match_px > 0 && max_back_match_px <= 10)) return fail("max_back_match_px: must be in (0, 10]");
   return true;
 }
 
@@ -61,8 +62,10 @@ bool Crossing(const Run& run, float target, double* column, uint32_t* hint = nul
   if (hint) *hint = static_cast<uint32_t>(k);
   if (k == 0 || k >= n) return false;
   const float a = run.u[k - 1], b = run.u[k];
-  // Adjacent pixels that bracket the value (not across a gap or a fold of the phase).
-  if (run.x[k] - run.x[k - 1] != 1 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
+  // Neighbouring pixels that bracket the value, at most one pixel apart: where the phase grows
+  // slowly, noise lets a pixel dip below its left neighbour; the run skips it, and the crossing
+  // is taken across it. Not across a wider gap or a fold of the phase.
+  if (run.x[k] - run.x[k - 1] > 2 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
   *column = run.x[k - 1] + (target - a) / (b - a);
   return true;
 }
@@ -154,15 +157,21 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
   const double half = 0.5 * o.epipolar_band_px;
   // The crossing of row r nearest the epipolar curve (a row crosses the phase once, or once more
   // per fold) and its signed distance to it.
+  const double l0 = line.x() / norm * f, l1 = line.y() / norm * f, l2 = line.z() / norm * f;
   auto crossing = [&](int r, double* c, double* dist) {
     if (r < 0 || r >= height) return false;
     double cols[4];
     const int n = Crossings(to.rows[r], phi, cols, 4, &(*hints)[r]);
     bool any = false;
+    const cv::Vec2f* ray_row = to.rays->ptr<cv::Vec2f>(r);
     for (int i = 0; i < n; ++i) {
-      Eigen::Vector2d xr;
-      if (!RayAt(*to.rays, cols[i], r, &xr)) continue;
-      const double d = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
+      // The ray at (cols[i], r): linear along the row (r is a whole row).
+      const int x0 = static_cast<int>(cols[i]);
+      if (x0 < 0 || x0 + 1 >= to.rays->cols) continue;
+      const float fx = static_cast<float>(cols[i] - x0);
+      const cv::Vec2f xr = (1 - fx) * ray_row[x0] + fx * ray_row[x0 + 1];
+      if (!std::isfinite(xr[0]) || !std::isfinite(xr[1])) continue;
+      const double d = xr[0] * l0 + xr[1] * l1 + l2;
       if (!any || std::abs(d) < std::abs(*dist)) *c = cols[i], *dist = d;
       any = true;
     }
@@ -174,7 +183,7 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
     double re = start;
     for (int it = 0; it < 6; ++it) {
       int r = static_cast<int>(std::lround(re));
-      double ca, cb, da, db;
+      double ca = 0, cb = 0, da = 0, db = 0;
       // A row without the crossing (a gap in the phase, a dropped jump-line pixel): try its neighbours.
       int tries = 0;
       while (!(crossing(r, &ca, &da) && crossing(r + 1, &cb, &db)) && tries < 6) r += (++tries % 2 ? tries : -tries);
@@ -198,7 +207,7 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
     double best_row = -1, prev_d = 0;
     int prev_r = -1;
     for (int r = 0; r < height; r += kStep) {
-      double c, d;
+      double c = 0, d = 0;
       if (!crossing(r, &c, &d)) {
         prev_r = -1;
         continue;
@@ -218,7 +227,7 @@ Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d
   int best = -1;
   for (int k = 0; k < count; ++k) {
     cost[k] = INFINITY;
-    double c, d, gr;
+    double c = 0, d = 0, gr = 0;
     if (!crossing(lo + k, &c, &d) || !SampleMap(to.gamma, c, lo + k, &gr)) continue;
     col[k] = c, gam[k] = gr, dis[k] = d;
     const double ed = d / o.sigma_epipolar_px, eg = (gr - g) / o.sigma_gamma;
@@ -332,8 +341,9 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
           continue;
         }
         const Eigen::Vector3d hr(xr.x(), xr.y(), 1);
-        if (MatchOne(lside, E.transpose(), hr, phi, gr, row, options, &left_hints, &bc, &br, &be) != Outcome::kMatched ||
-            std::hypot(bc - x, br - y) > 1.0) {
+        // The search starts on this pixel's own row (the right row can lie tens of rows away).
+        if (MatchOne(lside, E.transpose(), hr, phi, gr, y, options, &left_hints, &bc, &br, &be) != Outcome::kMatched ||
+            std::hypot(bc - x, br - y) > options.max_back_match_px) {
           ++inc;
           continue;
         }

@@ -16,10 +16,11 @@
 //      visibility period in camera rows, where γ is monotonic;
 //   3. γ picks the row: the cost (epipolar distance / σ_e)² + ((γ_r − γ) / σ_γ)², minimised over
 //      the strip's rows and refined to a sub-row by a parabola.
-// A match is kept when |γ_r − γ| ≤ max_gamma_difference, when the right position matched back the
-// same way (right to left) lands within 1 px of the left pixel — where the right camera sees an
-// occluder lit by the same projector column it does not — and when the two rays (each camera's
-// nonlinear model) pass within max_ray_gap_mm; the point is the rays' midpoint (left camera frame).
+// A match is kept when |γ_r − γ| ≤ max_gamma_difference, when the right position matched back
+// the same way (right to left) lands within max_back_match_px of the left pixel — where the
+// right camera sees an occluder lit by the same projector column it does not — and when the two
+// rays (each camera's nonlinear model) pass within max_ray_gap_mm; the point is the rays'
+// midpoint (left camera frame).
 // The projector's gamma and pattern errors change Φ and γ alike in both cameras, so they cancel.
 
 #include "core/reconstruct/stereo_phase.h"
@@ -32,6 +33,10 @@ struct StereoVisibilityOptions {
   double sigma_gamma = 0.03;          ///< weight of the γ difference in the cost
   double max_gamma_difference = 0.1;  ///< a match whose γ differs more is refused
   double max_ray_gap_mm = 2.0;
+  /// The right match, matched back to the left camera, must land this close to the left pixel.
+  /// Its spread is the two cameras' phase noise (about a pixel in the rows of low visibility);
+  /// a match across an occlusion lands many pixels away.
+  double max_back_match_px = 1.5;
   bool Check(std::string* why) const;
 };
 

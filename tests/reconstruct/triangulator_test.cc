@@ -492,7 +492,9 @@ TEST(StereoPhase, MatchingByPhaseCancelsTheProjectorsErrors) {
 
 // The visibility-modulated pattern (§9) on two cameras: 3 images, one phase + γ.
 struct VmRun {
-  double single_rms = 0, stereo_rms = 0, wrong = 0, cover_of_overlap = 0;
+  // wrong/cover: a match is correct when its point's image in the right camera lies within 1 px
+  // of the true one (disparity error ≤ 1 px); gross: the share of matches off by more than 2 px.
+  double single_rms = 0, stereo_rms = 0, wrong = 0, cover_of_overlap = 0, gross = 0;
   StereoPhaseReport report;
 };
 
@@ -526,8 +528,10 @@ VmRun RunVisibility(const std::string& preset) {
   out.single_rms = es->rms_mm;
   out.stereo_rms = ec->rms_mm;
   // The overlap: left pixels whose true surface point the right camera sees too. A match is
-  // correct when its point lies within 1 mm of the truth (one right pixel of disparity is ~0.8 mm).
-  long overlap = 0, correct = 0, matched_in_overlap = 0;
+  // correct when the right camera sees its point within 1 px of where it sees the true point
+  // (a disparity error of at most 1 px, ~0.8 mm here); off by more than 2 px it is a gross error
+  // (Middlebury's "bad 2.0"), a match to another surface point rather than a noisy one.
+  long overlap = 0, correct = 0, matched_in_overlap = 0, gross = 0;
   const geometry::Rigid3& right_from_left = sc->stereo.projector_from_camera;
   for (int y = 0; y < truth[0].depth.rows; ++y) {
     for (int x = 0; x < truth[0].depth.cols; ++x) {
@@ -547,31 +551,38 @@ VmRun RunVisibility(const std::string& preset) {
       const Eigen::Vector3f& m = stereo.points[static_cast<size_t>(y) * stereo.width + x];
       if (!geometry::PointCloud::IsValid(m)) continue;
       ++matched_in_overlap;
-      correct += (m.cast<double>() - p).norm() <= 1.0;
+      Eigen::Vector2d seen;
+      const double off = sc->stereo.projector.Project(right_from_left * m.cast<double>(), &seen) ? (seen - px).norm() : 1e9;
+      correct += off <= 1.0;
+      gross += off > 2.0;
     }
   }
   out.wrong = matched_in_overlap ? 1.0 - static_cast<double>(correct) / matched_in_overlap : 1.0;
   out.cover_of_overlap = overlap ? static_cast<double>(correct) / overlap : 0.0;
+  out.gross = matched_in_overlap ? static_cast<double>(gross) / matched_in_overlap : 1.0;
   std::printf("%-18s single %.4f mm, stereo VM %.4f mm (%.1fx); %ld overlap px, correct matches on %.2f%% of it, "
-              "%.3f%% of the matches wrong; epipolar RMS %.3f px\n",
+              "%.3f%% of the matches off by > 1 px, %.3f%% by > 2 px; epipolar RMS %.3f px\n",
               preset.c_str(), out.single_rms, out.stereo_rms, out.single_rms / out.stereo_rms, overlap,
-              100 * out.cover_of_overlap, 100 * out.wrong, out.report.epipolar_rms_px);
+              100 * out.cover_of_overlap, 100 * out.wrong, 100 * out.gross, out.report.epipolar_rms_px);
   return out;
 }
 
 TEST(StereoVisibility, ThreeImagesMatchedByPhaseAndModulation) {
-  // Measured: plane 2.96 vs 0.137 mm (21.5x), no wrong match, correct matches on 99.19 % of the
-  // overlap; relief 3.90 vs 0.46 mm (8.4x), 0.39 % wrong, 96.2 % of the overlap. The plane's
-  // missing pixels are the borders of what each camera decodes; the relief's are also where the
-  // two cameras' γ differ on its slopes and at its occlusion edges.
+  // Measured (one sample per pixel): plane 2.96 vs 0.137 mm (21.5x), correct matches on 99.44 %
+  // of the overlap, 0.001 % off by > 1 px; relief 3.90 vs 0.49 mm (8.0x), 98.17 % of the
+  // overlap, 0.40 % off by > 1 px and 0.01 % by > 2 px. The plane's missing pixels are the borders
+  // of what each camera decodes and the jump lines' pixels (the decoder leaves out a pixel whose
+  // phase lies inside a jump); the relief's are also its occlusion edges and, in its rows of low
+  // visibility, slopes where the phase noise exceeds the 1 px check.
   const VmRun plane = RunVisibility("stereo-plane-vm");
   EXPECT_GT(plane.single_rms, 3 * plane.stereo_rms);
-  EXPECT_LT(plane.wrong, 0.01);
+  EXPECT_LT(plane.wrong, 0.001);
   EXPECT_GT(plane.cover_of_overlap, 0.99);
   const VmRun relief = RunVisibility("stereo-relief-vm");
   EXPECT_GT(relief.single_rms, 3 * relief.stereo_rms);
   EXPECT_LT(relief.wrong, 0.01);
-  EXPECT_GT(relief.cover_of_overlap, 0.95);
+  EXPECT_LT(relief.gross, 0.001);
+  EXPECT_GT(relief.cover_of_overlap, 0.975);
 }
 
 }  // namespace
