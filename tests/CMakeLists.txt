@@ -14,6 +14,8 @@ fringe_add_test(decode_test SOURCES decode/phase_test.cc decode/unwrap_test.cc d
 fringe_add_test(graycode_test SOURCES decode/graycode_test.cc LINKS fringe::pipeline)
 fringe_add_test(reconstruct_test SOURCES reconstruct/triangulator_test.cc LINKS ${FRINGE_ALL})
 fringe_add_test(calib_test SOURCES calib/calibration_test.cc LINKS fringe::pipeline)
+fringe_add_test(omni_test SOURCES calib/omni_test.cc LINKS fringe::calib opencv_imgcodecs LABELS "unit;realdata")
+target_compile_definitions(omni_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(registration_test SOURCES registration/registration_test.cc LINKS ${FRINGE_ALL} fringe::registration)
@@ -28,6 +30,7 @@ add_test(NAME aravis_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.s
 # RUN_SERIAL: its latency test times the fake camera's answers to triggers, which a loaded machine delays (docs/devices.md).
 set_tests_properties(aravis_test PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli fringe::registration LABELS "unit;slow")
+target_compile_definitions(cli_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
 target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
 add_dependencies(reliability_test fringe)

@@ -1,6 +1,6 @@
 # The command-line tool: a table of subcommands over the core (COLMAP exe/colmap.cc style).
 add_library(fringe_cli STATIC commands.cc commands_scan.cc commands_calibrate.cc commands_devices.cc commands_stream.cc
-            commands_experiment.cc commands_register.cc bench.cc)
+            commands_experiment.cc commands_register.cc commands_omni.cc bench.cc)
 target_include_directories(fringe_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fringe_cli PUBLIC fringe::pipeline fringe::registration CLI11::CLI11 nlohmann_json::nlohmann_json
                                  opencv_imgcodecs opencv_calib3d)

@@ -12,6 +12,8 @@
 #include <opencv2/calib3d.hpp>
 
 #include "app/fringe/cli.h"
+#include "core/calib/omni_synthetic.h"
+#include "core/geometry/omni_camera.h"
 #include "core/decode/graycode.h"
 #include "core/decode/phase.h"
 #include "core/decode/spatial_unwrap.h"
@@ -428,6 +430,55 @@ std::function<int()> SetupBench(CLI::App* app) {
         const double ms = MedianMs(std::max(1, a->repeat / 7), [&] { (void)registration::RegisterViews(scans, ro); });
         add(std::string("register_6_views_") + registration::MethodName(m), ms, nullptr, 0, vsize);
       }
+    }
+    {
+      // The Taylor omni model: world2cam of 1 M points (the inverse-polynomial fast path, both
+      // cores) against cv::fisheye::projectPoints on the same points, and a full calibration of 12
+      // synthetic views (centre search + Ceres) against cv::fisheye::calibrate on the same corners.
+      geometry::TaylorOmniCamera cam;
+      cam.width = 1280, cam.height = 1024, cam.xc = 640.7, cam.yc = 512.3;
+      cam.poly = {-230, 0, 1.15e-3, -4e-7, 5e-10};
+      if (base::Status s = cam.FitInverse(); !s.ok()) return Fail(s);
+      std::vector<Eigen::Vector3d> pts;
+      std::vector<cv::Point3d> cv_pts;
+      cv::RNG rng(3);
+      for (int i = 0; i < 1000000; ++i) {
+        const double th = rng.uniform(0.0, 1.45), az = rng.uniform(0.0, 2 * M_PI), d = rng.uniform(200.0, 2000.0);
+        pts.emplace_back(d * std::sin(th) * std::cos(az), d * std::sin(th) * std::sin(az), d * std::cos(th));
+        cv_pts.emplace_back(pts.back().x(), pts.back().y(), pts.back().z());
+      }
+      std::vector<Eigen::Vector2d> px;
+      const double ours = MedianMs(a->repeat, [&] { cam.ProjectPointsFast(pts, &px); });
+      cv::Mat K = (cv::Mat_<double>(3, 3) << 301.6, 0, 640.7, 0, 301.6, 512.3, 0, 0, 1), D = cv::Mat::zeros(4, 1, CV_64F);
+      std::vector<cv::Point2d> cv_px;
+      const double peer = MedianMs(std::max(3, a->repeat / 3), [&] {
+        cv::fisheye::projectPoints(cv_pts, cv_px, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D);
+      });
+      add("omni_world2cam_1M", ours, "cv::fisheye::projectPoints", peer, "1M points");
+      calib::SyntheticOmniOptions so;
+      so.views = 12;
+      so.noise_px = 0.3;
+      auto views = calib::MakeSyntheticOmniViews(cam, so);
+      if (!views.ok()) return Fail(views.status());
+      const double cal_ms = MedianMs(std::max(1, a->repeat / 3), [&] { (void)calib::CalibrateOmni(views->views, {1280, 1024}, {}); });
+      std::vector<std::vector<cv::Point3d>> obj;
+      std::vector<std::vector<cv::Point2d>> img;
+      for (const auto& v : views->views) {
+        obj.emplace_back(), img.emplace_back();
+        for (size_t j = 0; j < v.board_points.size(); ++j) {
+          obj.back().emplace_back(v.board_points[j].x(), v.board_points[j].y(), 0);
+          img.back().emplace_back(v.image_points[j].x(), v.image_points[j].y());
+        }
+      }
+      const double cv_cal = MedianMs(std::max(1, a->repeat / 3), [&] {
+        cv::Mat k, d;
+        std::vector<cv::Mat> rv, tv;
+        try {
+          cv::fisheye::calibrate(obj, img, cv::Size(1280, 1024), k, d, rv, tv, cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC);
+        } catch (const cv::Exception&) {
+        }
+      });
+      add("omni_calibrate_12_views", cal_ms, "cv::fisheye::calibrate (equidistant model)", cv_cal, "12x48 corners");
     }
     const double peak = PeakRssMb();
     json machine = {{"cpu", CpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()},

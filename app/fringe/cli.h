@@ -64,5 +64,7 @@ std::function<int()> SetupDevices(CLI::App* app);  // commands_devices.cc
 std::function<int()> SetupLatency(CLI::App* app);
 std::function<int()> SetupStream(CLI::App* app);  // commands_stream.cc
 std::function<int()> SetupRegister(CLI::App* app);  // commands_register.cc
+std::function<int()> SetupOmni(CLI::App* app);       // commands_omni.cc
+std::function<int()> SetupCalibrateOmni(CLI::App* omni);  // commands_omni.cc: `calibrate omni`
 
 }  // namespace fringe::cli

@@ -1,4 +1,4 @@
-// `fringe calibrate camera|projector|stereo`: board calibrations over the core (core/calib via
+// `fringe calibrate camera|projector|stereo` (and `omni`, commands_omni.cc): board calibrations over the core (core/calib via
 // core/pipeline/calibrate.h). Outputs are OpenCV FileStorage YAML with the foundation's node names
 // plus standard deviations and RMS errors.
 #include <glob.h>
@@ -408,6 +408,9 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
       "colour", "colour camera crosstalk and channel gains (the 3x3 matrix) from black, red, green and blue "
                 "flats, and the periodic phase error its compensation removes from a colour single shot");
   auto co = std::make_shared<ColourArgs>();
+  CLI::App* omni = app->add_subcommand(
+      "omni", "an omnidirectional (catadioptric or fisheye) camera, Scaramuzza's Taylor model, from board images");
+  auto run_omni = SetupCalibrateOmni(omni);
   colour->add_option("--device", co->device, "virtual (renders the set) | folder (recorded: --captures)");
   colour->add_option("--preset", co->preset, "virtual: a colour-camera scene (plane500-rgb)");
   colour->add_option("--captures,--source", co->captures,
@@ -443,7 +446,8 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
     s->add_option("--max-unwrap-residual", a->max_unwrap_residual,
                   "decode: largest accepted coarse-to-fine disagreement (rad, < pi)");
   }
-  return [a, g, co, cam, proj, stereo, gamma, colour]() {
+  return [a, g, co, cam, proj, stereo, gamma, colour, omni, run_omni]() {
+    if (omni->parsed()) return run_omni();
     if (colour->parsed()) return RunColour(co.get());
     if (gamma->parsed()) return RunGamma(g.get());
     if (cam->parsed()) return RunCamera(a.get());

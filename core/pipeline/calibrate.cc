@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/base/atomic_file.h"
+#include "core/calib/omni_detect.h"
 #include "core/devices/folder_camera.h"
 
 namespace fringe::pipeline {
@@ -80,6 +81,62 @@ base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<
   out.calibration = *c;
   out.views = set.reports();
   for (const auto& v : set.views()) out.observations.push_back(v.camera);
+  return out;
+}
+
+base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std::string>& images,
+                                                          const calib::BoardSpec& board,
+                                                          const calib::OmniCalibrationOptions& options,
+                                                          const calib::DetectionOptions& detection,
+                                                          base::JobContext* job) {
+  if (images.empty()) return Status::InvalidArgument("no images given");
+  if (job) {
+    job->SetPlan({{"detect", 2}, {"omni calibration", 1}});
+    job->BeginStage("detect", static_cast<int>(images.size()), "finding the board");
+  }
+  RigSessionOptions o;
+  o.detection = detection;
+  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board, o);
+  // Bent boards near a fisheye's rim: the detector, then rectified views (calib/omni_detect.h).
+  calib::OmniDetectionOptions od;
+  od.detection = detection;
+  set.SetDetector([&](const cv::Mat& image, std::string* how) -> base::StatusOr<calib::BoardDetection> {
+    auto d = calib::DetectBoardOmni(image, board, od);
+    if (!d.ok()) return d.status();
+    *how = d->how;
+    return d->board;
+  });
+  for (const auto& path : images) {
+    auto r = set.AddImageFile(path);
+    if (!r.ok()) return r.status();
+    if (job && !job->Step(path)) return Status::Cancelled();
+  }
+  if (set.views().empty())
+    return Status::NoSignal("the " + board.ToString() + " board is in none of the " + std::to_string(images.size()) +
+                            " images (is the board spec right: inner corners, columns x rows?)");
+  std::vector<calib::OmniView> views;
+  for (const auto& v : set.views()) {
+    calib::OmniView ov;
+    ov.name = v.camera.name;
+    for (size_t j = 0; j < v.camera.object.size(); ++j) {
+      ov.board_points.emplace_back(v.camera.object[j].x(), v.camera.object[j].y());
+      ov.image_points.push_back(v.camera.image[j]);
+    }
+    views.push_back(std::move(ov));
+  }
+  auto cal = calib::CalibrateOmni(views, set.image_size(), options, job);
+  if (!cal.ok()) return cal.status();
+  OmniSessionResult out;
+  out.calibration = *cal;
+  out.views = set.reports();
+  out.image_size = set.image_size();
+  // The calibration's own verdicts on the views the detector kept.
+  for (const auto& r : cal->views)
+    for (auto& v : out.views)
+      if (v.source == r.name && v.used && !r.used) {
+        v.used = false;
+        v.problem = r.problem;
+      }
   return out;
 }
 

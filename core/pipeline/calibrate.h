@@ -10,6 +10,7 @@
 #include "core/base/status.h"
 #include "core/calib/board.h"
 #include "core/calib/camera_calibration.h"
+#include "core/calib/omni_calibration.h"
 #include "core/calib/gamma.h"
 #include "core/calib/projector_mapping.h"
 #include "core/decode/decoder.h"
@@ -40,6 +41,22 @@ base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<
                                                               const calib::CameraCalibrationOptions& options,
                                                               const calib::DetectionOptions& detection = {},
                                                               base::JobContext* job = nullptr);
+
+struct OmniSessionResult {
+  calib::OmniCalibration calibration;
+  std::vector<ViewReport> views;  ///< every input, in order
+  cv::Size image_size;
+};
+
+/// Detects the board in every image and calibrates the Taylor omnidirectional model
+/// (calib/omni_calibration.h). Fails with kNoSignal when the board is in no image, kBadInput for
+/// unreadable images, images of different sizes (naming both) or too few views; images where the
+/// board is not found, or that the calibration leaves out, are listed with the reason.
+base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std::string>& images,
+                                                          const calib::BoardSpec& board,
+                                                          const calib::OmniCalibrationOptions& options,
+                                                          const calib::DetectionOptions& detection = {},
+                                                          base::JobContext* job = nullptr);
 
 struct RigSessionOptions {
   calib::CameraCalibrationOptions camera;

@@ -60,10 +60,12 @@ base::StatusOr<ViewReport> CalibrationViewSet::AddImage(const std::string& name,
   r.source = name;
   CalibrationView v;
   v.name = name;
-  auto d = calib::DetectBoard(image, board_, options_.detection);
+  std::string how;
+  auto d = detector_ ? detector_(image, &how) : calib::DetectBoard(image, board_, options_.detection);
   if (d.ok()) {
     r.used = true;
     r.corners = static_cast<int>(d->ids.size());
+    if (!how.empty() && how != "direct") r.problem = "found in a " + how;
     v.camera = calib::ObservationsFromDetection(name, board_, *d);
     v.image = Grey8(image);
   } else {

@@ -12,6 +12,7 @@
 // folder for another projector are refused (a Status naming both files); a view where the board
 // is not found (or, for a rig, not lit by the fringes) is kept in reports() as skipped, with why.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,10 @@ class CalibrationViewSet {
   /// The models and solver options may change between solves (the wizard's Solve page).
   RigSessionOptions& mutable_options() { return options_; }
 
+  /// Camera: the board finder (default calib::DetectBoard with the options' detection), e.g.
+  /// calib::DetectBoardOmni for an omnidirectional camera; `how` (optional) says how it found it.
+  using Detector = std::function<base::StatusOr<calib::BoardDetection>(const cv::Mat& image, std::string* how)>;
+  void SetDetector(Detector detector) { detector_ = std::move(detector); }
   /// Camera: reads and searches one image. Refuses (error) unreadable files and other sizes.
   base::StatusOr<ViewReport> AddImageFile(const std::string& path);
   base::StatusOr<ViewReport> AddImage(const std::string& name, const cv::Mat& image);
@@ -87,6 +92,7 @@ class CalibrationViewSet {
   void set_projector_size(cv::Size s) { projector_size_ = s; }
 
  private:
+  Detector detector_;
   base::StatusOr<ViewReport> Keep(CalibrationView view, ViewReport report, const cv::Size& size);
 
   Kind kind_;

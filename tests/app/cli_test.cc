@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
+#include "core/geometry/omni_io.h"
 #include "app/fringe/cli.h"
 #include "tests/support/run_fringe.h"
 #include "core/mesh/mesh_io.h"
@@ -551,6 +552,125 @@ TEST_F(CliTest, DecodeWritesFloatMapsAndPreviews) {
   EXPECT_NEAR(u.at<float>(512, 640), tu.at<float>(512, 640), 0.5);
 }
 
+// The omni model from the real catadioptric images (../shared/data; skipped when absent), its
+// files, the panorama, and the bad inputs the issue names.
+TEST_F(CliTest, CalibrateOmniFromRealCatadioptricImagesAndItsBadInput) {
+  const fs::path data = fs::path(FRINGE_SHARED_DATA_DIR) / "omni_catadioptric_vmr";
+  if (!fs::exists(data / "VMRImage0.jpg")) GTEST_SKIP() << "no real data at " << data;
+  const std::string yaml = P("omni.yaml"), ocam = P("calib_results.txt");
+  const Result r = RunFringe({"calibrate", "omni", "--images", (data / "VMRImage*.jpg").string(), "--board",
+                              "chessboard:6x7:30mm", "--out", yaml, "--ocam-out", ocam, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // --json: the last line of stdout.
+  std::string last = r.out.substr(0, r.out.find_last_not_of("\n") + 1);
+  last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
+  const json j = json::parse(last);
+  EXPECT_LE(j["rms_px"].get<double>(), 0.5);
+  EXPECT_LT(std::hypot(j["center"][0].get<double>() - 515.323794, j["center"][1].get<double>() - 382.294245), 2.0);
+  EXPECT_EQ(j["taylor"].size(), 5u);
+  EXPECT_EQ(j["taylor"][1].get<double>(), 0.0);
+  EXPECT_EQ(j["affine"].size(), 3u);
+  EXPECT_EQ(j["views_used"].get<int>(), 10);
+  ASSERT_EQ(j["views"].size(), 10u);
+  for (const auto& v : j["views"]) EXPECT_LT(v["rms_px"].get<double>(), 1.0);
+  // Both written models drive the images.
+  for (const std::string& calib : {yaml, ocam, (data / "calib_results_catadioptric.txt").string()}) {
+    const Result p = RunFringe({"omni", "panorama", "--calib", calib, "--in", (data / "VMRImage0.jpg").string(), "--out",
+                                P("pano.png")});
+    EXPECT_EQ(p.code, 0) << calib << ": " << p.err;
+    EXPECT_EQ(cv::imread(P("pano.png")).size(), cv::Size(1200, 400));
+  }
+  const Result u = RunFringe({"omni", "undistort", "--calib", yaml, "--in", (data / "VMRImage0.jpg").string(), "--out",
+                              P("persp.png"), "--pitch", "60", "--fov", "90", "--size", "640x480"});
+  EXPECT_EQ(u.code, 0) << u.err;
+  EXPECT_EQ(cv::imread(P("persp.png")).size(), cv::Size(640, 480));
+  // Images of different sizes.
+  const fs::path mixed = root_ / "omni_mixed";
+  fs::create_directories(mixed);
+  for (int i = 0; i < 3; ++i) fs::copy_file(data / ("VMRImage" + std::to_string(i) + ".jpg"), mixed / ("v" + std::to_string(i) + ".jpg"),
+                                            fs::copy_options::overwrite_existing);
+  cv::Mat small;
+  cv::resize(cv::imread((data / "VMRImage3.jpg").string()), small, cv::Size(512, 384));
+  cv::imwrite((mixed / "v3.jpg").string(), small);
+  ExpectFails({"calibrate", "omni", "--images", (mixed / "*.jpg").string(), "--board", "chessboard:6x7:30mm", "--out", P("o_mixed.yaml")},
+              "v3.jpg", P("o_mixed.yaml"));
+  // A board that never appears (the wrong board size).
+  ExpectFails({"calibrate", "omni", "--images", (data / "VMRImage0.jpg").string(), (data / "VMRImage1.jpg").string(), "--board",
+               "chessboard:9x4:30mm", "--out", P("o_none.yaml")},
+              "none of the 2 images", P("o_none.yaml"));
+  // A degree the data cannot carry, and one that is not a degree.
+  ExpectFails({"calibrate", "omni", "--images", (data / "VMRImage0.jpg").string(), (data / "VMRImage1.jpg").string(), "--board",
+               "chessboard:6x7:30mm", "--degree", "12", "--no-center-search", "--out", P("o_high.yaml")},
+              "too high for the data", P("o_high.yaml"));
+  ExpectFails({"calibrate", "omni", "--images", (data / "VMRImage0.jpg").string(), "--board", "chessboard:6x7:30mm", "--degree",
+               "fourteen", "--out", P("o_bad.yaml")},
+              "--degree", P("o_bad.yaml"));
+  // An OCamCalib file with missing lines.
+  std::string text;
+  {
+    std::ifstream in(data / "calib_results_catadioptric.txt");
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(P("short_calib.txt")) << text.substr(0, text.find("#affine"));
+  ExpectFails({"omni", "panorama", "--calib", P("short_calib.txt"), "--in", (data / "VMRImage0.jpg").string(), "--out", P("p2.png")},
+              "missing the affine parameters", P("p2.png"));
+  // An image of another size than the model's.
+  ExpectFails({"omni", "panorama", "--calib", yaml, "--in", (mixed / "v3.jpg").string(), "--out", P("p3.png")},
+              "is 512x384 but the calibration is for 1024x768", P("p3.png"));
+}
+
+// `fringe omni sfm`: two views of a trihedron through the quartic omni model (a model file, a
+// matches file with a face label per match), back to the three faces' angles.
+TEST_F(CliTest, OmniSfmFindsTheTrihedronsRightAngles) {
+  geometry::TaylorOmniCamera cam;
+  cam.width = 1280, cam.height = 1024, cam.xc = 640.7, cam.yc = 512.3;
+  cam.poly = {-230, 0, 1.15e-3, -4e-7, 5e-10};
+  ASSERT_TRUE(geometry::WriteOcamCalibResults(P("quartic.txt"), cam).ok());
+  auto look = [](const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+    const Eigen::Vector3d z = (target - eye).normalized(), x = Eigen::Vector3d::UnitZ().cross(z).normalized(), y = z.cross(x);
+    Eigen::Matrix3d R;
+    R.row(0) = x, R.row(1) = y, R.row(2) = z;
+    return geometry::Rigid3(R, -R * eye);
+  };
+  const Eigen::Vector3d centre(20, 20, 20);
+  const geometry::Rigid3 c1 = look(centre + 100 * Eigen::Vector3d(0.45, 1.5, 1.0).normalized(), centre);
+  const geometry::Rigid3 c2 = look(centre + 100 * Eigen::Vector3d(1.5, 0.45, 1.0).normalized(), centre);
+  {
+    std::ofstream m(P("matches.txt"));
+    m << "# x1 y1 x2 y2 face\n";
+    for (int f = 0; f < 3; ++f)
+      for (int i = 1; i < 12; ++i)
+        for (int j = 1; j < 12; ++j) {
+          Eigen::Vector3d p = Eigen::Vector3d::Zero();
+          p((f + 1) % 3) = 5.0 * i;
+          p((f + 2) % 3) = 5.0 * j;
+          Eigen::Vector2d a, b;
+          ASSERT_TRUE(cam.ProjectPoint(c1 * p, &a) && cam.ProjectPoint(c2 * p, &b));
+          m << a.x() << ' ' << a.y() << ' ' << b.x() << ' ' << b.y() << ' ' << "xyz"[f] << '\n';
+        }
+  }
+  const Result r = RunFringe({"omni", "sfm", "--calib", P("quartic.txt"), "--matches", P("matches.txt"), "--known-length",
+                              "0,10,50", "--out", P("sfm.ply"), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = r.Json();
+  EXPECT_EQ(j["matches"].get<int>(), 363);
+  EXPECT_TRUE(j["metric"].get<bool>());
+  ASSERT_EQ(j["plane_angles_deg"].size(), 3u);
+  for (const auto& a : j["plane_angles_deg"]) EXPECT_NEAR(a["deg"].get<double>(), 90.0, 0.01) << a.dump();
+  // The baseline in mm: the two camera centres' distance.
+  const Eigen::Vector3d e1 = -(c1.rotation.transpose() * c1.translation), e2 = -(c2.rotation.transpose() * c2.translation);
+  const Eigen::Vector3d t(j["translation"][0].get<double>(), j["translation"][1].get<double>(), j["translation"][2].get<double>());
+  EXPECT_NEAR(t.norm(), (e1 - e2).norm(), 0.01);
+  EXPECT_TRUE(fs::exists(P("sfm.ply")));
+  // Bad input: a line that is not a match, too few matches.
+  std::ofstream(P("bad_matches.txt")) << "1 2 3 4\n5 6 seven 8\n";
+  ExpectFails({"omni", "sfm", "--calib", P("quartic.txt"), "--matches", P("bad_matches.txt"), "--out", P("bad.ply")},
+              "bad_matches.txt:2: expected 'x1 y1 x2 y2 [label]'", P("bad.ply"));
+  std::ofstream(P("few_matches.txt")) << "600 500 610 505\n620 500 630 505\n";
+  ExpectFails({"omni", "sfm", "--calib", P("quartic.txt"), "--matches", P("few_matches.txt"), "--out", P("few.ply")},
+              "needs 8", P("few.ply"));
+}
+
 TEST_F(CliTest, MissingOrUnreadableImages) {
   const std::string d = Copy("missing");
   fs::remove(fs::path(d) / "frame_002.png");
@@ -642,6 +762,9 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
     if (name == "live3d_frame") {
       live_sizes.insert(e["size"].get<std::string>());
       EXPECT_GT(e["points"].get<int>(), 10000) << e.dump();
+    } else if (name == "omni_world2cam_1M" || name == "omni_calibrate_12_views") {
+      // The omni model's entries: their own synthetic inputs.
+      EXPECT_EQ(e["size"], name == "omni_world2cam_1M" ? "1M points" : "12x48 corners") << e.dump();
     } else {
       EXPECT_EQ(e["size"], "1280x1024") << e.dump();
     }
