@@ -92,12 +92,7 @@ int RunCalibrateOmni(const OmniCalibArgs& a) {
   for (const auto& v : cal.views)
     if (v.used) view_rms.push_back(v.rms_px);
   if (!a.out.empty()) {
-    const Status s = geometry::WriteOmniYaml(a.out, cal.camera, [&](cv::FileStorage& fs) {
-      fs << "rms_px" << cal.rms_px << "linear_rms_px" << cal.linear_rms_px << "views_used" << cal.ViewsUsed();
-      fs << "view_rms_px" << view_rms;
-      if (!cal.std_dev.empty()) fs << "std_dev" << cal.std_dev;  // xc, yc, c, d, e, a0, a2, …
-      fs << "board" << board->ToString();
-    });
+    const Status s = pipeline::WriteOmniCalibrationReport(a.out, cal, *board);
     if (!s.ok()) return Fail(s.WithContext("--out"));
   }
   if (!a.ocam_out.empty()) {
@@ -131,17 +126,7 @@ int RunCalibrateOmni(const OmniCalibArgs& a) {
     }
     PrintJson(j);
   } else {
-    const auto& c = cal.camera;
-    std::printf("omni (Taylor) calibration: %d of %zu images used, RMS %.4f px (linear %.4f px)\n", cal.ViewsUsed(),
-                r->views.size(), cal.rms_px, cal.linear_rms_px);
-    std::printf("  centre x %.3f, y %.3f px; affine c %.6f d %.6f e %.6f\n", c.xc, c.yc, c.c, c.d, c.e);
-    std::printf("  f(rho) =");
-    for (int i = 0; i <= c.Degree(); ++i) std::printf(" %+.6e rho^%d", c.poly[i], i);
-    std::printf("\n  inverse polynomial: degree %zu, max error %.4f px\n", c.inverse.size() - 1, c.inverse_max_error_px);
-    for (const auto& d : cal.degrees)
-      if (d.heldout_rms_px > 0) std::printf("  degree %d: %.4f px on all views, %.4f px held out\n", d.degree, d.train_rms_px, d.heldout_rms_px);
-    for (const auto& v : cal.views)
-      if (v.used) std::printf("  %s: RMS %.4f px (mean %.4f +- %.4f)\n", v.name.c_str(), v.rms_px, v.mean_px, v.std_px);
+    std::fputs(pipeline::FullReport(cal).c_str(), stdout);
   }
   return 0;
 }

@@ -430,7 +430,7 @@ void Refine(const std::vector<OmniView>& all, const Linear& L, const OmniCalibra
 
 // Reprojection errors of a toolbox pose.
 void Errors(const TaylorOmniCamera& cam, const OmniView& v, const std::array<double, 6>& pose, double* rms, double* mean,
-            double* sd, double* ss_out = nullptr) {
+            double* sd, double* ss_out = nullptr, std::vector<Vec2>* residuals = nullptr) {
   double ss = 0, s = 0;
   std::vector<double> e;
   Eigen::Matrix3d R;
@@ -439,7 +439,9 @@ void Errors(const TaylorOmniCamera& cam, const OmniView& v, const std::array<dou
     const Eigen::Vector3d q = R * Eigen::Vector3d(v.board_points[j].x(), v.board_points[j].y(), 0) +
                               Eigen::Vector3d(pose[3], pose[4], pose[5]);
     Vec2 px;
-    const double d = cam.ProjectToolboxPoint(q, &px) ? (px - v.image_points[j]).norm() : 1e3;
+    const bool seen = cam.ProjectToolboxPoint(q, &px);
+    const double d = seen ? (px - v.image_points[j]).norm() : 1e3;
+    if (residuals) residuals->push_back(seen ? Vec2(px - v.image_points[j]) : Vec2(NAN, NAN));
     e.push_back(d);
     ss += d * d;
     s += d;
@@ -644,7 +646,7 @@ base::StatusOr<OmniCalibration> CalibrateOmni(const std::vector<OmniView>& views
     r.used = true;
     r.problem.clear();
     double e2;
-    Errors(out.camera, views[lin.used[i]], rf.poses[i], &r.rms_px, &r.mean_px, &r.std_px, &e2);
+    Errors(out.camera, views[lin.used[i]], rf.poses[i], &r.rms_px, &r.mean_px, &r.std_px, &e2, &r.residuals);
     r.camera_from_board = CameraFromBoard(rf.poses[i]);
     ss += e2;
     cnt += static_cast<long>(views[lin.used[i]].board_points.size());

@@ -56,6 +56,7 @@ struct OmniViewResult {
   std::string problem;  ///< why a view was left out (empty when used)
   double rms_px = 0, mean_px = 0, std_px = 0;
   geometry::Rigid3 camera_from_board;  ///< camera frame as TaylorOmniCamera's (x right, y down, z forward)
+  std::vector<Eigen::Vector2d> residuals;  ///< per point, projected − observed, px (used views)
 };
 
 struct OmniDegreeScore {

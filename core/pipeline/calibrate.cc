@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/base/atomic_file.h"
-#include "core/calib/omni_detect.h"
+#include "core/geometry/omni_io.h"
 #include "core/devices/folder_camera.h"
 
 namespace fringe::pipeline {
@@ -98,14 +98,7 @@ base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std:
   o.detection = detection;
   CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board, o);
   // Bent boards near a fisheye's rim: the detector, then rectified views (calib/omni_detect.h).
-  calib::OmniDetectionOptions od;
-  od.detection = detection;
-  set.SetDetector([&](const cv::Mat& image, std::string* how) -> base::StatusOr<calib::BoardDetection> {
-    auto d = calib::DetectBoardOmni(image, board, od);
-    if (!d.ok()) return d.status();
-    *how = d->how;
-    return d->board;
-  });
+  set.SetDetector(OmniBoardDetector());
   for (const auto& path : images) {
     auto r = set.AddImageFile(path);
     if (!r.ok()) return r.status();
@@ -114,17 +107,7 @@ base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std:
   if (set.views().empty())
     return Status::NoSignal("the " + board.ToString() + " board is in none of the " + std::to_string(images.size()) +
                             " images (is the board spec right: inner corners, columns x rows?)");
-  std::vector<calib::OmniView> views;
-  for (const auto& v : set.views()) {
-    calib::OmniView ov;
-    ov.name = v.camera.name;
-    for (size_t j = 0; j < v.camera.object.size(); ++j) {
-      ov.board_points.emplace_back(v.camera.object[j].x(), v.camera.object[j].y());
-      ov.image_points.push_back(v.camera.image[j]);
-    }
-    views.push_back(std::move(ov));
-  }
-  auto cal = calib::CalibrateOmni(views, set.image_size(), options, job);
+  auto cal = set.SolveOmni(options, job);
   if (!cal.ok()) return cal.status();
   OmniSessionResult out;
   out.calibration = *cal;
@@ -532,6 +515,64 @@ std::string FullReport(const RigSessionResult& r) {
                 "stereo: RMS %.4f px, projector_from_camera translation (%.3f, %.3f, %.3f) mm ± (%.3f, %.3f, %.3f)\n",
                 r.stereo.rms_px, t(0), t(1), t(2), ts(0), ts(1), ts(2));
   return s + buf;
+}
+
+std::string BriefReport(const calib::OmniCalibration& c) {
+  long points = 0;
+  for (const auto& v : c.views)
+    if (v.used) points += static_cast<long>(v.residuals.size());
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "omni (Taylor, degree %d) %dx%d: RMS %.4f px over %ld points in %d views; centre (%.2f, %.2f)",
+                c.camera.Degree(), c.camera.width, c.camera.height, c.rms_px, points, c.ViewsUsed(), c.camera.xc, c.camera.yc);
+  return buf;
+}
+
+std::string FullReport(const calib::OmniCalibration& c) {
+  std::string s = BriefReport(c) + "\n";
+  char buf[256];
+  auto sd = [&](size_t i) { return i < c.std_dev.size() ? c.std_dev[i] : 0.0; };
+  std::snprintf(buf, sizeof(buf), "  centre x %.3f ± %.3f, y %.3f ± %.3f px; linear steps RMS %.4f px\n", c.camera.xc, sd(0), c.camera.yc,
+                sd(1), c.linear_rms_px);
+  s += buf;
+  std::snprintf(buf, sizeof(buf), "  affine c %.6f ± %.6f, d %.6f ± %.6f, e %.6f ± %.6f\n", c.camera.c, sd(2), c.camera.d, sd(3), c.camera.e,
+                sd(4));
+  s += buf;
+  for (int i = 0; i <= c.camera.Degree(); ++i) {
+    if (i == 1) {
+      s += "  a1 = 0 (the toolbox form)\n";
+      continue;
+    }
+    std::snprintf(buf, sizeof(buf), "  a%d %+.6e ± %.1e\n", i, c.camera.poly[i], sd(i == 0 ? 5 : 4 + i));
+    s += buf;
+  }
+  std::snprintf(buf, sizeof(buf), "  inverse polynomial: degree %zu, max error %.4f px\n", c.camera.inverse.empty() ? 0 : c.camera.inverse.size() - 1,
+                c.camera.inverse_max_error_px);
+  s += buf;
+  for (const auto& d : c.degrees)
+    if (d.heldout_rms_px > 0) {
+      std::snprintf(buf, sizeof(buf), "  degree %d: %.4f px on all views, %.4f px held out\n", d.degree, d.train_rms_px, d.heldout_rms_px);
+      s += buf;
+    }
+  for (const auto& v : c.views) {
+    if (v.used)
+      std::snprintf(buf, sizeof(buf), "  %s: RMS %.4f px (mean %.4f ± %.4f)\n", v.name.c_str(), v.rms_px, v.mean_px, v.std_px);
+    else
+      std::snprintf(buf, sizeof(buf), "  %s: not used (%s)\n", v.name.c_str(), v.problem.c_str());
+    s += buf;
+  }
+  return s;
+}
+
+base::Status WriteOmniCalibrationReport(const std::string& path, const calib::OmniCalibration& c, const calib::BoardSpec& board) {
+  std::vector<double> view_rms;
+  for (const auto& v : c.views)
+    if (v.used) view_rms.push_back(v.rms_px);
+  return geometry::WriteOmniYaml(path, c.camera, [&](cv::FileStorage& fs) {
+    fs << "rms_px" << c.rms_px << "linear_rms_px" << c.linear_rms_px << "views_used" << c.ViewsUsed();
+    fs << "view_rms_px" << view_rms;
+    if (!c.std_dev.empty()) fs << "std_dev" << c.std_dev;  // xc, yc, c, d, e, a0, a2, …
+    fs << "board" << board.ToString();
+  });
 }
 
 }  // namespace fringe::pipeline

@@ -182,4 +182,13 @@ std::string FullReport(const calib::CameraCalibration& c, const std::string& who
 /// Camera, projector and the projector_from_camera pose with its standard deviations.
 std::string FullReport(const RigSessionResult& r);
 
+/// "omni (Taylor, degree 4) 1024x768: RMS 0.3510 px over 420 points in 10 views; centre (514.21, 382.88)".
+std::string BriefReport(const calib::OmniCalibration& c);
+/// The brief line, the centre, affine and polynomial ± standard deviations, the degree table and
+/// the per-view errors (mean ± std, RMS): `fringe calibrate omni` and the wizard's summary.
+std::string FullReport(const calib::OmniCalibration& c);
+/// The omni YAML (geometry/omni_io.h) with rms_px, linear_rms_px, views_used, view_rms_px,
+/// std_dev and the board added.
+base::Status WriteOmniCalibrationReport(const std::string& path, const calib::OmniCalibration& c, const calib::BoardSpec& board);
+
 }  // namespace fringe::pipeline

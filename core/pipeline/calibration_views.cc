@@ -1,5 +1,7 @@
 #include "core/pipeline/calibration_views.h"
 
+#include "core/calib/omni_detect.h"
+
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
@@ -61,7 +63,7 @@ base::StatusOr<ViewReport> CalibrationViewSet::AddImage(const std::string& name,
   CalibrationView v;
   v.name = name;
   std::string how;
-  auto d = detector_ ? detector_(image, &how) : calib::DetectBoard(image, board_, options_.detection);
+  auto d = detector_ ? detector_(image, board_, options_.detection, &how) : calib::DetectBoard(image, board_, options_.detection);
   if (d.ok()) {
     r.used = true;
     r.corners = static_cast<int>(d->ids.size());
@@ -222,6 +224,37 @@ base::StatusOr<calib::CameraCalibration> CalibrationViewSet::SolveCamera(base::J
   std::vector<calib::ViewObservations> cam;
   for (const auto& v : views_) cam.push_back(v.camera);
   return calib::CalibrateCamera(cam, image_size_.width, image_size_.height, options_.camera, job);
+}
+
+base::StatusOr<calib::OmniCalibration> CalibrationViewSet::SolveOmni(const calib::OmniCalibrationOptions& options,
+                                                                     base::JobContext* job) const {
+  if (kind_ != Kind::kCamera) return Status::InvalidArgument("the omni model is a camera's: a rig calibration cannot use it");
+  if (views_.size() < 2) return TooFewViews(reports_, static_cast<int>(views_.size()), board_, 2);
+  std::vector<calib::OmniView> omni;
+  for (const auto& v : views_) {
+    calib::OmniView ov;
+    ov.name = v.name;
+    for (size_t j = 0; j < v.camera.object.size(); ++j) {
+      ov.board_points.emplace_back(v.camera.object[j].x(), v.camera.object[j].y());
+      ov.image_points.push_back(v.camera.image[j]);
+    }
+    omni.push_back(std::move(ov));
+  }
+  return calib::CalibrateOmni(omni, image_size_, options, job);
+}
+
+std::function<base::StatusOr<calib::BoardDetection>(const cv::Mat&, const calib::BoardSpec&, const calib::DetectionOptions&,
+                                                    std::string*)>
+OmniBoardDetector() {
+  return [](const cv::Mat& image, const calib::BoardSpec& board, const calib::DetectionOptions& detection,
+            std::string* how) -> base::StatusOr<calib::BoardDetection> {
+    calib::OmniDetectionOptions od;
+    od.detection = detection;
+    auto d = calib::DetectBoardOmni(image, board, od);
+    if (!d.ok()) return d.status();
+    if (how) *how = d->how;
+    return d->board;
+  };
 }
 
 base::StatusOr<RigSessionResult> CalibrationViewSet::SolveRig(base::JobContext* job) const {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calib/omni_calibration.h"
 #include "core/pipeline/calibrate.h"
 
 namespace fringe::pipeline {
@@ -56,7 +57,8 @@ class CalibrationViewSet {
 
   /// Camera: the board finder (default calib::DetectBoard with the options' detection), e.g.
   /// calib::DetectBoardOmni for an omnidirectional camera; `how` (optional) says how it found it.
-  using Detector = std::function<base::StatusOr<calib::BoardDetection>(const cv::Mat& image, std::string* how)>;
+  using Detector = std::function<base::StatusOr<calib::BoardDetection>(
+      const cv::Mat& image, const calib::BoardSpec& board, const calib::DetectionOptions& options, std::string* how)>;
   void SetDetector(Detector detector) { detector_ = std::move(detector); }
   /// Camera: reads and searches one image. Refuses (error) unreadable files and other sizes.
   base::StatusOr<ViewReport> AddImageFile(const std::string& path);
@@ -87,6 +89,9 @@ class CalibrationViewSet {
   std::string HintText() const;
 
   base::StatusOr<calib::CameraCalibration> SolveCamera(base::JobContext* job = nullptr) const;
+  /// Camera: the Taylor omnidirectional model from the views (calib/omni_calibration.h).
+  base::StatusOr<calib::OmniCalibration> SolveOmni(const calib::OmniCalibrationOptions& options,
+                                                   base::JobContext* job = nullptr) const;
   /// Rig: needs projector_size (from the capture folders' sequence.json, or set_projector_size).
   base::StatusOr<RigSessionResult> SolveRig(base::JobContext* job = nullptr) const;
   void set_projector_size(cv::Size s) { projector_size_ = s; }
@@ -103,5 +108,11 @@ class CalibrationViewSet {
   cv::Size image_size_, projector_size_;
   std::string first_;  ///< the input that set image_size_ (for messages)
 };
+
+/// A CalibrationViewSet::Detector for omnidirectional and fisheye images: calib::DetectBoardOmni
+/// (the chessboard detector, then rectified views through an equidistant guess).
+std::function<base::StatusOr<calib::BoardDetection>(const cv::Mat&, const calib::BoardSpec&, const calib::DetectionOptions&,
+                                                    std::string*)>
+OmniBoardDetector();
 
 }  // namespace fringe::pipeline

@@ -180,6 +180,49 @@ TEST(TaylorOmni, NoisyCornersLeaveTheExpectedResidualAndTheCentre) {
   }
 }
 
+// A central catadioptric camera (the unified sphere model, ξ = 0.9: a hyperbolic mirror seeing
+// 154° from its axis, its centre the camera itself): boards all around the horizon, through the
+// Taylor model. A quintic describes the mirror: rays within a few hundredths of a degree.
+TEST(TaylorOmni, CatadioptricMirrorIsDescribedByTheTaylorModel) {
+  CatadioptricUnified mirror;
+  SyntheticOmniOptions so;
+  so.min_off_axis_deg = 65, so.max_off_axis_deg = 125;  // around the horizon of the mirror
+  so.views = 12;
+  auto views = MakeSyntheticOmniViews(mirror, so);
+  ASSERT_TRUE(views.ok()) << views.status().ToString();
+  OmniCalibrationOptions o;
+  o.degree = 5;  // measured: N = 4 / 5 / 6 leave 0.046 / 0.0046 / 0.0001 px, rays 0.15° / 0.015° / 0.0002°
+  auto cal = CalibrateOmni(views->views, mirror.ImageSize(), o);
+  ASSERT_TRUE(cal.ok()) << cal.status().ToString();
+  double worst = 0;
+  for (double th = 70; th <= 120; th += 2.5)
+    for (double az = 0; az < 360; az += 20) {
+      const Eigen::Vector3d ray(std::sin(th * M_PI / 180) * std::cos(az * M_PI / 180),
+                                std::sin(th * M_PI / 180) * std::sin(az * M_PI / 180), std::cos(th * M_PI / 180));
+      Eigen::Vector2d px;
+      Eigen::Vector3d back;
+      if (!mirror.ProjectPoint(ray, &px) || !cal->camera.PixelToRay(px, &back)) continue;
+      worst = std::max(worst, AngleDeg(ray, back));
+    }
+  std::printf("catadioptric (xi 0.9): RMS %.4f px, centre (%.3f, %.3f) vs (%.1f, %.1f), worst ray %.4f deg over 70..120 deg\n",
+              cal->rms_px, cal->camera.xc, cal->camera.yc, mirror.cx, mirror.cy, worst);
+  EXPECT_LT(cal->rms_px, 0.01);
+  EXPECT_LT(worst, 0.03);
+  EXPECT_NEAR(cal->camera.xc, mirror.cx, 0.1);
+  EXPECT_NEAR(cal->camera.yc, mirror.cy, 0.1);
+  // Rendered through the mirror, the board is found and its corners are where the model puts them.
+  auto spec = BoardSpec::Parse("chessboard:8x6:27mm");
+  ASSERT_TRUE(spec.ok());
+  BoardImageOptions bo;
+  bo.supersampling = 2;
+  auto img = RenderBoardImage(mirror, *spec, views->camera_from_board[0], bo);
+  ASSERT_TRUE(img.ok());
+  cv::imwrite(TempPath("mirror_board.png"), *img);
+  auto det = DetectBoardOmni(*img, *spec);
+  ASSERT_TRUE(det.ok()) << det.status().ToString();
+  EXPECT_EQ(det->board.ids.size(), 48u);
+}
+
 TEST(TaylorOmni, AutomaticDegreeUsesHeldOutViews) {
   EquidistantFisheye fish;
   SyntheticOmniOptions so;

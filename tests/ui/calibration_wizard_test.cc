@@ -4,6 +4,7 @@
 
 #include "tests/ui/platform.h"
 #include <QAbstractButton>
+#include <QComboBox>
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QTest>
@@ -14,7 +15,9 @@
 #include <unistd.h>
 
 #include "core/geometry/calibration_io.h"
+#include "core/geometry/omni_io.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "ui/calibration/calibration_model.h"
 #include "ui/calibration_wizard.h"
 
 using namespace fringe;
@@ -178,6 +181,61 @@ class CalibrationWizardTest : public QObject {
     QVERIFY(r.camera.rms_px <= ref["cam_error"].get<double>() + 5e-4);
     QVERIFY(r.projector.rms_px <= ref["proj_error"].get<double>() + 5e-4);
     QVERIFY(r.stereo.rms_px <= ref["stereo_error"].get<double>() + 5e-4);
+  }
+
+  // The omnidirectional model through the wizard, as a user does it: the lens chosen on the Source
+  // page, the real mirror-camera images (../shared/data/omni_catadioptric_vmr), the Taylor degree on
+  // the Solve page, the result saved as an omni YAML.
+  void omniCameraFromRealMirrorImages() {
+    const char* env = std::getenv("FRINGE_DATA_DIR");
+    const fs::path data = fs::path(env ? env : FRINGE_SHARED_DATA_DIR) / "omni_catadioptric_vmr";
+    if (!fs::exists(data / "VMRImage0.jpg")) QSKIP("no omni_catadioptric_vmr data");
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.resize(1100, 760);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.setBoardSpec("chessboard:6x7:30mm"));
+    w.next();
+    auto* lens = w.findChild<QComboBox*>("lens");
+    QVERIFY(lens && lens->isVisible());
+    lens->setCurrentIndex(1);
+    QCOMPARE(w.model()->lens(), ui::CalibrationModel::Lens::kOmni);
+    QStringList images;
+    for (int i = 0; i < 10; ++i) images << QString::fromStdString((data / ("VMRImage" + std::to_string(i) + ".jpg")).string());
+    w.useFolders(images);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    w.next();
+    QVERIFY(changed.wait(120000));
+    QTRY_COMPARE_WITH_TIMEOUT(w.viewCount(), 10, 60000);
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
+    auto* degree = w.findChild<QComboBox*>("omniDegree");
+    QVERIFY(degree && degree->isVisible());
+    QCOMPARE(degree->currentText(), QString("4"));
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(120000));
+    const auto& o = *w.model()->omniResult();
+    qInfo("wizard omni: RMS %.4f px over %d views, centre (%.2f, %.2f)", o.rms_px, o.ViewsUsed(), o.camera.xc, o.camera.yc);
+    QVERIFY(o.rms_px <= 0.5);
+    QCOMPARE(o.ViewsUsed(), 10);
+    QVERIFY(std::hypot(o.camera.xc - 515.323794, o.camera.yc - 382.294245) < 2.0);
+    Shot(w, "wizard_omni_solve");
+    // The automatic degree: the held-out chart appears.
+    degree->setCurrentIndex(0);
+    w.solve();
+    QVERIFY(solved.wait(180000));
+    QVERIFY(w.model()->omniResult()->degrees.size() >= 3);
+    QVERIFY(w.findChild<QWidget*>("degreeChart")->isVisible());
+    Shot(w, "wizard_omni_degrees");
+    w.next();
+    QVERIFY(w.model()->summaryText().contains("omni (Taylor"));
+    const QString out = QString::fromStdString((dir_ / "omni_wizard.yaml").string());
+    QVERIFY(w.model()->saveTo(out));
+    auto back = geometry::ReadOmniCalibration(out.toStdString());
+    QVERIFY(back.ok());
+    QCOMPARE(back->Degree(), w.model()->omniResult()->camera.Degree());
+    w.setDiscardPrompt([] { return true; });
   }
 
   // Next is enabled only when a page's work is done; an empty or wrong source says so and never

@@ -57,9 +57,11 @@ bool CalibrationModel::setBoardSpec(const QString& spec, QString* message) {
   }
   if (b->ToString() != views_.board().ToString() || viewCount() == 0) {
     views_ = pipeline::CalibrationViewSet(kind_, *b, views_.options());
+    if (lens_ == Lens::kOmni) views_.SetDetector(pipeline::OmniBoardDetector());
     refused_.clear();
     camera_result_.reset();
     rig_result_.reset();
+    omni_result_.reset();
     emit viewsChanged();
   }
   return true;
@@ -72,6 +74,7 @@ void CalibrationModel::useVirtualScanner() {
   refused_.clear();
   camera_result_.reset();
   rig_result_.reset();
+  omni_result_.reset();
   emit viewsChanged();
 }
 
@@ -82,6 +85,7 @@ void CalibrationModel::useFolders(const QStringList& paths) {
   refused_.clear();
   camera_result_.reset();
   rig_result_.reset();
+  omni_result_.reset();
   // A stale virtual preview must not be shown as "found" for folders.
   preview_found_ = false;
   preview_image_ = cv::Mat();
@@ -230,6 +234,7 @@ void CalibrationModel::ViewsReplaced(pipeline::CalibrationViewSet set, const QSt
   if (!error.isEmpty()) refused_ << error;
   camera_result_.reset();
   rig_result_.reset();
+  omni_result_.reset();
   saved_ = false;
   QString s = QString("%1 view(s)").arg(viewCount());
   const QStringList sk = skipped();
@@ -251,6 +256,7 @@ void CalibrationModel::removeView(int i) {
   views_.Remove(i);
   camera_result_.reset();
   rig_result_.reset();
+  omni_result_.reset();
   emit viewsChanged();
 }
 
@@ -265,6 +271,19 @@ void CalibrationModel::setModels(calib::DistortionModel camera, bool camera_fix_
   o.projector.fix_principal_point = projector_fix_pp;
 }
 
+void CalibrationModel::setLens(Lens lens) {
+  if (kind_ != Kind::kCamera || lens == lens_) return;
+  lens_ = lens;
+  views_.SetDetector(lens == Lens::kOmni ? pipeline::OmniBoardDetector() : pipeline::CalibrationViewSet::Detector());
+  camera_result_.reset();
+  omni_result_.reset();
+  emit viewsChanged();
+}
+
+void CalibrationModel::setOmniDegree(int degree) {
+  if (degree == 0 || (degree >= 2 && degree <= 12)) omni_degree_ = degree;
+}
+
 void CalibrationModel::Fail(const QString& message) {
   last_error_ = message;
   emit status("<font color=#b00000>" + message.toHtmlEscaped() + "</font>");
@@ -276,7 +295,28 @@ void CalibrationModel::solve() {
   if (const base::Status can = views_.CanSolve(); !can.ok()) return Fail(QString::fromStdString(can.message()));
   camera_result_.reset();
   rig_result_.reset();
+  omni_result_.reset();
   auto set = std::make_shared<const pipeline::CalibrationViewSet>(views_);
+  if (lens_ == Lens::kOmni && kind_ == Kind::kCamera) {
+    auto omni = std::make_shared<std::optional<calib::OmniCalibration>>();
+    calib::OmniCalibrationOptions o;
+    o.degree = omni_degree_;
+    emit status("solving (omni)…");
+    jobs_->start(
+        [set, omni, o](base::JobContext* job) -> base::Status {
+          auto r = set->SolveOmni(o, job);
+          if (!r.ok()) return r.status();
+          *omni = *r;
+          return base::Status::Ok();
+        },
+        [this, omni](const base::Status& s) {
+          if (!s.ok()) return Fail(s.code() == base::StatusCode::kCancelled ? "solve cancelled" : QString::fromStdString(s.ToString()));
+          omni_result_ = *omni;
+          emit status(QString::fromStdString(pipeline::BriefReport(*omni_result_)));
+          emit solved();
+        });
+    return;
+  }
   auto cam = std::make_shared<std::optional<calib::CameraCalibration>>();
   auto rig = std::make_shared<std::optional<pipeline::RigSessionResult>>();
   emit status("solving…");
@@ -309,6 +349,7 @@ QString CalibrationModel::summaryText() const {
     return QString("  virtual scanner's exact %1: fx %2 fy %3 cx %4 cy %5 k1 %6 k2 %7\n")
         .arg(who).arg(k.fx).arg(k.fy).arg(k.cx).arg(k.cy).arg(k.distortion[0]).arg(k.distortion[1]);
   };
+  if (omni_result_) return QString::fromStdString(pipeline::FullReport(*omni_result_));
   if (camera_result_) {
     QString s = QString::fromStdString(pipeline::FullReport(*camera_result_));
     if (virtual_source_) s += "\n" + truth("camera", virtual_rig_.camera);
@@ -328,7 +369,8 @@ QString CalibrationModel::summaryText() const {
 
 bool CalibrationModel::saveTo(const QString& path) {
   base::Status s = base::Status::InvalidArgument("nothing to save: solve first");
-  if (camera_result_) s = pipeline::WriteCameraCalibrationReport(path.toStdString(), *camera_result_, board());
+  if (omni_result_) s = pipeline::WriteOmniCalibrationReport(path.toStdString(), *omni_result_, board());
+  else if (camera_result_) s = pipeline::WriteCameraCalibrationReport(path.toStdString(), *camera_result_, board());
   else if (rig_result_) s = pipeline::WriteRigCalibrationReport(path.toStdString(), *rig_result_, board());
   if (!s.ok()) {
     last_error_ = QString::fromStdString(s.ToString());

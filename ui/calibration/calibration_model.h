@@ -22,6 +22,9 @@ class CalibrationModel : public QObject {
   Q_OBJECT
  public:
   using Kind = pipeline::CalibrationViewSet::Kind;
+  /// The camera's model: the pinhole with OpenCV's distortion, or Scaramuzza's Taylor model for
+  /// omnidirectional (mirror) and fisheye cameras, whose boards are also searched in rectified views.
+  enum class Lens { kPinhole, kOmni };
   /// Virtual board pose: centre at (x, y, distance) mm in the camera frame, then yaw/pitch/roll (deg).
   using Pose = std::array<double, 6>;
 
@@ -65,12 +68,18 @@ class CalibrationModel : public QObject {
 
   void setModels(calib::DistortionModel camera, bool camera_fix_aspect, bool camera_fix_pp,
                  calib::DistortionModel projector, bool projector_fix_aspect, bool projector_fix_pp);
+  /// Camera only (a rig keeps the pinhole). Views found so far stay; later ones use the lens's finder.
+  void setLens(Lens lens);
+  Lens lens() const { return lens_; }
+  void setOmniDegree(int degree);  ///< 2..12, or 0 = automatic (held-out views)
+  int omniDegree() const { return omni_degree_; }
+  const std::optional<calib::OmniCalibration>& omniResult() const { return omni_result_; }
   /// Solves (async; solved or failed). Fails at once with CanSolve()'s message.
   void solve();
   /// Stops the running capture, load or solve at its next poll (the solve within a Ceres iteration).
   void cancel();
   bool busy() const;
-  bool solvedResult() const { return camera_result_.has_value() || rig_result_.has_value(); }
+  bool solvedResult() const { return camera_result_.has_value() || rig_result_.has_value() || omni_result_.has_value(); }
   const std::optional<calib::CameraCalibration>& cameraResult() const { return camera_result_; }
   const std::optional<pipeline::RigSessionResult>& rigResult() const { return rig_result_; }
   QString summaryText() const;
@@ -106,6 +115,9 @@ class CalibrationModel : public QObject {
   QStringList refused_;
   std::optional<calib::CameraCalibration> camera_result_;
   std::optional<pipeline::RigSessionResult> rig_result_;
+  std::optional<calib::OmniCalibration> omni_result_;
+  Lens lens_ = Lens::kPinhole;
+  int omni_degree_ = 4;
   bool saved_ = false;
   QString last_error_;
   JobRunner* jobs_ = nullptr;

@@ -52,7 +52,8 @@ void ErrorBarChart::paintEvent(QPaintEvent*) {
       bar(b_[i], i * slot + 0.5 * slot, 0.4 * slot, i == selected_ ? QColor(230, 170, 60) : QColor(120, 180, 90));
     }
     p.setPen(Qt::black);
-    p.drawText(QRectF(plot.left() + i * slot, plot.bottom() + 2, slot, 18), Qt::AlignCenter, QString::number(i + 1));
+    p.drawText(QRectF(plot.left() + i * slot, plot.bottom() + 2, slot, 18), Qt::AlignCenter,
+               i < static_cast<int>(labels_.size()) ? labels_[i] : QString::number(i + 1));
   }
   const int y = plot.bottom() - static_cast<int>(plot.height() * overall_ / top);
   p.setPen(QPen(Qt::red, 1, Qt::DashLine));

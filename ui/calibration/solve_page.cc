@@ -29,6 +29,16 @@ SolvePage::SolvePage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
     c->setCurrentText("k1k2");
     c->setToolTip("Lens distortion terms to estimate: more terms fit more, but need views that cover the image");
   }
+  omni_degree_ = new QComboBox;
+  omni_degree_->setObjectName("omniDegree");
+  omni_degree_->addItem("auto (held-out views)");
+  for (int n = 2; n <= 8; ++n) omni_degree_->addItem(QString::number(n));
+  omni_degree_->setCurrentText("4");
+  omni_degree_->setToolTip("Degree N of f(rho) = a0 + a2 rho^2 + … + aN rho^N; auto tries 2–6 on held-out views");
+  degrees_ = new ErrorBarChart(nullptr);
+  degrees_->setObjectName("degreeChart");
+  degrees_->setToolTip("Each degree's RMS: blue on all views, green on held-out views (auto)");
+  degrees_->setVisible(false);
   camera_fix_aspect_ = new QCheckBox("fixed aspect");
   camera_fix_pp_ = new QCheckBox("fixed principal point");
   projector_fix_aspect_ = new QCheckBox("fixed aspect");
@@ -45,8 +55,12 @@ SolvePage::SolvePage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   status_->setWordWrap(true);
   // Two rows, so the page fits a laptop screen's width.
   auto* models = new QGridLayout;
-  models->addWidget(new QLabel("Camera model"), 0, 0);
+  camera_label_ = new QLabel("Camera model");
+  degree_label_ = new QLabel("Taylor degree");
+  models->addWidget(camera_label_, 0, 0);
   models->addWidget(camera_model_, 0, 1);
+  models->addWidget(degree_label_, 2, 0);
+  models->addWidget(omni_degree_, 2, 1);
   models->addWidget(camera_fix_aspect_, 0, 2);
   models->addWidget(camera_fix_pp_, 0, 3);
   models->addWidget(new QLabel("Projector model"), 1, 0);
@@ -68,7 +82,9 @@ SolvePage::SolvePage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   auto* split = new QHBoxLayout;
   split->addWidget(chart_, 1);
   split->addWidget(residuals_, 1);
+  split->addWidget(degrees_, 1);
   layout->addLayout(split, 1);
+  ShowLens();
   connect(solve_, &QPushButton::clicked, this, [this] {
     applyModels();
     model_->solve();
@@ -100,7 +116,17 @@ SolvePage::SolvePage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
 
 bool SolvePage::isComplete() const { return !model_->busy() && model_->solvedResult(); }
 
+void SolvePage::ShowLens() {
+  const bool omni = model_->lens() == CalibrationModel::Lens::kOmni;
+  for (QWidget* w : std::initializer_list<QWidget*>{camera_label_, camera_model_, camera_fix_aspect_, camera_fix_pp_})
+    w->setVisible(!omni);
+  degree_label_->setVisible(omni);
+  omni_degree_->setVisible(omni);
+  degrees_->setVisible(omni && model_->omniResult() && model_->omniResult()->degrees.size() > 1);
+}
+
 void SolvePage::applyModels() {
+  model_->setOmniDegree(omni_degree_->currentIndex() == 0 ? 0 : omni_degree_->currentText().toInt());
   calib::DistortionModel cm, pm;
   calib::ParseDistortionModel(camera_model_->currentText().toStdString(), &cm);
   calib::ParseDistortionModel(projector_model_->currentText().toStdString(), &pm);
@@ -121,7 +147,23 @@ void SolvePage::setModels(calib::DistortionModel camera, bool camera_fix_aspect,
 
 void SolvePage::ShowResult() {
   progress_->setValue(100);
-  if (model_->cameraResult()) {
+  if (model_->omniResult()) {
+    const auto& o = *model_->omniResult();
+    std::vector<double> rms;
+    for (const auto& v : o.views) rms.push_back(v.used ? v.rms_px : 0.0);
+    chart_->set(rms, {}, o.rms_px);
+    std::vector<double> train, held;
+    std::vector<QString> labels;
+    for (const auto& d : o.degrees) {
+      train.push_back(d.train_rms_px);
+      held.push_back(d.heldout_rms_px);
+      labels.push_back("N=" + QString::number(d.degree));
+    }
+    degrees_->setLabels(labels);
+    double best = 1e9;
+    for (double h : held) best = std::min(best, h > 0 ? h : best);
+    degrees_->set(train, held, best < 1e9 ? best : o.rms_px);
+  } else if (model_->cameraResult()) {
     const auto& c = *model_->cameraResult();
     chart_->set(c.view_rms_px, {}, c.rms_px);
   } else if (model_->rigResult()) {
@@ -129,6 +171,7 @@ void SolvePage::ShowResult() {
     chart_->set(r.camera.view_rms_px, r.projector.view_rms_px, r.stereo.rms_px);
     status_->setText(status_->text() + " (blue: camera, green: projector, dashed: stereo)");
   }
+  ShowLens();
   selectView(0);
   emit completeChanged();
 }
@@ -136,6 +179,14 @@ void SolvePage::ShowResult() {
 void SolvePage::selectView(int i) {
   selected_ = i;
   chart_->setSelected(i);
+  if (model_->omniResult()) {
+    const auto& o = *model_->omniResult();
+    if (i < 0 || i >= model_->viewCount() || i >= static_cast<int>(o.views.size()) || !o.views[i].used) return;
+    const auto& v = model_->views().views()[i];
+    residuals_->set(v.image, v.camera.image, o.views[i].residuals, 50,
+                    QString("view %1: RMS %2 px (residuals x50)").arg(i + 1).arg(o.views[i].rms_px, 0, 'f', 3));
+    return;
+  }
   const calib::CameraCalibration* c =
       model_->cameraResult() ? &*model_->cameraResult() : model_->rigResult() ? &model_->rigResult()->camera : nullptr;
   if (!c || i < 0 || i >= model_->viewCount() || i >= static_cast<int>(c->residuals.size())) return;

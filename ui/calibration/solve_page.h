@@ -34,11 +34,21 @@ class SolvePage : public QWizardPage {
 
  private:
   void ShowResult();
+  /// The widgets of the camera's model: the distortion terms (pinhole) or the degree (omni).
+  void ShowLens();
+ protected:
+  void initializePage() override { ShowLens(); }
+
+ private:
 
   CalibrationModel* model_;
   int selected_ = 0;
   QComboBox* camera_model_ = nullptr;
   QComboBox* projector_model_ = nullptr;
+  QComboBox* omni_degree_ = nullptr;
+  QLabel* camera_label_ = nullptr;
+  QLabel* degree_label_ = nullptr;
+  ErrorBarChart* degrees_ = nullptr;
   QCheckBox* camera_fix_aspect_ = nullptr;
   QCheckBox* camera_fix_pp_ = nullptr;
   QCheckBox* projector_fix_aspect_ = nullptr;

@@ -1,5 +1,6 @@
 #include "ui/calibration/source_page.h"
 
+#include <QComboBox>
 #include <QDir>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -31,12 +32,26 @@ SourcePage::SourcePage(CalibrationModel* model, QWidget* parent) : QWizardPage(p
   auto* row = new QHBoxLayout;
   row->addWidget(paths_, 1);
   row->addWidget(browse);
+  lens_ = new QComboBox;
+  lens_->setObjectName("lens");
+  lens_->addItem("Pinhole lens (OpenCV distortion)");
+  lens_->addItem("Omnidirectional or fisheye (Taylor model, OCamCalib's)");
+  lens_->setToolTip("Mirror (catadioptric) cameras and fisheye lenses beyond ~150°: Scaramuzza's Taylor model; "
+                    "boards bent by the lens are also searched in rectified views");
+  auto* lens_row = new QHBoxLayout;
+  lens_row->addWidget(new QLabel("Lens"));
+  lens_row->addWidget(lens_, 1);
   auto* layout = new QVBoxLayout(this);
+  if (camera) layout->addLayout(lens_row);
+  lens_->setVisible(camera);
   layout->addWidget(virtual_);
   layout->addWidget(folder_);
   layout->addLayout(row);
   layout->addWidget(message_);
   layout->addStretch(1);
+  connect(lens_, qOverload<int>(&QComboBox::currentIndexChanged), this, [this](int i) {
+    model_->setLens(i == 1 ? CalibrationModel::Lens::kOmni : CalibrationModel::Lens::kPinhole);
+  });
   connect(virtual_, &QRadioButton::toggled, this, [this](bool on) {
     if (on && !model_->virtualSource()) model_->useVirtualScanner();
     if (!on) ApplyFolderText();
@@ -72,8 +87,9 @@ void SourcePage::ApplyFolderText() {
 
 void SourcePage::syncFromModel() {
   {
-    const QSignalBlocker b1(virtual_), b2(folder_);
+    const QSignalBlocker b1(virtual_), b2(folder_), b3(lens_);
     (model_->virtualSource() ? virtual_ : folder_)->setChecked(true);
+    lens_->setCurrentIndex(model_->lens() == CalibrationModel::Lens::kOmni ? 1 : 0);
   }
   if (!model_->virtualSource()) paths_->setText(model_->folders().join(';'));
   paths_->setEnabled(!model_->virtualSource());

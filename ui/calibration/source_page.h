@@ -4,6 +4,7 @@
 // empty or wrong path says so on the page (it never falls back to the virtual scanner).
 #include <QWizardPage>
 
+class QComboBox;
 class QLabel;
 class QLineEdit;
 class QRadioButton;
@@ -29,6 +30,7 @@ class SourcePage : public QWizardPage {
   QRadioButton* folder_ = nullptr;
   QLineEdit* paths_ = nullptr;
   QLabel* message_ = nullptr;
+  QComboBox* lens_ = nullptr;
 };
 
 }  // namespace fringe::ui
