@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/calib/omni_synthetic.h"
@@ -80,6 +81,9 @@ bool DetectInView(const cv::Mat& grey, const geometry::CameraModel& model, const
                   const DetectionOptions& det, BoardDetection* out, Eigen::Vector3d* centroid_ray) {
   cv::Mat view;
   cv::remap(grey, view, v.map_x, v.map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  // A chessboard's quick test first (milliseconds; the full detector takes a tenth of a second
+  // on a view without the board, and most views have none).
+  if (spec.type == BoardType::kChessboard && !cv::checkChessboard(view, cv::Size(spec.cols, spec.rows))) return false;
   DetectionOptions d = det;
   auto found = DetectBoard(view, spec, d);
   if (!found.ok()) return false;

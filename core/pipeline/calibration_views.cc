@@ -2,6 +2,8 @@
 
 #include "core/calib/omni_detect.h"
 
+#include <cmath>
+
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
@@ -67,7 +69,7 @@ base::StatusOr<ViewReport> CalibrationViewSet::AddImage(const std::string& name,
   if (d.ok()) {
     r.used = true;
     r.corners = static_cast<int>(d->ids.size());
-    if (!how.empty() && how != "direct") r.problem = "found in a " + how;
+    if (!how.empty() && how != "direct") r.problem = v.note = "found in a " + how;
     v.camera = calib::ObservationsFromDetection(name, board_, *d);
     v.image = Grey8(image);
   } else {
@@ -224,6 +226,51 @@ base::StatusOr<calib::CameraCalibration> CalibrationViewSet::SolveCamera(base::J
   std::vector<calib::ViewObservations> cam;
   for (const auto& v : views_) cam.push_back(v.camera);
   return calib::CalibrateCamera(cam, image_size_.width, image_size_.height, options_.camera, job);
+}
+
+CoverageReport CalibrationViewSet::PolarCoverage(int rings, int sectors) const {
+  CoverageReport c;
+  c.polar = true;
+  c.rings = std::max(1, rings);
+  c.sectors = std::max(1, sectors);
+  c.cols = c.sectors;
+  c.rows = c.rings;
+  c.width = image_size_.width;
+  c.height = image_size_.height;
+  c.counts.assign(static_cast<size_t>(c.rings) * c.sectors, 0);
+  if (image_size_.empty()) return c;
+  cv::Point2d centre(0.5 * (c.width - 1), 0.5 * (c.height - 1));
+  double radius = 0.5 * std::hypot(c.width, c.height);
+  if (!views_.empty() && !views_.front().image.empty()) calib::FindImageCircle(views_.front().image, &centre, &radius);
+  c.centre_x = centre.x, c.centre_y = centre.y, c.radius = radius;
+  for (const auto& v : views_)
+    for (const auto& q : v.camera.image) {
+      const double dx = q.x() - centre.x, dy = q.y() - centre.y;
+      const int ring = std::clamp(static_cast<int>(c.rings * std::hypot(dx, dy) / radius), 0, c.rings - 1);
+      const double a = std::atan2(dy, dx) + M_PI;  // 0 at the left, growing clockwise on screen
+      const int sector = std::clamp(static_cast<int>(c.sectors * a / (2 * M_PI)), 0, c.sectors - 1);
+      ++c.counts[static_cast<size_t>(ring) * c.sectors + sector];
+    }
+  int covered = 0;
+  static const char* kRing3[] = {"inner", "middle", "outer"};
+  for (int r = 0; r < c.rings; ++r)
+    for (int s = 0; s < c.sectors; ++s) {
+      if (c.counts[static_cast<size_t>(r) * c.sectors + s] > 0) {
+        ++covered;
+        continue;
+      }
+      // The sector's direction from the centre, in image terms.
+      const double a = (s + 0.5) * 2 * M_PI / c.sectors - M_PI;
+      const double dx = std::cos(a), dy = std::sin(a);
+      std::string dir = std::string(dy < -0.38 ? "top" : dy > 0.38 ? "bottom" : "") +
+                        (std::abs(dy) > 0.38 && std::abs(dx) > 0.38 ? "-" : "") + (dx < -0.38 ? "left" : dx > 0.38 ? "right" : "");
+      c.empty.push_back(std::string(c.rings == 3 ? kRing3[r] : ("ring " + std::to_string(r + 1)).c_str()) + " " + dir);
+    }
+  c.covered_fraction = static_cast<double>(covered) / c.counts.size();
+  // The outer ring is where an omni model is least constrained (the image corners' role).
+  c.corners_covered = true;
+  for (int s = 0; s < c.sectors; ++s) c.corners_covered &= c.counts[static_cast<size_t>(c.rings - 1) * c.sectors + s] > 0;
+  return c;
 }
 
 base::StatusOr<calib::OmniCalibration> CalibrationViewSet::SolveOmni(const calib::OmniCalibrationOptions& options,

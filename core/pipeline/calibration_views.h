@@ -38,6 +38,10 @@ struct CoverageReport {
   double covered_fraction = 0;     ///< cells with at least one point
   bool corners_covered = false;    ///< all four corner cells have points
   std::vector<std::string> empty;  ///< names of regions without points ("top-left", …)
+  /// PolarCoverage: cells are rings × sectors around the image circle (counts ring-major).
+  bool polar = false;
+  int rings = 0, sectors = 0;
+  double centre_x = 0, centre_y = 0, radius = 0;
 };
 
 /// Why `used` views of `reports` are not enough: kNoSignal when the board was found in none,
@@ -89,6 +93,9 @@ class CalibrationViewSet {
   std::string HintText() const;
 
   base::StatusOr<calib::CameraCalibration> SolveCamera(base::JobContext* job = nullptr) const;
+  /// Coverage of an omnidirectional or fisheye image: `rings` × `sectors` cells of its image
+  /// circle (the first view's, else a circle through the image corners around the centre).
+  CoverageReport PolarCoverage(int rings = 3, int sectors = 8) const;
   /// Camera: the Taylor omnidirectional model from the views (calib/omni_calibration.h).
   base::StatusOr<calib::OmniCalibration> SolveOmni(const calib::OmniCalibrationOptions& options,
                                                    base::JobContext* job = nullptr) const;

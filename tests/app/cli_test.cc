@@ -591,9 +591,9 @@ TEST_F(CliTest, CalibrateOmniFromRealCatadioptricImagesAndItsBadInput) {
                                             fs::copy_options::overwrite_existing);
   cv::Mat small;
   cv::resize(cv::imread((data / "VMRImage3.jpg").string()), small, cv::Size(512, 384));
-  cv::imwrite((mixed / "v3.jpg").string(), small);
+  cv::imwrite((mixed / "a_small.jpg").string(), small);  // first in the glob's order: refused at the second image
   ExpectFails({"calibrate", "omni", "--images", (mixed / "*.jpg").string(), "--board", "chessboard:6x7:30mm", "--out", P("o_mixed.yaml")},
-              "v3.jpg", P("o_mixed.yaml"));
+              "a_small.jpg is 512x384", P("o_mixed.yaml"));
   // A board that never appears (the wrong board size).
   ExpectFails({"calibrate", "omni", "--images", (data / "VMRImage0.jpg").string(), (data / "VMRImage1.jpg").string(), "--board",
                "chessboard:9x4:30mm", "--out", P("o_none.yaml")},
@@ -615,7 +615,7 @@ TEST_F(CliTest, CalibrateOmniFromRealCatadioptricImagesAndItsBadInput) {
   ExpectFails({"omni", "panorama", "--calib", P("short_calib.txt"), "--in", (data / "VMRImage0.jpg").string(), "--out", P("p2.png")},
               "missing the affine parameters", P("p2.png"));
   // An image of another size than the model's.
-  ExpectFails({"omni", "panorama", "--calib", yaml, "--in", (mixed / "v3.jpg").string(), "--out", P("p3.png")},
+  ExpectFails({"omni", "panorama", "--calib", yaml, "--in", (mixed / "a_small.jpg").string(), "--out", P("p3.png")},
               "is 512x384 but the calibration is for 1024x768", P("p3.png"));
 }
 

@@ -207,25 +207,29 @@ class CalibrationWizardTest : public QObject {
     w.next();
     QVERIFY(changed.wait(120000));
     QTRY_COMPARE_WITH_TIMEOUT(w.viewCount(), 10, 60000);
+    // The coverage is over the image circle (rings x sectors around the mirror's centre).
+    const auto polar = w.model()->views().PolarCoverage();
+    QVERIFY(polar.polar && polar.rings == 3 && polar.sectors == 8);
+    QVERIFY(std::hypot(polar.centre_x - 515.3, polar.centre_y - 382.3) < 25);
+    qInfo("omni coverage: %.0f%% of the rings x sectors, empty: %zu", 100 * polar.covered_fraction, polar.empty.size());
+    Shot(w, "wizard_omni_views");
     w.next();
     QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
     auto* degree = w.findChild<QComboBox*>("omniDegree");
     QVERIFY(degree && degree->isVisible());
     QCOMPARE(degree->currentText(), QString("4"));
+    // The automatic degree (held-out views): its chart appears beside the per-view errors.
+    degree->setCurrentIndex(0);
     QSignalSpy solved(&w, &CalibrationWizard::solved);
     w.solve();
-    QVERIFY(solved.wait(120000));
+    QVERIFY(solved.wait(180000));
     const auto& o = *w.model()->omniResult();
-    qInfo("wizard omni: RMS %.4f px over %d views, centre (%.2f, %.2f)", o.rms_px, o.ViewsUsed(), o.camera.xc, o.camera.yc);
+    qInfo("wizard omni: degree %d, RMS %.4f px over %d views, centre (%.2f, %.2f)", o.camera.Degree(), o.rms_px, o.ViewsUsed(),
+          o.camera.xc, o.camera.yc);
     QVERIFY(o.rms_px <= 0.5);
     QCOMPARE(o.ViewsUsed(), 10);
     QVERIFY(std::hypot(o.camera.xc - 515.323794, o.camera.yc - 382.294245) < 2.0);
-    Shot(w, "wizard_omni_solve");
-    // The automatic degree: the held-out chart appears.
-    degree->setCurrentIndex(0);
-    w.solve();
-    QVERIFY(solved.wait(180000));
-    QVERIFY(w.model()->omniResult()->degrees.size() >= 3);
+    QVERIFY(o.degrees.size() >= 3);
     QVERIFY(w.findChild<QWidget*>("degreeChart")->isVisible());
     Shot(w, "wizard_omni_degrees");
     w.next();

@@ -1,6 +1,7 @@
 #pragma once
 // Where board corners have been seen: the image frame split into the cells of a
-// pipeline::CoverageReport (shaded by count, empty cells red-tinted), every corner as a dot.
+// pipeline::CoverageReport (shaded by count, empty cells red-tinted), every corner as a dot; a
+// polar report (an omni or fisheye lens) as rings × sectors of the image circle.
 #include <QWidget>
 #include <Eigen/Core>
 #include <vector>

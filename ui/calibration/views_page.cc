@@ -121,7 +121,8 @@ void ViewsPage::UpdateViews() {
   }
   std::vector<Eigen::Vector2d> corners;
   for (const auto& v : model_->views().views()) corners.insert(corners.end(), v.camera.image.begin(), v.camera.image.end());
-  coverage_->set(model_->views().Coverage(), std::move(corners));
+  coverage_->set(model_->lens() == CalibrationModel::Lens::kOmni ? model_->views().PolarCoverage() : model_->views().Coverage(),
+                 std::move(corners));
   hint_->setText(model_->hintText());
   if (!model_->virtualSource() && list_->currentRow() < 0 && list_->count() > 0) list_->setCurrentRow(0);
   emit completeChanged();
