@@ -201,12 +201,15 @@ std::vector<std::string> CalibrationViewSet::Hints() const {
   std::string edges;
   for (const auto& [seen, name] : {std::pair{left, "left"}, {right, "right"}, {up, "top"}, {down, "bottom"}})
     if (!seen) edges += std::string(edges.empty() ? "" : " / ") + name;
-  if (!edges.empty()) missing.push_back("a view with the board's " + edges + " edge turned towards the camera");
-  const CoverageReport c = Coverage();
+  if (!edges.empty() && !polar_hints_) missing.push_back("a view with the board's " + edges + " edge turned towards the camera");
+  const CoverageReport c = polar_hints_ ? PolarCoverage() : Coverage();
   if (!c.empty.empty()) {
     std::string regions;
     for (const auto& e : c.empty) regions += std::string(regions.empty() ? "" : ", ") + e;
-    missing.push_back("board corners in the image's " + regions + (c.corners_covered ? "" : " (the image corners matter most)"));
+    if (polar_hints_)
+      missing.push_back("board corners in the image circle's " + regions + (c.corners_covered ? "" : " (the outer ring matters most)"));
+    else
+      missing.push_back("board corners in the image's " + regions + (c.corners_covered ? "" : " (the image corners matter most)"));
   }
   const int short_by = MinViews() - static_cast<int>(views_.size());
   if (short_by > 0) missing.push_back("at least " + std::to_string(short_by) + " more view(s)");

@@ -96,6 +96,9 @@ class CalibrationViewSet {
   /// Coverage of an omnidirectional or fisheye image: `rings` × `sectors` cells of its image
   /// circle (the first view's, else a circle through the image corners around the centre).
   CoverageReport PolarCoverage(int rings = 3, int sectors = 8) const;
+  /// Hints by PolarCoverage (an omni or fisheye lens: no tilt hint, the board's perspective
+  /// terms assume a pinhole) instead of the image's grid.
+  void SetPolarHints(bool on) { polar_hints_ = on; }
   /// Camera: the Taylor omnidirectional model from the views (calib/omni_calibration.h).
   base::StatusOr<calib::OmniCalibration> SolveOmni(const calib::OmniCalibrationOptions& options,
                                                    base::JobContext* job = nullptr) const;
@@ -104,6 +107,7 @@ class CalibrationViewSet {
   void set_projector_size(cv::Size s) { projector_size_ = s; }
 
  private:
+  bool polar_hints_ = false;
   Detector detector_;
   base::StatusOr<ViewReport> Keep(CalibrationView view, ViewReport report, const cv::Size& size);
 

@@ -212,6 +212,9 @@ class CalibrationWizardTest : public QObject {
     QVERIFY(polar.polar && polar.rings == 3 && polar.sectors == 8);
     QVERIFY(std::hypot(polar.centre_x - 515.3, polar.centre_y - 382.3) < 25);
     qInfo("omni coverage: %.0f%% of the rings x sectors, empty: %zu", 100 * polar.covered_fraction, polar.empty.size());
+    // The hint names the image circle's empty cells, and no pinhole tilt advice.
+    QVERIFY(w.hintText().contains("image circle's"));
+    QVERIFY(!w.hintText().contains("edge turned towards"));
     Shot(w, "wizard_omni_views");
     w.next();
     QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));

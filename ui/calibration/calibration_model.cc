@@ -57,7 +57,7 @@ bool CalibrationModel::setBoardSpec(const QString& spec, QString* message) {
   }
   if (b->ToString() != views_.board().ToString() || viewCount() == 0) {
     views_ = pipeline::CalibrationViewSet(kind_, *b, views_.options());
-    if (lens_ == Lens::kOmni) views_.SetDetector(pipeline::OmniBoardDetector());
+    ApplyLens(&views_);
     refused_.clear();
     camera_result_.reset();
     rig_result_.reset();
@@ -200,6 +200,7 @@ void CalibrationModel::captureView() {
 void CalibrationModel::loadFolders() {
   if (virtual_source_ || busy()) return;
   auto set = std::make_shared<pipeline::CalibrationViewSet>(kind_, views_.board(), views_.options());
+  ApplyLens(set.get());
   auto error = std::make_shared<QString>();
   const QStringList paths = folders_;
   emit status("loading and detecting…");
@@ -274,10 +275,16 @@ void CalibrationModel::setModels(calib::DistortionModel camera, bool camera_fix_
 void CalibrationModel::setLens(Lens lens) {
   if (kind_ != Kind::kCamera || lens == lens_) return;
   lens_ = lens;
-  views_.SetDetector(lens == Lens::kOmni ? pipeline::OmniBoardDetector() : pipeline::CalibrationViewSet::Detector());
+  ApplyLens(&views_);
   camera_result_.reset();
   omni_result_.reset();
   emit viewsChanged();
+}
+
+void CalibrationModel::ApplyLens(pipeline::CalibrationViewSet* set) const {
+  const bool omni = lens_ == Lens::kOmni;
+  set->SetDetector(omni ? pipeline::OmniBoardDetector() : pipeline::CalibrationViewSet::Detector());
+  set->SetPolarHints(omni);
 }
 
 void CalibrationModel::setOmniDegree(int degree) {

@@ -98,6 +98,8 @@ class CalibrationModel : public QObject {
 
  private:
   void ViewsReplaced(pipeline::CalibrationViewSet set, const QString& error);
+  /// The lens's board finder and coverage hints on a view set (every set the model makes).
+  void ApplyLens(pipeline::CalibrationViewSet* set) const;
   void Fail(const QString& message);
 
   Kind kind_;
