@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/job.h"
 #include "core/base/status.h"
 #include "core/decode/decoder.h"
 #include "core/devices/factory.h"
@@ -54,6 +55,12 @@ nlohmann::json UnwrapJson(const decode::DirectionMaps& d);
 nlohmann::json GrayJson(const decode::DirectionMaps& d);
 /// Prints the decoder's notes (markers not found, regions left out) to stderr.
 void PrintDecodeNotes(const decode::DecodeResult& r);
+
+/// Expands shell-style patterns (quoted so the shell leaves them) and plain paths, in order;
+/// kBadInput for a pattern that matches nothing (commands_calibrate.cc).
+base::Status ExpandImages(const std::vector<std::string>& patterns, std::vector<std::string>* out);
+/// --progress: percent, stage and message on one stderr line (empty when `on` is false).
+base::ProgressCallback ProgressToStderr(bool on);
 
 /// The real-camera and synchronisation options of fringe scan and fringe latency.
 void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::SyncOptions* sync);

@@ -13,13 +13,9 @@
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
-namespace {
 
-using base::Status;
-using nlohmann::json;
-
-/// Expands shell-style patterns (quoted so the shell leaves them) and plain paths, in order.
-Status ExpandImages(const std::vector<std::string>& patterns, std::vector<std::string>* out) {
+base::Status ExpandImages(const std::vector<std::string>& patterns, std::vector<std::string>* out) {
+  using base::Status;
   for (const auto& p : patterns) {
     if (p.find_first_of("*?[") == std::string::npos) {
       out->push_back(p);
@@ -36,6 +32,19 @@ Status ExpandImages(const std::vector<std::string>& patterns, std::vector<std::s
   }
   return Status::Ok();
 }
+
+base::ProgressCallback ProgressToStderr(bool on) {
+  if (!on) return {};
+  return [](const base::Progress& p) {
+    std::fprintf(stderr, "\r%5.1f%% %s %s\033[K", 100 * p.fraction, p.stage.c_str(), p.message.c_str());
+    return true;
+  };
+}
+
+namespace {
+
+using base::Status;
+using nlohmann::json;
 
 struct ModelArgs {
   std::string dist = "k1k2p1p2";
@@ -102,14 +111,6 @@ void PrintSkipped(const std::vector<pipeline::ViewReport>& views) {
                                          v.problem.c_str());
 }
 
-base::ProgressCallback Progress(bool on) {
-  if (!on) return {};
-  return [](const base::Progress& p) {
-    std::fprintf(stderr, "\r%5.1f%% %s %s\033[K", 100 * p.fraction, p.stage.c_str(), p.message.c_str());
-    return true;
-  };
-}
-
 struct CalibrateArgs {
   std::string board, out;
   std::vector<std::string> images, captures, left, right;
@@ -129,7 +130,7 @@ struct GammaArgs {
 
 /// What every board subcommand needs: the camera model options, the board, a job with progress.
 struct Session {
-  explicit Session(const CalibrateArgs& a) : job(Progress(a.progress)), progress(a.progress) {}
+  explicit Session(const CalibrateArgs& a) : job(ProgressToStderr(a.progress)), progress(a.progress) {}
   Status Prepare(const CalibrateArgs& a) {
     FRINGE_RETURN_IF_ERROR(ToOptions(a.camera, "--dist", &camera_options));
     auto b = calib::BoardSpec::Parse(a.board);

@@ -1,8 +1,6 @@
 // `fringe calibrate omni` (the Taylor omnidirectional model from board images) and `fringe omni
 // undistort|panorama|sfm` (images through a model — calibrate omni's YAML, OCamCalib's
 // calib_results.txt or py-OCamCalib's JSON — and two-view structure from motion).
-#include <glob.h>
-
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -29,24 +27,6 @@ struct OmniCalibArgs {
   double huber = 0;
   bool fixed_affine = false, no_center_search = false, json = false, progress = false;
 };
-
-Status Expand(const std::vector<std::string>& patterns, std::vector<std::string>* out) {
-  for (const auto& p : patterns) {
-    if (p.find_first_of("*?[") == std::string::npos) {
-      out->push_back(p);
-      continue;
-    }
-    glob_t g{};
-    const int rc = ::glob(p.c_str(), 0, nullptr, &g);
-    if (rc == GLOB_NOMATCH) {
-      globfree(&g);
-      return Status::BadInput(p + ": no file matches");
-    }
-    for (size_t i = 0; i < g.gl_pathc; ++i) out->push_back(g.gl_pathv[i]);
-    globfree(&g);
-  }
-  return Status::Ok();
-}
 
 json ModelJson(const geometry::TaylorOmniCamera& c) {
   return {{"image_width", c.width},
@@ -76,12 +56,8 @@ int RunCalibrateOmni(const OmniCalibArgs& a) {
   o.refine_affine = !a.fixed_affine;
   o.search_center = !a.no_center_search;
   std::vector<std::string> images;
-  if (Status s = Expand(a.images, &images); !s.ok()) return Fail(s);
-  base::JobContext job(a.progress ? base::ProgressCallback([](const base::Progress& p) {
-    std::fprintf(stderr, "\r%5.1f%% %s %s\033[K", 100 * p.fraction, p.stage.c_str(), p.message.c_str());
-    return true;
-  })
-                                  : base::ProgressCallback());
+  if (Status s = ExpandImages(a.images, &images); !s.ok()) return Fail(s);
+  base::JobContext job(ProgressToStderr(a.progress));
   auto r = pipeline::CalibrateOmniFromImages(images, *board, o, {}, &job);
   if (a.progress) std::fputs("\n", stderr);
   if (!r.ok()) return Fail(r.status());

@@ -497,35 +497,6 @@ bool PoseWithIntrinsics(const TaylorOmniCamera& cam, const OmniView& v, std::arr
 
 }  // namespace
 
-bool EstimateOmniPose(const TaylorOmniCamera& camera, const OmniView& view, geometry::Rigid3* camera_from_board, double* rms_px) {
-  std::array<double, 6> pose{};
-  if (!PoseWithIntrinsics(camera, view, &pose)) return false;
-  *camera_from_board = CameraFromBoard(pose);
-  double mean, sd;
-  Errors(camera, view, pose, rms_px, &mean, &sd);
-  return true;
-}
-
-void OmniViewErrors(const TaylorOmniCamera& camera, const OmniView& view, const geometry::Rigid3& camera_from_board,
-                    double* rms_px, double* mean_px, double* std_px) {
-  double ss = 0, s = 0;
-  std::vector<double> e;
-  for (size_t j = 0; j < view.board_points.size(); ++j) {
-    Vec2 px;
-    const Eigen::Vector3d p = camera_from_board * Eigen::Vector3d(view.board_points[j].x(), view.board_points[j].y(), 0);
-    const double d = camera.ProjectPoint(p, &px) ? (px - view.image_points[j]).norm() : 1e3;
-    e.push_back(d);
-    ss += d * d;
-    s += d;
-  }
-  const double n = std::max<size_t>(1, e.size());
-  *rms_px = std::sqrt(ss / n);
-  *mean_px = s / n;
-  double var = 0;
-  for (double d : e) var += (d - *mean_px) * (d - *mean_px);
-  *std_px = std::sqrt(var / n);
-}
-
 base::StatusOr<OmniCalibration> CalibrateOmni(const std::vector<OmniView>& views, cv::Size size,
                                               const OmniCalibrationOptions& o, base::JobContext* job) {
   std::string why;

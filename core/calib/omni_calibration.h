@@ -82,12 +82,4 @@ struct OmniCalibration {
 base::StatusOr<OmniCalibration> CalibrateOmni(const std::vector<OmniView>& views, cv::Size image_size,
                                               const OmniCalibrationOptions& options, base::JobContext* job = nullptr);
 
-/// The pose of one view given the intrinsics (linear start, then Ceres on the pose alone).
-bool EstimateOmniPose(const geometry::TaylorOmniCamera& camera, const OmniView& view, geometry::Rigid3* camera_from_board,
-                      double* rms_px);
-
-/// Per-view reprojection statistics of `view` with the given pose.
-void OmniViewErrors(const geometry::TaylorOmniCamera& camera, const OmniView& view, const geometry::Rigid3& camera_from_board,
-                    double* rms_px, double* mean_px, double* std_px);
-
 }  // namespace fringe::calib
