@@ -126,7 +126,7 @@ base::StatusOr<OmniDetection> DetectBoardOmni(const cv::Mat& image, const BoardS
     if (direct.ok()) return OmniDetection{*direct, "direct"};
   }
   // A first model to rectify with.
-  EquidistantFisheye guess;
+  geometry::EquidistantFisheye guess;
   const geometry::CameraModel* model = o.model;
   if (!model) {
     cv::Point2d c(0.5 * (grey.cols - 1), 0.5 * (grey.rows - 1));

@@ -10,45 +10,6 @@
 namespace fringe::calib {
 using base::Status;
 
-bool EquidistantFisheye::ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
-  const double r = std::hypot(p.x(), p.y());
-  const double theta = std::atan2(r, p.z());
-  if (!(theta <= max_theta) || !(p.norm() > 0)) return false;
-  const double rho = k * theta;
-  *pixel = r > 0 ? Eigen::Vector2d(xc + rho * p.x() / r, yc + rho * p.y() / r) : Eigen::Vector2d(xc, yc);
-  return true;
-}
-
-bool EquidistantFisheye::PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const {
-  const Eigen::Vector2d d(pixel.x() - xc, pixel.y() - yc);
-  const double rho = d.norm(), theta = rho / k;
-  if (theta > max_theta) return false;
-  const double s = rho > 0 ? std::sin(theta) / rho : 0;
-  *ray = Eigen::Vector3d(d.x() * s, d.y() * s, std::cos(theta));
-  return true;
-}
-
-bool CatadioptricUnified::ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
-  const double n = p.norm();
-  if (!(n > 0)) return false;
-  const Eigen::Vector3d s = p / n;
-  const double den = s.z() + xi;
-  if (!(den > 1e-9) || std::acos(std::clamp(s.z(), -1.0, 1.0)) < min_theta) return false;
-  *pixel = Eigen::Vector2d(fx * s.x() / den + cx, fy * s.y() / den + cy);
-  return true;
-}
-
-bool CatadioptricUnified::PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const {
-  const double x = (pixel.x() - cx) / fx, y = (pixel.y() - cy) / fy, r2 = x * x + y * y;
-  const double root = 1 + (1 - xi * xi) * r2;
-  if (root < 0) return false;
-  const double eta = (xi + std::sqrt(root)) / (r2 + 1);
-  const Eigen::Vector3d s(eta * x, eta * y, eta - xi);
-  if (std::acos(std::clamp(s.z(), -1.0, 1.0)) < min_theta) return false;
-  *ray = s.normalized();
-  return true;
-}
-
 base::StatusOr<cv::Mat> RenderBoardImage(const geometry::CameraModel& model, const BoardSpec& spec,
                                          const geometry::Rigid3& camera_from_board, const BoardImageOptions& o) {
   std::string why;

@@ -16,34 +16,6 @@
 
 namespace fringe::calib {
 
-/// An equidistant fisheye, ρ = k·θ (θ the angle from the optical axis), up to max_theta.
-class EquidistantFisheye final : public geometry::CameraModel {
- public:
-  int width = 1280, height = 1024;
-  double xc = 640.7, yc = 512.3;
-  double k = 301.6;                    ///< px per radian
-  double max_theta = 95 * M_PI / 180;  ///< half the field of view
-  cv::Size ImageSize() const override { return {width, height}; }
-  bool ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const override;
-  bool PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const override;
-};
-
-/// A central catadioptric camera (a mirror of revolution seen by a pinhole at its focus: the
-/// parabolic, hyperbolic and elliptic mirrors), in the unified sphere model (Geyer–Daniilidis,
-/// Mei): a point goes to the unit sphere, then is projected from (0, 0, −ξ) onto the image,
-/// x = X_s / (Z_s + ξ), pixel = (fx x + cx, fy y + cy). ξ = 1 is the parabolic mirror; it sees
-/// up to acos(−ξ) from its axis (past 180°: points behind it).
-class CatadioptricUnified final : public geometry::CameraModel {
- public:
-  int width = 1280, height = 1024;
-  double fx = 260, fy = 260, cx = 640.5, cy = 511.7;
-  double xi = 0.9;
-  double min_theta = 20 * M_PI / 180;  ///< the central disc shows the camera itself
-  cv::Size ImageSize() const override { return {width, height}; }
-  bool ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const override;
-  bool PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const override;
-};
-
 struct SyntheticOmniOptions {
   int views = 11;
   int cols = 8, rows = 6;

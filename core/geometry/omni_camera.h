@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,40 @@ class TaylorOmniCamera final : public CameraModel {
   /// (there a pixel's ray would project back onto another pixel, the smallest root's).
   cv::Mat ValidMask() const;
 };
+
+// Two closed-form omni models: the virtual scanner's fisheye and mirror cameras (board images,
+// fringe scenes) and the omni calibration's ground truth.
+
+/// An equidistant fisheye, ρ = k·θ (θ the angle from the optical axis), up to max_theta.
+class EquidistantFisheye final : public CameraModel {
+ public:
+  int width = 1280, height = 1024;
+  double xc = 640.7, yc = 512.3;
+  double k = 301.6;                    ///< px per radian
+  double max_theta = 95 * M_PI / 180;  ///< half the field of view
+  cv::Size ImageSize() const override { return {width, height}; }
+  bool ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const override;
+  bool PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const override;
+};
+
+/// A central catadioptric camera (a mirror of revolution seen by a pinhole at its focus: the
+/// parabolic, hyperbolic and elliptic mirrors), in the unified sphere model (Geyer–Daniilidis,
+/// Mei): a point goes to the unit sphere, then is projected from (0, 0, −ξ) onto the image,
+/// x = X_s / (Z_s + ξ), pixel = (fx x + cx, fy y + cy). ξ = 1 is the parabolic mirror; it sees
+/// up to acos(−ξ) from its axis (past 180°: points behind it).
+class CatadioptricUnified final : public CameraModel {
+ public:
+  int width = 1280, height = 1024;
+  double fx = 260, fy = 260, cx = 640.5, cy = 511.7;
+  double xi = 0.9;
+  double min_theta = 20 * M_PI / 180;  ///< the central disc shows the camera itself
+  cv::Size ImageSize() const override { return {width, height}; }
+  bool ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const override;
+  bool PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const override;
+};
+
+/// Unit rays of every pixel centre of any model (CV_32FC3, camera frame; NaN where it has none).
+cv::Mat RayMapOf(const CameraModel& model);
 
 /// The smallest positive real root of poly(ρ) − m·ρ (poly: a0 … aN) no larger than max_rho.
 bool SmallestPositiveRoot(const std::vector<double>& poly, double m, double max_rho, double* rho);

@@ -1,7 +1,9 @@
 #include "core/reconstruct/triangulator.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/base/check.h"
 #include "core/base/parallel.h"
@@ -304,7 +306,7 @@ inline const Eigen::Vector3f* FarthestNeighbour(const Eigen::Vector3f* c, ptrdif
 
 }  // namespace
 
-void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud) {
+void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud, bool by_range) {
   const int w = cloud->width, h = cloud->height;
   cloud->normals.resize(cloud->points.size());
   const float gap = static_cast<float>(max_gap / focal_px);
@@ -319,7 +321,7 @@ void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud)
         out[x].setZero();
         const Eigen::Vector3f* c = row + x;
         if (!PointCloud::IsValid(*c)) continue;
-        const float step_gap = gap * c->z();
+        const float step_gap = gap * (by_range ? c->norm() : c->z());
         const float limit2 = step_gap * step_gap;
         const Eigen::Vector3f du = *FarthestNeighbour(c, 1, std::min(kReach, w - 1 - x), limit2) -
                                    *FarthestNeighbour(c, -1, std::min(kReach, x), limit2);
@@ -333,6 +335,120 @@ void ComputeOrganizedNormals(double max_gap, double focal_px, PointCloud* cloud)
       }
     }
   });
+}
+
+bool RayTriangulationOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(min_range_mm > 0 && max_range_mm > min_range_mm)) return fail("min_range_mm/max_range_mm: need 0 < min < max");
+  if (!(normal_max_gap > 0)) return fail("normal_max_gap: must be > 0");
+  if (iterations < 1 || iterations > 20) return fail("iterations: must be in [1, 20]");
+  return true;
+}
+
+Status TriangulateRays(const cv::Mat& rays, const geometry::PinholeCamera& projector,
+                       const geometry::Rigid3& projector_from_camera, const decode::DecodeResult& dec,
+                       const RayTriangulationOptions& options, PointCloud* cloud, cv::Mat* range) {
+  std::string why;
+  if (!options.Check(&why)) return Status::InvalidArgument("ray triangulation options: " + why);
+  if (!projector.Check(&why)) return Status::InvalidArgument("projector: " + why);
+  if (rays.type() != CV_32FC3) return Status::InvalidArgument("camera rays: need a CV_32FC3 ray map");
+  const cv::Size size = dec.mask.size();
+  if (rays.size() != size)
+    return Status::BadInput("captures are " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                            " but the camera model's rays are " + std::to_string(rays.cols) + "x" +
+                            std::to_string(rays.rows));
+  if (!dec.vertical.present && !dec.horizontal.present) return Status::BadInput("no decoded fringe direction");
+  const Eigen::Matrix3d& r = projector_from_camera.rotation;
+  const Eigen::Vector3d& t = projector_from_camera.translation;
+  const bool both = dec.vertical.present && dec.horizontal.present;
+  const bool use_u = dec.vertical.present && (!dec.horizontal.present || std::abs(t.x()) >= std::abs(t.y()));
+  const int lead = use_u ? 0 : 1;
+
+  // λ along d for the projector's normalized coordinate x^p(lead).
+  auto solve = [&](const Eigen::Vector3d& d, double xl) {
+    const double den = xl * r.row(2).dot(d) - r.row(lead).dot(d);
+    return (t(lead) - xl * t.z()) / den;
+  };
+  auto along = [&](const Eigen::Vector3d& d, double pu, double pv) -> double {
+    if (both) {
+      Eigen::Vector2d xp;
+      if (!projector.PixelToNormalized(Eigen::Vector2d(pu, pv), &xp)) return NAN;
+      return solve(d, xp(lead));
+    }
+    const double coord = use_u ? pu : pv;
+    Eigen::Vector2d pixel = use_u ? Eigen::Vector2d(coord, projector.cy) : Eigen::Vector2d(projector.cx, coord);
+    double lambda = NAN;
+    for (int it = 0; it <= options.iterations; ++it) {
+      Eigen::Vector2d xp, again;
+      if (!projector.PixelToNormalized(pixel, &xp)) return NAN;
+      lambda = solve(d, xp(lead));
+      if (it == options.iterations || !(lambda > 0)) break;
+      if (!projector.Project(r * (lambda * d) + t, &again)) return NAN;
+      pixel(1 - lead) = again(1 - lead);  // the measured coordinate stays
+    }
+    return lambda;
+  };
+
+  cloud->width = size.width;
+  cloud->height = size.height;
+  const size_t n = static_cast<size_t>(size.area());
+  cloud->points.assign(n, Eigen::Vector3f::Constant(NAN));
+  cloud->quality.assign(n, 0.0f);
+  cloud->colors.assign(n, {0, 0, 0});
+  cloud->projector.assign(n, Eigen::Vector2f::Constant(NAN));
+  cloud->normals.clear();
+  if (range) range->create(size, CV_32F);
+  const float tex_scale = static_cast<float>(255.0 / dec.full_scale);
+  base::ParallelForRows(size.height, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
+      const uint8_t* mask = dec.mask.ptr<uint8_t>(y);
+      const float* pu = dec.vertical.present ? dec.vertical.coordinate.ptr<float>(y) : nullptr;
+      const float* pv = dec.horizontal.present ? dec.horizontal.coordinate.ptr<float>(y) : nullptr;
+      const float* tex = dec.texture.ptr<float>(y);
+      const cv::Vec3f* ctex = dec.colour_texture.empty() ? nullptr : dec.colour_texture.ptr<cv::Vec3f>(y);
+      const float* q = dec.quality.ptr<float>(y);
+      float* out_range = range ? range->ptr<float>(y) : nullptr;
+      for (int x = 0; x < size.width; ++x) {
+        if (out_range) out_range[x] = NAN;
+        const Eigen::Vector3d d(ray[x][0], ray[x][1], ray[x][2]);
+        if (!mask[x] || !d.allFinite()) continue;
+        const double lambda = along(d, pu ? pu[x] : NAN, pv ? pv[x] : NAN);
+        if (!(lambda >= options.min_range_mm && lambda <= options.max_range_mm)) continue;
+        const size_t i = static_cast<size_t>(y) * size.width + x;
+        cloud->points[i] = (lambda * d).cast<float>();
+        cloud->projector[i] = Eigen::Vector2f(pu ? pu[x] : NAN, pv ? pv[x] : NAN);
+        const auto level = [&](float v) { return static_cast<uint8_t>(std::clamp(v * tex_scale, 0.0f, 255.0f) + 0.5f); };
+        if (ctex) {
+          cloud->colors[i] = {level(ctex[x][2]), level(ctex[x][1]), level(ctex[x][0])};
+        } else {
+          const uint8_t g = level(tex[x]);
+          cloud->colors[i] = {g, g, g};
+        }
+        cloud->quality[i] = q[x];
+        if (out_range) out_range[x] = static_cast<float>(lambda);
+      }
+    }
+  });
+  if (options.compute_normals) {
+    // The angular footprint of a pixel: the median angle between horizontal neighbours' rays.
+    std::vector<float> steps;
+    for (int y = size.height / 8; y < size.height; y += std::max(1, size.height / 8))
+      for (int x = 0; x + 1 < size.width; x += std::max(1, size.width / 64)) {
+        const cv::Vec3f a = rays.at<cv::Vec3f>(y, x), b = rays.at<cv::Vec3f>(y, x + 1);
+        const float dot = a.dot(b);
+        if (std::isfinite(dot)) steps.push_back(std::acos(std::min(1.0f, dot)));
+      }
+    if (!steps.empty()) {
+      std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+      const double step = steps[steps.size() / 2];
+      if (step > 0) ComputeOrganizedNormals(options.normal_max_gap, 1.0 / step, cloud, true);
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace fringe::reconstruct

@@ -26,11 +26,10 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/base/status.h"
 #include "core/decode/decoder.h"
-#include <string>
-#include <vector>
 
 #include "core/geometry/calibration_io.h"
 #include "core/geometry/point_cloud.h"
@@ -101,7 +100,33 @@ class Triangulator {
   cv::Mat row1_dot_, row2_dot_, row3_dot_;
 };
 
-/// Normals of an organized cloud from central differences, oriented towards the origin.
-void ComputeOrganizedNormals(double max_gap_footprints, double focal_px, geometry::PointCloud* cloud);
+/// Normals of an organized cloud from central differences, oriented towards the origin. A pixel's
+/// footprint is Z/focal_px, or its range/focal_px with `by_range` (a wide lens: Z ≤ 0 past 90°).
+void ComputeOrganizedNormals(double max_gap_footprints, double focal_px, geometry::PointCloud* cloud,
+                             bool by_range = false);
+
+struct RayTriangulationOptions {
+  double min_range_mm = 1.0;    ///< points nearer than this along their ray are dropped (> 0)
+  double max_range_mm = 1.0e5;  ///< and farther than this
+  bool compute_normals = true;
+  double normal_max_gap = 8.0;  ///< as TriangulationOptions, in the pixel's angular footprints
+  int iterations = 2;           ///< one fringe direction: re-projections of the other (≥ 1)
+  bool Check(std::string* why) const;
+};
+
+/// Camera–projector triangulation for any camera model (a fisheye, a mirror camera beyond 180°):
+/// the pixel's unit ray d (`rays`, CV_32FC3 camera frame, NaN where the model has none, e.g.
+/// TaylorOmniCamera::RayMap) meets the projector plane of its measured coordinate, X = λ d with
+///   λ = (t_i − x^p_i t_3) / ((x^p_i R_3 − R_i)·d),  λ > 0,
+/// x^p the undistorted projector point (both lens models). With both directions decoded, x^p comes
+/// from (u^p, v^p) and the plane is the across-baseline one's; with one, the other coordinate
+/// starts at the principal point and is re-projected `iterations` times (the iterative method).
+/// Same cloud as Triangulator::Triangulate (normals by range); `range` (optional) gets CV_32F λ.
+/// Fails with kBadInput when the sizes differ or no direction was decoded, kInvalidArgument for
+/// a bad projector or options.
+base::Status TriangulateRays(const cv::Mat& rays, const geometry::PinholeCamera& projector,
+                             const geometry::Rigid3& projector_from_camera, const decode::DecodeResult& decoded,
+                             const RayTriangulationOptions& options, geometry::PointCloud* cloud,
+                             cv::Mat* range = nullptr);
 
 }  // namespace fringe::reconstruct

@@ -34,34 +34,73 @@ bool RenderOptions::Check(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// The squared normalized radius up to which the lens's radial distortion r·(1 + k1 r² + k2 r⁴ +
+// k3 r⁶) still grows with r (at most r = 10): past it, the polynomial would show far points inside
+// the image. Wide cameras see such points lit by an ordinary projector.
+double MonotonicRadius2(const geometry::PinholeCamera& c) {
+  const double k1 = c.distortion[0], k2 = c.distortion[1], k3 = c.distortion[4];
+  for (double r = 0.01; r <= 10; r += 0.01) {
+    const double r2 = r * r;
+    if (1 + 3 * k1 * r2 + 5 * k2 * r2 * r2 + 7 * k3 * r2 * r2 * r2 <= 0) return r2;
+  }
+  return 100;
+}
+
+}  // namespace
+
 VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options)
     : rig_(std::move(rig)), scene_(std::move(scene)), options_(options) {
   std::string why;
   FRINGE_CHECK_MSG(options_.Check(&why), why);
   FRINGE_CHECK_MSG(rig_.Check(&why), why);
   projector_center_ = rig_.projector_from_camera.TargetOriginInSource();
+  projector_max_radius2_ = MonotonicRadius2(rig_.projector);
   Prepare();
 }
 
-bool VirtualRig::TraceSample(double px, double py, Sample* s, float* depth,
+VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options,
+                       std::shared_ptr<const geometry::CameraModel> camera)
+    : rig_(std::move(rig)), scene_(std::move(scene)), options_(options), camera_(std::move(camera)) {
+  std::string why;
+  FRINGE_CHECK_MSG(options_.Check(&why), why);
+  FRINGE_CHECK_MSG(rig_.Check(&why), why);
+  FRINGE_CHECK_MSG(camera_ != nullptr, "VirtualRig: a camera model is required");
+  FRINGE_CHECK_MSG(camera_->ImageSize() == cv::Size(rig_.camera.width, rig_.camera.height),
+                   "VirtualRig: the camera model's image size must be the rig camera's");
+  projector_center_ = rig_.projector_from_camera.TargetOriginInSource();
+  projector_max_radius2_ = MonotonicRadius2(rig_.projector);
+  Prepare();
+}
+
+bool VirtualRig::TraceSample(double px, double py, Sample* s, Eigen::Vector3f* point,
                              Eigen::Vector2f* uv) const {
   s->u = s->v = NAN;
   s->ambient = s->direct = 0;
   s->colour[0] = s->colour[1] = s->colour[2] = 1.0f;
-  *depth = NAN;
+  *point = Eigen::Vector3f::Constant(NAN);
   *uv = Eigen::Vector2f(NAN, NAN);
-  Eigen::Vector2d xn;
-  if (!rig_.camera.PixelToNormalized(Eigen::Vector2d(px, py), &xn)) return false;
-  const Eigen::Vector3d dir(xn.x(), xn.y(), 1.0);
+  Eigen::Vector3d dir;
+  if (camera_) {
+    if (!camera_->PixelToRay(Eigen::Vector2d(px, py), &dir)) return false;
+  } else {
+    Eigen::Vector2d xn;
+    if (!rig_.camera.PixelToNormalized(Eigen::Vector2d(px, py), &xn)) return false;
+    dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+  }
   Hit hit;
   if (!scene_.Intersect(Eigen::Vector3d::Zero(), dir, 1e-6, 1e12, &hit)) return false;
   const Eigen::Vector3d x = hit.t * dir;
-  *depth = static_cast<float>(x.z());
+  *point = x.cast<float>();
   s->ambient = static_cast<float>(hit.albedo * options_.ambient);
   for (int c = 0; c < 3; ++c) s->colour[c] = hit.colour[c];
   // Lit? In front of the projector, inside its image, facing it and not occluded.
   Eigen::Vector2d p;
   const Eigen::Vector3d x_in_proj = rig_.projector_from_camera * x;
+  if (!(x_in_proj.z() > 0) ||
+      x_in_proj.head<2>().squaredNorm() > projector_max_radius2_ * x_in_proj.z() * x_in_proj.z())
+    return true;  // beyond the lens's reach (there its radial polynomial folds back into the image)
   if (!rig_.projector.Project(x_in_proj, &p)) return true;
   if (p.x() < -0.5 || p.y() < -0.5 || p.x() > rig_.projector.width - 0.5 ||
       p.y() > rig_.projector.height - 0.5)
@@ -89,10 +128,10 @@ void VirtualRig::Prepare() {
         for (int j = 0; j < s; ++j) {
           for (int i = 0; i < s; ++i) {
             const double px = x + (i + 0.5) / s - 0.5, py = y + (j + 0.5) / s - 0.5;
-            float depth;
+            Eigen::Vector3f point;
             Eigen::Vector2f uv;
             Sample& sm = samples_[(static_cast<size_t>(y) * s + j) * w * s + static_cast<size_t>(x) * s + i];
-            TraceSample(px, py, &sm, &depth, &uv);
+            TraceSample(px, py, &sm, &point, &uv);
           }
         }
       }
@@ -288,6 +327,7 @@ GroundTruth VirtualRig::Truth() const {
   const int w = rig_.camera.width, h = rig_.camera.height;
   GroundTruth t;
   t.depth.create(h, w, CV_32F);
+  t.points.create(h, w, CV_32FC3);
   t.projector.create(h, w, CV_32FC2);
   t.mask.create(h, w, CV_8U);
   t.albedo.create(h, w, CV_32F);
@@ -296,10 +336,11 @@ GroundTruth VirtualRig::Truth() const {
     for (int y = r0; y < r1; ++y) {
       for (int x = 0; x < w; ++x) {
         Sample s;
-        float depth;
+        Eigen::Vector3f point;
         Eigen::Vector2f uv;
-        TraceSample(x, y, &s, &depth, &uv);
-        t.depth.ptr<float>(y)[x] = depth;
+        TraceSample(x, y, &s, &point, &uv);
+        t.depth.ptr<float>(y)[x] = point.z();
+        t.points.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(point.x(), point.y(), point.z());
         t.projector.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(uv.x(), uv.y());
         // Fully lit: the centre and every supersample see the projector (a pixel straddling a
         // shadow or the projector's border mixes lit and unlit light and has no exact truth).

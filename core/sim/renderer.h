@@ -7,18 +7,23 @@
 // with l the unit vector to the projector centre and v the pattern value at X's projector pixel.
 // Supersampled (s × s samples per pixel, box filter), then Gaussian blur, then Gaussian noise
 // (σ in 8-bit DN, scaled for 16-bit), then rounding and clipping to the bit depth.
-// Ground truth is evaluated at the pixel centres: depth Z, projector coordinates and a mask.
+// Ground truth is evaluated at the pixel centres: depth Z, the surface point, projector
+// coordinates and a mask.
+// The camera is the rig's pinhole, or any geometry::CameraModel (a fisheye, a mirror camera, the
+// Taylor model) whose unit rays are traced instead; the projector is always the rig's.
 
 #include <opencv2/core.hpp>
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/base/job.h"
 #include "core/base/status.h"
 #include "core/geometry/calibration_io.h"
+#include "core/geometry/omni_camera.h"
 #include "core/patterns/sequence.h"
 #include "core/sim/scene.h"
 
@@ -56,7 +61,8 @@ void DegradeCaptures(const std::vector<cv::Mat>& frames, double full_scale, doub
                      double noise_sigma, uint64_t seed, std::vector<cv::Mat>* out);
 
 struct GroundTruth {
-  cv::Mat depth;      ///< CV_32F Z in mm at each pixel centre (NaN: no surface)
+  cv::Mat depth;      ///< CV_32F Z in mm at each pixel centre (NaN: no surface; < 0 behind a wide lens)
+  cv::Mat points;     ///< CV_32FC3 the surface point (camera frame, mm; NaN: none; in memory only)
   cv::Mat projector;  ///< CV_32FC2 projector (u, v) of the surface point (NaN: not lit / outside)
   cv::Mat mask;       ///< CV_8U 255 where the whole pixel sees surface lit by the projector
   cv::Mat albedo;     ///< CV_32F ρ
@@ -66,6 +72,10 @@ struct GroundTruth {
 class VirtualRig {
  public:
   VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options);
+  /// The camera's rays from `camera` (its image size must be rig.camera's; the rig's pinhole is
+  /// otherwise unused): fringe scenes and boards seen through a fisheye or a mirror.
+  VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options,
+             std::shared_ptr<const geometry::CameraModel> camera);
 
   /// Renders frame `index` of `sequence` (continuous band-limited pattern, see sequence.h): grey,
   /// or BGR through `colour_mixing` for a colour camera.
@@ -101,13 +111,15 @@ class VirtualRig {
   cv::Mat Finish(const PatternFn& pattern, int index, bool linear = false, int channel = -1) const;
   /// Camera channel images (BGR merged) for projector RGB levels `rgb(u, v)` (before gamma).
   cv::Mat FinishColour(const std::function<cv::Vec3d(float, float)>& rgb, int index) const;
-  bool TraceSample(double px, double py, Sample* s, float* depth, Eigen::Vector2f* uv) const;
+  bool TraceSample(double px, double py, Sample* s, Eigen::Vector3f* point, Eigen::Vector2f* uv) const;
 
   geometry::RigCalibration rig_;
   Scene scene_;
   RenderOptions options_;
+  std::shared_ptr<const geometry::CameraModel> camera_;  ///< null: the rig's pinhole
   std::vector<Sample> samples_;  ///< (height·s) × (width·s), row-major
   Eigen::Vector3d projector_center_;
+  double projector_max_radius2_ = 100;  ///< the projector lens's reach (MonotonicRadius2)
 };
 
 }  // namespace fringe::sim

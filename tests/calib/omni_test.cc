@@ -27,6 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using geometry::TaylorOmniCamera;
+using geometry::CatadioptricUnified;
+using geometry::EquidistantFisheye;
 
 // §6's quartic ground truth (toolbox form, identity affine).
 TaylorOmniCamera Quartic() {
@@ -546,6 +548,7 @@ TEST(OmniSfm, TrihedronPlanesComeOutOrthogonal) {
 
 namespace fringe::calib {
 namespace {
+using geometry::EquidistantFisheye;
 
 // A virtual 185° equidistant fisheye with boards near the image rim, rendered as images: every
 // board found (OpenCV's SB detector takes them; detection in rectified views, the fallback, is

@@ -13,6 +13,7 @@
 #include "core/reconstruct/stereo_phase.h"
 #include "core/reconstruct/stereo_visibility.h"
 #include "core/decode/colour.h"
+#include "core/geometry/omni_camera.h"
 #include "core/reconstruct/triangulator.h"
 #include "tests/support/small_scenario.h"
 #include "core/sim/presets.h"
@@ -333,6 +334,124 @@ TEST(Triangulator, GrayCodeAloneReconstructsToTheStripeCentresAndRefinesByTheirE
   const base::Status s = decode::DecodeSequence(bare, bits, {}, &dec);
   EXPECT_EQ(s.code(), base::StatusCode::kBadInput);
   EXPECT_NE(s.message().find("white and a black frame"), std::string::npos) << s.message();
+}
+
+// The virtual scanner's scenes through wide-angle camera models: a 190° equidistant fisheye, a
+// central catadioptric (mirror) camera and the Taylor model of omni_taylor.md §6 (at half size),
+// with a wide projector beside them. The truth's surface points project back onto their own
+// pixels through each model, and TriangulateRays with the model's rays recovers them: exactly
+// without noise (both fringe directions with the projector's distortion undone, and one direction
+// by the iterative solve), and with 1 DN of noise to the phase noise's level, without a gross
+// error (the far wall, 68° off the axis and 1.2 m away, triangulates over a 7° angle).
+TEST(RayTriangulation, WideAngleCamerasScanThroughTheirModels) {
+  auto preset = sim::MakePreset("plane500-xy");  // vertical + horizontal fringes, projector distortion
+  ASSERT_TRUE(preset.ok());
+  geometry::RigCalibration rig = preset->rig;
+  rig.camera = geometry::PinholeCamera::FromFov(640, 512, 90);  // only its size counts
+  rig.projector.fx = rig.projector.fy = 450;                    // ±49° across its columns
+  rig.projector_from_camera = geometry::Rigid3::LookAt(Eigen::Vector3d(150, 0, 0), Eigen::Vector3d(0, 0, 400));
+  sim::Scene scene;
+  sim::PlaneObject wall;
+  wall.center = Eigen::Vector3d(0, 0, 450);
+  scene.planes.push_back(wall);
+  sim::SphereObject ball;
+  ball.center = Eigen::Vector3d(-60, 30, 330);
+  ball.radius = 70;
+  scene.spheres.push_back(ball);
+
+  auto fisheye = std::make_shared<geometry::EquidistantFisheye>();
+  fisheye->width = 640, fisheye->height = 512, fisheye->xc = 320.4, fisheye->yc = 255.8;
+  fisheye->k = 250 / fisheye->max_theta;  // 190°, the image circle 250 px
+  auto mirror = std::make_shared<geometry::CatadioptricUnified>();
+  mirror->width = 640, mirror->height = 512, mirror->cx = 319.6, mirror->cy = 256.2;
+  mirror->fx = mirror->fy = 170, mirror->xi = 0.9, mirror->min_theta = 0;
+  auto taylor = std::make_shared<geometry::TaylorOmniCamera>();
+  taylor->width = 640, taylor->height = 512, taylor->xc = 320.35, taylor->yc = 256.15;
+  taylor->poly = {-115, 0, 2.3e-3, -1.6e-6, 4e-9};  // §6's quartic for pixels half the size
+  ASSERT_TRUE(taylor->FitInverse().ok());
+  const std::vector<std::pair<const char*, std::shared_ptr<const geometry::CameraModel>>> models = {
+      {"equidistant 190", fisheye}, {"catadioptric xi 0.9", mirror}, {"Taylor quartic", taylor}};
+
+  patterns::PatternSequence one_direction;
+  one_direction.AddMultiFrequency(patterns::Direction::kVertical, {1024.0 / 16.0, 1024.0}, 3);
+  for (const auto& [name, model] : models) {
+    SCOPED_TRACE(name);
+    const cv::Mat rays = geometry::RayMapOf(*model);
+    for (const int run : {0, 1, 2}) {
+      const bool noisy = run == 2;
+      sim::RenderOptions render = preset->render;
+      if (!noisy) render.noise_sigma = 0, render.bit_depth = 16;
+      const sim::VirtualRig virtual_rig(rig, scene, render, model);
+      const sim::GroundTruth truth = virtual_rig.Truth();
+      const patterns::PatternSequence& seq = run == 1 ? one_direction : preset->sequence;
+      std::vector<cv::Mat> frames;
+      ASSERT_TRUE(virtual_rig.RenderSequence(seq, &frames).ok());
+      decode::DecodeResult dec;
+      ASSERT_TRUE(decode::DecodeSequence(seq, frames, {}, &dec).ok());
+      geometry::PointCloud cloud;
+      ASSERT_TRUE(TriangulateRays(rays, rig.projector, rig.projector_from_camera, dec, {}, &cloud).ok());
+      // Over the pixels wholly lit (the truth's mask) away from the sphere's silhouette.
+      size_t lit = 0, found = 0, back_projected = 0, beyond_projector = 0;
+      double widest_deg = 0;
+      std::vector<double> err;
+      for (int y = 2; y < truth.mask.rows - 2; ++y)
+        for (int x = 2; x < truth.mask.cols - 2; ++x) {
+          if (!truth.mask.at<uint8_t>(y, x)) continue;
+          const cv::Vec3f t = truth.points.at<cv::Vec3f>(y, x);
+          const Eigen::Vector3d tp(t[0], t[1], t[2]);
+          bool edge = false;
+          for (int j = -2; j <= 2; ++j)
+            for (int i = -2; i <= 2; ++i) edge = edge || !truth.mask.at<uint8_t>(y + j, x + i) ||
+                                                std::abs(truth.points.at<cv::Vec3f>(y + j, x + i)[2] - t[2]) > 3;
+          if (edge) continue;
+          ++lit;
+          // Lit only inside the projector's own field (its radial polynomial, past its reach,
+          // folds far points back into the image; the renderer must not light them).
+          const Eigen::Vector3d in_proj = rig.projector_from_camera * tp;
+          const Eigen::Vector2d lin = rig.projector.K().topLeftCorner<2, 3>() * (in_proj / in_proj.z());
+          beyond_projector += lin.x() < -0.2 * rig.projector.width || lin.x() > 1.2 * rig.projector.width ||
+                              lin.y() < -0.2 * rig.projector.height || lin.y() > 1.2 * rig.projector.height;
+          widest_deg = std::max(widest_deg, std::acos(tp.normalized().z()) * 180 / M_PI);
+          Eigen::Vector2d px;
+          if (model->ProjectPoint(tp, &px) && (px - Eigen::Vector2d(x, y)).norm() < 1e-3) ++back_projected;
+          const Eigen::Vector3f& p = cloud.points[static_cast<size_t>(y) * cloud.width + x];
+          if (!geometry::PointCloud::IsValid(p)) continue;
+          ++found;
+          err.push_back((p.cast<double>() - tp).norm());
+        }
+      ASSERT_GT(lit, 20000u);
+      std::sort(err.begin(), err.end());
+      const double median = err[err.size() / 2], p99 = err[err.size() * 99 / 100];
+      double ss = 0;
+      for (double e : err) ss += e * e;
+      const size_t gross = err.end() - std::upper_bound(err.begin(), err.end(), 20.0);
+      std::printf("%s, %s: %zu lit pixels (up to %.0f deg off the axis), %.2f%% reconstructed; error median %.4f, "
+                  "99%% %.4f, RMS %.4f mm, %zu over 20 mm\n",
+                  name, run == 0 ? "no noise, both directions" : run == 1 ? "no noise, one direction" : "noise 1 DN",
+                  lit, widest_deg, 100.0 * found / lit, median, p99, std::sqrt(ss / err.size()), gross);
+      EXPECT_EQ(back_projected, lit);
+      EXPECT_EQ(beyond_projector, 0u);
+      EXPECT_GT(static_cast<double>(found) / lit, 0.995);
+      if (!noisy) {
+        EXPECT_LT(median, 0.02);
+        EXPECT_LT(p99, 0.1);
+      } else {
+        EXPECT_LT(median, 0.5);
+        EXPECT_LT(gross, err.size() / 1000);
+      }
+    }
+  }
+  // Bad input: rays of another size, no ray map.
+  decode::DecodeResult dec;
+  dec.mask = cv::Mat(100, 100, CV_8U, cv::Scalar(255));
+  dec.vertical.present = true;
+  geometry::PointCloud cloud;
+  EXPECT_EQ(TriangulateRays(geometry::RayMapOf(*fisheye), rig.projector, rig.projector_from_camera, dec, {}, &cloud)
+                .code(),
+            base::StatusCode::kBadInput);
+  EXPECT_EQ(TriangulateRays(cv::Mat(100, 100, CV_32F), rig.projector, rig.projector_from_camera, dec, {}, &cloud)
+                .code(),
+            base::StatusCode::kInvalidArgument);
 }
 
 TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {

@@ -51,6 +51,32 @@ TEST(VirtualRig, TruthIsGeometricallyConsistent) {
   EXPECT_GT(checked, 100);
 }
 
+// The rig's pinhole behind the CameraModel interface renders what the rig's own camera does: the
+// model path (fisheyes, mirror cameras) traces the same rays.
+TEST(VirtualRig, ACameraModelTracesTheSameRaysAsTheRigsPinhole) {
+  Scenario sc = Small("sphere");
+  sc.render.noise_sigma = 0;
+  sc.render.bit_depth = 16;
+  const VirtualRig direct(sc.rig, sc.scene, sc.render);
+  const VirtualRig modelled(sc.rig, sc.scene, sc.render, std::make_shared<geometry::PinholeModel>(sc.rig.camera));
+  const cv::Mat a = direct.RenderFrame(sc.sequence, 1), b = modelled.RenderFrame(sc.sequence, 1);
+  EXPECT_LE(cv::norm(a, b, cv::NORM_INF), 1.0);  // 16-bit DN: rounding of float sums
+  const GroundTruth ta = direct.Truth(), tb = modelled.Truth();
+  EXPECT_EQ(cv::countNonZero(ta.mask != tb.mask), 0);
+  cv::Mat dz;
+  cv::absdiff(ta.depth, tb.depth, dz);
+  cv::patchNaNs(dz, 0);
+  double worst = 0;
+  cv::minMaxLoc(dz, nullptr, &worst);
+  EXPECT_LT(worst, 1e-3);
+  // Truth points are the depth along the pixel's ray.
+  Eigen::Vector2d xn;
+  ASSERT_TRUE(sc.rig.camera.PixelToNormalized(Eigen::Vector2d(160, 128), &xn));
+  const cv::Vec3f p = tb.points.at<cv::Vec3f>(128, 160);
+  EXPECT_NEAR(p[0], xn.x() * p[2], 1e-3);
+  EXPECT_NEAR(p[1], xn.y() * p[2], 1e-3);
+}
+
 TEST(VirtualRig, NoiseFreePixelFollowsTheRadiometricModel) {
   Scenario sc = Small("plane500");
   sc.render.noise_sigma = 0;
