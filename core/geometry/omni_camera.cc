@@ -321,4 +321,24 @@ cv::Mat RayMapOf(const CameraModel& model) {
   return rays;
 }
 
+RayAgreement CompareRays(const CameraModel& a, const CameraModel& b, double cx, double cy, double min_radius_px,
+                         double max_radius_px, int step_px) {
+  RayAgreement out;
+  const cv::Size size = a.ImageSize();
+  double sum = 0;
+  for (int y = 0; y < size.height; y += std::max(1, step_px))
+    for (int x = 0; x < size.width; x += std::max(1, step_px)) {
+      const double r = std::hypot(x - cx, y - cy);
+      if (r < min_radius_px || r > max_radius_px) continue;
+      Eigen::Vector3d ra, rb;
+      if (!a.PixelToRay(Eigen::Vector2d(x, y), &ra) || !b.PixelToRay(Eigen::Vector2d(x, y), &rb)) continue;
+      const double deg = std::atan2(ra.cross(rb).norm(), ra.dot(rb)) * 180 / M_PI;
+      sum += deg;
+      out.worst_deg = std::max(out.worst_deg, deg);
+      ++out.samples;
+    }
+  if (out.samples > 0) out.mean_deg = sum / out.samples;
+  return out;
+}
+
 }  // namespace fringe::geometry

@@ -132,6 +132,15 @@ class CatadioptricUnified final : public CameraModel {
   bool PixelToRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* ray) const override;
 };
 
+/// How two models' rays agree over pixels `step_px` apart whose radius from (cx, cy) lies in
+/// [min_radius_px, max_radius_px] and where both have a ray.
+struct RayAgreement {
+  double mean_deg = 0, worst_deg = 0;
+  int samples = 0;
+};
+RayAgreement CompareRays(const CameraModel& a, const CameraModel& b, double cx, double cy, double min_radius_px,
+                         double max_radius_px, int step_px = 8);
+
 /// Unit rays of every pixel centre of any model (CV_32FC3, camera frame; NaN where it has none).
 cv::Mat RayMapOf(const CameraModel& model);
 

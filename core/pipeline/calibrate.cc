@@ -527,6 +527,20 @@ std::string BriefReport(const calib::OmniCalibration& c) {
   return buf;
 }
 
+std::string TruthReport(const calib::OmniCalibration& c, const geometry::EquidistantFisheye& truth,
+                        const std::vector<Eigen::Vector2d>& corners) {
+  double rmax = 0;
+  for (const auto& p : corners) rmax = std::max(rmax, std::hypot(p.x() - truth.xc, p.y() - truth.yc));
+  const geometry::RayAgreement a = geometry::CompareRays(c.camera, truth, truth.xc, truth.yc, 0, rmax);
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "  the exact lens: equidistant %.0f°, centre (%.2f, %.2f), %.2f px/rad\n"
+                "  its rays vs the result's out to the farthest corner (%.0f° off the axis): mean %.3f°, worst %.3f°\n",
+                2 * truth.max_theta * 180 / M_PI, truth.xc, truth.yc, truth.k, rmax / truth.k * 180 / M_PI, a.mean_deg,
+                a.worst_deg);
+  return buf;
+}
+
 std::string FullReport(const calib::OmniCalibration& c) {
   std::string s = BriefReport(c) + "\n";
   char buf[256];

@@ -187,6 +187,10 @@ std::string BriefReport(const calib::OmniCalibration& c);
 /// The brief line, the centre, affine and polynomial ± standard deviations, the degree table and
 /// the per-view errors (mean ± std, RMS): `fringe calibrate omni` and the wizard's summary.
 std::string FullReport(const calib::OmniCalibration& c);
+/// How an omni result agrees with a known lens (the virtual scanner's): the lens, and the two
+/// models' rays compared out to the farthest of `corners` from the lens's centre.
+std::string TruthReport(const calib::OmniCalibration& c, const geometry::EquidistantFisheye& truth,
+                        const std::vector<Eigen::Vector2d>& corners);
 /// The omni YAML (geometry/omni_io.h) with rms_px, linear_rms_px, views_used, view_rms_px,
 /// std_dev and the board added.
 base::Status WriteOmniCalibrationReport(const std::string& path, const calib::OmniCalibration& c, const calib::BoardSpec& board);

@@ -101,6 +101,21 @@ geometry::RigCalibration DistortedStandardRig() {
   return rig;
 }
 
+geometry::EquidistantFisheye VirtualFisheye(const geometry::PinholeCamera& sensor) {
+  geometry::EquidistantFisheye f;
+  f.width = sensor.width, f.height = sensor.height;
+  f.xc = 0.5 * (sensor.width - 1) + 0.37, f.yc = 0.5 * (sensor.height - 1) - 0.21;
+  f.max_theta = 92.5 * M_PI / 180;
+  f.k = 0.48 * sensor.height / f.max_theta;
+  return f;
+}
+
+sim::RenderOptions RoomLight(sim::RenderOptions options) {
+  options.ambient = 0.85;
+  options.gain = 0.1;
+  return options;
+}
+
 patterns::PatternSequence CalibrationSequence(int w, int h) {
   patterns::PatternSequence s =
       patterns::PatternSequence::MultiFrequency(w, h, patterns::Direction::kVertical, {w / 16.0, double(w)}, 3);

@@ -10,6 +10,7 @@
 #include "core/base/job.h"
 #include "core/calib/board.h"
 #include "core/geometry/calibration_io.h"
+#include "core/geometry/omni_camera.h"
 #include "core/sim/presets.h"
 
 namespace fringe::pipeline {
@@ -34,6 +35,14 @@ base::StatusOr<sim::Scene> BoardScene(const calib::BoardSpec& board, const geome
 /// The standard rig with lens distortion on both devices (camera k1 −0.08, k2 0.05; projector k1
 /// 0.04, k2 −0.02): the calibration workflow's default virtual rig.
 geometry::RigCalibration DistortedStandardRig();
+
+/// The omni calibration's virtual camera: an equidistant fisheye of 185° on `sensor`'s image,
+/// centred a fraction of a pixel off the image centre, the image circle 0.48 × the image height.
+geometry::EquidistantFisheye VirtualFisheye(const geometry::PinholeCamera& sensor);
+
+/// Room light for boards the projector does not reach (a fisheye sees far beyond its field):
+/// ambient 0.85 of the projector's white, the projector 0.1.
+sim::RenderOptions RoomLight(sim::RenderOptions options);
 
 /// Fringes for projector calibration: 3-step, 16 periods + a 1-period cue, both directions.
 patterns::PatternSequence CalibrationSequence(int projector_width, int projector_height);

@@ -580,6 +580,16 @@ TEST(OmniDetection, BentBoardsNearTheRimOfA185DegreeFisheye) {
     auto img = RenderBoardImage(lens, *spec, poses->camera_from_board[v], bo);
     ASSERT_TRUE(img.ok()) << img.status().ToString();
     if (v == 0) cv::imwrite(TempPath("rim_board.png"), *img);  // to look at
+    if (v == 0) {
+      // The image circle to a fraction of a pixel (the rim check of DetectBoardOmni relies on it).
+      cv::Point2d c;
+      double r = 0;
+      ASSERT_TRUE(FindImageCircle(*img, &c, &r));
+      std::printf("image circle: centre (%.2f, %.2f), radius %.2f px; truth (%.2f, %.2f), %.2f\n", c.x, c.y, r, lens.xc, lens.yc,
+                  lens.k * lens.max_theta);
+      EXPECT_LT(std::hypot(c.x - lens.xc, c.y - lens.yc), 0.5);
+      EXPECT_NEAR(r, lens.k * lens.max_theta, 0.5);
+    }
     // DetectBoardOmni runs the plain detector first: "direct" is its verdict.
     auto det = DetectBoardOmni(*img, *spec);
     ASSERT_TRUE(det.ok()) << "view " << v << ": " << det.status().ToString();
@@ -587,19 +597,29 @@ TEST(OmniDetection, BentBoardsNearTheRimOfA185DegreeFisheye) {
     (plain ? direct : rectified)++;
     if (!plain) std::printf("  view %zu: %s\n", v, det->how.c_str());
     OmniView ov;
-    for (size_t i = 0; i < det->board.ids.size(); ++i) {
-      const Eigen::Vector3d& p = object[det->board.ids[i]];
-      Eigen::Vector2d truth;
-      ASSERT_TRUE(lens.ProjectPoint(poses->camera_from_board[v] * p, &truth));
-      // The detector may number the board from the opposite corner: compare to the nearest truth.
-      double best = 1e9;
-      for (const auto& q : object) {
-        Eigen::Vector2d t;
-        if (lens.ProjectPoint(poses->camera_from_board[v] * q, &t)) best = std::min(best, (t - det->board.image_points[i]).norm());
+    // The detector may number the board from the opposite corner (the board turned by 180° is the
+    // same board): each corner against the truth of its own number, in one of the two numberings
+    // for the whole view (a numbering shifted by a column would fail both).
+    const int last = static_cast<int>(object.size()) - 1;
+    std::vector<double> err[2];
+    for (size_t i = 0; i < det->board.ids.size(); ++i)
+      for (int turned = 0; turned < 2; ++turned) {
+        Eigen::Vector2d truth;
+        const int id = turned ? last - det->board.ids[i] : det->board.ids[i];
+        ASSERT_TRUE(lens.ProjectPoint(poses->camera_from_board[v] * object[id], &truth));
+        err[turned].push_back((truth - det->board.image_points[i]).norm());
       }
-      worst = std::max(worst, best);
-      ss += best * best;
+    auto sum_sq = [](const std::vector<double>& x) {
+      double t = 0;
+      for (double d : x) t += d * d;
+      return t;
+    };
+    const std::vector<double>& e = sum_sq(err[0]) <= sum_sq(err[1]) ? err[0] : err[1];
+    for (size_t i = 0; i < det->board.ids.size(); ++i) {
+      worst = std::max(worst, e[i]);
+      ss += e[i] * e[i];
       ++n;
+      const Eigen::Vector3d& p = object[det->board.ids[i]];
       ov.board_points.emplace_back(p.x(), p.y());
       ov.image_points.push_back(det->board.image_points[i]);
     }

@@ -186,6 +186,71 @@ class CalibrationWizardTest : public QObject {
   // The omnidirectional model through the wizard, as a user does it: the lens chosen on the Source
   // page, the real mirror-camera images (../shared/data/omni_catadioptric_vmr), the Taylor degree on
   // the Solve page, the result saved as an omni YAML.
+  // The omni lens on the virtual scanner: the camera becomes the virtual 185° fisheye. A user
+  // places the board around the image circle out to its rim (the pose's z goes below 20 mm), the
+  // board is found bent, the Taylor model solves, and the summary compares its rays with the lens.
+  void omniCameraOnTheVirtualFisheye() {
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.resize(1100, 760);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.setBoardSpec("chessboard:9x6:25mm"));
+    w.next();
+    w.useVirtualScanner();
+    w.findChild<QComboBox*>("lens")->setCurrentIndex(1);
+    QCOMPARE(w.model()->virtualPose(), ui::CalibrationModel::DefaultPose(ui::CalibrationModel::Lens::kOmni));
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kViewsPage));
+    QTRY_VERIFY_WITH_TIMEOUT(w.previewHasBoard(), 30000);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    // Board centres θ off the axis at azimuth φ, 280 mm away, facing the camera and then tilted.
+    auto place = [&](double theta_deg, double azimuth_deg, double tilt_deg) {
+      const double t = theta_deg * M_PI / 180, f = azimuth_deg * M_PI / 180, d = 280;
+      const Eigen::Vector3d c(d * std::sin(t) * std::cos(f), d * std::sin(t) * std::sin(f), d * std::cos(t));
+      const double yaw = std::atan2(c.x(), c.z()) * 180 / M_PI, pitch = -std::asin(c.y() / d) * 180 / M_PI;
+      w.setVirtualPose(c.x(), c.y(), c.z(), yaw + tilt_deg, pitch + 0.5 * tilt_deg, 10);
+    };
+    // A board cut by the image circle's rim is refused, with what to do (its corners there could
+    // be the rim's edge: a grid shifted by a column).
+    place(82, 300, 0);
+    w.captureView();
+    QVERIFY(changed.wait(60000));
+    QCOMPARE(w.viewCount(), 0);
+    QVERIFY2(w.lastError().contains("rim") || w.lastError().contains("hidden"), qPrintable(w.lastError()));
+    const double views[][3] = {{12, 0, 25},   {35, 30, -20},  {40, 150, 20}, {45, 260, -20}, {58, 80, 20},
+                               {60, 200, -15}, {62, 330, 15}, {64, 120, -10}, {62, 20, 10},  {60, 245, -10}};
+    for (const auto& v : views) {
+      place(v[0], v[1], v[2]);
+      const int before = w.viewCount();
+      w.captureView();
+      QVERIFY(changed.wait(60000));
+      QVERIFY2(w.viewCount() == before + 1, qPrintable(QString("view %1: %2").arg(before).arg(w.lastError())));
+    }
+    const auto polar = w.model()->views().PolarCoverage();
+    qInfo("virtual fisheye coverage: %.0f%% of the rings x sectors", 100 * polar.covered_fraction);
+    Shot(w, "wizard_fisheye_views");
+    w.next();
+    w.findChild<QComboBox*>("omniDegree")->setCurrentText("4");
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(120000));
+    const auto& o = *w.model()->omniResult();
+    const geometry::EquidistantFisheye lens = pipeline::VirtualFisheye(w.virtualRig().camera);
+    const geometry::RayAgreement a = geometry::CompareRays(o.camera, lens, lens.xc, lens.yc, 0, 0.97 * 0.48 * 1024);
+    qInfo("wizard fisheye: RMS %.4f px over %d views, centre (%.2f, %.2f) vs (%.2f, %.2f); rays to 90 deg: mean %.4f, "
+          "worst %.4f deg", o.rms_px, o.ViewsUsed(), o.camera.xc, o.camera.yc, lens.xc, lens.yc, a.mean_deg, a.worst_deg);
+    // Measured: RMS 0.104 px, the centre 0.04 px off, rays 0.022° on average and 0.063° at worst
+    // out to 90° (corners 0.08–0.15 px from the truth: 2×2 samples per pixel, 1 DN of noise).
+    QCOMPARE(o.ViewsUsed(), 10);
+    QVERIFY(o.rms_px < 0.2);
+    QVERIFY(std::hypot(o.camera.xc - lens.xc, o.camera.yc - lens.yc) < 0.5);
+    QVERIFY(a.worst_deg < 0.15);
+    w.next();
+    QVERIFY(w.model()->summaryText().contains("the exact lens: equidistant 185"));
+    Shot(w, "wizard_fisheye_summary");
+    w.setDiscardPrompt([] { return true; });
+  }
+
   void omniCameraFromRealMirrorImages() {
     const char* env = std::getenv("FRINGE_DATA_DIR");
     const fs::path data = fs::path(env ? env : FRINGE_SHARED_DATA_DIR) / "omni_catadioptric_vmr";

@@ -20,10 +20,16 @@ geometry::Rigid3 BoardPose(const calib::BoardSpec& board, const CalibrationModel
 }
 
 // The virtual rig with the board at `pose`: what the live preview and a capture both render.
+// The omni lens sees it through the virtual fisheye, in room light (the projector lights a small
+// part of a fisheye's view).
 base::StatusOr<std::unique_ptr<sim::VirtualRig>> BoardRig(const calib::BoardSpec& board, const CalibrationModel::Pose& pose,
-                                                          const geometry::RigCalibration& rig, const sim::RenderOptions& ro) {
+                                                          const geometry::RigCalibration& rig, const sim::RenderOptions& ro,
+                                                          bool fisheye) {
   auto scene = pipeline::BoardScene(board, BoardPose(board, pose), board.square_mm);
   if (!scene.ok()) return scene.status();
+  if (fisheye)
+    return std::make_unique<sim::VirtualRig>(rig, *scene, pipeline::RoomLight(ro),
+                                             std::make_shared<geometry::EquidistantFisheye>(pipeline::VirtualFisheye(rig.camera)));
   return std::make_unique<sim::VirtualRig>(rig, *scene, ro);
 }
 
@@ -116,6 +122,7 @@ void CalibrationModel::refreshPreview() {
   const Pose requested = pose_;
   const geometry::RigCalibration rig = virtual_rig_;
   const calib::DetectionOptions detection = views_.options().detection;
+  const bool fisheye = lens_ == Lens::kOmni;
   struct Out {
     cv::Mat image;
     std::vector<Eigen::Vector2d> corners;
@@ -123,10 +130,10 @@ void CalibrationModel::refreshPreview() {
   };
   auto out = std::make_shared<Out>();
   preview_jobs_->start(
-      [board, requested, rig, detection, out](base::JobContext*) {
+      [board, requested, rig, detection, fisheye, out](base::JobContext*) {
         sim::RenderOptions ro;
         ro.supersampling = 1;  // live: one sample per pixel
-        auto vr = BoardRig(board, requested, rig, ro);
+        auto vr = BoardRig(board, requested, rig, ro, fisheye);
         if (!vr.ok()) return vr.status();
         out->image = (*vr)->RenderUniform(1.0, 0);
         auto d = calib::DetectBoard(out->image, board, detection);
@@ -154,13 +161,14 @@ void CalibrationModel::captureView() {
   const Pose pose = pose_;
   const geometry::RigCalibration rig = virtual_rig_;
   const int number = ++capture_counter_;
+  const bool fisheye = lens_ == Lens::kOmni;
   auto seen = std::make_shared<cv::Mat>();
   emit status("capturing…");
   jobs_->start(
-      [set, pose, rig, number, seen](base::JobContext* job) -> base::Status {
+      [set, pose, rig, number, fisheye, seen](base::JobContext* job) -> base::Status {
         sim::RenderOptions ro;
         ro.seed = 1000 + number;
-        auto made = BoardRig(set->board(), pose, rig, ro);
+        auto made = BoardRig(set->board(), pose, rig, ro, fisheye);
         if (!made.ok()) return made.status();
         const sim::VirtualRig& vr = **made;
         const std::string name = "virtual view " + std::to_string(number);
@@ -278,7 +286,18 @@ void CalibrationModel::setLens(Lens lens) {
   ApplyLens(&views_);
   camera_result_.reset();
   omni_result_.reset();
+  if (virtual_source_) {
+    // Another virtual camera: its views so far were another lens's images.
+    views_.Clear();
+    pose_ = DefaultPose(lens_);
+    refreshPreview();
+  }
   emit viewsChanged();
+}
+
+CalibrationModel::Pose CalibrationModel::DefaultPose(Lens lens) {
+  // The fisheye's board nearer and off the axis (its pixels per degree are few).
+  return lens == Lens::kOmni ? Pose{150, -60, 280, 25, -15, 5} : Pose{-40, 0, 700, 15, -10, 5};
 }
 
 void CalibrationModel::ApplyLens(pipeline::CalibrationViewSet* set) const {
@@ -356,7 +375,16 @@ QString CalibrationModel::summaryText() const {
     return QString("  virtual scanner's exact %1: fx %2 fy %3 cx %4 cy %5 k1 %6 k2 %7\n")
         .arg(who).arg(k.fx).arg(k.fy).arg(k.cx).arg(k.cy).arg(k.distortion[0]).arg(k.distortion[1]);
   };
-  if (omni_result_) return QString::fromStdString(pipeline::FullReport(*omni_result_));
+  if (omni_result_) {
+    QString s = QString::fromStdString(pipeline::FullReport(*omni_result_));
+    if (virtual_source_) {
+      // The virtual lens is known exactly: how the result's rays agree with it where boards were.
+      std::vector<Eigen::Vector2d> corners;
+      for (const auto& v : views_.views()) corners.insert(corners.end(), v.camera.image.begin(), v.camera.image.end());
+      s += "\n" + QString::fromStdString(pipeline::TruthReport(*omni_result_, pipeline::VirtualFisheye(virtual_rig_.camera), corners));
+    }
+    return s;
+  }
   if (camera_result_) {
     QString s = QString::fromStdString(pipeline::FullReport(*camera_result_));
     if (virtual_source_) s += "\n" + truth("camera", virtual_rig_.camera);

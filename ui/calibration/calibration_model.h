@@ -43,6 +43,8 @@ class CalibrationModel : public QObject {
   /// Why the source cannot be used yet ("" when it can): no paths, a path that does not exist.
   QString sourceProblem() const;
 
+  /// Where the virtual board starts for a lens (the omni lens is the virtual 185° fisheye).
+  static Pose DefaultPose(Lens lens);
   void setVirtualPose(const Pose& pose);
   const Pose& virtualPose() const { return pose_; }
   /// Renders and detects the virtual board at the current pose (async; previewUpdated).
@@ -68,7 +70,9 @@ class CalibrationModel : public QObject {
 
   void setModels(calib::DistortionModel camera, bool camera_fix_aspect, bool camera_fix_pp,
                  calib::DistortionModel projector, bool projector_fix_aspect, bool projector_fix_pp);
-  /// Camera only (a rig keeps the pinhole). Views found so far stay; later ones use the lens's finder.
+  /// Camera only (a rig keeps the pinhole). Views found so far stay, later ones use the lens's
+  /// finder; with the virtual scanner the camera itself changes (the omni lens: a virtual 185°
+  /// fisheye, pipeline::VirtualFisheye), so its views are dropped and the board starts again.
   void setLens(Lens lens);
   Lens lens() const { return lens_; }
   void setOmniDegree(int degree);  ///< 2..12, or 0 = automatic (held-out views)

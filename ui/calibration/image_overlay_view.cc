@@ -18,6 +18,12 @@ void ImageOverlayView::set(const cv::Mat& grey, std::vector<Eigen::Vector2d> poi
   update();
 }
 
+void ImageOverlayView::setGrid(int cols, int rows) {
+  grid_cols_ = cols;
+  grid_rows_ = rows;
+  update();
+}
+
 void ImageOverlayView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(40, 40, 40));
@@ -32,6 +38,14 @@ void ImageOverlayView::paintEvent(QPaintEvent*) {
   const double k = static_cast<double>(r.width()) / image_.width();
   auto at = [&](const Eigen::Vector2d& q) { return QPointF(r.left() + (q.x() + 0.5) * k, r.top() + (q.y() + 0.5) * k); };
   p.setRenderHint(QPainter::Antialiasing);
+  if (grid_cols_ > 1 && grid_rows_ > 1 && points_.size() == static_cast<size_t>(grid_cols_) * grid_rows_) {
+    p.setPen(QPen(QColor(255, 200, 0, 200), 1.2));
+    auto point = [&](int c, int r) { return at(points_[static_cast<size_t>(r) * grid_cols_ + c]); };
+    for (int r = 0; r < grid_rows_; ++r)
+      for (int c = 0; c + 1 < grid_cols_; ++c) p.drawLine(point(c, r), point(c + 1, r));
+    for (int c = 0; c < grid_cols_; ++c)
+      for (int r = 0; r + 1 < grid_rows_; ++r) p.drawLine(point(c, r), point(c, r + 1));
+  }
   p.setPen(QPen(QColor(0, 230, 0), 1.5));
   for (const auto& q : points_) p.drawEllipse(at(q), 3, 3);
   p.setPen(QPen(QColor(255, 60, 60), 1.5));

@@ -31,11 +31,9 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   status_->setWordWrap(true);
   pose_box_ = new QGroupBox("Virtual board pose");
   auto* pose_form = new QFormLayout(pose_box_);
-  const char* names[6] = {"x (mm)", "y (mm)", "distance (mm)", "yaw (°)", "pitch (°)", "roll (°)"};
-  const double lo[6] = {-300, -300, 250, -60, -60, -180}, hi[6] = {300, 300, 1500, 60, 60, 180};
+  const char* names[6] = {"x (mm)", "y (mm)", "z, ahead (mm)", "yaw (°)", "pitch (°)", "roll (°)"};
   for (int i = 0; i < 6; ++i) {
     pose_[i] = new QDoubleSpinBox;
-    pose_[i]->setRange(lo[i], hi[i]);
     pose_[i]->setSingleStep(i < 3 ? 10 : 5);
     pose_form->addRow(names[i], pose_[i]);
     connect(pose_[i], QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this, i](double v) {
@@ -83,8 +81,13 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
 }
 
 void ViewsPage::showPose() {
+  // The fisheye sees past 90°: the board may sit beside the camera (z down to −300 mm), turned to it.
+  const bool omni = model_->lens() == CalibrationModel::Lens::kOmni;
+  const double lo[6] = {-300, -300, 250, -60, -60, -180}, hi[6] = {300, 300, 1500, 60, 60, 180};
+  const double omni_lo[6] = {-700, -700, -300, -90, -90, -180}, omni_hi[6] = {700, 700, 1500, 90, 90, 180};
   for (int i = 0; i < 6; ++i) {
     const QSignalBlocker block(pose_[i]);
+    pose_[i]->setRange(omni ? omni_lo[i] : lo[i], omni ? omni_hi[i] : hi[i]);
     pose_[i]->setValue(model_->virtualPose()[i]);
   }
 }
@@ -92,6 +95,11 @@ void ViewsPage::showPose() {
 void ViewsPage::initializePage() {
   const bool v = model_->virtualSource();
   pose_box_->setVisible(v);
+  pose_box_->setTitle(model_->lens() == CalibrationModel::Lens::kOmni ? "Virtual board pose (185° fisheye)"
+                                                                     : "Virtual board pose");
+  showPose();
+  const calib::BoardSpec& board = model_->board();
+  live_->setGrid(board.type == calib::BoardType::kChessboard ? board.cols : 0, board.rows);
   capture_->setVisible(v);
   reload_->setVisible(!v);
   if (v) model_->refreshPreview();
