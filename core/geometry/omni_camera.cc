@@ -59,25 +59,25 @@ bool SmallestPositiveRoot(const std::vector<double>& poly, double m, double max_
 
 namespace {
 
-// atan2(y, x) for x >= 0 to within 3e-9 rad (0.268^13 / 13): |y|/x or its inverse reduced to
-// |z| <= tan(15°) by atan(a) = 30° + atan((√3 a − 1) / (a + √3)), then the series to z^11.
-// (libm's atan2 was half the fast path's time.)
+// atan2(y, x) for x >= 0 to within 9e-10 rad: the smaller of |y|/x and its inverse, a, through
+// a minimax odd polynomial of degree 19 on [0, 1] (fitted for this; even and odd halves in a⁴ for
+// two short chains), without branches. libm's atan2 was half the fast path's time, and a reduction
+// to tan 15° with the plain series a second division (9 % of it).
 inline double AtanForNonNegativeX(double y, double x) {
   const double ay = std::abs(y);
   const bool swap = ay > x;
-  const double a = swap ? x / ay : (x > 0 ? ay / x : 0.0);
-  constexpr double kTan15 = 0.26794919243112270, kSqrt3 = 1.7320508075688772;
-  double base = 0, z = a;
-  if (a > kTan15) {
-    base = M_PI / 6;
-    z = (kSqrt3 * a - 1) / (a + kSqrt3);
-  }
-  const double z2 = z * z;
-  const double series =
-      z * (1 + z2 * (-1.0 / 3 + z2 * (1.0 / 5 + z2 * (-1.0 / 7 + z2 * (1.0 / 9 + z2 * (-1.0 / 11))))));
-  double t = base + series;
-  if (swap) t = M_PI / 2 - t;
-  return y < 0 ? -t : t;
+  const double num = swap ? x : ay, den = swap ? ay : x;
+  const double a = den > 0 ? num / den : 0.0;
+  const double u = a * a, u2 = u * u;
+  constexpr double c0 = 0.99999998056097605, c1 = -0.33333180379237387, c2 = 0.19996436839787018,
+                   c3 = -0.14247222822450475, c4 = 0.10878010348009327, c5 = -0.082137623776811691,
+                   c6 = 0.055028106903328683, c7 = -0.028490778077415187, c8 = 0.0095673398805636075,
+                   c9 = -0.0015093028482267106;
+  const double even = c0 + u2 * (c2 + u2 * (c4 + u2 * (c6 + u2 * c8)));
+  const double odd = c1 + u2 * (c3 + u2 * (c5 + u2 * (c7 + u2 * c9)));
+  double t = a * (even + u * odd);
+  t = swap ? M_PI / 2 - t : t;
+  return std::copysign(t, y);
 }
 
 }  // namespace
@@ -152,16 +152,43 @@ bool TaylorOmniCamera::ProjectPoint(const Eigen::Vector3d& p, Eigen::Vector2d* p
   return ProjectToolboxPoint(ToolboxFromCamera(p), pixel);
 }
 
+namespace {
+
+// The fast path's arithmetic with the model's numbers in locals (the batch loop keeps them in
+// registers): false where θ is outside the fitted range (the caller takes the roots).
+struct FastPath {
+  const double* inv;
+  int degree;
+  double theta_min, theta_max, c, d, e, xc, yc;
+  explicit FastPath(const TaylorOmniCamera& m)
+      : inv(m.inverse.data()), degree(static_cast<int>(m.inverse.size()) - 1), theta_min(m.inverse_theta_min),
+        theta_max(m.inverse_theta_max), c(m.c), d(m.d), e(m.e), xc(m.xc), yc(m.yc) {}
+  inline bool Project(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
+    const double xt = p.y(), yt = p.x(), zt = -p.z();
+    const double r = std::sqrt(xt * xt + yt * yt);  // not std::hypot: a third of the time
+    const double theta = AtanForNonNegativeX(zt, r);
+    if (!(theta >= theta_min && theta <= theta_max)) return false;
+    // ρ(θ) as even + θ·odd in θ²: two chains of half the length.
+    const double t2 = theta * theta;
+    double even = 0, odd = 0;
+    int i = degree;
+    if (i % 2 == 0) even = inv[i--];
+    for (; i >= 1; i -= 2) {
+      odd = odd * t2 + inv[i];
+      even = even * t2 + inv[i - 1];
+    }
+    const double rho = even + theta * odd;
+    const double k = r > 0 ? rho / r : 0;
+    const double sx = xt * k, sy = yt * k;  // the toolbox's sensor plane: u'' along rows
+    *pixel = Eigen::Vector2d(e * sx + sy + xc, c * sx + d * sy + yc);
+    return true;
+  }
+};
+
+}  // namespace
+
 bool TaylorOmniCamera::ProjectPointFast(const Eigen::Vector3d& p, Eigen::Vector2d* pixel) const {
-  if (inverse.empty()) return ProjectPoint(p, pixel);
-  const double xt = p.y(), yt = p.x(), zt = -p.z();
-  const double r = std::sqrt(xt * xt + yt * yt);  // not std::hypot: a third of the time
-  const double theta = AtanForNonNegativeX(zt, r);
-  if (!(theta >= inverse_theta_min && theta <= inverse_theta_max)) return ProjectPoint(p, pixel);
-  double rho = 0;
-  for (int i = static_cast<int>(inverse.size()) - 1; i >= 0; --i) rho = rho * theta + inverse[i];
-  const double k = r > 0 ? rho / r : 0;
-  *pixel = SensorToPixel(Eigen::Vector2d(xt * k, yt * k));
+  if (inverse.empty() || !FastPath(*this).Project(p, pixel)) return ProjectPoint(p, pixel);
   return true;
 }
 
@@ -169,10 +196,15 @@ void TaylorOmniCamera::ProjectPointsFast(const std::vector<Eigen::Vector3d>& poi
                                          std::vector<Eigen::Vector2d>* pixels) const {
   pixels->resize(points.size());
   const int n = static_cast<int>(points.size());
+  const bool fast = !inverse.empty();
+  const FastPath path(*this);
   constexpr int kBlock = 4096;
   base::ParallelForRows((n + kBlock - 1) / kBlock, [&](int b0, int b1) {
-    for (int i = b0 * kBlock, end = std::min(n, b1 * kBlock); i < end; ++i)
-      if (!ProjectPointFast(points[i], &(*pixels)[i])) (*pixels)[i] = Eigen::Vector2d::Constant(NAN);
+    for (int i = b0 * kBlock, end = std::min(n, b1 * kBlock); i < end; ++i) {
+      Eigen::Vector2d& out = (*pixels)[i];
+      if ((fast && path.Project(points[i], &out)) || ProjectPoint(points[i], &out)) continue;
+      out = Eigen::Vector2d::Constant(NAN);
+    }
   }, 1);
 }
 
