@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -273,6 +274,185 @@ base::StatusOr<OmniDetection> DetectBoardOmni(const cv::Mat& image, const BoardS
                           (o.model ? std::string("through the given model") :
                                      "through an equidistant " + std::to_string(static_cast<int>(o.fov_deg)) + "-degree guess") +
                           ")");
+}
+
+base::StatusOr<OmniDetection> DetectBoardFromOuterCorners(const cv::Mat& image, const BoardSpec& spec,
+                                                          const std::vector<Eigen::Vector2d>& clicks,
+                                                          const OmniDetectionOptions& o) {
+  std::string why;
+  if (!o.Check(&why)) return Status::InvalidArgument("board from corners: " + why);
+  if (spec.type != BoardType::kChessboard || spec.cols < 2 || spec.rows < 2)
+    return Status::BadInput("board from corners: only a chessboard's outer corners can be clicked");
+  if (image.empty()) return Status::BadInput("board from corners: the image is empty");
+  if (clicks.size() != 4) return Status::BadInput("board from corners: need the 4 outer corners, got " + std::to_string(clicks.size()));
+  const cv::Mat grey = Grey(image);
+  for (const auto& c : clicks)
+    if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= grey.cols - 1 && c.y() <= grey.rows - 1))
+      return Status::BadInput("board from corners: a click lies outside the image");
+  // Convex, in either turning direction: the four cross products of consecutive edges share a sign.
+  int positive = 0, negative = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d a = clicks[(k + 1) % 4] - clicks[k], b = clicks[(k + 2) % 4] - clicks[(k + 1) % 4];
+    const double cross = a.x() * b.y() - a.y() * b.x();
+    positive += cross > 0, negative += cross < 0;
+  }
+  if (positive != 4 && negative != 4)
+    return Status::BadInput("board from corners: the 4 clicks are not a convex quadrilateral (click them in order around the board)");
+
+  // The model the clicks' rays come from.
+  geometry::EquidistantFisheye guess;
+  std::unique_ptr<geometry::PinholeModel> plain;
+  const geometry::CameraModel* model = o.model;
+  if (!model) {
+    cv::Point2d c;
+    double r = 0;
+    if (FindImageCircle(grey, &c, &r)) {
+      guess.width = grey.cols, guess.height = grey.rows;
+      guess.xc = c.x, guess.yc = c.y;
+      guess.max_theta = 0.5 * o.fov_deg * M_PI / 180;
+      guess.k = r / guess.max_theta;
+      model = &guess;
+    } else {
+      // No image circle: the image plane itself (a pinhole of any focal length).
+      geometry::PinholeCamera cam = geometry::PinholeCamera::FromFov(grey.cols, grey.rows, 60);
+      plain = std::make_unique<geometry::PinholeModel>(cam);
+      model = plain.get();
+    }
+  }
+  Eigen::Vector3d ray[4], mean = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    if (!model->PixelToRay(clicks[k], &ray[k])) return Status::BadInput("board from corners: a click has no ray in the model");
+    mean += ray[k];
+  }
+  // The plane facing the mean ray: R's third column is it.
+  const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), mean.normalized()).toRotationMatrix();
+  auto to_plane = [&](const Eigen::Vector3d& d, cv::Point2d* q) {
+    const Eigen::Vector3d l = R.transpose() * d;
+    if (!(l.z() > 1e-6)) return false;
+    *q = cv::Point2d(l.x() / l.z(), l.y() / l.z());
+    return true;
+  };
+  std::vector<cv::Point2d> grid = {{0, 0}, {spec.cols - 1.0, 0}, {spec.cols - 1.0, spec.rows - 1.0}, {0, spec.rows - 1.0}}, plane(4);
+  for (int k = 0; k < 4; ++k)
+    if (!to_plane(ray[k], &plane[k])) return Status::BadInput("board from corners: the corners span more than a half sphere");
+  const cv::Mat H = cv::findHomography(grid, plane, 0);  // exact through the 4 points
+  auto predict = [&](double col, double row, Eigen::Vector2d* px) {
+    std::vector<cv::Point2d> in = {{col, row}}, out;
+    cv::perspectiveTransform(in, out, H);
+    return model->ProjectPoint(R * Eigen::Vector3d(out[0].x, out[0].y, 1), px) && px->x() >= 2 && px->y() >= 2 &&
+           px->x() <= grey.cols - 3 && px->y() <= grey.rows - 3;
+  };
+  BoardDetection b;
+  std::vector<cv::Point2f> pts;
+  for (int row = 0; row < spec.rows; ++row)
+    for (int col = 0; col < spec.cols; ++col) {
+      Eigen::Vector2d px;
+      if (!predict(col, row, &px)) return Status::NoSignal("board from corners: a predicted corner falls outside the image");
+      b.ids.push_back(row * spec.cols + col);
+      pts.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+    }
+  double spacing = 1e9;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (size_t j = i + 1; j < pts.size(); ++j)
+      spacing = std::min(spacing, static_cast<double>(std::hypot(pts[j].x - pts[i].x, pts[j].y - pts[i].y)));
+  if (!(spacing >= 4)) return Status::NoSignal("board from corners: the squares would be under 4 px: click the board's outer corners");
+  // The squares alternate: sample each square's centre (predicted), split at the median.
+  std::vector<float> level;
+  std::vector<int> parity;
+  for (int row = -1; row < spec.rows; ++row)
+    for (int col = -1; col < spec.cols; ++col) {
+      Eigen::Vector2d px;
+      if (!predict(col + 0.5, row + 0.5, &px)) continue;
+      cv::Mat patch;
+      cv::getRectSubPix(grey, cv::Size(3, 3), cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y())), patch, CV_32F);
+      level.push_back(static_cast<float>(cv::mean(patch)[0]));
+      parity.push_back(((row + 1) + (col + 1)) & 1);
+    }
+  std::vector<float> sorted = level;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const float median = sorted[sorted.size() / 2];
+  int agree = 0;
+  for (size_t i = 0; i < level.size(); ++i) agree += (level[i] > median) == (parity[i] == 1);
+  const double fraction = static_cast<double>(std::max<size_t>(agree, level.size() - agree)) / std::max<size_t>(level.size(), 1);
+  if (fraction < 0.9) {
+    char m[160];
+    std::snprintf(m, sizeof m, "board from corners: only %.0f%% of the squares alternate as a %dx%d chessboard's would (the clicks are not its outer corners?)",
+                  100 * fraction, spec.cols, spec.rows);
+    return Status::NoSignal(m);
+  }
+  const int win = std::clamp(static_cast<int>(spacing / 3), 2, o.detection.subpixel_window);
+  const cv::TermCriteria until(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01);
+  cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1), until);
+  // A corner without structure (glare, a shadow, a smudge) cannot be measured: its smaller
+  // structure-tensor eigenvalue is under 15 % of the corners' median. Such corners are left out.
+  cv::Mat eig;
+  cv::cornerMinEigenVal(grey, eig, 2 * win + 1, 3);
+  std::vector<float> strength;
+  for (const auto& p : pts)
+    strength.push_back(eig.at<float>(std::clamp(cvRound(p.y), 0, eig.rows - 1), std::clamp(cvRound(p.x), 0, eig.cols - 1)));
+  std::vector<float> ordered = strength;
+  std::nth_element(ordered.begin(), ordered.begin() + ordered.size() / 2, ordered.end());
+  const float weak = 0.15f * ordered[ordered.size() / 2];
+  // The refined corners lie on one plane: a homography from the grid fits them on the plane facing
+  // them (a click off by a square would leave a grid that does not). Fitted twice: the second time
+  // from corners predicted by the first fit (all of the board, not just four clicks) and refined again.
+  double rms = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<cv::Point2d> g, q;
+    std::vector<int> keep;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      Eigen::Vector3d d;
+      cv::Point2d t;
+      if (strength[i] < weak || !model->PixelToRay(Eigen::Vector2d(pts[i].x, pts[i].y), &d) || !to_plane(d, &t)) continue;
+      g.emplace_back(b.ids[i] % spec.cols, b.ids[i] / spec.cols);
+      q.push_back(t);
+      keep.push_back(static_cast<int>(i));
+    }
+    if (g.size() < 8) return Status::NoSignal("board from corners: fewer than 8 corners could be measured");
+    const cv::Mat fit = cv::findHomography(g, q, 0);
+    std::vector<cv::Point2d> back;
+    cv::perspectiveTransform(g, back, fit);
+    // In pixels: the plane's units scale by the clicks' pixels per plane unit.
+    const double px_per_unit = spacing / std::max(1e-12, cv::norm(plane[1] - plane[0]) / (spec.cols - 1));
+    double ss = 0;
+    for (size_t i = 0; i < q.size(); ++i) ss += std::pow(cv::norm(back[i] - q[i]) * px_per_unit, 2);
+    rms = std::sqrt(ss / q.size());
+    if (pass == 1) {
+      BoardDetection kept;
+      for (int i : keep) {
+        kept.ids.push_back(b.ids[i]);
+        kept.image_points.emplace_back(pts[i].x, pts[i].y);
+      }
+      b = std::move(kept);
+      break;
+    }
+    // Predict every corner from the fit, refine again.
+    std::vector<cv::Point2d> all, on_plane;
+    for (int row = 0; row < spec.rows; ++row)
+      for (int col = 0; col < spec.cols; ++col) all.emplace_back(col, row);
+    cv::perspectiveTransform(all, on_plane, fit);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      Eigen::Vector2d px;
+      if (model->ProjectPoint(R * Eigen::Vector3d(on_plane[i].x, on_plane[i].y, 1), &px))
+        pts[i] = cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+    }
+    cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1), until);
+  }
+  // A pinhole has no rim (and a board in a dark room would pass for an image circle).
+  if (!dynamic_cast<const geometry::PinholeModel*>(model) && !InsideTheRim(grey, b))
+    return Status::NoSignal("board from corners: the board runs past the image circle's rim: its corners there cannot be found");
+  char how[96];
+  const int left_out = spec.cols * spec.rows - static_cast<int>(b.ids.size());
+  if (left_out > 0)
+    std::snprintf(how, sizeof how, "corners from 4 clicks (grid fit %.2f px; %d without structure left out)", rms, left_out);
+  else
+    std::snprintf(how, sizeof how, "corners from 4 clicks (grid fit %.2f px)", rms);
+  if (rms > 0.25 * spacing + 1.0) {
+    char m[160];
+    std::snprintf(m, sizeof m, "board from corners: the refined corners do not form the board's grid (%.1f px off one plane)", rms);
+    return Status::NoSignal(m);
+  }
+  return OmniDetection{std::move(b), how};
 }
 
 }  // namespace fringe::calib

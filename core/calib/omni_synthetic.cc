@@ -58,6 +58,15 @@ base::StatusOr<cv::Mat> RenderBoardImage(const geometry::CameraModel& model, con
         if (rays == ss * ss) out.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(sum / rays);
       }
   });
+  if (o.glare_dn > 0) {
+    const double k = -0.5 / (o.glare_sigma_px * o.glare_sigma_px);
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        uint8_t& v = out.at<uint8_t>(y, x);
+        const double d2 = (x - o.glare_at.x()) * (x - o.glare_at.x()) + (y - o.glare_at.y()) * (y - o.glare_at.y());
+        if (v > 0) v = cv::saturate_cast<uint8_t>(v + o.glare_dn * std::exp(k * d2));
+      }
+  }
   if (o.noise_dn > 0) {
     cv::Mat n(size, CV_32F);
     cv::RNG rng(o.seed);

@@ -38,6 +38,10 @@ struct BoardImageOptions {
   double margin_mm = 15;     ///< white border around the squares
   uint8_t background = 70;   ///< what the rays that miss the board see (0 outside the model)
   double noise_dn = 1.0;     ///< Gaussian σ, 8-bit DN
+  /// A specular highlight on a glossy board: a Gaussian of this peak (DN, 0 = none) and σ around
+  /// the pixel glare_at, added before the noise and clipped at 255 (it hides a few squares).
+  double glare_dn = 0, glare_sigma_px = 18;
+  Eigen::Vector2d glare_at = Eigen::Vector2d::Zero();
   uint64_t seed = 1;
 };
 

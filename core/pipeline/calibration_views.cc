@@ -78,6 +78,40 @@ base::StatusOr<ViewReport> CalibrationViewSet::AddImage(const std::string& name,
   return Keep(std::move(v), r, image.size());
 }
 
+base::StatusOr<ViewReport> CalibrationViewSet::AddImageFileByOuterCorners(const std::string& path,
+                                                                         const std::vector<Eigen::Vector2d>& clicks,
+                                                                         const geometry::CameraModel* model) {
+  if (kind_ != Kind::kCamera) return Status::InvalidArgument("a rig calibration takes capture folders, not images");
+  auto image = devices::ReadCapture(path);
+  if (!image.ok()) return image.status();
+  if (!image_size_.empty() && image->size() != image_size_)
+    return Status::BadInput(path + ": image is " + SizeText(image->size()) + " but " + first_ + " is " +
+                            SizeText(image_size_) + " (all images must come from the same camera mode)");
+  calib::OmniDetectionOptions o;
+  o.detection = options_.detection;
+  const geometry::PinholeModel plane(geometry::PinholeCamera::FromFov(image->cols, image->rows, 60));
+  o.model = model ? model : polar_hints_ ? nullptr : &plane;
+  auto d = calib::DetectBoardFromOuterCorners(*image, board_, clicks, o);
+  if (!d.ok() && d.status().code() != base::StatusCode::kNoSignal) return d.status();
+  reports_.erase(std::remove_if(reports_.begin(), reports_.end(),
+                                [&](const ViewReport& r) { return r.source == path && !r.used; }),
+                 reports_.end());
+  ViewReport r;
+  r.source = path;
+  CalibrationView v;
+  v.name = path;
+  if (d.ok()) {
+    r.used = true;
+    r.corners = static_cast<int>(d->board.ids.size());
+    r.problem = v.note = d->how;
+    v.camera = calib::ObservationsFromDetection(path, board_, d->board);
+    v.image = Grey8(*image);
+  } else {
+    r.problem = d.status().message();
+  }
+  return Keep(std::move(v), r, image->size());
+}
+
 base::StatusOr<ViewReport> CalibrationViewSet::AddCaptureFolder(const std::string& dir) {
   auto folder = devices::OpenCaptureFolder(dir);
   if (!folder.ok()) return folder.status();

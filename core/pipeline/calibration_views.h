@@ -67,6 +67,13 @@ class CalibrationViewSet {
   /// Camera: reads and searches one image. Refuses (error) unreadable files and other sizes.
   base::StatusOr<ViewReport> AddImageFile(const std::string& path);
   base::StatusOr<ViewReport> AddImage(const std::string& name, const cv::Mat& image);
+  /// Camera: an image whose board the finder missed, from clicks on the board's four outer
+  /// corners (calib::DetectBoardFromOuterCorners through `model`; null: the omni guess with polar
+  /// hints on, i.e. an omni lens, else the image plane of a pinhole). Same size rules
+  /// as AddImageFile; an earlier skipped report of the same image is replaced by this one, used
+  /// or not (kept skipped with why, e.g. the clicks do not match the board).
+  base::StatusOr<ViewReport> AddImageFileByOuterCorners(const std::string& path, const std::vector<Eigen::Vector2d>& clicks,
+                                                        const geometry::CameraModel* model = nullptr);
   /// Rig: one capture folder (sequence.json + frames) = one board pose.
   base::StatusOr<ViewReport> AddCaptureFolder(const std::string& dir);
   base::StatusOr<ViewReport> AddRigCapture(const std::string& name, const std::vector<cv::Mat>& frames,

@@ -684,5 +684,105 @@ TEST(OmniDetection, BentBoardsNearTheRimOfA185DegreeFisheye) {
   EXPECT_LT(ray_worst, 0.3);
 }
 
+// A board the detectors miss — glare on a glossy board hides a few squares — from four clicks on its outer
+// corners (each a few pixels off, as a hand clicks): every corner found and numbered as the
+// board's, within a fraction of a pixel of the truth; clicks in the wrong order, on the wrong
+// corners or crossing are refused with why.
+TEST(OmniDetection, ABoardTheDetectorsMissFromFourClicks) {
+  EquidistantFisheye lens;
+  lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
+  lens.max_theta = 92.5 * M_PI / 180;
+  lens.k = 370 / lens.max_theta;
+  auto spec = BoardSpec::Parse("chessboard:8x6:30mm");
+  ASSERT_TRUE(spec.ok());
+  const auto object = spec->ObjectPoints();
+  // 200 mm away, 40° off the axis, facing the camera, turned 20°.
+  const Eigen::Vector3d dir(std::sin(40 * M_PI / 180) * std::cos(0.6), std::sin(40 * M_PI / 180) * std::sin(0.6),
+                            std::cos(40 * M_PI / 180));
+  const Eigen::Vector3d z = dir, x = Eigen::Vector3d::UnitY().cross(z).normalized(), y = z.cross(x);
+  Eigen::Matrix3d R;
+  R << x, y, z;
+  R = R * Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const geometry::Rigid3 pose(R, 200 * dir - R * Eigen::Vector3d(3.5 * 30, 2.5 * 30, 0));
+  std::vector<Eigen::Vector2d> truth(object.size());
+  for (size_t i = 0; i < object.size(); ++i) ASSERT_TRUE(lens.ProjectPoint(pose * object[i], &truth[i]));
+  const int c = spec->cols, r = spec->rows;
+  BoardImageOptions bo;
+  bo.supersampling = 2;
+  bo.glare_dn = 400;  // saturates the squares around the middle of the board
+  bo.glare_at = 0.5 * (truth[c + 1] + truth[c * r - c - 2]);
+  auto img = RenderBoardImage(lens, *spec, pose, bo);
+  ASSERT_TRUE(img.ok());
+  cv::imwrite(TempPath("glare_board.png"), *img);
+  const auto missed = DetectBoardOmni(*img, *spec);
+  EXPECT_FALSE(missed.ok());
+  std::printf("board under glare: DetectBoardOmni %s\n", missed.ok() ? "found it" : missed.status().message().c_str());
+  std::vector<Eigen::Vector2d> clicks = {truth[0] + Eigen::Vector2d(2.5, -1.5), truth[c - 1] + Eigen::Vector2d(-2, 2),
+                                         truth[c * r - 1] + Eigen::Vector2d(1.5, 2.5), truth[(r - 1) * c] + Eigen::Vector2d(-2.5, -2)};
+  auto det = DetectBoardFromOuterCorners(*img, *spec, clicks);
+  ASSERT_TRUE(det.ok()) << det.status().ToString();
+  // The corners the glare flattens are left out (no structure to measure); the rest are found.
+  ASSERT_GE(det->board.ids.size(), object.size() - 4);
+  double worst = 0, ss = 0;
+  for (size_t i = 0; i < det->board.ids.size(); ++i) {
+    const double e = (det->board.image_points[i] - truth[det->board.ids[i]]).norm();
+    worst = std::max(worst, e), ss += e * e;
+  }
+  std::printf("  from 4 clicks 3 px off: %s; corners vs truth RMS %.3f, worst %.3f px\n", det->how.c_str(),
+              std::sqrt(ss / det->board.ids.size()), worst);
+  EXPECT_LT(std::sqrt(ss / det->board.ids.size()), 0.2);
+  EXPECT_LT(worst, 0.7);
+  // The clicks started at the end of the first row (the grid laid across the board): refused.
+  const std::vector<Eigen::Vector2d> turned = {clicks[1], clicks[2], clicks[3], clicks[0]};
+  auto t = DetectBoardFromOuterCorners(*img, *spec, turned);
+  EXPECT_EQ(t.status().code(), base::StatusCode::kNoSignal) << t.status().ToString();
+  // One corner clicked a square inside the board: refused.
+  std::vector<Eigen::Vector2d> inner = clicks;
+  inner[2] = truth[c * r - 1 - c - 1];
+  auto in = DetectBoardFromOuterCorners(*img, *spec, inner);
+  EXPECT_EQ(in.status().code(), base::StatusCode::kNoSignal) << in.status().ToString();
+  std::printf("  refused: %s | %s\n", t.status().message().c_str(), in.status().message().c_str());
+  // A pinhole camera's image works the same through any pinhole (a 60° guess without distortion:
+  // on the image plane the homography is the same for every K); a dark room around the board
+  // would pass for an image circle, so the caller names the lens.
+  {
+    geometry::PinholeCamera pin = geometry::PinholeCamera::FromFov(960, 768, 70);
+    pin.distortion = {-0.12, 0.04, 0, 0, 0};
+    const geometry::PinholeModel pinhole(pin);
+    const geometry::Rigid3 front(Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix(),
+                                 Eigen::Vector3d(-90, -60, 420));
+    std::vector<Eigen::Vector2d> seen(object.size());
+    for (size_t i = 0; i < object.size(); ++i) ASSERT_TRUE(pinhole.ProjectPoint(front * object[i], &seen[i]));
+    BoardImageOptions po;
+    po.supersampling = 2;
+    po.background = 0;  // a pinhole sees everywhere: the background is a dark room, not a rim
+    po.glare_dn = 400, po.glare_at = 0.5 * (seen[c + 1] + seen[c * r - c - 2]);
+    auto pimg = RenderBoardImage(pinhole, *spec, front, po);
+    ASSERT_TRUE(pimg.ok());
+    const geometry::PinholeModel guess(geometry::PinholeCamera::FromFov(960, 768, 60));
+    OmniDetectionOptions through;
+    through.model = &guess;
+    auto pd = DetectBoardFromOuterCorners(*pimg, *spec, {seen[0] + Eigen::Vector2d(2, 2), seen[c - 1] - Eigen::Vector2d(2, 1),
+                                                         seen[c * r - 1] + Eigen::Vector2d(-1, 2), seen[(r - 1) * c]}, through);
+    ASSERT_TRUE(pd.ok()) << pd.status().ToString();
+    double pw = 0;
+    for (size_t i = 0; i < pd->board.ids.size(); ++i) pw = std::max(pw, (pd->board.image_points[i] - seen[pd->board.ids[i]]).norm());
+    std::printf("  pinhole image: %s, worst %.3f px\n", pd->how.c_str(), pw);
+    EXPECT_GE(pd->board.ids.size(), object.size() - 4);
+    EXPECT_LT(pw, 0.7);
+  }
+  // Crossing clicks, three clicks, a click off the image, a circle grid: bad input.
+  const std::vector<Eigen::Vector2d> crossing = {clicks[0], clicks[2], clicks[1], clicks[3]};
+  EXPECT_EQ(DetectBoardFromOuterCorners(*img, *spec, crossing).status().code(), base::StatusCode::kBadInput);
+  EXPECT_EQ(DetectBoardFromOuterCorners(*img, *spec, {clicks[0], clicks[1], clicks[2]}).status().code(),
+            base::StatusCode::kBadInput);
+  std::vector<Eigen::Vector2d> off = clicks;
+  off[0] = Eigen::Vector2d(-5, 10);
+  EXPECT_EQ(DetectBoardFromOuterCorners(*img, *spec, off).status().code(), base::StatusCode::kBadInput);
+  auto circles = BoardSpec::Parse("circles:4x11:20mm");
+  ASSERT_TRUE(circles.ok());
+  EXPECT_EQ(DetectBoardFromOuterCorners(*img, *circles, clicks).status().code(), base::StatusCode::kBadInput);
+}
+
 }  // namespace
 }  // namespace fringe::calib

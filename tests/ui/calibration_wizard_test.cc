@@ -5,6 +5,7 @@
 #include "tests/ui/platform.h"
 #include <QAbstractButton>
 #include <QComboBox>
+#include <QPushButton>
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QTest>
@@ -17,7 +18,9 @@
 #include "core/geometry/calibration_io.h"
 #include "core/geometry/omni_io.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/calib/omni_synthetic.h"
 #include "ui/calibration/calibration_model.h"
+#include "ui/calibration/image_overlay_view.h"
 #include "ui/calibration_wizard.h"
 
 using namespace fringe;
@@ -248,6 +251,92 @@ class CalibrationWizardTest : public QObject {
     w.next();
     QVERIFY(w.model()->summaryText().contains("the exact lens: equidistant 185"));
     Shot(w, "wizard_fisheye_summary");
+    w.setDiscardPrompt([] { return true; });
+  }
+
+  // A board the finder misses (glare on a glossy board) among board images: the views
+  // page offers to fix it by hand; four clicks on its outer corners, as a user makes them on the
+  // shown image, add it with every corner where the truth has it.
+  void omniSkippedImageFixedByHand() {
+    geometry::EquidistantFisheye lens;
+    lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
+    lens.max_theta = 92.5 * M_PI / 180;
+    lens.k = 370 / lens.max_theta;
+    const auto board = *calib::BoardSpec::Parse("chessboard:8x6:30mm");
+    const auto object = board.ObjectPoints();
+    const fs::path folder = dir_ / "fisheye_fix";
+    fs::create_directories(folder);
+    auto pose_at = [](double off_deg, double azimuth, double turn_deg, double distance) {
+      const Eigen::Vector3d dir(std::sin(off_deg * M_PI / 180) * std::cos(azimuth), std::sin(off_deg * M_PI / 180) * std::sin(azimuth),
+                                std::cos(off_deg * M_PI / 180));
+      const Eigen::Vector3d z = dir, x = Eigen::Vector3d::UnitY().cross(z).normalized(), y = z.cross(x);
+      Eigen::Matrix3d R;
+      R << x, y, z;
+      R = R * Eigen::AngleAxisd(turn_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      return geometry::Rigid3(R, distance * dir - R * Eigen::Vector3d(3.5 * 30, 2.5 * 30, 0));
+    };
+    QStringList images;
+    const geometry::Rigid3 poses[] = {pose_at(20, 0.3, 25, 260), pose_at(45, 2.4, -20, 240), pose_at(50, 4.2, 20, 230),
+                                      pose_at(40, 0.6, 20, 200)};
+    for (int i = 0; i < 4; ++i) {
+      calib::BoardImageOptions bo;
+      bo.supersampling = 2;
+      bo.seed = 10 + i;
+      if (i == 3) {  // the one the finder misses: glare over the middle of the board
+        Eigen::Vector2d p, q;
+        QVERIFY(lens.ProjectPoint(poses[i] * object[board.cols + 1], &p));
+        QVERIFY(lens.ProjectPoint(poses[i] * object[board.cols * board.rows - board.cols - 2], &q));
+        bo.glare_dn = 400, bo.glare_at = 0.5 * (p + q);
+      }
+      auto img = calib::RenderBoardImage(lens, board, poses[i], bo);
+      QVERIFY(img.ok());
+      const std::string path = (folder / ("board_" + std::to_string(i) + ".png")).string();
+      QVERIFY(cv::imwrite(path, *img));
+      images << QString::fromStdString(path);
+    }
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.resize(1100, 760);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.setBoardSpec("chessboard:8x6:30mm"));
+    w.next();
+    w.findChild<QComboBox*>("lens")->setCurrentIndex(1);
+    w.useFolders(images);
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    w.next();
+    QTRY_COMPARE_WITH_TIMEOUT(w.viewCount(), 3, 60000);
+    QCOMPARE(w.model()->skippedImages(), QStringList{images[3]});
+    auto* fix = w.findChild<QPushButton*>("fixByHand");
+    QVERIFY(fix && fix->isVisible());
+    QTest::mouseClick(fix, Qt::LeftButton);
+    auto* live = w.findChild<ui::ImageOverlayView*>("liveView");
+    QVERIFY(live && live->caption().contains("click the board's first corner"));
+    std::vector<Eigen::Vector2d> truth(object.size());
+    for (size_t i = 0; i < object.size(); ++i) QVERIFY(lens.ProjectPoint(poses[3] * object[i], &truth[i]));
+    const int c = board.cols, r = board.rows;
+    const Eigen::Vector2d outer[4] = {truth[0], truth[c - 1], truth[c * r - 1], truth[(r - 1) * c]};
+    changed.clear();
+    for (int k = 0; k < 4; ++k) {
+      if (k == 3) Shot(w, "wizard_fix_by_hand");
+      QTest::mouseClick(live, Qt::LeftButton, {}, live->WidgetPoint(outer[k]).toPoint());
+    }
+    QVERIFY(changed.wait(30000));
+    QTRY_COMPARE_WITH_TIMEOUT(w.viewCount(), 4, 30000);
+    QVERIFY(w.model()->skippedImages().isEmpty());
+    QVERIFY(!fix->isVisible());
+    const auto& v = w.model()->views().views().back();
+    QCOMPARE(v.name, images[3].toStdString());
+    QVERIFY(v.note.find("4 clicks") != std::string::npos);
+    QVERIFY(v.camera.image.size() + 4 >= object.size());  // the glare's flat corners left out
+    double worst = 0;
+    // Numbered from the first click: each corner is where the truth has that board point.
+    for (size_t i = 0; i < v.camera.image.size(); ++i) {
+      Eigen::Vector2d t;
+      QVERIFY(lens.ProjectPoint(poses[3] * v.camera.object[i], &t));
+      worst = std::max(worst, (v.camera.image[i] - t).norm());
+    }
+    qInfo("fixed by hand: %zu corners, worst %.3f px from the truth (%s)", v.camera.image.size(), worst, v.note.c_str());
+    QVERIFY(worst < 0.7);  // the corners under the glare
     w.setDiscardPrompt([] { return true; });
   }
 

@@ -269,6 +269,40 @@ void CalibrationModel::removeView(int i) {
   emit viewsChanged();
 }
 
+QStringList CalibrationModel::skippedImages() const {
+  QStringList out;
+  if (kind_ != Kind::kCamera || virtual_source_) return out;
+  for (const auto& r : views_.reports())
+    if (!r.used) out << QString::fromStdString(r.source);
+  return out;
+}
+
+void CalibrationModel::fixByOuterCorners(const QString& path, const std::vector<Eigen::Vector2d>& clicks) {
+  if (busy()) return;
+  auto set = std::make_shared<pipeline::CalibrationViewSet>(views_);
+  auto report = std::make_shared<pipeline::ViewReport>();
+  std::shared_ptr<const geometry::TaylorOmniCamera> model;
+  if (omni_result_) model = std::make_shared<geometry::TaylorOmniCamera>(omni_result_->camera);
+  emit status("finding the board from the clicked corners…");
+  jobs_->start(
+      [set, report, model, path, clicks](base::JobContext*) -> base::Status {
+        auto r = set->AddImageFileByOuterCorners(path.toStdString(), clicks, model.get());
+        if (!r.ok()) return r.status();
+        *report = *r;
+        return base::Status::Ok();
+      },
+      [this, set, report](const base::Status& s) {
+        if (!s.ok() || !report->used) {
+          // Nothing changes: the image stays skipped (a refused input is refused as the CLI would).
+          last_error_ = "not fixed: " + QString::fromStdString(s.ok() ? report->problem : s.message());
+          emit status("<font color=#b00000>" + last_error_.toHtmlEscaped() + "</font>");
+          emit viewsChanged();
+          return;
+        }
+        ViewsReplaced(*set, {});
+      });
+}
+
 void CalibrationModel::setModels(calib::DistortionModel camera, bool camera_fix_aspect, bool camera_fix_pp,
                                  calib::DistortionModel projector, bool projector_fix_aspect, bool projector_fix_pp) {
   auto& o = views_.mutable_options();

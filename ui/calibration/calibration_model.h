@@ -60,6 +60,12 @@ class CalibrationModel : public QObject {
   /// image size) stops the loading with its message, as `fringe calibrate` does.
   void loadFolders();
   void removeView(int i);
+  /// Camera images (folders) whose board was not found, in order: the ones a user may fix.
+  QStringList skippedImages() const;
+  /// Fixes a skipped image by hand: `clicks` on its board's four outer corners
+  /// (CalibrationViewSet::AddImageFileByOuterCorners, through the omni result's model when solved)
+  /// (async; viewsChanged, or the reason it failed via status and lastError()).
+  void fixByOuterCorners(const QString& path, const std::vector<Eigen::Vector2d>& clicks);
   const pipeline::CalibrationViewSet& views() const { return views_; }
   int viewCount() const { return static_cast<int>(views_.views().size()); }
   /// Inputs that were skipped, "source: why".

@@ -1,5 +1,6 @@
 #include "ui/calibration/image_overlay_view.h"
 
+#include <QMouseEvent>
 #include <QPainter>
 
 namespace fringe::ui {
@@ -24,6 +25,35 @@ void ImageOverlayView::setGrid(int cols, int rows) {
   update();
 }
 
+void ImageOverlayView::setMarks(std::vector<Eigen::Vector2d> marks) {
+  marks_ = std::move(marks);
+  update();
+}
+
+QRect ImageOverlayView::ImageRect() const {
+  if (image_.isNull()) return {};
+  const QSize s = image_.size().scaled(size(), Qt::KeepAspectRatio);
+  return QRect((width() - s.width()) / 2, (height() - s.height()) / 2, s.width(), s.height());
+}
+
+QPointF ImageOverlayView::WidgetPoint(const Eigen::Vector2d& q) const {
+  const QRect r = ImageRect();
+  if (r.isEmpty()) return {};
+  const double k = static_cast<double>(r.width()) / image_.width();
+  return QPointF(r.left() + (q.x() + 0.5) * k, r.top() + (q.y() + 0.5) * k);
+}
+
+void ImageOverlayView::mousePressEvent(QMouseEvent* event) {
+  const QRect r = ImageRect();
+  if (!click_ || r.isEmpty() || event->button() != Qt::LeftButton || !r.contains(event->position().toPoint())) {
+    QWidget::mousePressEvent(event);
+    return;
+  }
+  const double k = static_cast<double>(r.width()) / image_.width();
+  const QPointF w = event->position();
+  click_(Eigen::Vector2d((w.x() - r.left()) / k - 0.5, (w.y() - r.top()) / k - 0.5));
+}
+
 void ImageOverlayView::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), QColor(40, 40, 40));
@@ -32,8 +62,7 @@ void ImageOverlayView::paintEvent(QPaintEvent*) {
     p.drawText(rect(), Qt::AlignCenter, caption_.isEmpty() ? "no image yet" : caption_);
     return;
   }
-  const QSize s = image_.size().scaled(size(), Qt::KeepAspectRatio);
-  const QRect r((width() - s.width()) / 2, (height() - s.height()) / 2, s.width(), s.height());
+  const QRect r = ImageRect();
   p.drawImage(r, image_);
   const double k = static_cast<double>(r.width()) / image_.width();
   auto at = [&](const Eigen::Vector2d& q) { return QPointF(r.left() + (q.x() + 0.5) * k, r.top() + (q.y() + 0.5) * k); };
@@ -51,6 +80,13 @@ void ImageOverlayView::paintEvent(QPaintEvent*) {
   p.setPen(QPen(QColor(255, 60, 60), 1.5));
   for (size_t i = 0; i < vectors_.size() && i < points_.size(); ++i)
     p.drawLine(at(points_[i]), at(points_[i] + scale_ * vectors_[i]));
+  p.setPen(QPen(QColor(255, 40, 40), 2));
+  for (size_t i = 0; i < marks_.size(); ++i) {
+    const QPointF m = at(marks_[i]);
+    p.drawLine(m + QPointF(-7, -7), m + QPointF(7, 7));
+    p.drawLine(m + QPointF(-7, 7), m + QPointF(7, -7));
+    p.drawText(m + QPointF(8, -8), QString::number(i + 1));
+  }
   if (!caption_.isEmpty()) {
     p.setPen(Qt::white);
     p.drawText(r.adjusted(6, 4, -6, -4), Qt::AlignLeft | Qt::AlignTop, caption_);

@@ -10,6 +10,7 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "core/devices/folder_camera.h"
 #include "ui/calibration/calibration_model.h"
 #include "ui/calibration/coverage_view.h"
 #include "ui/calibration/image_overlay_view.h"
@@ -21,6 +22,7 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   setSubTitle("Show the board in many poses: tilted 20–45° in every direction, near every image corner, "
               "filling the view. Green dots: the board as detected.");
   live_ = new ImageOverlayView;
+  live_->setObjectName("liveView");
   coverage_ = new CoverageView;
   coverage_->setToolTip("Where board corners have been seen (red: none yet). The image corners matter most: lens "
                         "distortion is largest there.");
@@ -47,6 +49,12 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   capture_->setShortcut(QKeySequence(Qt::Key_Space));
   reload_ = new QPushButton("Reload");
   remove_ = new QPushButton("Remove view");
+  fix_ = new QPushButton("Fix a skipped image by hand…");
+  fix_->setObjectName("fixByHand");
+  fix_->setToolTip("Shows an image where the board was not found: click the board's four outer corners (the first "
+                   "corner, the end of its first row, the last corner, the start of the last row) and the corners "
+                   "between are found from them");
+  connect(fix_, &QPushButton::clicked, this, &ViewsPage::StartFix);
   connect(capture_, &QPushButton::clicked, model_, &CalibrationModel::captureView);
   connect(reload_, &QPushButton::clicked, model_, &CalibrationModel::loadFolders);
   connect(remove_, &QPushButton::clicked, this, [this] { model_->removeView(list_->currentRow()); });
@@ -59,6 +67,7 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   side->addWidget(hint_);
   side->addWidget(list_, 1);
   side->addWidget(remove_);
+  side->addWidget(fix_);
   auto* main = new QHBoxLayout;
   main->addWidget(live_, 3);
   main->addLayout(side, 1);
@@ -75,6 +84,7 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
     capture_->setEnabled(!busy);
     reload_->setEnabled(!busy);
     remove_->setEnabled(!busy);
+    fix_->setEnabled(!busy);
     emit completeChanged();
   });
   UpdateViews();
@@ -132,6 +142,12 @@ void ViewsPage::UpdateViews() {
   coverage_->set(model_->lens() == CalibrationModel::Lens::kOmni ? model_->views().PolarCoverage() : model_->views().Coverage(),
                  std::move(corners));
   hint_->setText(model_->hintText());
+  fix_->setVisible(!model_->skippedImages().isEmpty());
+  if (!fixing_.isEmpty() && !model_->skippedImages().contains(fixing_)) {
+    fixing_.clear();  // fixed: the board is among the views now
+    live_->setClickHandler({});
+    live_->setMarks({});
+  }
   if (!model_->virtualSource() && list_->currentRow() < 0 && list_->count() > 0) list_->setCurrentRow(0);
   emit completeChanged();
 }
@@ -140,6 +156,46 @@ void ViewsPage::ShowView(int row) {
   if (row < 0 || row >= model_->viewCount()) return;
   const auto& v = model_->views().views()[row];
   live_->set(v.image, v.camera.image, {}, 1, QString::fromStdString(v.name));
+}
+
+namespace {
+
+QString FixCaption(const QString& path, int clicks) {
+  return QFileInfo(path).fileName() +
+         QString(": click the board's first corner, the end of its first row, the last corner, the start of the last row "
+                 "(%1/4)").arg(clicks);
+}
+
+}  // namespace
+
+void ViewsPage::StartFix() {
+  const QStringList skipped = model_->skippedImages();
+  if (skipped.isEmpty()) return;
+  // The next one after the image being fixed, so every skipped image can be reached.
+  const int at = fixing_.isEmpty() ? 0 : (skipped.indexOf(fixing_) + 1) % skipped.size();
+  fixing_ = skipped[at];
+  clicks_.clear();
+  auto image = devices::ReadCapture(fixing_.toStdString());
+  if (!image.ok()) {
+    status_->setText(QString::fromStdString(image.status().message()).toHtmlEscaped());
+    fixing_.clear();
+    return;
+  }
+  live_->setMarks({});
+  live_->setClickHandler([this](const Eigen::Vector2d& p) { FixClicked(p); });
+  live_->set(*image, {}, {}, 1, FixCaption(fixing_, 0));
+}
+
+void ViewsPage::FixClicked(const Eigen::Vector2d& p) {
+  if (fixing_.isEmpty() || model_->busy()) return;
+  clicks_.push_back(p);
+  live_->setMarks(clicks_);
+  live_->setCaption(FixCaption(fixing_, static_cast<int>(clicks_.size())));
+  if (clicks_.size() < 4) return;
+  const std::vector<Eigen::Vector2d> clicks = clicks_;
+  clicks_.clear();
+  live_->setClickHandler([this](const Eigen::Vector2d& q) { FixClicked(q); });
+  model_->fixByOuterCorners(fixing_, clicks);
 }
 
 }  // namespace fringe::ui

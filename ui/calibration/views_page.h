@@ -3,7 +3,10 @@
 // (core CoverageReport: corners count), hints for the poses still missing, the list of views.
 // Virtual: board pose controls and Capture (Space). Folders: loads every path on entering.
 // Complete once the model has the views a solve needs and no job runs.
+#include <QString>
 #include <QWizardPage>
+#include <Eigen/Core>
+#include <vector>
 
 class QDoubleSpinBox;
 class QGroupBox;
@@ -31,6 +34,12 @@ class ViewsPage : public QWizardPage {
  private:
   void UpdateViews();
   void ShowView(int row);
+  /// Fix by hand: shows the first skipped image and collects four clicks on its board's outer corners.
+  void StartFix();
+  void FixClicked(const Eigen::Vector2d& p);
+  QString fixing_;  ///< the skipped image being fixed ("" = none)
+  std::vector<Eigen::Vector2d> clicks_;
+  QPushButton* fix_ = nullptr;
 
   CalibrationModel* model_;
   ImageOverlayView* live_ = nullptr;
