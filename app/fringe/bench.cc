@@ -129,7 +129,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       auto psp = cv::structured_light::SinusoidalPattern::create(params);
       // OpenCV 4.6 always computes its shadow mask and crashes when none is requested.
       cv::Mat wrapped, shadow;
-      cv_phase = MedianMs(std::max(3, a->repeat / 4), [&] { psp->computePhaseMap(fine, wrapped, shadow); });
+      cv_phase = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 4), [&] { psp->computePhaseMap(fine, wrapped, shadow); });
       cv_name = "cv::structured_light::SinusoidalPattern(PSP)::computePhaseMap";
     }
 #endif
@@ -148,7 +148,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       double peer_ms = 0;
       const char* peer = nullptr;
       decode::SpatialUnwrapResult su;
-      const double ours = MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::UnwrapSpatial(pm.phase, {}, {}, &su); });
+      const double ours = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)decode::UnwrapSpatial(pm.phase, {}, {}, &su); });
       auto step = sim::MakePreset("step");
       if (!step.ok()) return Fail(step.status());
       sim::VirtualRig step_rig(step->rig, step->scene, step->render);
@@ -232,7 +232,7 @@ std::function<int()> SetupBench(CLI::App* app) {
         params->setMarkers = false;
         auto psp = cv::structured_light::SinusoidalPattern::create(params);
         cv::Mat wrapped, shadow, unwrapped;
-        peer_ms = MedianMs(std::max(3, a->repeat / 4), [&] {
+        peer_ms = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 4), [&] {
           psp->computePhaseMap(cycle, wrapped, shadow);
           psp->unwrapPhaseMap(wrapped, unwrapped, cv::Size(w, h), shadow);
         });
@@ -259,7 +259,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       auto t = reconstruct::Triangulator::Create(sc->rig, to);
       if (!t.ok()) return Fail(t.status());
       add(std::string("triangulate_") + reconstruct::MethodName(m),
-          MedianMs(std::max(3, a->repeat / 3), [&] { (void)(*t)->Triangulate(dec, &cloud); }), nullptr, 0);
+          MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)(*t)->Triangulate(dec, &cloud); }), nullptr, 0);
     }
     pipeline::ScanResult r;
     const double scan_ms = MedianMs(a->repeat, [&] {
@@ -324,7 +324,7 @@ std::function<int()> SetupBench(CLI::App* app) {
         auto gray = cv::structured_light::GrayCodePattern::create(gp);
         // OpenCV's order is ours: column bits then row bits, most significant first, each followed
         // by its inverse.
-        gpeer_ms = MedianMs(std::max(3, a->repeat / 7), [&] {
+        gpeer_ms = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 7), [&] {
           cv::Point proj;
           long bad = 0;
           for (int y = 0; y < gframes[0].rows; ++y)
@@ -343,15 +343,15 @@ std::function<int()> SetupBench(CLI::App* app) {
       if (base::Status b = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, m1, 255, &b1); !b.ok()) return Fail(b);
       decode::GrayCodeOptions one = m1;
       one.max_iterations = 1;
-      add("graycode_icm_iteration_m1", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, one, &px, &rep); }),
+      add("graycode_icm_iteration_m1", MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, one, &px, &rep); }),
           nullptr, 0, gsize);
-      add("graycode_m1_to_convergence", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, m1, &px, &rep); }),
+      add("graycode_m1_to_convergence", MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)decode::LabelGrayCode(b1, m1, &px, &rep); }),
           nullptr, 0, gsize);
       decode::GrayCodeOptions m2 = m1;
       m2.labeling = decode::GrayLabeling::kM2;
       decode::GrayBits b2;
       if (base::Status b = decode::DecodeGrayBits(gx, 10, true, {}, {}, 1024, m2, 255, &b2); !b.ok()) return Fail(b);
-      add("graycode_m2_to_convergence", MedianMs(std::max(3, a->repeat / 3), [&] { (void)decode::LabelGrayCode(b2, m2, &px, &rep); }),
+      add("graycode_m2_to_convergence", MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)decode::LabelGrayCode(b2, m2, &px, &rep); }),
           nullptr, 0, gsize);
     }
     if (!a->no_multiview) {
@@ -375,7 +375,7 @@ std::function<int()> SetupBench(CLI::App* app) {
         const bool vm = std::string(preset) == "stereo-plane-vm";
         // The rays are made once per rig (as a live loop would), the matching timed per pair.
         const reconstruct::StereoRays rays = reconstruct::MakeStereoRays(st->stereo);
-        const double ours = MedianMs(std::max(3, a->repeat / 3), [&] {
+        const double ours = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] {
           if (vm) (void)reconstruct::TriangulateStereoVisibility(sd[0], sd[1], st->stereo, {}, &cloud, &rep, &rays);
           else (void)reconstruct::TriangulateStereoPhase(sd[0], sd[1], st->stereo, cv::Size(1024, 768), {}, &cloud, &rep, &rays);
         });
@@ -401,7 +401,7 @@ std::function<int()> SetupBench(CLI::App* app) {
         }
         auto sgbm = cv::StereoSGBM::create(0, 256, 5);
         cv::Mat disparity;
-        const double peer = MedianMs(std::max(3, a->repeat / 7), [&] { sgbm->compute(rect[0], rect[1], disparity); });
+        const double peer = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 7), [&] { sgbm->compute(rect[0], rect[1], disparity); });
         add(vm ? "stereo_visibility_match" : "stereo_phase_match", ours, "cv::StereoSGBM (rectified, 256 disparities)", peer,
             std::to_string(l.width) + "x" + std::to_string(l.height));
       }
@@ -451,7 +451,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       const double ours = MedianMs(a->repeat, [&] { cam.ProjectPointsFast(pts, &px); });
       cv::Mat K = (cv::Mat_<double>(3, 3) << 301.6, 0, 640.7, 0, 301.6, 512.3, 0, 0, 1), D = cv::Mat::zeros(4, 1, CV_64F);
       std::vector<cv::Point2d> cv_px;
-      const double peer = MedianMs(std::max(3, a->repeat / 3), [&] {
+      const double peer = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] {
         cv::fisheye::projectPoints(cv_pts, cv_px, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D);
       });
       add("omni_world2cam_1M", ours, "cv::fisheye::projectPoints", peer, "1M points");
