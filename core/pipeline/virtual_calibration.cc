@@ -101,12 +101,12 @@ geometry::RigCalibration DistortedStandardRig() {
   return rig;
 }
 
-geometry::EquidistantFisheye VirtualFisheye(const geometry::PinholeCamera& sensor) {
+geometry::EquidistantFisheye VirtualFisheye() {
   geometry::EquidistantFisheye f;
-  f.width = sensor.width, f.height = sensor.height;
-  f.xc = 0.5 * (sensor.width - 1) + 0.37, f.yc = 0.5 * (sensor.height - 1) - 0.21;
+  f.width = 960, f.height = 768;
+  f.xc = 0.5 * (f.width - 1) + 0.37, f.yc = 0.5 * (f.height - 1) - 0.21;
   f.max_theta = 92.5 * M_PI / 180;
-  f.k = 0.48 * sensor.height / f.max_theta;
+  f.k = 0.48 * f.height / f.max_theta;
   return f;
 }
 

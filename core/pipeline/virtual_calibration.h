@@ -36,9 +36,10 @@ base::StatusOr<sim::Scene> BoardScene(const calib::BoardSpec& board, const geome
 /// 0.04, k2 −0.02): the calibration workflow's default virtual rig.
 geometry::RigCalibration DistortedStandardRig();
 
-/// The omni calibration's virtual camera: an equidistant fisheye of 185° on `sensor`'s image,
-/// centred a fraction of a pixel off the image centre, the image circle 0.48 × the image height.
-geometry::EquidistantFisheye VirtualFisheye(const geometry::PinholeCamera& sensor);
+/// The omni calibration's virtual camera: an equidistant fisheye of 185° on a 960×768 sensor (a
+/// usual fisheye camera's), centred a fraction of a pixel off the image centre, the image circle
+/// 0.48 × the image height.
+geometry::EquidistantFisheye VirtualFisheye();
 
 /// Room light for boards the projector does not reach (a fisheye sees far beyond its field):
 /// ambient 0.85 of the projector's white, the projector 0.1.

@@ -238,12 +238,12 @@ class CalibrationWizardTest : public QObject {
     w.solve();
     QVERIFY(solved.wait(120000));
     const auto& o = *w.model()->omniResult();
-    const geometry::EquidistantFisheye lens = pipeline::VirtualFisheye(w.virtualRig().camera);
-    const geometry::RayAgreement a = geometry::CompareRays(o.camera, lens, lens.xc, lens.yc, 0, 0.97 * 0.48 * 1024);
+    const geometry::EquidistantFisheye lens = pipeline::VirtualFisheye();
+    const geometry::RayAgreement a = geometry::CompareRays(o.camera, lens, lens.xc, lens.yc, 0, 0.97 * lens.k * lens.max_theta);
     qInfo("wizard fisheye: RMS %.4f px over %d views, centre (%.2f, %.2f) vs (%.2f, %.2f); rays to 90 deg: mean %.4f, "
           "worst %.4f deg", o.rms_px, o.ViewsUsed(), o.camera.xc, o.camera.yc, lens.xc, lens.yc, a.mean_deg, a.worst_deg);
-    // Measured: RMS 0.104 px, the centre 0.04 px off, rays 0.022° on average and 0.063° at worst
-    // out to 90° (corners 0.08–0.15 px from the truth: 2×2 samples per pixel, 1 DN of noise).
+    // Measured: RMS 0.102 px, the centre 0.09 px off, rays 0.028° on average and 0.078° at worst
+    // out to 90° (corners about 0.1 px from the truth: 2×2 samples per pixel, 1 DN of noise).
     QCOMPARE(o.ViewsUsed(), 10);
     QVERIFY(o.rms_px < 0.2);
     QVERIFY(std::hypot(o.camera.xc - lens.xc, o.camera.yc - lens.yc) < 0.5);

@@ -27,9 +27,12 @@ base::StatusOr<std::unique_ptr<sim::VirtualRig>> BoardRig(const calib::BoardSpec
                                                           bool fisheye) {
   auto scene = pipeline::BoardScene(board, BoardPose(board, pose), board.square_mm);
   if (!scene.ok()) return scene.status();
-  if (fisheye)
-    return std::make_unique<sim::VirtualRig>(rig, *scene, pipeline::RoomLight(ro),
-                                             std::make_shared<geometry::EquidistantFisheye>(pipeline::VirtualFisheye(rig.camera)));
+  if (fisheye) {
+    auto lens = std::make_shared<geometry::EquidistantFisheye>(pipeline::VirtualFisheye());
+    geometry::RigCalibration with_lens = rig;  // its projector; the camera is the lens (only its size is the rig's)
+    with_lens.camera = geometry::PinholeCamera::FromFov(lens->width, lens->height, 90);
+    return std::make_unique<sim::VirtualRig>(with_lens, *scene, pipeline::RoomLight(ro), lens);
+  }
   return std::make_unique<sim::VirtualRig>(rig, *scene, ro);
 }
 
@@ -415,7 +418,7 @@ QString CalibrationModel::summaryText() const {
       // The virtual lens is known exactly: how the result's rays agree with it where boards were.
       std::vector<Eigen::Vector2d> corners;
       for (const auto& v : views_.views()) corners.insert(corners.end(), v.camera.image.begin(), v.camera.image.end());
-      s += "\n" + QString::fromStdString(pipeline::TruthReport(*omni_result_, pipeline::VirtualFisheye(virtual_rig_.camera), corners));
+      s += "\n" + QString::fromStdString(pipeline::TruthReport(*omni_result_, pipeline::VirtualFisheye(), corners));
     }
     return s;
   }

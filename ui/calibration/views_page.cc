@@ -154,6 +154,11 @@ void ViewsPage::UpdateViews() {
 
 void ViewsPage::ShowView(int row) {
   if (row < 0 || row >= model_->viewCount()) return;
+  // Another image on show: clicks no longer belong to the skipped one.
+  fixing_.clear();
+  clicks_.clear();
+  live_->setClickHandler({});
+  live_->setMarks({});
   const auto& v = model_->views().views()[row];
   live_->set(v.image, v.camera.image, {}, 1, QString::fromStdString(v.name));
 }
