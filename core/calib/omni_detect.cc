@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <vector>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -123,6 +122,28 @@ cv::Mat Grey(const cv::Mat& image) {
   return g;
 }
 
+// Each point's distance to its nearest neighbour (corner spacing: a board foreshortened along one
+// grid direction crowds only there).
+inline double Distance(const cv::Point2f& a, const cv::Point2f& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+inline double Distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return (a - b).norm(); }
+
+template <typename Point>
+std::vector<double> NearestSpacing(const std::vector<Point>& pts) {
+  std::vector<double> out(pts.size(), 1e9);
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (size_t j = i + 1; j < pts.size(); ++j) {
+      const double d = Distance(pts[i], pts[j]);
+      out[i] = std::min(out[i], d), out[j] = std::min(out[j], d);
+    }
+  return out;
+}
+
+template <typename Point>
+double SmallestSpacing(const std::vector<Point>& pts) {
+  const std::vector<double> s = NearestSpacing(pts);
+  return s.empty() ? 1e9 : *std::min_element(s.begin(), s.end());
+}
+
 // A perspective view through `model` looking along R·z, and the mapping of its pixels back.
 struct View {
   Eigen::Matrix3d R;
@@ -172,11 +193,7 @@ bool DetectInView(const cv::Mat& grey, const geometry::CameraModel& model, const
   // Refine in the image itself: a window a third of the smallest corner spacing there, along
   // either grid direction (a board turned away is foreshortened along one: its rows may crowd
   // while its columns do not).
-  double spacing = 1e9;
-  for (size_t i = 0; i < pts.size(); ++i)
-    for (size_t j = i + 1; j < pts.size(); ++j)
-      spacing = std::min(spacing, static_cast<double>(std::hypot(pts[j].x - pts[i].x, pts[j].y - pts[i].y)));
-  const int win = std::clamp(static_cast<int>(spacing / 3), 2, det.subpixel_window);
+  const int win = std::clamp(static_cast<int>(SmallestSpacing(pts) / 3), 2, det.subpixel_window);
   if (det.refine_corners)
     cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
@@ -184,6 +201,29 @@ bool DetectInView(const cv::Mat& grey, const geometry::CameraModel& model, const
   *out = std::move(b);
   *centroid_ray = sum.normalized();
   return true;
+}
+
+// The image circle, found once per image (FindImageCircle); `found` false: none (a full-frame lens).
+struct ImageCircle {
+  bool found = false;
+  cv::Point2d centre;
+  double radius = 0;
+  explicit ImageCircle(const cv::Mat& grey) {
+    centre = cv::Point2d(0.5 * (grey.cols - 1), 0.5 * (grey.rows - 1));
+    radius = 0.5 * std::hypot(grey.cols, grey.rows);
+    found = FindImageCircle(grey, &centre, &radius);
+  }
+};
+
+// The first model to rectify with when none is given: an equidistant lens of `fov_deg` whose image
+// circle is the image's (or the circle through the image corners).
+geometry::EquidistantFisheye EquidistantGuess(const cv::Mat& grey, const ImageCircle& circle, double fov_deg) {
+  geometry::EquidistantFisheye guess;
+  guess.width = grey.cols, guess.height = grey.rows;
+  guess.xc = circle.centre.x, guess.yc = circle.centre.y;
+  guess.max_theta = 0.5 * fov_deg * M_PI / 180;
+  guess.k = circle.radius / guess.max_theta;
+  return guess;
 }
 
 // A board that runs past the rim of the image circle: the detector extrapolates its grid into the
@@ -194,16 +234,13 @@ bool DetectInView(const cv::Mat& grey, const geometry::CameraModel& model, const
 // image without a circle, as from a full-frame lens, has no rim to check). On the virtual fisheye
 // the boards this refuses had corners about 3 px from the rim; boards whose outer squares alone
 // are cut (their corners ≥ 9 px inside) are kept, and they are right.
-bool InsideTheRim(const cv::Mat& grey, const BoardDetection& b) {
-  cv::Point2d c;
-  double r = 0;
-  if (!FindImageCircle(grey, &c, &r)) return true;
-  auto inside = [&](const Eigen::Vector2d& p, double margin) { return std::hypot(p.x() - c.x, p.y() - c.y) + margin <= r; };
+bool InsideTheRim(const ImageCircle& circle, const BoardDetection& b) {
+  if (!circle.found) return true;
+  const std::vector<double> spacing = NearestSpacing(b.image_points);
   for (size_t i = 0; i < b.image_points.size(); ++i) {
-    double spacing = 1e9;
-    for (size_t j = 0; j < b.image_points.size(); ++j)
-      if (i != j) spacing = std::min(spacing, (b.image_points[i] - b.image_points[j]).norm());
-    if (!inside(b.image_points[i], std::max(2.0, spacing / 3))) return false;
+    const Eigen::Vector2d& p = b.image_points[i];
+    if (std::hypot(p.x() - circle.centre.x, p.y() - circle.centre.y) + std::max(2.0, spacing[i] / 3) > circle.radius)
+      return false;
   }
   return true;
 }
@@ -215,27 +252,18 @@ base::StatusOr<OmniDetection> DetectBoardOmni(const cv::Mat& image, const BoardS
   if (!o.Check(&why)) return Status::InvalidArgument("omni board detection: " + why);
   if (image.empty()) return Status::BadInput("omni board detection: the image is empty");
   const cv::Mat grey = Grey(image);
+  const ImageCircle circle(grey);
   base::StatusOr<BoardDetection> direct = Status::NoSignal("the plain detector was not tried");
   if (o.try_direct) {
     direct = DetectBoard(grey, spec, o.detection);
     if (direct.ok()) {
-      if (InsideTheRim(grey, *direct)) return OmniDetection{*direct, "direct"};
+      if (InsideTheRim(circle, *direct)) return OmniDetection{*direct, "direct"};
       direct = Status::NoSignal("the board runs past the image circle's rim (its corners there cannot be told from the rim)");
     }
   }
   // A first model to rectify with.
-  geometry::EquidistantFisheye guess;
-  const geometry::CameraModel* model = o.model;
-  if (!model) {
-    cv::Point2d c(0.5 * (grey.cols - 1), 0.5 * (grey.rows - 1));
-    double r = 0.5 * std::hypot(grey.cols, grey.rows);
-    FindImageCircle(grey, &c, &r);
-    guess.width = grey.cols, guess.height = grey.rows;
-    guess.xc = c.x, guess.yc = c.y;
-    guess.max_theta = 0.5 * o.fov_deg * M_PI / 180;
-    guess.k = r / guess.max_theta;
-    model = &guess;
-  }
+  const geometry::EquidistantFisheye guess = EquidistantGuess(grey, circle, o.fov_deg);
+  const geometry::CameraModel* model = o.model ? o.model : &guess;
   bool past_rim = false;
   const double reach = std::min(0.5 * o.fov_deg, 100.0);
   for (double off = 0; off <= reach + 1e-9; off += 30) {
@@ -258,7 +286,7 @@ base::StatusOr<OmniDetection> DetectBoardOmni(const cv::Mat& image, const BoardS
       BoardDetection b2;
       Eigen::Vector3d c2;
       if (DetectInView(grey, *model, centred, spec, o.detection, &b2, &c2)) b = std::move(b2);
-      if (!InsideTheRim(grey, b)) {
+      if (!InsideTheRim(circle, b)) {
         past_rim = true;
         continue;
       }
@@ -299,26 +327,12 @@ base::StatusOr<OmniDetection> DetectBoardFromOuterCorners(const cv::Mat& image, 
   if (positive != 4 && negative != 4)
     return Status::BadInput("board from corners: the 4 clicks are not a convex quadrilateral (click them in order around the board)");
 
-  // The model the clicks' rays come from.
-  geometry::EquidistantFisheye guess;
-  std::unique_ptr<geometry::PinholeModel> plain;
-  const geometry::CameraModel* model = o.model;
-  if (!model) {
-    cv::Point2d c;
-    double r = 0;
-    if (FindImageCircle(grey, &c, &r)) {
-      guess.width = grey.cols, guess.height = grey.rows;
-      guess.xc = c.x, guess.yc = c.y;
-      guess.max_theta = 0.5 * o.fov_deg * M_PI / 180;
-      guess.k = r / guess.max_theta;
-      model = &guess;
-    } else {
-      // No image circle: the image plane itself (a pinhole of any focal length).
-      geometry::PinholeCamera cam = geometry::PinholeCamera::FromFov(grey.cols, grey.rows, 60);
-      plain = std::make_unique<geometry::PinholeModel>(cam);
-      model = plain.get();
-    }
-  }
+  // The model the clicks' rays come from: the given one, the guess from the image circle, or
+  // without a circle the image plane itself (a pinhole of any focal length).
+  const ImageCircle circle(grey);
+  const geometry::EquidistantFisheye guess = EquidistantGuess(grey, circle, o.fov_deg);
+  const geometry::PinholeModel plain(geometry::PinholeCamera::FromFov(grey.cols, grey.rows, 60));
+  const geometry::CameraModel* model = o.model ? o.model : circle.found ? static_cast<const geometry::CameraModel*>(&guess) : &plain;
   Eigen::Vector3d ray[4], mean = Eigen::Vector3d::Zero();
   for (int k = 0; k < 4; ++k) {
     if (!model->PixelToRay(clicks[k], &ray[k])) return Status::BadInput("board from corners: a click has no ray in the model");
@@ -351,10 +365,7 @@ base::StatusOr<OmniDetection> DetectBoardFromOuterCorners(const cv::Mat& image, 
       b.ids.push_back(row * spec.cols + col);
       pts.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
     }
-  double spacing = 1e9;
-  for (size_t i = 0; i < pts.size(); ++i)
-    for (size_t j = i + 1; j < pts.size(); ++j)
-      spacing = std::min(spacing, static_cast<double>(std::hypot(pts[j].x - pts[i].x, pts[j].y - pts[i].y)));
+  const double spacing = SmallestSpacing(pts);
   if (!(spacing >= 4)) return Status::NoSignal("board from corners: the squares would be under 4 px: click the board's outer corners");
   // The squares alternate: sample each square's centre (predicted), split at the median.
   std::vector<float> level;
@@ -439,7 +450,7 @@ base::StatusOr<OmniDetection> DetectBoardFromOuterCorners(const cv::Mat& image, 
     cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1), until);
   }
   // A pinhole has no rim (and a board in a dark room would pass for an image circle).
-  if (!dynamic_cast<const geometry::PinholeModel*>(model) && !InsideTheRim(grey, b))
+  if (!dynamic_cast<const geometry::PinholeModel*>(model) && !InsideTheRim(circle, b))
     return Status::NoSignal("board from corners: the board runs past the image circle's rim: its corners there cannot be found");
   char how[96];
   const int left_out = spec.cols * spec.rows - static_cast<int>(b.ids.size());

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -72,6 +73,19 @@ bool TriangulationOptions::Check(std::string* why) const {
   }
   return true;
 }
+
+namespace {
+
+// A point's RGB from the decode's texture: the colour texture (B, G, R) when there is one, else
+// grey; `scale` maps the captures' full scale to 255.
+inline std::array<uint8_t, 3> TextureColour(float grey, const cv::Vec3f* colour, float scale) {
+  const auto level = [&](float t) { return static_cast<uint8_t>(std::clamp(t * scale, 0.0f, 255.0f) + 0.5f); };
+  if (colour) return {level((*colour)[2]), level((*colour)[1]), level((*colour)[0])};
+  const uint8_t g = level(grey);
+  return {g, g, g};
+}
+
+}  // namespace
 
 base::StatusOr<std::shared_ptr<const Triangulator>> Triangulator::Create(
     const geometry::RigCalibration& rig, const TriangulationOptions& options) {
@@ -221,13 +235,7 @@ Status Triangulator::Triangulate(const decode::DecodeResult& dec, PointCloud* cl
         }
         cloud->projector[base + x] = Eigen::Vector2f(pu ? pu[x] : NAN, pv ? pv[x] : NAN);
         pts[x] = Eigen::Vector3f(z[x] * ray[x][0], z[x] * ray[x][1], z[x]);
-        const auto level = [&](float t) { return static_cast<uint8_t>(std::clamp(t * tex_scale, 0.0f, 255.0f) + 0.5f); };
-        if (ctex) {
-          cloud->colors[base + x] = {level(ctex[x][2]), level(ctex[x][1]), level(ctex[x][0])};
-        } else {
-          const uint8_t g = level(tex[x]);
-          cloud->colors[base + x] = {g, g, g};
-        }
+        cloud->colors[base + x] = TextureColour(tex[x], ctex ? &ctex[x] : nullptr, tex_scale);
         cloud->quality[base + x] = q[x];
       }
     }
@@ -421,13 +429,7 @@ Status TriangulateRays(const cv::Mat& rays, const geometry::PinholeCamera& proje
         const size_t i = static_cast<size_t>(y) * size.width + x;
         cloud->points[i] = (lambda * d).cast<float>();
         cloud->projector[i] = Eigen::Vector2f(pu ? pu[x] : NAN, pv ? pv[x] : NAN);
-        const auto level = [&](float v) { return static_cast<uint8_t>(std::clamp(v * tex_scale, 0.0f, 255.0f) + 0.5f); };
-        if (ctex) {
-          cloud->colors[i] = {level(ctex[x][2]), level(ctex[x][1]), level(ctex[x][0])};
-        } else {
-          const uint8_t g = level(tex[x]);
-          cloud->colors[i] = {g, g, g};
-        }
+        cloud->colors[i] = TextureColour(tex[x], ctex ? &ctex[x] : nullptr, tex_scale);
         cloud->quality[i] = q[x];
         if (out_range) out_range[x] = static_cast<float>(lambda);
       }

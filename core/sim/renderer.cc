@@ -52,23 +52,22 @@ double MonotonicRadius2(const geometry::PinholeCamera& c) {
 
 VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options)
     : rig_(std::move(rig)), scene_(std::move(scene)), options_(options) {
-  std::string why;
-  FRINGE_CHECK_MSG(options_.Check(&why), why);
-  FRINGE_CHECK_MSG(rig_.Check(&why), why);
-  projector_center_ = rig_.projector_from_camera.TargetOriginInSource();
-  projector_max_radius2_ = MonotonicRadius2(rig_.projector);
-  Prepare();
+  Init();
 }
 
 VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options,
                        std::shared_ptr<const geometry::CameraModel> camera)
     : rig_(std::move(rig)), scene_(std::move(scene)), options_(options), camera_(std::move(camera)) {
-  std::string why;
-  FRINGE_CHECK_MSG(options_.Check(&why), why);
-  FRINGE_CHECK_MSG(rig_.Check(&why), why);
   FRINGE_CHECK_MSG(camera_ != nullptr, "VirtualRig: a camera model is required");
   FRINGE_CHECK_MSG(camera_->ImageSize() == cv::Size(rig_.camera.width, rig_.camera.height),
                    "VirtualRig: the camera model's image size must be the rig camera's");
+  Init();
+}
+
+void VirtualRig::Init() {
+  std::string why;
+  FRINGE_CHECK_MSG(options_.Check(&why), why);
+  FRINGE_CHECK_MSG(rig_.Check(&why), why);
   projector_center_ = rig_.projector_from_camera.TargetOriginInSource();
   projector_max_radius2_ = MonotonicRadius2(rig_.projector);
   Prepare();

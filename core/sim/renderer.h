@@ -105,6 +105,7 @@ class VirtualRig {
   };
   /// A pattern value at projector (u, v) for a sample of surface colour `colour` (R, G, B).
   using PatternFn = std::function<float(float u, float v, const float* colour)>;
+  void Init();  ///< checks, then Prepare()
   void Prepare();
   /// `linear`: the pattern already includes the projector's gamma. `channel` ≥ 0: a colour
   /// camera's channel (R, G, B = 0, 1, 2), whose ambient light the surface colour scales.

@@ -550,15 +550,22 @@ namespace fringe::calib {
 namespace {
 using geometry::EquidistantFisheye;
 
+// The virtual 185° fisheye of the detection tests: 960 x 768, the image circle 370 px (the suite's
+// time: the SB detector scales with pixels).
+EquidistantFisheye Fisheye185() {
+  EquidistantFisheye lens;
+  lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
+  lens.max_theta = 92.5 * M_PI / 180;
+  lens.k = 370 / lens.max_theta;
+  return lens;
+}
+
 // A virtual 185° equidistant fisheye with boards near the image rim, rendered as images: every
 // board found (OpenCV's SB detector takes them; detection in rectified views, the fallback, is
 // checked on its own on the most bent board), every corner within a fraction of a pixel of the
 // truth, and the calibration recovers the lens.
 TEST(OmniDetection, BentBoardsNearTheRimOfA185DegreeFisheye) {
-  EquidistantFisheye lens;  // 960 x 768, the image circle 370 px (the suite's time: the SB detector scales with pixels)
-  lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
-  lens.max_theta = 92.5 * M_PI / 180;
-  lens.k = 370 / lens.max_theta;
+  const EquidistantFisheye lens = Fisheye185();
   auto spec = BoardSpec::Parse("chessboard:8x6:30mm");
   ASSERT_TRUE(spec.ok());
   const auto object = spec->ObjectPoints();
@@ -689,10 +696,7 @@ TEST(OmniDetection, BentBoardsNearTheRimOfA185DegreeFisheye) {
 // board's, within a fraction of a pixel of the truth; clicks in the wrong order, on the wrong
 // corners or crossing are refused with why.
 TEST(OmniDetection, ABoardTheDetectorsMissFromFourClicks) {
-  EquidistantFisheye lens;
-  lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
-  lens.max_theta = 92.5 * M_PI / 180;
-  lens.k = 370 / lens.max_theta;
+  const EquidistantFisheye lens = Fisheye185();
   auto spec = BoardSpec::Parse("chessboard:8x6:30mm");
   ASSERT_TRUE(spec.ok());
   const auto object = spec->ObjectPoints();

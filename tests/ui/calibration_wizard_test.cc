@@ -258,10 +258,7 @@ class CalibrationWizardTest : public QObject {
   // page offers to fix it by hand; four clicks on its outer corners, as a user makes them on the
   // shown image, add it with every corner where the truth has it.
   void omniSkippedImageFixedByHand() {
-    geometry::EquidistantFisheye lens;
-    lens.width = 960, lens.height = 768, lens.xc = 480.4, lens.yc = 384.3;
-    lens.max_theta = 92.5 * M_PI / 180;
-    lens.k = 370 / lens.max_theta;
+    const geometry::EquidistantFisheye lens = pipeline::VirtualFisheye();  // the lens of the camera the images came from
     const auto board = *calib::BoardSpec::Parse("chessboard:8x6:30mm");
     const auto object = board.ObjectPoints();
     const fs::path folder = dir_ / "fisheye_fix";
