@@ -82,8 +82,9 @@ if(FRINGE_BUILD_GUI)
   target_link_libraries(studio_test PRIVATE fringe_cli GTest::gtest)
   target_compile_definitions(studio_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   add_test(NAME studio_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:studio_test>)
-  # RUN_SERIAL: it measures GUI-thread stalls and the preview rate, so it gets the machine alone.
-  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 900 RUN_SERIAL TRUE
+  # Not serial: the GUI-thread stalls and the preview rate it measures are reported, not asserted
+  # (fringe bench times the preview frame), and its waits allow for a loaded machine.
+  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 900
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(render_test ui/render_test.cc "render")
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)

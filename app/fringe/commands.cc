@@ -430,7 +430,7 @@ std::function<int()> SetupDecode(CLI::App* app) {
 // Two cameras (phase_shifting.md §8, §9): pipeline::ProcessStereoCaptures on the two folders.
 int ReconstructStereo(const std::string& left_dir, const std::string& right_dir, const std::string& calib,
                       const std::string& out, const UnwrapFlags& unwrap, double max_unwrap_residual,
-                      const reconstruct::StereoPhaseOptions& so, bool no_filter, bool ascii, bool json_out) {
+                      const reconstruct::StereoPhaseOptions& so, double band_px, bool no_filter, bool ascii, bool json_out) {
   if (left_dir.empty() || right_dir.empty() || calib.empty())
     return Fail(Status::InvalidArgument("reconstruct --stereo: give --captures-left, --captures-right and --calib stereo.yaml"));
   pipeline::ScanOptions opt;
@@ -438,7 +438,8 @@ int ReconstructStereo(const std::string& left_dir, const std::string& right_dir,
   if (max_unwrap_residual > 0) opt.decode.max_unwrap_residual = max_unwrap_residual;
   opt.stereo = true;
   opt.stereo_phase = so;
-  opt.stereo_visibility.epipolar_band_px = so.epipolar_band_px;
+  // --epipolar-band, when given, for either matcher (each has its own default).
+  if (band_px > 0) opt.stereo_phase.epipolar_band_px = opt.stereo_visibility.epipolar_band_px = band_px;
   opt.stereo_visibility.max_ray_gap_mm = so.max_ray_gap_mm;
   opt.make_mesh = false;
   opt.filter_outliers = !no_filter;
@@ -485,6 +486,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     double max_unwrap_residual = 0;
     UnwrapFlags unwrap;
     reconstruct::StereoPhaseOptions stereo_options;
+    double epipolar_band_px = 0;  // 0: each matcher's default
   };
   auto a = std::make_shared<Args>();
   app->add_flag("--stereo", a->stereo,
@@ -492,7 +494,9 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
                 "epipolar band, triangulate with the cameras (needs --captures-left, --captures-right, --calib stereo.yaml)");
   app->add_option("--captures-left", a->left, "--stereo: the left camera's capture folder");
   app->add_option("--captures-right", a->right, "--stereo: the right camera's capture folder");
-  app->add_option("--epipolar-band", a->stereo_options.epipolar_band_px, "--stereo: width of the epipolar band (rows)")
+  app->add_option("--epipolar-band", a->epipolar_band_px,
+                  "--stereo: width of the epipolar band (rows; default 4 for two phases, 3 for the visibility-modulated "
+                  "pattern)")
       ->check(FiniteIn(0.1, 50));
   app->add_option("--max-unwrap-residual", a->max_unwrap_residual,
                   "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi; default 1.2)")
@@ -510,7 +514,7 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     if (a->stereo)
-      return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->max_unwrap_residual, a->stereo_options,
+      return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->max_unwrap_residual, a->stereo_options, a->epipolar_band_px,
                                a->no_filter, a->ascii, a->json);
     if (a->captures.empty()) return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo)"));
     pipeline::ScanOptions opt;

@@ -24,6 +24,7 @@ std::function<int()> SetupScan(CLI::App* app) {
     std::optional<double> exposure_us, gain;
     std::string pixel_format, trigger;
     bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false;
+    double epipolar_band_px = 0;  // 0: each matcher's default
     pipeline::ScanPlan plan;
     UnwrapFlags unwrap;
   };
@@ -50,8 +51,9 @@ std::function<int()> SetupScan(CLI::App* app) {
                   "uncompensated projector needs more, and two cameras tolerate it: the epipolar band rejects a wrong "
                   "fringe order)")
       ->check(FiniteIn(0.01, 3.14159));
-  app->add_option("--epipolar-band", a->plan.options.stereo_phase.epipolar_band_px,
-                  "--stereo: width of the epipolar band searched (rows)")
+  app->add_option("--epipolar-band", a->epipolar_band_px,
+                  "--stereo: width of the epipolar band searched (rows; default 4 for two phases, 3 for the "
+                  "visibility-modulated pattern)")
       ->check(FiniteIn(0.1, 50));
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
   app->add_option("--method", a->method, reconstruct::MethodNames());
@@ -75,7 +77,8 @@ std::function<int()> SetupScan(CLI::App* app) {
     if (!parsed.ok()) return Fail(parsed);
     if (!reconstruct::ParseMethod(a->method, &plan.options.triangulation.method))
       return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
-    plan.options.stereo_visibility.epipolar_band_px = plan.options.stereo_phase.epipolar_band_px;
+    if (a->epipolar_band_px > 0)
+      plan.options.stereo_phase.epipolar_band_px = plan.options.stereo_visibility.epipolar_band_px = a->epipolar_band_px;
     plan.options.make_mesh = !a->no_mesh;
     plan.options.filter_outliers = !a->no_filter;
     if (Status u = ApplyUnwrapOptions(a->unwrap, &plan.options.decode); !u.ok()) return Fail(u);

@@ -615,22 +615,57 @@ Status ResolveRegionTurns(const cv::Mat& relative, const cv::Mat& regions, int r
   return Status::Ok();
 }
 
-void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase) {
+void RemovePhaseJumps(const PatternGroup& fine, cv::Mat* phase, double max_derivative, cv::Mat* modulation) {
   std::vector<double> left;
   for (double u : fine.jump_positions_px) left.push_back(fine.PatternPhase(u - 1e-9));
   const double jump = fine.jump_rad;
+  cv::Mat inside(phase->size(), CV_8U, cv::Scalar(0));
   base::ParallelForRows(phase->rows, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
       float* p = phase->ptr<float>(y);
+      uint8_t* in = inside.ptr<uint8_t>(y);
       for (int x = 0; x < phase->cols; ++x) {
         if (!std::isfinite(p[x])) continue;
         int n = 0;
-        bool inside = false;
+        bool straddles = false;
         for (double l : left) {
           if (p[x] >= l + jump) ++n;
-          else if (p[x] >= l) inside = true;
+          else if (p[x] >= l) straddles = true;
         }
-        p[x] = inside ? NAN : static_cast<float>(p[x] - n * jump);
+        in[x] = straddles;
+        p[x] = straddles ? NAN : static_cast<float>(p[x] - n * jump);
+      }
+    }
+  });
+  // The straddling pixels, from their neighbours across the line (read from a copy: a filled
+  // pixel is not a neighbour).
+  const cv::Mat known = phase->clone();
+  constexpr int kReach = 4;  // px either way
+  const cv::Mat known_modulation = modulation ? modulation->clone() : cv::Mat();
+  base::ParallelForRows(phase->rows, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
+      const uint8_t* in = inside.ptr<uint8_t>(y);
+      for (int x = 0; x < phase->cols; ++x) {
+        if (!in[x]) continue;
+        double best_span = INFINITY, value = NAN, mod = NAN;
+        for (int dir = 0; dir < 2; ++dir) {
+          const int dx = dir == 0 ? 1 : 0, dy = dir == 0 ? 0 : 1;
+          for (int a = 1; a <= kReach; ++a)
+            for (int b = 1; b <= kReach; ++b) {
+              const int xa = x - a * dx, ya = y - a * dy, xb = x + b * dx, yb = y + b * dy;
+              if (xa < 0 || ya < 0 || xb >= phase->cols || yb >= phase->rows || a + b >= best_span) continue;
+              const float pa = known.at<float>(ya, xa), pb = known.at<float>(yb, xb);
+              if (!std::isfinite(pa) || !std::isfinite(pb) || !(std::abs(pb - pa) <= max_derivative * (a + b))) continue;
+              best_span = a + b;
+              value = pa + (pb - pa) * a / (a + b);
+              if (modulation) {
+                const float ma = known_modulation.at<float>(ya, xa), mb = known_modulation.at<float>(yb, xb);
+                mod = ma + (mb - ma) * a / (a + b);
+              }
+            }
+        }
+        phase->at<float>(y, x) = static_cast<float>(value);
+        if (modulation && std::isfinite(value)) modulation->at<float>(y, x) = static_cast<float>(mod);
       }
     }
   });

@@ -157,7 +157,14 @@ void ReseedSplitRegions(const cv::Mat& wrapped, const cv::Mat& modulation, const
                         const cv::Mat& regions, const std::vector<TurnVote>& votes, int edge_erosion_px,
                         AbsoluteReport* report, cv::Mat* pattern_phase, base::Status* resolved);
 
-/// Absolute phase 2πu/pitch from the pattern phase of a set with jump lines (NaN inside a jump).
-void RemovePhaseJumps(const patterns::PatternGroup& fine, cv::Mat* phase);
+/// Absolute phase 2πu/pitch from the pattern phase of a set with jump lines. A pixel whose phase
+/// lies inside a jump straddles its line (the lens and the projector's pixels blend the two
+/// sides): its phase is taken from its neighbours across the line, linearly, where a pixel on
+/// each side lies within 4 px along the row or the column and the phase between them grows by at
+/// most `max_derivative` rad per pixel (a smooth surface); otherwise it is NaN. `modulation`
+/// (optional, the set's I'') is taken from the same neighbours there: the blend of the two sides'
+/// phasors lowers it.
+void RemovePhaseJumps(const patterns::PatternGroup& fine, cv::Mat* phase, double max_derivative = 1.0,
+                      cv::Mat* modulation = nullptr);
 
 }  // namespace fringe::decode

@@ -149,6 +149,51 @@ const GroupFrames* FindGroup(const std::vector<GroupFrames>& groups, Direction d
   return nullptr;
 }
 
+// Pixels left out only for lying near a cut (`candidates`: they passed the derivative and the
+// curvature checks) come back where they continue a region smoothly: from a neighbour p and the
+// next pixel p2 beyond it, both unwrapped in one region, the pixel's phase unwrapped next to p
+// must lie within `tolerance` rad of the line through p2 and p (a mixed pixel, a blend of two
+// surfaces, does not). A pixel that two regions would take is left out. `passes` rings inwards
+// from the unwrapped pixels (restored pixels then serve as p).
+void RestoreNearCuts(const cv::Mat& wrapped, const cv::Mat& candidates, double tolerance, int passes,
+                     cv::Mat* unwrapped, cv::Mat* regions) {
+  const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+  for (int pass = 0; pass < passes; ++pass) {
+    const cv::Mat u0 = unwrapped->clone(), r0 = regions->clone();
+    std::atomic<long> restored{0};
+    base::ParallelForRows(wrapped.rows, [&](int y0, int y1) {
+      long count = 0;
+      for (int y = y0; y < y1; ++y) {
+        const uint8_t* c = candidates.ptr<uint8_t>(y);
+        for (int x = 0; x < wrapped.cols; ++x) {
+          if (!c[x] || r0.at<int>(y, x) >= 0 || !std::isfinite(wrapped.at<float>(y, x))) continue;
+          int region = -1;
+          bool ambiguous = false;
+          double value = NAN, best = tolerance;
+          for (int d = 0; d < 4; ++d) {
+            const int x1 = x + dx[d], y1p = y + dy[d], x2 = x + 2 * dx[d], y2 = y + 2 * dy[d];
+            if (x2 < 0 || y2 < 0 || x2 >= wrapped.cols || y2 >= wrapped.rows) continue;
+            const int ra = r0.at<int>(y1p, x1);
+            if (ra < 0 || r0.at<int>(y2, x2) != ra) continue;
+            const double up = u0.at<float>(y1p, x1), up2 = u0.at<float>(y2, x2);
+            const double step = std::remainder(static_cast<double>(wrapped.at<float>(y, x)) - wrapped.at<float>(y1p, x1), 2 * M_PI);
+            const double mine = up + step, off = std::abs(mine - (2 * up - up2));
+            if (!(off <= tolerance)) continue;
+            if (region >= 0 && region != ra) ambiguous = true;
+            if (off <= best || region < 0) region = region < 0 ? ra : region, best = std::min(best, off), value = mine;
+          }
+          if (region < 0 || ambiguous) continue;
+          unwrapped->at<float>(y, x) = static_cast<float>(value);
+          regions->at<int>(y, x) = region;
+          ++count;
+        }
+      }
+      restored += count;
+    });
+    if (restored == 0) break;
+  }
+}
+
 Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<GroupFrames>& sets,
                        const std::vector<GroupFrames>& grays, const std::vector<GroupFrames>& line_sets,
                        const DecodeOptions& opt, float scale, DirectionMaps* out, cv::Mat* mask) {
@@ -248,7 +293,7 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
     const PhaseMaps& fm = maps.back();
     SpatialUnwrapOptions so = opt.spatial;
     so.method = unwrap == UnwrapMethod::kRaster ? SpatialMethod::kRaster : SpatialMethod::kQualityGuided;
-    cv::Mat domain;
+    cv::Mat domain, near_cut;
     if (so.method == SpatialMethod::kQualityGuided) {
       // Valid pixels, cut at discontinuities: there the derivative is far above any fringe slope.
       const cv::Mat q = PhaseDerivativeQuality(fm.phase, *mask);
@@ -262,6 +307,7 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
         cv::Mat near;
         const int k = 2 * opt.edge_erosion_px + 1;
         cv::dilate(cut, near, cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(k, k)));
+        near_cut = domain & near;
         domain &= ~near;
       }
     }
@@ -269,6 +315,10 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
     SpatialUnwrapResult sr;
     FRINGE_RETURN_IF_ERROR(UnwrapSpatial(fm.phase, domain, so, &sr).WithContext(
         std::string("spatial unwrapping (") + UnwrapMethodName(unwrap) + ") of the " + side));
+    // The pixels near a cut that continue their surface smoothly come back (the erosion is for
+    // mixed pixels, and most pixels near a depth edge are not).
+    if (!near_cut.empty() && opt.max_phase_curvature > 0)
+      RestoreNearCuts(fm.phase, near_cut, opt.max_phase_curvature, opt.edge_erosion_px, &sr.unwrapped, &sr.regions);
     cv::Mat relative = sr.unwrapped;
     relative.setTo(NAN, *mask == 0);
     out->regions = sr.regions;
@@ -338,7 +388,7 @@ Status DecodeDirection(const PatternSequence& seq, Direction dir, std::vector<Gr
                                            opt.references.min_vote_share, &report, &absolute);
       if (method == AbsoluteMethod::kMarkers) ReseedSplitRegions(fm.phase, fm.modulation, relative, out->regions, votes, opt.edge_erosion_px, &report, &absolute, &resolved);
       FRINGE_RETURN_IF_ERROR(resolved);
-      if (has_jumps) RemovePhaseJumps(finest, &absolute);
+      if (has_jumps) RemovePhaseJumps(finest, &absolute, opt.max_phase_derivative, &maps.back().modulation);
     }
   }
   out->present = true;

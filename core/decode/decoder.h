@@ -15,7 +15,9 @@
 // of validity on its path); quality-guided unwrapping floods the valid pixels, cut where the
 // phase derivative exceeds `max_phase_derivative` or its second difference exceeds
 // `max_phase_curvature` (a discontinuity, even one of nearly a whole fringe), and
-// `edge_erosion_px` around such cuts (mixed pixels), region by region.
+// `edge_erosion_px` around such cuts (mixed pixels), region by region; an eroded pixel comes
+// back afterwards where its phase continues a region smoothly (within max_phase_curvature of the
+// line through its two neighbours on that side, and no other region would take it).
 // A pixel is valid when, in every set used, I'' ≥ min_modulation, γ ≥ min_gamma, no frame is
 // saturated, the temporal unwrapping is self-consistent, the Gray code has contrast, and (spatial)
 // its region was unwrapped and resolved.
@@ -63,6 +65,7 @@ struct DecodeOptions {
   /// Quality-guided: pixels this close (px along a row or column) to a cut discontinuity are left
   /// out too. They are mixed pixels (the lens blurs both surfaces into them): at a depth edge of
   /// nearly a whole fringe their phase sits between the two and either fringe order can be wrong.
+  /// Those that continue one side smoothly are restored after unwrapping (max_phase_curvature > 0).
   int edge_erosion_px = 1;
   ReferenceOptions references;
   /// The calibrated rig: markers are searched along their epipolar curves in it.

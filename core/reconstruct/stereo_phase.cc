@@ -69,7 +69,9 @@ bool SampleMaps(const cv::Mat& m1, const cv::Mat& m2, double x, double y, double
 }
 }  // namespace
 
-StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
+namespace {
+// Each camera's ray map alone (what TriangulateStereoPhase needs).
+StereoRays MakeRays(const geometry::RigCalibration& stereo) {
   StereoRays r;
   auto make = [](const geometry::PinholeCamera& c) {
     cv::Mat m(c.height, c.width, CV_32FC2);
@@ -84,6 +86,107 @@ StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
   };
   r.left = make(stereo.camera);
   r.right = make(stereo.projector);
+  return r;
+}
+
+// The rectification (Bouguet's frame: x along the baseline, z between the two optical axes).
+StereoRectification MakeRectification(const geometry::RigCalibration& stereo, const StereoRays& rays) {
+  StereoRectification rect;
+  const Eigen::Matrix3d& R = stereo.projector_from_camera.rotation;
+  const Eigen::Vector3d c2 = -R.transpose() * stereo.projector_from_camera.translation;
+  if (!(c2.norm() > 0)) return rect;
+  Eigen::Vector3d e1 = c2.normalized();
+  if (e1.x() < 0) e1 = -e1;  // rectified x runs as the left camera's x
+  const Eigen::Vector3d axis = (Eigen::Vector3d::UnitZ() + R.transpose() * Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d cross = axis.cross(e1);
+  if (!(cross.norm() > 1e-6)) return rect;  // a baseline along the optical axes: no rectification
+  const Eigen::Vector3d e2 = cross.normalized(), e3 = e1.cross(e2);
+  rect.rect_from_left.row(0) = e1;
+  rect.rect_from_left.row(1) = e2;
+  rect.rect_from_left.row(2) = e3;
+  const geometry::PinholeCamera* cams[2] = {&stereo.camera, &stereo.projector};
+  const cv::Mat* maps[2] = {&rays.left, &rays.right};
+  // Each camera's rotation into the rectified frame.
+  const Eigen::Matrix3d rot[2] = {rect.rect_from_left, rect.rect_from_left * R.transpose()};
+  rect.f = 0.25 * (cams[0]->fx + cams[0]->fy + cams[1]->fx + cams[1]->fy);
+  // The extent of each view: its border's rays in rectified coordinates (x per view, y shared),
+  // at most twice the camera's own size around its centre (a strongly verged pair).
+  double xmin[2], xmax[2], ymin = INFINITY, ymax = -INFINITY;
+  for (int k = 0; k < 2; ++k) {
+    xmin[k] = INFINITY, xmax[k] = -INFINITY;
+    const cv::Mat& m = *maps[k];
+    auto add = [&](int x, int y) {
+      const cv::Vec2f h = m.at<cv::Vec2f>(y, x);
+      if (!std::isfinite(h[0])) return;
+      const Eigen::Vector3d v = rot[k] * Eigen::Vector3d(h[0], h[1], 1);
+      if (!(v.z() > 1e-3)) return;
+      xmin[k] = std::min(xmin[k], v.x() / v.z()), xmax[k] = std::max(xmax[k], v.x() / v.z());
+      ymin = std::min(ymin, v.y() / v.z()), ymax = std::max(ymax, v.y() / v.z());
+    };
+    for (int x = 0; x < m.cols; x += 4) add(x, 0), add(x, m.rows - 1);
+    for (int y = 0; y < m.rows; y += 4) add(0, y), add(m.cols - 1, y);
+    add(m.cols - 1, m.rows - 1);
+    if (!(xmax[k] > xmin[k])) return StereoRectification{};
+  }
+  if (!(ymax > ymin)) return StereoRectification{};
+  auto clamp_extent = [&](double* lo, double* hi, int pixels) {
+    const double mid = 0.5 * (*lo + *hi), half = std::min(0.5 * (*hi - *lo), pixels / rect.f);
+    *lo = mid - half, *hi = mid + half;
+  };
+  clamp_extent(&ymin, &ymax, std::max(cams[0]->height, cams[1]->height));
+  const int height = static_cast<int>(std::ceil((ymax - ymin) * rect.f)) + 3;
+  rect.cy = -ymin * rect.f + 1;
+  int width[2];
+  for (int k = 0; k < 2; ++k) {
+    clamp_extent(&xmin[k], &xmax[k], cams[k]->width);
+    width[k] = static_cast<int>(std::ceil((xmax[k] - xmin[k]) * rect.f)) + 3;
+    (k == 0 ? rect.cx_left : rect.cx_right) = -xmin[k] * rect.f + 1;
+  }
+  // Which original pixel each rectified pixel sees: its ray projected through the camera's model,
+  // kept where the model's ray at that pixel comes back to it (a polynomial distortion folds rays
+  // from beyond its reach into the image).
+  for (int k = 0; k < 2; ++k) {
+    cv::Mat& out = k == 0 ? rect.left_from_rect : rect.right_from_rect;
+    out.create(height, width[k], CV_32FC2);
+    const double cx = k == 0 ? rect.cx_left : rect.cx_right;
+    const Eigen::Matrix3d cam_from_rect = rot[k].transpose();
+    const geometry::PinholeCamera& cam = *cams[k];
+    const cv::Mat& m = *maps[k];
+    base::ParallelForRows(height, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y) {
+        cv::Vec2f* o = out.ptr<cv::Vec2f>(y);
+        for (int x = 0; x < width[k]; ++x) {
+          o[x] = cv::Vec2f(NAN, NAN);
+          const Eigen::Vector3d v = cam_from_rect * Eigen::Vector3d((x - cx) / rect.f, (y - rect.cy) / rect.f, 1);
+          Eigen::Vector2d px;
+          if (!cam.Project(v, &px) || !(px.x() >= 0 && px.y() >= 0 && px.x() <= cam.width - 1 && px.y() <= cam.height - 1)) continue;
+          const cv::Vec2f h = m.at<cv::Vec2f>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x())));
+          const double ex = h[0] - v.x() / v.z(), ey = h[1] - v.y() / v.z();
+          if (!(std::hypot(ex, ey) * rect.f < 2.0)) continue;
+          o[x] = cv::Vec2f(static_cast<float>(px.x()), static_cast<float>(px.y()));
+        }
+      }
+    });
+  }
+  rect.left_to_rect.create(rays.left.size(), CV_32FC2);
+  base::ParallelForRows(rays.left.rows, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < rays.left.cols; ++x) {
+        const cv::Vec2f h = rays.left.at<cv::Vec2f>(y, x);
+        const Eigen::Vector3d v = rot[0] * Eigen::Vector3d(h[0], h[1], 1);
+        rect.left_to_rect.at<cv::Vec2f>(y, x) =
+            std::isfinite(h[0]) && v.z() > 1e-3
+                ? cv::Vec2f(static_cast<float>(rect.f * v.x() / v.z() + rect.cx_left), static_cast<float>(rect.f * v.y() / v.z() + rect.cy))
+                : cv::Vec2f(NAN, NAN);
+      }
+  });
+  return rect;
+}
+}  // namespace
+
+StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
+  StereoRays r = MakeRays(stereo);
+  r.rect = MakeRectification(stereo, r);
   return r;
 }
 
@@ -166,7 +269,7 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
 
   StereoRays own;
   if (!given_rays || cv::Size(given_rays->left.cols, given_rays->left.rows) != ls ||
-                      cv::Size(given_rays->right.cols, given_rays->right.rows) != rs) own = MakeStereoRays(stereo);
+                      cv::Size(given_rays->right.cols, given_rays->right.rows) != rs) own = MakeRays(stereo);
   const StereoRays& rays = (given_rays && cv::Size(given_rays->left.cols, given_rays->left.rows) == ls &&
                                  cv::Size(given_rays->right.cols, given_rays->right.rows) == rs) ? *given_rays : own;
   const Eigen::Matrix3d R = stereo.projector_from_camera.rotation;

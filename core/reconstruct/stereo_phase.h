@@ -45,9 +45,26 @@ struct StereoPhaseReport {
 /// Each camera's undistorted normalized ray (x, y) at every pixel (CV_32FC2), made once per rig and
 /// shared by every pair matched with it: undistorting each pixel again would dominate the matching.
 /// Sub-pixel positions are interpolated bilinearly (distortion is smooth over a pixel).
+///
+/// With them, a common rectification of the pair, for matchers that search along epipolar lines:
+/// both cameras' rays rotated into one frame whose x axis is the baseline, seen through one
+/// pinhole (focal length f, principal row cy) with each view's own principal column, so that a
+/// row of one rectified view is the same epipolar line in the other. Only resampling uses it: the
+/// maps say which original pixel each rectified pixel looks at (through each camera's nonlinear
+/// model), and a rectified position (x, y) of either view is the exact ray
+/// rect_from_leftᵀ · ((x − cx) / f, (y − cy) / f, 1) in the left camera's frame.
+struct StereoRectification {
+  Eigen::Matrix3d rect_from_left = Eigen::Matrix3d::Identity();
+  double f = 0, cy = 0, cx_left = 0, cx_right = 0;
+  cv::Mat left_from_rect, right_from_rect;  ///< CV_32FC2, rectified size: the original pixel; NaN where none
+  cv::Mat left_to_rect;                     ///< CV_32FC2, left size: each left pixel's rectified position
+  bool empty() const { return left_to_rect.empty(); }
+};
 struct StereoRays {
   cv::Mat left, right;
+  StereoRectification rect;  ///< empty unless made by MakeStereoRays (TriangulateStereoPhase needs none)
 };
+/// The rays and the rectification.
 StereoRays MakeStereoRays(const geometry::RigCalibration& stereo);
 /// The ray of `rays` at sub-pixel (x, y); false outside or where the model has no inverse.
 bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray);

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include <Eigen/Dense>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -27,231 +28,210 @@ bool StereoVisibilityOptions::Check(std::string* why) const {
 
 namespace {
 
-// A run of adjacent valid pixels of a row whose phase grows, for finding where it equals a value.
+// A run of adjacent valid pixels of a rectified row whose phase grows, for finding where it
+// equals a value: their columns, phases u^p and modulations γ.
+struct Sample {
+  float u, g;
+  int x;
+  float inv;  ///< 1 / (the next sample's u − u): the interpolation's divisor, once per pair
+};
 struct Run {
-  std::vector<int> x;
-  std::vector<float> u;
+  std::vector<Sample> s;
+  void Add(int x, float u, float g) { s.push_back({u, g, x, 0.0f}); }
+  void Finish() {
+    for (size_t i = 0; i + 1 < s.size(); ++i) s[i].inv = 1.0f / (s[i + 1].u - s[i].u);
+  }
 };
 
-// One row's valid pixels: the longest-so-far increasing run through the row (`main`, u^p grows
-// along a row of a plain surface), and the runs it skips where the phase folds back (the far
-// side of an occluding edge), each increasing in its own right.
+// One rectified row's valid pixels: the longest-so-far increasing run through the row (`main`,
+// u^p grows along a row of a plain surface), and the runs it skips where the phase folds back
+// (the far side of an occluding edge), each increasing in its own right.
 struct Row {
   Run main;
   std::vector<Run> folds;
 };
 
-// The sub-pixel column of `run` where the phase (projector u^p) equals `target`: bisection over
-// the valid pixels, then linear interpolation between two adjacent ones.
+// The sub-pixel column of `run` where the phase (projector u^p) equals `target`, and the γ there:
+// bisection over the valid pixels, then linear interpolation between two adjacent ones.
 // `hint` (optional) is where the last search in this run ended: neighbouring left pixels look for
-// neighbouring columns, so it is tried (and its neighbours) before the bisection.
-bool Crossing(const Run& run, float target, double* column, uint32_t* hint = nullptr) {
-  const size_t n = run.u.size();
-  if (n < 2 || target < run.u.front() || target >= run.u.back()) return false;
-  // k: the first pixel whose phase exceeds the target (what upper_bound gives).
-  size_t k = 0;
-  if (hint) {
-    const size_t h = *hint;
-    for (size_t c : {h, h + 1, h - 1})
-      if (c >= 1 && c < n && run.u[c - 1] <= target && target < run.u[c]) {
-        k = c;
-        break;
-      }
+// neighbouring columns, so it is tried (and a few pixels either way) before the bisection.
+bool Crossing(const Run& run, float target, float* column, float* gamma, uint32_t* hint = nullptr) {
+  const Sample* v = run.s.data();
+  const size_t n = run.s.size();
+  if (n < 2) return false;
+  // k: the first pixel whose phase exceeds the target (what upper_bound gives), found by a few
+  // steps from the hint either way, else by bisection.
+  size_t k = hint ? *hint : 0;
+  if (k >= 1 && k < n) {
+    for (int step = 0; step < 6 && k + 1 < n && !(target < v[k].u); ++step) ++k;
+    for (int step = 0; step < 6 && k > 1 && !(v[k - 1].u <= target); ++step) --k;
   }
-  if (k == 0) k = static_cast<size_t>(std::upper_bound(run.u.begin(), run.u.end(), target) - run.u.begin());
-  if (hint) *hint = static_cast<uint32_t>(k);
-  if (k == 0 || k >= n) return false;
-  const float a = run.u[k - 1], b = run.u[k];
+  if (!(k >= 1 && k < n && v[k - 1].u <= target && target < v[k].u))
+    k = static_cast<size_t>(std::upper_bound(v, v + n, target, [](float t, const Sample& e) { return t < e.u; }) - v);
+  if (hint) *hint = static_cast<uint32_t>(std::clamp<size_t>(k, 1, n - 1));
   // Neighbouring pixels that bracket the value, at most one pixel apart: where the phase grows
   // slowly, noise lets a pixel dip below its left neighbour; the run skips it, and the crossing
   // is taken across it. Not across a wider gap or a fold of the phase.
-  if (run.x[k] - run.x[k - 1] > 2 || !(a <= target && target < b) || !(b - a < 8.0f)) return false;
-  *column = run.x[k - 1] + (target - a) / (b - a);
-  return true;
+  if (k >= 1 && k < n) {
+    const Sample& p = v[k - 1];
+    const Sample& q = v[k];
+    if (q.x - p.x <= 2 && q.u - p.u < 8.0f) {
+      const float t = (target - p.u) * p.inv;
+      *column = p.x + t * (q.x - p.x);
+      *gamma = p.g + t * (q.g - p.g);
+      return true;
+    }
+  }
+  // Else the value may lie within the half pixel beyond the last pixel before a gap (or the
+  // run's end), or before the first one after it: a pixel's phase is its centre's, and the
+  // pixel reaches half a pixel either way (the edge pixels of what a camera decodes).
+  if (k >= 2 && k <= n) {
+    const Sample& p = v[k - 1];
+    const Sample& pp = v[k - 2];
+    const float slope = (p.u - pp.u) / (p.x - pp.x);
+    if (p.x - pp.x <= 2 && slope > 0 && slope < 8.0f && target - p.u <= 0.5f * slope) {
+      *column = p.x + (target - p.u) / slope;
+      *gamma = p.g;
+      return true;
+    }
+  }
+  if (k + 1 < n) {
+    const Sample& q = v[k];
+    const Sample& qq = v[k + 1];
+    const float slope = (qq.u - q.u) / (qq.x - q.x);
+    if (qq.x - q.x <= 2 && slope > 0 && slope < 8.0f && q.u - target <= 0.5f * slope) {
+      *column = q.x - (q.u - target) / slope;
+      *gamma = q.g;
+      return true;
+    }
+  }
+  return false;
 }
 
-// Every column of `row` where the phase equals `target` (the main run's, then the folds'); at
-// most `max` of them.
-int Crossings(const Row& row, float target, double* columns, int max, uint32_t* hint = nullptr) {
-  int n = 0;
-  if (Crossing(row.main, target, &columns[n], hint)) ++n;
-  for (const Run& f : row.folds)
-    if (n < max && Crossing(f, target, &columns[n])) ++n;
-  return n;
-}
-
-}  // namespace
-
-namespace {
-
-// One camera's side of the matching: its phase rows (for the equal-phase curve), its γ map
-// (NaN where masked) and its model.
+// One camera's rectified view for the matching: its rows (the equal-phase curve is where each
+// row's phase equals the value).
 struct Side {
-  const decode::DecodeResult* d;
-  const geometry::PinholeCamera* camera;
-  const cv::Mat* rays;  // its StereoRays map
   std::vector<Row> rows;
-  cv::Mat phase, gamma;  // u^p and γ, NaN where unusable
 };
 
-bool Usable(const decode::DecodeResult& d, int x, int y) {
-  return d.mask.at<uint8_t>(y, x) != 0 && std::isfinite(d.vertical.coordinate.at<float>(y, x)) &&
-         std::isfinite(d.gamma.at<float>(y, x));
-}
-
-void BuildSide(const decode::DecodeResult& d, const geometry::PinholeCamera& camera, const cv::Mat& rays, Side* side) {
-  side->d = &d;
-  side->camera = &camera;
-  side->rays = &rays;
+// The phase and γ of `d` resampled at the original positions `from_rect` (bilinear over the usable
+// neighbours, when they carry at least half the weight: a pixel dropped inside a jump line or at
+// the mask's edge does not take its neighbours with it), gathered into rows.
+void BuildSide(const decode::DecodeResult& d, const cv::Mat& from_rect, Side* side) {
   const cv::Size size = d.mask.size();
-  side->rows.assign(size.height, Row{});
-  side->phase = cv::Mat(size, CV_32F, cv::Scalar(NAN));
-  side->gamma = cv::Mat(size, CV_32F, cv::Scalar(NAN));
-  for (int y = 0; y < size.height; ++y)
-    for (int x = 0; x < size.width; ++x)
-      if (Usable(d, x, y)) {
-        side->phase.at<float>(y, x) = d.vertical.coordinate.at<float>(y, x);
-        side->gamma.at<float>(y, x) = d.gamma.at<float>(y, x);
-      }
+  // (u^p, γ) per pixel, NaN where unusable: what the resampling reads.
+  cv::Mat ug(size, CV_32FC2);
   base::ParallelForRows(size.height, [&](int r0, int r1) {
     for (int y = r0; y < r1; ++y) {
+      const float* u = d.vertical.coordinate.ptr<float>(y);
+      const float* g = d.gamma.ptr<float>(y);
+      const uint8_t* m = d.mask.ptr<uint8_t>(y);
+      cv::Vec2f* o = ug.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < size.width; ++x)
+        o[x] = m[x] && std::isfinite(u[x]) && std::isfinite(g[x]) ? cv::Vec2f(u[x], g[x]) : cv::Vec2f(NAN, NAN);
+    }
+  });
+  side->rows.assign(from_rect.rows, Row{});
+  base::ParallelForRows(from_rect.rows, [&](int r0, int r1) {
+    for (int y = r0; y < r1; ++y) {
       Row& row = side->rows[y];
-      const float* u = side->phase.ptr<float>(y);
+      row.main.s.reserve(from_rect.cols);
+      const cv::Vec2f* src = from_rect.ptr<cv::Vec2f>(y);
       Run fold;
       auto close = [&] {
-        if (fold.x.size() >= 2) row.folds.push_back(std::move(fold));
+        if (fold.s.size() >= 2) row.folds.push_back(std::move(fold));
         fold = Run{};
       };
-      for (int x = 0; x < size.width; ++x) {
-        if (!std::isfinite(u[x])) {
+      for (int x = 0; x < from_rect.cols; ++x) {
+        const float px = src[x][0], py = src[x][1];
+        float u = NAN, g = NAN;
+        if (std::isfinite(px)) {
+          const int x0 = std::min(static_cast<int>(px), size.width - 2), y0 = std::min(static_cast<int>(py), size.height - 2);
+          const float fx = px - x0, fy = py - y0;
+          const cv::Vec2f* a = ug.ptr<cv::Vec2f>(y0) + x0;
+          const cv::Vec2f* b = ug.ptr<cv::Vec2f>(y0 + 1) + x0;
+          const float w[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+          const cv::Vec2f v[4] = {a[0], a[1], b[0], b[1]};
+          if (std::isfinite(v[0][0] + v[1][0] + v[2][0] + v[3][0])) {
+            u = w[0] * v[0][0] + w[1] * v[1][0] + w[2] * v[2][0] + w[3] * v[3][0];
+            g = w[0] * v[0][1] + w[1] * v[1][1] + w[2] * v[2][1] + w[3] * v[3][1];
+          } else {
+            float su = 0, sg = 0, sw = 0;
+            for (int c = 0; c < 4; ++c)
+              if (w[c] > 0 && std::isfinite(v[c][0])) su += w[c] * v[c][0], sg += w[c] * v[c][1], sw += w[c];
+            if (sw >= 0.5f) u = su / sw, g = sg / sw;
+          }
+        }
+        if (!std::isfinite(u)) {
           close();
           continue;
         }
-        if (row.main.u.empty() || u[x] > row.main.u.back()) {
+        if (row.main.s.empty() || u > row.main.s.back().u) {
           close();
-          row.main.x.push_back(x);
-          row.main.u.push_back(u[x]);
+          row.main.Add(x, u, g);
           continue;
         }
         // Below the main run's phase: the phase folded back; a run of its own.
-        if (!fold.x.empty() && !(x == fold.x.back() + 1 && u[x] > fold.u.back())) close();
-        fold.x.push_back(x);
-        fold.u.push_back(u[x]);
+        if (!fold.s.empty() && !(x == fold.s.back().x + 1 && u > fold.s.back().u)) close();
+        fold.Add(x, u, g);
       }
       close();
+      row.main.Finish();
+      for (Run& f : row.folds) f.Finish();
     }
   });
 }
 
-enum class Outcome { kMatched, kNoMatch, kOffEpipolar, kGamma };
+enum class Outcome { kMatched, kNoMatch, kGamma };
 
-// The match in `to` of the pixel of `from` at normalized ray `h` with phase `phi` and modulation
-// `g`; `E` maps from-rays to epipolar lines in `to` (x_toᵀ E x_from = 0); `row_guess` starts the
-// search. The result is `to`'s sub-pixel (column, row) and its signed epipolar distance (px).
-Outcome MatchOne(const Side& to, const Eigen::Matrix3d& E, const Eigen::Vector3d& h, float phi, double g, double row_guess,
-                 const StereoVisibilityOptions& o, std::vector<uint32_t>* hints, double* column, double* row, double* epi) {
-  const int height = static_cast<int>(to.rows.size());
-  const Eigen::Vector3d line = E * h;
-  const double norm = std::max(1e-12, std::hypot(line.x(), line.y()));
-  const double f = 0.5 * (to.camera->fx + to.camera->fy);
+// The match in rectified view `to` of a pixel at rectified row `y0` with phase `phi` and
+// modulation `g`: the strip is the rows within half the band of row y0 (the epipolar line), and
+// on each the crossing of the phase (of a row with folds, the one whose γ is nearest). The
+// result is `to`'s rectified sub-pixel (column, row), the γ there and the epipolar distance (px).
+Outcome MatchOne(const Side& to, double y0, float phi, double g, const StereoVisibilityOptions& o,
+                 std::vector<uint32_t>* hints, double* column, double* row, double* gamma, double* epi) {
   const double half = 0.5 * o.epipolar_band_px;
-  // The crossing of row r nearest the epipolar curve (a row crosses the phase once, or once more
-  // per fold) and its signed distance to it.
-  const double l0 = line.x() / norm * f, l1 = line.y() / norm * f, l2 = line.z() / norm * f;
-  auto crossing = [&](int r, double* c, double* dist) {
-    if (r < 0 || r >= height) return false;
-    double cols[4];
-    const int n = Crossings(to.rows[r], phi, cols, 4, &(*hints)[r]);
-    bool any = false;
-    const cv::Vec2f* ray_row = to.rays->ptr<cv::Vec2f>(r);
-    for (int i = 0; i < n; ++i) {
-      // The ray at (cols[i], r): linear along the row (r is a whole row).
-      const int x0 = static_cast<int>(cols[i]);
-      if (x0 < 0 || x0 + 1 >= to.rays->cols) continue;
-      const float fx = static_cast<float>(cols[i] - x0);
-      const cv::Vec2f xr = (1 - fx) * ray_row[x0] + fx * ray_row[x0 + 1];
-      if (!std::isfinite(xr[0]) || !std::isfinite(xr[1])) continue;
-      const double d = xr[0] * l0 + xr[1] * l1 + l2;
-      if (!any || std::abs(d) < std::abs(*dist)) *c = cols[i], *dist = d;
-      any = true;
-    }
-    return any;
-  };
-  // Where the epipolar curve crosses the equal-phase curve: the signed distance is linear in the
-  // row near the crossing (secant steps from the guess).
-  auto refine = [&](double start, double* at) {
-    double re = start;
-    for (int it = 0; it < 6; ++it) {
-      int r = static_cast<int>(std::lround(re));
-      double ca = 0, cb = 0, da = 0, db = 0;
-      // A row without the crossing (a gap in the phase, a dropped jump-line pixel): try its neighbours.
-      int tries = 0;
-      while (!(crossing(r, &ca, &da) && crossing(r + 1, &cb, &db)) && tries < 6) r += (++tries % 2 ? tries : -tries);
-      if (tries >= 6 || !(std::abs(db - da) > 1e-6)) return false;
-      const double next = r - da / (db - da);
-      const bool converged = std::abs(next - re) < 0.5;
-      re = std::clamp(next, 0.0, height - 1.0);
-      if (converged) {
-        *at = re;
-        return true;
-      }
-    }
-    return false;
-  };
-  double re = row_guess;
-  if (!refine(row_guess, &re)) {
-    // The guess is off (the first pixels of a row whose match lies where the guess row has no
-    // phase, e.g. above the part of the right image the projector lights): a coarse scan of the
-    // rows for the sign change of the epipolar distance nearest the guess, then the same steps.
-    constexpr int kStep = 4;
-    double best_row = -1, prev_d = 0;
-    int prev_r = -1;
-    for (int r = 0; r < height; r += kStep) {
-      double c = 0, d = 0;
-      if (!crossing(r, &c, &d)) {
-        prev_r = -1;
-        continue;
-      }
-      if (prev_r >= 0 && prev_d * d <= 0) {
-        const double at = prev_r + (r - prev_r) * prev_d / (prev_d - d + (prev_d == d ? 1e-12 : 0));
-        if (best_row < 0 || std::abs(at - row_guess) < std::abs(best_row - row_guess)) best_row = at;
-      }
-      prev_r = r, prev_d = d;
-    }
-    if (best_row < 0 || !refine(best_row, &re)) return Outcome::kNoMatch;
-  }
-  // The strip: γ picks the row, the epipolar distance keeps it near the curve.
-  const int lo = static_cast<int>(std::ceil(re - half)), hi = static_cast<int>(std::floor(re + half));
-  double cost[64], col[64], gam[64], dis[64];
-  const int count = std::min(64, hi - lo + 1);
+  const int height = static_cast<int>(to.rows.size());
+  const int lo = std::max(0, static_cast<int>(std::ceil(y0 - half)));
+  const int hi = std::min(height - 1, static_cast<int>(std::floor(y0 + half)));
+  constexpr int kMax = 64;
+  float cost[kMax], col[kMax], gam[kMax];
+  const int count = std::min(kMax, hi - lo + 1);
+  const float inv_e = static_cast<float>(1 / o.sigma_epipolar_px), inv_g = static_cast<float>(1 / o.sigma_gamma);
+  const float gf = static_cast<float>(g), yf = static_cast<float>(y0);
   int best = -1;
   for (int k = 0; k < count; ++k) {
     cost[k] = INFINITY;
-    double c = 0, d = 0, gr = 0;
-    if (!crossing(lo + k, &c, &d) || !SampleMap(to.gamma, c, lo + k, &gr)) continue;
-    col[k] = c, gam[k] = gr, dis[k] = d;
-    const double ed = d / o.sigma_epipolar_px, eg = (gr - g) / o.sigma_gamma;
+    const Row& r = to.rows[lo + k];
+    float c = 0, gr = 0;
+    bool any = Crossing(r.main, phi, &c, &gr, &(*hints)[lo + k]);
+    for (const Run& f : r.folds) {
+      float cf = 0, gff = 0;
+      if (Crossing(f, phi, &cf, &gff) && (!any || std::abs(gff - gf) < std::abs(gr - gf))) c = cf, gr = gff, any = true;
+    }
+    if (!any) continue;
+    col[k] = c, gam[k] = gr;
+    const float ed = (static_cast<float>(lo + k) - yf) * inv_e, eg = (gr - gf) * inv_g;
     cost[k] = ed * ed + eg * eg;
     if (best < 0 || cost[k] < cost[best]) best = k;
   }
   if (best < 0) return Outcome::kNoMatch;
-  if (std::abs(dis[best]) > half) return Outcome::kOffEpipolar;
-  if (std::abs(gam[best] - g) > o.max_gamma_difference) return Outcome::kGamma;
+  if (std::abs(gam[best] - gf) > o.max_gamma_difference) return Outcome::kGamma;
   *row = lo + best;
   *column = col[best];
-  *epi = dis[best];
+  *gamma = gam[best];
   if (best > 0 && best + 1 < count && std::isfinite(cost[best - 1]) && std::isfinite(cost[best + 1])) {
     const double a = cost[best - 1], b = cost[best], c = cost[best + 1];
     const double den = a - 2 * b + c;
     if (den > 1e-12) {
       const double t = std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+      const int nb = t < 0 ? best - 1 : best + 1;
       *row += t;
-      *column = t < 0 ? col[best] + t * (col[best] - col[best - 1]) : col[best] + t * (col[best + 1] - col[best]);
-      Eigen::Vector2d xr;
-      if (RayAt(*to.rays, *column, *row, &xr))
-        *epi = Eigen::Vector3d(xr.x(), xr.y(), 1).dot(line) / norm * f;
+      *column += std::abs(t) * (col[nb] - col[best]);
+      *gamma += std::abs(t) * (gam[nb] - gam[best]);
     }
   }
+  *epi = *row - y0;
   return Outcome::kMatched;
 }
 
@@ -282,84 +262,91 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
                             std::to_string(stereo.projector.height));
   *report = StereoPhaseReport{};
   StereoRays own;
-  const bool given = rays && cv::Size(rays->left.cols, rays->left.rows) == ls && cv::Size(rays->right.cols, rays->right.rows) == rs;
+  const bool given = rays && !rays->rect.empty() && rays->rect.left_to_rect.size() == ls &&
+                     cv::Size(rays->right.cols, rays->right.rows) == rs;
   if (!given) own = MakeStereoRays(stereo);
   const StereoRays& use = given ? *rays : own;
+  const StereoRectification& rect = use.rect;
+  if (rect.empty())
+    return Status::BadInput("stereo (visibility-modulated): the two cameras cannot be rectified (their baseline runs "
+                            "along their optical axes, or one sees nothing of the other's field)");
   Side lside, rside;
-  BuildSide(left, stereo.camera, use.left, &lside);
-  BuildSide(right, stereo.projector, use.right, &rside);
-
+  BuildSide(left, rect.left_from_rect, &lside);
+  BuildSide(right, rect.right_from_rect, &rside);
   const Eigen::Matrix3d& R = stereo.projector_from_camera.rotation;
-  const Eigen::Vector3d& t = stereo.projector_from_camera.translation;
-  Eigen::Matrix3d tx;
-  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-  const Eigen::Matrix3d E = tx * R;  // x_rᵀ E x_l = 0; the right-to-left lines are Eᵀ x_r
+  // The triangulation is done in the rectified frame (the right camera's centre there: c2r), the
+  // point rotated back to the left camera's frame.
+  const Eigen::Vector3d c2 = -R.transpose() * stereo.projector_from_camera.translation;
+  const Eigen::Vector3d c2r = rect.rect_from_left * c2;
+  const Eigen::Matrix3f left_from_rect = rect.rect_from_left.transpose().cast<float>();
+  const double inv_f = 1 / rect.f;
 
   cloud->width = ls.width;
   cloud->height = ls.height;
+  // Sized here, each row's entries reset by its own thread below (one pass over the memory).
   const size_t n = static_cast<size_t>(ls.area());
-  cloud->points.assign(n, Eigen::Vector3f::Constant(NAN));
-  cloud->colors.assign(n, {0, 0, 0});
-  cloud->quality.assign(n, 0.0f);
-  cloud->projector.assign(n, Eigen::Vector2f::Constant(NAN));
+  cloud->points.resize(n);
+  cloud->colors.resize(n);
+  cloud->quality.resize(n);
+  cloud->projector.resize(n);
   cloud->normals.clear();
-  std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
+  std::atomic<long> candidates{0}, no_match{0}, inconsistent{0}, gap{0}, matched{0};
   std::mutex mutex;
   double epi_ss = 0;
   const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
+  const double max_back2 = options.max_back_match_px * options.max_back_match_px;
   base::ParallelForRows(ls.height, [&](int y0, int y1) {
-    long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
+    long c_n = 0, nm = 0, inc = 0, gp = 0, ok = 0;
     // Per row of each side, where this thread's last crossing search ended.
-    std::vector<uint32_t> right_hints(rs.height, 0), left_hints(ls.height, 0);
+    std::vector<uint32_t> right_hints(rside.rows.size(), 0), left_hints(lside.rows.size(), 0);
     double ss = 0;
     for (int y = y0; y < y1; ++y) {
-      double guess = y;  // the previous pixel's match row: neighbours match on nearly the same row
+      const float* phase_row = left.vertical.coordinate.ptr<float>(y);
+      const float* gamma_row = left.gamma.ptr<float>(y);
+      const uint8_t* mask_row = left.mask.ptr<uint8_t>(y);
+      const cv::Vec2f* rect_row = rect.left_to_rect.ptr<cv::Vec2f>(y);
+      const size_t row0 = static_cast<size_t>(y) * ls.width;
+      std::fill_n(cloud->points.begin() + row0, ls.width, Eigen::Vector3f(NAN, NAN, NAN));
+      std::fill_n(cloud->colors.begin() + row0, ls.width, std::array<uint8_t, 3>{0, 0, 0});
+      std::fill_n(cloud->quality.begin() + row0, ls.width, 0.0f);
+      std::fill_n(cloud->projector.begin() + row0, ls.width, Eigen::Vector2f::Constant(NAN));
       for (int x = 0; x < ls.width; ++x) {
-        const float phi = lside.phase.at<float>(y, x);
-        if (!std::isfinite(phi)) continue;
+        const float phi = phase_row[x], gl = gamma_row[x];
+        if (!mask_row[x] || !std::isfinite(phi) || !std::isfinite(gl)) continue;
         ++c_n;
-        const double gl = lside.gamma.at<float>(y, x);
-        const cv::Vec2f xl = use.left.at<cv::Vec2f>(y, x);
+        const cv::Vec2f xl = rect_row[x];
         if (!std::isfinite(xl[0])) {
           ++nm;
           continue;
         }
-        const Eigen::Vector3d hl(xl[0], xl[1], 1);
-        double column = 0, row = 0, epi = 0;
-        const Outcome m = MatchOne(rside, E, hl, phi, gl, guess, options, &right_hints, &column, &row, &epi);
-        if (m == Outcome::kMatched) guess = row;
+        double column = 0, row = 0, gr = 0, epi = 0;
+        const Outcome m = MatchOne(rside, xl[1], phi, gl, options, &right_hints, &column, &row, &gr, &epi);
         if (m != Outcome::kMatched) {
-          (m == Outcome::kOffEpipolar ? of : m == Outcome::kGamma ? inc : nm)++;
+          (m == Outcome::kGamma ? inc : nm)++;
           continue;
         }
         // Left–right: the right position, matched back the same way, leads to this pixel. (Where
         // the right camera sees an occluder lit by the same projector column, it does not.)
-        Eigen::Vector2d xr;
-        double bc = 0, br = 0, be = 0, gr = 0;
-        if (!RayAt(use.right, column, row, &xr) || !SampleMap(rside.gamma, column, row, &gr)) {
-          ++nm;
-          continue;
-        }
-        const Eigen::Vector3d hr(xr.x(), xr.y(), 1);
-        // The search starts on this pixel's own row (the right row can lie tens of rows away).
-        if (MatchOne(lside, E.transpose(), hr, phi, gr, y, options, &left_hints, &bc, &br, &be) != Outcome::kMatched ||
-            std::hypot(bc - x, br - y) > options.max_back_match_px) {
+        double bc = 0, br = 0, bg = 0, be = 0;
+        if (MatchOne(lside, row, phi, gr, options, &left_hints, &bc, &br, &bg, &be) != Outcome::kMatched ||
+            (bc - xl[0]) * (bc - xl[0]) + (br - xl[1]) * (br - xl[1]) > max_back2) {
           ++inc;
           continue;
         }
-        const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
+        const Eigen::Vector3d d1((xl[0] - rect.cx_left) * inv_f, (xl[1] - rect.cy) * inv_f, 1),
+            d2((column - rect.cx_right) * inv_f, (row - rect.cy) * inv_f, 1);
         Eigen::Vector2d ab;
-        if (!ClosestOnRays(d1, d2, c2, &ab)) {
+        if (!ClosestOnRays(d1, d2, c2r, &ab)) {
           ++gp;
           continue;
         }
-        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
+        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2r + ab(1) * d2;
         if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
           ++gp;
           continue;
         }
         const size_t i = static_cast<size_t>(y) * ls.width + x;
-        cloud->points[i] = (0.5 * (p1 + p2)).cast<float>();
+        cloud->points[i] = left_from_rect * (0.5 * (p1 + p2)).cast<float>();
         const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
         const auto gb = static_cast<uint8_t>(g);
         cloud->colors[i] = {gb, gb, gb};
@@ -369,13 +356,13 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
         ++ok;
       }
     }
-    candidates += c_n, no_match += nm, off += of, inconsistent += inc, gap += gp, matched += ok;
+    candidates += c_n, no_match += nm, inconsistent += inc, gap += gp, matched += ok;
     std::lock_guard<std::mutex> lock(mutex);
     epi_ss += ss;
   }, 16);
   report->candidates = candidates;
   report->no_match = no_match;
-  report->off_epipolar = off;
+  report->off_epipolar = 0;  // the strip is the band
   report->inconsistent = inconsistent;
   report->ray_gap = gap;
   report->matched = matched;

@@ -4,17 +4,17 @@
 // lines for the absolute phase. Each camera decodes one absolute phase (u^p) and the data
 // modulation γ, which names the projector row within half a visibility period.
 //
-// Matching a left pixel (phase Φ, modulation γ):
-//   1. the equal-phase curve in the right camera: on each right row, the sub-pixel column where
-//      the right phase equals Φ (rows are searched by bisection: u^p grows along a row; where it
-//      folds back behind an occluding edge, each run is searched and the crossing nearest the
-//      epipolar curve taken). The row where the epipolar curve crosses it is found by secant
-//      steps from the previous pixel's match, else from a coarse scan of the rows (the first
-//      pixels of a row whose match lies where the guess row has no phase);
-//   2. the epipolar strip: the rows within ± epipolar_band_px / 2 of where the left pixel's
-//      epipolar curve crosses that equal-phase curve. The strip must stay narrower than half a
-//      visibility period in camera rows, where γ is monotonic;
-//   3. γ picks the row: the cost (epipolar distance / σ_e)² + ((γ_r − γ) / σ_γ)², minimised over
+// The matching runs on the pair's rectification (StereoRectification, made with the rays): each
+// camera's phase and γ are resampled once per pair into its rectified view, where a row of one
+// view is the same epipolar line in the other. Matching a left pixel (phase Φ, modulation γ) at
+// its rectified row y₀:
+//   1. the epipolar strip: the right rows within ± epipolar_band_px / 2 of y₀. It must stay
+//      narrower than half a visibility period in camera rows, where γ is monotonic;
+//   2. on each, the equal-phase curve: the sub-pixel column where the row's phase equals Φ (rows
+//      are searched by bisection, or a few steps from the row's last search: u^p grows along a
+//      row; where it folds back behind an occluding edge, each run is searched and the crossing
+//      whose γ is nearest taken; a value within half a pixel beyond a run's end counts);
+//   3. γ picks the row: the cost (distance to y₀ / σ_e)² + ((γ_r − γ) / σ_γ)², minimised over
 //      the strip's rows and refined to a sub-row by a parabola.
 // A match is kept when |γ_r − γ| ≤ max_gamma_difference, when the right position matched back
 // the same way (right to left) lands within max_back_match_px of the left pixel — where the
@@ -28,7 +28,10 @@
 namespace fringe::reconstruct {
 
 struct StereoVisibilityOptions {
-  double epipolar_band_px = 4.0;      ///< full height of the strip searched (right rows)
+  /// Full height of the strip searched (right rows): 3 px, the rows within ±1.5 px of the epipolar
+  /// line (3 or 4 rows; the source searches 3–5). It must exceed twice the calibration's epipolar
+  /// error (a good stereo calibration: ≤ 0.3 px).
+  double epipolar_band_px = 3.0;
   double sigma_epipolar_px = 0.5;     ///< weight of the epipolar distance in the cost
   double sigma_gamma = 0.03;          ///< weight of the γ difference in the cost
   double max_gamma_difference = 0.1;  ///< a match whose γ differs more is refused
@@ -41,8 +44,11 @@ struct StereoVisibilityOptions {
 };
 
 /// `left`/`right`: decodes with vertical fringes (absolute u^p) and their γ maps; `stereo` as for
-/// TriangulateStereoPhase. Fails with kBadInput for captures without an absolute vertical phase or
-/// sizes unlike the calibration's, and kNoSignal when no left pixel finds a match.
+/// TriangulateStereoPhase. `rays` (optional): MakeStereoRays of `stereo`, with its rectification,
+/// made once per rig (else made here). Fails with kBadInput for captures without an absolute
+/// vertical phase, sizes unlike the calibration's, or cameras that cannot be rectified (a
+/// baseline along their optical axes), and kNoSignal when no left pixel finds a match.
+/// report->off_epipolar stays 0: the strip is the band.
 base::Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decode::DecodeResult& right,
                                          const geometry::RigCalibration& stereo, const StereoVisibilityOptions& options,
                                          geometry::PointCloud* cloud, StereoPhaseReport* report,

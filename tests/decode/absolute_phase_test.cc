@@ -2,7 +2,9 @@
 // lines, phase-jump lines, and the choice of method from sequence.json (phase_shifting.md §3).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "core/decode/absolute_phase.h"
@@ -134,6 +136,80 @@ TEST(AbsolutePhase, ReferenceLinesAndPhaseJumpsGiveEachRegionItsOrder) {
     EXPECT_EQ(a.wrong_order, 0);
     EXPECT_GE(a.close, 0.99 * a.truth);
   }
+}
+
+// The pixels the lens and the projector's pixels blend: those straddling a jump line (their
+// phase lies inside the 30° jump) take their neighbours' phase across it, and those next to the
+// step's depth edge, eroded as possibly mixed, come back where they continue their surface.
+// Each group is checked against the true projector column: none a fringe off.
+// The scene: the left camera of stereo-relief-vm (the relief's box and bumps, 3 images with jump
+// lines, 2×2 samples per pixel: its edge pixels are blends).
+TEST(AbsolutePhase, PixelsAtJumpLinesAndNearDepthEdgesComeBackTrue) {
+  auto stereo = sim::MakeStereoPreset("stereo-relief-vm");
+  ASSERT_TRUE(stereo.ok());
+  Rendered r;
+  r.scenario = stereo->left;
+  sim::VirtualRig rig(r.scenario.rig, r.scenario.scene, r.scenario.render);
+  ASSERT_TRUE(rig.RenderSequence(r.scenario.sequence, &r.frames).ok());
+  r.truth = rig.Truth();
+  DecodeResult d;
+  ASSERT_TRUE(DecodeSequence(r.scenario.sequence, r.frames, {}, &d).ok());
+  const patterns::PatternGroup* fine = nullptr;
+  for (const auto& g : r.scenario.sequence.groups)
+    if (g.HasJumps()) fine = &g;
+  ASSERT_NE(fine, nullptr);
+  const cv::Mat& depth = r.truth.depth;
+  struct Group {
+    long truth = 0, decoded = 0, wrong = 0;
+    std::vector<double> errors;
+    double Median() {
+      if (errors.empty()) return NAN;
+      std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+      return errors[errors.size() / 2];
+    }
+  } at_jump, near_edge, elsewhere;
+  // A pixel at a depth edge: a neighbour (of 8) whose true depth differs by > 3 mm, or has none.
+  // Its phase is a blend; the ring around such pixels is what the erosion leaves out.
+  cv::Mat at_edge(depth.size(), CV_8U, cv::Scalar(1));
+  for (int y = 1; y + 1 < depth.rows; ++y)
+    for (int x = 1; x + 1 < depth.cols; ++x) {
+      bool e = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const float z = depth.at<float>(y, x), w = depth.at<float>(y + dy, x + dx);
+          e |= !std::isfinite(z) || !std::isfinite(w) || std::abs(w - z) > 3;
+        }
+      at_edge.at<uint8_t>(y, x) = e;
+    }
+  for (int y = 2; y + 2 < depth.rows; ++y)
+    for (int x = 2; x + 2 < depth.cols; ++x) {
+      if (!r.truth.mask.at<uint8_t>(y, x) || at_edge.at<uint8_t>(y, x)) continue;
+      const double u = r.truth.projector.at<cv::Vec2f>(y, x)[0];
+      const bool near = at_edge.at<uint8_t>(y - 1, x) || at_edge.at<uint8_t>(y + 1, x) || at_edge.at<uint8_t>(y, x - 1) ||
+                        at_edge.at<uint8_t>(y, x + 1);
+      bool jump = false;
+      for (double uj : fine->jump_positions_px) jump |= std::abs(u - uj) < 1.0;
+      Group* g = jump && !near ? &at_jump : near && !jump ? &near_edge : !jump && !near ? &elsewhere : nullptr;
+      if (!g) continue;
+      ++g->truth;
+      const float du = d.vertical.coordinate.at<float>(y, x);
+      if (!d.mask.at<uint8_t>(y, x) || !std::isfinite(du)) continue;
+      ++g->decoded;
+      g->errors.push_back(std::abs(du - u));
+      g->wrong += std::abs(du - u) > 0.5 * fine->pitch_px;
+    }
+  const double m_jump = at_jump.Median(), m_edge = near_edge.Median(), m_else = elsewhere.Median();
+  std::printf("straddling a jump line: %ld px, %.1f%% decoded, median error %.3f projector px; next to a depth edge: %ld px, "
+              "%.1f%% decoded, %.3f px; elsewhere %.1f%% decoded, %.3f px\n",
+              at_jump.truth, 100.0 * at_jump.decoded / at_jump.truth, m_jump, near_edge.truth,
+              100.0 * near_edge.decoded / near_edge.truth, m_edge, 100.0 * elsewhere.decoded / elsewhere.truth, m_else);
+  EXPECT_GT(at_jump.truth, 2000);
+  EXPECT_GT(near_edge.truth, 2000);
+  EXPECT_GT(at_jump.decoded, 0.95 * at_jump.truth);    // 58 % before they were filled
+  EXPECT_GT(near_edge.decoded, 0.9 * near_edge.truth);  // 34 % before they were restored
+  EXPECT_LT(m_jump, 1.5 * m_else);
+  EXPECT_LT(m_edge, 1.5 * m_else);
+  EXPECT_EQ(at_jump.wrong + near_edge.wrong + elsewhere.wrong, 0);
 }
 
 TEST(AbsolutePhase, OneFringeSetWithoutReferenceStaysRelativeAndSaysSo) {

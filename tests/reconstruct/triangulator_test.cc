@@ -483,6 +483,77 @@ TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
   EXPECT_FALSE(ParseMethod("magic", &m));
 }
 
+// The pair's rectification, on stereo-plane-vm's cameras (each with its own distortion) and on
+// the same pair verged by 10° and raised by 30 mm: a surface point's two images land on one
+// rectified row, the maps send each rectified position back to the pixel that sees it, and the
+// two rectified rays meet at the point. A baseline along the optical axes is refused.
+TEST(StereoRectification, RowsAreEpipolarLinesThroughBothModels) {
+  auto sc = sim::MakeStereoPreset("stereo-plane-vm");
+  ASSERT_TRUE(sc.ok());
+  geometry::RigCalibration verged = sc->stereo;
+  verged.projector_from_camera.rotation =
+      Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * verged.projector_from_camera.rotation;
+  verged.projector_from_camera.translation += Eigen::Vector3d(0, 30, 0);
+  for (const geometry::RigCalibration* rig : {&sc->stereo, &verged}) {
+    SCOPED_TRACE(rig == &verged ? "verged" : "stereo-plane-vm");
+    const StereoRays rays = MakeStereoRays(*rig);
+    const StereoRectification& r = rays.rect;
+    ASSERT_FALSE(r.empty());
+    const Eigen::Vector3d c2 = -rig->projector_from_camera.rotation.transpose() * rig->projector_from_camera.translation;
+    double worst_row = 0, worst_back = 0, worst_gap = 0;
+    int seen = 0;
+    for (int i = 0; i < 400; ++i) {
+      // Points over the left image at 400–700 mm.
+      const double px = 20 + (i % 20) * 62.0, py = 20 + (i / 20) * 49.0, z = 400 + 15 * (i % 21);
+      Eigen::Vector2d n;
+      ASSERT_TRUE(rig->camera.PixelToNormalized(Eigen::Vector2d(px, py), &n));
+      const Eigen::Vector3d p(n.x() * z, n.y() * z, z);
+      Eigen::Vector2d right_px;
+      if (!rig->projector.Project(rig->projector_from_camera * p, &right_px) || right_px.x() < 0 || right_px.y() < 0 ||
+          right_px.x() > rig->projector.width - 1 || right_px.y() > rig->projector.height - 1)
+        continue;
+      ++seen;
+      const cv::Vec2f l = r.left_to_rect.at<cv::Vec2f>(static_cast<int>(py), static_cast<int>(px));
+      const Eigen::Vector3d vr = r.rect_from_left * (p - c2);
+      const double xr = r.f * vr.x() / vr.z() + r.cx_right, yr = r.f * vr.y() / vr.z() + r.cy;
+      worst_row = std::max(worst_row, std::abs(yr - l[1]));
+      // The right map at that rectified position: the right pixel that sees the point.
+      const int xi = static_cast<int>(xr), yi = static_cast<int>(yr);
+      ASSERT_TRUE(xi >= 0 && yi >= 0 && xi + 1 < r.right_from_rect.cols && yi + 1 < r.right_from_rect.rows);
+      const float fx = static_cast<float>(xr - xi), fy = static_cast<float>(yr - yi);
+      const cv::Vec2f m = (1 - fy) * ((1 - fx) * r.right_from_rect.at<cv::Vec2f>(yi, xi) + fx * r.right_from_rect.at<cv::Vec2f>(yi, xi + 1)) +
+                          fy * ((1 - fx) * r.right_from_rect.at<cv::Vec2f>(yi + 1, xi) + fx * r.right_from_rect.at<cv::Vec2f>(yi + 1, xi + 1));
+      worst_back = std::max(worst_back, std::hypot(m[0] - right_px.x(), m[1] - right_px.y()));
+      // The two rectified rays (the left one from its map) meet at the point.
+      const Eigen::Vector3d d1 = r.rect_from_left.transpose() * Eigen::Vector3d((l[0] - r.cx_left) / r.f, (l[1] - r.cy) / r.f, 1);
+      const Eigen::Vector3d d2 = r.rect_from_left.transpose() * Eigen::Vector3d((xr - r.cx_right) / r.f, (yr - r.cy) / r.f, 1);
+      Eigen::Vector2d ab;
+      ASSERT_TRUE(ClosestOnRays(d1, d2, c2, &ab));
+      worst_gap = std::max(worst_gap, (0.5 * (ab(0) * d1 + c2 + ab(1) * d2) - p).norm());
+    }
+    std::printf("%d points: rows %.2e px apart, the right map %.3f px off, the rays' midpoint %.4f mm from the point\n", seen,
+                worst_row, worst_back, worst_gap);
+    EXPECT_GT(seen, 200);
+    EXPECT_LT(worst_row, 1e-3);   // float maps
+    EXPECT_LT(worst_back, 0.02);  // bilinear over a smooth map
+    EXPECT_LT(worst_gap, 0.01);
+  }
+  geometry::RigCalibration along = sc->stereo;
+  along.projector_from_camera.rotation.setIdentity();
+  along.projector_from_camera.translation = Eigen::Vector3d(0, 0, -100);
+  EXPECT_TRUE(MakeStereoRays(along).rect.empty());
+  decode::DecodeResult dummy;
+  dummy.mask = cv::Mat(along.camera.height, along.camera.width, CV_8U, cv::Scalar(255));
+  dummy.vertical.present = true;
+  dummy.vertical.coordinate = cv::Mat(dummy.mask.size(), CV_32F, cv::Scalar(100));
+  dummy.gamma = cv::Mat(dummy.mask.size(), CV_32F, cv::Scalar(0.5));
+  geometry::PointCloud cloud;
+  StereoPhaseReport rep;
+  const base::Status s = TriangulateStereoVisibility(dummy, dummy, along, {}, &cloud, &rep);
+  EXPECT_EQ(s.code(), base::StatusCode::kBadInput);
+  EXPECT_NE(s.message().find("cannot be rectified"), std::string::npos) << s.ToString();
+}
+
 // The colour variant (§9): the three visibility-modulated steps packed into R, G, B of one
 // projector image, one colour shot per camera through a camera whose channels mix (crosstalk up
 // to 25 %), separated by the known mixing (fringe calibrate colour), then matched by phase + γ.
@@ -687,21 +758,21 @@ VmRun RunVisibility(const std::string& preset) {
 }
 
 TEST(StereoVisibility, ThreeImagesMatchedByPhaseAndModulation) {
-  // Measured (one sample per pixel): plane 2.96 vs 0.137 mm (21.5x), correct matches on 99.44 %
-  // of the overlap, 0.001 % off by > 1 px; relief 3.90 vs 0.49 mm (8.0x), 98.17 % of the
-  // overlap, 0.40 % off by > 1 px and 0.01 % by > 2 px. The plane's missing pixels are the borders
-  // of what each camera decodes and the jump lines' pixels (the decoder leaves out a pixel whose
-  // phase lies inside a jump); the relief's are also its occlusion edges and, in its rows of low
-  // visibility, slopes where the phase noise exceeds the 1 px check.
+  // Measured (one sample per pixel): plane 2.95 vs 0.133 mm (22.2x), correct matches on 99.84 %
+  // of the overlap, 0.02 % off by > 1 px; relief 3.90 vs 0.54 mm (7.2x), 99.23 % of the overlap,
+  // 0.26 % off by > 1 px and 0.01 % by > 2 px. The relief's missing pixels are its depth edges'
+  // own (their phase is cut there), the right camera's edges, and on its bumps' flanks, where
+  // the fringes are stretched in one camera, matches whose phase noise exceeds the 1 px check
+  // (none without noise).
   const VmRun plane = RunVisibility("stereo-plane-vm");
   EXPECT_GT(plane.single_rms, 3 * plane.stereo_rms);
   EXPECT_LT(plane.wrong, 0.001);
-  EXPECT_GT(plane.cover_of_overlap, 0.99);
+  EXPECT_GT(plane.cover_of_overlap, 0.995);
   const VmRun relief = RunVisibility("stereo-relief-vm");
   EXPECT_GT(relief.single_rms, 3 * relief.stereo_rms);
   EXPECT_LT(relief.wrong, 0.01);
   EXPECT_LT(relief.gross, 0.001);
-  EXPECT_GT(relief.cover_of_overlap, 0.975);
+  EXPECT_GT(relief.cover_of_overlap, 0.99);
 }
 
 }  // namespace

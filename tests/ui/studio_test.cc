@@ -101,7 +101,7 @@ class StudioTest : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(w.live3d()->frames() >= 3 && w.live3dViewId() >= 0, 90000);
     const int first = w.live3dViewId();
     QTRY_VERIFY_WITH_TIMEOUT(w.live3dViewId() != first, 20000);  // the next frame replaced it
-    QTRY_VERIFY_WITH_TIMEOUT(w.statusText().contains("Live 3D") && w.statusText().contains("latency"), 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(w.statusText().contains("Live 3D") && w.statusText().contains("latency"), 20000);
     QVERIFY(w.live3d()->latencyMs() > 0);
     QCOMPARE(w.scanList()->entryCount(), 0);
     QVERIFY(w.setLive3d(false));
