@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -513,13 +514,28 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
   const int pair_count = static_cast<int>(n * (n - 1) / 2);
   if (job && !job->BeginStage("pairs", pair_count)) return Status::Cancelled();
   const double icp_gate = 2.0 * o.icp_voxel_mm;
-  for (size_t a = 0; a < n; ++a) {
-    for (size_t b = a + 1; b < n; ++b) {
-      Edge e;
+  // The pairs run two at a time (each pair's work is one thread's: RANSAC, ICP); the edges are
+  // then taken in order, as one thread would.
+  struct PairWork {
+    Edge e;
+    std::vector<Pair> pairs;
+    bool have = false;
+  };
+  std::vector<std::pair<size_t, size_t>> todo;
+  for (size_t a = 0; a < n; ++a)
+    for (size_t b = a + 1; b < n; ++b) todo.emplace_back(a, b);
+  std::vector<PairWork> work(todo.size());
+  std::mutex job_mutex;
+  std::atomic<bool> stopped{false};
+  cv::parallel_for_(cv::Range(0, static_cast<int>(todo.size())), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) {
+      if (stopped) return;
+      const size_t a = todo[k].first, b = todo[k].second;
+      Edge& e = work[k].e;
+      std::vector<Pair>& pairs = work[k].pairs;
+      bool& have = work[k].have;
       e.a = static_cast<int>(a);
       e.b = static_cast<int>(b);
-      std::vector<Pair> pairs;
-      bool have = false;
       if (o.method == Method::kPhase) {
         // Query from the smaller view, so the overlap is a fraction of it.
         const bool swap = views[b].points.size() < views[a].points.size();
@@ -590,17 +606,22 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
         }
       }
       e.pairs = pairs.size();
-      if (have && e.pairs >= o.min_pairs && e.overlap >= o.min_overlap) {
-        result.edges.push_back(e);
-        edge_pairs.push_back({e.a, e.b, std::move(pairs)});
+      std::lock_guard<std::mutex> lock(job_mutex);
+      if (job && !stopped && !job->Step()) stopped = true;
+    }
+  }, static_cast<double>(todo.size()));
+  if (stopped) return Status::Cancelled();
+  for (PairWork& w : work) {
+    const Edge& e = w.e;
+    if (w.have && e.pairs >= o.min_pairs && e.overlap >= o.min_overlap) {
+      result.edges.push_back(e);
+      edge_pairs.push_back({e.a, e.b, std::move(w.pairs)});
+    }
+    for (int v : {e.a, e.b}) {
+      if (e.overlap > best_overlap[v] || (e.overlap == best_overlap[v] && e.pairs > best_pairs[v])) {
+        best_overlap[v] = e.overlap;
+        best_pairs[v] = e.pairs;
       }
-      for (size_t v : {a, b}) {
-        if (e.overlap > best_overlap[v] || (e.overlap == best_overlap[v] && e.pairs > best_pairs[v])) {
-          best_overlap[v] = e.overlap;
-          best_pairs[v] = e.pairs;
-        }
-      }
-      if (job && !job->Step()) return Status::Cancelled();
     }
   }
   const auto t1 = Clock::now();
@@ -649,10 +670,13 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
     } else {
       for (int round = 0; round < std::max(1, o.global_rounds); ++round) {
         const double gate = std::max(icp_gate, o.icp_max_distance_mm * std::pow(0.5, round + 1));
-        for (auto& e : edge_pairs) {
-          size_t tried = 0;
-          e.pairs = ClosestPairs(views[e.a], views[e.b], poses[e.a], poses[e.b], gate, o.global_pairs_per_edge, &tried);
-        }
+        cv::parallel_for_(cv::Range(0, static_cast<int>(edge_pairs.size())), [&](const cv::Range& range) {
+          for (int k = range.start; k < range.end; ++k) {
+            EdgePairs& e = edge_pairs[k];
+            size_t tried = 0;
+            e.pairs = ClosestPairs(views[e.a], views[e.b], poses[e.a], poses[e.b], gate, o.global_pairs_per_edge, &tried);
+          }
+        }, static_cast<double>(edge_pairs.size()));
         SolveGlobal(edge_pairs, 0, huber_for(edge_pairs), threads, &poses, registered);
         if (job && !job->Step()) return Status::Cancelled();
       }
