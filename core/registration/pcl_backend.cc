@@ -8,6 +8,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
+#include <pcl/search/kdtree.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/surface/poisson.h>
 
@@ -102,12 +103,25 @@ std::vector<Eigen::Vector3f> EstimateNormals(const std::vector<Eigen::Vector3f>&
   return out;
 }
 
+struct IcpTarget::Impl {
+  pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
+  pcl::search::KdTree<pcl::PointNormal>::Ptr tree;
+};
+
+IcpTarget::IcpTarget(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals)
+    : impl(std::make_unique<Impl>()) {
+  impl->cloud = ToPointNormal(points, normals);
+  impl->tree.reset(new pcl::search::KdTree<pcl::PointNormal>);
+  impl->tree->setInputCloud(impl->cloud);
+}
+IcpTarget::~IcpTarget() = default;
+
 IcpResult Icp(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& source_normals,
-              const std::vector<Eigen::Vector3f>& target, const std::vector<Eigen::Vector3f>& target_normals,
-              const geometry::Rigid3& guess, double max_distance, int iterations) {
+              const IcpTarget& target, const geometry::Rigid3& guess, double max_distance, int iterations) {
   pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
   icp.setInputSource(ToPointNormal(source, source_normals));
-  icp.setInputTarget(ToPointNormal(target, target_normals));
+  icp.setInputTarget(target.impl->cloud);
+  icp.setSearchMethodTarget(target.impl->tree, true);  // built once, with its cloud
   icp.setMaxCorrespondenceDistance(max_distance);
   icp.setMaximumIterations(iterations);
   icp.setTransformationEpsilon(1e-9);

@@ -38,10 +38,21 @@ struct IcpResult {
   bool converged = false;
 };
 
+/// An ICP target: points with normals and their search tree, built once per view and shared by
+/// every pair (and thread) that aligns to it.
+class IcpTarget {
+ public:
+  IcpTarget(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals);
+  ~IcpTarget();
+  IcpTarget(const IcpTarget&) = delete;
+  IcpTarget& operator=(const IcpTarget&) = delete;
+  struct Impl;
+  std::unique_ptr<Impl> impl;
+};
+
 /// PCL point-to-plane ICP (IterativeClosestPointWithNormals) from `guess`.
 IcpResult Icp(const std::vector<Eigen::Vector3f>& source, const std::vector<Eigen::Vector3f>& source_normals,
-              const std::vector<Eigen::Vector3f>& target, const std::vector<Eigen::Vector3f>& target_normals,
-              const geometry::Rigid3& guess, double max_distance, int iterations);
+              const IcpTarget& target, const geometry::Rigid3& guess, double max_distance, int iterations);
 
 /// Points with normals and FPFH features (computed once per view).
 class FeatureCloud {

@@ -114,6 +114,7 @@ struct View {
   double spacing = 0;
   std::vector<Eigen::Vector3f> thin, thin_normals;
   std::unique_ptr<internal::NeighbourIndex> thin_index;
+  std::unique_ptr<internal::IcpTarget> icp_target;  // icp, features: thin + normals as ICP's target
   std::unique_ptr<internal::FeatureCloud> features;
   // projector grid: cells of 1 px over [u0, u0 + gw) × [v0, v0 + gh), CSR
   int u0 = 0, v0 = 0, gw = 0, gh = 0;
@@ -494,6 +495,7 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
       w.thin = acc.Result().points;
       w.thin_normals = internal::EstimateNormals(w.thin, 3.0 * o.icp_voxel_mm, Eigen::Vector3f::Zero());
       w.thin_index = std::make_unique<internal::NeighbourIndex>(w.thin);
+      if (o.method != Method::kPhase || o.refine_icp) w.icp_target = std::make_unique<internal::IcpTarget>(w.thin, w.thin_normals);
       if (o.method == Method::kFeatures) {
         VoxelAccumulator coarse(o.feature_voxel_mm, false, false);
         for (const auto& p : w.points) coarse.Add(p, nullptr, nullptr);
@@ -581,7 +583,7 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
           src_n.push_back(views[b].thin_normals[i]);
         }
         for (int pass = 0; pass < 2; ++pass, gate *= 0.25) {
-          const auto r = internal::Icp(src, src_n, views[a].thin, views[a].thin_normals, t,
+          const auto r = internal::Icp(src, src_n, *views[a].icp_target, t,
                                        std::max(gate, icp_gate), o.icp_iterations);
           if (r.converged) t = r.target_from_source;
         }
