@@ -139,7 +139,14 @@ using Feature = pcl::FPFHSignature33;
 struct FeatureCloud::Impl {
   pcl::PointCloud<pcl::PointNormal>::Ptr points;
   pcl::PointCloud<Feature>::Ptr features;
+  // An even subset (at most kSourceSamples) for when the cloud is RANSAC's source.
+  pcl::PointCloud<pcl::PointNormal>::Ptr sample_points;
+  pcl::PointCloud<Feature>::Ptr sample_features;
 };
+
+// RANSAC's source: every hypothesis is scored on all of its points, and a few thousand measure a
+// pose's inlier share as well as all of them.
+constexpr size_t kSourceSamples = 2500;
 
 FeatureCloud::FeatureCloud(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
                            double feature_radius)
@@ -152,6 +159,13 @@ FeatureCloud::FeatureCloud(const std::vector<Eigen::Vector3f>& points, const std
   fe.setRadiusSearch(feature_radius);
   impl->features.reset(new pcl::PointCloud<Feature>);
   fe.compute(*impl->features);
+  impl->sample_points.reset(new pcl::PointCloud<pcl::PointNormal>);
+  impl->sample_features.reset(new pcl::PointCloud<Feature>);
+  const size_t stride = std::max<size_t>(1, (impl->points->size() + kSourceSamples - 1) / kSourceSamples);
+  for (size_t i = 0; i < impl->points->size(); i += stride) {
+    impl->sample_points->push_back((*impl->points)[i]);
+    impl->sample_features->push_back((*impl->features)[i]);
+  }
 }
 FeatureCloud::~FeatureCloud() = default;
 size_t FeatureCloud::size() const { return impl->points->size(); }
@@ -159,8 +173,8 @@ size_t FeatureCloud::size() const { return impl->points->size(); }
 bool FeatureAlign(const FeatureCloud& source, const FeatureCloud& target, double max_distance, int iterations,
                   geometry::Rigid3* target_from_source, double* inlier_fraction) {
   pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, Feature> align;
-  align.setInputSource(source.impl->points);
-  align.setSourceFeatures(source.impl->features);
+  align.setInputSource(source.impl->sample_points);
+  align.setSourceFeatures(source.impl->sample_features);
   align.setInputTarget(target.impl->points);
   align.setTargetFeatures(target.impl->features);
   align.setMaximumIterations(iterations);
@@ -173,7 +187,8 @@ bool FeatureAlign(const FeatureCloud& source, const FeatureCloud& target, double
   align.align(aligned);
   if (!align.hasConverged()) return false;
   *target_from_source = ToRigid(align.getFinalTransformation());
-  *inlier_fraction = source.size() ? static_cast<double>(align.getInliers().size()) / source.size() : 0.0;
+  const size_t used = source.impl->sample_points->size();
+  *inlier_fraction = used ? static_cast<double>(align.getInliers().size()) / used : 0.0;
   return true;
 }
 

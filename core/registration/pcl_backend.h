@@ -67,9 +67,10 @@ class FeatureCloud {
   std::unique_ptr<Impl> impl;
 };
 
-/// Coarse target_from_source by FPFH features + RANSAC (PCL's SampleConsensusPrerejective).
-/// `inlier_fraction` is the share of source points within `max_distance` after it. False when
-/// RANSAC finds no hypothesis.
+/// Coarse target_from_source by FPFH features + RANSAC (PCL's SampleConsensusPrerejective). The
+/// source side is an even subset of at most 2500 of its points (each hypothesis is scored on all
+/// of them; ICP refines the result on the full clouds). `inlier_fraction` is the share of that
+/// subset within `max_distance` after it. False when RANSAC finds no hypothesis.
 bool FeatureAlign(const FeatureCloud& source, const FeatureCloud& target, double max_distance, int iterations,
                   geometry::Rigid3* target_from_source, double* inlier_fraction);
 
