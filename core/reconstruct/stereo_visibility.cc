@@ -55,7 +55,8 @@ struct Row {
 // bisection over the valid pixels, then linear interpolation between two adjacent ones.
 // `hint` (optional) is where the last search in this run ended: neighbouring left pixels look for
 // neighbouring columns, so it is tried (and a few pixels either way) before the bisection.
-bool Crossing(const Run& run, float target, float* column, float* gamma, uint32_t* hint = nullptr) {
+__attribute__((always_inline)) inline bool Crossing(const Run& run, float target, float* column, float* gamma,
+                                                    uint32_t* hint = nullptr) {
   const Sample* v = run.s.data();
   const size_t n = run.s.size();
   if (n < 2) return false;
@@ -188,7 +189,10 @@ enum class Outcome { kMatched, kNoMatch, kGamma };
 // modulation `g`: the strip is the rows within half the band of row y0 (the epipolar line), and
 // on each the crossing of the phase (of a row with folds, the one whose γ is nearest). The
 // result is `to`'s rectified sub-pixel (column, row), the γ there and the epipolar distance (px).
-Outcome MatchOne(const Side& to, double y0, float phi, double g, const StereoVisibilityOptions& o,
+// Inlined into its two callers (the forward and the back match), as Crossing is into it: ~3 % of
+// the matching's time.
+__attribute__((always_inline)) inline Outcome MatchOne(const Side& to, double y0, float phi, double g,
+                                                        const StereoVisibilityOptions& o,
                  std::vector<uint32_t>* hints, double* column, double* row, double* gamma, double* epi) {
   const double half = 0.5 * o.epipolar_band_px;
   const int height = static_cast<int>(to.rows.size());
@@ -205,9 +209,11 @@ Outcome MatchOne(const Side& to, double y0, float phi, double g, const StereoVis
     const Row& r = to.rows[lo + k];
     float c = 0, gr = 0;
     bool any = Crossing(r.main, phi, &c, &gr, &(*hints)[lo + k]);
-    for (const Run& f : r.folds) {
-      float cf = 0, gff = 0;
-      if (Crossing(f, phi, &cf, &gff) && (!any || std::abs(gff - gf) < std::abs(gr - gf))) c = cf, gr = gff, any = true;
+    if (!r.folds.empty()) {
+      for (const Run& f : r.folds) {
+        float cf = 0, gff = 0;
+        if (Crossing(f, phi, &cf, &gff) && (!any || std::abs(gff - gf) < std::abs(gr - gf))) c = cf, gr = gff, any = true;
+      }
     }
     if (!any) continue;
     col[k] = c, gam[k] = gr;
