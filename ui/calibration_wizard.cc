@@ -32,6 +32,8 @@ CalibrationWizard::CalibrationWizard(Kind kind, QWidget* parent)
   connect(model_, &CalibrationModel::previewUpdated, this, &CalibrationWizard::previewUpdated);
   connect(model_, &CalibrationModel::solved, this, &CalibrationWizard::solved);
   connect(model_, &CalibrationModel::failed, this, &CalibrationWizard::failed);
+  // A camera's live image runs while the Views page shows, and only then.
+  connect(this, &QWizard::currentIdChanged, model_, [this](int id) { model_->setLive(id == kViewsPage); });
   ask_discard_ = [this] {
     return QMessageBox::question(this, "Discard views?",
                                  QString("%1 captured view(s) and any result not saved will be lost. Close the wizard?")
@@ -54,6 +56,16 @@ void CalibrationWizard::useFolders(const QStringList& paths) {
   source_page_->syncFromModel();
 }
 
+void CalibrationWizard::offerDevice(CalibrationModel::LiveDevice device) {
+  model_->offerDevice(std::move(device));
+  source_page_->syncFromModel();
+}
+
+void CalibrationWizard::useDevice() {
+  model_->useDevice();
+  source_page_->syncFromModel();
+}
+
 void CalibrationWizard::setVirtualPose(double x, double y, double distance, double yaw, double pitch, double roll) {
   model_->setVirtualPose({x, y, distance, yaw, pitch, roll});
   views_page_->showPose();
@@ -71,6 +83,7 @@ void CalibrationWizard::setModels(calib::DistortionModel camera, bool camera_fix
 
 void CalibrationWizard::reject() {
   if (model_->hasUnsavedViews() && !ask_discard_()) return;
+  model_->setLive(false);
   model_->cancel();  // a running capture, load or solve stops at its next poll
   QWizard::reject();
 }

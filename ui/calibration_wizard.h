@@ -6,6 +6,9 @@
 //
 //   1. Board    2. Source    3. Views (live detection, coverage, hints)    4. Solve    5. Summary
 //
+// Sources: the virtual scanner, image files / capture folders, or a live camera the studio offers
+// (its own open camera; a rig's fringes on the projector window), whose views are kept as files.
+//
 // The methods below are what the pages drive; they are public so tests drive them like a user.
 #include <QWizard>
 #include <functional>
@@ -36,6 +39,9 @@ class CalibrationWizard : public QWizard {
   calib::BoardSpec board() const { return model_->board(); }
   void useVirtualScanner();
   void useFolders(const QStringList& paths);  ///< images (camera) or capture folders (rig)
+  /// Offers a live camera (the studio's open one) on the Source page; useDevice selects it.
+  void offerDevice(CalibrationModel::LiveDevice device);
+  void useDevice();
   /// Virtual board pose: centre at (x, y, distance) mm in the camera frame, then yaw/pitch/roll (deg).
   void setVirtualPose(double x, double y, double distance, double yaw, double pitch, double roll);
   void captureView() { model_->captureView(); }

@@ -3,6 +3,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
+#include <QDateTime>
 #include <QDockWidget>
 #include <QEventLoop>
 #include <QFileDialog>
@@ -11,10 +12,12 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
+#include <QStandardPaths>
 #include <QTabWidget>
 #include <vtkPolyData.h>
 
 #include "core/base/logging.h"
+#include "core/devices/sync.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/calibrate.h"
 #include "core/pipeline/project.h"
@@ -372,6 +375,25 @@ CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
   auto* w = new CalibrationWizard(rig ? CalibrationWizard::Kind::kRig : CalibrationWizard::Kind::kCamera, this);
   w->setAttribute(Qt::WA_DeleteOnClose);
   if (device_ == "folder") w->useFolders({source_});
+  if (realCamera()) {
+    // The open camera (a rig: with the projector window, synced as scans are) is the wizard's
+    // source; the studio's own live image stops so the two do not take turns with it.
+    preview_->stop();
+    if (rig && !patternsShown()) showProjectorOn(screen_combo_->currentIndex());
+    DeviceOpener open = MakeOpener(false);
+    const std::optional<devices::SyncOptions> sync = sync_;
+    CalibrationModel::LiveDevice d;
+    d.description = device_description_;
+    d.keep_dir = QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/calibration/" +
+                 QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss");
+    d.open = [open, sync]() -> base::StatusOr<devices::DeviceSet> {
+      auto set = open();
+      if (set.ok() && sync && set->projector) set->projector = devices::MakeSyncedProjector(set->projector, *sync);
+      return set;
+    };
+    w->offerDevice(std::move(d));
+    w->useDevice();
+  }
   // A rig result is offered for the following scans when the user presses Finish.
   connect(w, &QWizard::accepted, this, [this, w] {
     if (!w->rigResult() || !ask_use_calibration_()) return;

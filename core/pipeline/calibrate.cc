@@ -11,6 +11,7 @@
 #include "core/base/atomic_file.h"
 #include "core/geometry/omni_io.h"
 #include "core/devices/folder_camera.h"
+#include "core/pipeline/maps_io.h"
 
 namespace fringe::pipeline {
 namespace {
@@ -294,25 +295,43 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
   return out;
 }
 
-namespace {
-
-base::Status CaptureAll(const devices::DeviceSet& dev, const patterns::PatternSequence& seq, std::vector<cv::Mat>* frames,
-                        base::JobContext* job) {
+base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence,
+                             const std::string& keep_dir, std::vector<cv::Mat>* frames, base::JobContext* job) {
   frames->clear();
-  for (int i = 0; i < seq.FrameCount(); ++i) {
-    FRINGE_RETURN_IF_ERROR(dev.projector->Show(seq, i));
+  if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
+  patterns::PatternSequence named = sequence;
+  named.NameFiles();
+  if (!keep_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(keep_dir, ec);
+    if (ec) return Status::IoError(keep_dir + ": cannot create the capture folder: " + ec.message());
+  }
+  const int n = sequence.FrameCount();
+  for (int i = 0; i < n; ++i) {
+    const std::string at = "frame " + std::to_string(i + 1) + "/" + std::to_string(n) +
+                           (keep_dir.empty() || i == 0 ? "" : " (the frames before it are in " + keep_dir + ")");
+    FRINGE_RETURN_IF_ERROR(dev.projector->Show(sequence, i).WithContext("projector, " + at));
     cv::Mat f;
-    FRINGE_RETURN_IF_ERROR(dev.camera->Capture(&f));
+    FRINGE_RETURN_IF_ERROR(dev.camera->Capture(&f).WithContext("camera, " + at));
+    if (f.empty()) return Status::IoError("camera, " + at + ": an empty frame");
+    if (!keep_dir.empty()) {
+      const auto ref = named.Frame(i);
+      const std::string path = (std::filesystem::path(keep_dir) / named.groups[ref.group].files[ref.index]).string();
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically(path, f));
+    }
     frames->push_back(f);
     if (job && !job->Step()) return Status::Cancelled();
   }
+  if (!keep_dir.empty()) FRINGE_RETURN_IF_ERROR(named.Save((std::filesystem::path(keep_dir) / "sequence.json").string()));
   return Status::Ok();
 }
+
+namespace {
 
 base::StatusOr<calib::PhaseErrorReport> PhaseError(const devices::DeviceSet& dev, const patterns::PatternSequence& seq,
                                                    const decode::DecodeOptions& o, base::JobContext* job) {
   std::vector<cv::Mat> frames;
-  FRINGE_RETURN_IF_ERROR(CaptureAll(dev, seq, &frames, job));
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, {}, &frames, job));
   decode::DecodeResult dec;
   FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, o, &dec));
   const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
@@ -334,7 +353,7 @@ base::StatusOr<GammaSessionResult> CalibrateGamma(const devices::DeviceSet& dev,
     job->BeginStage("ramp", o.levels, "projecting the grey ramp");
   }
   std::vector<cv::Mat> frames;
-  FRINGE_RETURN_IF_ERROR(CaptureAll(dev, ramp, &frames, job));
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, ramp, {}, &frames, job));
   std::vector<double> levels;
   for (const auto& g : ramp.groups) levels.push_back(g.level);
   GammaSessionResult r;

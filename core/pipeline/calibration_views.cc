@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/devices/folder_camera.h"
+#include "core/pipeline/maps_io.h"
+#include "core/pipeline/virtual_calibration.h"
 
 namespace fringe::pipeline {
 namespace {
@@ -118,6 +120,26 @@ base::StatusOr<ViewReport> CalibrationViewSet::AddCaptureFolder(const std::strin
   std::vector<cv::Mat> frames;
   FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &frames));
   return AddRigCapture(dir, frames, folder->sequence);
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::CaptureImage(devices::Camera& camera, const std::string& path) {
+  if (kind_ != Kind::kCamera) return Status::InvalidArgument("a rig calibration captures fringes (CaptureRigView)");
+  cv::Mat frame;
+  FRINGE_RETURN_IF_ERROR(camera.Capture(&frame).WithContext("camera"));
+  if (frame.empty()) return Status::IoError("camera: an empty frame");
+  FRINGE_RETURN_IF_ERROR(WriteImageAtomically(path, frame));
+  return AddImage(path, frame);
+}
+
+base::StatusOr<ViewReport> CalibrationViewSet::CaptureRigView(const devices::DeviceSet& dev, const std::string& dir,
+                                                              base::JobContext* job) {
+  if (kind_ != Kind::kRig) return Status::InvalidArgument("a camera calibration captures images (CaptureImage)");
+  if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
+  patterns::PatternSequence seq = CalibrationSequence(dev.projector->Width(), dev.projector->Height());
+  if (job && !job->BeginStage("capture", seq.FrameCount(), "projecting the fringes")) return Status::Cancelled();
+  std::vector<cv::Mat> frames;
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, dir, &frames, job));
+  return AddRigCapture(dir, frames, seq);
 }
 
 base::StatusOr<ViewReport> CalibrationViewSet::AddRigCapture(const std::string& name, const std::vector<cv::Mat>& frames,

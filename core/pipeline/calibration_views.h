@@ -78,6 +78,14 @@ class CalibrationViewSet {
   base::StatusOr<ViewReport> AddCaptureFolder(const std::string& dir);
   base::StatusOr<ViewReport> AddRigCapture(const std::string& name, const std::vector<cv::Mat>& frames,
                                            const patterns::PatternSequence& sequence);
+  /// Live devices (the wizard's camera source). Camera: one frame from `camera`, written to
+  /// `path` (PNG, atomically) and added as that image file (AddImageFile's rules), so that a
+  /// skipped one can be fixed by hand and the views loaded again. Errors name the camera.
+  base::StatusOr<ViewReport> CaptureImage(devices::Camera& camera, const std::string& path);
+  /// Rig: CalibrationSequence for `dev`'s projector, shown and captured frame by frame
+  /// (CaptureSequence), kept as the capture folder `dir` and added as it (AddRigCapture's rules).
+  base::StatusOr<ViewReport> CaptureRigView(const devices::DeviceSet& dev, const std::string& dir,
+                                            base::JobContext* job = nullptr);
   void Remove(int index);
   void Clear();
 

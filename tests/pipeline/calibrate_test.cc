@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <random>
 #include <unistd.h>
 
 #include "core/pipeline/calibrate.h"
@@ -90,6 +91,79 @@ TEST_F(VirtualRigCalibration, RigFromRenderedCapturesMatchesTheTruth) {
   EXPECT_LT(c.rms_px, 0.25);
   EXPECT_LT(p.rms_px, 0.25);
   EXPECT_GT(job.fraction(), 0.99);
+}
+
+// A camera that stops delivering after `good` frames (a cable pulled mid-capture).
+class FailingCamera : public devices::Camera {
+ public:
+  FailingCamera(std::shared_ptr<devices::Camera> inner, int good) : inner_(std::move(inner)), good_(good) {}
+  devices::CameraInfo Info() const override { return inner_->Info(); }
+  base::Status Capture(cv::Mat* frame) override {
+    if (good_-- <= 0) return base::Status::IoError("no frame within 1000 ms");
+    return inner_->Capture(frame);
+  }
+
+ private:
+  std::shared_ptr<devices::Camera> inner_;
+  int good_;
+};
+
+// Views captured live from devices: a rig pose is shown and captured into a capture folder that
+// loads back as the same view, a camera frame is kept as a PNG, and a camera that fails mid-way
+// is named with the frame and where the frames before it are, the set unchanged.
+TEST_F(VirtualRigCalibration, ViewsCapturedFromDevicesAreKeptAsFiles) {
+  const VirtualCalibrationSet defaults;
+  std::mt19937 rng(4);
+  const auto poses = RandomBoardPoses(defaults.board, truth_, 1, defaults.poses, &rng);
+  ASSERT_EQ(poses.size(), 1u);
+  sim::Scenario sc;
+  sc.rig = truth_;
+  auto scene = BoardScene(defaults.board, poses[0], defaults.board.square_mm);
+  ASSERT_TRUE(scene.ok());
+  sc.scene = *scene;
+  const devices::DeviceSet dev = devices::MakeVirtualDevices(sc);
+  const fs::path live = dir_ / "live";
+
+  CalibrationViewSet rig(CalibrationViewSet::Kind::kRig, defaults.board);
+  auto r = rig.CaptureRigView(dev, (live / "view_01").string());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_TRUE(r->used) << r->problem;
+  ASSERT_TRUE(fs::exists(live / "view_01" / "sequence.json"));
+  CalibrationViewSet loaded(CalibrationViewSet::Kind::kRig, defaults.board);
+  auto l = loaded.AddCaptureFolder((live / "view_01").string());
+  ASSERT_TRUE(l.ok() && l->used);
+  ASSERT_EQ(loaded.views()[0].projector.image.size(), rig.views()[0].projector.image.size());
+  for (size_t i = 0; i < rig.views()[0].projector.image.size(); ++i)
+    EXPECT_EQ(loaded.views()[0].projector.image[i], rig.views()[0].projector.image[i]);  // PNG is lossless
+
+  devices::DeviceSet failing = dev;
+  failing.camera = std::make_shared<FailingCamera>(dev.camera, 2);
+  auto f = rig.CaptureRigView(failing, (live / "view_02").string());
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("camera, frame 3/"), std::string::npos) << f.status().message();
+  EXPECT_NE(f.status().message().find("the frames before it are in " + (live / "view_02").string()), std::string::npos)
+      << f.status().message();
+  EXPECT_FALSE(fs::exists(live / "view_02" / "sequence.json"));
+  EXPECT_EQ(rig.views().size(), 1u);
+
+  patterns::PatternSequence white;
+  white.projector_width = dev.projector->Width();
+  white.projector_height = dev.projector->Height();
+  white.groups.resize(1);
+  white.groups[0].type = patterns::GroupType::kWhite;
+  ASSERT_TRUE(dev.projector->Show(white, 0).ok());
+  CalibrationViewSet camera(CalibrationViewSet::Kind::kCamera, defaults.board);
+  auto c = camera.CaptureImage(*dev.camera, (live / "cam_01.png").string());
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_TRUE(c->used) << c->problem;
+  EXPECT_EQ(c->source, (live / "cam_01.png").string());
+  EXPECT_EQ(cv::imread((live / "cam_01.png").string(), cv::IMREAD_UNCHANGED).size(), cv::Size(truth_.camera.width, truth_.camera.height));
+  FailingCamera dead(dev.camera, 0);
+  auto d = camera.CaptureImage(dead, (live / "cam_02.png").string());
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().message(), "camera: no frame within 1000 ms");
+  EXPECT_FALSE(fs::exists(live / "cam_02.png"));
+  EXPECT_FALSE(camera.CaptureRigView(dev, (live / "x").string()).ok());  // a camera set takes images
 }
 
 TEST_F(VirtualRigCalibration, CancellingStopsTheSession) {

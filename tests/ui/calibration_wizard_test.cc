@@ -5,11 +5,14 @@
 #include "tests/ui/platform.h"
 #include <QAbstractButton>
 #include <QComboBox>
+#include <QLineEdit>
+#include <QRadioButton>
 #include <QPushButton>
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QTest>
 #include <filesystem>
+#include <mutex>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -26,6 +29,61 @@
 using namespace fringe;
 using ui::CalibrationWizard;
 namespace fs = std::filesystem;
+
+namespace {
+
+// A camera in front of which the test moves a board, as a user does: a frame shows the board at
+// its current pose through `model` (calib::RenderBoardImage, a frame per pose). Like a real camera
+// it can fail (a cable pulled). Capture is called from the wizard's worker threads.
+class MovingBoardCamera : public devices::Camera {
+ public:
+  MovingBoardCamera(std::shared_ptr<const geometry::CameraModel> model, calib::BoardSpec board)
+      : model_(std::move(model)), board_(std::move(board)) {}
+  void MoveBoard(const geometry::Rigid3& camera_from_board) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pose_ = camera_from_board;
+    frame_ = cv::Mat();
+    ++seed_;
+  }
+  void SetFailing(bool on) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failing_ = on;
+  }
+  int captures() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return captures_;
+  }
+  devices::CameraInfo Info() const override {
+    return {"moving board", model_->ImageSize().width, model_->ImageSize().height, 8};
+  }
+  base::Status Capture(cv::Mat* frame) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failing_) return base::Status::IoError("no frame within 1000 ms (is the cable plugged in?)");
+    if (frame_.empty()) {
+      calib::BoardImageOptions o;
+      o.supersampling = 2;
+      o.seed = seed_;
+      auto img = calib::RenderBoardImage(*model_, board_, pose_, o);
+      if (!img.ok()) return img.status();
+      frame_ = *img;
+    }
+    *frame = frame_.clone();
+    ++captures_;
+    return base::Status::Ok();
+  }
+
+ private:
+  std::shared_ptr<const geometry::CameraModel> model_;
+  calib::BoardSpec board_;
+  mutable std::mutex mutex_;
+  geometry::Rigid3 pose_;
+  cv::Mat frame_;
+  uint64_t seed_ = 1;
+  bool failing_ = false;
+  int captures_ = 0;
+};
+
+}  // namespace
 
 class CalibrationWizardTest : public QObject {
   Q_OBJECT
@@ -251,6 +309,118 @@ class CalibrationWizardTest : public QObject {
     w.next();
     QVERIFY(w.model()->summaryText().contains("the exact lens: equidistant 185"));
     Shot(w, "wizard_fisheye_summary");
+    w.setDiscardPrompt([] { return true; });
+  }
+
+  // The omni lens with a live camera (the 185° fisheye as a camera the board is moved in front
+  // of): the live image follows the board while the Views page shows, each Capture keeps its
+  // frame as a file, a board out of view is kept among the skipped images, a camera that fails
+  // says so and keeps the views, and the views calibrate the lens.
+  void omniCameraCapturedLive() {
+    const calib::BoardSpec board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+    const auto lens = std::make_shared<const geometry::EquidistantFisheye>(pipeline::VirtualFisheye());
+    auto camera = std::make_shared<MovingBoardCamera>(lens, board);
+    // Board centres θ off the axis at azimuth φ, 280 mm away, facing the camera and then tilted.
+    auto place = [&](double theta_deg, double azimuth_deg, double tilt_deg) {
+      const double t = theta_deg * M_PI / 180, f = azimuth_deg * M_PI / 180, d = 280;
+      const Eigen::Vector3d c(d * std::sin(t) * std::cos(f), d * std::sin(t) * std::sin(f), d * std::cos(t));
+      const double yaw = std::atan2(c.x(), c.z()) * 180 / M_PI, pitch = -std::asin(c.y() / d) * 180 / M_PI;
+      camera->MoveBoard(ui::CalibrationModel::BoardFromPose(board, {c.x(), c.y(), c.z(), yaw + tilt_deg, pitch + 0.5 * tilt_deg, 10}));
+    };
+    place(12, 0, 25);
+    const fs::path keep = dir_ / "live";
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.resize(1100, 760);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.setBoardSpec("chessboard:9x6:25mm"));
+    ui::CalibrationModel::LiveDevice device;
+    device.description = "test camera (185° fisheye)";
+    device.keep_dir = QString::fromStdString(keep.string());
+    device.open = [camera]() -> base::StatusOr<devices::DeviceSet> {
+      devices::DeviceSet set;
+      set.camera = camera;
+      return set;
+    };
+    w.offerDevice(device);
+    w.next();
+    // The Source page offers the camera; the user picks it and the omni lens.
+    auto* source = w.findChild<QRadioButton*>("deviceSource");
+    QVERIFY(source && source->isVisible());
+    QVERIFY(source->text().contains("test camera"));
+    QTest::mouseClick(source, Qt::LeftButton, {}, QPoint(8, source->height() / 2));  // on its indicator
+    QVERIFY(w.model()->deviceSource());
+    QCOMPARE(w.findChild<QLineEdit*>("keepDir")->text(), device.keep_dir);
+    w.findChild<QComboBox*>("lens")->setCurrentIndex(1);
+    Shot(w, "wizard_live_source");
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kViewsPage));
+    // Live: frame after frame while the page shows, the board found in them.
+    QSignalSpy preview(&w, &CalibrationWizard::previewUpdated);
+    QTRY_VERIFY_WITH_TIMEOUT(preview.count() >= 3 && w.previewHasBoard(), 30000);
+    QVERIFY(w.model()->previewCaption().startsWith("live: board found"));
+    auto* capture = w.findChild<QPushButton*>("capture");
+    QVERIFY(capture && capture->isVisible());
+    QSignalSpy changed(&w, &CalibrationWizard::viewsChanged);
+    auto capture_and_wait = [&] {
+      const int before = changed.count();
+      QTest::mouseClick(capture, Qt::LeftButton);
+      return QTest::qWaitFor([&] { return changed.count() > before && !w.busy(); }, 60000);
+    };
+    const double views[][3] = {{12, 0, 25},   {35, 30, -20},  {40, 150, 20}, {45, 260, -20}, {58, 80, 20},
+                               {60, 200, -15}, {62, 330, 15}, {64, 120, -10}};
+    for (const auto& v : views) {
+      place(v[0], v[1], v[2]);
+      const int before = w.viewCount();
+      QVERIFY(capture_and_wait());
+      QVERIFY2(w.viewCount() == before + 1, qPrintable(QString("view %1: %2").arg(before).arg(w.lastError())));
+    }
+    // Each view is kept as the frame the camera gave.
+    for (int i = 1; i <= 8; ++i) {
+      const fs::path f = keep / cv::format("view_%02d.png", i);
+      QVERIFY2(fs::exists(f), f.c_str());
+      QCOMPARE(cv::imread(f.string(), cv::IMREAD_UNCHANGED).size(), cv::Size(lens->width, lens->height));
+    }
+    QCOMPARE(QString::fromStdString(w.view(0).name), QString::fromStdString((keep / "view_01.png").string()));
+    // The board out of the camera's view: kept, among the images to fix by hand or drop.
+    camera->MoveBoard(geometry::Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -3000)));
+    QVERIFY(capture_and_wait());
+    QCOMPARE(w.viewCount(), 8);
+    QCOMPARE(w.model()->skippedImages(), QStringList{QString::fromStdString((keep / "view_09.png").string())});
+    QVERIFY(fs::exists(keep / "view_09.png"));
+    QVERIFY(w.findChild<QPushButton*>("fixByHand")->isVisible());
+    // The camera fails: said so, the views stay, nothing is written; the live image says it too
+    // and comes back with the camera.
+    camera->SetFailing(true);
+    QVERIFY(capture_and_wait());
+    QVERIFY2(w.lastError().contains("not captured: camera: no frame"), qPrintable(w.lastError()));
+    QCOMPARE(w.viewCount(), 8);
+    QVERIFY(!fs::exists(keep / "view_10.png"));
+    QTRY_VERIFY_WITH_TIMEOUT(w.model()->previewCaption().startsWith("camera: no frame"), 10000);
+    place(62, 20, 10);
+    camera->SetFailing(false);
+    QTRY_VERIFY_WITH_TIMEOUT(w.previewHasBoard(), 30000);
+    QVERIFY(capture_and_wait());
+    QCOMPARE(w.viewCount(), 9);
+    Shot(w, "wizard_live_camera");
+    // Leaving the page stops the live image (at most the capture in flight ends).
+    w.next();
+    QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
+    const int captured = camera->captures();
+    QTest::qWait(800);
+    QVERIFY(camera->captures() <= captured + 1);
+    w.findChild<QComboBox*>("omniDegree")->setCurrentText("4");
+    QSignalSpy solved(&w, &CalibrationWizard::solved);
+    w.solve();
+    QVERIFY(solved.wait(120000));
+    const auto& o = *w.model()->omniResult();
+    const geometry::RayAgreement a = geometry::CompareRays(o.camera, *lens, lens->xc, lens->yc, 0, 0.97 * lens->k * lens->max_theta);
+    qInfo("live fisheye: RMS %.4f px over %d views, centre (%.3f, %.3f) vs (%.3f, %.3f); rays to 90 deg: mean %.4f, "
+          "worst %.4f deg", o.rms_px, o.ViewsUsed(), o.camera.xc, o.camera.yc, lens->xc, lens->yc, a.mean_deg, a.worst_deg);
+    QCOMPARE(o.ViewsUsed(), 9);
+    QVERIFY(o.rms_px < 0.2);
+    QVERIFY(std::hypot(o.camera.xc - lens->xc, o.camera.yc - lens->yc) < 0.5);
+    QVERIFY(a.worst_deg < 0.15);
     w.setDiscardPrompt([] { return true; });
   }
 

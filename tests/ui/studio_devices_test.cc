@@ -13,18 +13,26 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <QDir>
+#include <QFileInfo>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <random>
 #include <unistd.h>
 
 #include "core/devices/aravis_camera.h"
 #include "core/devices/aravis_fake.h"
 #include "core/devices/virtual_devices.h"
+#include "core/pipeline/calibrate.h"
 #include "core/pipeline/evaluate.h"
+#include "core/pipeline/virtual_calibration.h"
 #include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "tests/support/small_scenario.h"
 #include "tests/ui/messages.h"
 #include "tests/ui/platform.h"
+#include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
@@ -64,10 +72,59 @@ struct Fake {
   QString id() const { return "aravis:" + QString::fromStdString(camera->id()); }
 };
 
+// A calibration board in front of a fake camera, moved by the test as a user moves it: the sensor
+// sees it lit by what the projector window presented (black before anything was shown).
+struct BoardFake {
+  geometry::RigCalibration rig = testing_support::SmallScenario("plane500").rig;
+  calib::BoardSpec board = *calib::BoardSpec::Parse("chessboard:8x6:20mm");
+  std::shared_ptr<devices::ShownTimeline> timeline = std::make_shared<devices::ShownTimeline>(std::chrono::milliseconds(0));
+  std::mutex mutex;
+  std::shared_ptr<const sim::VirtualRig> scene;
+  std::map<std::pair<std::string, int>, cv::Mat> cache;
+  std::unique_ptr<devices::FakeGigECamera> camera;  // last: stops before the rest goes
+
+  explicit BoardFake(const std::string& serial) {
+    auto f = devices::FakeGigECamera::Start(serial, rig.camera.width, rig.camera.height,
+                                            [this](std::chrono::steady_clock::time_point t) { return See(t); });
+    if (f.ok()) camera = std::move(f).value();
+    else qWarning("%s", f.status().ToString().c_str());
+  }
+  QString id() const { return "aravis:" + QString::fromStdString(camera->id()); }
+  bool Move(const geometry::Rigid3& camera_from_board) {
+    auto s = pipeline::BoardScene(board, camera_from_board, board.square_mm);
+    if (!s.ok()) return false;
+    auto r = std::make_shared<const sim::VirtualRig>(rig, *s, sim::RenderOptions{});
+    std::lock_guard<std::mutex> lock(mutex);
+    scene = std::move(r);
+    cache.clear();
+    return true;
+  }
+  cv::Mat See(std::chrono::steady_clock::time_point t) {
+    const auto e = timeline->VisibleAt(t);
+    std::shared_ptr<const sim::VirtualRig> r;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      r = scene;
+    }
+    if (!r) return cv::Mat::zeros(rig.camera.height, rig.camera.width, CV_8UC1);
+    if (!e.sequence || e.index < 0) return r->RenderUniform(0.0, 0);
+    const auto key = std::make_pair(e.sequence->ToJson(), e.index);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      auto it = cache.find(key);
+      if (it != cache.end() && r == scene) return it->second;
+    }
+    cv::Mat img = r->RenderFrame(*e.sequence, e.index);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (r == scene) cache[key] = img;
+    return img;
+  }
+};
+
 // Whatever the projector window presents is what the fake's sensor sees (after its delay).
-void FeedTheWindowToTheFake(MainWindow& w, Fake& fake) {
+void FeedTheWindowTo(MainWindow& w, std::shared_ptr<devices::ShownTimeline> timeline) {
   ui::ProjectorWindow* window = w.projectorWindow();
-  QObject::connect(window, &ui::ProjectorWindow::framePresented, window, [window, timeline = fake.timeline](int i) {
+  QObject::connect(window, &ui::ProjectorWindow::framePresented, window, [window, timeline](int i) {
     timeline->Record(window->shownSequence(), i);
   });
 }
@@ -83,14 +140,15 @@ bool ChooseCamera(MainWindow& w, const QString& id) {
 
 // Shows the studio, lets the fake see its projector window, waits until the camera list shows
 // the fake (hot-plug polling) and chooses it.
-bool OpenOnTheFake(MainWindow& w, Fake& fake) {
+bool OpenOn(MainWindow& w, std::shared_ptr<devices::ShownTimeline> timeline, const QString& id) {
   w.show();
   if (!QTest::qWaitForWindowExposed(&w)) return false;
-  FeedTheWindowToTheFake(w, fake);
+  FeedTheWindowTo(w, std::move(timeline));
   auto* list = w.cameraPanel()->findChild<QComboBox*>("cameraList");
-  if (!QTest::qWaitFor([&] { return list->findData(fake.id()) >= 0; }, 20000)) return false;
-  return ChooseCamera(w, fake.id());
+  if (!QTest::qWaitFor([&] { return list->findData(id) >= 0; }, 20000)) return false;
+  return ChooseCamera(w, id);
 }
+bool OpenOnTheFake(MainWindow& w, Fake& fake) { return OpenOn(w, fake.timeline, fake.id()); }
 
 double RmsToTruth(const sim::Scenario& sc, const geometry::PointCloud& cloud) {
   sim::VirtualRig rig(sc.rig, sc.scene, sc.render);
@@ -241,6 +299,90 @@ class StudioDevicesTest : public QObject {
     QSignalSpy added(&w, &MainWindow::scanAdded);
     QVERIFY(w.startScan());
     QVERIFY2(added.wait(120000), qPrintable(TakeMessages(&w).join("; ")));
+  }
+
+  // Camera + projector calibrated from the studio like a user does it: the open camera is the
+  // wizard's source, the live image shows the board under the projector window's white, each
+  // Capture projects the fringes through the window and captures them through Aravis, the poses
+  // are kept as capture folders, and the result is the fake rig's.
+  void rigCalibratedThroughTheCameraAndTheProjectorWindow() {
+    BoardFake fake("CB01");
+    QVERIFY(fake.camera);
+    std::mt19937 rng(3);
+    const auto poses = pipeline::RandomBoardPoses(fake.board, fake.rig, 6, {}, &rng);
+    QCOMPARE(poses.size(), size_t{6});
+    QVERIFY(fake.Move(poses[0]));
+    MainWindow w(TestOptions());
+    QVERIFY(OpenOn(w, fake.timeline, fake.id()));
+    QVERIFY2(w.realCamera(), qPrintable(TakeMessages(&w).join("; ")));
+    w.setActiveCalibration(fake.rig, "the fake camera's exact rig", "");  // the projector window's size
+    ui::CalibrationWizard* wizard = w.openCalibrationWizard(true);
+    wizard->setDiscardPrompt([] { return true; });
+    QVERIFY(wizard->model()->deviceSource());
+    QVERIFY(wizard->setBoardSpec(QString::fromStdString(fake.board.ToString())));
+    wizard->next();
+    QVERIFY(wizard->currentPage()->isComplete());  // the camera opened
+    wizard->next();
+    QCOMPARE(wizard->currentId(), static_cast<int>(ui::CalibrationWizard::kViewsPage));
+    QTRY_VERIFY_WITH_TIMEOUT(wizard->previewHasBoard(), 30000);  // under the window's white
+    auto* capture = wizard->findChild<QPushButton*>("capture");
+    QVERIFY(capture && capture->isVisible());
+    for (size_t k = 0; k < poses.size(); ++k) {
+      QVERIFY(fake.Move(poses[k]));
+      const int before = wizard->viewCount();
+      QTest::mouseClick(capture, Qt::LeftButton);
+      QVERIFY(QTest::qWaitFor([&] { return !wizard->busy() && (wizard->viewCount() > before || !wizard->lastError().isEmpty()); },
+                              120000));
+      QVERIFY2(wizard->viewCount() == before + 1, qPrintable(QString("pose %1: %2").arg(k).arg(wizard->lastError())));
+    }
+    wizard->grab().save(FRINGE_TEST_OUTPUT_DIR "/studio_wizard_rig_live.png");
+    // Each pose is a capture folder: its frames and sequence.json.
+    QStringList folders;
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const QString f = QDir(wizard->model()->keepDir()).filePath(QString::asprintf("view_%02d", int(k + 1)));
+      QVERIFY2(QFileInfo::exists(f + "/sequence.json"), qPrintable(f));
+      folders << f;
+    }
+    wizard->next();
+    QSignalSpy solved(wizard, &ui::CalibrationWizard::solved);
+    wizard->solve();
+    QVERIFY(solved.wait(120000));
+    const auto& r = *wizard->rigResult();
+    const auto& truth = fake.rig;
+    const Eigen::Vector3d dt = r.rig.projector_from_camera.translation - truth.projector_from_camera.translation;
+    qInfo("rig through Aravis and the projector window: RMS %.3f px; camera fx %.2f (truth %.2f), projector fx %.2f "
+          "(truth %.2f), translation off by %.2f mm of %.1f",
+          r.stereo.rms_px, r.rig.camera.fx, truth.camera.fx, r.rig.projector.fx, truth.projector.fx, dt.norm(),
+          truth.projector_from_camera.translation.norm());
+    // The same poses rendered straight into the view set (no camera, no window): the frames that
+    // came through Aravis are these, pixel for pixel, so the result is the same.
+    pipeline::CalibrationViewSet direct(pipeline::CalibrationViewSet::Kind::kRig, fake.board,
+                                        wizard->model()->views().options());
+    const auto seq = pipeline::CalibrationSequence(truth.projector.width, truth.projector.height);
+    for (const auto& pose : poses) {
+      auto scene = pipeline::BoardScene(fake.board, pose, fake.board.square_mm);
+      QVERIFY(scene.ok());
+      const sim::VirtualRig vr(truth, *scene, sim::RenderOptions{});
+      std::vector<cv::Mat> frames;
+      for (int i = 0; i < seq.FrameCount(); ++i) frames.push_back(vr.RenderFrame(seq, i));
+      QVERIFY(direct.AddRigCapture("direct", frames, seq).ok());
+    }
+    auto expected = direct.SolveRig();
+    QVERIFY2(expected.ok(), expected.status().ToString().c_str());
+    qInfo("the same poses rendered directly: RMS %.3f px, camera fx %.2f, projector fx %.2f", expected->stereo.rms_px,
+          expected->rig.camera.fx, expected->rig.projector.fx);
+    QVERIFY(std::abs(r.stereo.rms_px - expected->stereo.rms_px) < 1e-9);
+    QVERIFY(std::abs(r.rig.projector.fx - expected->rig.projector.fx) < 1e-6);
+    QVERIFY(std::abs(r.rig.camera.fx / truth.camera.fx - 1) < 0.01);
+    QVERIFY(std::abs(r.rig.projector.fx / truth.projector.fx - 1) < 0.01);
+    QVERIFY(dt.norm() < 0.02 * truth.projector_from_camera.translation.norm());
+    // The kept folders calibrate the same from files (what `fringe calibrate projector` reads).
+    std::vector<std::string> dirs;
+    for (const auto& f : folders) dirs.push_back(f.toStdString());
+    auto again = pipeline::CalibrateRigFromFolders(dirs, fake.board, wizard->model()->views().options());
+    QVERIFY2(again.ok(), again.status().ToString().c_str());
+    QVERIFY(std::abs(again->stereo.rms_px - r.stereo.rms_px) < 1e-6);
+    wizard->close();
   }
 
   void aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice() {

@@ -9,6 +9,8 @@
 #include <QStringList>
 
 #include <array>
+#include <functional>
+#include <memory>
 #include <optional>
 
 #include "core/pipeline/calibration_views.h"
@@ -28,6 +30,16 @@ class CalibrationModel : public QObject {
   /// Virtual board pose: centre at (x, y, distance) mm in the camera frame, then yaw/pitch/roll (deg).
   using Pose = std::array<double, 6>;
 
+  /// A live camera the views are captured from (the studio's open camera; for a rig with the
+  /// projector window as its projector). Every captured view is kept as files in `keep_dir`
+  /// (a camera: view_NN.png; a rig: view_NN/, a capture folder), never overwriting one there: the
+  /// views can be loaded again as images or folders, and a skipped image fixed by hand.
+  struct LiveDevice {
+    std::function<base::StatusOr<devices::DeviceSet>()> open;  ///< called once, on the GUI thread
+    QString description;  ///< what the Source page names ("Aravis camera Basler-123")
+    QString keep_dir;
+  };
+
   explicit CalibrationModel(Kind kind, QObject* parent = nullptr);
   ~CalibrationModel() override;
 
@@ -38,6 +50,21 @@ class CalibrationModel : public QObject {
 
   void useVirtualScanner();
   void useFolders(const QStringList& paths);  ///< images (camera) or capture folders (rig)
+  /// Offers a live camera on the Source page (the studio does when a real camera is open).
+  void offerDevice(LiveDevice device);
+  bool deviceOffered() const { return offered_.has_value(); }
+  QString deviceDescription() const { return offered_ ? offered_->description : QString(); }
+  /// Captures from the offered camera: opens it (a failure is the source's problem).
+  void useDevice();
+  bool deviceSource() const { return device_source_; }
+  /// Where captured views are kept (the offered default, or what the user chose).
+  void setKeepDir(const QString& dir);
+  QString keepDir() const { return offered_ ? offered_->keep_dir : QString(); }
+  /// Device: while on, the preview captures and detects again ~live_interval_ms after each one
+  /// ends (the wizard turns it on while the Views page shows).
+  void setLive(bool on);
+  bool live() const { return live_; }
+  int live_interval_ms = 150;
   bool virtualSource() const { return virtual_source_; }
   QStringList folders() const { return folders_; }
   /// Why the source cannot be used yet ("" when it can): no paths, a path that does not exist.
@@ -45,9 +72,12 @@ class CalibrationModel : public QObject {
 
   /// Where the virtual board starts for a lens (the omni lens is the virtual 185° fisheye).
   static Pose DefaultPose(Lens lens);
+  /// The camera_from_board transform of a pose (the board's centre at x, y, distance).
+  static geometry::Rigid3 BoardFromPose(const calib::BoardSpec& board, const Pose& pose);
   void setVirtualPose(const Pose& pose);
   const Pose& virtualPose() const { return pose_; }
-  /// Renders and detects the virtual board at the current pose (async; previewUpdated).
+  /// Renders and detects the virtual board at the current pose, or captures a frame from the
+  /// device and detects the board in it (a rig: under white light) (async; previewUpdated).
   void refreshPreview();
   bool previewHasBoard() const { return preview_found_; }
   const cv::Mat& previewImage() const { return preview_image_; }
@@ -55,6 +85,8 @@ class CalibrationModel : public QObject {
   QString previewCaption() const { return preview_caption_; }
 
   /// Virtual: renders (the rig: projects the fringes) + detects and adds the view (async).
+  /// Device: captures (the rig: shows and captures the fringes), keeps the files in keepDir() and
+  /// adds the view; a view whose board is not found is kept among the skipped images.
   void captureView();
   /// Folders: loads and detects every path (async). An input the rules refuse (unreadable, another
   /// image size) stops the loading with its message, as `fringe calibrate` does.
@@ -108,6 +140,11 @@ class CalibrationModel : public QObject {
 
  private:
   void ViewsReplaced(pipeline::CalibrationViewSet set, const QString& error);
+  void ResetSource();
+  void RefreshDevicePreview();
+  void CaptureFromDevice();
+  /// The next free view_NN(.png) name in keepDir().
+  QString NextKeepPath() const;
   /// The lens's board finder and coverage hints on a view set (every set the model makes).
   void ApplyLens(pipeline::CalibrationViewSet* set) const;
   void Fail(const QString& message);
@@ -115,6 +152,13 @@ class CalibrationModel : public QObject {
   Kind kind_;
   pipeline::CalibrationViewSet views_;
   bool virtual_source_ = true;
+  bool device_source_ = false;
+  std::optional<LiveDevice> offered_;
+  std::shared_ptr<devices::DeviceSet> device_;  ///< opened by useDevice
+  QString device_problem_;
+  bool live_ = false;
+  bool capture_requested_ = false;  ///< Capture pressed while a device preview ran
+  bool white_shown_ = false;        ///< rig: the projector shows white for the preview
   QStringList folders_;
   geometry::RigCalibration virtual_rig_;
   Pose pose_ = {-40, 0, 700, 15, -10, 5};

@@ -1,7 +1,9 @@
 #pragma once
-// Wizard page 2: where the views come from — the virtual scanner, or board images (camera) /
-// capture folders (rig). Complete for the virtual scanner, or once the paths given all exist; an
-// empty or wrong path says so on the page (it never falls back to the virtual scanner).
+// Wizard page 2: where the views come from — the virtual scanner, board images (camera) /
+// capture folders (rig), or the studio's open camera (offered when one is open; its captures are
+// kept in a folder the page names). Complete for the virtual scanner, once the paths given all
+// exist, or once the camera opened; an empty or wrong path says so on the page (it never falls
+// back to the virtual scanner).
 #include <QWizardPage>
 
 class QComboBox;
@@ -28,6 +30,9 @@ class SourcePage : public QWizardPage {
   CalibrationModel* model_;
   QRadioButton* virtual_ = nullptr;
   QRadioButton* folder_ = nullptr;
+  QRadioButton* device_ = nullptr;
+  QLineEdit* keep_ = nullptr;
+  QWidget* keep_row_ = nullptr;
   QLineEdit* paths_ = nullptr;
   QLabel* message_ = nullptr;
   QComboBox* lens_ = nullptr;

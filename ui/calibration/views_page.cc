@@ -46,6 +46,7 @@ ViewsPage::ViewsPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   }
   showPose();
   capture_ = new QPushButton("Capture view");
+  capture_->setObjectName("capture");
   capture_->setShortcut(QKeySequence(Qt::Key_Space));
   reload_ = new QPushButton("Reload");
   remove_ = new QPushButton("Remove view");
@@ -110,10 +111,14 @@ void ViewsPage::initializePage() {
   showPose();
   const calib::BoardSpec& board = model_->board();
   live_->setGrid(board.type == calib::BoardType::kChessboard ? board.cols : 0, board.rows);
-  capture_->setVisible(v);
-  reload_->setVisible(!v);
+  const bool d = model_->deviceSource();
+  capture_->setVisible(v || d);
+  capture_->setToolTip(d && model_->kind() == CalibrationModel::Kind::kRig
+                           ? "Projects the fringes on the board and captures them (hold the board still)"
+                           : "Adds the view the live image shows (Space)");
+  reload_->setVisible(!v && !d);
   if (v) model_->refreshPreview();
-  else if (model_->viewCount() == 0) model_->loadFolders();
+  else if (!d && model_->viewCount() == 0) model_->loadFolders();
 }
 
 bool ViewsPage::isComplete() const {
@@ -148,7 +153,8 @@ void ViewsPage::UpdateViews() {
     live_->setClickHandler({});
     live_->setMarks({});
   }
-  if (!model_->virtualSource() && list_->currentRow() < 0 && list_->count() > 0) list_->setCurrentRow(0);
+  if (!model_->virtualSource() && !model_->deviceSource() && list_->currentRow() < 0 && list_->count() > 0)
+    list_->setCurrentRow(0);
   emit completeChanged();
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Wizard page 3: the live image with the detected board drawn over it, the coverage of the image
 // (core CoverageReport: corners count), hints for the poses still missing, the list of views.
-// Virtual: board pose controls and Capture (Space). Folders: loads every path on entering.
+// Virtual: board pose controls and Capture (Space). Camera: the live image and Capture (Space).
+// Folders: loads every path on entering.
 // Complete once the model has the views a solve needs and no job runs.
 #include <QString>
 #include <QWizardPage>
