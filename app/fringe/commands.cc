@@ -755,7 +755,7 @@ const std::vector<Command>& Commands() {
       {"reconstruct", "captures + calibration -> point cloud", SetupReconstruct},
       {"mesh", "filter and mesh a point cloud, or convert PLY <-> OBJ", SetupMesh},
       {"register", "several scans of one object -> their poses (poses.json) and one merged model", SetupRegister},
-      {"omni", "images through an omnidirectional camera model: perspective views, the panorama", SetupOmni},
+      {"omni", "an omnidirectional camera model: perspective views, the panorama, two-view SfM, a check on board images", SetupOmni},
       {"evaluate", "compare a cloud with ground truth, or fit a plane (flat-board report)", SetupEvaluate},
       {"calibrate", "calibrate a camera, a camera + projector rig or two cameras from board views", SetupCalibrate},
       {"devices", "list the cameras this machine can use (virtual, Aravis GenICam, V4L2 webcams)", SetupDevices},

@@ -1,6 +1,7 @@
 // `fringe calibrate omni` (the Taylor omnidirectional model from board images) and `fringe omni
-// undistort|panorama|sfm` (images through a model — calibrate omni's YAML, OCamCalib's
-// calib_results.txt or py-OCamCalib's JSON — and two-view structure from motion).
+// undistort|panorama|sfm|check` (images through a model — calibrate omni's YAML, OCamCalib's
+// calib_results.txt or py-OCamCalib's JSON —, two-view structure from motion, and a model's
+// reprojection error on board images).
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -148,6 +149,46 @@ int RunOmniImage(const OmniImageArgs& a, bool panorama) {
   if (!out.ok()) return Fail(out.status().WithContext(a.in));
   if (Status s = pipeline::WriteImageAtomically(a.out, *out); !s.ok()) return Fail(s.WithContext("--out"));
   if (a.json) PrintJson({{"out", a.out}, {"width", out->cols}, {"height", out->rows}, {"model", ModelJson(cam)}});
+  return 0;
+}
+
+struct OmniCheckArgs {
+  std::string calib, board;
+  std::vector<std::string> images;
+  bool json = false;
+};
+
+// A given model on board images: each view's pose fitted with the model fixed.
+int RunOmniCheck(const OmniCheckArgs& a) {
+  auto cam = geometry::ReadOmniCalibration(a.calib);
+  if (!cam.ok()) return Fail(cam.status().WithContext("--calib"));
+  auto board = calib::BoardSpec::Parse(a.board);
+  if (!board.ok()) return Fail(board.status().WithContext("--board"));
+  std::vector<std::string> images;
+  if (Status s = ExpandImages(a.images, &images); !s.ok()) return Fail(s);
+  auto r = pipeline::CheckOmniModelOnImages(*cam, images, *board);
+  if (!r.ok()) return Fail(r.status());
+  const calib::OmniCalibration& cal = r->calibration;
+  json views = json::array();
+  for (const auto& v : r->views) {
+    json jv = {{"source", v.source}, {"used", v.used}, {"corners", v.corners}, {"problem", v.problem}};
+    for (const auto& cv : cal.views)
+      if (cv.name == v.source && cv.used) jv["rms_px"] = cv.rms_px, jv["mean_px"] = cv.mean_px, jv["std_px"] = cv.std_px;
+    views.push_back(jv);
+  }
+  if (a.json) {
+    PrintJson({{"rms_px", cal.rms_px}, {"views_used", cal.ViewsUsed()}, {"views", views}, {"model", ModelJson(*cam)}});
+    return 0;
+  }
+  std::printf("%s on %d of %zu images: RMS %.4f px (each board's pose fitted, the model fixed)\n", a.calib.c_str(),
+              cal.ViewsUsed(), images.size(), cal.rms_px);
+  for (const auto& v : views) {
+    if (v.contains("rms_px"))
+      std::printf("  %s: %.4f px (mean %.4f ± %.4f)\n", v["source"].get<std::string>().c_str(), v["rms_px"].get<double>(),
+                  v["mean_px"].get<double>(), v["std_px"].get<double>());
+    else
+      std::printf("  %s: skipped: %s\n", v["source"].get<std::string>().c_str(), v["problem"].get<std::string>().c_str());
+  }
   return 0;
 }
 
@@ -303,7 +344,16 @@ std::function<int()> SetupOmni(CLI::App* app) {
   sfm->add_option("--max-epipolar", sa->max_epipolar, "outlier test after the first estimate, degrees (0: none)")->check(FiniteIn(0, 45));
   sfm->add_option("--out", sa->out, "the triangulated points (.ply or .obj)");
   sfm->add_flag("--json", sa->json, "print a JSON summary");
-  return [a, pan, sfm, sa]() { return sfm->parsed() ? RunOmniSfm(*sa) : RunOmniImage(*a, pan->parsed()); };
+  auto ca = std::make_shared<OmniCheckArgs>();
+  CLI::App* check = app->add_subcommand("check", "how well a model (this project's or OCamCalib's) explains board images");
+  check->add_option("--calib", ca->calib, "omni model: YAML of calibrate omni, calib_results.txt or py-OCamCalib JSON")->required();
+  check->add_option("--images", ca->images, "board images or quoted globs ('cal/*.jpg'), of the model's size")->required();
+  check->add_option("--board", ca->board, "board spec, e.g. chessboard:6x7:30mm (inner corners)")->required();
+  check->add_flag("--json", ca->json, "print a JSON summary");
+  return [a, pan, sfm, sa, check, ca]() {
+    if (check->parsed()) return RunOmniCheck(*ca);
+    return sfm->parsed() ? RunOmniSfm(*sa) : RunOmniImage(*a, pan->parsed());
+  };
 }
 
 }  // namespace fringe::cli

@@ -631,4 +631,36 @@ base::StatusOr<OmniCalibration> CalibrateOmni(const std::vector<OmniView>& views
   return out;
 }
 
+base::StatusOr<OmniCalibration> CheckOmniModel(const TaylorOmniCamera& camera, const std::vector<OmniView>& views) {
+  std::string bad;
+  if (!camera.Check(&bad)) return Status::BadInput("omni model: " + bad);
+  OmniCalibration out;
+  out.camera = camera;
+  double ss = 0;
+  long cnt = 0;
+  for (const OmniView& v : views) {
+    OmniViewResult r;
+    r.name = v.name;
+    std::array<double, 6> pose;
+    if (v.board_points.size() != v.image_points.size()) {
+      r.problem = "board and image points differ in number";
+    } else if (v.image_points.size() < 6) {
+      r.problem = "fewer than 6 points";
+    } else if (!PoseWithIntrinsics(camera, v, &pose)) {
+      r.problem = "the model fits no pose to this view";
+    } else {
+      double e2;
+      Errors(camera, v, pose, &r.rms_px, &r.mean_px, &r.std_px, &e2, &r.residuals);
+      r.used = true;
+      r.camera_from_board = CameraFromBoard(pose);
+      ss += e2;
+      cnt += static_cast<long>(v.board_points.size());
+    }
+    out.views.push_back(std::move(r));
+  }
+  if (cnt == 0) return Status::BadInput("omni model check: no view could be fitted");
+  out.rms_px = out.linear_rms_px = std::sqrt(ss / cnt);
+  return out;
+}
+
 }  // namespace fringe::calib

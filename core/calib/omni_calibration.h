@@ -82,4 +82,13 @@ struct OmniCalibration {
 base::StatusOr<OmniCalibration> CalibrateOmni(const std::vector<OmniView>& views, cv::Size image_size,
                                               const OmniCalibrationOptions& options, base::JobContext* job = nullptr);
 
+/// How well a given model explains board views: each view's pose is fitted with `camera` held
+/// fixed (the linear extrinsics' candidates, t3 from the model, then Ceres), and its errors are
+/// reported as CalibrateOmni reports them. For checking a calibration — this project's, or
+/// OCamCalib's calib_results.txt — on the images it came from or on new ones. A view with fewer
+/// than 6 points, or whose pose the model cannot fit, is listed with why. The result's `camera`
+/// is `camera`; it has no degree table and no standard deviations. Fails with kBadInput when no
+/// view can be fitted, or the model is not usable.
+base::StatusOr<OmniCalibration> CheckOmniModel(const geometry::TaylorOmniCamera& camera, const std::vector<OmniView>& views);
+
 }  // namespace fringe::calib

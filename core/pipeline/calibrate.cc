@@ -85,43 +85,66 @@ base::StatusOr<CameraSessionResult> CalibrateCameraFromImages(const std::vector<
   return out;
 }
 
-base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std::string>& images,
-                                                          const calib::BoardSpec& board,
-                                                          const calib::OmniCalibrationOptions& options,
-                                                          const calib::DetectionOptions& detection,
-                                                          base::JobContext* job) {
+namespace {
+
+// Every image into `set` (the omni board finder); kNoSignal when the board is in none.
+Status DetectOmniImages(const std::vector<std::string>& images, const calib::DetectionOptions& detection,
+                        base::JobContext* job, CalibrationViewSet* set) {
   if (images.empty()) return Status::InvalidArgument("no images given");
-  if (job) {
-    job->SetPlan({{"detect", 2}, {"omni calibration", 1}});
-    job->BeginStage("detect", static_cast<int>(images.size()), "finding the board");
-  }
-  RigSessionOptions o;
-  o.detection = detection;
-  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board, o);
+  if (job) job->BeginStage("detect", static_cast<int>(images.size()), "finding the board");
+  set->mutable_options().detection = detection;
   // Bent boards near a fisheye's rim: the detector, then rectified views (calib/omni_detect.h).
-  set.SetDetector(OmniBoardDetector());
+  set->SetDetector(OmniBoardDetector());
   for (const auto& path : images) {
-    auto r = set.AddImageFile(path);
+    auto r = set->AddImageFile(path);
     if (!r.ok()) return r.status();
     if (job && !job->Step(path)) return Status::Cancelled();
   }
-  if (set.views().empty())
-    return Status::NoSignal("the " + board.ToString() + " board is in none of the " + std::to_string(images.size()) +
+  if (set->views().empty())
+    return Status::NoSignal("the " + set->board().ToString() + " board is in none of the " + std::to_string(images.size()) +
                             " images (is the board spec right: inner corners, columns x rows?)");
-  auto cal = set.SolveOmni(options, job);
-  if (!cal.ok()) return cal.status();
+  return Status::Ok();
+}
+
+OmniSessionResult OmniSession(const CalibrationViewSet& set, const calib::OmniCalibration& cal) {
   OmniSessionResult out;
-  out.calibration = *cal;
+  out.calibration = cal;
   out.views = set.reports();
   out.image_size = set.image_size();
   // The calibration's own verdicts on the views the detector kept.
-  for (const auto& r : cal->views)
+  for (const auto& r : cal.views)
     for (auto& v : out.views)
       if (v.source == r.name && v.used && !r.used) {
         v.used = false;
         v.problem = r.problem;
       }
   return out;
+}
+
+}  // namespace
+
+base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std::string>& images,
+                                                          const calib::BoardSpec& board,
+                                                          const calib::OmniCalibrationOptions& options,
+                                                          const calib::DetectionOptions& detection,
+                                                          base::JobContext* job) {
+  if (job) job->SetPlan({{"detect", 2}, {"omni calibration", 1}});
+  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board);
+  FRINGE_RETURN_IF_ERROR(DetectOmniImages(images, detection, job, &set));
+  auto cal = set.SolveOmni(options, job);
+  if (!cal.ok()) return cal.status();
+  return OmniSession(set, *cal);
+}
+
+base::StatusOr<OmniSessionResult> CheckOmniModelOnImages(const geometry::TaylorOmniCamera& camera,
+                                                         const std::vector<std::string>& images,
+                                                         const calib::BoardSpec& board,
+                                                         const calib::DetectionOptions& detection, base::JobContext* job) {
+  CalibrationViewSet set(CalibrationViewSet::Kind::kCamera, board);
+  FRINGE_RETURN_IF_ERROR(DetectOmniImages(images, detection, job, &set));
+  auto check = set.CheckOmni(camera);
+  if (!check.ok()) return check.status();
+  return OmniSession(set, *check);
 }
 
 base::StatusOr<RigSessionResult> SolveRig(std::vector<calib::ViewObservations> camera_views,

@@ -57,6 +57,14 @@ base::StatusOr<OmniSessionResult> CalibrateOmniFromImages(const std::vector<std:
                                                           const calib::OmniCalibrationOptions& options,
                                                           const calib::DetectionOptions& detection = {},
                                                           base::JobContext* job = nullptr);
+/// The board found in every image as CalibrateOmniFromImages finds it, then `camera` checked on
+/// the views (calib::CheckOmniModel: each pose fitted with the model fixed). The result's
+/// `calibration` holds the per-view errors; a model for another image size is refused.
+base::StatusOr<OmniSessionResult> CheckOmniModelOnImages(const geometry::TaylorOmniCamera& camera,
+                                                         const std::vector<std::string>& images,
+                                                         const calib::BoardSpec& board,
+                                                         const calib::DetectionOptions& detection = {},
+                                                         base::JobContext* job = nullptr);
 
 struct RigSessionOptions {
   calib::CameraCalibrationOptions camera;

@@ -336,6 +336,10 @@ base::StatusOr<calib::OmniCalibration> CalibrationViewSet::SolveOmni(const calib
                                                                      base::JobContext* job) const {
   if (kind_ != Kind::kCamera) return Status::InvalidArgument("the omni model is a camera's: a rig calibration cannot use it");
   if (views_.size() < 2) return TooFewViews(reports_, static_cast<int>(views_.size()), board_, 2);
+  return calib::CalibrateOmni(OmniViews(), image_size_, options, job);
+}
+
+std::vector<calib::OmniView> CalibrationViewSet::OmniViews() const {
   std::vector<calib::OmniView> omni;
   for (const auto& v : views_) {
     calib::OmniView ov;
@@ -346,7 +350,16 @@ base::StatusOr<calib::OmniCalibration> CalibrationViewSet::SolveOmni(const calib
     }
     omni.push_back(std::move(ov));
   }
-  return calib::CalibrateOmni(omni, image_size_, options, job);
+  return omni;
+}
+
+base::StatusOr<calib::OmniCalibration> CalibrationViewSet::CheckOmni(const geometry::TaylorOmniCamera& camera) const {
+  if (kind_ != Kind::kCamera) return Status::InvalidArgument("the omni model is a camera's: a rig cannot be checked with it");
+  if (views_.empty()) return TooFewViews(reports_, 0, board_, 1);
+  if (camera.width > 0 && camera.height > 0 && cv::Size(camera.width, camera.height) != image_size_)
+    return Status::BadInput("the model is for " + SizeText(cv::Size(camera.width, camera.height)) + " images but " + first_ +
+                            " is " + SizeText(image_size_));
+  return calib::CheckOmniModel(camera, OmniViews());
 }
 
 std::function<base::StatusOr<calib::BoardDetection>(const cv::Mat&, const calib::BoardSpec&, const calib::DetectionOptions&,

@@ -117,6 +117,11 @@ class CalibrationViewSet {
   /// Camera: the Taylor omnidirectional model from the views (calib/omni_calibration.h).
   base::StatusOr<calib::OmniCalibration> SolveOmni(const calib::OmniCalibrationOptions& options,
                                                    base::JobContext* job = nullptr) const;
+  /// Camera: how well a given omni model explains the views (calib::CheckOmniModel). Refuses a
+  /// model made for another image size.
+  base::StatusOr<calib::OmniCalibration> CheckOmni(const geometry::TaylorOmniCamera& camera) const;
+  /// The views as the omni calibration takes them (board mm, image px).
+  std::vector<calib::OmniView> OmniViews() const;
   /// Rig: needs projector_size (from the capture folders' sequence.json, or set_projector_size).
   base::StatusOr<RigSessionResult> SolveRig(base::JobContext* job = nullptr) const;
   void set_projector_size(cv::Size s) { projector_size_ = s; }

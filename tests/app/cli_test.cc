@@ -617,6 +617,26 @@ TEST_F(CliTest, CalibrateOmniFromRealCatadioptricImagesAndItsBadInput) {
   // An image of another size than the model's.
   ExpectFails({"omni", "panorama", "--calib", yaml, "--in", (mixed / "a_small.jpg").string(), "--out", P("p3.png")},
               "is 512x384 but the calibration is for 1024x768", P("p3.png"));
+  // A model checked on board images: ours and OCamCalib's explain the same three images about
+  // equally well (each board's pose fitted, the model fixed).
+  double check_rms[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const std::string calib = k == 0 ? yaml : (data / "calib_results_catadioptric.txt").string();
+    const Result c = RunFringe({"omni", "check", "--calib", calib, "--images", (mixed / "v*.jpg").string(), "--board",
+                                "chessboard:6x7:30mm", "--json"});
+    ASSERT_EQ(c.code, 0) << c.err;
+    const json jc = json::parse(c.out);
+    EXPECT_EQ(jc["views_used"].get<int>(), 3);
+    check_rms[k] = jc["rms_px"].get<double>();
+  }
+  std::printf("fringe omni check on 3 VMR images: ours %.4f px, OCamCalib's %.4f px\n", check_rms[0], check_rms[1]);
+  EXPECT_LT(check_rms[0], 0.5);
+  EXPECT_LT(check_rms[1], 1.2 * check_rms[0]);
+  ExpectFails({"omni", "check", "--calib", yaml, "--images", (mixed / "a_small.jpg").string(), "--board", "chessboard:6x7:30mm"},
+              "the model is for 1024x768 images but", P("none"));
+  ExpectFails({"omni", "check", "--calib", P("short_calib.txt"), "--images", (mixed / "v0.jpg").string(), "--board",
+               "chessboard:6x7:30mm"},
+              "missing the affine parameters", P("none"));
 }
 
 // `fringe omni sfm`: two views of a trihedron through the quartic omni model (a model file, a

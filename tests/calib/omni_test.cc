@@ -245,6 +245,82 @@ TEST(TaylorOmni, AutomaticDegreeUsesHeldOutViews) {
   EXPECT_GT(cal->degrees[0].heldout_rms_px, cal->degrees[2].heldout_rms_px);
 }
 
+// §6's geometry with noise: the centre's error is its stated standard deviation's size, over
+// many noise draws — the refinement is as precise as the views allow (the spread is the
+// information in the corners, not a weakness of the solver). Measured (seeds 1..12, σ = 0.3 px):
+// the errors' RMS 1.6 px per coordinate, the stated standard deviations 1.5 px on average, so a
+// centre within 0.3 px needs σ ≲ 0.06 px with 11 such boards (or more boards, or boards that
+// reach further off the axis).
+TEST(TaylorOmni, TheCentreIsAsPreciseAsTheViewsAllow) {
+  const TaylorOmniCamera truth = Quartic();
+  const double sigma = 0.3;
+  double err2 = 0, stated = 0;
+  int n = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    SyntheticOmniOptions so;
+    so.noise_px = sigma;
+    so.seed = seed;
+    auto views = MakeSyntheticOmniViews(truth, so);
+    ASSERT_TRUE(views.ok());
+    auto cal = CalibrateOmni(views->views, {truth.width, truth.height}, {});
+    ASSERT_TRUE(cal.ok()) << cal.status().ToString();
+    err2 += std::pow(cal->camera.xc - truth.xc, 2) + std::pow(cal->camera.yc - truth.yc, 2);
+    stated += cal->std_dev[0] + cal->std_dev[1];
+    n += 2;
+  }
+  const double rms = std::sqrt(err2 / n), mean_std = stated / n;
+  std::printf("centre over 12 noise draws at sigma %.1f: error RMS %.3f px per coordinate, stated std %.3f px\n", sigma, rms,
+              mean_std);
+  // 24 errors: their RMS is within ±45 % of the true spread at 3 standard errors.
+  EXPECT_GT(rms, 0.6 * mean_std);
+  EXPECT_LT(rms, 1.45 * mean_std);
+}
+
+// A given model checked on views: each pose fitted with the model fixed. The true model leaves
+// the noise (√2 σ less the 6 pose parameters' share of each view's 96 coordinates) and the true
+// poses, and nothing without noise, where a wrong model leaves an error; a view it cannot take
+// is listed with why.
+TEST(TaylorOmni, CheckingAModelFitsEachPoseWithTheModelFixed) {
+  const TaylorOmniCamera truth = Quartic();
+  SyntheticOmniOptions so;
+  so.noise_px = 0.2;
+  auto views = MakeSyntheticOmniViews(truth, so);
+  ASSERT_TRUE(views.ok());
+  std::vector<OmniView> v = views->views;
+  v.push_back(v[0]);
+  v.back().name = "four points";
+  v.back().board_points.resize(4);
+  v.back().image_points.resize(4);
+  auto check = CheckOmniModel(truth, v);
+  ASSERT_TRUE(check.ok()) << check.status().ToString();
+  EXPECT_EQ(check->ViewsUsed(), static_cast<int>(views->views.size()));
+  EXPECT_FALSE(check->views.back().used);
+  EXPECT_EQ(check->views.back().problem, "fewer than 6 points");
+  const double expected = std::sqrt(2.0) * 0.2 * std::sqrt(1 - 6.0 / 96);
+  EXPECT_NEAR(check->rms_px, expected, 0.1 * expected);
+  for (size_t k = 0; k < views->views.size(); ++k) {
+    const auto& got = check->views[k].camera_from_board;
+    const auto& want = views->camera_from_board[k];
+    EXPECT_LT((got.translation - want.translation).norm(), 2.0) << k;  // mm, at 250-450 mm
+    EXPECT_LT(Eigen::AngleAxisd(got.rotation.transpose() * want.rotation).angle() * 180 / M_PI, 0.5) << k;
+  }
+  // Without noise: the true model is exact; a0 (the axis's "focal length") 2 % off is not (each
+  // board's pose absorbs most of it: a board fills a small part of the view).
+  auto clean = MakeSyntheticOmniViews(truth, {});
+  ASSERT_TRUE(clean.ok());
+  auto exact = CheckOmniModel(truth, clean->views);
+  ASSERT_TRUE(exact.ok());
+  EXPECT_LT(exact->rms_px, 1e-6);
+  TaylorOmniCamera wrong = truth;
+  wrong.poly[0] *= 1.02;
+  ASSERT_TRUE(wrong.FitInverse().ok());
+  auto off = CheckOmniModel(wrong, clean->views);
+  ASSERT_TRUE(off.ok());
+  std::printf("checked without noise: the true model %.2g px, its a0 2 %% off %.4f px\n", exact->rms_px, off->rms_px);
+  EXPECT_GT(off->rms_px, 0.05);
+  EXPECT_FALSE(CheckOmniModel(truth, {v.back()}).ok());  // no view it can take
+}
+
 TEST(TaylorOmni, BadInputIsRefusedWithAReason) {
   const TaylorOmniCamera truth = Quartic();
   auto views = MakeSyntheticOmniViews(truth, {});
@@ -444,8 +520,46 @@ TEST(TaylorOmniRealData, CatadioptricImagesCalibrateLikeOcamCalib) {
               "turn mean %.4f, worst %.4f deg; our centre's std (%.3f, %.3f) px\n",
               rmin, rmax, raw_sum / ours.size(), raw_worst, turn, sum / ours.size(), worst, cal->std_dev[0], cal->std_dev[1]);
   // Measured: as they are mean 0.285°, worst 0.53°; after a 0.30° turn mean 0.194°, worst 0.33°
-  // (the issue asks 0.2° at worst: not reached; the two centres are 1.2 px apart, 3 of our
-  // standard deviations, and the corners are not OCamCalib's).
+  // (the issue asks 0.2° at worst). How far apart two good calibrations from these 10 images can
+  // be: their model explains our corners almost as well as ours (each pose fitted, the model
+  // fixed), and leaving one view out moves our own rays by as much (the jackknife's standard
+  // deviation of each ray, turned onto the full calibration's).
+  auto check = CheckOmniModel(*theirs, views);
+  ASSERT_TRUE(check.ok()) << check.status().ToString();
+  std::vector<double> jack(ours.size(), 0);
+  for (size_t k = 0; k < views.size(); ++k) {
+    std::vector<OmniView> rest = views;
+    rest.erase(rest.begin() + static_cast<long>(k));
+    auto loo = CalibrateOmni(rest, size, {});
+    ASSERT_TRUE(loo.ok()) << k << ": " << loo.status().ToString();
+    std::vector<Eigen::Vector3d> mine;
+    for (int y = 0; y < size.height; y += 8)
+      for (int x = 0; x < size.width; x += 8) {
+        const double r = std::hypot(x - theirs->xc, y - theirs->yc);
+        if (r < rmin || r > rmax) continue;
+        Eigen::Vector3d a;
+        ASSERT_TRUE(loo->camera.PixelToRay(Eigen::Vector2d(x, y), &a));
+        mine.push_back(a);
+      }
+    Eigen::Matrix3d Hk = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < ours.size(); ++i) Hk += mine[i] * ours[i].transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> sk(Hk, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d Rk = sk.matrixV() * sk.matrixU().transpose();
+    if (Rk.determinant() < 0) Rk = -Rk;
+    for (size_t i = 0; i < ours.size(); ++i) jack[i] += std::pow(AngleDeg(Rk * mine[i], ours[i]), 2);
+  }
+  double jack_worst = 0, jack_sum = 0;
+  for (double& j : jack) {
+    j = std::sqrt(j * (views.size() - 1.0) / views.size());
+    jack_worst = std::max(jack_worst, j), jack_sum += j;
+  }
+  std::printf("VMR: OCamCalib's model on our corners RMS %.4f px (ours %.4f); our rays' jackknife std mean %.4f, worst %.4f deg\n",
+              check->rms_px, cal->rms_px, jack_sum / jack.size(), jack_worst);
+  // Measured: 0.3629 px against 0.3510; jackknife std mean 0.224°, worst 0.326°: OCamCalib's
+  // rays lie within one standard deviation of ours.
+  EXPECT_EQ(check->ViewsUsed(), 10);
+  EXPECT_LT(check->rms_px, 1.05 * cal->rms_px);
+  EXPECT_LT(worst, 1.5 * jack_worst);
   EXPECT_LT(sum / ours.size(), 0.2);
   EXPECT_LT(worst, 0.4);
   EXPECT_LT(raw_worst, 1.0);
