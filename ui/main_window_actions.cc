@@ -377,8 +377,12 @@ CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
   if (device_ == "folder") w->useFolders({source_});
   if (realCamera()) {
     // The open camera (a rig: with the projector window, synced as scans are) is the wizard's
-    // source; the studio's own live image stops so the two do not take turns with it.
+    // source; the studio's own live image stops so the two do not take turns with it, and
+    // comes back when the wizard closes.
+    const bool was_live = live_action_->isChecked();
+    setLivePreview(false);
     preview_->stop();
+    if (was_live) connect(w, &QObject::destroyed, this, [this] { if (realCamera()) setLivePreview(true); });
     if (rig && !patternsShown()) showProjectorOn(screen_combo_->currentIndex());
     DeviceOpener open = MakeOpener(false);
     const std::optional<devices::SyncOptions> sync = sync_;

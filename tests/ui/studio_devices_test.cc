@@ -8,6 +8,7 @@
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QMessageBox>
+#include <QPointer>
 #include <QPushButton>
 #include <QRegularExpression>
 #include <QSignalSpy>
@@ -316,7 +317,10 @@ class StudioDevicesTest : public QObject {
     QVERIFY(OpenOn(w, fake.timeline, fake.id()));
     QVERIFY2(w.realCamera(), qPrintable(TakeMessages(&w).join("; ")));
     w.setActiveCalibration(fake.rig, "the fake camera's exact rig", "");  // the projector window's size
-    ui::CalibrationWizard* wizard = w.openCalibrationWizard(true);
+    w.setLivePreview(true);
+    QTRY_VERIFY_WITH_TIMEOUT(w.livePreview()->running(), 10000);
+    QPointer<ui::CalibrationWizard> wizard = w.openCalibrationWizard(true);
+    QVERIFY(!w.livePreview()->running());  // the wizard has the camera now
     wizard->setDiscardPrompt([] { return true; });
     QVERIFY(wizard->model()->deviceSource());
     QVERIFY(wizard->setBoardSpec(QString::fromStdString(fake.board.ToString())));
@@ -382,7 +386,10 @@ class StudioDevicesTest : public QObject {
     auto again = pipeline::CalibrateRigFromFolders(dirs, fake.board, wizard->model()->views().options());
     QVERIFY2(again.ok(), again.status().ToString().c_str());
     QVERIFY(std::abs(again->stereo.rms_px - r.stereo.rms_px) < 1e-6);
+    // Closed, the wizard gives the camera back to the studio's live image.
     wizard->close();
+    QTRY_VERIFY_WITH_TIMEOUT(wizard.isNull(), 10000);
+    QTRY_VERIFY_WITH_TIMEOUT(w.livePreview()->running(), 10000);
   }
 
   void aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice() {
