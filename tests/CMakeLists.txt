@@ -99,11 +99,20 @@ if(FRINGE_BUILD_GUI)
   # namespace (with its own Xvfb).
   fringe_add_gui_test(studio_devices_test ui/studio_devices_test.cc "gui")
   target_link_libraries(studio_devices_test PRIVATE GTest::gtest)  # tests/support/small_scenario.h
+  # RUN_SERIAL: the scan measures the projector latency against the fake's injected 30 ms, and
+  # like aravis_test the fake camera's trigger delays vary on a loaded machine. The other
+  # functions assert no timing (the fake sees what the window presented before Show returns) and
+  # run beside the rest of the suite.
   add_test(NAME studio_devices_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh ${FRINGE_XVFB}
-           $<TARGET_FILE:studio_devices_test>)
-  # RUN_SERIAL: like aravis_test, the fake camera's trigger delays vary on a loaded machine.
+           $<TARGET_FILE:studio_devices_test> scanThroughTheCameraWithTheProjectorWindowMatchesTheVirtualDevice)
   set_tests_properties(studio_devices_test PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
     RUN_SERIAL TRUE ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  add_test(NAME studio_devices_more_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh ${FRINGE_XVFB}
+           $<TARGET_FILE:studio_devices_test> hotPlugListsACameraWhenItAppearsAndDropsItWhenItGoes
+           cameraLostMidScanKeepsItsFramesAndTheStudioStaysUsable rigCalibratedThroughTheCameraAndTheProjectorWindow
+           aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice closingTheProjectorWindowAbortsTheScanWithAMessage)
+  set_tests_properties(studio_devices_more_test PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
+    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120
