@@ -271,7 +271,7 @@ void CalibrationModel::RefreshDevicePreview() {
     QString error;
   };
   auto out = std::make_shared<Out>();
-  preview_jobs_->start(
+  const bool started = preview_jobs_->start(
       [dev, show_white, board, detection, omni, out](base::JobContext*) -> base::Status {
         if (show_white) {
           // The board under the projector's white light, as the fringes will light it.
@@ -307,13 +307,14 @@ void CalibrationModel::RefreshDevicePreview() {
         if (capture_requested_) {
           capture_requested_ = false;
           CaptureFromDevice();
-          return;
+          if (busy()) return;  // the capture's end refreshes the preview
         }
         // A camera that failed is tried again, more slowly (a frame that timed out, a cable).
         if (live_) QTimer::singleShot(s.ok() ? live_interval_ms : 1000, this, [this] {
           if (live_) refreshPreview();
         });
       });
+  if (!started) preview_pending_ = false;
 }
 
 QString CalibrationModel::NextKeepPath() const {
