@@ -192,6 +192,11 @@ base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec
     case BoardType::kChessboard: {
       // The quick search first, the exhaustive one (about 3x slower; real captures with small,
       // dim boards need it) only when that fails.
+      if (options.quick) {
+        if (!cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE))
+          return Status::NoSignal("no " + SizeText(spec) + " chessboard found (quick search)");
+        break;
+      }
       const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
       if (!cv::findChessboardCornersSB(grey, size, corners, flags) &&
           !cv::findChessboardCornersSB(grey, size, corners, flags | cv::CALIB_CB_EXHAUSTIVE)) {

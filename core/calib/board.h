@@ -59,6 +59,10 @@ struct DetectionOptions {
   int subpixel_window = 5;  ///< half window of cornerSubPix, px
   /// ChArUco: minimum interpolated corners for a usable view (chessboards must be complete).
   int min_charuco_corners = 6;
+  /// A live preview's search (chessboards): the detector once, without its accuracy pass, the
+  /// exhaustive retry or the wrong-size diagnosis, and no cornerSubPix — ~150 ms instead of ~1 s
+  /// on a 1280x1024 frame, corners to a fraction of a pixel: for showing, not for calibrating.
+  bool quick = false;
 };
 
 /// Finds the board in a grey (8-bit or 16-bit) image. Fails with kNoSignal and a specific message

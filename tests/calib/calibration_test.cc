@@ -63,30 +63,43 @@ TEST(BoardDetection, FindsEveryBoardTypeSubPixel) {
     ASSERT_TRUE(d.ok()) << spec << ": " << d.status().ToString();
     EXPECT_GE(d->ids.size(), static_cast<size_t>(b.PointCount() * 0.8)) << spec;
     const auto object = b.ObjectPoints();
-    double worst = 0;
-    for (size_t i = 0; i < d->ids.size(); ++i) {
-      const Eigen::Vector3d& o = object[d->ids[i]];
-      const double w = h_mm.at<double>(2, 0) * o.x() + h_mm.at<double>(2, 1) * o.y() + 1;
-      const Eigen::Vector2d truth((h_mm.at<double>(0, 0) * o.x() + h_mm.at<double>(0, 1) * o.y() + 180) / w,
-                                  (h_mm.at<double>(1, 0) * o.x() + h_mm.at<double>(1, 1) * o.y() + 150) / w);
-      worst = std::max(worst, (d->image_points[i] - truth).norm());
-    }
     // Corners may be numbered from the opposite end (a 180° turn of the board); accept either.
-    if (worst > 1) {
-      worst = 0;
-      for (size_t i = 0; i < d->ids.size(); ++i) {
-        const Eigen::Vector3d& o = object[object.size() - 1 - d->ids[i]];
-        const double w = h_mm.at<double>(2, 0) * o.x() + h_mm.at<double>(2, 1) * o.y() + 1;
-        const Eigen::Vector2d truth((h_mm.at<double>(0, 0) * o.x() + h_mm.at<double>(0, 1) * o.y() + 180) / w,
-                                    (h_mm.at<double>(1, 0) * o.x() + h_mm.at<double>(1, 1) * o.y() + 150) / w);
-        worst = std::max(worst, (d->image_points[i] - truth).norm());
+    auto worst_error = [&](const BoardDetection& det) {
+      double best = 1e9;
+      for (bool turned : {false, true}) {
+        double worst = 0;
+        for (size_t i = 0; i < det.ids.size(); ++i) {
+          const Eigen::Vector3d& o = object[turned ? object.size() - 1 - det.ids[i] : det.ids[i]];
+          const double w = h_mm.at<double>(2, 0) * o.x() + h_mm.at<double>(2, 1) * o.y() + 1;
+          const Eigen::Vector2d truth((h_mm.at<double>(0, 0) * o.x() + h_mm.at<double>(0, 1) * o.y() + 180) / w,
+                                      (h_mm.at<double>(1, 0) * o.x() + h_mm.at<double>(1, 1) * o.y() + 150) / w);
+          worst = std::max(worst, (det.image_points[i] - truth).norm());
+        }
+        best = std::min(best, worst);
       }
-    }
+      return best;
+    };
+    const double worst = worst_error(*d);
     EXPECT_LT(worst, 0.35) << spec << ": worst corner error " << worst << " px";
+    if (b.type == BoardType::kChessboard) {
+      // The live preview's quick search: the same board, its corners good enough to show.
+      DetectionOptions quick;
+      quick.quick = true;
+      auto q = DetectBoard(view, b, quick);
+      ASSERT_TRUE(q.ok()) << q.status().ToString();
+      ASSERT_EQ(q->ids.size(), d->ids.size());
+      std::printf("quick search: worst corner error %.3f px (full %.3f)\n", worst_error(*q), worst);
+      EXPECT_LT(worst_error(*q), 1.0);
+    }
   }
   // A plain image is "no board", a board of another size says so.
   const cv::Mat grey(480, 640, CV_8U, cv::Scalar(128));
   EXPECT_EQ(DetectBoard(grey, *BoardSpec::Parse("chessboard:9x6:20mm")).status().code(), base::StatusCode::kNoSignal);
+  DetectionOptions quick;
+  quick.quick = true;
+  const auto none = DetectBoard(grey, *BoardSpec::Parse("chessboard:9x6:20mm"), quick);
+  EXPECT_EQ(none.status().code(), base::StatusCode::kNoSignal);
+  EXPECT_NE(none.status().message().find("quick search"), std::string::npos) << none.status().message();
 }
 
 TEST(BoardDetection, PrintableSvgIsTrueScale) {

@@ -263,7 +263,10 @@ void CalibrationModel::RefreshDevicePreview() {
   auto dev = device_;
   const bool show_white = kind_ == Kind::kRig && !white_shown_;
   const calib::BoardSpec board = views_.board();
-  const calib::DetectionOptions detection = views_.options().detection;
+  // The quick search keeps the live image live (~150 ms a frame, not ~1 s); a capture searches
+  // fully, with the lens's finder (for the omni lens also in rectified views).
+  calib::DetectionOptions detection = views_.options().detection;
+  detection.quick = true;
   const bool omni = lens_ == Lens::kOmni;
   struct Out {
     cv::Mat image;
@@ -285,10 +288,9 @@ void CalibrationModel::RefreshDevicePreview() {
         cv::Mat frame;
         FRINGE_RETURN_IF_ERROR(dev->camera->Capture(&frame).WithContext("camera"));
         if (frame.empty()) return base::Status::IoError("camera: an empty frame");
-        std::string how;
-        auto d = omni ? pipeline::OmniBoardDetector()(frame, board, detection, &how) : calib::DetectBoard(frame, board, detection);
+        auto d = calib::DetectBoard(frame, board, detection);
         if (d.ok()) out->corners = d->image_points;
-        else out->error = QString::fromStdString(d.status().message());
+        else out->error = QString::fromStdString(d.status().message()) + (omni ? "; Capture also searches rectified views" : "");
         if (frame.channels() == 3) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
         out->image = frame;
         return base::Status::Ok();
