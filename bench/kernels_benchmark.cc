@@ -2,11 +2,17 @@
 // our kernels next to OpenCV's PSP on the same frames.
 #include <benchmark/benchmark.h>
 
+#include <array>
+#include <opencv2/calib3d.hpp>
+#include <random>
+
 #include "core/base/memory.h"
+#include "core/calib/board.h"
 #include "core/decode/phase.h"
 #include "core/decode/spatial_unwrap.h"
 #include "core/decode/unwrap.h"
 #include "core/pipeline/scan.h"
+#include "core/pipeline/virtual_calibration.h"
 #include "core/sim/presets.h"
 
 #ifdef FRINGE_HAVE_CV_STRUCTURED_LIGHT
@@ -120,6 +126,48 @@ void BM_FullScanToMesh(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(r.points);
 }
 BENCHMARK(BM_FullScanToMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The calibration wizard's live search against the full one, on a rendered 1280x1024 board image
+// (the virtual rig, a 9x6 board at a random pose) — arg 0 — and on a frame without a board — arg 1.
+// The peer: OpenCV's classic detector with its fast check, what OpenCV's interactive calibration
+// shows live.
+const cv::Mat& BoardFrame(int which) {
+  static const std::array<cv::Mat, 2> frames = [] {
+    const calib::BoardSpec board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+    const geometry::RigCalibration rig = pipeline::DistortedStandardRig();
+    std::mt19937 rng(2);
+    const auto pose = pipeline::RandomBoardPoses(board, rig, 1, {}, &rng);
+    auto scene = pipeline::BoardScene(board, pose.at(0), board.square_mm);
+    sim::VirtualRig vr(rig, *scene, sim::RenderOptions{});
+    cv::Mat empty(rig.camera.height, rig.camera.width, CV_8U);
+    cv::randn(empty, 90, 3);
+    return std::array<cv::Mat, 2>{vr.RenderUniform(1.0, 0), empty};
+  }();
+  return frames[which];
+}
+
+void BM_DetectBoard(benchmark::State& state, bool quick) {
+  const calib::BoardSpec board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+  const cv::Mat& frame = BoardFrame(static_cast<int>(state.range(0)));
+  calib::DetectionOptions o;
+  o.quick = quick;
+  bool found = false;
+  for (auto _ : state) benchmark::DoNotOptimize(found = calib::DetectBoard(frame, board, o).ok());
+  state.counters["found"] = found;
+}
+BENCHMARK_CAPTURE(BM_DetectBoard, quick, true)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_DetectBoard, full, false)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_OpenCvFindChessboardCornersFastCheck(benchmark::State& state) {
+  const cv::Mat& frame = BoardFrame(static_cast<int>(state.range(0)));
+  std::vector<cv::Point2f> corners;
+  bool found = false;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(found = cv::findChessboardCorners(
+        frame, cv::Size(9, 6), corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK));
+  state.counters["found"] = found;
+}
+BENCHMARK(BM_OpenCvFindChessboardCornersFastCheck)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

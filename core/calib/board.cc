@@ -193,7 +193,11 @@ base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec
       // The quick search first, the exhaustive one (about 3x slower; real captures with small,
       // dim boards need it) only when that fails.
       if (options.quick) {
-        if (!cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE))
+        // OpenCV's classic detector with its fast check (a few ms), then the SB detector once
+        // without its accuracy pass (bent or blurred boards the classic one misses).
+        if (!cv::findChessboardCorners(grey, size, corners,
+                                       cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK) &&
+            !cv::findChessboardCornersSB(grey, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE))
           return Status::NoSignal("no " + SizeText(spec) + " chessboard found (quick search)");
         break;
       }

@@ -59,9 +59,11 @@ struct DetectionOptions {
   int subpixel_window = 5;  ///< half window of cornerSubPix, px
   /// ChArUco: minimum interpolated corners for a usable view (chessboards must be complete).
   int min_charuco_corners = 6;
-  /// A live preview's search (chessboards): the detector once, without its accuracy pass, the
-  /// exhaustive retry or the wrong-size diagnosis, and no cornerSubPix — ~150 ms instead of ~1 s
-  /// on a 1280x1024 frame, corners to a fraction of a pixel: for showing, not for calibrating.
+  /// A live preview's search (chessboards): OpenCV's classic detector with its fast check, else
+  /// the SB detector once without its accuracy pass; no exhaustive retry, no wrong-size
+  /// diagnosis, no cornerSubPix. On a rendered 1280x1024 board image (bench/: BM_DetectBoard)
+  /// it takes ~4 ms with the board and ~0.2 s without, against ~0.9 s and ~2 s for the full
+  /// search; corners within a pixel: for showing, not for calibrating.
   bool quick = false;
 };
 
