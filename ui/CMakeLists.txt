@@ -9,7 +9,7 @@ add_library(fringe_ui STATIC
   vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc live3d_runner.cc
   scan_list.cc main_window.cc main_window_actions.cc main_window_devices.cc camera_panel.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
   job_runner.cc screenshots.cc calibration_wizard.cc registration_panel.cc
-  calibration/calibration_model.cc calibration/board_page.cc calibration/source_page.cc calibration/views_page.cc
+  calibration/calibration_model.cc calibration/calibration_model_device.cc calibration/board_page.cc calibration/source_page.cc calibration/views_page.cc
   calibration/solve_page.cc calibration/summary_page.cc calibration/image_overlay_view.cc
   calibration/coverage_view.cc calibration/error_bar_chart.cc)
 add_library(fringe::ui ALIAS fringe_ui)
