@@ -115,7 +115,10 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
   std::mt19937 rng(20261217);
   size_t scans = 1;
   int killed_in_save = 0, killed_before = 0, completed = 0;
-  for (int round = 0; round < 12; ++round) {
+  // 12 rounds, and more (up to 30) until 5 kills have landed in a save: on a loaded machine the
+  // saves' length varies from the undisturbed one's, and more of the timed kills come too late.
+  int round = 0;
+  for (; round < 12 || (killed_in_save < 5 && round < 30); ++round) {
     const bool during_save = round % 2 == 0;
     const auto start = Clock::now();
     pid = Spawn(scan);
@@ -153,8 +156,8 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
     ExpectConsistent(project, *p);
     if (HasFatalFailure()) return;
   }
-  std::printf("run %.0f ms (save %.0f ms): %d kills while saving, %d before, %d runs completed; %zu scans\n", run_ms,
-              save_ms, killed_in_save, killed_before, completed, scans);
+  std::printf("run %.0f ms (save %.0f ms), %d rounds: %d kills while saving, %d before, %d runs completed; %zu scans\n",
+              run_ms, save_ms, round, killed_in_save, killed_before, completed, scans);
   EXPECT_GE(killed_in_save, 5) << "the test must actually hit saves";
 
   // The project that survived the kills still takes a scan.
