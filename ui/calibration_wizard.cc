@@ -66,6 +66,11 @@ void CalibrationWizard::useDevice() {
   source_page_->syncFromModel();
 }
 
+void CalibrationWizard::withdrawDevice(const QString& why) {
+  model_->withdrawDevice(why);
+  source_page_->syncFromModel();
+}
+
 void CalibrationWizard::setVirtualPose(double x, double y, double distance, double yaw, double pitch, double roll) {
   model_->setVirtualPose({x, y, distance, yaw, pitch, roll});
   views_page_->showPose();

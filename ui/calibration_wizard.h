@@ -42,6 +42,8 @@ class CalibrationWizard : public QWizard {
   /// Offers a live camera (the studio's open one) on the Source page; useDevice selects it.
   void offerDevice(CalibrationModel::LiveDevice device);
   void useDevice();
+  /// The studio switched cameras: see CalibrationModel::withdrawDevice.
+  void withdrawDevice(const QString& why);
   /// Virtual board pose: centre at (x, y, distance) mm in the camera frame, then yaw/pitch/roll (deg).
   void setVirtualPose(double x, double y, double distance, double yaw, double pitch, double roll);
   void captureView() { model_->captureView(); }

@@ -11,6 +11,7 @@
 
 #include <QMainWindow>
 #include <QMessageBox>
+#include <QPointer>
 
 #include <functional>
 #include <memory>
@@ -209,6 +210,9 @@ class MainWindow : public QMainWindow {
   // the open real camera (aravis, v4l2): shared by preview, scans and the settings panel
   std::shared_ptr<devices::Camera> camera_;
   std::shared_ptr<void> camera_alive_;
+  /// Calibration wizards capturing from camera_: they let go of it when the studio switches.
+  std::vector<QPointer<CalibrationWizard>> camera_wizards_;
+  void WithdrawCameraFromWizards(const QString& next);
   std::optional<devices::SyncOptions> sync_;
 
   // widgets

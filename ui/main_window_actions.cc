@@ -397,6 +397,7 @@ CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
     };
     w->offerDevice(std::move(d));
     w->useDevice();
+    camera_wizards_.emplace_back(w);
   }
   // A rig result is offered for the following scans when the user presses Finish.
   connect(w, &QWizard::accepted, this, [this, w] {

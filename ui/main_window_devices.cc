@@ -10,6 +10,7 @@
 
 #include "core/base/logging.h"
 #include "core/pipeline/project.h"
+#include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
 #include "ui/job_runner.h"
 #include "ui/main_window.h"
@@ -75,6 +76,7 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
     return false;
   }
   preview_->requestStop();
+  WithdrawCameraFromWizards(device == "virtual" ? "the virtual scanner" : "the image folder " + source);
   camera_.reset();  // a real camera is released once the preview worker lets go of it
   camera_alive_.reset();
   folder_sequence_ = about->native_sequence;
@@ -110,8 +112,10 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
     ShowError("Camera", "A scan is running: cancel it before changing the camera.");
     return false;
   }
-  // The preview lets go of the current camera first (the same camera cannot be opened twice).
+  // The preview and any calibration wizard let go of the current camera first (the same
+  // camera cannot be opened twice).
   preview_->stop();
+  WithdrawCameraFromWizards(device + ":" + source);
   devices::DeviceOptions o;
   o.backend = device.toStdString();
   o.source = source.toStdString();
@@ -259,6 +263,13 @@ bool MainWindow::measureLatency() {
                     << result->dark_level << ", bright " << result->bright_level << ", " << result->captures
                     << " captures), " << where.toStdString();
   return true;
+}
+
+void MainWindow::WithdrawCameraFromWizards(const QString& next) {
+  for (const auto& w : camera_wizards_)
+    if (w) w->withdrawDevice("The studio switched to " + next + ": this wizard no longer has its camera. The views "
+                             "captured so far stay; choose another source to add more.");
+  camera_wizards_.clear();
 }
 
 void MainWindow::OnCamerasChanged(const QStringList& added, const QStringList& removed) {

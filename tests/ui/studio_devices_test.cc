@@ -386,6 +386,15 @@ class StudioDevicesTest : public QObject {
     auto again = pipeline::CalibrateRigFromFolders(dirs, fake.board, wizard->model()->views().options());
     QVERIFY2(again.ok(), again.status().ToString().c_str());
     QVERIFY(std::abs(again->stereo.rms_px - r.stereo.rms_px) < 1e-6);
+    // The studio switches to the virtual scanner: the wizard lets go of the camera (it opens
+    // again at once), keeps its views and result, and says why it cannot capture.
+    QVERIFY(ChooseCamera(w, "virtual"));
+    QVERIFY2(wizard->model()->sourceProblem().contains("switched to the virtual scanner"),
+             qPrintable(wizard->model()->sourceProblem()));
+    QCOMPARE(wizard->viewCount(), 6);
+    QVERIFY(wizard->rigResult().has_value());
+    QVERIFY(ChooseCamera(w, fake.id()));
+    QVERIFY2(w.realCamera(), qPrintable(TakeMessages(&w).join("; ")));
     // Closed, the wizard gives the camera back to the studio's live image.
     wizard->close();
     QTRY_VERIFY_WITH_TIMEOUT(wizard.isNull(), 10000);

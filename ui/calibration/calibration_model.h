@@ -56,6 +56,10 @@ class CalibrationModel : public QObject {
   QString deviceDescription() const { return offered_ ? offered_->description : QString(); }
   /// Captures from the offered camera: opens it (a failure is the source's problem).
   void useDevice();
+  /// The studio takes its camera back (it switches to another device): the wizard lets go of it
+  /// (a capture in flight ends first), its live image stops, and `why` is the source's problem.
+  /// The views captured so far stay (they are files).
+  void withdrawDevice(const QString& why);
   bool deviceSource() const { return device_source_; }
   /// Where captured views are kept (the offered default, or what the user chose).
   void setKeepDir(const QString& dir);
@@ -159,6 +163,7 @@ class CalibrationModel : public QObject {
   bool live_ = false;
   bool capture_requested_ = false;  ///< Capture pressed while a device preview ran
   bool white_shown_ = false;        ///< rig: the projector shows white for the preview
+  bool capturing_ = false;          ///< a device capture runs on jobs_
   QStringList folders_;
   geometry::RigCalibration virtual_rig_;
   Pose pose_ = {-40, 0, 700, 15, -10, 5};

@@ -36,6 +36,31 @@ void CalibrationModel::useDevice() {
   emit viewsChanged();
 }
 
+void CalibrationModel::withdrawDevice(const QString& why) {
+  if (!offered_ && !device_) return;
+  live_ = false;
+  if (device_) {
+    // Let go of the camera now, so that the studio can open it again: a Show waiting for the
+    // projector window (which this GUI thread presents) returns, a capture stops at its next
+    // frame, and the workers that hold the devices end.
+    if (device_->projector) device_->projector->Interrupt();
+    preview_jobs_->cancel();
+    preview_jobs_->join();
+    if (capturing_) {
+      jobs_->cancel();
+      jobs_->join();
+    }
+  }
+  offered_.reset();
+  device_.reset();
+  capture_requested_ = false;
+  if (device_source_) {
+    device_problem_ = why;
+    emit status("<font color=#b00000>" + why.toHtmlEscaped() + "</font>");
+  }
+  emit viewsChanged();
+}
+
 void CalibrationModel::setKeepDir(const QString& dir) {
   if (offered_) offered_->keep_dir = dir;
 }
@@ -130,6 +155,7 @@ void CalibrationModel::CaptureFromDevice() {
   auto report = std::make_shared<pipeline::ViewReport>();
   const QString path = NextKeepPath();
   emit status(kind_ == Kind::kCamera ? "capturing…" : "capturing: projecting the fringes…");
+  capturing_ = true;
   jobs_->start(
       [set, dev, path, report](base::JobContext* job) -> base::Status {
         auto r = set->kind() == Kind::kCamera ? set->CaptureImage(*dev->camera, path.toStdString())
@@ -139,6 +165,7 @@ void CalibrationModel::CaptureFromDevice() {
         return base::Status::Ok();
       },
       [this, set, report, path](const base::Status& s) {
+        capturing_ = false;
         white_shown_ = false;  // a rig capture leaves its last fringe on show
         if (!s.ok()) {
           last_error_ = s.code() == base::StatusCode::kCancelled ? "capture cancelled"
