@@ -119,13 +119,15 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
   // saves' length varies from the undisturbed one's, and more of the timed kills come too late.
   int round = 0;
   for (; round < 12 || (killed_in_save < 5 && round < 30); ++round) {
-    const bool during_save = round % 2 == 0;
+    const bool extra = round >= 12;  // only to reach 5 kills in a save: aimed well inside it
+    const bool during_save = extra || round % 2 == 0;
     const auto start = Clock::now();
     pid = Spawn(scan);
     ASSERT_GT(pid, 0);
     // Kill at a random moment of the whole run, or a random moment after the save began (a bit
     // beyond its undisturbed length, so that some runs finish and the new state is seen too).
-    const double delay_ms = std::uniform_real_distribution<double>(0, during_save ? 1.3 * save_ms : run_ms)(rng);
+    const double delay_ms =
+        std::uniform_real_distribution<double>(0, extra ? 0.5 * save_ms : during_save ? 1.3 * save_ms : run_ms)(rng);
     Clock::time_point armed = during_save ? Clock::time_point{} : start;
     bool exited = false;
     while (true) {
