@@ -76,8 +76,9 @@ void CalibrationModel::RefreshDevicePreview() {
   auto dev = device_;
   const bool show_white = kind_ == Kind::kRig && !white_shown_;
   const calib::BoardSpec board = views_.board();
-  // The quick search keeps the live image live (~150 ms a frame, not ~1 s); a capture searches
-  // fully, with the lens's finder (for the omni lens also in rectified views).
+  // The quick search keeps the live image live (~4 ms with a board in a 1280x1024 frame, ~0.2 s
+  // without, against ~0.8 and ~2 s: bench BM_DetectBoard); a capture searches fully, with the
+  // lens's finder (for the omni lens also in rectified views).
   calib::DetectionOptions detection = views_.options().detection;
   detection.quick = true;
   const bool omni = lens_ == Lens::kOmni;
