@@ -11,7 +11,7 @@
 #include "core/base/atomic_file.h"
 #include "core/geometry/omni_io.h"
 #include "core/devices/folder_camera.h"
-#include "core/pipeline/maps_io.h"
+#include "core/pipeline/scan.h"
 
 namespace fringe::pipeline {
 namespace {
@@ -316,37 +316,6 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
   out.b.views = out.a.views;
   out.stereo = *s;
   return out;
-}
-
-base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence,
-                             const std::string& keep_dir, std::vector<cv::Mat>* frames, base::JobContext* job) {
-  frames->clear();
-  if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
-  patterns::PatternSequence named = sequence;
-  named.NameFiles();
-  if (!keep_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(keep_dir, ec);
-    if (ec) return Status::IoError(keep_dir + ": cannot create the capture folder: " + ec.message());
-  }
-  const int n = sequence.FrameCount();
-  for (int i = 0; i < n; ++i) {
-    const std::string at = "frame " + std::to_string(i + 1) + "/" + std::to_string(n) +
-                           (keep_dir.empty() || i == 0 ? "" : " (the frames before it are in " + keep_dir + ")");
-    FRINGE_RETURN_IF_ERROR(dev.projector->Show(sequence, i).WithContext("projector, " + at));
-    cv::Mat f;
-    FRINGE_RETURN_IF_ERROR(dev.camera->Capture(&f).WithContext("camera, " + at));
-    if (f.empty()) return Status::IoError("camera, " + at + ": an empty frame");
-    if (!keep_dir.empty()) {
-      const auto ref = named.Frame(i);
-      const std::string path = (std::filesystem::path(keep_dir) / named.groups[ref.group].files[ref.index]).string();
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically(path, f));
-    }
-    frames->push_back(f);
-    if (job && !job->Step()) return Status::Cancelled();
-  }
-  if (!keep_dir.empty()) FRINGE_RETURN_IF_ERROR(named.Save((std::filesystem::path(keep_dir) / "sequence.json").string()));
-  return Status::Ok();
 }
 
 namespace {

@@ -135,14 +135,6 @@ base::StatusOr<StereoSessionResult> CalibrateStereoFromImages(const std::vector<
                                                               const calib::StereoCalibrationOptions& stereo = {},
                                                               base::JobContext* job = nullptr);
 
-/// Shows every frame of `sequence` on `dev`'s projector and captures it with `dev`'s camera (the
-/// capture of a rig calibration view and of the gamma ramp). With `keep_dir`, each frame is
-/// written there as it arrives (the sequence's file names, PNG, atomically) and sequence.json after
-/// the last: a capture folder that `fringe calibrate projector` and AddCaptureFolder read. Errors
-/// name the device and the frame ("camera, frame 3/18: …"; with keep_dir, where the frames are).
-base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence,
-                             const std::string& keep_dir, std::vector<cv::Mat>* frames, base::JobContext* job = nullptr);
-
 struct GammaSessionOptions {
   int levels = 17;  ///< ramp levels from black to white
   int lut_size = 256;

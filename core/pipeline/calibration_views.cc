@@ -9,6 +9,7 @@
 
 #include "core/devices/folder_camera.h"
 #include "core/pipeline/maps_io.h"
+#include "core/pipeline/scan.h"
 #include "core/pipeline/virtual_calibration.h"
 
 namespace fringe::pipeline {

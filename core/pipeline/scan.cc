@@ -271,6 +271,50 @@ Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector
   return Status::Ok();
 }
 
+Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence, const std::string& keep_dir,
+                       std::vector<cv::Mat>* frames, base::JobContext* job, std::vector<cv::Mat>* second_frames) {
+  frames->clear();
+  if (second_frames) second_frames->clear();
+  if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
+  const bool two = second_frames != nullptr;
+  if (two && !dev.second_camera) return Status::InvalidArgument("capture: no second camera");
+  patterns::PatternSequence named = sequence;
+  named.NameFiles();
+  const std::filesystem::path keep_first = two ? std::filesystem::path(keep_dir) / "left" : std::filesystem::path(keep_dir);
+  const std::filesystem::path keep_second = std::filesystem::path(keep_dir) / "right";
+  if (!keep_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(keep_first, ec);
+    if (!ec && two) std::filesystem::create_directories(keep_second, ec);
+    if (ec) return Status::IoError(keep_dir + ": cannot create the capture folder: " + ec.message());
+  }
+  const int n = sequence.FrameCount();
+  for (int i = 0; i < n; ++i) {
+    const std::string at = "frame " + std::to_string(i + 1) + "/" + std::to_string(n);
+    const std::string kept =
+        keep_dir.empty() ? "" : " (" + std::to_string(i) + " frames captured so far are in " + keep_dir + ")";
+    FRINGE_RETURN_IF_ERROR(dev.projector->Show(sequence, i).WithContext("projector, " + at + kept));
+    cv::Mat f, g;
+    const Status captured = two ? devices::CaptureTogether(*dev.camera, *dev.second_camera, &f, &g) : dev.camera->Capture(&f);
+    FRINGE_RETURN_IF_ERROR(captured.WithContext("camera, " + at + kept));
+    if (f.empty() || (two && g.empty())) return Status::IoError("camera, " + at + kept + ": an empty frame");
+    if (!keep_dir.empty()) {
+      const auto ref = named.Frame(i);
+      const std::string& file = named.groups[ref.group].files[ref.index];
+      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_first / file).string(), f));
+      if (two) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_second / file).string(), g));
+    }
+    frames->push_back(f);
+    if (two) second_frames->push_back(g);
+    if (job && !job->Step(at)) return Status::Cancelled();
+  }
+  if (!keep_dir.empty()) {
+    FRINGE_RETURN_IF_ERROR(named.Save((keep_first / "sequence.json").string()));
+    if (two) FRINGE_RETURN_IF_ERROR(named.Save((keep_second / "sequence.json").string()));
+  }
+  return Status::Ok();
+}
+
 Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
                const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
                ScanResult* out) {
@@ -282,45 +326,9 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   *out = ScanResult{};
   const auto t0 = Clock::now();
   std::vector<cv::Mat> frames, right_frames;
-  const int n = seq.FrameCount();
-  if (job && !job->BeginStage("capture", n)) return Status::Cancelled();
-  patterns::PatternSequence named = seq;
-  named.NameFiles();
-  const std::string& keep = opt.keep_captures_dir;
-  const std::filesystem::path keep_left = two ? std::filesystem::path(keep) / "left" : std::filesystem::path(keep);
-  const std::filesystem::path keep_right = std::filesystem::path(keep) / "right";
-  if (!keep.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(keep_left, ec);
-    if (!ec && two) std::filesystem::create_directories(keep_right, ec);
-    if (ec) return Status::IoError(keep + ": cannot create the capture folder: " + ec.message());
-  }
-  auto kept_note = [&](int captured) {
-    return keep.empty() ? std::string()
-                        : " (" + std::to_string(captured) + " frames captured so far are in " + keep + ")";
-  };
-  for (int i = 0; i < n; ++i) {
-    Status shown = dev.projector->Show(seq, i);
-    if (!shown.ok()) return shown.WithContext("projector" + kept_note(i));
-    cv::Mat f, g;
-    Status captured = two ? devices::CaptureTogether(*dev.camera, *dev.second_camera, &f, &g) : dev.camera->Capture(&f);
-    if (!captured.ok()) return captured.WithContext("camera, frame " + std::to_string(i + 1) + "/" + std::to_string(n) + kept_note(i));
-    if (!keep.empty()) {
-      const auto ref = named.Frame(i);
-      const std::string& file = named.groups[ref.group].files[ref.index];
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_left / file).string(), f));
-      if (two) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_right / file).string(), g));
-    }
-    frames.push_back(f);
-    if (two) right_frames.push_back(g);
-    if (job && !job->Step("frame " + std::to_string(i + 1) + "/" + std::to_string(n)))
-      return Status::Cancelled();
-  }
+  if (job && !job->BeginStage("capture", seq.FrameCount())) return Status::Cancelled();
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, opt.keep_captures_dir, &frames, job, two ? &right_frames : nullptr));
   const double capture_ms = Ms(t0, Clock::now());
-  if (!keep.empty()) {
-    FRINGE_RETURN_IF_ERROR(named.Save((keep_left / "sequence.json").string()));
-    if (two) FRINGE_RETURN_IF_ERROR(named.Save((keep_right / "sequence.json").string()));
-  }
   if (two) FRINGE_RETURN_IF_ERROR(ProcessStereoCaptures(frames, right_frames, seq, rig, opt, job, out));
   else FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
   out->timings.capture_ms = capture_ms;

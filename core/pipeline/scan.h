@@ -95,6 +95,17 @@ struct ScanResult {
 /// the scan's mesh vertices in it: for mesh::WriteTexturedObj.
 mesh::Texture ScanTexture(const ScanResult& result);
 
+/// Shows every frame of `sequence` on `dev`'s projector and captures it with `dev`'s camera (a
+/// scan's capture, a rig calibration view's, the gamma ramp's); with `second_frames`, with both
+/// cameras at once (devices::CaptureTogether). With `keep_dir`, each frame is written there as it
+/// arrives (the sequence's file names, PNG, atomically; two cameras: keep_dir/left and /right) and
+/// sequence.json after the last: a capture folder. Errors name the device and the frame, and with
+/// `keep_dir` how many frames are kept where ("camera, frame 4/18 (3 frames captured so far are in
+/// DIR): …"). The job steps once per frame; its stage is the caller's.
+base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence,
+                             const std::string& keep_dir, std::vector<cv::Mat>* frames, base::JobContext* job = nullptr,
+                             std::vector<cv::Mat>* second_frames = nullptr);
+
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
 /// status (kCancelled when the job is stopped); on any failure `result` is left empty, never
 /// partial.

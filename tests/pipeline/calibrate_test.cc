@@ -110,7 +110,7 @@ class FailingCamera : public devices::Camera {
 
 // Views captured live from devices: a rig pose is shown and captured into a capture folder that
 // loads back as the same view, a camera frame is kept as a PNG, and a camera that fails mid-way
-// is named with the frame and where the frames before it are, the set unchanged.
+// is named with the frame and how many frames are kept where, the set unchanged.
 TEST_F(VirtualRigCalibration, ViewsCapturedFromDevicesAreKeptAsFiles) {
   const VirtualCalibrationSet defaults;
   std::mt19937 rng(4);
@@ -141,7 +141,7 @@ TEST_F(VirtualRigCalibration, ViewsCapturedFromDevicesAreKeptAsFiles) {
   auto f = rig.CaptureRigView(failing, (live / "view_02").string());
   ASSERT_FALSE(f.ok());
   EXPECT_NE(f.status().message().find("camera, frame 3/"), std::string::npos) << f.status().message();
-  EXPECT_NE(f.status().message().find("the frames before it are in " + (live / "view_02").string()), std::string::npos)
+  EXPECT_NE(f.status().message().find("2 frames captured so far are in " + (live / "view_02").string()), std::string::npos)
       << f.status().message();
   EXPECT_FALSE(fs::exists(live / "view_02" / "sequence.json"));
   EXPECT_EQ(rig.views().size(), 1u);
