@@ -40,6 +40,18 @@ json ModelJson(const geometry::TaylorOmniCamera& c) {
           {"inverse_max_error_px", c.inverse_max_error_px}};
 }
 
+// Every input image: how the detector and the model took it, and its errors where used.
+json ViewsJson(const pipeline::OmniSessionResult& r) {
+  json views = json::array();
+  for (const auto& v : r.views) {
+    json jv = {{"source", v.source}, {"used", v.used}, {"corners", v.corners}, {"problem", v.problem}};
+    for (const auto& cv : r.calibration.views)
+      if (cv.name == v.source && cv.used) jv["rms_px"] = cv.rms_px, jv["mean_px"] = cv.mean_px, jv["std_px"] = cv.std_px;
+    views.push_back(jv);
+  }
+  return views;
+}
+
 int RunCalibrateOmni(const OmniCalibArgs& a) {
   auto board = calib::BoardSpec::Parse(a.board);
   if (!board.ok()) return Fail(board.status().WithContext("--board"));
@@ -82,14 +94,7 @@ int RunCalibrateOmni(const OmniCalibArgs& a) {
     j["linear_rms_px"] = cal.linear_rms_px;
     j["views_used"] = cal.ViewsUsed();
     j["view_rms_px"] = view_rms;
-    json views = json::array();
-    for (const auto& v : r->views) {
-      json jv = {{"source", v.source}, {"used", v.used}, {"corners", v.corners}, {"problem", v.problem}};
-      for (const auto& cv : cal.views)
-        if (cv.name == v.source && cv.used) jv["rms_px"] = cv.rms_px, jv["mean_px"] = cv.mean_px, jv["std_px"] = cv.std_px;
-      views.push_back(jv);
-    }
-    j["views"] = views;
+    j["views"] = ViewsJson(*r);
     json degrees = json::array();
     for (const auto& d : cal.degrees)
       degrees.push_back({{"degree", d.degree}, {"train_rms_px", d.train_rms_px}, {"heldout_rms_px", d.heldout_rms_px}});
@@ -169,13 +174,7 @@ int RunOmniCheck(const OmniCheckArgs& a) {
   auto r = pipeline::CheckOmniModelOnImages(*cam, images, *board);
   if (!r.ok()) return Fail(r.status());
   const calib::OmniCalibration& cal = r->calibration;
-  json views = json::array();
-  for (const auto& v : r->views) {
-    json jv = {{"source", v.source}, {"used", v.used}, {"corners", v.corners}, {"problem", v.problem}};
-    for (const auto& cv : cal.views)
-      if (cv.name == v.source && cv.used) jv["rms_px"] = cv.rms_px, jv["mean_px"] = cv.mean_px, jv["std_px"] = cv.std_px;
-    views.push_back(jv);
-  }
+  const json views = ViewsJson(*r);
   if (a.json) {
     PrintJson({{"rms_px", cal.rms_px}, {"views_used", cal.ViewsUsed()}, {"views", views}, {"model", ModelJson(*cam)}});
     return 0;
