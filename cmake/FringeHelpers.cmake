@@ -43,7 +43,9 @@ function(fringe_add_test name)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
-  add_test(NAME ${name} COMMAND ${name} --gtest_brief=1)
-  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}"
+  # One ctest entry per test case (so `ctest -j` spreads a binary's cases over the cores), listed
+  # when ctest runs (a build does not run the tests).
+  gtest_discover_tests(${name} EXTRA_ARGS --gtest_brief=1 DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${ARG_LABELS}"
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};FRINGE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
 endfunction()

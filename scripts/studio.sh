@@ -3,7 +3,8 @@
 # With a display and a GUI build it opens Fringe Studio; otherwise it runs the same scan headless
 # and writes scan.ply (in the current folder) with a one-line summary.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-fringe_build
+# Only what it runs (the target studio-run: the CLI and the studio), not the tests or benchmarks.
+FRINGE_TARGETS=studio-run fringe_build
 gui="$FRINGE_BUILD/app/studio/fringe-studio"
 if [[ -n ${DISPLAY:-}${WAYLAND_DISPLAY:-} && -x $gui ]]; then
   exec "$gui" --device virtual --preset plane500

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
 
 # gtest main that seeds every random generator (COLMAP gtest_main.cc style).
 add_library(fringe_test_main STATIC test_main.cc)
@@ -7,7 +8,7 @@ target_include_directories(fringe_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 
 set(FRINGE_ALL fringe::pipeline)
 fringe_add_test(base_test SOURCES base/base_test.cc LINKS fringe::base)
-fringe_add_test(geometry_test SOURCES geometry/camera_test.cc geometry/calibration_io_test.cc LINKS fringe::geometry)
+fringe_add_test(geometry_test SOURCES geometry/camera_test.cc geometry/calibration_io_test.cc geometry/sensor_test.cc LINKS fringe::geometry)
 fringe_add_test(patterns_test SOURCES patterns/sequence_test.cc LINKS fringe::patterns)
 fringe_add_test(decode_test SOURCES decode/phase_test.cc decode/unwrap_test.cc decode/spatial_unwrap_test.cc
                  decode/absolute_phase_test.cc LINKS fringe::decode fringe::sim)
@@ -20,7 +21,7 @@ fringe_add_test(mesh_test SOURCES mesh/mesh_test.cc LINKS fringe::mesh)
 fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(registration_test SOURCES registration/registration_test.cc LINKS ${FRINGE_ALL} fringe::registration)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
-                 pipeline/live3d_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
+                 pipeline/live3d_test.cc pipeline/project_replay_test.cc pipeline/options_schema_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
 # Aravis's fake GigE camera on loopback, in a private network namespace.
 add_executable(aravis_test devices/aravis_test.cc)
@@ -69,6 +70,35 @@ if(FRINGE_BUILD_GUI)
   find_program(XVFB_RUN xvfb-run REQUIRED)
   set(CMAKE_AUTOMOC ON)
   set(FRINGE_XVFB ${XVFB_RUN} -a -s "-screen 0 1600x1000x24")
+  # One ctest entry per QTest function of `source` (its private slots: `  void name() {`), so
+  # `ctest -j` spreads a GUI test's functions over the cores. With XVFB N each runs under its own
+  # X server (xvfb-run looks for a free display from N + the function's index up, so parallel
+  # entries do not race for one); without, the test sets its own Qt platform.
+  function(fringe_add_qtest_functions target source)
+    cmake_parse_arguments(ARG "" "TIMEOUT;XVFB" "LABELS;ENVIRONMENT" ${ARGN})
+    file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${source} lines REGEX "^  void [a-z][A-Za-z0-9_]*\\(\\) {")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+    set(index 0)
+    foreach(line ${lines})
+      string(REGEX REPLACE "^  void ([A-Za-z0-9_]+)\\(\\).*" "\\1" fn "${line}")
+      if(fn MATCHES "^(initTestCase|cleanupTestCase|init|cleanup)$")
+        continue()
+      endif()
+      math(EXPR index "${index} + 1")
+      if(ARG_XVFB)
+        math(EXPR display "${ARG_XVFB} + 3 * ${index}")
+        set(runner ${XVFB_RUN} -a -n ${display} -s "-screen 0 1600x1000x24")
+      else()
+        set(runner)
+      endif()
+      add_test(NAME ${target}.${fn} COMMAND ${runner} $<TARGET_FILE:${target}> ${fn})
+      set_tests_properties(${target}.${fn} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+        ENVIRONMENT "${ARG_ENVIRONMENT}")
+    endforeach()
+    if(index EQUAL 0)
+      message(FATAL_ERROR "${source}: no test functions found")
+    endif()
+  endfunction()
   function(fringe_add_gui_test name source labels)
     add_executable(${name} ${source})
     target_link_libraries(${name} PRIVATE fringe::ui Qt6::Test opencv_imgcodecs)
@@ -81,19 +111,18 @@ if(FRINGE_BUILD_GUI)
   fringe_add_gui_test(studio_test ui/studio_test.cc "gui")
   target_link_libraries(studio_test PRIVATE fringe_cli GTest::gtest)
   target_compile_definitions(studio_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-  add_test(NAME studio_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:studio_test>)
-  # Not serial: the GUI-thread stalls and the preview rate it measures are reported, not asserted
+  # One ctest entry per test function (studio_test.<function>), each under its own Xvfb. Not
+  # serial: the GUI-thread stalls and the preview rate it measures are reported, not asserted
   # (fringe bench times the preview frame), and its waits allow for a loaded machine.
-  set_tests_properties(studio_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 900
-    ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  fringe_add_qtest_functions(studio_test ui/studio_test.cc XVFB 110 TIMEOUT 600 LABELS "gui;slow;realdata"
+    ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(render_test ui/render_test.cc "render")
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
   set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300
     ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   fringe_add_gui_test(calibration_wizard_test ui/calibration_wizard_test.cc "gui")
   target_compile_definitions(calibration_wizard_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
-  add_test(NAME calibration_wizard_test COMMAND calibration_wizard_test)
-  set_tests_properties(calibration_wizard_test PROPERTIES LABELS "gui;slow;realdata" TIMEOUT 600
+  fringe_add_qtest_functions(calibration_wizard_test ui/calibration_wizard_test.cc TIMEOUT 600 LABELS "gui;slow;realdata"
     ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   # A real camera in the studio: Aravis's fake GigE camera on loopback, in a private network
   # namespace (with its own Xvfb).

@@ -5,7 +5,7 @@ set(FRINGE_VTK_TARGETS VTK::CommonCore VTK::CommonDataModel VTK::CommonExecution
 add_subdirectory(viz)
 
 set(CMAKE_AUTOMOC ON)
-add_library(fringe_ui STATIC
+add_library(fringe_ui STATIC options_panel.cc
   vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc live3d_runner.cc
   scan_list.cc main_window.cc main_window_actions.cc main_window_devices.cc camera_panel.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
   job_runner.cc screenshots.cc calibration_wizard.cc registration_panel.cc

@@ -38,6 +38,7 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
     return out;
   };
   frame->wrapped = masked(d.wrapped);
+  frame->relative = d.present && d.relative;
   // The absolute phase is NaN (drawn black) where the decoder's mask rejects the pixel: noise there
   // would otherwise stretch the colour range.
   if (!d.absolute.empty() && dec.mask.size() == d.absolute.size()) {
@@ -59,7 +60,10 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
     frame->bits = d.gray.bits;
   }
   // A Gray code alone has no phase: its projector coordinate stands in for the unwrapped phase.
-  if (d.absolute.empty() && d.gray.used) frame->unwrapped = masked(d.coordinate);
+  if (d.absolute.empty() && d.gray.used) {
+    frame->unwrapped = masked(d.coordinate);
+    frame->unwrapped_unit = "projector px";
+  }
   frame->valid_fraction = dec.valid_fraction;
   return frame;
 }

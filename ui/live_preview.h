@@ -21,13 +21,17 @@ namespace fringe::ui {
 struct PreviewFrame {
   cv::Mat camera;      ///< the latest capture
   cv::Mat wrapped;     ///< finest wrapped phase (rad)
-  cv::Mat unwrapped;   ///< absolute phase (rad, NaN invalid)
+  cv::Mat unwrapped;   ///< absolute phase (rad, NaN invalid); a Gray code alone: projector columns
+  const char* unwrapped_unit = "rad";  ///< "rad", or "projector px" for a Gray code alone
   cv::Mat modulation;  ///< I'' (DN)
   cv::Mat gamma;       ///< I''/I'
   cv::Mat quality;     ///< 0..1, 0 where masked
   cv::Mat confident_bits;  ///< a Gray code alone: confident bits per pixel (CV_32F, NaN unlit); else empty
   int bits = 0;            ///< … out of this many
   double valid_fraction = 0;
+  /// The phase is relative: spatially unwrapped with nothing giving its fringe order (no cue, no
+  /// markers found — a marker pattern previewed without the rig's calibration would be).
+  bool relative = false;
   long number = 0;     ///< counts decoded previews
 };
 

@@ -26,6 +26,7 @@
 #include "ui/projector_window.h"
 #include "ui/registration_panel.h"
 #include "ui/scan_list.h"
+#include "ui/options_panel.h"
 #include "ui/scan_panel.h"
 #include "ui/view3d_panel.h"
 #include "ui/virtual_panel.h"
@@ -190,6 +191,10 @@ void MainWindow::BuildUi() {
 
   tabs_ = new QTabWidget;
   tabs_->setObjectName("tabs");
+  // Every tab on the bar at laptop widths (1280-1366 px): the titles elide instead of scrolling the
+  // last ones, the 3D view's, out of sight.
+  tabs_->setUsesScrollButtons(false);
+  tabs_->setElideMode(Qt::ElideRight);
   const QString units[] = {"DN", "rad", "rad", "DN", "", "", "bits"};
   for (int i = 0; i < 7; ++i) {
     auto* v = new MapView(kMapNames[i], units[i], i == 0 ? MapView::Style::kGrey : MapView::Style::kFalseColor);
@@ -250,6 +255,23 @@ void MainWindow::BuildDocks() {
   MapView* gamma_view = maps_[4].second;
   gamma_view->setWindowSelectable(true);
   connect(gamma_view, &MapView::searchWindowSelected, scan_panel_, &ScanPanel::setSearchWindow);
+  // Every other option of the core's schema, generated from it, in a tab beside the scan settings.
+  auto* options_dock = new QDockWidget("Options", this);
+  options_dock->setObjectName("options_dock");
+  // The scan panel's own fields, and the latency the camera panel measures, are shown there.
+  std::vector<std::string> elsewhere = ScanPanel::OwnedOptions();
+  elsewhere.push_back("sync.latency_ms");
+  options_panel_ = new OptionsPanel(elsewhere);
+  auto* options_scroll = new QScrollArea;
+  options_scroll->setWidget(options_panel_);
+  options_scroll->setWidgetResizable(true);
+  options_scroll->setFrameShape(QFrame::NoFrame);
+  options_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  options_dock->setWidget(options_scroll);
+  addDockWidget(Qt::LeftDockWidgetArea, options_dock);
+  tabifyDockWidget(scan_dock, options_dock);
+  scan_dock->raise();
+  connect(options_panel_, &OptionsPanel::changed, this, [this] { rebuild_timer_->start(); });
   auto* virt_dock = new QDockWidget("Virtual scanner", this);
   virt_dock->setObjectName("virtual_dock");
   virtual_panel_ = new VirtualPanel;
@@ -318,6 +340,10 @@ void MainWindow::BuildDocks() {
   resizeDocks({log_dock}, {110}, Qt::Vertical);
 }
 
+pipeline::ScanOptions MainWindow::currentOptions() const {
+  return scan_panel_->scanOptions(options_panel_->settings().scan);
+}
+
 pipeline::ScanPlan MainWindow::currentPlan() const {
   pipeline::ScanPlan plan;
   // The virtual panel's changes apply to the virtual scanner only; a recording replays its own
@@ -326,11 +352,12 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
   plan.device.backend = device_.toStdString();
   plan.device.source = source_.toStdString();
   if (!folder_sequence_ && !scan_panel_->ownPattern()) plan.pattern = scan_panel_->design().ToString();
-  plan.options = scan_panel_->scanOptions();
+  plan.options = currentOptions();
   // Two cameras are triangulated with their own calibration (the projector needs none).
-  const auto& active = plan.options.stereo ? stereo_calibration_ : calibration_;
+  if (scan_panel_->stereo()) plan.sensor = geometry::SensorKind::kCameraRig;
+  const auto& active = scan_panel_->stereo() ? stereo_calibration_ : calibration_;
   if (active) {
-    plan.calibration = active->rig;
+    plan.calibration = active->sensor;
     plan.calibration_label = active->label.toStdString();
   }
   if (sync_) plan.sync = *sync_;
@@ -362,7 +389,13 @@ void MainWindow::RestartPreview() {
     preview_->requestStop();
     return;
   }
-  preview_->start(MakeOpener(true), currentSequence(), scan_panel_->scanOptions().decode);
+  // With the calibration a scan would use: markers are searched along its epipolar curves, so a
+  // marker pattern previews as absolute phase, as it scans.
+  decode::DecodeOptions decode = currentOptions().decode;
+  const geometry::SensorCalibration* sensor = calibration_ ? &calibration_->sensor : device_rig_ ? &*device_rig_ : nullptr;
+  if (sensor && !scan_panel_->stereo())
+    if (auto rig = sensor->CameraProjector(); rig.ok()) decode.rig = *rig;
+  preview_->start(MakeOpener(true), currentSequence(), decode);
 }
 
 void MainWindow::setLivePreview(bool on) {
@@ -403,7 +436,7 @@ bool MainWindow::setLive3d(bool on) {
   setLivePreview(false);  // one user of the virtual scene's CPU at a time
   pipeline::LiveOptions opt;
   opt.rate_3d_hz = 60;
-  opt.scan = scan_panel_->scanOptions();
+  opt.scan = currentOptions();
   opt.scan.make_mesh = false;
   opt.scan.filter_outliers = false;
   opt.scan.triangulation.compute_normals = false;
@@ -440,7 +473,10 @@ void MainWindow::OnPreviewFrame() {
   switch (tab) {
     case 0: v->setMap(p.camera, 0, p.camera.depth() == CV_16U ? 65535 : 255); break;
     case 1: v->setMap(p.wrapped, 0, 2 * M_PI); break;
-    case 2: v->setMap(p.unwrapped); break;
+    case 2:
+      v->setUnit(p.unwrapped_unit);
+      v->setMap(p.unwrapped);
+      break;
     case 3: v->setMap(p.modulation); break;
     case 4: v->setMap(p.gamma, 0, 1); break;
     case 5: v->setMap(p.quality, 0, 1); break;
@@ -477,7 +513,16 @@ bool MainWindow::startScan() {
   }
   req.settle_ms = scan_panel_->settleMs();
   req.color_mode = view3d_panel_->colorMode();
-  req.name = QString("scan %1").arg(++scan_counter_);
+  // The next number no scan of the session has (a reopened project's scans keep theirs).
+  auto taken = [this](const QString& name) {
+    for (int i = 0; i < scan_list_->entryCount(); ++i)
+      if (scan_list_->entry(i).name == name) return true;
+    for (const auto& u : unopened_scans_)
+      if (QString::fromStdString(u.name) == name) return true;
+    return false;
+  };
+  do req.name = QString("scan %1").arg(++scan_counter_);
+  while (taken(req.name));
   if (!controller_->start(std::move(req))) return false;
   scan_action_->setEnabled(false);
   cancel_action_->setEnabled(true);

@@ -19,6 +19,7 @@
 #include <optional>
 
 #include "core/devices/sync.h"
+#include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "ui/live3d_runner.h"
 #include "ui/live_preview.h"
@@ -44,6 +45,7 @@ class ProjectorWindow;
 class RegistrationPanel;
 class ScanList;
 class ScanPanel;
+class OptionsPanel;
 class View3dPanel;
 class VirtualPanel;
 class VtkView;
@@ -58,9 +60,10 @@ struct StudioOptions {
   int watch_cameras_ms = 3000;    ///< hot-plug polling of the camera list (0: list once)
 };
 
-/// The calibration scans use when the user chose one (a file, or a wizard's result).
+/// The calibration scans use when the user chose one (a file, or a wizard's result): a sensor of
+/// any kind (geometry/sensor.h), shown in the status bar by its kind.
 struct ActiveCalibration {
-  geometry::RigCalibration rig;
+  geometry::SensorCalibration sensor;
   QString label;  ///< file path or "calibration wizard"
   QString info;   ///< "RMS 0.34 px, 2026-12-15 20:01"
 };
@@ -110,7 +113,11 @@ class MainWindow : public QMainWindow {
   /// Loads a rig calibration YAML for the following scans; false with a message when invalid.
   bool loadCalibration(const QString& path);
   bool saveCalibration(const QString& path);
-  void setActiveCalibration(const geometry::RigCalibration& rig, const QString& label, const QString& info);
+  /// A camera-projector sensor serves one-camera scans, a camera rig two-camera scans.
+  void setActiveCalibration(const geometry::SensorCalibration& sensor, const QString& label, const QString& info);
+  void setActiveCalibration(const geometry::RigCalibration& rig, const QString& label, const QString& info) {
+    setActiveCalibration(geometry::SensorCalibration::FromRig(rig), label, info);
+  }
   /// Back to the device's own calibration (the virtual rig's, a folder's calibration.yaml).
   void clearActiveCalibration();
   const std::optional<ActiveCalibration>& activeCalibration() const { return calibration_; }
@@ -130,12 +137,15 @@ class MainWindow : public QMainWindow {
   VtkView* view3d() const;
   View3dPanel* view3dPanel() const { return view3d_panel_; }
   ScanPanel* scanPanel() const { return scan_panel_; }
+  OptionsPanel* optionsPanel() const { return options_panel_; }
   CameraPanel* cameraPanel() const { return camera_panel_; }
   VirtualPanel* virtualPanel() const { return virtual_panel_; }
   QTabWidget* tabs() const { return tabs_; }
   MapView* mapView(const QString& name) const;
   ProjectorWindow* projectorWindow() const { return projector_; }
   LivePreview* livePreview() const { return preview_; }
+  /// The preview frame the map tabs show now (nullptr before the first).
+  std::shared_ptr<const PreviewFrame> shownPreview() const { return shown_preview_; }
   Live3dRunner* live3d() const { return live3d_; }
   /// The 3D view's id of the Live 3D cloud (−1 when none is shown).
   int live3dViewId() const { return live3d_view_id_; }
@@ -145,6 +155,9 @@ class MainWindow : public QMainWindow {
   QString projectDir() const { return project_dir_; }
   /// The plan the next scan runs: `fringe scan` with the same plan scans the same way.
   pipeline::ScanPlan currentPlan() const;
+  /// The options the next scan, the preview and Live 3D use: the Options panel's, with the scan
+  /// panel's own fields.
+  pipeline::ScanOptions currentOptions() const;
   patterns::PatternSequence currentSequence() const;
   QString statusText() const;
   double previewFps() const;
@@ -197,15 +210,17 @@ class MainWindow : public QMainWindow {
   QString device_ = "virtual", source_ = "plane500";
   int projector_width_ = 1024, projector_height_ = 768;  ///< of the device's projector
   std::optional<patterns::PatternSequence> folder_sequence_;
-  std::optional<geometry::RigCalibration> device_rig_;  ///< what the device brings
+  std::optional<geometry::SensorCalibration> device_rig_;  ///< the camera + projector calibration the device brings
   QString device_rig_source_;
-  std::optional<geometry::RigCalibration> device_stereo_;  ///< the two cameras' calibration the device brings
+  std::optional<geometry::StereoPair> device_stereo_;  ///< the two cameras' calibration the device brings
   QString device_stereo_source_;
   std::optional<ActiveCalibration> stereo_calibration_;  ///< a two-camera calibration the user loaded
   std::optional<patterns::PatternSequence> own_sequence_;  ///< the virtual preset's own sequence
   QString device_description_;  ///< devices::DeviceDescription::description
   std::optional<ActiveCalibration> calibration_;
   QString project_dir_;
+  /// Scans of the open project that could not be opened (a folder gone): saved again as they are stored.
+  std::vector<pipeline::ProjectScan> unopened_scans_;
 
   // the open real camera (aravis, v4l2): shared by preview, scans and the settings panel
   std::shared_ptr<devices::Camera> camera_;
@@ -224,6 +239,7 @@ class MainWindow : public QMainWindow {
   QAction* scan_action_ = nullptr;
   QAction* cancel_action_ = nullptr;
   ScanPanel* scan_panel_ = nullptr;
+  OptionsPanel* options_panel_ = nullptr;  ///< every schema option the scan panel does not show
   VirtualPanel* virtual_panel_ = nullptr;
   QWidget* virtual_dock_ = nullptr;
   QTabWidget* tabs_ = nullptr;

@@ -11,6 +11,8 @@
 #include <QMenuBar>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScreen>
+#include <algorithm>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QTabWidget>
@@ -27,6 +29,7 @@
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
 #include "ui/scan_list.h"
+#include "ui/options_panel.h"
 #include "ui/scan_panel.h"
 #include "ui/view3d_panel.h"
 #include "ui/virtual_panel.h"
@@ -146,15 +149,24 @@ bool MainWindow::RunJobAndWait(std::function<base::Status(base::JobContext*)> wo
 
 bool MainWindow::exportScan(int row, const QString& path, bool binary, bool colors, bool normals, bool cloud) {
   if (row < 0 || row >= scan_list_->entryCount()) return false;
-  const auto& r = *scan_list_->entry(row).result;
+  // Written on the job thread (with progress after ~150 ms; the GUI stays live): the scan is an
+  // immutable snapshot the session shares.
+  std::shared_ptr<const pipeline::ScanResult> scan = scan_list_->entry(row).result;
+  if (!scan) return false;
   mesh::WriteOptions o;
   o.binary = binary;
   o.colors = colors;
   o.normals = normals;
-  // A scan read back from a project has its mesh only: then its vertices are the cloud.
-  const geometry::PointCloud& points = r.cloud.size() > 0 ? r.cloud : r.mesh.vertices;
-  const base::Status s = cloud || r.mesh.faces.empty() ? mesh::WritePointCloud(path.toStdString(), points, o)
-                                                       : mesh::WriteMesh(path.toStdString(), r.mesh, o);
+  const std::string p = path.toStdString();
+  base::Status s;
+  RunJobAndWait([scan, o, p, cloud](base::JobContext* job) -> base::Status {
+    job->BeginStage("export", 1, "writing " + p);
+    const auto& r = *scan;
+    // A scan read back from a project has its mesh only: then its vertices are the cloud.
+    const geometry::PointCloud& points = r.cloud.size() > 0 ? r.cloud : r.mesh.vertices;
+    FRINGE_RETURN_IF_ERROR(cloud || r.mesh.faces.empty() ? mesh::WritePointCloud(p, points, o) : mesh::WriteMesh(p, r.mesh, o));
+    return job->Step("written") ? base::Status::Ok() : base::Status::Cancelled();
+  }, &s);
   if (!s.ok()) {
     ShowError("Export failed", QString::fromStdString(s.ToString()));
     return false;
@@ -164,25 +176,43 @@ bool MainWindow::exportScan(int row, const QString& path, bool binary, bool colo
 }
 
 bool MainWindow::importMesh(const QString& path) {
-  auto m = mesh::ReadMesh(path.toStdString());
-  if (!m.ok()) {
-    ShowError("Import failed", QString::fromStdString(m.status().ToString()));
+  // Read (in millimetres, whatever unit the file declares) and converted for the 3D view on the
+  // job thread, with progress; the GUI thread only adds the actor.
+  struct Imported {
+    std::shared_ptr<pipeline::ScanResult> result = std::make_shared<pipeline::ScanResult>();
+    vtkSmartPointer<vtkPolyData> poly;
+    std::string note;
+  };
+  auto in = std::make_shared<Imported>();
+  const std::string p = path.toStdString();
+  base::Status s;
+  if (!RunJobAndWait([p, in](base::JobContext* job) -> base::Status {
+        job->BeginStage("import", 2, "reading " + p);
+        auto m = mesh::ReadMeshInMillimetres(p, &in->note);
+        if (!m.ok()) return m.status();
+        auto& r = *in->result;
+        r.mesh = std::move(m).value();
+        if (r.mesh.faces.empty()) std::swap(r.cloud, r.mesh.vertices);
+        r.points = r.mesh.faces.empty() ? r.cloud.size() : r.mesh.vertices.size();
+        if (!job->Step("read")) return base::Status::Cancelled();
+        in->poly = viz::ToPolyData(r.mesh.faces.empty() ? geometry::TriangleMesh{r.cloud, {}, {}} : r.mesh);
+        return job->Step("converted") ? base::Status::Ok() : base::Status::Cancelled();
+      }, &s)) {
+    ShowError("Import failed", QString::fromStdString(s.ToString()));
     return false;
   }
-  auto result = std::make_shared<pipeline::ScanResult>();
-  result->mesh = std::move(m).value();
-  if (result->mesh.faces.empty()) std::swap(result->cloud, result->mesh.vertices);
-  result->points = result->mesh.faces.empty() ? result->cloud.size() : result->mesh.vertices.size();
+  if (!in->note.empty()) FRINGE_LOG(kInfo) << in->note;
   ScanEntry e;
   e.name = QFileInfo(path).completeBaseName();
   e.color = ScanColor(scan_list_->entryCount());
-  e.view_id = view3d()->scene().AddScan(result->mesh.faces.empty() ? geometry::TriangleMesh{result->cloud, {}, {}} : result->mesh);
-  e.result = result;
+  e.view_id = view3d()->scene().AddScan(in->poly);
+  e.result = in->result;
   e.imported = true;
   scan_list_->addEntry(e);
   view3d()->scene().ResetCamera();
   view3d_panel_->refreshReadout();
-  FRINGE_LOG(kInfo) << "imported " << path.toStdString() << ": " << result->points << " points";
+  MarkUnsaved(true);  // a project saved now keeps it (as a mesh without captures)
+  FRINGE_LOG(kInfo) << "imported " << p << ": " << in->result->points << " points";
   return true;
 }
 
@@ -190,12 +220,12 @@ bool MainWindow::saveProject(const QString& dir) {
   std::vector<pipeline::ScanToSave> scans;
   for (int r = 0; r < scan_list_->entryCount(); ++r) {
     const ScanEntry& e = scan_list_->entry(r);
-    if (e.imported) {
-      FRINGE_LOG(kWarning) << e.name.toStdString() << ": imported mesh, not part of the project (it has no captures)";
-      continue;
-    }
-    scans.push_back({e.name.toStdString(), e.stored_in.isEmpty() ? e.result : nullptr, e.stored_in.toStdString(), e.stored});
+    // An imported mesh (or a merged model) is kept as a mesh alone: it has no captures.
+    scans.push_back({e.name.toStdString(), e.stored_in.isEmpty() ? e.result : nullptr, e.stored_in.toStdString(), e.stored,
+                     e.imported});
   }
+  // Scans of the opened project that could not be opened stay in it as they are stored.
+  for (const auto& u : unopened_scans_) scans.push_back({u.name, nullptr, project_dir_.toStdString(), u});
   if (scans.empty()) {
     ShowError("Save project", "There are no scans to save yet.");
     return false;
@@ -212,12 +242,13 @@ bool MainWindow::saveProject(const QString& dir) {
     return false;
   }
   // The session's scans are now the project's: a later save into this folder keeps their files.
-  for (int r = 0, k = 0; r < scan_list_->entryCount(); ++r) {
+  for (int r = 0; r < scan_list_->entryCount(); ++r) {
     ScanEntry& e = scan_list_->entry(r);
-    if (e.imported) continue;
     e.stored_in = dir;
-    e.stored = project->scans[k++];
+    e.stored = project->scans[static_cast<size_t>(r)];
   }
+  for (size_t k = 0; k < unopened_scans_.size(); ++k)
+    unopened_scans_[k] = project->scans[static_cast<size_t>(scan_list_->entryCount()) + k];
   project_dir_ = dir;
   MarkUnsaved(false);
   AddRecentProject(dir);
@@ -238,8 +269,9 @@ bool MainWindow::openProject(const QString& dir) {
   if (controller_->busy() || !AskToSaveFirst()) return false;
   struct Loaded {
     pipeline::Project project;
-    std::vector<std::shared_ptr<pipeline::ScanResult>> scans;
+    std::vector<std::shared_ptr<pipeline::ScanResult>> scans;  ///< nullptr where a scan could not be opened
     std::vector<vtkSmartPointer<vtkPolyData>> polys;
+    std::vector<std::string> failed;  ///< "scan 3: what is wrong"
   };
   auto loaded = std::make_shared<Loaded>();
   const std::string d = dir.toStdString();
@@ -255,7 +287,13 @@ bool MainWindow::openProject(const QString& dir) {
     o.decode_options = decode;
     for (const auto& ps : p->scans) {
       auto r = pipeline::LoadProjectScan(d, ps, o);
-      if (!r.ok()) return r.status();
+      if (!r.ok()) {  // the others open; this one stays in the project as it is stored
+        loaded->failed.push_back(r.status().message());
+        loaded->scans.push_back(nullptr);
+        loaded->polys.push_back(nullptr);
+        if (!job->Step(ps.name)) return base::Status::Cancelled();
+        continue;
+      }
       auto scan = std::make_shared<pipeline::ScanResult>(std::move(r).value());
       loaded->polys.push_back(viz::ToPolyData(scan->mesh.faces.empty() ? geometry::TriangleMesh{scan->cloud, {}, {}} : scan->mesh));
       loaded->scans.push_back(std::move(scan));
@@ -269,8 +307,13 @@ bool MainWindow::openProject(const QString& dir) {
   }
   // The session becomes the project: its scans, its device.
   scan_list_->clearEntries();  // (MarkUnsaved(false) below: the session is the saved project)
+  unopened_scans_.clear();
   const auto& project = loaded->project;
   for (size_t i = 0; i < project.scans.size(); ++i) {
+    if (!loaded->scans[i]) {
+      unopened_scans_.push_back(project.scans[i]);
+      continue;
+    }
     ScanEntry e;
     e.name = QString::fromStdString(project.scans[i].name);
     e.color = ScanColor(scan_list_->entryCount());
@@ -278,18 +321,29 @@ bool MainWindow::openProject(const QString& dir) {
     e.result = loaded->scans[i];
     e.stored_in = dir;
     e.stored = project.scans[i];
+    e.imported = project.scans[i].imported;
     scan_list_->addEntry(e);
   }
+  // The next scan numbers follow the project's (no second "scan 1").
+  scan_counter_ = 0;
   // The rig's measured latency travels with the project.
   sync_ = project.sync;
   camera_panel_->setLatency(sync_, sync_ ? "from the project" : QString());
   const QString device = QString::fromStdString(project.device), source = QString::fromStdString(project.source);
   if (device != device_ || source != source_) openDevice(device, source);  // a message if it is gone
   // The panel as the last scan was made (its pattern design and method).
-  if (!project.scans.empty()) {
-    const auto& last = project.scans.back();
+  const pipeline::ProjectScan* made = nullptr;  // the last scan made here (not an imported mesh)
+  for (const auto& ps : project.scans)
+    if (!ps.imported) made = &ps;
+  if (made) {
+    const auto& last = *made;
     if (auto d = patterns::PatternDesign::Parse(last.pattern); d.ok()) scan_panel_->setDesign(*d);
-    if (!last.stereo) scan_panel_->setMethod(QString::fromStdString(last.method));  // two cameras match by phase
+    if (last.sensor != geometry::SensorKind::kCameraRig)  // two cameras match by phase
+      scan_panel_->setMethod(QString::fromStdString(last.method));
+    // Every other option as that scan was made (a version 3 project stores them all).
+    pipeline::ScanSettings stored;
+    if (!last.options.empty() && pipeline::ApplyOptionValues(last.options, &stored).ok())
+      options_panel_->setSettings(stored);
   }
   view3d()->scene().ResetCamera();
   view3d_panel_->refreshReadout();
@@ -298,18 +352,31 @@ bool MainWindow::openProject(const QString& dir) {
   MarkUnsaved(false);
   AddRecentProject(dir);
   FRINGE_LOG(kInfo) << "opened project " << project.name << " (" << d << "): " << project.scans.size() << " scans";
+  if (!loaded->failed.empty()) {
+    QString text = QString("Opened %1 of %2 scans. These could not be opened and stay in the project as they are "
+                           "stored:")
+                       .arg(project.scans.size() - loaded->failed.size())
+                       .arg(project.scans.size());
+    for (const auto& f : loaded->failed) text += "\n• " + QString::fromStdString(f);
+    ShowError("Open project", text);
+  }
   return true;
 }
 
 namespace {
-// A calibration file as the status bar shows it: the rig, its path, "RMS 0.34 px, DATE".
-base::StatusOr<ActiveCalibration> ReadActiveCalibration(const QString& path) {
-  auto rig = geometry::ReadRigCalibration(path.toStdString());
-  if (!rig.ok()) return rig.status();
+// A calibration file as the status bar shows it: the sensor, its path, "RMS 0.34 px, DATE". Any
+// kind (an old file without sensor: as `kind` when given).
+base::StatusOr<ActiveCalibration> ReadActiveCalibration(const QString& path,
+                                                        std::optional<geometry::SensorKind> kind = std::nullopt) {
+  auto sensor = kind ? geometry::ReadSensorCalibration(path.toStdString(), *kind)
+                     : geometry::ReadSensorCalibration(path.toStdString());
+  if (!sensor.ok()) return sensor.status();
+  if (!pipeline::SensorScanFor(sensor->kind).ok())
+    return base::Status::Unsupported(path.toStdString() + ": a " + sensor->Describe() + " does not scan fringes");
   const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
   QString text = QString::fromStdString(info.date);
   if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
-  return ActiveCalibration{*rig, path, text};
+  return ActiveCalibration{*sensor, path, text};
 }
 }  // namespace
 
@@ -319,24 +386,35 @@ bool MainWindow::loadCalibration(const QString& path) {
     ShowError("Load calibration", QString::fromStdString(c.status().ToString()));
     return false;
   }
-  setActiveCalibration(c->rig, c->label, c->info);
+  setActiveCalibration(c->sensor, c->label, c->info);
   return true;
 }
 
 bool MainWindow::saveCalibration(const QString& path) {
-  const geometry::RigCalibration* rig = calibration_ ? &calibration_->rig : device_rig_ ? &*device_rig_ : nullptr;
-  if (!rig) {
+  std::optional<geometry::SensorCalibration> sensor;
+  if (scan_panel_->stereo() && stereo_calibration_) sensor = stereo_calibration_->sensor;
+  else if (scan_panel_->stereo() && device_stereo_) sensor = geometry::SensorCalibration::FromStereo(*device_stereo_);
+  else if (calibration_) sensor = calibration_->sensor;
+  else if (device_rig_) sensor = *device_rig_;
+  if (!sensor) {
     ShowError("Save calibration", "There is no calibration to save: load one or run the calibration wizard.");
     return false;
   }
-  const base::Status s = geometry::WriteRigCalibration(path.toStdString(), *rig);
+  const base::Status s = geometry::WriteSensorCalibration(path.toStdString(), *sensor);
   if (!s.ok()) ShowError("Save calibration", QString::fromStdString(s.ToString()));
   return s.ok();
 }
 
-void MainWindow::setActiveCalibration(const geometry::RigCalibration& rig, const QString& label, const QString& info) {
-  calibration_ = ActiveCalibration{rig, label, info};
-  FRINGE_LOG(kInfo) << "calibration for the following scans: " << calibrationText().toStdString();
+void MainWindow::setActiveCalibration(const geometry::SensorCalibration& sensor, const QString& label,
+                                      const QString& info) {
+  if (sensor.kind == geometry::SensorKind::kCameraRig) {
+    stereo_calibration_ = ActiveCalibration{sensor, label, info};
+    FRINGE_LOG(kInfo) << "two-camera calibration for the following two-camera scans: " << label.toStdString();
+  } else {
+    calibration_ = ActiveCalibration{sensor, label, info};
+    FRINGE_LOG(kInfo) << "calibration for the following scans: " << calibrationText().toStdString();
+  }
+  if (live_action_->isChecked()) RestartPreview();  // the preview decodes with it too
   UpdateStatus();
 }
 
@@ -347,27 +425,27 @@ void MainWindow::clearActiveCalibration() {
 }
 
 bool MainWindow::loadStereoCalibration(const QString& path) {
-  auto c = ReadActiveCalibration(path);
+  auto c = ReadActiveCalibration(path, geometry::SensorKind::kCameraRig);
   if (!c.ok()) {
     ShowError("Load two-camera calibration", QString::fromStdString(c.status().ToString()));
     return false;
   }
-  stereo_calibration_ = *c;
-  FRINGE_LOG(kInfo) << "two-camera calibration for the following stereo scans: " << path.toStdString();
-  UpdateStatus();
+  setActiveCalibration(c->sensor, c->label, c->info);
   return true;
 }
 
 QString MainWindow::calibrationText() const {
   if (scan_panel_->stereo()) {
     if (stereo_calibration_)
-      return "two cameras: " + stereo_calibration_->label +
+      return "camera rig: " + stereo_calibration_->label +
              (stereo_calibration_->info.isEmpty() ? "" : " (" + stereo_calibration_->info + ")");
-    if (device_stereo_) return device_stereo_source_;
-    return "two cameras: none — load one (Calibrate > Load two-camera calibration…)";
+    if (device_stereo_) return "camera rig: " + device_stereo_source_;
+    return "two cameras: none — load one (Calibrate > Load calibration…)";
   }
-  if (calibration_) return calibration_->label + (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")");
-  if (device_rig_) return device_rig_source_;
+  if (calibration_)
+    return QString(calibration_->sensor.KindName()) + ": " + calibration_->label +
+           (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")");
+  if (device_rig_) return "camera-projector: " + device_rig_source_;
   return "none — load one (Calibrate > Load calibration…)";
 }
 
@@ -452,9 +530,16 @@ void MainWindow::SaveSettings() const {
   s.setValue("device/backend", device_);
   s.setValue("device/source", source_);
   view3d_panel_->saveSettings(s);
+  // The projector's screen by name (its index changes when screens come and go).
+  if (screen_combo_->currentIndex() >= 0) {
+    const auto screens = ListScreens();
+    if (screen_combo_->currentIndex() < screens.size())
+      s.setValue("projector/screen", screens[screen_combo_->currentIndex()].name);
+  }
   if (calibration_ && QFileInfo::exists(calibration_->label)) s.setValue("calibration/file", calibration_->label);
   else s.remove("calibration/file");
   scan_panel_->saveSettings(s);
+  options_panel_->saveSettings(s);
   virtual_panel_->saveSettings(s);
 }
 
@@ -462,7 +547,27 @@ void MainWindow::RestoreSettings() {
   QSettings s;
   restoreGeometry(s.value("window/geometry").toByteArray());
   restoreState(s.value("window/state").toByteArray());
+  // Back on the screen it is on now, whole: a geometry saved on a larger screen would leave the
+  // status bar below a 768-line one.
+  if (QScreen* on = screen()) {
+    const QRect avail = on->availableGeometry();
+    const QRect frame = frameGeometry();
+    if (!avail.contains(frame)) {
+      const QSize margins = frame.size() - geometry().size();
+      const QSize fit = geometry().size().boundedTo(avail.size() - margins).expandedTo(minimumSizeHint());
+      resize(fit);
+      move(std::clamp(frame.x(), avail.left(), std::max(avail.left(), avail.right() - fit.width() - margins.width())),
+           std::clamp(frame.y(), avail.top(), std::max(avail.top(), avail.bottom() - fit.height() - margins.height())));
+    }
+  }
+  if (s.contains("projector/screen")) {
+    const QString name = s.value("projector/screen").toString();
+    const auto screens = ListScreens();
+    for (int i = 0; i < screens.size(); ++i)
+      if (screens[i].name == name) screen_combo_->setCurrentIndex(i);
+  }
   scan_panel_->restoreSettings(s);
+  options_panel_->restoreSettings(s);
   virtual_panel_->restoreSettings(s);
   view3d_panel_->restoreSettings(s);
   if (options_.device_from_settings && s.contains("device/backend")) {

@@ -155,7 +155,8 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
 }
 
 QSize MainWindow::ProjectorSize() const {
-  if (calibration_) return {calibration_->rig.projector.width, calibration_->rig.projector.height};
+  if (calibration_ && calibration_->sensor.has_projector)
+    return {calibration_->sensor.projector.width, calibration_->sensor.projector.height};
   const auto screens = ListScreens();
   const int i = screen_combo_ ? screen_combo_->currentIndex() : -1;
   if (i >= 0 && i < screens.size() && screens.size() > 1) return screens[i].device_size;
@@ -248,9 +249,8 @@ bool MainWindow::measureLatency() {
     ShowError("Latency", QString::fromStdString(s.ToString()));
     return false;
   }
-  devices::SyncOptions sync;
-  sync.latency_ms = result->RecommendedWaitMs(options);
-  sync.settle_ms = sync_ ? sync_->settle_ms : 0;
+  // The measured delay and its margin, as `fringe latency --project` stores them (devices/sync.h).
+  const devices::SyncOptions sync = result->Sync(options);
   sync_ = sync;
   QString where = "for this session";
   if (!project_dir_.isEmpty()) {

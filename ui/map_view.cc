@@ -260,6 +260,12 @@ void MapView::setSearchWindow(const QRect& r) {
   update();
 }
 
+void MapView::setUnit(const QString& unit) {
+  if (unit == unit_) return;
+  unit_ = unit;
+  update();
+}
+
 void MapView::setEmptyText(const QString& text) {
   empty_text_ = text;
   update();

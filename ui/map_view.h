@@ -38,6 +38,9 @@ class MapView : public QWidget {
   void setMap(const cv::Mat& map, double lo = 0, double hi = 0);
   /// What an empty map says (default: "no data yet: start the live preview or run a scan").
   void setEmptyText(const QString& text);
+  /// The unit of the values (the colour bar's and the probe's label).
+  void setUnit(const QString& unit);
+  const QString& unit() const { return unit_; }
   const cv::Mat& map() const { return map_; }
   /// Map value at image pixel (x, y), nullopt outside or NaN.
   std::optional<double> valueAt(int x, int y) const;

@@ -1,5 +1,6 @@
 #include "ui/registration_panel.h"
 
+#include <QEventLoop>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QFileDialog>
@@ -260,9 +261,36 @@ bool RegistrationPanel::exportMerged(const QString& path) {
     emit error("Export merged model", "Register the scans first.");
     return false;
   }
-  auto merged = registration::MergeViews(views_, result_->views);
-  base::Status s = merged.ok() ? mesh::WritePointCloud(path.toStdString(), merged->points) : merged.status();
+  if (runner_->busy()) return false;
+  // Merged and written on the panel's job thread (progress and cancel as registration's); the
+  // GUI thread waits in its own event loop, so the window stays live.
+  auto merged = std::make_shared<registration::MergeResult>();
+  const std::string p = path.toStdString();
+  const auto* views = &views_;
+  const auto* poses = &result_->views;
+  base::Status s;
+  QEventLoop loop;
+  bool finished = false;
+  summary_->setText("Merging…");
+  const bool started = runner_->start(
+      [views, poses, merged, p](base::JobContext* job) -> base::Status {
+        job->BeginStage("merge", 2, "merging the views");
+        auto m = registration::MergeViews(*views, *poses);
+        if (!m.ok()) return m.status();
+        *merged = std::move(m).value();
+        if (!job->Step("merged")) return base::Status::Cancelled();
+        FRINGE_RETURN_IF_ERROR(mesh::WritePointCloud(p, merged->points));
+        return job->Step("written") ? base::Status::Ok() : base::Status::Cancelled();
+      },
+      [&](const base::Status& st) {
+        s = st;
+        finished = true;
+        loop.quit();
+      });
+  if (!started) return false;
+  if (!finished) loop.exec();
   if (!s.ok()) {
+    summary_->setText("Merging failed.");
     emit error("Export merged model", QString::fromStdString(s.ToString()));
     return false;
   }

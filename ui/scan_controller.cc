@@ -16,8 +16,7 @@ namespace {
 // What the 3D view shows: the scan itself up to 400k triangles; denser organized scans are shown
 // on every n-th row and column of the camera grid, n chosen to stay under that (software OpenGL
 // needs ~1 s for the first frame of 2.6 M triangles, ~40 ms for 300k; exports use the full mesh).
-geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry::RigCalibration& rig,
-                                   const pipeline::ScanOptions& options) {
+geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const pipeline::ScanOptions& options) {
   constexpr size_t kMaxFaces = 400000;
   if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}, {}};
   if (r.mesh.faces.size() <= kMaxFaces || !r.cloud.organized()) return r.mesh;
@@ -47,7 +46,8 @@ geometry::TriangleMesh DisplayMesh(const pipeline::ScanResult& r, const geometry
     }
   }
   mesh::OrganizedMeshOptions m = options.meshing;
-  if (!(m.focal_px > 0)) m.focal_px = 0.5 * (rig.camera.fx + rig.camera.fy);
+  const geometry::PinholeCamera* camera = r.setup.sensor.cameras.empty() ? nullptr : r.setup.sensor.cameras[0].Pinhole();
+  if (!(m.focal_px > 0) && camera) m.focal_px = 0.5 * (camera->fx + camera->fy);
   m.focal_px /= stride;  // the subsampled grid's pixel footprint is `stride` times larger
   geometry::TriangleMesh out;
   if (!mesh::MeshOrganized(sub, m, &out).ok()) return r.mesh;
@@ -97,7 +97,7 @@ bool ScanController::start(ScanRequest request) {
     if (s.ok() && !job->Cancelled()) {
       snap = std::make_shared<ScanSnapshot>();
       snap->name = request.name;
-      snap->poly = viz::ToPolyData(DisplayMesh(*result, result->setup.rig, result->setup.options));
+      snap->poly = viz::ToPolyData(DisplayMesh(*result, result->setup.options));
       snap->result = result;
       snap->color_mode = request.color_mode;
       snap->colored = viz::Colorize(snap->poly, static_cast<viz::ColorMode>(request.color_mode));

@@ -133,7 +133,7 @@ ScanPanel::ScanPanel(QWidget* parent) : QWidget(parent) {
   UpdateDesignText();
 }
 
-patterns::PatternDesign ScanPanel::design() const {
+patterns::PatternDesign ScanPanel::ownDesign() const {
   patterns::PatternDesign d;
   for (const auto& c : patterns::UnwrapCues())
     if (cue_->currentData().toString() == c.name) d.cue = c.cue;
@@ -141,7 +141,12 @@ patterns::PatternDesign ScanPanel::design() const {
   d.periods = periods_->value();
   d.vertical = vertical_->isChecked();
   d.horizontal = horizontal_->isChecked();
-  return pipeline::DesignForMethod(d, scanOptions().triangulation.method, stereo());
+  return d;
+}
+
+patterns::PatternDesign ScanPanel::design() const {
+  return pipeline::DesignForMethod(ownDesign(), scanOptions().triangulation.method,
+                                   stereo() ? geometry::SensorKind::kCameraRig : geometry::SensorKind::kCameraProjector);
 }
 
 void ScanPanel::setDesign(const patterns::PatternDesign& d) {
@@ -161,8 +166,13 @@ void ScanPanel::setSearchWindow(const QRect& w) {
   emit changed();
 }
 
-pipeline::ScanOptions ScanPanel::scanOptions() const {
-  pipeline::ScanOptions o;
+std::vector<std::string> ScanPanel::OwnedOptions() {
+  return {"decode.min_modulation", "decode.min_gamma", "decode.max_unwrap_residual", "triangulation.method",
+          "decode.references.search_window", "sync.settle_ms"};
+}
+
+pipeline::ScanOptions ScanPanel::scanOptions(pipeline::ScanOptions base) const {
+  pipeline::ScanOptions o = base;
   if (!search_window_.isEmpty())
     o.decode.references.search_window =
         cv::Rect(search_window_.x(), search_window_.y(), search_window_.width(), search_window_.height());
@@ -170,7 +180,6 @@ pipeline::ScanOptions ScanPanel::scanOptions() const {
   o.decode.min_gamma = min_gamma_->value();
   o.decode.max_unwrap_residual = max_residual_->value();
   reconstruct::ParseMethod(methodName().toStdString(), &o.triangulation.method);
-  o.stereo = stereo();
   return o;
 }
 
@@ -211,7 +220,8 @@ void ScanPanel::UpdateDesignText() {
 }
 
 void ScanPanel::saveSettings(QSettings& s) const {
-  s.setValue("scan/pattern", QString::fromStdString(design().ToString()));
+  // The user's own design: the directions a method or two cameras add are not the user's choice.
+  s.setValue("scan/pattern", QString::fromStdString(ownDesign().ToString()));
   s.setValue("scan/method", methodName());
   s.setValue("scan/settle_ms", settle_->value());
   s.setValue("scan/min_modulation", min_mod_->value());

@@ -24,10 +24,15 @@ class ScanPanel : public QWidget {
  public:
   explicit ScanPanel(QWidget* parent = nullptr);
 
+  /// What the next scan projects: the user's design with what its method or two cameras need.
   patterns::PatternDesign design() const;
+  /// The design as the user set the widgets (what is remembered between sessions).
+  patterns::PatternDesign ownDesign() const;
   void setDesign(const patterns::PatternDesign& d);
-  /// Decode thresholds and triangulation method.
-  pipeline::ScanOptions scanOptions() const;
+  /// `base` (the Options panel's) with this panel's decode thresholds, search window and method.
+  pipeline::ScanOptions scanOptions(pipeline::ScanOptions base = {}) const;
+  /// The schema options this panel shows (the Options panel leaves them out).
+  static std::vector<std::string> OwnedOptions();
   double settleMs() const;
   QString methodName() const;
   void setMethod(const QString& name);

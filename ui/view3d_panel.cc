@@ -10,7 +10,6 @@
 #include <QLabel>
 #include <QPushButton>
 #include <QSettings>
-#include <QToolBar>
 #include <QVBoxLayout>
 
 #include "ui/viz/scene_view.h"
@@ -21,10 +20,17 @@ namespace fringe::ui {
 View3dPanel::View3dPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(2, 2, 2, 2);
-  // A tool bar, not a row of widgets: what does not fit goes behind its extension button, so the
-  // tab never asks the window to be wider than a laptop screen.
-  auto* row = new QToolBar;
-  row->setObjectName("view3dTools");
+  // Two short rows, the tools first: nothing hides behind an overflow button (a tool bar outside a
+  // main window cannot open one), and neither row asks a laptop-sized window to grow.
+  auto* tools = new QWidget;
+  tools->setObjectName("view3dTools");
+  auto* rows = new QVBoxLayout(tools);
+  rows->setContentsMargins(0, 0, 0, 0);
+  rows->setSpacing(2);
+  auto* row = new QHBoxLayout;
+  auto* display = new QHBoxLayout;
+  rows->addLayout(row);
+  rows->addLayout(display);
   color_ = new QComboBox;
   color_->setObjectName("colorBy");
   for (auto m : {viz::ColorMode::kTexture, viz::ColorMode::kDepth, viz::ColorMode::kQuality,
@@ -37,13 +43,13 @@ View3dPanel::View3dPanel(QWidget* parent) : QWidget(parent) {
   show_as->setObjectName("representation");
   show_as->addItems({"Surface", "Points", "Wireframe"});
   show_as->setToolTip("Draw meshes as triangles, as their vertices (a point cloud) or as edges");
-  row->addWidget(show_as);
+  display->addWidget(show_as);
   auto* point_size = new QDoubleSpinBox;
   point_size->setObjectName("pointSize");
   point_size->setRange(1, 10);
   point_size->setValue(2);
-  row->addWidget(new QLabel("Point size"));
-  row->addWidget(point_size);
+  display->addWidget(new QLabel("Point size"));
+  display->addWidget(point_size);
   auto* lighting = new QCheckBox("Lighting");
   lighting->setObjectName("lighting");
   lighting->setChecked(true);
@@ -52,21 +58,24 @@ View3dPanel::View3dPanel(QWidget* parent) : QWidget(parent) {
   axes->setChecked(true);
   auto* grid = new QCheckBox("Grid");
   grid->setObjectName("grid");
-  row->addWidget(lighting);
-  row->addWidget(axes);
-  row->addWidget(grid);
+  display->addWidget(lighting);
+  display->addWidget(axes);
+  display->addWidget(grid);
+  display->addStretch(1);
   auto* pick = new QComboBox;
   pick->setObjectName("pickMode");
   pick->addItems({"Navigate", "Pick point", "Measure distance"});
-  row->addWidget(pick);
+  row->insertWidget(0, pick);
   auto* reset = new QPushButton("Fit");
-  row->addWidget(reset);
+  reset->setObjectName("fit");
+  row->insertWidget(1, reset);
+  row->addStretch(1);
   readout_ = new QLabel;
   readout_->setObjectName("readout");
   // Ignored: the label takes the room left and elides; it never asks the window to grow.
   readout_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   readout_->setMinimumWidth(40);
-  layout->addWidget(row);
+  layout->addWidget(tools);
   layout->addWidget(readout_);
   view_ = new VtkView;
   layout->addWidget(view_, 1);

@@ -1,5 +1,7 @@
 #include "ui/virtual_panel.h"
 
+#include "core/devices/factory.h"
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -13,15 +15,15 @@ VirtualPanel::VirtualPanel(QWidget* parent) : QWidget(parent) {
   auto* f = new QFormLayout(this);
   scene_ = new QComboBox;
   scene_->setObjectName("scene");
-  // The single-camera grey scenes; the 3-image ones go with their pattern kinds (markers, jump,
-  // lines, single), the moving sphere with Live 3D, and sphere-colour has a colour camera.
-  for (const char* p : {"plane500", "sphere", "step", "mesh", "board", "step-1freq", "step-markers", "step-phase-jump",
-                        "step-centerline", "relief-markers", "sphere-moving", "sphere-colour"}) {
-    for (const auto& info : sim::ListPresets())
-      if (info.name == p) {
-        scene_->addItem(QString::fromStdString(info.name), QString::fromStdString(info.name));
-        scene_->setItemData(scene_->count() - 1, QString::fromStdString(info.description), Qt::ToolTipRole);
-      }
+  // Every preset the virtual scanner opens as a device (one camera, two cameras, colour, moving),
+  // in the core's order; the tooltip is its description.
+  for (const auto& info : sim::ListPresets()) {
+    devices::DeviceOptions o;
+    o.backend = "virtual";
+    o.source = info.name;
+    if (!devices::DescribeDevice(o).ok()) continue;  // several views are a simulation, not a device
+    scene_->addItem(QString::fromStdString(info.name), QString::fromStdString(info.name));
+    scene_->setItemData(scene_->count() - 1, QString::fromStdString(info.description), Qt::ToolTipRole);
   }
   scene_->setToolTip("The simulated object in front of the virtual camera and projector");
   f->addRow("Scene", scene_);

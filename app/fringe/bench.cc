@@ -379,14 +379,14 @@ std::function<int()> SetupBench(CLI::App* app) {
           if (vm) (void)reconstruct::TriangulateStereoVisibility(sd[0], sd[1], st->stereo, {}, &cloud, &rep, &rays);
           else (void)reconstruct::TriangulateStereoPhase(sd[0], sd[1], st->stereo, cv::Size(1024, 768), {}, &cloud, &rep, &rays);
         });
-        const geometry::PinholeCamera& l = st->stereo.camera;
-        const geometry::PinholeCamera& r = st->stereo.projector;
+        const geometry::PinholeCamera& l = st->stereo.left;
+        const geometry::PinholeCamera& r = st->stereo.right;
         auto k_of = [](const geometry::PinholeCamera& c) { return cv::Matx33d(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1); };
         auto d_of = [](const geometry::PinholeCamera& c) { return cv::Mat(std::vector<double>(c.distortion.begin(), c.distortion.end()), true); };
         cv::Mat rot(3, 3, CV_64F), tr(3, 1, CV_64F);
         for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) rot.at<double>(i, j) = st->stereo.projector_from_camera.rotation(i, j);
-          tr.at<double>(i) = st->stereo.projector_from_camera.translation[i];
+          for (int j = 0; j < 3; ++j) rot.at<double>(i, j) = st->stereo.right_from_left.rotation(i, j);
+          tr.at<double>(i) = st->stereo.right_from_left.translation[i];
         }
         cv::Mat r1, r2, p1, p2, q, m1[2], m2[2];
         const cv::Size sz(l.width, l.height);

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "core/decode/decoder.h"
 #include "core/devices/factory.h"
 #include "core/devices/sync.h"
+#include "core/pipeline/options_schema.h"
 
 namespace fringe::cli {
 
@@ -32,21 +34,24 @@ int RunCli(int argc, char** argv);
 int Fail(const base::Status& status);
 /// Prints JSON (one line) or nothing.
 void PrintJson(const nlohmann::json& j);
+/// {"rotation": [[3], [3], [3]], "translation": [x, y, z]} (the CLI's JSON of a pose).
+nlohmann::json PoseJson(const geometry::Rigid3& pose);
 
 /// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator FiniteIn(double lo, double hi);
-/// --unwrap, --absolute, --search-window, --depth-range and --colour-calib of fringe
-/// decode/reconstruct/scan;
-/// the returned function applies the parsed strings to the options (false + message on error).
+/// The schema's options as flags (pipeline::ScanOptionSchema(): one flag per option, its help
+/// with unit, range and default), and three older spellings: --depth-range MIN,MAX,
+/// --stripe-centres (--refine-edges false) and --colour-calib FILE.
 struct UnwrapFlags {
-  std::string unwrap = "auto", absolute = "auto", window, depth;
-  std::string colour_calib;  ///< --colour-calib: crosstalk compensation of colour single shots
-  std::string mrf = "m1", smoothness = "l1";  ///< Gray code alone: labelling and MRF smoothness
-  double xi = 0.4, k_c = 0.1, k_r = 15, rho = 0;
-  int margin = 1;
-  uint64_t seed = 1;
-  bool stripe_centres = false;  ///< Gray code alone: no sub-pixel refinement by the stripe edges
+  std::map<std::string, std::string> given;  ///< schema name -> the text given on the command line
+  std::string depth, colour_calib;
+  bool stripe_centres = false;
 };
+/// A flag for every schema option of `groups` (empty: every group).
+void AddOptionFlags(CLI::App* app, UnwrapFlags* flags, const std::vector<std::string>& groups);
+/// Applies the flags given to `settings` (kInvalidArgument naming the flag), then checks them.
+base::Status ApplyOptionFlags(const UnwrapFlags& flags, pipeline::ScanSettings* settings);
+/// The decode groups (decode, unwrap, references, graycode) for fringe decode and stream.
 void AddUnwrapOptions(CLI::App* app, UnwrapFlags* flags);
 base::Status ApplyUnwrapOptions(const UnwrapFlags& flags, decode::DecodeOptions* options);
 /// The JSON of how one direction was unwrapped and made absolute (null when absent).
@@ -62,7 +67,7 @@ base::Status ExpandImages(const std::vector<std::string>& patterns, std::vector<
 /// --progress: percent, stage and message on one stderr line (empty when `on` is false).
 base::ProgressCallback ProgressToStderr(bool on);
 
-/// The real-camera and synchronisation options of fringe scan and fringe latency.
+/// The real-camera options of fringe scan and fringe latency, and with `sync` the waits.
 void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::SyncOptions* sync);
 
 // Registered in their own files.

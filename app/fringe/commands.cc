@@ -14,6 +14,8 @@
 #include "core/pipeline/colour_calibration.h"
 #include "core/pipeline/evaluate.h"
 #include "core/pipeline/maps_io.h"
+#include "core/pipeline/options_schema.h"
+#include "core/pipeline/project.h"
 #include "core/pipeline/scan.h"
 #include "core/pipeline/virtual_calibration.h"
 #include "core/reconstruct/stereo_phase.h"
@@ -41,86 +43,66 @@ int Fail(const Status& status) {
 
 void PrintJson(const json& j) { std::cout << j.dump() << std::endl; }
 
-void AddUnwrapOptions(CLI::App* app, UnwrapFlags* f) {
-  app->add_option("--unwrap", f->unwrap,
-                  "fringe order: " + decode::UnwrapMethodNames() +
-                      " (auto: temporal or gray when sequence.json has a cue, else quality-guided spatial)");
-  app->add_option("--absolute", f->absolute,
-                  "absolute phase of spatially unwrapped fringes: " + decode::AbsoluteMethodNames() +
-                      " (auto: what sequence.json describes; none: accept an unknown offset per region)");
-  app->add_option("--search-window", f->window, "camera region searched for markers and lines: X,Y,W,H pixels");
-  app->add_option("--depth-range", f->depth, "marker search along epipolar curves: MIN,MAX projector depth (mm)");
-  app->add_option("--colour-calib", f->colour_calib,
-                  "colour YAML (fringe calibrate colour): separate the camera's mixed channels of colour single shots");
-  app->add_option("--mrf", f->mrf,
-                  "Gray code alone: none (raw codes, P), filter (raw codes through a 5x5 low-pass, Q), m1 or m2 "
-                  "(the MRF with confidence model M1/M2, solved by ICM)");
-  app->add_option("--xi", f->xi, "Gray-code MRF: smoothness weight xi")->check(FiniteIn(0, 1e6));
-  app->add_option("--kc", f->k_c, "Gray code: a bit is confident when |bit - inverse| > KC x contrast")
-      ->check(FiniteIn(1e-6, 0.999999));
-  app->add_option("--kr", f->k_r, "Gray code: a pixel sees the projector when its contrast > KR (8-bit DN)")
-      ->check(FiniteIn(0, 254));
-  app->add_option("--rho", f->rho,
-                  "Gray code: camera pixels per projector stripe for the validity rule (0 = estimate from the data)")
-      ->check(FiniteIn(0, 1e4));
-  app->add_option("--margin", f->margin, "Gray code: confident bits a pixel may lack beyond those rho cannot resolve")
-      ->check(CLI::Range(0, 4));
-  app->add_option("--smoothness", f->smoothness, "Gray-code MRF smoothness: l1 or l2");
-  app->add_option("--mrf-seed", f->seed, "Gray-code MRF: seed of ICM's random visiting order");
-  app->add_flag("--stripe-centres", f->stripe_centres,
-                "Gray code alone: give each pixel its stripe's centre (no refinement by the stripe edges)");
+json PoseJson(const geometry::Rigid3& t) {
+  json r = json::array();
+  for (int i = 0; i < 3; ++i) r.push_back({t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2)});
+  return {{"rotation", r}, {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}};
 }
 
-Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
-  if (!decode::ParseUnwrapMethod(f.unwrap, &o->unwrap))
-    return Status::InvalidArgument("--unwrap: unknown '" + f.unwrap + "' (" + decode::UnwrapMethodNames() + ")");
-  if (!decode::ParseAbsoluteMethod(f.absolute, &o->absolute))
-    return Status::InvalidArgument("--absolute: unknown '" + f.absolute + "' (" + decode::AbsoluteMethodNames() + ")");
-  auto numbers = [](const std::string& text, size_t n, std::vector<double>* out) {
-    std::stringstream ss(text);
-    std::string part;
-    while (std::getline(ss, part, ',')) {
-      try {
-        size_t used = 0;
-        out->push_back(std::stod(part, &used));
-        if (used != part.size()) return false;
-      } catch (const std::exception&) {
-        return false;
-      }
+void AddOptionFlags(CLI::App* app, UnwrapFlags* f, const std::vector<std::string>& groups) {
+  for (const auto& o : pipeline::ScanOptionSchema()) {
+    if (!groups.empty() && std::find(groups.begin(), groups.end(), o.group) == groups.end()) continue;
+    const std::string name = o.name;
+    app->add_option_function<std::string>(
+        o.flag, [f, name](const std::string& v) { f->given[name] = v; }, o.LongHelp());
+  }
+  auto has = [&](const char* g) { return groups.empty() || std::find(groups.begin(), groups.end(), g) != groups.end(); };
+  if (has("references"))
+    app->add_option("--depth-range", f->depth, "marker search along epipolar curves: MIN,MAX projector depth (mm); "
+                                               "the same as --depth-min MIN --depth-max MAX");
+  if (has("decode"))
+    app->add_option("--colour-calib", f->colour_calib,
+                    "colour YAML (fringe calibrate colour): separate the camera's mixed channels of colour single shots");
+  if (has("graycode"))
+    app->add_flag("--stripe-centres", f->stripe_centres,
+                  "Gray code alone: give each pixel its stripe's centre (--refine-edges false)");
+}
+
+void AddUnwrapOptions(CLI::App* app, UnwrapFlags* f) { AddOptionFlags(app, f, {"decode", "unwrap", "references", "graycode"}); }
+
+Status ApplyOptionFlags(const UnwrapFlags& f, pipeline::ScanSettings* s) {
+  for (const auto& [name, text] : f.given) {
+    const Status st = pipeline::SetOption(name, text, s);
+    if (!st.ok()) {
+      const pipeline::OptionSpec* o = pipeline::FindOption(name);
+      return Status::InvalidArgument(o->flag + " (" + st.message() + ")");
     }
-    return out->size() == n;
-  };
-  if (!f.window.empty()) {
-    std::vector<double> v;
-    if (!numbers(f.window, 4, &v) || v[2] <= 0 || v[3] <= 0 || v[0] < 0 || v[1] < 0)
-      return Status::InvalidArgument("--search-window: expected X,Y,W,H with W, H > 0, got '" + f.window + "'");
-    o->references.search_window = cv::Rect(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
-                                           static_cast<int>(v[3]));
   }
   if (!f.depth.empty()) {
-    std::vector<double> v;
-    if (!numbers(f.depth, 2, &v) || !(v[0] > 0 && v[1] > v[0]))
+    double lo = 0, hi = 0;
+    char comma = 0, extra = 0;
+    if (std::sscanf(f.depth.c_str(), "%lf%c%lf%c", &lo, &comma, &hi, &extra) != 3 || comma != ',' || !(lo > 0 && hi > lo) ||
+        !std::isfinite(hi))
       return Status::InvalidArgument("--depth-range: expected MIN,MAX mm with 0 < MIN < MAX, got '" + f.depth + "'");
-    o->references.depth_min_mm = v[0];
-    o->references.depth_max_mm = v[1];
+    s->scan.decode.references.depth_min_mm = lo;
+    s->scan.decode.references.depth_max_mm = hi;
   }
-  if (!decode::ParseGrayLabeling(f.mrf, &o->gray.labeling))
-    return Status::InvalidArgument("--mrf: unknown '" + f.mrf + "' (" + decode::GrayLabelingNames() + ")");
-  if (f.smoothness == "l1") o->gray.smoothness = decode::GraySmoothness::kL1;
-  else if (f.smoothness == "l2") o->gray.smoothness = decode::GraySmoothness::kL2;
-  else return Status::InvalidArgument("--smoothness: unknown '" + f.smoothness + "' (l1, l2)");
-  o->gray.xi = f.xi;
-  o->gray.k_c = f.k_c;
-  o->gray.k_r = f.k_r;
-  o->gray.rho = f.rho;
-  o->gray.margin = f.margin;
-  o->gray.seed = f.seed;
-  o->gray.refine_edges = !f.stripe_centres;
+  if (f.stripe_centres) s->scan.decode.gray.refine_edges = false;
   if (!f.colour_calib.empty()) {
     auto c = pipeline::ReadColourCalibration(f.colour_calib);
     if (!c.ok()) return c.status();
-    o->colour = *c;
+    s->scan.decode.colour = *c;
   }
+  std::string why;
+  if (!s->scan.Check(&why)) return Status::InvalidArgument("options: " + why);
+  return Status::Ok();
+}
+
+Status ApplyUnwrapOptions(const UnwrapFlags& f, decode::DecodeOptions* o) {
+  pipeline::ScanSettings s;
+  s.scan.decode = *o;
+  FRINGE_RETURN_IF_ERROR(ApplyOptionFlags(f, &s));
+  *o = s.scan.decode;
   return Status::Ok();
 }
 
@@ -192,9 +174,34 @@ std::function<int()> SetupSimulate(CLI::App* app) {
     double noise = -1, contrast_reduction = -1;
     int seed = 1;
     int supersampling = 0;
+    int camera_width = 0, camera_height = 0;
+    // The command line's changes to one camera's scenario (camera `index` of the preset: its own
+    // noise seed), then the render options' check.
+    Status Apply(sim::Scenario* c, int index) const {
+      if (noise >= 0) c->render.noise_sigma = noise;
+      if (contrast_reduction >= 0) c->render.contrast_reduction = contrast_reduction;
+      if (supersampling > 0) c->render.supersampling = supersampling;
+      if (camera_width > 0) c->rig.camera = c->rig.camera.ScaledTo(camera_width, camera_height);
+      c->render.seed = static_cast<uint64_t>(seed) + 1000u * static_cast<unsigned>(index);
+      std::string why;
+      if (!c->render.Check(&why)) return Status::InvalidArgument("simulate: " + why);
+      return Status::Ok();
+    }
   };
   auto a = std::make_shared<Args>();
   app->add_option("--preset", a->preset, "scenario name (see --list)");
+  app->add_option_function<std::string>(
+      "--camera-size",
+      [a](const std::string& v) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
+            w > 16384 || h > 16384)
+          throw CLI::ValidationError("--camera-size", "'" + v + "' is not WIDTHxHEIGHT in pixels (16..16384)");
+        a->camera_width = w;
+        a->camera_height = h;
+      },
+      "every camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for quick tests; default the preset's)");
   app->add_option("--out", a->out, "output folder (created)");
   app->add_flag("--list", a->list, "list the presets and exit");
   app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
@@ -242,15 +249,8 @@ std::function<int()> SetupSimulate(CLI::App* app) {
       const int views = app_views->count() > 0 ? a->views : 6;
       auto mv = sim::MakeMultiViewPreset(a->preset, views);
       if (!mv.ok()) return Fail(mv.status());
-      for (size_t i = 0; i < mv->views.size(); ++i) {
-        sim::Scenario& c = mv->views[i];
-        if (a->noise >= 0) c.render.noise_sigma = a->noise;
-        if (a->contrast_reduction >= 0) c.render.contrast_reduction = a->contrast_reduction;
-        if (a->supersampling > 0) c.render.supersampling = a->supersampling;
-        c.render.seed = static_cast<uint64_t>(a->seed) + 1000u * i;
-        std::string why;
-        if (!c.render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
-      }
+      for (size_t i = 0; i < mv->views.size(); ++i)
+        if (Status s = a->Apply(&mv->views[i], static_cast<int>(i)); !s.ok()) return Fail(s);
       Status s = sim::WriteMultiViewScenario(*mv, a->out);
       if (!s.ok()) return Fail(s);
       if (a->json) {
@@ -265,14 +265,10 @@ std::function<int()> SetupSimulate(CLI::App* app) {
     if (sim::IsStereoPreset(a->preset)) {
       auto st = sim::MakeStereoPreset(a->preset);
       if (!st.ok()) return Fail(st.status());
-      for (sim::Scenario* c : {&st->left, &st->right}) {
-        if (a->noise >= 0) c->render.noise_sigma = a->noise;
-        if (a->contrast_reduction >= 0) c->render.contrast_reduction = a->contrast_reduction;
-        if (a->supersampling > 0) c->render.supersampling = a->supersampling;
-        c->render.seed = static_cast<uint64_t>(a->seed) + (c == &st->right ? 1000u : 0u);
-        std::string why;
-        if (!c->render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
-      }
+      for (sim::Scenario* c : {&st->left, &st->right})
+        if (Status s = a->Apply(c, c == &st->right ? 1 : 0); !s.ok()) return Fail(s);
+      st->stereo.left = st->left.rig.camera;
+      st->stereo.right = st->right.rig.camera;
       Status s = sim::WriteStereoScenario(*st, a->out);
       if (!s.ok()) return Fail(s);
       if (a->json) {
@@ -287,12 +283,7 @@ std::function<int()> SetupSimulate(CLI::App* app) {
     }
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
-    if (a->noise >= 0) sc->render.noise_sigma = a->noise;
-    if (a->contrast_reduction >= 0) sc->render.contrast_reduction = a->contrast_reduction;
-    if (a->supersampling > 0) sc->render.supersampling = a->supersampling;
-    sc->render.seed = static_cast<uint64_t>(a->seed);
-    std::string why;
-    if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("simulate: " + why));
+    if (Status s = a->Apply(&*sc, 0); !s.ok()) return Fail(s);
     Status s = sim::WriteScenario(*sc, a->out);
     if (!s.ok()) return Fail(s);
     if (a->json) {
@@ -336,10 +327,6 @@ std::function<int()> SetupDecode(CLI::App* app) {
   app->add_option("--calib", a->calib,
                   "rig calibration for the marker search (default: CAPTURES/calibration.yaml when present)");
   AddUnwrapOptions(app, &a->unwrap);
-  app->add_option("--min-modulation", a->opt.min_modulation, "minimum I'' (8-bit DN)");
-  app->add_option("--min-gamma", a->opt.min_gamma, "minimum data modulation I''/I'");
-  app->add_option("--max-unwrap-residual", a->opt.max_unwrap_residual,
-                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     Status s = ApplyUnwrapOptions(a->unwrap, &a->opt);
@@ -383,7 +370,7 @@ std::function<int()> SetupDecode(CLI::App* app) {
       }
       if (gray) {
         j["method"] = "graycode";
-        j["mrf"] = a->unwrap.mrf;
+        j["mrf"] = decode::GrayLabelingName(a->opt.gray.labeling);
         j["confident_fraction"] = lit > 0 ? confident / lit : 0.0;
         j["icm_iterations"] = iterations;
         j["energy"] = energy;
@@ -427,133 +414,156 @@ std::function<int()> SetupDecode(CLI::App* app) {
 }
 
 // --- reconstruct ---------------------------------------------------------------------------------
-// Two cameras (phase_shifting.md §8, §9): pipeline::ProcessStereoCaptures on the two folders.
-int ReconstructStereo(const std::string& left_dir, const std::string& right_dir, const std::string& calib,
-                      const std::string& out, const UnwrapFlags& unwrap, double max_unwrap_residual,
-                      const reconstruct::StereoPhaseOptions& so, double band_px, bool no_filter, bool ascii, bool json_out) {
-  if (left_dir.empty() || right_dir.empty() || calib.empty())
-    return Fail(Status::InvalidArgument("reconstruct --stereo: give --captures-left, --captures-right and --calib stereo.yaml"));
-  pipeline::ScanOptions opt;
-  if (Status u = ApplyUnwrapOptions(unwrap, &opt.decode); !u.ok()) return Fail(u);
-  if (max_unwrap_residual > 0) opt.decode.max_unwrap_residual = max_unwrap_residual;
-  opt.stereo = true;
-  opt.stereo_phase = so;
-  // --epipolar-band, when given, for either matcher (each has its own default).
-  if (band_px > 0) opt.stereo_phase.epipolar_band_px = opt.stereo_visibility.epipolar_band_px = band_px;
-  opt.stereo_visibility.max_ray_gap_mm = so.max_ray_gap_mm;
-  opt.make_mesh = false;
-  opt.filter_outliers = !no_filter;
-  auto stereo = geometry::ReadRigCalibration(calib);
-  if (!stereo.ok()) return Fail(stereo.status());
-  devices::CaptureFolder folders[2];
-  std::vector<cv::Mat> frames[2];
-  for (int k = 0; k < 2; ++k) {
-    Status s = LoadFolder(k == 0 ? left_dir : right_dir, &folders[k], &frames[k]);
-    if (!s.ok()) return Fail(s);
-  }
-  const auto& seq = folders[0].sequence;
-  if (seq.projector_width != folders[1].sequence.projector_width ||
-      seq.projector_height != folders[1].sequence.projector_height ||
-      seq.FrameCount() != folders[1].sequence.FrameCount())
-    return Fail(Status::BadInput("reconstruct --stereo: " + left_dir + "/sequence.json and " + right_dir +
-                                 "/sequence.json describe different sequences"));
-  pipeline::ScanResult r;
-  Status s = pipeline::ProcessStereoCaptures(frames[0], frames[1], seq, *stereo, opt, nullptr, &r);
-  if (!s.ok()) return Fail(s.WithContext(calib));
+namespace {
+
+int PrintReconstruction(const pipeline::ScanResult& r, const std::string& out, bool ascii, bool json_out,
+                        const std::string& scan_name) {
   mesh::WriteOptions wo;
   wo.binary = !ascii;
-  s = mesh::WritePointCloud(out, r.cloud, wo);
+  Status s = mesh::WritePointCloud(out, r.cloud, wo);
   if (!s.ok()) return Fail(s);
+  const bool two = r.setup.sensor.kind == geometry::SensorKind::kCameraRig;
+  const std::string method =
+      two ? pipeline::StereoMethodName(r.setup.sequence) : reconstruct::MethodName(r.setup.options.triangulation.method);
   const reconstruct::StereoPhaseReport& rep = r.stereo_report;
   if (json_out) {
-    PrintJson({{"points", r.points}, {"matched", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
-               {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
-               {"outliers_removed", r.outliers_removed}, {"epipolar_rms_px", rep.epipolar_rms_px}, {"out", out},
-               {"method", pipeline::StereoMethodName(seq)}});
-  } else {
+    json j = {{"points", r.points},        {"valid_fraction", r.decoded.valid_fraction},
+              {"method", method},          {"out", out},
+              {"ms", r.timings.total_ms},  {"sensor", r.setup.sensor.KindName()},
+              {"outliers_removed", r.outliers_removed}};
+    if (!scan_name.empty()) j["scan"] = scan_name;
+    if (two) {
+      j.update({{"matched", rep.matched}, {"candidates", rep.candidates}, {"no_match", rep.no_match},
+                {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
+                {"epipolar_rms_px", rep.epipolar_rms_px}});
+    } else {
+      j["vertical"] = UnwrapJson(r.decoded.vertical);
+      j["horizontal"] = UnwrapJson(r.decoded.horizontal);
+    }
+    PrintJson(j);
+  } else if (two) {
     std::printf("wrote %zu points to %s (stereo: %ld of %ld left pixels matched; %ld off the epipolar band, %ld "
                 "inconsistent; epipolar RMS %.3f px)\n",
                 r.points, out.c_str(), rep.matched, rep.candidates, rep.off_epipolar, rep.inconsistent,
                 rep.epipolar_rms_px);
+  } else {
+    std::cout << "wrote " << r.points << " points to " << out << " (" << r.BriefReport() << ")\n";
   }
   return 0;
 }
 
+// A stored project scan processed again with its own setup.
+int ReconstructProjectScan(const std::string& dir, const std::string& name, const std::string& out, bool ascii,
+                           bool json_out) {
+  if (name.empty()) return Fail(Status::InvalidArgument("reconstruct --project: name the scan with --scan NAME"));
+  auto project = pipeline::LoadProject(dir);
+  if (!project.ok()) return Fail(project.status());
+  std::string names;
+  for (const auto& scan : project->scans) {
+    if (scan.name != name) {
+      names += (names.empty() ? "" : ", ") + scan.name;
+      continue;
+    }
+    auto r = pipeline::ReprocessProjectScan(dir, scan);
+    if (!r.ok()) return Fail(r.status().WithContext(dir));
+    PrintDecodeNotes(r->decoded);
+    return PrintReconstruction(*r, out, ascii, json_out, name);
+  }
+  return Fail(Status::BadInput(dir + ": no scan named '" + name + "' (the project has: " +
+                               (names.empty() ? std::string("none") : names) + ")"));
+}
+
+}  // namespace
+
 std::function<int()> SetupReconstruct(CLI::App* app) {
   struct Args {
-    std::string captures, calib, out, method = "nonlinear", decode = "auto", left, right;
+    std::string captures, calib, out, decode = "auto", left, right, project, scan;
     bool json = false, ascii = false, no_filter = false, stereo = false;
-    double max_unwrap_residual = 0;
-    UnwrapFlags unwrap;
-    reconstruct::StereoPhaseOptions stereo_options;
+    UnwrapFlags options;
     double epipolar_band_px = 0;  // 0: each matcher's default
   };
   auto a = std::make_shared<Args>();
+  app->add_option("--project", a->project,
+                  "a project folder: process its scan --scan NAME again with the setup stored with it (sensor, "
+                  "sequence, every option, colour calibration) instead of --captures/--calib and the option flags");
+  app->add_option("--scan", a->scan, "--project: the scan's name (project.json's scans[].name)");
   app->add_flag("--stereo", a->stereo,
                 "two cameras, the projector uncalibrated: match left and right pixels by their two phases in the "
-                "epipolar band, triangulate with the cameras (needs --captures-left, --captures-right, --calib stereo.yaml)");
-  app->add_option("--captures-left", a->left, "--stereo: the left camera's capture folder");
-  app->add_option("--captures-right", a->right, "--stereo: the right camera's capture folder");
+                "epipolar band, triangulate with the cameras (needs --captures-left, --captures-right, --calib of a "
+                "camera rig; also chosen by a camera-rig --calib)");
+  app->add_option("--captures-left", a->left, "two cameras: the left camera's capture folder");
+  app->add_option("--captures-right", a->right, "two cameras: the right camera's capture folder");
   app->add_option("--epipolar-band", a->epipolar_band_px,
-                  "--stereo: width of the epipolar band (rows; default 4 for two phases, 3 for the visibility-modulated "
-                  "pattern)")
+                  "two cameras: width of the epipolar band for either matcher (rows; sets --phase-band and "
+                  "--visibility-band)")
       ->check(FiniteIn(0.1, 50));
-  app->add_option("--max-unwrap-residual", a->max_unwrap_residual,
-                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi; default 1.2)")
-      ->check(FiniteIn(0.01, 3.14159));
   app->add_option("--decode", a->decode,
                   "auto (phase shifting when the sequence has it, else its Gray code) or graycode (the Gray codes "
-                  "alone, see --mrf)");
+                  "alone, see --mrf; the same as --gray-code-only true)");
   app->add_option("--captures", a->captures, "capture folder with sequence.json");
-  app->add_option("--calib", a->calib, "rig calibration YAML (default: CAPTURES/calibration.yaml)");
-  AddUnwrapOptions(app, &a->unwrap);
+  app->add_option("--calib", a->calib,
+                  "sensor calibration YAML: a camera + projector (default: CAPTURES/calibration.yaml) or a two-camera "
+                  "rig (with --captures-left/--captures-right)");
+  AddOptionFlags(app, &a->options, {"decode", "unwrap", "references", "graycode", "triangulation", "filter", "stereo"});
   app->add_option("--out", a->out, "output point cloud (.ply or .obj)")->required();
-  app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_flag("--ascii", a->ascii, "ASCII PLY instead of binary");
-  app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
+  app->add_flag("--no-filter", a->no_filter, "keep statistical outliers (--filter-outliers false)");
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
-    if (a->stereo)
-      return ReconstructStereo(a->left, a->right, a->calib, a->out, a->unwrap, a->max_unwrap_residual, a->stereo_options, a->epipolar_band_px,
-                               a->no_filter, a->ascii, a->json);
-    if (a->captures.empty()) return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo)"));
-    pipeline::ScanOptions opt;
-    if (!reconstruct::ParseMethod(a->method, &opt.triangulation.method))
-      return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
-    opt.make_mesh = false;
-    opt.filter_outliers = !a->no_filter;
-    if (Status u = ApplyUnwrapOptions(a->unwrap, &opt.decode); !u.ok()) return Fail(u);
-    if (a->max_unwrap_residual > 0) opt.decode.max_unwrap_residual = a->max_unwrap_residual;
-    if (a->decode == "graycode") opt.decode.gray_code_only = true;
-    else if (a->decode != "auto") return Fail(Status::InvalidArgument("--decode: unknown '" + a->decode + "' (auto, graycode)"));
-    const std::string calib = DefaultCalibration(a->captures, a->calib);
-    auto rig = geometry::ReadRigCalibration(calib);
-    if (!rig.ok()) return Fail(rig.status());
-    devices::CaptureFolder folder;
-    std::vector<cv::Mat> frames;
-    Status s = LoadFolder(a->captures, &folder, &frames);
-    if (!s.ok()) return Fail(s);
-    if (frames[0].cols != rig->camera.width || frames[0].rows != rig->camera.height)
-      return Fail(Status::BadInput(calib + ": calibration is for a " + std::to_string(rig->camera.width) +
-                                   "x" + std::to_string(rig->camera.height) + " camera, but " +
-                                   folder.files[0] + " is " + std::to_string(frames[0].cols) + "x" +
-                                   std::to_string(frames[0].rows)));
-    pipeline::ScanResult r;
-    s = pipeline::ProcessCaptures(frames, folder.sequence, *rig, opt, nullptr, &r);
-    if (!s.ok()) return Fail(s.WithContext(a->captures));
-    PrintDecodeNotes(r.decoded);
-    mesh::WriteOptions wo;
-    wo.binary = !a->ascii;
-    s = mesh::WritePointCloud(a->out, r.cloud, wo);
-    if (!s.ok()) return Fail(s);
-    if (a->json) {
-      PrintJson({{"points", r.points}, {"valid_fraction", r.decoded.valid_fraction},
-                 {"method", a->method}, {"out", a->out}, {"ms", r.timings.total_ms},
-                 {"vertical", UnwrapJson(r.decoded.vertical)}, {"horizontal", UnwrapJson(r.decoded.horizontal)}});
-    } else {
-      std::cout << "wrote " << r.points << " points to " << a->out << " (" << r.BriefReport() << ")\n";
+    if (!a->project.empty()) {
+      if (!a->captures.empty() || !a->calib.empty() || a->stereo || !a->options.given.empty())
+        return Fail(Status::InvalidArgument(
+            "reconstruct --project: the scan is processed with its stored setup; --captures, --calib, --stereo and "
+            "option flags do not apply"));
+      return ReconstructProjectScan(a->project, a->scan, a->out, a->ascii, a->json);
     }
-    return 0;
+    pipeline::ScanSettings settings;
+    settings.scan.make_mesh = false;
+    if (a->no_filter) settings.scan.filter_outliers = false;
+    if (a->decode == "graycode") settings.scan.decode.gray_code_only = true;
+    else if (a->decode != "auto") return Fail(Status::InvalidArgument("--decode: unknown '" + a->decode + "' (auto, graycode)"));
+    if (a->epipolar_band_px > 0)
+      settings.scan.stereo_phase.epipolar_band_px = settings.scan.stereo_visibility.epipolar_band_px = a->epipolar_band_px;
+    if (Status u = ApplyOptionFlags(a->options, &settings); !u.ok()) return Fail(u);
+    const pipeline::ScanOptions& opt = settings.scan;
+    const bool two = a->stereo || (a->captures.empty() && (!a->left.empty() || !a->right.empty()));
+    if (!two && a->captures.empty())
+      return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo, or --project)"));
+    const std::string calib = two ? a->calib : DefaultCalibration(a->captures, a->calib);
+    if (two && (a->left.empty() || a->right.empty() || calib.empty()))
+      return Fail(Status::InvalidArgument(
+          "reconstruct --stereo: give --captures-left, --captures-right and --calib (a camera-rig calibration)"));
+    // The sensor file decides what it can serve: a camera rig of two for two folders, a camera +
+    // projector for one; an old file without `sensor:` is read as the one this needs.
+    auto sensor = geometry::ReadSensorCalibration(
+        calib, two ? geometry::SensorKind::kCameraRig : geometry::SensorKind::kCameraProjector);
+    if (!sensor.ok()) return Fail(sensor.status());
+    auto kind = pipeline::SensorScanFor(sensor->kind);
+    if (!kind.ok()) return Fail(kind.status());
+    std::vector<devices::CaptureFolder> folders((*kind)->cameras);
+    std::vector<std::vector<cv::Mat>> frames((*kind)->cameras);
+    const std::vector<std::string> dirs = two ? std::vector<std::string>{a->left, a->right} : std::vector<std::string>{a->captures};
+    for (size_t k = 0; k < folders.size(); ++k) {
+      Status s = LoadFolder(dirs[k], &folders[k], &frames[k]);
+      if (!s.ok()) return Fail(s);
+    }
+    const auto& seq = folders[0].sequence;
+    for (size_t k = 1; k < folders.size(); ++k)
+      if (seq.projector_width != folders[k].sequence.projector_width ||
+          seq.projector_height != folders[k].sequence.projector_height ||
+          seq.FrameCount() != folders[k].sequence.FrameCount())
+        return Fail(Status::BadInput("reconstruct: " + dirs[0] + "/sequence.json and " + dirs[k] +
+                                     "/sequence.json describe different sequences"));
+    // The same checks a scan makes of its calibration (pipeline::SensorScans()).
+    devices::DeviceSet set;
+    set.camera = std::make_shared<devices::FolderCamera>(folders[0]);
+    if (folders.size() > 1) set.second_camera = std::make_shared<devices::FolderCamera>(folders[1]);
+    if (Status s = (*kind)->check(*sensor, set, seq, calib); !s.ok()) return Fail(s);
+    pipeline::ScanResult r;
+    Status s = (*kind)->process(frames, seq, *sensor, opt, nullptr, &r);
+    if (!s.ok()) return Fail(s.WithContext(two ? calib : a->captures));
+    if (!two) PrintDecodeNotes(r.decoded);
+    return PrintReconstruction(r, a->out, a->ascii, a->json, "");
   };
 }
 
@@ -747,6 +757,42 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
 
 }  // namespace
 
+// --- options ------------------------------------------------------------------------------------
+// The option schema (pipeline::ScanOptionSchema()): what the scan/reconstruct/decode flags, the
+// studio's option panel and project.json's "options" are made from.
+std::function<int()> SetupOptions(CLI::App* app) {
+  auto as_json = std::make_shared<bool>(false);
+  app->add_flag("--json", *as_json, "print the schema as JSON: name, flag, type, default, range, unit, help, group");
+  return [as_json]() {
+    json list = json::array();
+    for (const auto& o : pipeline::ScanOptionSchema()) {
+      // The default in the option's own JSON type (a number, true/false, a name or a text).
+      json value = o.Default();
+      if (o.type == pipeline::OptionType::kBool) value = o.Default() == "true";
+      if (o.type == pipeline::OptionType::kInt) value = std::stoll(o.Default());
+      if (o.type == pipeline::OptionType::kDouble) value = std::stod(o.Default());
+      json j = {{"name", o.name}, {"flag", o.flag},   {"label", o.label}, {"type", pipeline::OptionTypeName(o.type)},
+                {"default", value}, {"unit", o.unit}, {"help", o.help}, {"group", o.group}};
+      if (o.type == pipeline::OptionType::kInt || o.type == pipeline::OptionType::kDouble)
+        j["range"] = {o.min, o.max};
+      else
+        j["range"] = nullptr;
+      if (o.type == pipeline::OptionType::kChoice) j["choices"] = o.choices;
+      list.push_back(j);
+    }
+    if (*as_json) {
+      PrintJson({{"options", list}});
+      return 0;
+    }
+    std::string group;
+    for (const auto& o : pipeline::ScanOptionSchema()) {
+      if (o.group != group) std::printf("%s%s:\n", group.empty() ? "" : "\n", (group = o.group).c_str());
+      std::printf("  %-38s %-24s %s\n", o.name.c_str(), o.flag.c_str(), o.LongHelp().c_str());
+    }
+    return 0;
+  };
+}
+
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"simulate", "render a virtual capture set + ground truth to a folder", SetupSimulate},
@@ -764,6 +810,8 @@ const std::vector<Command>& Commands() {
       {"experiment", "reproduce a source's study on the virtual scanner (graycode-degradation)", SetupExperiment},
       {"stream", "live 3D: acquire, unwrap and triangulate on three threads (virtual moving scene or a folder)",
        SetupStream},
+      {"options", "the scan options' schema (name, type, default, range, unit, help): the flags, the studio and "
+                  "project.json take them", SetupOptions},
   };
   return commands;
 }

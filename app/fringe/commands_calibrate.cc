@@ -95,12 +95,6 @@ json ViewsJson(const std::vector<pipeline::ViewReport>& views) {
   return j;
 }
 
-json PoseJson(const geometry::Rigid3& p) {
-  json r = json::array();
-  for (int i = 0; i < 3; ++i) r.push_back({p.rotation(i, 0), p.rotation(i, 1), p.rotation(i, 2)});
-  return {{"rotation", r}, {"translation", {p.translation(0), p.translation(1), p.translation(2)}}};
-}
-
 void PrintDevice(const char* who, const calib::CameraCalibration& c) {
   std::fputs(pipeline::FullReport(c, who).c_str(), stdout);
 }
@@ -314,14 +308,12 @@ int RunStereoImages(const CalibrateArgs* a) {
   if (!r.ok()) return Fail(r.status());
   PrintSkipped(r->a.views);
   if (!a->out.empty()) {
-    geometry::RigCalibration rig;
-    rig.camera = r->stereo.a;
-    rig.projector = r->stereo.b;
-    rig.projector_from_camera = r->stereo.b_from_a;
-    // Two cameras: the second one takes the projector's place (camera2 = "projector").
-    s = geometry::WriteRigCalibration(a->out, rig, [&](cv::FileStorage& fs) {
-      fs << "board" << c.board.ToString() << "second_device" << "camera";
+    // Two cameras, no projector: a camera-rig sensor (left = camera 0, right = camera 1).
+    const auto rig = geometry::SensorCalibration::FromStereo({r->stereo.a, r->stereo.b, r->stereo.b_from_a});
+    s = geometry::WriteSensorCalibration(a->out, rig, [&](cv::FileStorage& fs) {
+      fs << "board" << c.board.ToString();
       fs << "stereo_rms_px" << r->stereo.rms_px;
+      fs << "left_rms_px" << r->a.calibration.rms_px << "right_rms_px" << r->b.calibration.rms_px;
     });
     if (!s.ok()) return Fail(s);
   }

@@ -68,6 +68,7 @@ void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::Sy
                   "loopback-only network: unshare -n)");
   app->add_option("--fake-delay-ms", device->fake_delay_ms, "aravis fake: the simulated projector is this late")
       ->check(FiniteIn(0, 5000));
+  if (!sync) return;
   app->add_option("--latency-ms", sync->latency_ms, "projector->camera delay (fringe latency measures it)")
       ->check(FiniteIn(0, 10000));
   app->add_option("--settle-ms", sync->settle_ms, "extra wait after each pattern")->check(FiniteIn(0, 10000));
@@ -149,10 +150,7 @@ std::function<int()> SetupLatency(CLI::App* app) {
     if (!r.ok()) return Fail(r.status());
     const double wait = r->RecommendedWaitMs(a->latency);
     if (!a->project.empty()) {
-      devices::SyncOptions sync;
-      sync.latency_ms = r->latency_ms;
-      sync.settle_ms = wait - r->latency_ms;
-      st = pipeline::SetProjectSync(a->project, sync);
+      st = pipeline::SetProjectSync(a->project, r->Sync(a->latency));
       if (!st.ok()) return Fail(st);
     }
     if (a->json) {

@@ -15,20 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Millimetres per unit a PLY declares.
-double MillimetresPer(const std::string& unit) {
-  if (unit == "m") return 1000.0;
-  if (unit == "cm") return 10.0;
-  if (unit == "in") return 25.4;
-  return 1.0;  // "mm" or undeclared
-}
-
-json PoseJson(const geometry::Rigid3& t) {
-  json r = json::array();
-  for (int i = 0; i < 3; ++i) r.push_back({t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2)});
-  return {{"rotation", r}, {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}};
-}
-
 }  // namespace
 
 std::function<int()> SetupRegister(CLI::App* app) {
@@ -72,16 +58,13 @@ std::function<int()> SetupRegister(CLI::App* app) {
     std::vector<registration::ScanView> scans;
     std::vector<std::string> unit_notes;
     for (const auto& path : a->scans) {
-      auto m = mesh::ReadMesh(path);
+      std::string note;
+      auto m = mesh::ReadMeshInMillimetres(path, &note);
       if (!m.ok()) return Fail(m.status());
       registration::ScanView v;
       v.name = fs::path(path).stem().string();
       v.cloud = std::move(m->vertices);
-      const double scale = MillimetresPer(m->units);
-      if (scale != 1.0) {
-        for (auto& p : v.cloud.points) p *= static_cast<float>(scale);
-        unit_notes.push_back(path + ": declared in " + m->units + ", converted to mm");
-      }
+      if (!note.empty()) unit_notes.push_back(note);
       for (const auto& s : scans)
         if (s.name == v.name) v.name = fs::path(path).string();  // two files of one stem: the full paths tell them apart
       scans.push_back(std::move(v));

@@ -20,10 +20,10 @@ using nlohmann::json;
 
 std::function<int()> SetupScan(CLI::App* app) {
   struct Args {
-    std::string preset = "plane500", method = "nonlinear", out = "scan.ply", gamma_lut, project, device = "virtual";
+    std::string preset = "plane500", out = "scan.ply", gamma_lut, project, device = "virtual";
     std::optional<double> exposure_us, gain;
     std::string pixel_format, trigger;
-    bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false;
+    bool json = false, ascii = false, no_mesh = false, no_filter = false, progress = false, stereo = false;
     double epipolar_band_px = 0;  // 0: each matcher's default
     pipeline::ScanPlan plan;
     UnwrapFlags unwrap;
@@ -40,34 +40,41 @@ std::function<int()> SetupScan(CLI::App* app) {
                   "pattern design (the studio's pattern panel shows it): " + patterns::PatternDesign::Syntax() +
                       "; default: the preset's pattern, or the folder's recording");
   app->add_option("--calib", a->plan.calibration_file,
-                  "rig calibration YAML (virtual: the preset's exact rig; folder: SOURCE/calibration.yaml); with "
-                  "--stereo the two cameras' (fringe calibrate stereo; virtual: exact; folder: SOURCE/stereo.yaml)");
-  app->add_flag("--stereo", a->plan.options.stereo,
+                  "sensor calibration YAML, any kind a scan uses: a camera + projector (virtual: the preset's exact "
+                  "rig; folder: SOURCE/calibration.yaml) or a two-camera rig (fringe calibrate stereo; virtual: "
+                  "exact; folder: SOURCE/stereo.yaml), which scans with both cameras");
+  app->add_flag("--stereo", a->stereo,
                 "two cameras, the projector uncalibrated: both cameras capture each pattern together and are matched "
                 "by phase (a stereo preset such as stereo-plane, a stereo folder with left/ and right/, or "
-                "--second-camera)");
-  app->add_option("--max-unwrap-residual", a->plan.options.decode.max_unwrap_residual,
-                  "largest accepted coarse-to-fine disagreement in temporal unwrapping (rad, < pi; default 1.2; an "
-                  "uncompensated projector needs more, and two cameras tolerate it: the epipolar band rejects a wrong "
-                  "fringe order)")
-      ->check(FiniteIn(0.01, 3.14159));
+                "--second-camera); the calibration must be a camera rig");
   app->add_option("--epipolar-band", a->epipolar_band_px,
-                  "--stereo: width of the epipolar band searched (rows; default 4 for two phases, 3 for the "
-                  "visibility-modulated pattern)")
+                  "two cameras: width of the epipolar band for either matcher (rows; sets --phase-band and "
+                  "--visibility-band)")
       ->check(FiniteIn(0.1, 50));
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
-  app->add_option("--method", a->method, reconstruct::MethodNames());
   app->add_option("--project", a->project, "also add the scan (captures, sequence, calibration, mesh) to this project folder");
   app->add_option("--noise", a->plan.device.noise_sigma, "virtual: camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
+  app->add_option_function<std::string>(
+      "--camera-size",
+      [a](const std::string& v) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+          throw CLI::ValidationError("--camera-size", "'" + v + "' is not WIDTHxHEIGHT in pixels");
+        a->plan.device.camera_width = w;
+        a->plan.device.camera_height = h;
+      },
+      "virtual: the camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for a quick scan; default the "
+      "preset's)");
   app->add_option("--gamma-lut", a->gamma_lut, "pre-compensate the patterns with this gamma YAML (fringe calibrate gamma)");
   app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma")
       ->check(FiniteIn(0.05, 5));
-  AddCameraOptions(app, &a->plan.device, &a->plan.sync);
-  AddUnwrapOptions(app, &a->unwrap);
+  AddCameraOptions(app, &a->plan.device, nullptr);  // the waits are schema options (--latency-ms, --settle-ms)
+  AddOptionFlags(app, &a->unwrap, {});
   app->add_option("--keep-captures", a->plan.options.keep_captures_dir,
                   "write each frame to this folder as it arrives (kept when the camera is lost mid-scan)");
-  app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only");
-  app->add_flag("--no-filter", a->no_filter, "keep statistical outliers");
+  app->add_flag("--no-mesh", a->no_mesh, "write the point cloud only (--make-mesh false)");
+  app->add_flag("--no-filter", a->no_filter, "keep statistical outliers (--filter-outliers false)");
   app->add_flag("--ascii", a->ascii, "ASCII PLY");
   app->add_flag("--progress", a->progress, "print progress to stderr");
   app->add_flag("--json", a->json, "print a JSON summary");
@@ -75,13 +82,16 @@ std::function<int()> SetupScan(CLI::App* app) {
     pipeline::ScanPlan plan = a->plan;
     Status parsed = devices::ParseDeviceId(a->device, &plan.device);
     if (!parsed.ok()) return Fail(parsed);
-    if (!reconstruct::ParseMethod(a->method, &plan.options.triangulation.method))
-      return Fail(Status::InvalidArgument("--method: unknown '" + a->method + "' (" + reconstruct::MethodNames(", ") + ")"));
+    if (a->stereo) plan.sensor = geometry::SensorKind::kCameraRig;
     if (a->epipolar_band_px > 0)
       plan.options.stereo_phase.epipolar_band_px = plan.options.stereo_visibility.epipolar_band_px = a->epipolar_band_px;
-    plan.options.make_mesh = !a->no_mesh;
-    plan.options.filter_outliers = !a->no_filter;
-    if (Status u = ApplyUnwrapOptions(a->unwrap, &plan.options.decode); !u.ok()) return Fail(u);
+    if (a->no_mesh) plan.options.make_mesh = false;
+    if (a->no_filter) plan.options.filter_outliers = false;
+    pipeline::ScanSettings settings{plan.options, plan.sync};
+    if (Status u = ApplyOptionFlags(a->unwrap, &settings); !u.ok()) return Fail(u);
+    plan.options = settings.scan;
+    plan.sync = settings.sync;
+    const bool sync_given = a->unwrap.given.count("sync.latency_ms") || a->unwrap.given.count("sync.settle_ms");
     if (plan.device.backend == "virtual") {
       if (!plan.device.source.empty() && plan.device.source != a->preset && a->preset != "plane500")
         return Fail(Status::InvalidArgument("scan: give the virtual scenario with --preset (not --source)"));
@@ -89,7 +99,7 @@ std::function<int()> SetupScan(CLI::App* app) {
     } else if (plan.device.backend == "folder" && plan.device.source.empty()) {
       return Fail(Status::InvalidArgument("scan: --device folder needs --source DIR"));
     }
-    if (!a->project.empty() && plan.sync.latency_ms == 0 && plan.sync.settle_ms == 0) {
+    if (!a->project.empty() && !sync_given) {
       // The rig's measured latency, when `fringe latency --project` stored one.
       std::error_code ec;
       if (fs::exists(fs::path(a->project) / "project.json", ec)) {
@@ -129,6 +139,7 @@ std::function<int()> SetupScan(CLI::App* app) {
       s = pipeline::AppendScanToProject(a->project, "scan_" + std::to_string(n + 1), r);
       if (!s.ok()) return Fail(s);
     }
+    const bool two = r->setup.sensor.kind == geometry::SensorKind::kCameraRig;
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     const double peak_rss_mb = usage.ru_maxrss / 1024.0;
@@ -139,9 +150,9 @@ std::function<int()> SetupScan(CLI::App* app) {
                  {"calibration", r->setup.calibration},
                  {"capture_ms", r->timings.capture_ms},
                  {"process_ms", r->timings.total_ms - r->timings.capture_ms},
-                 {"method", plan.options.stereo ? pipeline::StereoMethodName(r->setup.sequence)
-                                                : reconstruct::MethodName(plan.options.triangulation.method)},
-                 {"stereo", plan.options.stereo}});
+                 {"method", two ? pipeline::StereoMethodName(r->setup.sequence)
+                                : reconstruct::MethodName(plan.options.triangulation.method)},
+                 {"stereo", two}, {"sensor", r->setup.sensor.KindName()}});
     } else {
       std::cout << "scan (" << prepared->devices.description << "): " << r->BriefReport() << " -> " << a->out << "\n";
     }

@@ -1,5 +1,7 @@
 #include "core/calib/board.h"
 
+#include "core/base/numbers.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,9 +28,8 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 bool ParseMm(const std::string& s, double* mm) {
   std::string t = s;
   if (t.size() > 2 && t.substr(t.size() - 2) == "mm") t = t.substr(0, t.size() - 2);
-  char* end = nullptr;
-  const double v = std::strtod(t.c_str(), &end);
-  if (t.empty() || end != t.c_str() + t.size() || !(v > 0)) return false;
+  double v = 0;
+  if (!base::ParseDouble(t, &v) || !(v > 0) || !std::isfinite(v)) return false;
   *mm = v;
   return true;
 }
@@ -179,10 +180,23 @@ Eigen::Vector2d BoardSpec::SizeMm() const {
   return {0, 0};
 }
 
+bool DetectionOptions::Check(std::string* why) const {
+  if (subpixel_window < 1 || subpixel_window > 50) {
+    if (why) *why = "subpixel_window: must be in [1, 50] px";
+    return false;
+  }
+  if (min_charuco_corners < 4) {
+    if (why) *why = "min_charuco_corners: at least 4 (a homography)";
+    return false;
+  }
+  return true;
+}
+
 base::StatusOr<BoardDetection> DetectBoard(const cv::Mat& image, const BoardSpec& spec,
                                            const DetectionOptions& options) {
   std::string why;
   if (!spec.Check(&why)) return Status::InvalidArgument("board: " + why);
+  if (!options.Check(&why)) return Status::InvalidArgument("detection options: " + why);
   if (image.empty()) return Status::BadInput("empty image");
   const cv::Mat grey = To8Bit(image);
   BoardDetection d;

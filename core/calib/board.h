@@ -65,6 +65,8 @@ struct DetectionOptions {
   /// it takes ~4 ms with the board and ~0.2 s without, against ~0.9 s and ~2 s for the full
   /// search; corners within a pixel: for showing, not for calibrating.
   bool quick = false;
+  /// subpixel_window in [1, 50], min_charuco_corners at least 4; `why` names the field.
+  bool Check(std::string* why) const;
 };
 
 /// Finds the board in a grey (8-bit or 16-bit) image. Fails with kNoSignal and a specific message

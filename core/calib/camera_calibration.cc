@@ -148,6 +148,14 @@ double TiltUpperBoundSin(const ViewObservations& v, int width, int height) {
   return std::min(1.0, f_max * l_mm / l_px * std::hypot(h31, h32));
 }
 
+}  // namespace
+
+bool InsideImage(const Eigen::Vector2d& p, int width, int height) {
+  return p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= width - 0.5 && p.y() <= height - 0.5;
+}
+
+namespace {
+
 Status CheckViews(const std::vector<ViewObservations>& views, int width, int height, int min_views) {
   if (width <= 0 || height <= 0) return Status::InvalidArgument("image size must be positive");
   if (static_cast<int>(views.size()) < min_views) {
@@ -163,7 +171,7 @@ Status CheckViews(const std::vector<ViewObservations>& views, int width, int hei
     for (size_t i = 0; i < v.object.size(); ++i) {
       if (v.object[i].z() != 0) return Status::InvalidArgument(name + ": object points must lie on z = 0");
       const Eigen::Vector2d& p = v.image[i];
-      if (!(p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= width - 0.5 && p.y() <= height - 0.5)) {
+      if (!InsideImage(p, width, height)) {
         return Status::BadInput(name + ": point " + std::to_string(i) + " at (" + std::to_string(p.x()) + ", " +
                                 std::to_string(p.y()) + ") lies outside the " + std::to_string(width) + "x" +
                                 std::to_string(height) + " image (wrong image size?)");
@@ -462,9 +470,18 @@ base::StatusOr<std::vector<ModelComparison>> CompareDistortionModels(const std::
   return out;
 }
 
+bool StereoCalibrationOptions::Check(std::string* why) const {
+  if (max_iterations < 1 || max_iterations > 100000) {
+    if (why) *why = "max_iterations: must be in [1, 100000]";
+    return false;
+  }
+  return true;
+}
+
 base::StatusOr<StereoCalibration> CalibrateStereo(const CameraCalibration& a, const std::vector<ViewObservations>& views_a,
                                                   const CameraCalibration& b, const std::vector<ViewObservations>& views_b,
                                                   const StereoCalibrationOptions& options, base::JobContext* job) {
+  if (std::string why; !options.Check(&why)) return Status::InvalidArgument("stereo options: " + why);
   if (views_a.size() != views_b.size())
     return Status::InvalidArgument("stereo: the two devices have different view counts");
   if (views_a.size() != a.camera_from_board.size() || views_b.size() != b.camera_from_board.size())

@@ -43,6 +43,11 @@ struct CameraCalibrationOptions {
   bool Check(std::string* why) const;
 };
 
+/// Whether an image point lies inside a width x height image (pixel centres at integers, the
+/// border half a pixel out): the rule every calibration applies to its points, and the projector
+/// corner mapping to what it keeps.
+bool InsideImage(const Eigen::Vector2d& p, int width, int height);
+
 /// The board points seen in one view (object points on the board plane z = 0, mm).
 struct ViewObservations {
   std::string name;  ///< e.g. the image file, for messages
@@ -117,6 +122,8 @@ base::StatusOr<std::vector<ModelComparison>> CompareDistortionModels(const std::
 struct StereoCalibrationOptions {
   bool fix_intrinsics = true;  ///< as OpenCV's CALIB_FIX_INTRINSIC; false refines both devices too
   int max_iterations = 100;
+  /// max_iterations in [1, 100000]; `why` names the field.
+  bool Check(std::string* why) const;
 };
 
 struct StereoCalibration {

@@ -79,6 +79,11 @@ base::StatusOr<ViewObservations> MapCornersToProjector(const ViewObservations& c
       ++r.dropped;
       continue;
     }
+    if (options.projector.width > 0 && !InsideImage({px, py}, options.projector.width, options.projector.height)) {
+      ++r.dropped;
+      ++r.outside;
+      continue;
+    }
     out.object.push_back(camera_view.object[i]);
     out.image.emplace_back(px, py);
     ++r.mapped;

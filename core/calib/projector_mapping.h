@@ -21,12 +21,16 @@ struct CornerMappingOptions {
   double ransac_threshold_px = 1.0;  ///< projector pixels, for kRansac
   /// Valid decoded pixels needed in a window (of (2·window+1)²) to map its corner.
   int min_pixels = 40;
+  /// The projector's image: a corner mapped outside it (calib::InsideImage, the rule the
+  /// calibration applies to every point) is dropped. 0 x 0: not checked.
+  cv::Size projector;
   bool Check(std::string* why) const;
 };
 
 struct CornerMappingReport {
   int mapped = 0;
   int dropped = 0;  ///< corners with too few valid pixels around them (shadow, board edge)
+  int outside = 0;  ///< corners that mapped outside the projector's image (counted in `dropped` too)
 };
 
 /// `u`, `v`: CV_32F projector column / row per camera pixel (NaN or mask 0 = not decoded).

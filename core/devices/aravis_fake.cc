@@ -86,7 +86,7 @@ FakeGigECamera::~FakeGigECamera() = default;
 int FakeGigECamera::frames_sent() const { return impl_ ? impl_->frames.load() : 0; }
 
 VirtualSceneFeed::VirtualSceneFeed(const sim::Scenario& scenario, std::shared_ptr<ShownTimeline> timeline)
-    : rig_(std::make_shared<const sim::VirtualRig>(scenario.rig, scenario.scene, scenario.render)),
+    : rig_(sim::MakeVirtualRig(scenario)),
       timeline_(std::move(timeline)) {}
 
 int VirtualSceneFeed::width() const { return rig_->rig().camera.width; }

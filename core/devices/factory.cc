@@ -56,6 +56,9 @@ bool DeviceOptions::Check(std::string* why) const {
   if (camera.exposure_us && !std::isfinite(*camera.exposure_us)) return fail("exposure_us: must be a number");
   if (camera.gain && !std::isfinite(*camera.gain)) return fail("gain: must be a number");
   if (supersampling < 0 || supersampling > 8) return fail("supersampling: must be in [1, 8] (0 = the preset's)");
+  if ((camera_width == 0) != (camera_height == 0) || camera_width < 0 || camera_height < 0 || camera_width > 16384 ||
+      camera_height > 16384 || (camera_width > 0 && (camera_width < 16 || camera_height < 16)))
+    return fail("camera size: 16..16384 pixels a side, both given (0 x 0 = the preset's)");
   if (!(std::abs(object_yaw_deg) <= 90) || !(std::abs(object_pitch_deg) <= 90)) return fail("object yaw/pitch: within ±90°");
   if (std::abs(object_yaw_deg) > 90 || std::abs(object_pitch_deg) > 90) return fail("object yaw/pitch: within ±90°");
   return true;
@@ -76,6 +79,7 @@ void ApplyVirtualOptions(const DeviceOptions& o, const Eigen::Vector3d& pivot, c
   if (o.projector_gamma > 0) sc->render.gamma = o.projector_gamma;
   if (o.ambient >= 0) sc->render.ambient = o.ambient;
   if (o.supersampling > 0) sc->render.supersampling = o.supersampling;
+  if (o.camera_width > 0 && !sc->lens) sc->rig.camera = sc->rig.camera.ScaledTo(o.camera_width, o.camera_height);
 }
 
 Eigen::Vector3d Pivot(const sim::Scenario& sc) {
@@ -96,7 +100,9 @@ base::StatusOr<sim::StereoScenario> VirtualStereoScenario(const DeviceOptions& o
   if (!st.ok()) return st.status();
   const Eigen::Vector3d pivot = Pivot(st->left);
   ApplyVirtualOptions(o, pivot, geometry::Rigid3(), &st->left);
-  ApplyVirtualOptions(o, pivot, st->stereo.projector_from_camera, &st->right);
+  ApplyVirtualOptions(o, pivot, st->stereo.right_from_left, &st->right);
+  st->stereo.left = st->left.rig.camera;
+  st->stereo.right = st->right.rig.camera;
   return st;
 }
 
@@ -107,7 +113,7 @@ Status ReadFolderCalibration(const std::string& dir, DeviceDescription* d) {
   const std::string calib = (std::filesystem::path(dir) / "calibration.yaml").string();
   std::error_code ec;
   if (!std::filesystem::exists(calib, ec)) return Status::Ok();
-  auto rig = geometry::ReadRigCalibration(calib);
+  auto rig = geometry::ReadSensorCalibration(calib, geometry::SensorKind::kCameraProjector);
   if (!rig.ok()) return rig.status();
   d->rig = *rig;
   d->rig_source = calib;
@@ -118,7 +124,7 @@ void DescribeScenario(const sim::Scenario& sc, DeviceDescription* d) {
   d->description = "virtual scanner: " + sc.name;
   d->projector_width = sc.rig.projector.width;
   d->projector_height = sc.rig.projector.height;
-  d->rig = sc.rig;
+  d->rig = sim::ScenarioSensor(sc);
   d->rig_source = "virtual scanner: " + sc.name;
   d->own_sequence = sc.sequence;
 }
@@ -158,9 +164,11 @@ base::StatusOr<OpenedDevices> OpenStereoFolder(const DeviceOptions& o, bool make
   const std::string stereo = (root / "stereo.yaml").string();
   std::error_code ec;
   if (std::filesystem::exists(stereo, ec)) {
-    auto rig = geometry::ReadRigCalibration(stereo);
+    auto rig = geometry::ReadSensorCalibration(stereo, geometry::SensorKind::kCameraRig);
     if (!rig.ok()) return rig.status();
-    out.stereo = *rig;
+    auto pair = rig->Stereo();
+    if (!pair.ok()) return pair.status().WithContext(stereo);
+    out.stereo = *pair;
     out.stereo_source = stereo;
   }
   if (make_devices) {
@@ -402,6 +410,19 @@ std::vector<AttachedDevice> ListAttachedDevices(const ListOptions& options) {
     out.push_back(d);
   }
   return out;
+}
+
+std::optional<geometry::SensorCalibration> DeviceDescription::OwnCalibration(geometry::SensorKind kind,
+                                                                           std::string* source) const {
+  if (kind == geometry::SensorKind::kCameraProjector && rig) {
+    if (source) *source = rig_source;
+    return *rig;
+  }
+  if (kind == geometry::SensorKind::kCameraRig && stereo) {
+    if (source) *source = stereo_source;
+    return geometry::SensorCalibration::FromStereo(*stereo);
+  }
+  return std::nullopt;
 }
 
 base::StatusOr<DeviceDescription> DescribeDevice(const DeviceOptions& o) {

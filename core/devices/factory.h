@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "core/devices/device.h"
-#include "core/geometry/calibration_io.h"
+#include "core/geometry/sensor.h"
 #include "core/sim/presets.h"
 
 namespace fringe::devices {
@@ -38,6 +38,10 @@ struct DeviceOptions {
   double projector_gamma = -1;  ///< the simulated projector's gamma, in (0, 5]
   double ambient = -1;          ///< ambient light, fraction of full scale, in [0, 1]
   int supersampling = 0;        ///< samples per pixel side, 0 = the preset's, else [1, 8]
+  /// The virtual camera's sensor (0 x 0 = the preset's; e.g. 320 x 256 for quick tests): the same
+  /// lens scaled to it (PinholeCamera::ScaledTo), for every camera of a two-camera preset. A preset
+  /// with a lens of its own (a fisheye) keeps its size.
+  int camera_width = 0, camera_height = 0;
   /// Object pose change: moved along the camera axis (mm, + = away), then turned about its
   /// centre (the first sphere's, else (0, 0, 500) mm).
   double object_offset_mm = 0, object_yaw_deg = 0, object_pitch_deg = 0;
@@ -87,18 +91,21 @@ struct DeviceDescription {
   /// The sequence a virtual preset projects when no design is given (`fringe scan` without
   /// --pattern; the studio's "preset's own pattern").
   std::optional<patterns::PatternSequence> own_sequence;
-  /// A calibration that comes with the device: the virtual rig's exact one, or a folder's own
-  /// calibration.yaml. Empty when the user must choose one.
-  std::optional<geometry::RigCalibration> rig;
+  /// The camera + projector calibration that comes with the device (a camera-projector sensor,
+  /// its camera of any lens): the virtual rig's exact one, or a folder's own calibration.yaml.
+  /// Empty when the user must choose one.
+  std::optional<geometry::SensorCalibration> rig;
   std::string rig_source;  ///< "virtual scanner: plane500" or the calibration.yaml path
   /// Two cameras: the device has a second (right) camera (a virtual stereo preset, a stereo
   /// capture folder DIR/left + DIR/right, or DeviceOptions::second_camera).
   bool two_cameras = false;
-  /// The two cameras' calibration that comes with the device (the `fringe calibrate stereo`
-  /// form: camera = left, projector = right, projector_from_camera = right_from_left): the
-  /// virtual rig's exact one or a stereo folder's stereo.yaml. Empty when the user must choose.
-  std::optional<geometry::RigCalibration> stereo;
+  /// The two cameras' calibration that comes with the device: the virtual rig's exact one or a
+  /// stereo folder's stereo.yaml. Empty when the user must choose.
+  std::optional<geometry::StereoPair> stereo;
   std::string stereo_source;
+  /// The calibration of `kind` the device comes with (`rig` as a camera-projector sensor, `stereo`
+  /// as a camera rig of two), and in `source` where it came from; nullopt when it brings none.
+  std::optional<geometry::SensorCalibration> OwnCalibration(geometry::SensorKind kind, std::string* source) const;
 };
 
 struct OpenedDevices : DeviceDescription {

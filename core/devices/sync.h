@@ -52,6 +52,10 @@ struct LatencyResult {
   int captures = 0;
   /// The settle time to use: the latency plus a margin of two steps (trigger jitter).
   double RecommendedWaitMs(const LatencyOptions& o) const { return latency_ms + 2 * o.step_ms; }
+  /// The waits a scan uses from this measurement, the one meaning of SyncOptions every writer of a
+  /// project keeps: `latency_ms` the measured delay, `settle_ms` the margin (RecommendedWaitMs −
+  /// latency), so a scan waits RecommendedWaitMs after each pattern.
+  SyncOptions Sync(const LatencyOptions& o) const { return {latency_ms, RecommendedWaitMs(o) - latency_ms}; }
 };
 
 /// Flashes black and white on `projector` and captures after a wait until every one of

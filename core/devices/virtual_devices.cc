@@ -36,7 +36,7 @@ base::Status VirtualCamera::Capture(cv::Mat* frame) {
 }
 
 DeviceSet MakeVirtualDevices(const sim::Scenario& scenario) {
-  auto rig = std::make_shared<const sim::VirtualRig>(scenario.rig, scenario.scene, scenario.render);
+  auto rig = sim::MakeVirtualRig(scenario);
   auto projector = std::make_shared<VirtualProjector>(scenario.rig.projector.width,
                                                       scenario.rig.projector.height);
   DeviceSet set;

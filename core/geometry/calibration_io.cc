@@ -10,8 +10,10 @@ namespace {
 
 using base::Status;
 
-Status ReadMatrix(const cv::FileNode& parent, const std::string& name, int rows, int cols,
-                  cv::Mat* out, const std::string& where) {
+}  // namespace
+
+Status ReadMatrixNode(const cv::FileNode& parent, const std::string& name, int rows, int cols,
+                      cv::Mat* out, const std::string& where) {
   const cv::FileNode node = parent[name];
   if (node.empty()) return Status::BadInput(where + name + ": missing");
   // The header's size is untrusted: OpenCV would allocate rows × cols before reading the data.
@@ -47,6 +49,8 @@ Status ReadMatrix(const cv::FileNode& parent, const std::string& name, int rows,
   return Status::Ok();
 }
 
+namespace {
+
 Status ReadInt(const cv::FileNode& parent, const std::string& name, int* value,
                const std::string& where) {
   const cv::FileNode node = parent[name];
@@ -56,11 +60,13 @@ Status ReadInt(const cv::FileNode& parent, const std::string& name, int* value,
   return Status::Ok();
 }
 
-Status ReadDevice(const cv::FileNode& node, const std::string& where, PinholeCamera* cam) {
+}  // namespace
+
+Status ReadPinholeNode(const cv::FileNode& node, const std::string& where, PinholeCamera* cam) {
   FRINGE_RETURN_IF_ERROR(ReadInt(node, "image_width", &cam->width, where));
   FRINGE_RETURN_IF_ERROR(ReadInt(node, "image_height", &cam->height, where));
   cv::Mat k;
-  FRINGE_RETURN_IF_ERROR(ReadMatrix(node, "camera_matrix", 3, 3, &k, where));
+  FRINGE_RETURN_IF_ERROR(ReadMatrixNode(node, "camera_matrix", 3, 3, &k, where));
   cam->fx = k.at<double>(0, 0);
   cam->skew = k.at<double>(0, 1);
   cam->cx = k.at<double>(0, 2);
@@ -73,7 +79,7 @@ Status ReadDevice(const cv::FileNode& node, const std::string& where, PinholeCam
   cam->distortion = {0, 0, 0, 0, 0};
   if (!node["distortion_coefficients"].empty()) {
     cv::Mat d;
-    FRINGE_RETURN_IF_ERROR(ReadMatrix(node, "distortion_coefficients", 0, 0, &d, where));
+    FRINGE_RETURN_IF_ERROR(ReadMatrixNode(node, "distortion_coefficients", 0, 0, &d, where));
     const int n = d.rows * d.cols;
     if (n != 4 && n != 5 && n != 0) {
       // Extra rational/thin-prism terms must be zero: the model has k1,k2,p1,p2,k3.
@@ -91,13 +97,51 @@ Status ReadDevice(const cv::FileNode& node, const std::string& where, PinholeCam
   return Status::Ok();
 }
 
-void WriteDevice(cv::FileStorage& fs, const PinholeCamera& cam) {
+void WritePinholeNode(cv::FileStorage& fs, const PinholeCamera& cam) {
   fs << "image_width" << cam.width << "image_height" << cam.height;
   fs << "camera_matrix" << cam.CameraMatrix();
   fs << "distortion_coefficients" << cam.DistortionCoefficients();
 }
 
-}  // namespace
+Status ReadPoseNode(const cv::FileNode& parent, const std::string& name, const std::string& where, Rigid3* pose) {
+  const cv::FileNode node = parent[name];
+  if (node.empty()) return Status::BadInput(where + name + ": missing");
+  cv::Mat r, t;
+  FRINGE_RETURN_IF_ERROR(ReadMatrixNode(node, "rotation", 3, 3, &r, where + name + "."));
+  FRINGE_RETURN_IF_ERROR(ReadMatrixNode(node, "translation", 3, 1, &t, where + name + "."));
+  for (int i = 0; i < 3; ++i) {
+    pose->translation(i) = t.at<double>(i);
+    for (int j = 0; j < 3; ++j) pose->rotation(i, j) = r.at<double>(i, j);
+  }
+  return Status::Ok();
+}
+
+void WritePoseNode(cv::FileStorage& fs, const std::string& name, const Rigid3& pose) {
+  cv::Mat r(3, 3, CV_64F), t(3, 1, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    t.at<double>(i) = pose.translation(i);
+    for (int j = 0; j < 3; ++j) r.at<double>(i, j) = pose.rotation(i, j);
+  }
+  fs << name << "{" << "rotation" << r << "translation" << t << "}";
+}
+
+bool CheckPose(const Rigid3& pose, bool baseline, std::string* why) {
+  const double det = pose.rotation.determinant();
+  if (!pose.rotation.allFinite() || !pose.translation.allFinite() || std::abs(det - 1.0) > 1e-6 ||
+      (pose.rotation * pose.rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6) {
+    if (why) *why = "rotation is not orthonormal";
+    return false;
+  }
+  if (!(pose.translation.norm() <= 1e6)) {
+    if (why) *why = "translation beyond 1 km (not in millimetres?)";
+    return false;
+  }
+  if (baseline && pose.translation.norm() < 1e-9) {
+    if (why) *why = "zero baseline, nothing can be triangulated";
+    return false;
+  }
+  return true;
+}
 
 Status ReadStorage(const std::string& path, const std::function<Status(const cv::FileNode&)>& fn) {
   auto text = base::ReadTextFile(path, 16u << 20);
@@ -146,71 +190,17 @@ bool RigCalibration::Check(std::string* why) const {
     if (why) *why = "projector: " + w;
     return false;
   }
-  const double det = projector_from_camera.rotation.determinant();
-  if (std::abs(det - 1.0) > 1e-6 ||
-      (projector_from_camera.rotation * projector_from_camera.rotation.transpose() -
-       Eigen::Matrix3d::Identity()).norm() > 1e-6) {
-    if (why) *why = "projector_from_camera: rotation is not orthonormal";
-    return false;
-  }
-  if (!(projector_from_camera.translation.norm() <= 1e6)) {
-    if (why) *why = "projector_from_camera: translation beyond 1 km (not in millimetres?)";
-    return false;
-  }
-  if (projector_from_camera.translation.norm() < 1e-9) {
-    if (why) *why = "projector_from_camera: zero baseline, nothing can be triangulated";
+  if (!CheckPose(projector_from_camera, true, &w)) {
+    if (why) *why = "projector_from_camera: " + w;
     return false;
   }
   return true;
 }
 
-base::StatusOr<RigCalibration> ReadRigCalibration(const std::string& path) {
-  RigCalibration rig;
-  Status s = ReadStorage(path, [&](const cv::FileNode& root) -> Status {
-    if (root["camera"].empty()) return Status::BadInput("camera: missing (not a rig calibration)");
-    if (root["projector"].empty()) return Status::BadInput("projector: missing (not a rig calibration)");
-    FRINGE_RETURN_IF_ERROR(ReadDevice(root["camera"], "camera.", &rig.camera));
-    FRINGE_RETURN_IF_ERROR(ReadDevice(root["projector"], "projector.", &rig.projector));
-    const cv::FileNode pose = root["projector_from_camera"];
-    if (pose.empty()) return Status::BadInput("projector_from_camera: missing");
-    cv::Mat r, t;
-    FRINGE_RETURN_IF_ERROR(ReadMatrix(pose, "rotation", 3, 3, &r, "projector_from_camera."));
-    FRINGE_RETURN_IF_ERROR(ReadMatrix(pose, "translation", 3, 1, &t, "projector_from_camera."));
-    for (int i = 0; i < 3; ++i) {
-      rig.projector_from_camera.translation(i) = t.at<double>(i);
-      for (int j = 0; j < 3; ++j) rig.projector_from_camera.rotation(i, j) = r.at<double>(i, j);
-    }
-    std::string why;
-    if (!rig.Check(&why)) return Status::BadInput(why);
-    return Status::Ok();
-  });
-  if (!s.ok()) return s;
-  return rig;
-}
-
-base::Status WriteRigCalibration(const std::string& path, const RigCalibration& rig, const ExtraNodes& extra) {
-  return WriteStorage(path, [&](cv::FileStorage& fs) {
-    fs << "units" << "mm";
-    fs << "camera" << "{";
-    WriteDevice(fs, rig.camera);
-    fs << "}";
-    fs << "projector" << "{";
-    WriteDevice(fs, rig.projector);
-    fs << "}";
-    cv::Mat r(3, 3, CV_64F), t(3, 1, CV_64F);
-    for (int i = 0; i < 3; ++i) {
-      t.at<double>(i) = rig.projector_from_camera.translation(i);
-      for (int j = 0; j < 3; ++j) r.at<double>(i, j) = rig.projector_from_camera.rotation(i, j);
-    }
-    fs << "projector_from_camera" << "{" << "rotation" << r << "translation" << t << "}";
-    if (extra) extra(fs);
-  });
-}
-
 base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
   PinholeCamera cam;
   Status s = ReadStorage(path, [&](const cv::FileNode& root) {
-    return ReadDevice(root, "", &cam);
+    return ReadPinholeNode(root, "", &cam);
   });
   if (!s.ok()) return s;
   return cam;
@@ -218,7 +208,7 @@ base::StatusOr<PinholeCamera> ReadCameraCalibration(const std::string& path) {
 
 base::Status WriteCameraCalibration(const std::string& path, const PinholeCamera& camera, const ExtraNodes& extra) {
   return WriteStorage(path, [&](cv::FileStorage& fs) {
-    WriteDevice(fs, camera);
+    WritePinholeNode(fs, camera);
     if (extra) extra(fs);
   });
 }

@@ -17,6 +17,19 @@ PinholeCamera PinholeCamera::FromFov(int width, int height, double horizontal_fo
   return c;
 }
 
+PinholeCamera PinholeCamera::ScaledTo(int w, int h) const {
+  PinholeCamera c = *this;
+  const double k = static_cast<double>(w) / width;
+  c.fx *= k;
+  c.fy *= k;
+  c.skew *= k;
+  c.cx = (cx + 0.5) * k - 0.5;
+  c.cy = (cy + 0.5) * k - 0.5 - 0.5 * (height * k - h);
+  c.width = w;
+  c.height = h;
+  return c;
+}
+
 bool PinholeCamera::HasDistortion() const {
   for (double d : distortion)
     if (d != 0.0) return true;

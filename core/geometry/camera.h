@@ -30,6 +30,10 @@ struct PinholeCamera {
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  ///< k1, k2, p1, p2, k3
 
   static PinholeCamera FromFov(int width, int height, double horizontal_fov_deg);
+  /// The same lens on a sensor of `width` x `height`: focal lengths and principal point scaled by
+  /// width / this width (pixel centres kept), the principal row shifted by half the height cropped
+  /// or added when the aspect differs; the distortion (in normalized coordinates) unchanged.
+  PinholeCamera ScaledTo(int width, int height) const;
 
   bool HasDistortion() const;
   /// Checks sizes, focal lengths and the principal point; `why` names the field.

@@ -1,5 +1,7 @@
 #include "core/geometry/omni_io.h"
 
+#include "core/base/numbers.h"
+
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -20,9 +22,8 @@ bool Numbers(const std::string& line, std::vector<double>* out) {
   std::string tok;
   out->clear();
   while (in >> tok) {
-    char* end = nullptr;
-    const double v = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || !std::isfinite(v)) return false;
+    double v = 0;
+    if (!base::ParseDouble(tok, &v) || !std::isfinite(v)) return false;
     out->push_back(v);
   }
   return true;
@@ -175,43 +176,72 @@ base::StatusOr<TaylorOmniCamera> ReadPyOcamCalibJson(const std::string& path) {
   return cam;
 }
 
+Status ReadOmniNode(const cv::FileNode& root, const std::string& where, TaylorOmniCamera* out) {
+  TaylorOmniCamera cam;
+  auto list = [&](const char* key, size_t lo, size_t hi, std::vector<double>* out) -> Status {
+    const cv::FileNode n = root[key];
+    if (n.empty() || !n.isSeq() || n.size() < lo || n.size() > hi)
+      return Status::BadInput(where + key + ": expected a list of " + std::to_string(lo) + " to " + std::to_string(hi) +
+                              " numbers");
+    out->clear();
+    for (const auto& v : n) {
+      if (!v.isReal() && !v.isInt()) return Status::BadInput(where + key + ": not a number");
+      out->push_back(static_cast<double>(v));
+    }
+    return Status::Ok();
+  };
+  for (const char* k : {"image_width", "image_height"})
+    if (root[k].empty() || !root[k].isInt()) return Status::BadInput(where + k + ": missing or not a whole number");
+  cam.width = static_cast<int>(root["image_width"]);
+  cam.height = static_cast<int>(root["image_height"]);
+  std::vector<double> centre, affine, range;
+  FRINGE_RETURN_IF_ERROR(list("center", 2, 2, &centre));
+  FRINGE_RETURN_IF_ERROR(list("affine", 3, 3, &affine));
+  FRINGE_RETURN_IF_ERROR(list("taylor", 2, 16, &cam.poly));
+  cam.xc = centre[0], cam.yc = centre[1];
+  cam.c = affine[0], cam.d = affine[1], cam.e = affine[2];
+  if (!root["inverse"].empty()) {
+    FRINGE_RETURN_IF_ERROR(list("inverse", 1, kMaxCount, &cam.inverse));
+    FRINGE_RETURN_IF_ERROR(list("inverse_theta_range", 2, 2, &range));
+    cam.inverse_theta_min = range[0], cam.inverse_theta_max = range[1];
+    if (!(range[0] < range[1])) return Status::BadInput(where + "inverse_theta_range: must be [min, max] with min < max");
+    const cv::FileNode e = root["inverse_max_error_px"];
+    if (!e.empty() && !e.isReal() && !e.isInt()) return Status::BadInput(where + "inverse_max_error_px: not a number");
+    cam.inverse_max_error_px = e.empty() ? 0 : static_cast<double>(e);
+  }
+  std::string why;
+  if (!cam.Check(&why)) return Status::BadInput(where + why);
+  if (cam.inverse.empty()) {
+    const Status s = cam.FitInverse();
+    if (!s.ok()) return Status::BadInput(where + s.message());
+  }
+  *out = std::move(cam);
+  return Status::Ok();
+}
+
+Status WriteOmniNode(cv::FileStorage& fs, const TaylorOmniCamera& camera) {
+  TaylorOmniCamera cam = camera;
+  std::string why;
+  if (!cam.Check(&why)) return Status::InvalidArgument("omni model: " + why);
+  if (cam.inverse.empty()) FRINGE_RETURN_IF_ERROR(cam.FitInverse());
+  fs << "model" << "taylor-omni";
+  fs << "image_width" << cam.width << "image_height" << cam.height;
+  fs << "center" << std::vector<double>{cam.xc, cam.yc};
+  fs << "affine" << std::vector<double>{cam.c, cam.d, cam.e};
+  fs << "taylor" << cam.poly;
+  fs << "inverse" << cam.inverse;
+  fs << "inverse_theta_range" << std::vector<double>{cam.inverse_theta_min, cam.inverse_theta_max};
+  fs << "inverse_max_error_px" << cam.inverse_max_error_px;
+  return Status::Ok();
+}
+
 base::StatusOr<TaylorOmniCamera> ReadOmniYaml(const std::string& path) {
   TaylorOmniCamera cam;
   FRINGE_RETURN_IF_ERROR(ReadStorage(path, [&](const cv::FileNode& root) -> Status {
     if (root["model"].empty() || !root["model"].isString() || static_cast<std::string>(root["model"]) != "taylor-omni")
-      return Status::BadInput(path + ": model: expected \"taylor-omni\" (is it an omni calibration?)");
-    auto list = [&](const char* key, size_t lo, size_t hi, std::vector<double>* out) -> Status {
-      const cv::FileNode n = root[key];
-      if (n.empty() || !n.isSeq() || n.size() < lo || n.size() > hi)
-        return Status::BadInput(path + ": " + key + ": expected a list of " + std::to_string(lo) + " to " + std::to_string(hi) +
-                                " numbers");
-      out->clear();
-      for (const auto& v : n) {
-        if (!v.isReal() && !v.isInt()) return Status::BadInput(path + ": " + key + ": not a number");
-        out->push_back(static_cast<double>(v));
-      }
-      return Status::Ok();
-    };
-    for (const char* k : {"image_width", "image_height"})
-      if (root[k].empty() || !root[k].isInt()) return Status::BadInput(path + ": " + k + ": missing or not a whole number");
-    cam.width = static_cast<int>(root["image_width"]);
-    cam.height = static_cast<int>(root["image_height"]);
-    std::vector<double> centre, affine, range;
-    FRINGE_RETURN_IF_ERROR(list("center", 2, 2, &centre));
-    FRINGE_RETURN_IF_ERROR(list("affine", 3, 3, &affine));
-    FRINGE_RETURN_IF_ERROR(list("taylor", 2, 16, &cam.poly));
-    cam.xc = centre[0], cam.yc = centre[1];
-    cam.c = affine[0], cam.d = affine[1], cam.e = affine[2];
-    if (!root["inverse"].empty()) {
-      FRINGE_RETURN_IF_ERROR(list("inverse", 1, kMaxCount, &cam.inverse));
-      FRINGE_RETURN_IF_ERROR(list("inverse_theta_range", 2, 2, &range));
-      cam.inverse_theta_min = range[0], cam.inverse_theta_max = range[1];
-      if (!(range[0] < range[1])) return Status::BadInput(path + ": inverse_theta_range: must be [min, max] with min < max");
-      cam.inverse_max_error_px = root["inverse_max_error_px"].empty() ? 0 : static_cast<double>(root["inverse_max_error_px"]);
-    }
-    return Status::Ok();
+      return Status::BadInput("model: expected \"taylor-omni\" (is it an omni calibration?)");
+    return ReadOmniNode(root, "", &cam);
   }));
-  FRINGE_RETURN_IF_ERROR(Finish(path, &cam));
   return cam;
 }
 
@@ -220,17 +250,12 @@ Status WriteOmniYaml(const std::string& path, const TaylorOmniCamera& camera, co
   std::string why;
   if (!cam.Check(&why)) return Status::InvalidArgument("omni model: " + why);
   if (cam.inverse.empty()) FRINGE_RETURN_IF_ERROR(cam.FitInverse());
-  return WriteStorage(path, [&](cv::FileStorage& fs) {
-    fs << "model" << "taylor-omni";
-    fs << "image_width" << cam.width << "image_height" << cam.height;
-    fs << "center" << std::vector<double>{cam.xc, cam.yc};
-    fs << "affine" << std::vector<double>{cam.c, cam.d, cam.e};
-    fs << "taylor" << cam.poly;
-    fs << "inverse" << cam.inverse;
-    fs << "inverse_theta_range" << std::vector<double>{cam.inverse_theta_min, cam.inverse_theta_max};
-    fs << "inverse_max_error_px" << cam.inverse_max_error_px;
+  Status written;
+  FRINGE_RETURN_IF_ERROR(WriteStorage(path, [&](cv::FileStorage& fs) {
+    written = WriteOmniNode(fs, cam);
     if (extra) extra(fs);
-  });
+  }));
+  return written;
 }
 
 base::StatusOr<TaylorOmniCamera> ReadOmniCalibration(const std::string& path) {

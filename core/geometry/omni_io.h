@@ -28,6 +28,10 @@ base::Status WriteOcamCalibResults(const std::string& path, const TaylorOmniCame
 base::StatusOr<TaylorOmniCamera> ReadPyOcamCalibJson(const std::string& path);
 
 base::StatusOr<TaylorOmniCamera> ReadOmniYaml(const std::string& path);
+/// The YAML's fields as a node (a camera of a sensor file, sensor.h); `where` prefixes errors'
+/// fields. The inverse polynomial is refitted when the node has none.
+base::Status ReadOmniNode(const cv::FileNode& node, const std::string& where, TaylorOmniCamera* camera);
+base::Status WriteOmniNode(cv::FileStorage& fs, const TaylorOmniCamera& camera);
 base::Status WriteOmniYaml(const std::string& path, const TaylorOmniCamera& camera, const ExtraNodes& extra = {});
 
 /// Any of the three, told apart by content (a JSON object with taylor_coefficient, a YAML with

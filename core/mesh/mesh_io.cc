@@ -21,6 +21,26 @@ Status WritePointCloud(const std::string& path, const geometry::PointCloud& clou
   return WriteMesh(path, mesh, options);
 }
 
+double MillimetresPer(const std::string& unit) {
+  if (unit == "m") return 1000.0;
+  if (unit == "cm") return 10.0;
+  if (unit == "in") return 25.4;
+  return 1.0;  // "mm" or undeclared
+}
+
+base::StatusOr<geometry::TriangleMesh> ReadMeshInMillimetres(const std::string& path, std::string* note) {
+  if (note) note->clear();
+  auto m = ReadMesh(path);
+  if (!m.ok()) return m;
+  const double scale = MillimetresPer(m->units);
+  if (scale != 1.0) {
+    for (auto& p : m->vertices.points) p *= static_cast<float>(scale);
+    if (note) *note = path + ": declared in " + m->units + ", converted to mm";
+    m->units = "mm";
+  }
+  return m;
+}
+
 base::StatusOr<geometry::TriangleMesh> ReadMesh(const std::string& path) {
   const std::string ext = base::LowerExtension(path);
   if (ext == "ply") return ReadPly(path);

@@ -47,6 +47,12 @@ base::Status WriteTexturedObj(const std::string& path, const geometry::TriangleM
 
 /// Reads by extension (.ply or .obj). Faces with more than 3 corners are fanned into triangles.
 base::StatusOr<geometry::TriangleMesh> ReadMesh(const std::string& path);
+/// Millimetres per unit a file declares ("m", "cm", "in"; "mm" or none: 1).
+double MillimetresPer(const std::string& unit);
+/// ReadMesh with the points in millimetres, whatever unit the file declares (its `units` then
+/// "mm"); `note` (optional) says what was converted ("PATH: declared in m, converted to mm"), empty
+/// when nothing was. The studio's import and `fringe register` read scans so.
+base::StatusOr<geometry::TriangleMesh> ReadMeshInMillimetres(const std::string& path, std::string* note = nullptr);
 
 // Format-specific entry points (used by the dispatchers above and by tests).
 base::Status WritePly(const std::string& path, const geometry::TriangleMesh& mesh,

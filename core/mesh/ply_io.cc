@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/base/numbers.h"
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 
@@ -67,9 +68,7 @@ class BodyReader {
     if (format_ == Format::kAscii) {
       std::string tok;
       if (!(ascii_ >> tok)) return false;
-      char* end = nullptr;
-      *value = std::strtod(tok.c_str(), &end);
-      return end && *end == '\0';
+      return base::ParseDouble(tok, value);  // the same in any locale
     }
     const int n = ScalarSize(type);
     if (pos_ + n > data_.size()) return false;

@@ -216,8 +216,12 @@ base::StatusOr<RigView> ObserveRigView(const std::string& name, const std::vecto
   }
   out.camera = calib::ObservationsFromDetection(name, board, *d);
   calib::CornerMappingReport mr;
+  // Only corners inside the projector's image count: the rule the projector's calibration checks
+  // its points with, so a view listed as usable is one its solve takes.
+  calib::CornerMappingOptions mapping = options.mapping;
+  mapping.projector = cv::Size(sequence.projector_width, sequence.projector_height);
   auto pv = calib::MapCornersToProjector(out.camera, dec.vertical.coordinate, dec.horizontal.coordinate, dec.mask,
-                                         options.mapping, &mr);
+                                         mapping, &mr);
   if (!pv.ok()) return pv.status().WithContext(name);
   out.projector = *pv;
   r.corners = static_cast<int>(out.camera.image.size());
@@ -227,7 +231,11 @@ base::StatusOr<RigView> ObserveRigView(const std::string& name, const std::vecto
                 " corners have decoded phase around them (board outside the projector's light?)";
   } else {
     r.used = true;
-    if (mr.dropped > 0) r.problem = std::to_string(mr.dropped) + " corners without decoded phase around them were left out";
+    const int no_phase = mr.dropped - mr.outside;
+    if (no_phase > 0) r.problem = std::to_string(no_phase) + " corners without decoded phase around them were left out";
+    if (mr.outside > 0)
+      r.problem += std::string(r.problem.empty() ? "" : "; ") + std::to_string(mr.outside) +
+                   " corners mapped outside the projector's image were left out";
   }
   return out;
 }

@@ -105,14 +105,7 @@ double LiveCycleCentre(long cycle, int cycles, int captures) {
 
 sim::Scenario ResizeCamera(const sim::Scenario& scenario, int width, int height) {
   sim::Scenario s = scenario;
-  auto& c = s.rig.camera;
-  const double k = static_cast<double>(width) / c.width;
-  c.fx *= k;
-  c.fy *= k;
-  c.cx = (c.cx + 0.5) * k - 0.5;
-  c.cy = (c.cy + 0.5) * k - 0.5 - 0.5 * (c.height * k - height);
-  c.width = width;
-  c.height = height;
+  s.rig.camera = s.rig.camera.ScaledTo(width, height);
   return s;
 }
 
@@ -140,7 +133,8 @@ base::StatusOr<std::unique_ptr<LiveSource>> MakeVirtualLiveSource(const sim::Sce
   if (job && !job->BeginStage("render", static_cast<int>(total))) return Status::Cancelled();
   std::vector<std::vector<cv::Mat>> out(cycles);
   const bool moving = sc.motion_mm_per_frame.norm() > 0;
-  const sim::VirtualRig still(sc.rig, sc.scene, sc.render);
+  const std::shared_ptr<const sim::VirtualRig> still_rig = sim::MakeVirtualRig(sc);
+  const sim::VirtualRig& still = *still_rig;
   const long n = static_cast<long>(plan.size());
   for (long e = 0; e < total; ++e) {
     // Cycle c is centred at LiveCycleCentre(c) and its captures advance by one motion step each,
@@ -152,8 +146,9 @@ base::StatusOr<std::unique_ptr<LiveSource>> MakeVirtualLiveSource(const sim::Sce
     const Capture& c = plan[static_cast<size_t>(k)];
     cv::Mat image;
     if (moving) {
-      const sim::VirtualRig rig(sc.rig, sc.scene.Moved(offset), sc.render);
-      image = c.packed ? rig.RenderRgbPacked(sc.sequence, c.group) : rig.RenderFrame(sc.sequence, c.frame);
+      const sim::Scene moved_scene = sc.scene.Moved(offset);
+      const auto rig = sim::MakeVirtualRig(sc, &moved_scene);
+      image = c.packed ? rig->RenderRgbPacked(sc.sequence, c.group) : rig->RenderFrame(sc.sequence, c.frame);
     } else {
       image = c.packed ? still.RenderRgbPacked(sc.sequence, c.group) : still.RenderFrame(sc.sequence, c.frame);
     }

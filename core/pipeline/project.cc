@@ -15,7 +15,9 @@
 #include "core/base/atomic_file.h"
 #include "core/devices/folder_camera.h"
 #include "core/mesh/mesh_io.h"
+#include "core/pipeline/colour_calibration.h"
 #include "core/pipeline/maps_io.h"
+#include "core/pipeline/options_schema.h"
 
 namespace fringe::pipeline {
 namespace fs = std::filesystem;
@@ -32,7 +34,7 @@ std::string SafeFileName(const std::string& name) {
 
 namespace {
 
-constexpr int kVersion = 2;
+constexpr int kVersion = 3;
 
 bool SameFolder(const std::string& a, const std::string& b) {
   std::error_code ec;
@@ -51,15 +53,16 @@ bool InsideProject(const std::string& rel) {
 }
 
 json ScanJson(const ProjectScan& s) {
+  if (s.imported)
+    return {{"name", s.name}, {"folder", s.folder}, {"file", s.file}, {"imported", true}, {"points", s.points},
+            {"faces", s.faces}};
   json j = {{"name", s.name},         {"folder", s.folder},     {"file", s.file},
             {"captures", s.captures}, {"sequence", s.sequence}, {"calibration", s.calibration},
             {"device", s.device},     {"source", s.source},     {"pattern", s.pattern},
             {"method", s.method},     {"points", s.points},     {"faces", s.faces},
-            {"latency_ms", s.latency_ms}, {"settle_ms", s.settle_ms}};
-  if (s.stereo) {
-    j["stereo"] = true;
-    j["right_captures"] = s.right_captures;
-  }
+            {"latency_ms", s.latency_ms}, {"settle_ms", s.settle_ms},
+            {"sensor", geometry::SensorKindName(s.sensor)}, {"cameras", s.cameras}, {"options", s.options}};
+  if (!s.colour_calibration.empty()) j["colour_calibration"] = s.colour_calibration;
   return j;
 }
 
@@ -140,50 +143,79 @@ ProjectScan EntryFor(const std::string& name, const std::string& folder) {
   ps.captures = base + "/captures";
   ps.sequence = ps.captures + "/sequence.json";
   ps.calibration = base + "/calibration.yaml";
+  ps.cameras = {ps.captures};
   return ps;
 }
 
-// A two-camera entry: the right camera's frames beside the left's, the two cameras' calibration.
-void MakeStereoEntry(ProjectScan* ps) {
+// The capture folders of a sensor's cameras: captures/, then captures_right/ (a pair) or
+// captures_<i>/.
+void SetCameraFolders(ProjectScan* ps, size_t cameras) {
   const std::string base = "scans/" + ps->folder;
-  ps->stereo = true;
-  ps->right_captures = base + "/captures_right";
-  ps->calibration = base + "/stereo.yaml";
+  ps->cameras = {ps->captures};
+  for (size_t i = 1; i < cameras; ++i)
+    ps->cameras.push_back(base + (cameras == 2 ? std::string("/captures_right") : "/captures_" + std::to_string(i)));
+}
+
+// Writes an imported mesh (or merged model) alone into `root/scans/<folder>`.
+Status WriteMeshOnly(const fs::path& root, const ScanResult& scan, ProjectScan* ps) {
+  std::error_code ec;
+  fs::create_directories(root / "scans" / ps->folder, ec);
+  if (ec) return Status::IoError((root / "scans" / ps->folder).string() + ": cannot create folder: " + ec.message());
+  ps->imported = true;
+  ps->captures = ps->sequence = ps->calibration = "";
+  ps->cameras.clear();
+  if (!scan.mesh.faces.empty()) FRINGE_RETURN_IF_ERROR(mesh::WriteMesh((root / ps->file).string(), scan.mesh));
+  else FRINGE_RETURN_IF_ERROR(mesh::WritePointCloud((root / ps->file).string(), scan.cloud));
+  ps->points = scan.mesh.faces.empty() ? scan.cloud.CountValid() : scan.mesh.vertices.size();
+  ps->faces = scan.mesh.faces.size();
+  return Status::Ok();
 }
 
 // Writes an in-memory scan into `root/scans/<folder>`.
 Status WriteScan(const fs::path& root, const ScanResult& scan, ProjectScan* ps) {
   std::error_code ec;
-  const bool stereo = scan.setup.options.stereo;
-  if (stereo) MakeStereoEntry(ps);
-  fs::create_directories(root / ps->captures, ec);
-  if (!ec && stereo) fs::create_directories(root / ps->right_captures, ec);
-  if (ec) return Status::IoError((root / ps->captures).string() + ": cannot create folder: " + ec.message());
+  const std::vector<const std::vector<cv::Mat>*> frames =
+      scan.setup.sensor.kind == geometry::SensorKind::kCameraRig
+          ? std::vector<const std::vector<cv::Mat>*>{&scan.captures, &scan.right_captures}
+          : std::vector<const std::vector<cv::Mat>*>{&scan.captures};
+  ps->sensor = scan.setup.sensor.kind;
+  SetCameraFolders(ps, frames.size());
+  for (const auto& dir : ps->cameras) {
+    fs::create_directories(root / dir, ec);
+    if (ec) return Status::IoError((root / dir).string() + ": cannot create folder: " + ec.message());
+  }
   patterns::PatternSequence seq = scan.setup.sequence;
   if (seq.groups.empty()) return Status::InvalidArgument(ps->name + ": the scan does not record its pattern sequence");
-  if (static_cast<int>(scan.captures.size()) != seq.FrameCount())
-    return Status::InvalidArgument(ps->name + ": " + std::to_string(scan.captures.size()) + " captures but its sequence has " +
-                                   std::to_string(seq.FrameCount()) + " frames");
-  if (stereo && scan.right_captures.size() != scan.captures.size())
-    return Status::InvalidArgument(ps->name + ": " + std::to_string(scan.captures.size()) + " left but " +
-                                   std::to_string(scan.right_captures.size()) + " right captures");
+  for (size_t c = 0; c < frames.size(); ++c)
+    if (static_cast<int>(frames[c]->size()) != seq.FrameCount())
+      return Status::InvalidArgument(ps->name + ": camera " + std::to_string(c + 1) + " has " +
+                                     std::to_string(frames[c]->size()) + " captures but its sequence has " +
+                                     std::to_string(seq.FrameCount()) + " frames");
   seq.NameFiles();
   int i = 0;
   for (const auto& g : seq.groups)
     for (const auto& file : g.files) {
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->captures / file).string(), scan.captures[i]));
-      if (stereo) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->right_captures / file).string(), scan.right_captures[i]));
+      for (size_t c = 0; c < frames.size(); ++c)
+        FRINGE_RETURN_IF_ERROR(WriteImageAtomically((root / ps->cameras[c] / file).string(), (*frames[c])[i]));
       ++i;
     }
-  FRINGE_RETURN_IF_ERROR(seq.Save((root / ps->sequence).string()));
-  if (stereo) FRINGE_RETURN_IF_ERROR(seq.Save((root / ps->right_captures / "sequence.json").string()));
-  FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((root / ps->calibration).string(), scan.setup.rig));
+  for (const auto& dir : ps->cameras) FRINGE_RETURN_IF_ERROR(seq.Save((root / dir / "sequence.json").string()));
+  FRINGE_RETURN_IF_ERROR(geometry::WriteSensorCalibration((root / ps->calibration).string(), scan.setup.sensor));
+  if (scan.setup.options.decode.colour) {
+    ps->colour_calibration = "scans/" + ps->folder + "/colour.yaml";
+    ColourCalibration c;
+    c.compensation = *scan.setup.options.decode.colour;
+    FRINGE_RETURN_IF_ERROR(WriteColourCalibration((root / ps->colour_calibration).string(), c));
+  }
   if (!scan.mesh.faces.empty()) FRINGE_RETURN_IF_ERROR(mesh::WriteMesh((root / ps->file).string(), scan.mesh));
   else FRINGE_RETURN_IF_ERROR(mesh::WritePointCloud((root / ps->file).string(), scan.cloud));
   ps->device = scan.setup.device;
   ps->source = scan.setup.source;
   ps->pattern = scan.setup.pattern;
-  ps->method = !stereo ? reconstruct::MethodName(scan.setup.options.triangulation.method) : StereoMethodName(scan.setup.sequence);
+  ps->method = scan.setup.sensor.kind == geometry::SensorKind::kCameraRig
+                   ? StereoMethodName(scan.setup.sequence)
+                   : reconstruct::MethodName(scan.setup.options.triangulation.method);
+  ps->options = OptionValues({scan.setup.options, scan.setup.sync});
   ps->points = scan.points;
   ps->faces = scan.mesh.faces.size();
   ps->latency_ms = scan.setup.sync.latency_ms;
@@ -222,10 +254,26 @@ Status CopyCaptures(const fs::path& from, const fs::path& to, const std::string&
 
 // Copies a scan stored in another project folder (or a version 1 scan) into a new folder.
 Status CopyScan(const fs::path& from_root, const ProjectScan& from, const fs::path& root, ProjectScan* ps) {
-  if (from.stereo) MakeStereoEntry(ps);
-  FRINGE_RETURN_IF_ERROR(CopyCaptures(from_root / from.captures, root / ps->captures, from.name));
-  if (from.stereo) FRINGE_RETURN_IF_ERROR(CopyCaptures(from_root / from.right_captures, root / ps->right_captures, from.name));
+  if (from.imported) {
+    const std::string ext = base::LowerExtension(from.file);
+    ps->imported = true;
+    ps->captures = ps->sequence = ps->calibration = "";
+    ps->cameras.clear();
+    ps->file = "scans/" + ps->folder + "/scan." + (ext.empty() ? std::string("ply") : ext);
+    ps->points = from.points;
+    ps->faces = from.faces;
+    return CopyFile(from_root / from.file, root / ps->file);
+  }
+  ps->sensor = from.sensor;
+  SetCameraFolders(ps, from.cameras.size());
+  for (size_t c = 0; c < from.cameras.size(); ++c)
+    FRINGE_RETURN_IF_ERROR(CopyCaptures(from_root / from.cameras[c], root / ps->cameras[c], from.name));
   FRINGE_RETURN_IF_ERROR(CopyFile(from_root / from.calibration, root / ps->calibration));
+  if (!from.colour_calibration.empty()) {
+    ps->colour_calibration = "scans/" + ps->folder + "/colour.yaml";
+    FRINGE_RETURN_IF_ERROR(CopyFile(from_root / from.colour_calibration, root / ps->colour_calibration));
+  }
+  ps->options = from.options;
   const std::string mesh_ext = base::LowerExtension(from.file);
   ps->file = "scans/" + ps->folder + "/scan." + (mesh_ext.empty() ? std::string("ply") : mesh_ext);
   FRINGE_RETURN_IF_ERROR(CopyFile(from_root / from.file, root / ps->file));
@@ -301,7 +349,8 @@ Status SaveProjectLocked(const fs::path& root, const std::vector<ScanToSave>& sc
         folder = SafeFileName(s.name) + "-" + std::to_string(k);
       taken.insert(folder);
       ProjectScan ps = EntryFor(s.name, folder);
-      Status st = s.result ? WriteScan(root, *s.result, &ps)
+      Status st = s.result && s.mesh_only ? WriteMeshOnly(root, *s.result, &ps)
+                  : s.result           ? WriteScan(root, *s.result, &ps)
                            : !s.stored_in.empty() ? CopyScan(fs::path(s.stored_in), s.stored, root, &ps)
                                                   : Status::InvalidArgument(s.name + ": nothing to save");
       if (!st.ok()) {
@@ -406,7 +455,7 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
     field = "version";
     p.version = j.value("version", 1);
     if (p.version < 1 || p.version > kVersion)
-      return Status::BadInput(path + ": version: " + std::to_string(p.version) + " is not supported (1 or 2)");
+      return Status::BadInput(path + ": version: " + std::to_string(p.version) + " is not supported (1 to 3)");
     field = "name";
     p.name = j.value("name", p.name);
     field = "device";
@@ -436,6 +485,18 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       ProjectScan ps;
       ps.name = s.at("name").get<std::string>();
       ps.file = s.at("file").get<std::string>();
+      if (p.version >= 3 && s.value("imported", false)) {  // a mesh alone
+        ps.imported = true;
+        ps.folder = s.at("folder").get<std::string>();
+        ps.points = s.value("points", size_t{0});
+        ps.faces = s.value("faces", size_t{0});
+        if (!InsideProject(ps.file))
+          return Status::BadInput(path + ": " + field + ".file: '" + ps.file + "' is not a path inside the project");
+        if (ps.folder.empty() || !InsideProject(ps.folder) || ps.folder.find('/') != std::string::npos)
+          return Status::BadInput(path + ": " + field + ".folder: '" + ps.folder + "' is not a folder name");
+        p.scans.push_back(ps);
+        continue;
+      }
       if (p.version >= 2) {
         ps.folder = s.at("folder").get<std::string>();
         ps.captures = s.at("captures").get<std::string>();
@@ -454,17 +515,42 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       ps.faces = s.value("faces", size_t{0});
       ps.latency_ms = s.value("latency_ms", 0.0);
       ps.settle_ms = s.value("settle_ms", 0.0);
-      ps.stereo = s.value("stereo", false);
-      if (ps.stereo) {
-        field = "scans[" + std::to_string(i) + "].right_captures";
-        ps.right_captures = s.at("right_captures").get<std::string>();
-        if (!InsideProject(ps.right_captures))
-          return Status::BadInput(path + ": " + field + ": '" + ps.right_captures + "' is not a path inside the project");
-        field = "scans[" + std::to_string(i) + "]";
+      const std::string at = "scans[" + std::to_string(i) + "]";
+      ps.cameras = {ps.captures};
+      if (p.version >= 3) {
+        field = at + ".sensor";
+        auto kind = geometry::ParseSensorKind(s.at("sensor").get<std::string>());
+        if (!kind.ok()) return Status::BadInput(path + ": " + field + ": " + kind.status().message());
+        ps.sensor = *kind;
+        field = at + ".cameras";
+        const json& cams = s.at("cameras");
+        // The list's length comes from the file: bounded before anything is kept for it.
+        if (!cams.is_array() || cams.empty() || cams.size() > 64)
+          return Status::BadInput(path + ": " + field + ": expected a list of 1 to 64 capture folders");
+        ps.cameras = cams.get<std::vector<std::string>>();
+        if (ps.cameras[0] != ps.captures)
+          return Status::BadInput(path + ": " + field + "[0]: '" + ps.cameras[0] + "' is not the scan's captures '" +
+                                  ps.captures + "'");
+        field = at + ".options";
+        const json& opts = s.value("options", json::object());
+        if (!opts.is_object()) return Status::BadInput(path + ": " + field + ": expected an object");
+        for (const auto& [k, v] : opts.items()) ps.options[k] = v.get<std::string>();
+        field = at + ".colour_calibration";
+        ps.colour_calibration = s.value("colour_calibration", std::string());
+      } else if (s.value("stereo", false)) {  // version 2's two cameras
+        field = at + ".right_captures";
+        ps.sensor = geometry::SensorKind::kCameraRig;
+        ps.cameras.push_back(s.at("right_captures").get<std::string>());
       }
-      for (const auto& [what, rel] : {std::pair<const char*, const std::string&>{"file", ps.file},
-                                      {"captures", ps.captures},
-                                      {"calibration", ps.calibration}})
+      field = at;
+      if (ps.sensor == geometry::SensorKind::kCameraRig && ps.cameras.size() != 2)
+        return Status::BadInput(path + ": " + field + ".cameras: a two-camera scan lists 2 capture folders, not " +
+                                std::to_string(ps.cameras.size()));
+      std::vector<std::pair<std::string, std::string>> paths = {
+          {"file", ps.file}, {"captures", ps.captures}, {"calibration", ps.calibration}};
+      for (size_t c = 1; c < ps.cameras.size(); ++c) paths.push_back({"cameras[" + std::to_string(c) + "]", ps.cameras[c]});
+      if (!ps.colour_calibration.empty()) paths.push_back({"colour_calibration", ps.colour_calibration});
+      for (const auto& [what, rel] : paths)
         if (!InsideProject(rel))
           return Status::BadInput(path + ": " + field + "." + what + ": '" + rel + "' is not a path inside the project");
       if (p.version >= 2 && (ps.folder.empty() || !InsideProject(ps.folder) || ps.folder.find('/') != std::string::npos))
@@ -477,22 +563,11 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
   return p;
 }
 
-base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const ProjectScan& scan,
-                                           const LoadScanOptions& options) {
-  const fs::path root(dir);
-  ScanResult r;
-  r.setup.device = scan.device;
-  r.setup.source = scan.source;
-  r.setup.pattern = scan.pattern;
-  r.setup.calibration = (root / scan.calibration).string();
-  reconstruct::ParseMethod(scan.method, &r.setup.options.triangulation.method);
-  auto rig = geometry::ReadRigCalibration((root / scan.calibration).string());
-  if (!rig.ok()) return rig.status().WithContext(scan.name);
-  r.setup.rig = *rig;
-  auto folder = devices::OpenCaptureFolder((root / scan.captures).string());
-  if (!folder.ok()) return folder.status().WithContext(scan.name);
-  r.setup.sequence = folder->sequence;
-  if (options.mesh) {
+namespace {
+
+// The scan's mesh, or its cloud when the file has no faces.
+Status ReadScanMesh(const fs::path& root, const ProjectScan& scan, ScanResult* out) {
+  ScanResult& r = *out;
     auto m = mesh::ReadMesh((root / scan.file).string());
     if (!m.ok()) return m.status().WithContext(scan.name);
     r.mesh = std::move(m).value();
@@ -501,29 +576,95 @@ base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const Project
       r.mesh = {};
     }
     r.points = r.mesh.faces.empty() ? r.cloud.size() : r.mesh.vertices.size();
+  return Status::Ok();
+}
+
+// The stored setup of a scan: sensor, options, colour compensation, sync.
+Status LoadSetup(const fs::path& root, const ProjectScan& scan, ScanSetup* setup) {
+  setup->device = scan.device;
+  setup->source = scan.source;
+  setup->pattern = scan.pattern;
+  setup->calibration = (root / scan.calibration).string();
+  auto sensor = geometry::ReadSensorCalibration(setup->calibration, scan.sensor);
+  if (!sensor.ok()) return sensor.status().WithContext(scan.name);
+  setup->sensor = *sensor;
+  ScanSettings settings;
+  if (scan.options.empty()) {  // versions 1–2: the defaults, but for the method
+    reconstruct::ParseMethod(scan.method, &settings.scan.triangulation.method);
+  } else {
+    FRINGE_RETURN_IF_ERROR(ApplyOptionValues(scan.options, &settings, scan.name + ": options"));
   }
+  settings.sync.latency_ms = scan.latency_ms;
+  settings.sync.settle_ms = scan.settle_ms;
+  if (!scan.colour_calibration.empty()) {
+    auto colour = ReadColourCalibration((root / scan.colour_calibration).string());
+    if (!colour.ok()) return colour.status().WithContext(scan.name);
+    settings.scan.decode.colour = *colour;
+  }
+  setup->options = settings.scan;
+  setup->sync = settings.sync;
+  return Status::Ok();
+}
+
+}  // namespace
+
+base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const ProjectScan& scan,
+                                           const LoadScanOptions& options) {
+  const fs::path root(dir);
+  ScanResult r;
+  if (scan.imported) {  // a mesh alone: nothing else to read
+    if (options.mesh) FRINGE_RETURN_IF_ERROR(ReadScanMesh(root, scan, &r));
+    return r;
+  }
+  FRINGE_RETURN_IF_ERROR(LoadSetup(root, scan, &r.setup));
+  std::vector<devices::CaptureFolder> folders;
+  for (const auto& c : scan.cameras) {
+    auto folder = devices::OpenCaptureFolder((root / c).string());
+    if (!folder.ok()) return folder.status().WithContext(scan.name);
+    if (!folders.empty() && folder->sequence.FrameCount() != folders[0].sequence.FrameCount())
+      return Status::BadInput(scan.name + ": " + c + " holds " + std::to_string(folder->sequence.FrameCount()) +
+                              " frames, " + scan.captures + " " + std::to_string(folders[0].sequence.FrameCount()));
+    folders.push_back(std::move(*folder));
+  }
+  r.setup.sequence = folders[0].sequence;
+  if (options.mesh) FRINGE_RETURN_IF_ERROR(ReadScanMesh(root, scan, &r));
   if (options.captures) {
-    FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*folder, &r.captures).WithContext(scan.name));
-    if (options.decode) {
-      Status s = decode::DecodeSequence(folder->sequence, r.captures, options.decode_options, &r.decoded);
-      if (!s.ok()) return s.WithContext(scan.name);
-    }
-  }
-  if (scan.stereo) {
-    r.setup.options.stereo = true;
-    auto right = devices::OpenCaptureFolder((root / scan.right_captures).string());
-    if (!right.ok()) return right.status().WithContext(scan.name);
-    if (right->sequence.FrameCount() != folder->sequence.FrameCount())
-      return Status::BadInput(scan.name + ": " + scan.right_captures + " holds " + std::to_string(right->sequence.FrameCount()) +
-                              " frames, " + scan.captures + " " + std::to_string(folder->sequence.FrameCount()));
-    if (options.captures) {
-      FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(*right, &r.right_captures).WithContext(scan.name));
+    // A version 3 scan decodes with its own options (and its calibration, for markers).
+    decode::DecodeOptions dopt = scan.options.empty() ? options.decode_options : r.setup.options.decode;
+    if (!scan.colour_calibration.empty()) dopt.colour = r.setup.options.decode.colour;
+    auto rig = r.setup.sensor.CameraProjector();
+    if (rig.ok()) dopt.rig = *rig;
+    std::vector<cv::Mat>* frames[2] = {&r.captures, &r.right_captures};
+    decode::DecodeResult* decoded[2] = {&r.decoded, &r.right_decoded};
+    for (size_t c = 0; c < folders.size() && c < 2; ++c) {
+      FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(folders[c], frames[c]).WithContext(scan.name));
       if (options.decode) {
-        Status s = decode::DecodeSequence(right->sequence, r.right_captures, options.decode_options, &r.right_decoded);
-        if (!s.ok()) return s.WithContext(scan.name + " (right camera)");
+        Status s = decode::DecodeSequence(folders[c].sequence, *frames[c], dopt, decoded[c]);
+        if (!s.ok()) return s.WithContext(c == 0 ? scan.name : scan.name + " (camera " + std::to_string(c + 1) + ")");
       }
     }
   }
+  return r;
+}
+
+base::StatusOr<ScanResult> ReprocessProjectScan(const std::string& dir, const ProjectScan& scan, base::JobContext* job) {
+  if (scan.imported)
+    return Status::BadInput(scan.name + ": an imported mesh: it has no captures to process again");
+  LoadScanOptions lo;
+  lo.mesh = false;
+  auto loaded = LoadProjectScan(dir, scan, lo);
+  if (!loaded.ok()) return loaded.status();
+  auto kind = SensorScanFor(loaded->setup.sensor.kind);
+  if (!kind.ok()) return kind.status().WithContext(scan.name);
+  std::vector<std::vector<cv::Mat>> frames = {std::move(loaded->captures)};
+  if ((*kind)->cameras == 2) frames.push_back(std::move(loaded->right_captures));
+  ScanResult r;
+  FRINGE_RETURN_IF_ERROR((*kind)->process(frames, loaded->setup.sequence, loaded->setup.sensor, loaded->setup.options,
+                                          job, &r)
+                             .WithContext(scan.name));
+  ScanSetup setup = loaded->setup;
+  setup.sequence = r.setup.sequence;
+  r.setup = std::move(setup);
   return r;
 }
 

@@ -1,20 +1,27 @@
 #pragma once
 // A project folder: project.json (the manifest) and one folder per scan.
 //
-//   project.json (version 2):
-//     { "format": "fringe-project", "version": 2, "name": ..., "device": ..., "source": ...,
+//   project.json (version 3, docs/file-formats.md):
+//     { "format": "fringe-project", "version": 3, "name": ..., "device": ..., "source": ...,
 //       "sync": { "latency_ms", "settle_ms" },            (optional: fringe latency --project)
-//       "scans": [ { "name", "folder", "file", "captures", "sequence", "calibration",
-//                    "device", "source", "pattern", "method", "points", "faces",
-//                    "latency_ms", "settle_ms" } ] }
+//       "scans": [ { "name", "folder", "file", "sensor", "calibration", "cameras": [captures…],
+//                    "captures", "sequence", "options": { schema name: value… },
+//                    "colour_calibration" (optional), "device", "source", "pattern", "method",
+//                    "points", "faces", "latency_ms", "settle_ms" } ] }
 //   scans/<folder>/scan.ply            the mesh (or the cloud when the scan has no faces)
-//   scans/<folder>/captures/           the frames (lossless PNG, 16-bit kept) + sequence.json
-//   scans/<folder>/calibration.yaml    the rig calibration the scan was made with
-// A two-camera scan (phase_shifting.md §8) has "stereo": true and "right_captures" in its entry:
-//   scans/<folder>/captures/           the left camera's frames + sequence.json
-//   scans/<folder>/captures_right/     the right camera's frames + sequence.json
-//   scans/<folder>/stereo.yaml         the two cameras' calibration ("calibration" names it)
-// Paths in project.json are relative to the project folder.
+//   scans/<folder>/captures/           the (first) camera's frames (lossless PNG, 16-bit kept) +
+//                                      sequence.json (with the gamma pre-compensation LUT)
+//   scans/<folder>/captures_right/     a two-camera rig's second camera ("cameras" lists all)
+//   scans/<folder>/calibration.yaml    the sensor calibration (sensor.h) the scan was made with
+//   scans/<folder>/colour.yaml         the colour compensation a colour scan was decoded with
+// An imported mesh or merged model is an entry { "name", "folder", "file", "imported": true,
+// "points", "faces" } with its scans/<folder>/scan.ply (or .obj) alone.
+// "options" holds every option of the schema (options_schema.h): reopening a scan decodes and
+// triangulates it again exactly as it was made. latency_ms is the measured projector->camera
+// delay and settle_ms the extra wait after it, whoever wrote the file (devices/sync.h).
+// Paths in project.json are relative to the project folder. Versions 1 and 2 still read (a v2
+// two-camera scan's "stereo": true and "right_captures" become a camera-rig entry; their options
+// are the defaults but for "method").
 //
 // Saving never overwrites what the current project.json refers to: a new scan goes into a folder
 // name no manifest has used, files are written atomically, and project.json is switched last
@@ -25,6 +32,7 @@
 // names). A project.json that cannot be read is refused, never replaced.
 // Version 1 projects (one shared captures/ and calibration.yaml) are still read.
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -43,9 +51,16 @@ struct ProjectScan {
   std::string file;         ///< mesh or cloud, relative to the project folder
   std::string captures;     ///< folder with sequence.json and the frames
   std::string sequence;     ///< sequence.json of the captures
-  std::string calibration;  ///< rig calibration YAML (a two-camera scan: the two cameras')
-  bool stereo = false;         ///< two cameras: `captures` is the left camera's, this the right's
-  std::string right_captures;  ///< folder with the right camera's frames (two cameras only)
+  std::string calibration;  ///< sensor calibration YAML
+  geometry::SensorKind sensor = geometry::SensorKind::kCameraProjector;
+  /// Every camera's capture folder, in the sensor's camera order (cameras[0] == captures).
+  std::vector<std::string> cameras;
+  /// Every schema option the scan was made with (OptionValues); empty for versions 1–2 (the
+  /// defaults, but for `method`).
+  std::map<std::string, std::string> options;
+  std::string colour_calibration;  ///< colour compensation YAML, empty when none
+  /// A mesh or cloud without captures (imported, or a merged model): only `file` (and `folder`).
+  bool imported = false;
   std::string device, source, pattern, method;
   size_t points = 0;
   size_t faces = 0;
@@ -56,7 +71,7 @@ struct Project {
   std::string name = "untitled";
   std::string device = "virtual";  ///< the device the session last used
   std::string source = "plane500";
-  int version = 2;
+  int version = 3;
   std::optional<devices::SyncOptions> sync;  ///< the rig's measured latency (fringe latency)
   std::vector<ProjectScan> scans;
 };
@@ -69,6 +84,9 @@ struct ScanToSave {
   std::shared_ptr<const ScanResult> result;
   std::string stored_in;
   ProjectScan stored;
+  /// Only the result's mesh (or cloud) is kept: an imported mesh or a merged model, which has no
+  /// captures or calibration (its entry is `imported`).
+  bool mesh_only = false;
 };
 
 /// Writes `dir` so that it holds exactly `scans`, in order (see the header comment for the
@@ -96,9 +114,17 @@ struct LoadScanOptions {
   decode::DecodeOptions decode_options;
 };
 
-/// Reads one scan of a loaded project: its mesh, sequence, calibration and (optionally) frames.
+/// Reads one scan of a loaded project: its mesh, sequence, sensor calibration, options (with its
+/// colour compensation) and (optionally) every camera's frames, decoded with the scan's own options
+/// when `decode` is set (options.decode_options is then only the fallback of a version 1–2 scan).
 base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const ProjectScan& scan,
                                            const LoadScanOptions& options = {});
+
+/// Processes a stored scan again with its stored setup (sensor, sequence, options, colour
+/// compensation): what `fringe reconstruct --project DIR --scan NAME` and the studio's reopen do.
+/// The result holds the same points as the original scan. Errors name the scan and the file.
+base::StatusOr<ScanResult> ReprocessProjectScan(const std::string& dir, const ProjectScan& scan,
+                                                base::JobContext* job = nullptr);
 
 /// "scan 1" -> "scan_1": a name usable as a file or folder name.
 std::string SafeFileName(const std::string& name);

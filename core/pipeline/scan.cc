@@ -33,11 +33,11 @@ bool ScanOptions::Check(std::string* why) const {
     if (why) *why = "outliers." + w;
     return false;
   }
-  if (stereo && !stereo_phase.Check(&w)) {
+  if (!stereo_phase.Check(&w)) {
     if (why) *why = "stereo_phase." + w;
     return false;
   }
-  if (stereo && !stereo_visibility.Check(&w)) {
+  if (!stereo_visibility.Check(&w)) {
     if (why) *why = "stereo_visibility." + w;
     return false;
   }
@@ -89,7 +89,7 @@ void FillSummary(ScanResult* r) {
   st["filter_ms"] = r->timings.filter_ms;
   st["mesh_ms"] = r->timings.mesh_ms;
   st["total_ms"] = r->timings.total_ms;
-  if (r->setup.options.stereo) {
+  if (r->setup.sensor.kind == geometry::SensorKind::kCameraRig) {
     st["stereo_candidates"] = static_cast<double>(r->stereo_report.candidates);
     st["stereo_matched"] = static_cast<double>(r->stereo_report.matched);
     st["stereo_inconsistent"] = static_cast<double>(r->stereo_report.inconsistent);
@@ -132,6 +132,67 @@ Status FinishCloud(const ScanOptions& opt, double focal_px, base::JobContext* jo
   return Status::Ok();
 }
 
+// Z of the organized cloud on its grid (NaN where no point), as the one-camera triangulator gives it.
+void DepthFromCloud(ScanResult* r) {
+  r->depth.create(r->cloud.height, r->cloud.width, CV_32F);
+  for (int y = 0; y < r->cloud.height; ++y) {
+    float* d = r->depth.ptr<float>(y);
+    for (int x = 0; x < r->cloud.width; ++x) {
+      const auto& p = r->cloud.points[static_cast<size_t>(y) * r->cloud.width + x];
+      d[x] = geometry::PointCloud::IsValid(p) ? p.z() : std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+}
+
+// Spatially unwrapped fringes without an absolute reference are refused unless accepted.
+Status RequireAbsolute(const decode::DecodeResult& decoded, const ScanOptions& opt) {
+  for (const auto* d : {&decoded.vertical, &decoded.horizontal}) {
+    if (d->present && d->relative && opt.decode.absolute != decode::AbsoluteMethod::kNone) {
+      return Status::Unsupported(
+          std::string("the ") + patterns::DirectionName(d == &decoded.vertical ? patterns::Direction::kVertical
+                                                                                : patterns::Direction::kHorizontal) +
+          " fringes were unwrapped spatially (" + decode::UnwrapMethodName(d->unwrap) +
+          ") and nothing gives their absolute phase (no cue, markers, reference lines or phase jumps in "
+          "sequence.json): each region is known only up to whole fringes, so the points would be off by "
+          "10 mm or more. Scan with a reference, or pass --absolute none to accept the unknown offset");
+    }
+  }
+  return Status::Ok();
+}
+
+// A camera of any lens + the projector: each pixel's unit ray meets the projector's plane
+// (reconstruct::TriangulateRays), the cloud on the camera's grid as the pinhole path gives it.
+Status ProcessRaysInto(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
+                       const geometry::SensorCalibration& sensor, const ScanOptions& opt, base::JobContext* job,
+                       ScanResult* r) {
+  const auto t0 = Clock::now();
+  if (job && !job->BeginStage("decode", 1)) return Status::Cancelled();
+  // Markers are searched along the pinhole rig's epipolar curves: another lens has none to give.
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &r->decoded));
+  FRINGE_RETURN_IF_ERROR(RequireAbsolute(r->decoded, opt));
+  const auto t1 = Clock::now();
+  if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
+  const std::unique_ptr<geometry::CameraModel> model = sensor.cameras.at(0).Model();
+  reconstruct::RayTriangulationOptions ro;
+  ro.min_range_mm = opt.triangulation.min_depth_mm;
+  ro.max_range_mm = opt.triangulation.max_depth_mm;
+  ro.compute_normals = opt.triangulation.compute_normals;
+  ro.normal_max_gap = opt.triangulation.normal_max_gap;
+  ro.iterations = opt.triangulation.iterations;
+  FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateRays(geometry::RayMapOf(*model), sensor.projector,
+                                                      sensor.projector_from_reference, r->decoded, ro, &r->cloud));
+  DepthFromCloud(r);
+  const auto t2 = Clock::now();
+  // The lens's pixels per radian at the image centre stand for the focal length of the footprints.
+  const cv::Size size = model->ImageSize();
+  Eigen::Vector3d a, b;
+  double focal = 0;
+  const Eigen::Vector2d c(0.5 * (size.width - 1), 0.5 * (size.height - 1));
+  if (model->PixelToRay(c, &a) && model->PixelToRay(c + Eigen::Vector2d(1, 0), &b))
+    focal = 1.0 / std::max(1e-9, std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
+  return FinishCloud(opt, focal, job, r, t0, t1, t2);
+}
+
 Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
                    const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
                    ScanResult* r, std::shared_ptr<const reconstruct::Triangulator> tri) {
@@ -145,17 +206,7 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
     dopt = &with_rig;
   }
   FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, *dopt, &r->decoded));
-  for (const auto* d : {&r->decoded.vertical, &r->decoded.horizontal}) {
-    if (d->present && d->relative && opt.decode.absolute != decode::AbsoluteMethod::kNone) {
-      return Status::Unsupported(
-          std::string("the ") + patterns::DirectionName(d == &r->decoded.vertical ? patterns::Direction::kVertical
-                                                                                   : patterns::Direction::kHorizontal) +
-          " fringes were unwrapped spatially (" + decode::UnwrapMethodName(d->unwrap) +
-          ") and nothing gives their absolute phase (no cue, markers, reference lines or phase jumps in "
-          "sequence.json): each region is known only up to whole fringes, so the points would be off by "
-          "10 mm or more. Scan with a reference, or pass --absolute none to accept the unknown offset");
-    }
-  }
+  FRINGE_RETURN_IF_ERROR(RequireAbsolute(r->decoded, opt));
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
   if (!tri) {
@@ -175,7 +226,7 @@ bool VisibilityModulated(const patterns::PatternSequence& seq) {
 }
 
 Status ProcessStereoInto(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
-                         const patterns::PatternSequence& seq, const geometry::RigCalibration& stereo,
+                         const patterns::PatternSequence& seq, const geometry::StereoPair& stereo,
                          const ScanOptions& opt, base::JobContext* job, ScanResult* r,
                          const reconstruct::StereoRays* rays) {
   if (left.size() != right.size())
@@ -200,27 +251,19 @@ Status ProcessStereoInto(const std::vector<cv::Mat>& left, const std::vector<cv:
                                                                cv::Size(seq.projector_width, seq.projector_height),
                                                                opt.stereo_phase, &r->cloud, &r->stereo_report, rays));
   }
-  // Depth on the left camera's grid, as the one-camera triangulator gives it.
-  r->depth.create(r->cloud.height, r->cloud.width, CV_32F);
-  for (int y = 0; y < r->cloud.height; ++y) {
-    float* d = r->depth.ptr<float>(y);
-    for (int x = 0; x < r->cloud.width; ++x) {
-      const auto& p = r->cloud.points[static_cast<size_t>(y) * r->cloud.width + x];
-      d[x] = geometry::PointCloud::IsValid(p) ? p.z() : std::numeric_limits<float>::quiet_NaN();
-    }
-  }
+  DepthFromCloud(r);  // on the left camera's grid
   const auto t2 = Clock::now();
-  return FinishCloud(opt, 0.5 * (stereo.camera.fx + stereo.camera.fy), job, r, t0, t1, t2);
+  return FinishCloud(opt, 0.5 * (stereo.left.fx + stereo.left.fy), job, r, t0, t1, t2);
 }
 
 // What a processed result records of how it was made (its sequence with file names, the rig, the
 // options), and its summary.
-void KeepSetup(const patterns::PatternSequence& seq, const geometry::RigCalibration& rig, const ScanOptions& opt,
+void KeepSetup(const patterns::PatternSequence& seq, geometry::SensorCalibration sensor, const ScanOptions& opt,
                ScanResult* out) {
   out->setup.sequence = seq;
   if (out->setup.sequence.groups.empty() || out->setup.sequence.groups.front().files.empty())
     out->setup.sequence.NameFiles();
-  out->setup.rig = rig;
+  out->setup.sensor = std::move(sensor);
   out->setup.options = opt;
   FillSummary(out);
 }
@@ -242,7 +285,29 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     return s;
   }
   out->captures = frames;
-  KeepSetup(seq, rig, opt, out);
+  KeepSetup(seq, geometry::SensorCalibration::FromRig(rig), opt, out);
+  return Status::Ok();
+}
+
+Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& seq,
+                       const geometry::SensorCalibration& sensor, const ScanOptions& opt, base::JobContext* job,
+                       ScanResult* out) {
+  if (sensor.kind != geometry::SensorKind::kCameraProjector || sensor.cameras.size() != 1 || !sensor.has_projector)
+    return Status::InvalidArgument("a " + sensor.Describe() + " is not a camera + projector");
+  if (const geometry::PinholeCamera* pin = sensor.cameras[0].Pinhole())
+    return ProcessCaptures(frames, seq, geometry::RigCalibration{*pin, sensor.projector, sensor.projector_from_reference},
+                           opt, job, out);
+  std::string why;
+  Status s = opt.Check(&why) ? ProcessRaysInto(frames, seq, sensor, opt, job, out)
+                             : Status::InvalidArgument("scan options: " + why);
+  if (s.ok() && out->points == 0)
+    s = Status::NoSignal("no valid points: decoded pixels do not triangulate to anything in front of the camera");
+  if (!s.ok()) {
+    *out = ScanResult{};
+    return s;
+  }
+  out->captures = frames;
+  KeepSetup(seq, sensor, opt, out);
   return Status::Ok();
 }
 
@@ -251,14 +316,14 @@ std::string StereoMethodName(const patterns::PatternSequence& sequence) {
 }
 
 Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
-                             const patterns::PatternSequence& seq, const geometry::RigCalibration& stereo,
+                             const patterns::PatternSequence& seq, const geometry::SensorCalibration& stereo,
                              const ScanOptions& opt, base::JobContext* job, ScanResult* out,
                              const reconstruct::StereoRays* rays) {
   std::string why;
-  ScanOptions o = opt;
-  o.stereo = true;
-  Status s = o.Check(&why) ? ProcessStereoInto(left, right, seq, stereo, o, job, out, rays)
-                           : Status::InvalidArgument("scan options: " + why);
+  auto pair = stereo.Stereo(0, 1);
+  Status s = !pair.ok()        ? pair.status()
+             : opt.Check(&why) ? ProcessStereoInto(left, right, seq, *pair, opt, job, out, rays)
+                               : Status::InvalidArgument("scan options: " + why);
   if (s.ok() && out->points == 0)
     s = Status::NoSignal("two cameras: no point survived the filter (the matches were isolated specks)");
   if (!s.ok()) {
@@ -267,7 +332,7 @@ Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector
   }
   out->captures = left;
   out->right_captures = right;
-  KeepSetup(seq, stereo, o, out);
+  KeepSetup(seq, stereo, opt, out);
   return Status::Ok();
 }
 
@@ -316,21 +381,22 @@ Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSeq
 }
 
 Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
-               const geometry::RigCalibration& rig, const ScanOptions& opt, base::JobContext* job,
+               const geometry::SensorCalibration& sensor, const ScanOptions& opt, base::JobContext* job,
                ScanResult* out) {
   if (!dev.camera || !dev.projector) return Status::InvalidArgument("scan: no camera or projector");
-  const bool two = opt.stereo;
+  auto kind = SensorScanFor(sensor.kind);
+  if (!kind.ok()) return kind.status();
+  const bool two = (*kind)->cameras == 2;
   if (two && !dev.second_camera)
     return Status::InvalidArgument("scan: a two-camera scan needs a second camera (a stereo preset, a stereo folder, "
                                    "or a second camera id)");
   *out = ScanResult{};
   const auto t0 = Clock::now();
-  std::vector<cv::Mat> frames, right_frames;
+  std::vector<std::vector<cv::Mat>> frames(two ? 2 : 1);
   if (job && !job->BeginStage("capture", seq.FrameCount())) return Status::Cancelled();
-  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, opt.keep_captures_dir, &frames, job, two ? &right_frames : nullptr));
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, opt.keep_captures_dir, &frames[0], job, two ? &frames[1] : nullptr));
   const double capture_ms = Ms(t0, Clock::now());
-  if (two) FRINGE_RETURN_IF_ERROR(ProcessStereoCaptures(frames, right_frames, seq, rig, opt, job, out));
-  else FRINGE_RETURN_IF_ERROR(ProcessCaptures(frames, seq, rig, opt, job, out));
+  FRINGE_RETURN_IF_ERROR((*kind)->process(frames, seq, sensor, opt, job, out));
   out->timings.capture_ms = capture_ms;
   out->timings.total_ms += capture_ms;
   FillSummary(out);
@@ -338,7 +404,84 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   return Status::Ok();
 }
 
-patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method, bool stereo) {
+Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq, const geometry::RigCalibration& rig,
+               const ScanOptions& opt, base::JobContext* job, ScanResult* out) {
+  return RunScan(dev, seq, geometry::SensorCalibration::FromRig(rig), opt, job, out);
+}
+
+namespace {
+
+std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+std::string SizeText(cv::Size s) { return SizeText(s.width, s.height); }
+
+Status CheckCameraProjector(const geometry::SensorCalibration& sensor, const devices::DeviceSet& dev,
+                            const patterns::PatternSequence& seq, const std::string& label) {
+  if (sensor.cameras.size() != 1 || !sensor.has_projector)
+    return Status::InvalidArgument(label + ": a " + sensor.Describe() + " is not a camera + projector");
+  const cv::Size camera = geometry::LensSize(sensor.cameras[0].lens);
+  const auto info = dev.camera->Info();
+  if (info.width && (info.width != camera.width || info.height != camera.height))
+    return Status::BadInput(label + ": calibration is for a " + SizeText(camera) + " camera, the camera gives " +
+                            SizeText(info.width, info.height));
+  const geometry::PinholeCamera& p = sensor.projector;
+  if (p.width != seq.projector_width || p.height != seq.projector_height)
+    return Status::BadInput(label + ": calibration is for a " + SizeText(p.width, p.height) +
+                            " projector, the patterns are " + SizeText(seq.projector_width, seq.projector_height));
+  return Status::Ok();
+}
+
+Status CheckStereo(const geometry::SensorCalibration& sensor, const devices::DeviceSet& dev,
+                   const patterns::PatternSequence&, const std::string& label) {
+  auto pair = sensor.Stereo(0, 1);
+  if (!pair.ok()) return pair.status().WithContext(label);
+  if (sensor.cameras.size() != 2)
+    return Status::InvalidArgument(label + ": a " + sensor.Describe() +
+                                   ": a two-camera scan matches exactly two cameras");
+  const auto info = dev.camera->Info();
+  if (info.width && (info.width != pair->left.width || info.height != pair->left.height))
+    return Status::BadInput(label + ": calibration is for a " + SizeText(pair->left.width, pair->left.height) +
+                            " left camera, the left camera gives " + SizeText(info.width, info.height));
+  if (!dev.second_camera) return Status::InvalidArgument(label + ": the second camera is not open");
+  const auto right = dev.second_camera->Info();
+  if (right.width && (right.width != pair->right.width || right.height != pair->right.height))
+    return Status::BadInput(label + ": calibration is for a " + SizeText(pair->right.width, pair->right.height) +
+                            " right camera, the right camera gives " + SizeText(right.width, right.height));
+  return Status::Ok();
+}
+
+}  // namespace
+
+const std::vector<SensorScan>& SensorScans() {
+  static const std::vector<SensorScan> table = {
+      {geometry::SensorKind::kCameraProjector, 1, CheckCameraProjector,
+       [](const std::vector<std::vector<cv::Mat>>& frames, const patterns::PatternSequence& seq,
+          const geometry::SensorCalibration& sensor, const ScanOptions& opt, base::JobContext* job, ScanResult* out) {
+         if (frames.size() != 1) return Status::InvalidArgument("a camera + projector scan has one camera's frames");
+         return ProcessCaptures(frames[0], seq, sensor, opt, job, out);
+       }},
+      {geometry::SensorKind::kCameraRig, 2, CheckStereo,
+       [](const std::vector<std::vector<cv::Mat>>& frames, const patterns::PatternSequence& seq,
+          const geometry::SensorCalibration& sensor, const ScanOptions& opt, base::JobContext* job, ScanResult* out) {
+         if (frames.size() != 2) return Status::InvalidArgument("a two-camera scan has two cameras' frames");
+         return ProcessStereoCaptures(frames[0], frames[1], seq, sensor, opt, job, out);
+       }},
+  };
+  return table;
+}
+
+base::StatusOr<const SensorScan*> SensorScanFor(geometry::SensorKind kind) {
+  std::string known;
+  for (const auto& k : SensorScans()) {
+    if (k.kind == kind) return &k;
+    known += (known.empty() ? "" : ", ") + std::string(geometry::SensorKindName(k.kind));
+  }
+  return Status::Unsupported(std::string("a ") + geometry::SensorKindName(kind) + " sensor does not scan fringes (" +
+                             known + " do)");
+}
+
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method,
+                                        geometry::SensorKind sensor) {
+  const bool stereo = sensor == geometry::SensorKind::kCameraRig;
   if (stereo) design.vertical = true;
   if (stereo || reconstruct::MethodInfoFor(method).needs_both_directions) design.horizontal = true;
   return design;
@@ -353,41 +496,52 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   if (!described.ok()) return described.status();
   PreparedScan p;
   ScanSetup& s = p.setup;
-  const bool stereo = plan.options.stereo;
   const std::string device_name = plan.device.backend + ":" + plan.device.source;
-  if (stereo && !described->two_cameras)
-    return Status::InvalidArgument(device_name + ": one camera; a two-camera scan needs a second one (a stereo preset such "
-                                   "as virtual:stereo-plane, a stereo folder with left/ and right/, or a second camera id)");
+  const char* kNoSecondCamera =
+      ": one camera; a two-camera scan needs a second one (a stereo preset such as virtual:stereo-plane, a stereo "
+      "folder with left/ and right/, or a second camera id)";
+  if (plan.sensor == geometry::SensorKind::kCameraRig && !described->two_cameras)
+    return Status::InvalidArgument(device_name + kNoSecondCamera);
+  // The sensor: the calibration given (its kind, which must be the one asked for), else the
+  // device's own of the kind asked for.
   if (plan.calibration) {
-    s.rig = *plan.calibration;
+    s.sensor = *plan.calibration;
     s.calibration = plan.calibration_label.empty() ? "studio calibration" : plan.calibration_label;
   } else if (!plan.calibration_file.empty()) {
-    auto rig = geometry::ReadRigCalibration(plan.calibration_file);
-    if (!rig.ok()) return rig.status();
-    s.rig = *rig;
+    auto read = plan.sensor ? geometry::ReadSensorCalibration(plan.calibration_file, *plan.sensor)
+                            : geometry::ReadSensorCalibration(plan.calibration_file);
+    if (!read.ok()) return read.status();
+    s.sensor = *read;
     s.calibration = plan.calibration_file;
-  } else if (stereo && described->stereo) {
-    s.rig = *described->stereo;
-    s.calibration = described->stereo_source;
-  } else if (!stereo && described->rig) {
-    s.rig = *described->rig;
-    s.calibration = described->rig_source;
-  } else if (stereo) {
-    return Status::BadInput(device_name +
-                            ": no two-camera calibration: the device brings none; calibrate the pair (fringe calibrate "
-                            "stereo) and give it (fringe scan --calib stereo.yaml, or the studio's Calibrate > Load "
-                            "two-camera calibration…)");
   } else {
-    return Status::BadInput(device_name +
-                            ": no calibration: the device brings none (a folder without calibration.yaml, a real "
-                            "camera); choose a rig calibration (fringe scan --calib FILE, or Calibrate > Load "
-                            "calibration… in the studio)");
+    const geometry::SensorKind kind = plan.sensor.value_or(geometry::SensorKind::kCameraProjector);
+    auto own = described->OwnCalibration(kind, &s.calibration);
+    if (own) {
+      s.sensor = *own;
+    } else if (kind == geometry::SensorKind::kCameraRig) {
+      return Status::BadInput(device_name +
+                              ": no two-camera calibration: the device brings none; calibrate the pair (fringe calibrate "
+                              "stereo) and give it (fringe scan --calib stereo.yaml, or the studio's Calibrate > Load "
+                              "calibration…)");
+    } else {
+      return Status::BadInput(device_name +
+                              ": no calibration: the device brings none (a folder without calibration.yaml, a real "
+                              "camera); choose a rig calibration (fringe scan --calib FILE, or Calibrate > Load "
+                              "calibration… in the studio)");
+    }
   }
+  if (plan.sensor && s.sensor.kind != *plan.sensor)
+    return Status::InvalidArgument(s.calibration + ": is a " + s.sensor.Describe() + "; this scan needs a " +
+                                   geometry::SensorKindName(*plan.sensor) + " calibration");
+  auto kind = SensorScanFor(s.sensor.kind);
+  if (!kind.ok()) return kind.status();
+  const bool stereo = (*kind)->cameras == 2;
+  if (stereo && !described->two_cameras) return Status::InvalidArgument(device_name + kNoSecondCamera);
   devices::DeviceOptions device = plan.device;
-  if (device.projector_width == 0 && !stereo) {  // two cameras: the projector is uncalibrated
-    device.projector_width = s.rig.projector.width;
-    device.projector_height = s.rig.projector.height;
-  } else if (device.projector_width == 0 && described->rig) {
+  if (device.projector_width == 0 && s.sensor.has_projector) {
+    device.projector_width = s.sensor.projector.width;
+    device.projector_height = s.sensor.projector.height;
+  } else if (device.projector_width == 0 && described->rig) {  // two cameras: the projector is uncalibrated
     device.projector_width = described->rig->projector.width;
     device.projector_height = described->rig->projector.height;
   }
@@ -422,7 +576,7 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   } else if (!plan.pattern.empty()) {
     auto design = patterns::PatternDesign::Parse(plan.pattern);
     if (!design.ok()) return design.status();
-    const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method, stereo);
+    const patterns::PatternDesign d = DesignForMethod(*design, plan.options.triangulation.method, s.sensor.kind);
     s.sequence = d.MakeSequence(p.devices.projector->Width(), p.devices.projector->Height());
     s.pattern = d.ToString();
   } else if (opened->scenario) {
@@ -432,29 +586,12 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
                                    patterns::PatternDesign::Syntax() + ")");
   }
   if (!plan.gamma_lut.empty()) s.sequence.precompensation = plan.gamma_lut;
-  auto size_text = [](int w, int h) { return std::to_string(w) + "x" + std::to_string(h); };
-  const auto info = p.devices.camera->Info();
-  const std::string left = stereo ? "left camera" : "camera";
-  if (info.width && (info.width != s.rig.camera.width || info.height != s.rig.camera.height))
-    return Status::BadInput(s.calibration + ": calibration is for a " + size_text(s.rig.camera.width, s.rig.camera.height) +
-                            " " + left + ", the " + left + " gives " + size_text(info.width, info.height));
-  if (stereo) {
-    if (!p.devices.second_camera)
-      return Status::InvalidArgument(device_name + ": the second camera is not open");
-    const auto right = p.devices.second_camera->Info();
-    if (right.width && (right.width != s.rig.projector.width || right.height != s.rig.projector.height))
-      return Status::BadInput(s.calibration + ": calibration is for a " +
-                              size_text(s.rig.projector.width, s.rig.projector.height) + " right camera, the right camera gives " +
-                              size_text(right.width, right.height));
-  } else if (s.rig.projector.width != s.sequence.projector_width || s.rig.projector.height != s.sequence.projector_height) {
-    return Status::BadInput(s.calibration + ": calibration is for a " + size_text(s.rig.projector.width, s.rig.projector.height) +
-                            " projector, the patterns are " + size_text(s.sequence.projector_width, s.sequence.projector_height));
-  }
+  FRINGE_RETURN_IF_ERROR((*kind)->check(s.sensor, p.devices, s.sequence, s.calibration));
   return p;
 }
 
 Status RunPreparedScan(PreparedScan& p, base::JobContext* job, ScanResult* result) {
-  FRINGE_RETURN_IF_ERROR(RunScan(p.devices, p.setup.sequence, p.setup.rig, p.setup.options, job, result));
+  FRINGE_RETURN_IF_ERROR(RunScan(p.devices, p.setup.sequence, p.setup.sensor, p.setup.options, job, result));
   ScanSetup setup = p.setup;
   setup.sequence = result->setup.sequence;
   result->setup = std::move(setup);
@@ -468,7 +605,9 @@ mesh::Texture ScanTexture(const ScanResult& r) {
     r.decoded.colour_texture.convertTo(t.image, CV_8UC3, 255.0 / r.decoded.full_scale);  // BGR, saturates
   else
     r.decoded.texture.convertTo(t.image, CV_8U, 255.0 / r.decoded.full_scale);
-  t.uv = mesh::CameraUvs(r.mesh, r.setup.rig.camera);
+  const geometry::PinholeCamera* camera = r.setup.sensor.cameras.empty() ? nullptr : r.setup.sensor.cameras[0].Pinhole();
+  if (!camera) return mesh::Texture{};  // UVs from a pinhole camera only
+  t.uv = mesh::CameraUvs(r.mesh, *camera);
   return t;
 }
 

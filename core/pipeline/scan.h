@@ -6,6 +6,7 @@
 //   ScanResult r;
 //   Status s = RunScan(*devices, sequence, rig, ScanOptions{}, &job, &r);
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 #include "core/devices/device.h"
 #include "core/devices/factory.h"
 #include "core/devices/sync.h"
+#include "core/geometry/sensor.h"
 #include "core/patterns/design.h"
 #include "core/mesh/filters.h"
 #include "core/mesh/mesh_io.h"
@@ -37,12 +39,7 @@ struct ScanOptions {
   /// When set, each frame is written to this folder as it arrives (frame_NNN.png; sequence.json
   /// once all are in), so a camera lost mid-scan or a crash keeps what was captured.
   std::string keep_captures_dir;
-  /// Two cameras (phase_shifting.md §8, §9): each pattern is captured by both cameras together,
-  /// both are decoded and matched by phase (and γ for a visibility-modulated sequence). The rig
-  /// given with it is then the two cameras' calibration (camera = left, projector = the right
-  /// camera, projector_from_camera = right_from_left); the projector needs no calibration. The
-  /// captures are kept as keep_captures_dir/left and /right.
-  bool stereo = false;
+  /// How a camera rig's two cameras are matched (phase_shifting.md §8, §9; a camera-rig sensor).
   reconstruct::StereoPhaseOptions stereo_phase;
   reconstruct::StereoVisibilityOptions stereo_visibility;
   bool Check(std::string* why) const;
@@ -58,11 +55,12 @@ struct ScanSetup {
   std::string device;       ///< devices::BackendNames(): "virtual", "folder", "aravis", "v4l2"
   std::string source;       ///< preset or capture folder
   std::string pattern;      ///< patterns::PatternDesign text, when the sequence came from one
-  /// Where the calibration came from (a file, or "virtual scanner: PRESET"); for options.stereo
-  /// the two cameras' calibration, `rig` then in the stereo form.
+  /// Where the calibration came from (a file, or "virtual scanner: PRESET").
   std::string calibration;
   patterns::PatternSequence sequence;  ///< exactly what was projected, frame files named
-  geometry::RigCalibration rig;        ///< the calibration the scan was triangulated with
+  /// The sensor the scan was made and triangulated with: its kind says how it was captured and
+  /// processed (SensorScans()).
+  geometry::SensorCalibration sensor;
   ScanOptions options;
   devices::SyncOptions sync;             ///< the waits after each pattern
   std::vector<std::string> camera_notes;  ///< settings the camera clamped or changed
@@ -72,7 +70,7 @@ struct ScanResult {
   ScanSetup setup;  ///< filled in by RunScan/ProcessCaptures (sequence, rig, options); callers add the rest
   std::vector<cv::Mat> captures;  ///< the (left) camera's frames
   decode::DecodeResult decoded;
-  /// Two-camera scans (setup.options.stereo): the right camera's frames, its decode, the matching.
+  /// Two-camera scans (a camera-rig sensor): the right camera's frames, its decode, the matching.
   std::vector<cv::Mat> right_captures;
   decode::DecodeResult right_decoded;
   reconstruct::StereoPhaseReport stereo_report;
@@ -109,6 +107,13 @@ base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::Patt
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
 /// status (kCancelled when the job is stopped); on any failure `result` is left empty, never
 /// partial.
+/// The sensor's kind decides how (SensorScans()): a camera-projector sensor captures one camera
+/// and triangulates against the projector; a camera rig of two captures both cameras together
+/// and matches them.
+base::Status RunScan(devices::DeviceSet& devices, const patterns::PatternSequence& sequence,
+                     const geometry::SensorCalibration& sensor, const ScanOptions& options,
+                     base::JobContext* job, ScanResult* result);
+/// RunScan of a camera + projector pair.
 base::Status RunScan(devices::DeviceSet& devices, const patterns::PatternSequence& sequence,
                      const geometry::RigCalibration& rig, const ScanOptions& options,
                      base::JobContext* job, ScanResult* result);
@@ -122,14 +127,22 @@ base::Status ProcessCaptures(const std::vector<cv::Mat>& frames,
                              base::JobContext* job, ScanResult* result,
                              std::shared_ptr<const reconstruct::Triangulator> triangulator = nullptr);
 
+/// ProcessCaptures of a camera-projector sensor whose camera has any lens: a pinhole as above, any
+/// other model (a fisheye, a mirror camera, the Taylor omni model) by its pixels' unit rays against
+/// the projector's planes (reconstruct::TriangulateRays). kInvalidArgument for another kind.
+base::Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::PatternSequence& sequence,
+                             const geometry::SensorCalibration& sensor, const ScanOptions& options,
+                             base::JobContext* job, ScanResult* result);
+
 /// The two-camera counterpart of ProcessCaptures: `left`/`right` are the two cameras' frames of
-/// `sequence`, `stereo` their calibration (the stereo form). Each is decoded, then matched
+/// `sequence`, `stereo` their camera-rig calibration (cameras 0 and 1). Each is decoded, then matched
 /// (TriangulateStereoVisibility for a visibility-modulated sequence, else TriangulateStereoPhase);
 /// the cloud is organized on the left camera's grid, then filtered and meshed as one camera's.
-/// Fails kBadInput when the frame counts or sizes disagree with the sequence or calibration,
+/// Fails kInvalidArgument for a sensor that is not a rig of two pinhole cameras, kBadInput when
+/// the frame counts or sizes disagree with the sequence or calibration,
 /// kNoSignal when nothing matches (cameras that do not overlap). On failure `result` is emptied.
 base::Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
-                                   const patterns::PatternSequence& sequence, const geometry::RigCalibration& stereo,
+                                   const patterns::PatternSequence& sequence, const geometry::SensorCalibration& stereo,
                                    const ScanOptions& options, base::JobContext* job, ScanResult* result,
                                    const reconstruct::StereoRays* rays = nullptr);
 
@@ -145,12 +158,15 @@ struct ScanPlan {
   /// patterns::PatternDesign text; empty = the device's own sequence (a folder's recording, the
   /// preset's pattern). A folder replays its recording and takes no design.
   std::string pattern;
+  /// The kind of sensor to scan with. Unset: the calibration's kind, or camera-projector when the
+  /// calibration is the device's own. Set with a calibration of another kind: refused naming both.
+  std::optional<geometry::SensorKind> sensor;
   /// A calibration in memory (the studio's active one), described by `calibration_label`…
-  std::optional<geometry::RigCalibration> calibration;
+  std::optional<geometry::SensorCalibration> calibration;
   std::string calibration_label;
-  /// …or a rig calibration YAML; neither = the device's own (the virtual rig's exact one, or
-  /// a capture folder's calibration.yaml). With options.stereo these are the two cameras'
-  /// calibration, and the device's own is its DeviceDescription::stereo.
+  /// …or a sensor calibration YAML (any kind; an old file without `sensor:` is read as `sensor`);
+  /// neither = the device's own of the kind (DeviceDescription::OwnCalibration: the virtual rig's
+  /// exact one, a capture folder's calibration.yaml or a stereo folder's stereo.yaml).
   std::string calibration_file;
   std::vector<double> gamma_lut;  ///< pre-compensation LUT (calib gamma), empty = none
   ScanOptions options;
@@ -171,15 +187,35 @@ struct PreparedScan {
 };
 
 /// The design a scan with `method` projects: both fringe directions when the method reads
-/// absolute u and v (eight-image) or the scan matches two cameras by their two phases (`stereo`),
+/// absolute u and v (eight-image) or the scan matches two cameras by their two phases (a camera rig),
 /// the design as given otherwise. The studio's panel shows it.
-patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method, bool stereo = false);
+patterns::PatternDesign DesignForMethod(patterns::PatternDesign design, reconstruct::Method method,
+                                        geometry::SensorKind sensor = geometry::SensorKind::kCameraProjector);
+
+/// How each kind of sensor scans: the table PrepareScan and RunScan dispatch on (one row per
+/// geometry::SensorKinds() entry that can scan; docs/ARCHITECTURE.md "Adding a sensor").
+struct SensorScan {
+  geometry::SensorKind kind;
+  int cameras;  ///< cameras captured together per pattern
+  /// The sensor's fit to the opened devices and the sequence (camera sizes, projector size),
+  /// errors naming `label` (where the calibration came from).
+  std::function<base::Status(const geometry::SensorCalibration&, const devices::DeviceSet&,
+                             const patterns::PatternSequence&, const std::string& label)>
+      check;
+  /// Frames (one list per camera) -> result, as ProcessCaptures / ProcessStereoCaptures.
+  std::function<base::Status(const std::vector<std::vector<cv::Mat>>& frames, const patterns::PatternSequence&,
+                             const geometry::SensorCalibration&, const ScanOptions&, base::JobContext*, ScanResult*)>
+      process;
+};
+const std::vector<SensorScan>& SensorScans();
+/// The row of `kind`; kUnsupported naming the kinds that scan when it has none.
+base::StatusOr<const SensorScan*> SensorScanFor(geometry::SensorKind kind);
 
 /// Opens the devices and resolves sequence and calibration. Fails (kBadInput/kInvalidArgument)
 /// naming the field: unknown device or preset, a bad design, a design for a folder, no
 /// calibration for a folder without calibration.yaml, a calibration for another camera size;
-/// for a stereo scan also a device without a second camera and a calibration whose right camera
-/// has another size than the second camera.
+/// a calibration of another kind than `sensor`; for a camera rig also a device without a
+/// second camera and a calibration whose right camera has another size than the second camera.
 base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan);
 
 /// RunScan with the prepared devices and setup; `result->setup` is the prepared setup.

@@ -101,14 +101,7 @@ geometry::RigCalibration DistortedStandardRig() {
   return rig;
 }
 
-geometry::EquidistantFisheye VirtualFisheye() {
-  geometry::EquidistantFisheye f;
-  f.width = 960, f.height = 768;
-  f.xc = 0.5 * (f.width - 1) + 0.37, f.yc = 0.5 * (f.height - 1) - 0.21;
-  f.max_theta = 92.5 * M_PI / 180;
-  f.k = 0.48 * f.height / f.max_theta;
-  return f;
-}
+geometry::EquidistantFisheye VirtualFisheye() { return sim::VirtualFisheyeLens(); }
 
 sim::RenderOptions RoomLight(sim::RenderOptions options) {
   options.ambient = 0.85;

@@ -71,7 +71,7 @@ bool SampleMaps(const cv::Mat& m1, const cv::Mat& m2, double x, double y, double
 
 namespace {
 // Each camera's ray map alone (what TriangulateStereoPhase needs).
-StereoRays MakeRays(const geometry::RigCalibration& stereo) {
+StereoRays MakeRays(const geometry::StereoPair& stereo) {
   StereoRays r;
   auto make = [](const geometry::PinholeCamera& c) {
     cv::Mat m(c.height, c.width, CV_32FC2);
@@ -84,16 +84,16 @@ StereoRays MakeRays(const geometry::RigCalibration& stereo) {
     });
     return m;
   };
-  r.left = make(stereo.camera);
-  r.right = make(stereo.projector);
+  r.left = make(stereo.left);
+  r.right = make(stereo.right);
   return r;
 }
 
 // The rectification (Bouguet's frame: x along the baseline, z between the two optical axes).
-StereoRectification MakeRectification(const geometry::RigCalibration& stereo, const StereoRays& rays) {
+StereoRectification MakeRectification(const geometry::StereoPair& stereo, const StereoRays& rays) {
   StereoRectification rect;
-  const Eigen::Matrix3d& R = stereo.projector_from_camera.rotation;
-  const Eigen::Vector3d c2 = -R.transpose() * stereo.projector_from_camera.translation;
+  const Eigen::Matrix3d& R = stereo.right_from_left.rotation;
+  const Eigen::Vector3d c2 = -R.transpose() * stereo.right_from_left.translation;
   if (!(c2.norm() > 0)) return rect;
   Eigen::Vector3d e1 = c2.normalized();
   if (e1.x() < 0) e1 = -e1;  // rectified x runs as the left camera's x
@@ -104,7 +104,7 @@ StereoRectification MakeRectification(const geometry::RigCalibration& stereo, co
   rect.rect_from_left.row(0) = e1;
   rect.rect_from_left.row(1) = e2;
   rect.rect_from_left.row(2) = e3;
-  const geometry::PinholeCamera* cams[2] = {&stereo.camera, &stereo.projector};
+  const geometry::PinholeCamera* cams[2] = {&stereo.left, &stereo.right};
   const cv::Mat* maps[2] = {&rays.left, &rays.right};
   // Each camera's rotation into the rectified frame.
   const Eigen::Matrix3d rot[2] = {rect.rect_from_left, rect.rect_from_left * R.transpose()};
@@ -184,7 +184,7 @@ StereoRectification MakeRectification(const geometry::RigCalibration& stereo, co
 }
 }  // namespace
 
-StereoRays MakeStereoRays(const geometry::RigCalibration& stereo) {
+StereoRays MakeStereoRays(const geometry::StereoPair& stereo) {
   StereoRays r = MakeRays(stereo);
   r.rect = MakeRectification(stereo, r);
   return r;
@@ -202,8 +202,71 @@ bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray) {
   return true;
 }
 
+namespace stereo_output {
+
+void Prepare(cv::Size left, geometry::PointCloud* cloud) {
+  cloud->width = left.width;
+  cloud->height = left.height;
+  const size_t n = static_cast<size_t>(left.area());
+  cloud->points.resize(n);
+  cloud->colors.resize(n);
+  cloud->quality.resize(n);
+  cloud->projector.resize(n);
+  cloud->normals.clear();
+}
+
+void ResetRow(int y, geometry::PointCloud* cloud) {
+  const size_t row0 = static_cast<size_t>(y) * cloud->width;
+  std::fill_n(cloud->points.begin() + row0, cloud->width, Eigen::Vector3f(NAN, NAN, NAN));
+  std::fill_n(cloud->colors.begin() + row0, cloud->width, std::array<uint8_t, 3>{0, 0, 0});
+  std::fill_n(cloud->quality.begin() + row0, cloud->width, 0.0f);
+  std::fill_n(cloud->projector.begin() + row0, cloud->width, Eigen::Vector2f::Constant(NAN));
+}
+
+bool Midpoint(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, double max_gap_mm,
+              Eigen::Vector3d* point) {
+  Eigen::Vector2d ab;
+  if (!ClosestOnRays(d1, d2, c2, &ab)) return false;
+  const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
+  if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > max_gap_mm) return false;
+  *point = 0.5 * (p1 + p2);
+  return true;
+}
+
+void Set(size_t i, int x, int y, const Eigen::Vector3f& point, const Eigen::Vector2f& projector,
+         const decode::DecodeResult& left, float tex_scale, geometry::PointCloud* cloud) {
+  cloud->points[i] = point;
+  const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
+  const auto gb = static_cast<uint8_t>(g);
+  cloud->colors[i] = {gb, gb, gb};
+  cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
+  cloud->projector[i] = projector;
+}
+
+void Tally::Add(const Tally& t) {
+  candidates += t.candidates, no_match += t.no_match, off_epipolar += t.off_epipolar;
+  inconsistent += t.inconsistent, ray_gap += t.ray_gap, matched += t.matched, epipolar_ss += t.epipolar_ss;
+}
+
+Status Tally::Finish(const std::string& what, StereoPhaseReport* report) const {
+  report->candidates = candidates;
+  report->no_match = no_match;
+  report->off_epipolar = off_epipolar;
+  report->inconsistent = inconsistent;
+  report->ray_gap = ray_gap;
+  report->matched = matched;
+  report->epipolar_rms_px = matched > 0 ? std::sqrt(epipolar_ss / matched) : 0;
+  if (matched == 0)
+    return Status::NoSignal("stereo: no left pixel found its match in the right camera (" + std::to_string(candidates) +
+                            " candidates" + what + "): do the two cameras see the same projected fringes, and is the "
+                            "stereo calibration theirs?");
+  return Status::Ok();
+}
+
+}  // namespace stereo_output
+
 Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
-                              const geometry::RigCalibration& stereo, cv::Size projector,
+                              const geometry::StereoPair& stereo, cv::Size projector,
                               const StereoPhaseOptions& options, geometry::PointCloud* cloud,
                               StereoPhaseReport* report, const StereoRays* given_rays) {
   std::string why;
@@ -219,14 +282,14 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
       return Status::BadInput(std::string("stereo: the ") + which + " phase is relative: the sets need a cue or a reference");
   }
   const cv::Size ls = left.mask.size(), rs = right.mask.size();
-  if (ls.width != stereo.camera.width || ls.height != stereo.camera.height)
+  if (ls.width != stereo.left.width || ls.height != stereo.left.height)
     return Status::BadInput("stereo: the left captures are " + std::to_string(ls.width) + "x" + std::to_string(ls.height) +
-                            " but the calibration's left camera is " + std::to_string(stereo.camera.width) + "x" +
-                            std::to_string(stereo.camera.height));
-  if (rs.width != stereo.projector.width || rs.height != stereo.projector.height)
+                            " but the calibration's left camera is " + std::to_string(stereo.left.width) + "x" +
+                            std::to_string(stereo.left.height));
+  if (rs.width != stereo.right.width || rs.height != stereo.right.height)
     return Status::BadInput("stereo: the right captures are " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
-                            " but the calibration's right camera is " + std::to_string(stereo.projector.width) + "x" +
-                            std::to_string(stereo.projector.height));
+                            " but the calibration's right camera is " + std::to_string(stereo.right.width) + "x" +
+                            std::to_string(stereo.right.height));
   if (projector.width < 2 || projector.height < 2) return Status::InvalidArgument("stereo: projector size");
   *report = StereoPhaseReport{};
   // Projector coordinates, NaN outside each decode's mask.
@@ -272,58 +335,46 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
                       cv::Size(given_rays->right.cols, given_rays->right.rows) != rs) own = MakeRays(stereo);
   const StereoRays& rays = (given_rays && cv::Size(given_rays->left.cols, given_rays->left.rows) == ls &&
                                  cv::Size(given_rays->right.cols, given_rays->right.rows) == rs) ? *given_rays : own;
-  const Eigen::Matrix3d R = stereo.projector_from_camera.rotation;
-  const Eigen::Vector3d t = stereo.projector_from_camera.translation;
+  const Eigen::Matrix3d R = stereo.right_from_left.rotation;
+  const Eigen::Vector3d t = stereo.right_from_left.translation;
+  const Eigen::Vector3d c2 = -R.transpose() * t;  // the right camera's centre in the left frame
   Eigen::Matrix3d tx;
   tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
   const Eigen::Matrix3d E = tx * R;  // x_rᵀ E x_l = 0 in normalized coordinates
-  const double f_right = 0.5 * (stereo.projector.fx + stereo.projector.fy);
+  const double f_right = 0.5 * (stereo.right.fx + stereo.right.fy);
   const double half_band = 0.5 * options.epipolar_band_px;
 
-  cloud->width = ls.width;
-  cloud->height = ls.height;
   // Sized here, each row's entries reset by its own thread below (one pass over the memory).
-  const size_t n_px = static_cast<size_t>(ls.area());
-  cloud->points.resize(n_px);
-  cloud->colors.resize(n_px);
-  cloud->quality.resize(n_px);
-  cloud->projector.resize(n_px);
-  cloud->normals.clear();
-  std::atomic<long> candidates{0}, no_match{0}, off{0}, inconsistent{0}, gap{0}, matched{0};
+  stereo_output::Prepare(ls, cloud);
+  stereo_output::Tally total;
   std::mutex mutex;
-  double epi_ss = 0;
   const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
   base::ParallelForRows(ls.height, [&](int r0, int r1) {
-    long c_n = 0, nm = 0, of = 0, inc = 0, gp = 0, ok = 0;
-    double ss = 0;
+    stereo_output::Tally t;
     for (int y = r0; y < r1; ++y) {
       const float* lu_row = lu.ptr<float>(y);
       const float* lv_row = lv.ptr<float>(y);
-      const size_t row0 = static_cast<size_t>(y) * ls.width;
-      std::fill_n(cloud->points.begin() + row0, ls.width, Eigen::Vector3f(NAN, NAN, NAN));
-      std::fill_n(cloud->colors.begin() + row0, ls.width, std::array<uint8_t, 3>{0, 0, 0});
-      std::fill_n(cloud->quality.begin() + row0, ls.width, 0.0f);
-      std::fill_n(cloud->projector.begin() + row0, ls.width, Eigen::Vector2f::Constant(NAN));
+      stereo_output::ResetRow(y, cloud);
       for (int x = 0; x < ls.width; ++x) {
         const float pu = lu_row[x], pv = lv_row[x];
         if (!std::isfinite(pu) || !std::isfinite(pv)) continue;
-        ++c_n;
+        ++t.candidates;
         cv::Point2f m;
         if (!decode::LookupInverseMap(right_inverse, pu, pv, &m, false)) {
-          ++nm;
+          ++t.no_match;
           continue;
         }
         const cv::Vec2f rl = rays.left.at<cv::Vec2f>(y, x);
         Eigen::Vector2d xr;
         if (!std::isfinite(rl[0]) || !RayAt(rays.right, m.x, m.y, &xr)) {
-          ++nm;
+          ++t.no_match;
           continue;
         }
         const Eigen::Vector3d hl(rl[0], rl[1], 1), hr(xr.x(), xr.y(), 1);
         const Eigen::Vector3d line = E * hl;
         const double dist = std::fabs(hr.dot(line)) / std::max(1e-12, std::sqrt(line.x() * line.x() + line.y() * line.y())) * f_right;
         if (dist > half_band) {
-          ++of;
+          ++t.off_epipolar;
           continue;
         }
         // Left–right: the right position's phases lead back to this pixel.
@@ -332,48 +383,25 @@ Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::De
         if (!SampleMaps(ru, rv, m.x, m.y, &qu, &qv) ||
             !decode::LookupInverseMap(left_inverse, qu, qv, &back, false) ||
             (back.x - x) * (back.x - x) + (back.y - y) * (back.y - y) > options.consistency_px * options.consistency_px) {
-          ++inc;
+          ++t.inconsistent;
           continue;
         }
         // Midpoint of the rays X = a·hl (left) and R X + t = b·hr (right), in the left frame.
-        const Eigen::Vector3d d1 = hl, d2 = R.transpose() * hr, c2 = -R.transpose() * t;
-        Eigen::Vector2d ab;
-        if (!ClosestOnRays(d1, d2, c2, &ab)) {
-          ++gp;
+        Eigen::Vector3d mid;
+        if (!stereo_output::Midpoint(hl, R.transpose() * hr, c2, options.max_ray_gap_mm, &mid)) {
+          ++t.ray_gap;
           continue;
         }
-        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2 + ab(1) * d2;
-        if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
-          ++gp;
-          continue;
-        }
-        const size_t i = static_cast<size_t>(y) * ls.width + x;
-        cloud->points[i] = (0.5 * (p1 + p2)).cast<float>();
-        const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
-        const auto gb = static_cast<uint8_t>(g);
-        cloud->colors[i] = {gb, gb, gb};
-        cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
-        cloud->projector[i] = Eigen::Vector2f(pu, pv);
-        ss += dist * dist;
-        ++ok;
+        stereo_output::Set(static_cast<size_t>(y) * ls.width + x, x, y, mid.cast<float>(), Eigen::Vector2f(pu, pv), left,
+                           tex_scale, cloud);
+        t.epipolar_ss += dist * dist;
+        ++t.matched;
       }
     }
-    candidates += c_n, no_match += nm, off += of, inconsistent += inc, gap += gp, matched += ok;
     std::lock_guard<std::mutex> lock(mutex);
-    epi_ss += ss;
+    total.Add(t);
   });
-  report->candidates = candidates;
-  report->no_match = no_match;
-  report->off_epipolar = off;
-  report->inconsistent = inconsistent;
-  report->ray_gap = gap;
-  report->matched = matched;
-  report->epipolar_rms_px = matched > 0 ? std::sqrt(epi_ss / matched) : 0;
-  if (matched == 0)
-    return Status::NoSignal("stereo: no left pixel found its match in the right camera (" + std::to_string(report->candidates) +
-                            " candidates, " + std::to_string(report->off_epipolar) + " off the epipolar band): do the "
-                            "two cameras see the same projected fringes, and is the stereo calibration theirs?");
-  return Status::Ok();
+  return total.Finish(", " + std::to_string(total.off_epipolar) + " off the epipolar band", report);
 }
 
 }  // namespace fringe::reconstruct

@@ -19,7 +19,7 @@
 #include "core/base/status.h"
 #include "core/decode/decoder.h"
 #include "core/decode/inverse_map.h"
-#include "core/geometry/calibration_io.h"
+#include "core/geometry/sensor.h"
 #include "core/geometry/point_cloud.h"
 
 namespace fringe::reconstruct {
@@ -65,7 +65,7 @@ struct StereoRays {
   StereoRectification rect;  ///< empty unless made by MakeStereoRays (TriangulateStereoPhase needs none)
 };
 /// The rays and the rectification.
-StereoRays MakeStereoRays(const geometry::RigCalibration& stereo);
+StereoRays MakeStereoRays(const geometry::StereoPair& stereo);
 /// The ray of `rays` at sub-pixel (x, y); false outside or where the model has no inverse.
 bool RayAt(const cv::Mat& rays, double x, double y, Eigen::Vector2d* ray);
 /// Bilinear sample of a CV_32F map at (x, y); false outside or where a neighbour is NaN.
@@ -73,12 +73,35 @@ bool SampleMap(const cv::Mat& map, double x, double y, double* value);
 /// The parameters (a, b) of the closest points a·d1 and c2 + b·d2 of two rays; false when parallel.
 bool ClosestOnRays(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, Eigen::Vector2d* ab);
 
-/// `stereo`: the left camera as `camera`, the right one as `projector`, right_from_left as
-/// `projector_from_camera` (what `fringe calibrate stereo` writes). `left`/`right`: decodes with
+// The output both two-camera matchers write (stereo_phase.cc, stereo_visibility.cc).
+namespace stereo_output {
+/// The organized cloud on the left camera's grid, sized once (each row is reset by MatchRow).
+void Prepare(cv::Size left, geometry::PointCloud* cloud);
+/// Resets row y (no point, black, quality 0, no projector coordinate) before it is matched.
+void ResetRow(int y, geometry::PointCloud* cloud);
+/// The midpoint of the rays a·d1 (left) and c2 + b·d2 (right) in front of both cameras and
+/// passing within `max_gap_mm`; false otherwise (a wrong match's rays pass far apart).
+bool Midpoint(const Eigen::Vector3d& d1, const Eigen::Vector3d& d2, const Eigen::Vector3d& c2, double max_gap_mm,
+              Eigen::Vector3d* point);
+/// Point i of the cloud, coloured by the left camera's texture (scaled by `tex_scale`) and with its quality.
+void Set(size_t i, int x, int y, const Eigen::Vector3f& point, const Eigen::Vector2f& projector,
+         const decode::DecodeResult& left, float tex_scale, geometry::PointCloud* cloud);
+/// The counts a matcher keeps per thread and adds up.
+struct Tally {
+  long candidates = 0, no_match = 0, off_epipolar = 0, inconsistent = 0, ray_gap = 0, matched = 0;
+  double epipolar_ss = 0;  ///< sum of the kept matches' squared epipolar distances (px²)
+  void Add(const Tally& t);
+  /// The report; kNoSignal naming what was tried when nothing matched (`what`: its band's words).
+  base::Status Finish(const std::string& what, StereoPhaseReport* report) const;
+};
+}  // namespace stereo_output
+
+/// `stereo`: the two cameras (SensorCalibration::Stereo of a camera rig, what `fringe calibrate
+/// stereo` writes). `left`/`right`: decodes with
 /// both fringe directions and absolute phase. `projector`: the projector's size in pixels.
 /// `cloud`: organized on the left camera's grid (NaN where unmatched), coloured by the left texture.
 base::Status TriangulateStereoPhase(const decode::DecodeResult& left, const decode::DecodeResult& right,
-                                    const geometry::RigCalibration& stereo, cv::Size projector,
+                                    const geometry::StereoPair& stereo, cv::Size projector,
                                     const StereoPhaseOptions& options, geometry::PointCloud* cloud,
                                     StereoPhaseReport* report, const StereoRays* rays = nullptr);
 

@@ -244,7 +244,7 @@ __attribute__((always_inline)) inline Outcome MatchOne(const Side& to, double y0
 }  // namespace
 
 Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decode::DecodeResult& right,
-                                   const geometry::RigCalibration& stereo, const StereoVisibilityOptions& options,
+                                   const geometry::StereoPair& stereo, const StereoVisibilityOptions& options,
                                    geometry::PointCloud* cloud, StereoPhaseReport* report, const StereoRays* rays) {
   std::string why;
   if (!options.Check(&why)) return Status::InvalidArgument("stereo options: " + why);
@@ -258,14 +258,14 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
                               " phase is relative: the set needs its jump lines (or another reference)");
   }
   const cv::Size ls = left.mask.size(), rs = right.mask.size();
-  if (ls.width != stereo.camera.width || ls.height != stereo.camera.height)
+  if (ls.width != stereo.left.width || ls.height != stereo.left.height)
     return Status::BadInput("stereo: the left captures are " + std::to_string(ls.width) + "x" + std::to_string(ls.height) +
-                            " but the calibration's left camera is " + std::to_string(stereo.camera.width) + "x" +
-                            std::to_string(stereo.camera.height));
-  if (rs.width != stereo.projector.width || rs.height != stereo.projector.height)
+                            " but the calibration's left camera is " + std::to_string(stereo.left.width) + "x" +
+                            std::to_string(stereo.left.height));
+  if (rs.width != stereo.right.width || rs.height != stereo.right.height)
     return Status::BadInput("stereo: the right captures are " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
-                            " but the calibration's right camera is " + std::to_string(stereo.projector.width) + "x" +
-                            std::to_string(stereo.projector.height));
+                            " but the calibration's right camera is " + std::to_string(stereo.right.width) + "x" +
+                            std::to_string(stereo.right.height));
   *report = StereoPhaseReport{};
   StereoRays own;
   const bool given = rays && !rays->rect.empty() && rays->rect.left_to_rect.size() == ls &&
@@ -279,56 +279,43 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
   Side lside, rside;
   BuildSide(left, rect.left_from_rect, &lside);
   BuildSide(right, rect.right_from_rect, &rside);
-  const Eigen::Matrix3d& R = stereo.projector_from_camera.rotation;
+  const Eigen::Matrix3d& R = stereo.right_from_left.rotation;
   // The triangulation is done in the rectified frame (the right camera's centre there: c2r), the
   // point rotated back to the left camera's frame.
-  const Eigen::Vector3d c2 = -R.transpose() * stereo.projector_from_camera.translation;
+  const Eigen::Vector3d c2 = -R.transpose() * stereo.right_from_left.translation;
   const Eigen::Vector3d c2r = rect.rect_from_left * c2;
   const Eigen::Matrix3f left_from_rect = rect.rect_from_left.transpose().cast<float>();
   const double inv_f = 1 / rect.f;
 
-  cloud->width = ls.width;
-  cloud->height = ls.height;
   // Sized here, each row's entries reset by its own thread below (one pass over the memory).
-  const size_t n = static_cast<size_t>(ls.area());
-  cloud->points.resize(n);
-  cloud->colors.resize(n);
-  cloud->quality.resize(n);
-  cloud->projector.resize(n);
-  cloud->normals.clear();
-  std::atomic<long> candidates{0}, no_match{0}, inconsistent{0}, gap{0}, matched{0};
+  stereo_output::Prepare(ls, cloud);
+  stereo_output::Tally total;
   std::mutex mutex;
-  double epi_ss = 0;
   const float tex_scale = static_cast<float>(255.0 / std::max(1.0, left.full_scale));
   const double max_back2 = options.max_back_match_px * options.max_back_match_px;
   base::ParallelForRows(ls.height, [&](int y0, int y1) {
-    long c_n = 0, nm = 0, inc = 0, gp = 0, ok = 0;
+    stereo_output::Tally t;
     // Per row of each side, where this thread's last crossing search ended.
     std::vector<uint32_t> right_hints(rside.rows.size(), 0), left_hints(lside.rows.size(), 0);
-    double ss = 0;
     for (int y = y0; y < y1; ++y) {
       const float* phase_row = left.vertical.coordinate.ptr<float>(y);
       const float* gamma_row = left.gamma.ptr<float>(y);
       const uint8_t* mask_row = left.mask.ptr<uint8_t>(y);
       const cv::Vec2f* rect_row = rect.left_to_rect.ptr<cv::Vec2f>(y);
-      const size_t row0 = static_cast<size_t>(y) * ls.width;
-      std::fill_n(cloud->points.begin() + row0, ls.width, Eigen::Vector3f(NAN, NAN, NAN));
-      std::fill_n(cloud->colors.begin() + row0, ls.width, std::array<uint8_t, 3>{0, 0, 0});
-      std::fill_n(cloud->quality.begin() + row0, ls.width, 0.0f);
-      std::fill_n(cloud->projector.begin() + row0, ls.width, Eigen::Vector2f::Constant(NAN));
+      stereo_output::ResetRow(y, cloud);
       for (int x = 0; x < ls.width; ++x) {
         const float phi = phase_row[x], gl = gamma_row[x];
         if (!mask_row[x] || !std::isfinite(phi) || !std::isfinite(gl)) continue;
-        ++c_n;
+        ++t.candidates;
         const cv::Vec2f xl = rect_row[x];
         if (!std::isfinite(xl[0])) {
-          ++nm;
+          ++t.no_match;
           continue;
         }
         double column = 0, row = 0, gr = 0, epi = 0;
         const Outcome m = MatchOne(rside, xl[1], phi, gl, options, &right_hints, &column, &row, &gr, &epi);
         if (m != Outcome::kMatched) {
-          (m == Outcome::kGamma ? inc : nm)++;
+          (m == Outcome::kGamma ? t.inconsistent : t.no_match)++;
           continue;
         }
         // Left–right: the right position, matched back the same way, leads to this pixel. (Where
@@ -336,48 +323,26 @@ Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decod
         double bc = 0, br = 0, bg = 0, be = 0;
         if (MatchOne(lside, row, phi, gr, options, &left_hints, &bc, &br, &bg, &be) != Outcome::kMatched ||
             (bc - xl[0]) * (bc - xl[0]) + (br - xl[1]) * (br - xl[1]) > max_back2) {
-          ++inc;
+          ++t.inconsistent;
           continue;
         }
         const Eigen::Vector3d d1((xl[0] - rect.cx_left) * inv_f, (xl[1] - rect.cy) * inv_f, 1),
             d2((column - rect.cx_right) * inv_f, (row - rect.cy) * inv_f, 1);
-        Eigen::Vector2d ab;
-        if (!ClosestOnRays(d1, d2, c2r, &ab)) {
-          ++gp;
+        Eigen::Vector3d mid;
+        if (!stereo_output::Midpoint(d1, d2, c2r, options.max_ray_gap_mm, &mid)) {
+          ++t.ray_gap;
           continue;
         }
-        const Eigen::Vector3d p1 = ab(0) * d1, p2 = c2r + ab(1) * d2;
-        if (!(ab(0) > 0 && ab(1) > 0) || (p1 - p2).norm() > options.max_ray_gap_mm) {
-          ++gp;
-          continue;
-        }
-        const size_t i = static_cast<size_t>(y) * ls.width + x;
-        cloud->points[i] = left_from_rect * (0.5 * (p1 + p2)).cast<float>();
-        const float g = left.texture.empty() ? 128.f : std::clamp(left.texture.at<float>(y, x) * tex_scale, 0.f, 255.f);
-        const auto gb = static_cast<uint8_t>(g);
-        cloud->colors[i] = {gb, gb, gb};
-        cloud->quality[i] = left.quality.empty() ? 1.0f : left.quality.at<float>(y, x);
-        cloud->projector[i] = Eigen::Vector2f(phi, NAN);
-        ss += epi * epi;
-        ++ok;
+        stereo_output::Set(static_cast<size_t>(y) * ls.width + x, x, y, left_from_rect * mid.cast<float>(),
+                           Eigen::Vector2f(phi, NAN), left, tex_scale, cloud);
+        t.epipolar_ss += epi * epi;
+        ++t.matched;
       }
     }
-    candidates += c_n, no_match += nm, inconsistent += inc, gap += gp, matched += ok;
     std::lock_guard<std::mutex> lock(mutex);
-    epi_ss += ss;
+    total.Add(t);
   }, 16);
-  report->candidates = candidates;
-  report->no_match = no_match;
-  report->off_epipolar = 0;  // the strip is the band
-  report->inconsistent = inconsistent;
-  report->ray_gap = gap;
-  report->matched = matched;
-  report->epipolar_rms_px = matched > 0 ? std::sqrt(epi_ss / matched) : 0;
-  if (matched == 0)
-    return Status::NoSignal("stereo: no left pixel found its match in the right camera (" + std::to_string(report->candidates) +
-                            " candidates): do the two cameras see the same projected fringes, and is the stereo "
-                            "calibration theirs?");
-  return Status::Ok();
+  return total.Finish("", report);  // off_epipolar stays 0: the strip is the band
 }
 
 }  // namespace fringe::reconstruct

@@ -50,7 +50,7 @@ struct StereoVisibilityOptions {
 /// baseline along their optical axes), and kNoSignal when no left pixel finds a match.
 /// report->off_epipolar stays 0: the strip is the band.
 base::Status TriangulateStereoVisibility(const decode::DecodeResult& left, const decode::DecodeResult& right,
-                                         const geometry::RigCalibration& stereo, const StereoVisibilityOptions& options,
+                                         const geometry::StereoPair& stereo, const StereoVisibilityOptions& options,
                                          geometry::PointCloud* cloud, StereoPhaseReport* report,
                                          const StereoRays* rays = nullptr);
 

@@ -431,9 +431,41 @@ double MedianSpacing(const PointCloud& cloud) {
   return d[d.size() / 2];
 }
 
+bool RegistrationOptions::Check(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(projector_radius_px)) return fail("projector_radius_px: must be > 0");
+  if (!positive(icp_voxel_mm)) return fail("icp_voxel_mm: must be > 0");
+  if (!positive(icp_max_distance_mm)) return fail("icp_max_distance_mm: must be > 0");
+  if (!positive(feature_voxel_mm)) return fail("feature_voxel_mm: must be > 0");
+  if (max_pairs_per_edge < 3 || global_pairs_per_edge < 3 || min_pairs < 3) return fail("pairs: at least 3");
+  if (icp_iterations < 1 || ransac_iterations < 1) return fail("iterations: at least 1");
+  if (global_rounds < 0) return fail("global_rounds: must be >= 0");
+  if (!(min_overlap >= 0 && min_overlap <= 1)) return fail("min_overlap: must be in [0, 1]");
+  if (!(std::isfinite(outlier_mm) && outlier_mm >= 0)) return fail("outlier_mm: must be >= 0 (0: from the residuals)");
+  if (threads < 0) return fail("threads: must be >= 0 (0: all cores)");
+  return true;
+}
+
+bool MergeOptions::Check(std::string* why) const {
+  if (!(std::isfinite(voxel_mm) && voxel_mm >= 0)) {
+    if (why) *why = "voxel_mm: must be >= 0 (0: from the point spacing)";
+    return false;
+  }
+  if (poisson_depth < 1 || poisson_depth > 16) {
+    if (why) *why = "poisson_depth: must be in [1, 16]";
+    return false;
+  }
+  return true;
+}
+
 base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& scans, const RegistrationOptions& o,
                                                  base::JobContext* job) {
   const auto t0 = Clock::now();
+  if (std::string why; !o.Check(&why)) return Status::InvalidArgument("register options: " + why);
   if (scans.size() < 2) return Status::BadInput("register: needs at least two scans (got " + std::to_string(scans.size()) + ")");
   if (!(o.icp_voxel_mm > 0) || !(o.feature_voxel_mm > 0) || !(o.icp_max_distance_mm > 0) || !(o.projector_radius_px > 0))
     return Status::InvalidArgument("register: voxel sizes, the ICP distance and the projector radius must be > 0");
@@ -759,6 +791,7 @@ std::vector<std::vector<float>> PointResiduals(const std::vector<ScanView>& scan
 
 base::StatusOr<MergeResult> MergeViews(const std::vector<ScanView>& scans, const std::vector<ViewPose>& poses,
                                        const MergeOptions& o) {
+  if (std::string why; !o.Check(&why)) return Status::InvalidArgument("merge options: " + why);
   if (scans.size() != poses.size())
     return Status::InvalidArgument("merge: " + std::to_string(scans.size()) + " scans but " + std::to_string(poses.size()) + " poses");
   MergeResult r;

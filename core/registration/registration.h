@@ -64,6 +64,8 @@ struct RegistrationOptions {
   /// at least 0.2 mm).
   double outlier_mm = 0;
   int threads = 0;  ///< 0 = all cores
+  /// Positive, finite sizes and distances; counts of at least one (pairs: three); `why` names the field.
+  bool Check(std::string* why) const;
 };
 
 /// One view's outcome.
@@ -104,7 +106,8 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
 struct MergeOptions {
   double voxel_mm = 0;   ///< de-duplication cell; 0 = 2 × the first scan's median point spacing
   bool poisson = false;  ///< also a Poisson surface (PCL) of the merged points
-  int poisson_depth = 9;
+  int poisson_depth = 9;  ///< octree depth of the Poisson surface, 1..16
+  bool Check(std::string* why) const;
 };
 
 struct MergeResult {

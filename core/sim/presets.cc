@@ -208,9 +208,9 @@ StereoScenario StereoPlane(const std::string& name) {
   s.right.rig.projector_from_camera = projector_from_left * right_from_left.Inverse();
   TransformScene(right_from_left, &s.right.scene);
   s.right.render.seed = render.seed + 1000;  // its own noise
-  s.stereo.camera = left;
-  s.stereo.projector = right;
-  s.stereo.projector_from_camera = right_from_left;
+  s.stereo.left = left;
+  s.stereo.right = right;
+  s.stereo.right_from_left = right_from_left;
   return s;
 }
 
@@ -243,7 +243,8 @@ Status WriteStereoScenario(const StereoScenario& sc, const std::string& dir, bas
   if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
   Status st = WriteScenario(sc.left, (fs::path(dir) / "left").string(), job);
   if (st.ok()) st = WriteScenario(sc.right, (fs::path(dir) / "right").string(), job);
-  if (st.ok()) st = geometry::WriteRigCalibration((fs::path(dir) / "stereo.yaml").string(), sc.stereo);
+  if (st.ok()) st = geometry::WriteSensorCalibration((fs::path(dir) / "stereo.yaml").string(),
+                                                      geometry::SensorCalibration::FromStereo(sc.stereo));
   if (!st.ok() && !existed) fs::remove_all(dir, ec);
   return st;
 }
@@ -347,10 +348,35 @@ base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Siz
   return s;
 }
 
+std::shared_ptr<const VirtualRig> MakeVirtualRig(const Scenario& sc, const Scene* scene) {
+  const Scene& seen = scene ? *scene : sc.scene;
+  if (!sc.lens) return std::make_shared<const VirtualRig>(sc.rig, seen, sc.render);
+  const geometry::SensorCamera cam{"camera", *sc.lens, geometry::Rigid3()};
+  return std::make_shared<const VirtualRig>(sc.rig, seen, sc.render,
+                                            std::shared_ptr<const geometry::CameraModel>(cam.Model()));
+}
+
+geometry::SensorCalibration ScenarioSensor(const Scenario& sc) {
+  geometry::SensorCalibration s = geometry::SensorCalibration::FromRig(sc.rig);
+  if (sc.lens) s.cameras[0].lens = *sc.lens;
+  return s;
+}
+
+geometry::EquidistantFisheye VirtualFisheyeLens() {
+  geometry::EquidistantFisheye f;
+  f.width = 960, f.height = 768;
+  f.xc = 0.5 * (f.width - 1) + 0.37, f.yc = 0.5 * (f.height - 1) - 0.21;
+  f.max_theta = 92.5 * M_PI / 180;
+  f.k = 0.48 * f.height / f.max_theta;
+  return f;
+}
+
 std::vector<PresetInfo> ListPresets() {
   return {
       {"plane500", "flat board at 500 mm filling the view; 3-step, 16 periods + 1-period cue (6 images)"},
       {"sphere", "sphere r = 80 mm centred at 520 mm, nothing behind it; 6 images"},
+      {"sphere-fisheye", "the sphere before a wall at 650 mm seen through a 185-degree equidistant fisheye (960x768) "
+                         "beside the projector; 6 images"},
       {"step", "20 mm step: a plane at 500 mm and one at 480 mm for x > 0; 6 images"},
       {"mesh", "textured relief mesh (resources/meshes/relief.ply) at ~500 mm in front of a wall; 6 images"},
       {"board", "9x6-square chessboard (25 mm) tilted 20 degrees at 500 mm on a grey wall; 6 images"},
@@ -415,6 +441,17 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     s.scene.planes.push_back(Wall(500));
     s.rig.projector.distortion = {0.06, -0.02, 0.0, 0.0, 0.0};
     s.sequence.AddMultiFrequency(Direction::kHorizontal, {768.0 / 16.0, 768.0}, 3);
+  } else if (name == "sphere-fisheye") {
+    SphereObject sp;
+    sp.center = Eigen::Vector3d(0, 0, 520);
+    sp.radius = 80;
+    sp.albedo = 0.9;
+    s.scene.spheres.push_back(sp);
+    s.scene.planes.push_back(Wall(650));
+    const geometry::EquidistantFisheye lens = VirtualFisheyeLens();
+    s.lens = lens;
+    // The renderer takes the image size from the rig's camera; the rays come from the lens.
+    s.rig.camera = s.rig.camera.ScaledTo(lens.width, lens.height);
   } else if (name == "sphere") {
     SphereObject sp;
     sp.center = Eigen::Vector3d(0, 0, 520);
@@ -570,7 +607,8 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "truth", ec);
   if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
-  VirtualRig rig(sc.rig, sc.scene, sc.render);
+  const std::shared_ptr<const VirtualRig> shared = MakeVirtualRig(sc);  // through the scenario's lens
+  const VirtualRig& rig = *shared;
   const int n = sc.sequence.FrameCount();
   if (job && !job->BeginStage("render", n + 1)) return Status::Cancelled();
   // Exposures (captures): a moving scene is rendered again for each.
@@ -579,12 +617,13 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
   const bool moving = sc.motion_mm_per_frame.norm() > 0;
   int frame = 0, exposure = 0;
   auto rig_for = [&](int e) {
-    return VirtualRig(sc.rig, sc.scene.Moved((e - 0.5 * (exposures - 1)) * sc.motion_mm_per_frame), sc.render);
+    const Scene moved = sc.scene.Moved((e - 0.5 * (exposures - 1)) * sc.motion_mm_per_frame);
+    return MakeVirtualRig(sc, &moved);
   };
   for (size_t gi = 0; gi < sc.sequence.groups.size(); ++gi) {
     const auto& g = sc.sequence.groups[gi];
     if (g.rgb_packed && g.files.size() == 1) {  // one colour shot of the three steps
-      const cv::Mat shot = moving ? rig_for(exposure).RenderRgbPacked(sc.sequence, static_cast<int>(gi))
+      const cv::Mat shot = moving ? rig_for(exposure)->RenderRgbPacked(sc.sequence, static_cast<int>(gi))
                                   : rig.RenderRgbPacked(sc.sequence, static_cast<int>(gi));
       FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / g.files[0]).string(), shot));
       frame += g.FrameCount();
@@ -593,7 +632,7 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
       continue;
     }
     for (const auto& file : g.files) {
-      const cv::Mat image = moving ? rig_for(exposure).RenderFrame(sc.sequence, frame) : rig.RenderFrame(sc.sequence, frame);
+      const cv::Mat image = moving ? rig_for(exposure)->RenderFrame(sc.sequence, frame) : rig.RenderFrame(sc.sequence, frame);
       FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / file).string(), image));
       ++frame;
       ++exposure;
@@ -622,8 +661,10 @@ Status WriteScenarioInto(const Scenario& sc, const std::string& dir, base::JobCo
       }
     FRINGE_RETURN_IF_ERROR(WriteImage((fs::path(dir) / (vertical ? "truth/code_u.tiff" : "truth/code_v.tiff")).string(), code));
   }
-  FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "calibration.yaml").string(), sc.rig));
-  FRINGE_RETURN_IF_ERROR(geometry::WriteRigCalibration((fs::path(dir) / "truth/calibration.yaml").string(), sc.rig));
+  // The sensor with the camera's own lens (a fisheye preset's too).
+  const geometry::SensorCalibration sensor = ScenarioSensor(sc);
+  FRINGE_RETURN_IF_ERROR(geometry::WriteSensorCalibration((fs::path(dir) / "calibration.yaml").string(), sensor));
+  FRINGE_RETURN_IF_ERROR(geometry::WriteSensorCalibration((fs::path(dir) / "truth/calibration.yaml").string(), sensor));
   // sequence.json last: a folder with it is complete.
   FRINGE_RETURN_IF_ERROR(sc.sequence.Save((fs::path(dir) / "sequence.json").string()));
   if (job) job->Step();

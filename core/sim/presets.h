@@ -5,11 +5,14 @@
 // ground truth (truth/depth.tiff, truth/projector_u.tiff, truth/projector_v.tiff, truth/mask.png; with a Gray code
 // truth/code_u.tiff, truth/code_v.tiff, the stripe index at each pixel centre).
 
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/base/job.h"
 #include "core/base/status.h"
+#include "core/geometry/sensor.h"
 #include "core/sim/renderer.h"
 
 namespace fringe::sim {
@@ -18,6 +21,9 @@ struct Scenario {
   std::string name;
   std::string description;
   geometry::RigCalibration rig;
+  /// The camera's lens when it is not rig.camera's pinhole (a fisheye, a mirror camera): the scene
+  /// is seen through it, and rig.camera only gives its image size to the renderer.
+  std::optional<geometry::Lens> lens;
   Scene scene;
   patterns::PatternSequence sequence;
   RenderOptions render;
@@ -26,6 +32,14 @@ struct Scenario {
   /// colour single shot is one exposure and does not move.
   Eigen::Vector3d motion_mm_per_frame = Eigen::Vector3d::Zero();
 };
+
+/// The renderer of `scenario` (through its lens when it has one), of `scene` instead of its own
+/// when given (a moved scene). Shared: a renderer is built once and never copied.
+std::shared_ptr<const VirtualRig> MakeVirtualRig(const Scenario& scenario, const Scene* scene = nullptr);
+/// The scenario's sensor: a camera-projector with its lens (or rig.camera) and rig.projector.
+geometry::SensorCalibration ScenarioSensor(const Scenario& scenario);
+/// The virtual 185° equidistant fisheye (960×768, the image circle 0.48 × its height).
+geometry::EquidistantFisheye VirtualFisheyeLens();
 
 struct PresetInfo {
   std::string name;
@@ -51,12 +65,12 @@ base::StatusOr<Scenario> PlanesGrayCamera(int index, double baseline_mm, cv::Siz
 
 /// A two-camera scenario (phase_shifting.md §8): the same scene and projected sequence seen by a
 /// left and a right camera, each with its own intrinsics and distortion. `left`/`right` are each
-/// camera with the projector (their calibration.yaml); `stereo` holds the left camera as
-/// `camera`, the right one as `projector` and right_from_left (the `fringe calibrate stereo` form).
+/// camera with the projector (their calibration.yaml); `stereo` the two cameras (what `fringe
+/// calibrate stereo` measures; written as a camera-rig sensor).
 struct StereoScenario {
   std::string name, description;
   Scenario left, right;
-  geometry::RigCalibration stereo;
+  geometry::StereoPair stereo;
 };
 bool IsStereoPreset(const std::string& name);
 /// stereo-plane, stereo-plane-distorted. (MakePreset of these names gives the left camera's scenario.)

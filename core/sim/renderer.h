@@ -72,6 +72,9 @@ struct GroundTruth {
 class VirtualRig {
  public:
   VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options);
+  // Not copied: its caches point into its own members (share one instead: sim::MakeVirtualRig).
+  VirtualRig(const VirtualRig&) = delete;
+  VirtualRig& operator=(const VirtualRig&) = delete;
   /// The camera's rays from `camera` (its image size must be rig.camera's; the rig's pinhole is
   /// otherwise unused): fringe scenes and boards seen through a fisheye or a mirror.
   VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options,

@@ -1,6 +1,9 @@
 // The `fringe` CLI in-process: the documented contract and every bad-input case of the issue.
 #include <gtest/gtest.h>
 
+#include "tests/support/fixture_cache.h"
+#include "core/pipeline/options_schema.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -31,8 +34,17 @@ class CliTest : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("fringe_cli_" + std::to_string(::getpid()));
     fs::create_directories(root_);
-    const Result r = RunFringe({"simulate", "--preset", "plane500", "--out", (root_ / "sim").string()});
-    ASSERT_EQ(r.code, 0) << r.err;
+    // Rendered once for all the suite's processes (ctest runs each test case on its own).
+    std::string err;
+    ASSERT_TRUE(testing_support::CachedFixture(
+        "cli_sim",
+        [&](const std::string& d) {
+          const Result r = RunFringe({"simulate", "--preset", "plane500", "--out", d});
+          err = r.err;
+          return r.code == 0;
+        },
+        root_ / "sim"))
+        << err;
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   // A fresh copy of the simulated captures to break.
@@ -319,8 +331,30 @@ TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
   EXPECT_EQ(scan.Json()["points"].get<long>(), rec.Json()["points"].get<long>());  // the same frames, the same match
   std::ifstream manifest(P("stereo_project/project.json"));
   const nlohmann::json project = nlohmann::json::parse(manifest);
-  EXPECT_TRUE(project["scans"][0]["stereo"].get<bool>());
-  EXPECT_TRUE(fs::exists(P("stereo_project/" + project["scans"][0]["right_captures"].get<std::string>() + "/frame_017.png")));
+  EXPECT_EQ(project["scans"][0]["sensor"], "camera-rig");
+  ASSERT_EQ(project["scans"][0]["cameras"].size(), 2u);
+  EXPECT_TRUE(fs::exists(P("stereo_project/" + project["scans"][0]["cameras"][1].get<std::string>() + "/frame_017.png")));
+  // The stored scan processed again with its stored setup: the same points.
+  const Result replay = RunFringe({"reconstruct", "--project", P("stereo_project"), "--scan", "scan_1", "--out",
+                                   P("stereo_replay.ply"), "--json"});
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  EXPECT_EQ(replay.Json()["points"].get<long>(), scan.Json()["points"].get<long>());
+  EXPECT_EQ(replay.Json()["scan"], "scan_1");
+  EXPECT_EQ(replay.Json()["sensor"], "camera-rig");
+  // The preset's two cameras are a camera-rig sensor file; a command that needs a camera +
+  // projector names both kinds, and an unknown scan name lists the project's scans.
+  std::ifstream rig_file(P("stereo/stereo.yaml"));
+  const std::string rig_text((std::istreambuf_iterator<char>(rig_file)), {});
+  EXPECT_NE(rig_text.find("sensor: camera-rig"), std::string::npos) << rig_text.substr(0, 200);
+  const Result wrong_kind = RunFringe({"reconstruct", "--captures", P("stereo/left"), "--calib", P("stereo/stereo.yaml"),
+                                       "--out", P("stereo_bad.ply")});
+  EXPECT_NE(wrong_kind.code, 0);
+  EXPECT_NE(wrong_kind.err.find("is a camera-rig calibration"), std::string::npos) << wrong_kind.err;
+  EXPECT_NE(wrong_kind.err.find("needs a camera-projector calibration"), std::string::npos) << wrong_kind.err;
+  const Result no_scan = RunFringe({"reconstruct", "--project", P("stereo_project"), "--scan", "scan_9", "--out",
+                                    P("stereo_bad.ply")});
+  EXPECT_NE(no_scan.code, 0);
+  EXPECT_NE(no_scan.err.find("no scan named 'scan_9' (the project has: scan_1)"), std::string::npos) << no_scan.err;
   const Result one_camera = RunFringe({"scan", "--preset", "plane500", "--stereo", "--out", P("stereo_bad.ply")});
   EXPECT_NE(one_camera.code, 0);
   EXPECT_NE(one_camera.err.find("second one"), std::string::npos) << one_camera.err;
@@ -758,6 +792,61 @@ TEST_F(CliTest, DarkAndSaturatedCapturesHaveNoFringeContrast) {
   }
 }
 
+// The option schema: `fringe options --json` prints it, every option is a flag of `fringe scan`
+// (and of reconstruct/decode for their groups), and a bad value is refused naming the flag.
+TEST_F(CliTest, EveryOptionOfTheSchemaReachesTheCli) {
+  const Result r = RunFringe({"options", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json list = r.Json()["options"];
+  ASSERT_EQ(list.size(), pipeline::ScanOptionSchema().size());
+  for (const auto& o : list)
+    for (const char* key : {"name", "flag", "type", "default", "range", "unit", "help", "group"})
+      EXPECT_TRUE(o.contains(key)) << o.dump() << " lacks " << key;
+  const Result scan_help = RunFringe({"scan", "--help"});
+  const Result rec_help = RunFringe({"reconstruct", "--help"});
+  const Result dec_help = RunFringe({"decode", "--help"});
+  for (const auto& o : pipeline::ScanOptionSchema()) {
+    // CLI11 lists "--flag TEXT"; a flag that is a prefix of another is found by its whole word.
+    const std::string flag = o.flag + " ";
+    EXPECT_NE(scan_help.out.find(flag), std::string::npos) << "fringe scan lacks " << o.flag << " (" << o.name << ")";
+    const bool decode_group = o.group == "decode" || o.group == "unwrap" || o.group == "references" || o.group == "graycode";
+    if (decode_group) EXPECT_NE(dec_help.out.find(flag), std::string::npos) << "fringe decode lacks " << o.flag;
+    if (o.group != "sync" && o.group != "mesh")
+      EXPECT_NE(rec_help.out.find(flag), std::string::npos) << "fringe reconstruct lacks " << o.flag;
+  }
+  // A value outside the range, and one of the wrong type, name the flag and what it takes.
+  const Result bad = RunFringe({"reconstruct", "--captures", P("sim"), "--min-gamma", "2", "--out", P("bad_gamma.ply")});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--min-gamma (decode.min_gamma: '2' is not a number in [0, 1])"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(P("bad_gamma.ply")));
+  // A schema flag changes the result: a higher modulation threshold keeps fewer points.
+  const Result base = RunFringe({"reconstruct", "--captures", P("sim"), "--out", P("mod_a.ply"), "--json"});
+  const Result strict = RunFringe({"reconstruct", "--captures", P("sim"), "--min-modulation", "60", "--out", P("mod_b.ply"),
+                                   "--json"});
+  ASSERT_EQ(base.code, 0) << base.err;
+  ASSERT_EQ(strict.code, 0) << strict.err;
+  EXPECT_LT(strict.Json()["points"].get<long>(), base.Json()["points"].get<long>());
+}
+
+// A scan with non-default decode options (markers, its own thresholds) saved in a project is
+// processed again by `fringe reconstruct --project` with those options and its calibration.
+TEST_F(CliTest, ReconstructProjectReplaysAScanWithItsOwnOptions) {
+  const Result scan = RunFringe({"scan", "--preset", "step-markers", "--absolute", "markers", "--min-modulation", "6",
+                                 "--camera-size", "640x512", "--out", P("markers.ply"), "--project", P("markers_project"),
+                                 "--json"});
+  ASSERT_EQ(scan.code, 0) << scan.err;
+  const Result replay = RunFringe({"reconstruct", "--project", P("markers_project"), "--scan", "scan_1", "--out",
+                                   P("markers_replay.ply"), "--json"});
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  EXPECT_EQ(replay.Json()["points"].get<long>(), scan.Json()["points"].get<long>());
+  EXPECT_EQ(replay.Json()["vertical"]["absolute"], "markers");
+  // The option flags do not apply to a stored scan (it replays its own).
+  const Result mixed = RunFringe({"reconstruct", "--project", P("markers_project"), "--scan", "scan_1", "--min-gamma",
+                                  "0.2", "--out", P("markers_bad.ply")});
+  EXPECT_EQ(mixed.code, 2);
+  EXPECT_FALSE(fs::exists(P("markers_bad.ply")));
+}
+
 TEST_F(CliTest, UsageErrorsExitNonZero) {
   EXPECT_EQ(RunFringe({}).code, 2);
   EXPECT_EQ(RunFringe({"reconstruct"}).code, 2);                       // --captures required
@@ -821,11 +910,14 @@ class CalibrateCli : public CliTest {
     CliTest::SetUpTestSuite();
     pipeline::VirtualCalibrationSet set;
     set.views = 4;
-    ASSERT_TRUE(pipeline::WriteVirtualCalibrationSet((root_ / "cal").string(), set).ok());
+    ASSERT_TRUE(testing_support::CachedFixture(
+        "cli_cal4", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, set).ok(); }, root_ / "cal"));
     pipeline::VirtualCalibrationSet flat = set;
     flat.fringes = false;
     flat.poses.min_tilt_deg = flat.poses.max_tilt_deg = 0;
-    ASSERT_TRUE(pipeline::WriteVirtualCalibrationSet((root_ / "flat").string(), flat).ok());
+    ASSERT_TRUE(testing_support::CachedFixture(
+        "cli_flat4", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, flat).ok(); },
+        root_ / "flat"));
   }
   std::vector<std::string> Boards(const std::string& set, int n) const {
     std::vector<std::string> b;

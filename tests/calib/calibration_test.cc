@@ -374,5 +374,38 @@ TEST(ProjectorMapping, LocalHomographiesMapCornersSubPixel) {
   }
 }
 
+// A view is usable only with the points its solve takes: corners that map outside the projector's
+// image are dropped by the mapping (the calibration's own InsideImage rule), and counted.
+TEST(CornerMapping, CornersMappedOutsideTheProjectorAreDroppedByTheCalibrationsRule) {
+  cv::Mat u(300, 600, CV_32F), v(300, 600, CV_32F);
+  for (int y = 0; y < u.rows; ++y)
+    for (int x = 0; x < u.cols; ++x) {
+      u.at<float>(y, x) = 2.0f * x;  // projector column = twice the camera column
+      v.at<float>(y, x) = 2.0f * y;
+    }
+  ViewObservations cam;
+  cam.name = "view_00";
+  for (const Eigen::Vector2d c : {Eigen::Vector2d(200, 100), Eigen::Vector2d(511.79, 183.25), Eigen::Vector2d(511.5, 150)}) {
+    cam.image.push_back(c);
+    cam.object.emplace_back(c.x(), c.y(), 0);
+  }
+  CornerMappingOptions o;
+  o.projector = cv::Size(1024, 768);
+  CornerMappingReport r;
+  auto mapped = MapCornersToProjector(cam, u, v, cv::Mat(), o, &r);
+  ASSERT_TRUE(mapped.ok()) << mapped.status().ToString();
+  // (1023.58, 366.5) lies outside a 1024-wide image, (1023, 300) on its last column.
+  EXPECT_EQ(r.mapped, 2);
+  EXPECT_EQ(r.outside, 1);
+  EXPECT_EQ(r.dropped, 1);
+  for (const auto& p : mapped->image) EXPECT_TRUE(InsideImage(p, 1024, 768)) << p.transpose();
+  EXPECT_FALSE(InsideImage({1023.58, 366.5}, 1024, 768));
+  EXPECT_TRUE(InsideImage({-0.5, 767.5}, 1024, 768));
+  // Without the projector's size nothing is dropped for it (the old behaviour, for callers that check later).
+  CornerMappingOptions unbounded;
+  ASSERT_TRUE(MapCornersToProjector(cam, u, v, cv::Mat(), unbounded, &r).ok());
+  EXPECT_EQ(r.mapped, 3);
+}
+
 }  // namespace
 }  // namespace fringe::calib

@@ -2,6 +2,7 @@
 // truth, omni_taylor.md §6) and the real catadioptric images of ../shared/data with OCamCalib's
 // own model of that camera.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -44,7 +45,9 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI;
 }
 
-std::string TempPath(const std::string& name) { return (fs::temp_directory_path() / ("fringe_omni_" + name)).string(); }
+std::string TempPath(const std::string& name) {
+  return (fs::temp_directory_path() / ("fringe_omni_" + std::to_string(::getpid()) + "_" + name)).string();
+}
 
 TEST(TaylorOmni, ProjectionInvertsBackProjectionAndTheFastPathKeepsItsBound) {
   const TaylorOmniCamera cam = Quartic();

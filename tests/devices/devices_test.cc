@@ -409,7 +409,7 @@ TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
   auto moved = VirtualStereoScenario(o);
   ASSERT_TRUE(moved.ok());
   EXPECT_NEAR(moved->left.scene.planes[0].center.z(), 550, 1e-9);
-  const Eigen::Vector3d seen = moved->stereo.projector_from_camera * Eigen::Vector3d(0, 0, 550);
+  const Eigen::Vector3d seen = moved->stereo.right_from_left * Eigen::Vector3d(0, 0, 550);
   EXPECT_LT((moved->right.scene.planes[0].center - seen).norm(), 1e-9);
   // Second cameras: the virtual scanner and folders bring their own; a real pair needs two cameras.
   o.second_camera = "v4l2:/dev/video9";
@@ -435,6 +435,25 @@ TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
   fake.fake_scene = "plane500";
   fake.second_camera = "aravis:FS02";
   EXPECT_NE(DescribeDevice(fake).status().message().find("is one camera"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fringe::devices
+
+namespace fringe::devices {
+namespace {
+
+// One meaning of the stored waits, whoever measured them: the delay, then the margin after it.
+TEST(Latency, AMeasurementGivesTheDelayAndItsMarginAsTheSyncWaits) {
+  LatencyResult r;
+  r.latency_ms = 30;
+  LatencyOptions o;
+  o.step_ms = 2.5;
+  const SyncOptions s = r.Sync(o);
+  EXPECT_EQ(s.latency_ms, 30);
+  EXPECT_EQ(s.settle_ms, 5);
+  EXPECT_EQ(s.latency_ms + s.settle_ms, r.RecommendedWaitMs(o));
+  EXPECT_TRUE(s.Check(nullptr));
 }
 
 }  // namespace

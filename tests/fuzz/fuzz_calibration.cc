@@ -1,9 +1,10 @@
 // Fuzz target: every reader of a calibration file (OpenCV FileStorage YAML/XML/JSON behind the
-// nesting and size checks): rig, single camera and gamma LUT. The first byte picks the format so
-// one corpus covers all three syntaxes.
+// nesting and size checks): a sensor of any kind (and as each kind), rig, single camera and gamma
+// LUT. The first byte picks the format so one corpus covers all three syntaxes.
 #include <cstdint>
 
 #include "core/geometry/calibration_io.h"
+#include "core/geometry/sensor.h"
 #include "core/pipeline/calibrate.h"
 #include "tests/fuzz/fuzz_support.h"
 
@@ -16,6 +17,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto& cam = rig->camera;
     if (cam.width <= 0 || cam.height <= 0) __builtin_trap();
   }
+  auto sensor = fringe::geometry::ReadSensorCalibration(path);
+  if (sensor.ok()) {
+    if (sensor->cameras.empty() || sensor->cameras.size() > 64) __builtin_trap();
+    (void)sensor->Describe();
+    (void)sensor->Stereo(0, 1);
+    (void)sensor->CameraProjector();
+  }
+  for (const auto& k : fringe::geometry::SensorKinds()) (void)fringe::geometry::ReadSensorCalibration(path, k.kind);
   (void)fringe::geometry::ReadCameraCalibration(path);
   (void)fringe::pipeline::ReadGammaLut(path);
   return 0;

@@ -7,6 +7,7 @@
 #include <random>
 #include <unistd.h>
 
+#include "tests/support/fixture_cache.h"
 #include "core/pipeline/calibrate.h"
 #include "core/pipeline/calibration_views.h"
 #include <numeric>
@@ -36,7 +37,9 @@ class VirtualRigCalibration : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("fringe_vcal_" + std::to_string(::getpid()));
     VirtualCalibrationSet set;
     set.views = 8;
-    ASSERT_TRUE(WriteVirtualCalibrationSet(dir_.string(), set).ok());
+    // Rendered once for all the suite's processes (ctest runs each test case on its own).
+    ASSERT_TRUE(testing_support::CachedFixture(
+        "vcal8", [&](const std::string& d) { return WriteVirtualCalibrationSet(d, set).ok(); }, dir_));
     truth_ = set.rig;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }

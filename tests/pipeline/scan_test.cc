@@ -236,7 +236,7 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
   auto back = LoadProject(dir_.string());
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->name, "demo");
-  EXPECT_EQ(back->version, 2);
+  EXPECT_EQ(back->version, 3);
   ASSERT_EQ(back->scans.size(), 2u);
   EXPECT_NE(back->scans[0].captures, back->scans[1].captures);
   const Scanned* made[2] = {&plane, &sphere};
@@ -252,7 +252,8 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
     ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
     EXPECT_EQ(loaded->mesh.faces.size(), made[i]->result.mesh.faces.size());
     ScanResult replay;
-    ASSERT_TRUE(ProcessCaptures(loaded->captures, loaded->setup.sequence, loaded->setup.rig, {}, nullptr, &replay).ok());
+    ASSERT_TRUE(ProcessCaptures(loaded->captures, loaded->setup.sequence, *loaded->setup.sensor.CameraProjector(), {},
+                                nullptr, &replay).ok());
     EXPECT_EQ(replay.points, made[i]->result.points);
   }
   // Nothing half-written is left behind.
@@ -325,24 +326,24 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   const fs::path kept = dir_ / "kept";
   devices::DeviceSet rig = devices::MakeVirtualStereoDevices(st);
   ASSERT_TRUE(rig.second_camera);
+  const geometry::SensorCalibration pair = geometry::SensorCalibration::FromStereo(st.stereo);
   ScanOptions opt;
-  opt.stereo = true;
   opt.keep_captures_dir = kept.string();
   // The uncompensated gamma's phase error, times 4 from one frequency to the next, exceeds the
   // default 1.2 rad temporal unwrapping accepts at many pixels; allow it (as --max-unwrap-residual).
   opt.decode.max_unwrap_residual = 2.0;
   auto direct = std::make_shared<ScanResult>();
-  Status s = RunScan(rig, st.left.sequence, st.stereo, opt, nullptr, direct.get());
+  Status s = RunScan(rig, st.left.sequence, pair, opt, nullptr, direct.get());
   ASSERT_TRUE(s.ok()) << s.ToString();
   ASSERT_EQ(direct->right_captures.size(), direct->captures.size());
   EXPECT_EQ(direct->captures.size(), 18u);
   EXPECT_TRUE(fs::exists(kept / "left" / "sequence.json") && fs::exists(kept / "right" / "sequence.json"));
-  ASSERT_TRUE(geometry::WriteRigCalibration((kept / "stereo.yaml").string(), st.stereo).ok());
+  ASSERT_TRUE(geometry::WriteSensorCalibration((kept / "stereo.yaml").string(), pair).ok());
 
   ScanPlan plan;
   plan.device.backend = "folder";
   plan.device.source = kept.string();
-  plan.options.stereo = true;
+  plan.sensor = geometry::SensorKind::kCameraRig;
   plan.options.decode.max_unwrap_residual = 2.0;
   auto prepared = PrepareScan(plan);
   ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
@@ -369,7 +370,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
       const float z = truth.depth.at<float>(y, x);
       Eigen::Vector2d n, px;
       if (!std::isfinite(z) || !truth.mask.at<uint8_t>(y, x) || !st.left.rig.camera.PixelToNormalized({x, y}, &n)) continue;
-      if (!st.stereo.projector.Project(st.stereo.projector_from_camera * Eigen::Vector3d(n.x() * z, n.y() * z, z), &px)) continue;
+      if (!st.stereo.right.Project(st.stereo.right_from_left * Eigen::Vector3d(n.x() * z, n.y() * z, z), &px)) continue;
       const int rx = static_cast<int>(std::lround(px.x())), ry = static_cast<int>(std::lround(px.y()));
       if (rx < 0 || ry < 0 || rx >= right_truth.mask.cols || ry >= right_truth.mask.rows || !right_truth.mask.at<uint8_t>(ry, rx))
         continue;
@@ -391,25 +392,32 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   Project p;
   ASSERT_TRUE(SaveProject((dir_ / "proj").string(), {{"pair", r, {}, {}}}, &p).ok());
   ASSERT_EQ(p.scans.size(), 1u);
-  EXPECT_TRUE(p.scans[0].stereo);
+  EXPECT_EQ(p.scans[0].sensor, geometry::SensorKind::kCameraRig);
   EXPECT_EQ(p.scans[0].method, "stereo-phase");
-  EXPECT_TRUE(fs::exists(dir_ / "proj" / p.scans[0].right_captures / "sequence.json"));
-  EXPECT_TRUE(fs::exists(dir_ / "proj" / "scans" / "pair" / "stereo.yaml"));
+  ASSERT_EQ(p.scans[0].cameras.size(), 2u);
+  EXPECT_TRUE(fs::exists(dir_ / "proj" / p.scans[0].cameras[1] / "sequence.json"));
+  auto stored = geometry::ReadSensorCalibration((dir_ / "proj" / p.scans[0].calibration).string());
+  ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+  EXPECT_EQ(stored->kind, geometry::SensorKind::kCameraRig);
   auto loaded = LoadProject((dir_ / "proj").string());
   ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
-  ASSERT_TRUE(loaded->scans[0].stereo);
+  ASSERT_EQ(loaded->scans[0].sensor, geometry::SensorKind::kCameraRig);
   auto back = LoadProjectScan((dir_ / "proj").string(), loaded->scans[0]);
   ASSERT_TRUE(back.ok()) << back.status().ToString();
-  EXPECT_TRUE(back->setup.options.stereo);
+  EXPECT_EQ(back->setup.sensor.kind, geometry::SensorKind::kCameraRig);
+  EXPECT_EQ(back->setup.options.decode.max_unwrap_residual, 2.0);  // the scan's own options came back
   ASSERT_EQ(back->right_captures.size(), 18u);
   ScanResult again;
-  ASSERT_TRUE(ProcessStereoCaptures(back->captures, back->right_captures, back->setup.sequence, back->setup.rig,
-                                    plan.options, nullptr, &again).ok());
+  ASSERT_TRUE(ProcessStereoCaptures(back->captures, back->right_captures, back->setup.sequence, back->setup.sensor,
+                                    back->setup.options, nullptr, &again).ok());
   EXPECT_EQ(again.points, r->points);
+  auto replayed = ReprocessProjectScan((dir_ / "proj").string(), loaded->scans[0]);
+  ASSERT_TRUE(replayed.ok()) << replayed.status().ToString();
+  EXPECT_EQ(replayed->points, r->points);
   // Copied into another project (a stored scan, not in memory): both folders go along.
   Project copy;
   ASSERT_TRUE(SaveProject((dir_ / "copy").string(), {{"pair", nullptr, (dir_ / "proj").string(), loaded->scans[0]}}, &copy).ok());
-  EXPECT_TRUE(copy.scans[0].stereo);
+  EXPECT_EQ(copy.scans[0].sensor, geometry::SensorKind::kCameraRig);
   auto copied = LoadProjectScan((dir_ / "copy").string(), copy.scans[0]);
   ASSERT_TRUE(copied.ok()) << copied.status().ToString();
   EXPECT_EQ(copied->right_captures.size(), 18u);
@@ -417,14 +425,14 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   // Bad input. One camera asked for two:
   ScanPlan one_camera;
   one_camera.device.source = "plane500";
-  one_camera.options.stereo = true;
+  one_camera.sensor = geometry::SensorKind::kCameraRig;
   auto refused = PrepareScan(one_camera);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("second one"), std::string::npos) << refused.status().ToString();
   // A calibration whose right camera is not the second camera's size:
-  geometry::RigCalibration wrong = st.stereo;
-  wrong.projector = testing_support::ScaledCamera(st.right.rig.camera, 2.0);
-  plan.calibration = wrong;
+  geometry::StereoPair wrong = st.stereo;
+  wrong.right = testing_support::ScaledCamera(st.right.rig.camera, 2.0);
+  plan.calibration = geometry::SensorCalibration::FromStereo(wrong);
   refused = PrepareScan(plan);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), base::StatusCode::kBadInput);
@@ -434,9 +442,8 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   apart.right.scene.planes[0].center.z() = -500;  // its board behind it
   devices::DeviceSet away = devices::MakeVirtualStereoDevices(apart);
   ScanOptions no_keep;
-  no_keep.stereo = true;
   ScanResult none;
-  s = RunScan(away, st.left.sequence, st.stereo, no_keep, nullptr, &none);
+  s = RunScan(away, st.left.sequence, pair, no_keep, nullptr, &none);
   EXPECT_FALSE(s.ok());
   EXPECT_TRUE(none.captures.empty() && none.right_captures.empty());  // never a partial result
   // A stereo folder whose right camera recorded another sequence:
@@ -453,13 +460,13 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   auto manifest = base::ReadTextFile((dir_ / "proj" / "project.json").string());
   ASSERT_TRUE(manifest.ok());
   std::string text = *manifest;
-  const std::string from = "\"" + p.scans[0].right_captures + "\"";
+  const std::string from = "\"" + p.scans[0].cameras[1] + "\"";
   ASSERT_NE(text.find(from), std::string::npos);
   text.replace(text.find(from), from.size(), "\"../elsewhere\"");
   ASSERT_TRUE(base::WriteTextFileAtomically((dir_ / "proj" / "project.json").string(), text).ok());
   auto bad = LoadProject((dir_ / "proj").string());
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("right_captures"), std::string::npos) << bad.status().ToString();
+  EXPECT_NE(bad.status().message().find("cameras[1]"), std::string::npos) << bad.status().ToString();
 }
 
 TEST(FolderCamera, MissingFrameAndExhaustionAreReported) {
@@ -480,6 +487,56 @@ TEST(FolderCamera, MissingFrameAndExhaustionAreReported) {
   EXPECT_NE(broken.status().message().find("frame_004.png: missing frame"), std::string::npos)
       << broken.status().message();
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fringe::pipeline
+
+namespace fringe::pipeline {
+namespace {
+
+// A camera of any lens scans as a pinhole one does: the virtual 185° fisheye beside the projector
+// (sphere-fisheye) is prepared, captured and triangulated through its rays, and its points lie on
+// the true surface.
+TEST(AnyLens, AFisheyeCameraAndProjectorScanOnTheTrueSurface) {
+  ScanPlan plan;
+  plan.device.source = "sphere-fisheye";
+  auto prepared = PrepareScan(plan);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().ToString();
+  EXPECT_STREQ(geometry::LensName(prepared->setup.sensor.cameras[0].lens), "equidistant-fisheye");
+  ScanResult r;
+  const Status s = RunPreparedScan(*prepared, nullptr, &r);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  auto sc = sim::MakePreset("sphere-fisheye");
+  ASSERT_TRUE(sc.ok());
+  const sim::GroundTruth truth = sim::MakeVirtualRig(*sc)->Truth();
+  ASSERT_EQ(truth.points.cols, r.cloud.width);
+  double ss = 0;
+  long n = 0, far = 0;
+  const long lit = cv::countNonZero(truth.mask);
+  for (int y = 0; y < truth.points.rows; ++y)
+    for (int x = 0; x < truth.points.cols; ++x) {
+      const auto& p = r.cloud.points[static_cast<size_t>(y) * r.cloud.width + x];
+      const cv::Vec3f t = truth.points.at<cv::Vec3f>(y, x);
+      if (!geometry::PointCloud::IsValid(p) || !truth.mask.at<uint8_t>(y, x) || !std::isfinite(t[0])) continue;
+      const double e = (p - Eigen::Vector3f(t[0], t[1], t[2])).norm();
+      far += e > 2.0;
+      ss += e * e;
+      ++n;
+    }
+  const double rms = std::sqrt(ss / std::max(1L, n));
+  std::printf("fisheye + projector: %zu points, %ld of the %ld lit pixels, RMS %.4f mm, %ld beyond 2 mm\n", r.points, n,
+              lit, rms, far);
+  // The projector lights the middle of the fisheye's view (~19k of its pixels); every lit pixel
+  // but the mixed ones at the sphere's limb and the shadow edges gives a point. Measured: 0.19 mm
+  // on 98.5 % of them. A fringe period spans ~9 of the fisheye's pixels (~85 of plane500's
+  // pinhole), so each pixel's phase is noisier than a pinhole scan's.
+  EXPECT_GT(lit, 15000);
+  EXPECT_GT(n, 0.9 * lit);
+  EXPECT_LT(rms, 0.4);
+  EXPECT_GT(rms, 0.02);  // not a copy of the truth
+  EXPECT_LT(far, n / 500);
+  EXPECT_GT(r.mesh.faces.size(), r.points);  // meshed on the fisheye's grid
 }
 
 }  // namespace

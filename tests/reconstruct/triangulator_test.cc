@@ -490,27 +490,27 @@ TEST(Triangulator, RejectsMismatchedCalibrationAndMissingDirections) {
 TEST(StereoRectification, RowsAreEpipolarLinesThroughBothModels) {
   auto sc = sim::MakeStereoPreset("stereo-plane-vm");
   ASSERT_TRUE(sc.ok());
-  geometry::RigCalibration verged = sc->stereo;
-  verged.projector_from_camera.rotation =
-      Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * verged.projector_from_camera.rotation;
-  verged.projector_from_camera.translation += Eigen::Vector3d(0, 30, 0);
-  for (const geometry::RigCalibration* rig : {&sc->stereo, &verged}) {
+  geometry::StereoPair verged = sc->stereo;
+  verged.right_from_left.rotation =
+      Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * verged.right_from_left.rotation;
+  verged.right_from_left.translation += Eigen::Vector3d(0, 30, 0);
+  for (const geometry::StereoPair* rig : {&sc->stereo, &verged}) {
     SCOPED_TRACE(rig == &verged ? "verged" : "stereo-plane-vm");
     const StereoRays rays = MakeStereoRays(*rig);
     const StereoRectification& r = rays.rect;
     ASSERT_FALSE(r.empty());
-    const Eigen::Vector3d c2 = -rig->projector_from_camera.rotation.transpose() * rig->projector_from_camera.translation;
+    const Eigen::Vector3d c2 = -rig->right_from_left.rotation.transpose() * rig->right_from_left.translation;
     double worst_row = 0, worst_back = 0, worst_gap = 0;
     int seen = 0;
     for (int i = 0; i < 400; ++i) {
       // Points over the left image at 400–700 mm.
       const double px = 20 + (i % 20) * 62.0, py = 20 + (i / 20) * 49.0, z = 400 + 15 * (i % 21);
       Eigen::Vector2d n;
-      ASSERT_TRUE(rig->camera.PixelToNormalized(Eigen::Vector2d(px, py), &n));
+      ASSERT_TRUE(rig->left.PixelToNormalized(Eigen::Vector2d(px, py), &n));
       const Eigen::Vector3d p(n.x() * z, n.y() * z, z);
       Eigen::Vector2d right_px;
-      if (!rig->projector.Project(rig->projector_from_camera * p, &right_px) || right_px.x() < 0 || right_px.y() < 0 ||
-          right_px.x() > rig->projector.width - 1 || right_px.y() > rig->projector.height - 1)
+      if (!rig->right.Project(rig->right_from_left * p, &right_px) || right_px.x() < 0 || right_px.y() < 0 ||
+          right_px.x() > rig->right.width - 1 || right_px.y() > rig->right.height - 1)
         continue;
       ++seen;
       const cv::Vec2f l = r.left_to_rect.at<cv::Vec2f>(static_cast<int>(py), static_cast<int>(px));
@@ -538,12 +538,12 @@ TEST(StereoRectification, RowsAreEpipolarLinesThroughBothModels) {
     EXPECT_LT(worst_back, 0.02);  // bilinear over a smooth map
     EXPECT_LT(worst_gap, 0.01);
   }
-  geometry::RigCalibration along = sc->stereo;
-  along.projector_from_camera.rotation.setIdentity();
-  along.projector_from_camera.translation = Eigen::Vector3d(0, 0, -100);
+  geometry::StereoPair along = sc->stereo;
+  along.right_from_left.rotation.setIdentity();
+  along.right_from_left.translation = Eigen::Vector3d(0, 0, -100);
   EXPECT_TRUE(MakeStereoRays(along).rect.empty());
   decode::DecodeResult dummy;
-  dummy.mask = cv::Mat(along.camera.height, along.camera.width, CV_8U, cv::Scalar(255));
+  dummy.mask = cv::Mat(along.left.height, along.left.width, CV_8U, cv::Scalar(255));
   dummy.vertical.present = true;
   dummy.vertical.coordinate = cv::Mat(dummy.mask.size(), CV_32F, cv::Scalar(100));
   dummy.gamma = cv::Mat(dummy.mask.size(), CV_32F, cv::Scalar(0.5));
@@ -609,7 +609,7 @@ struct StereoRun {
   double single_rms = 0, stereo_rms = 0, stereo_coverage = 0, stereo_outliers = 0;
   StereoPhaseReport report;
   decode::DecodeResult left, right;
-  geometry::RigCalibration stereo_rig;
+  geometry::StereoPair stereo_rig;
 };
 
 StereoRun RunStereo(const std::string& preset, double max_unwrap_residual) {
@@ -661,8 +661,8 @@ TEST(StereoPhase, MatchingByPhaseCancelsTheProjectorsErrors) {
     // the projector (no overlap: the right phases point 3000 px away).
     geometry::PointCloud cloud;
     StereoPhaseReport rep;
-    geometry::RigCalibration other = plain.stereo_rig;
-    other.camera.width = 640;
+    geometry::StereoPair other = plain.stereo_rig;
+    other.left.width = 640;
     const base::Status size = TriangulateStereoPhase(plain.left, plain.right, other, cv::Size(1024, 768), {}, &cloud, &rep);
     EXPECT_EQ(size.code(), base::StatusCode::kBadInput);
     EXPECT_NE(size.message().find("left captures are 1280x1024"), std::string::npos) << size.ToString();
@@ -722,7 +722,7 @@ VmRun RunVisibility(const std::string& preset) {
   // (a disparity error of at most 1 px, ~0.8 mm here); off by more than 2 px it is a gross error
   // (Middlebury's "bad 2.0"), a match to another surface point rather than a noisy one.
   long overlap = 0, correct = 0, matched_in_overlap = 0, gross = 0;
-  const geometry::Rigid3& right_from_left = sc->stereo.projector_from_camera;
+  const geometry::Rigid3& right_from_left = sc->stereo.right_from_left;
   for (int y = 0; y < truth[0].depth.rows; ++y) {
     for (int x = 0; x < truth[0].depth.cols; ++x) {
       const float z = truth[0].depth.at<float>(y, x);
@@ -732,7 +732,7 @@ VmRun RunVisibility(const std::string& preset) {
       const Eigen::Vector3d p(n.x() * z, n.y() * z, z);
       const Eigen::Vector3d q = right_from_left * p;
       Eigen::Vector2d px;
-      if (!sc->stereo.projector.Project(q, &px)) continue;
+      if (!sc->stereo.right.Project(q, &px)) continue;
       const int rx = static_cast<int>(std::lround(px.x())), ry = static_cast<int>(std::lround(px.y()));
       if (rx < 1 || ry < 1 || rx + 1 >= truth[1].depth.cols || ry + 1 >= truth[1].depth.rows) continue;
       const float zr = truth[1].depth.at<float>(ry, rx);
@@ -742,7 +742,7 @@ VmRun RunVisibility(const std::string& preset) {
       if (!geometry::PointCloud::IsValid(m)) continue;
       ++matched_in_overlap;
       Eigen::Vector2d seen;
-      const double off = sc->stereo.projector.Project(right_from_left * m.cast<double>(), &seen) ? (seen - px).norm() : 1e9;
+      const double off = sc->stereo.right.Project(right_from_left * m.cast<double>(), &seen) ? (seen - px).norm() : 1e9;
       correct += off <= 1.0;
       gross += off > 2.0;
     }

@@ -1,6 +1,7 @@
 // Multi-view registration on the views-relief scenario (phase_shifting.md §11): poses against the
 // truth, the merged model against the true surface, and the bad-input cases.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -179,7 +180,7 @@ TEST(Registration, BadInputIsReportedNamingTheScan) {
 }
 
 TEST(PosesIo, RoundTripAndMalformedFiles) {
-  const fs::path dir = fs::temp_directory_path() / "fringe_poses_test";
+  const fs::path dir = fs::temp_directory_path() / ("fringe_poses_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   geometry::Rigid3 t = geometry::Rigid3::LookAt(Eigen::Vector3d(10, 20, -500), Eigen::Vector3d::Zero());
   ASSERT_TRUE(WritePoses((dir / "p.json").string(), {{"a", true, t, {}}, {"b", false, {}, {}}}).ok());

@@ -25,14 +25,8 @@ inline sim::Scenario SmallScenario(const std::string& preset) {
 }
 
 /// A camera model seen through a sensor `scale` times as large a side (pixel centres kept).
-inline geometry::PinholeCamera ScaledCamera(geometry::PinholeCamera c, double scale) {
-  c.width = static_cast<int>(std::lround(c.width * scale));
-  c.height = static_cast<int>(std::lround(c.height * scale));
-  c.fx *= scale;
-  c.fy *= scale;
-  c.cx = (c.cx + 0.5) * scale - 0.5;
-  c.cy = (c.cy + 0.5) * scale - 0.5;
-  return c;
+inline geometry::PinholeCamera ScaledCamera(const geometry::PinholeCamera& c, double scale) {
+  return c.ScaledTo(static_cast<int>(std::lround(c.width * scale)), static_cast<int>(std::lround(c.height * scale)));
 }
 
 /// A two-camera preset with both cameras scaled by `scale` (0.25: 320 x 256), the projector,
@@ -45,8 +39,8 @@ inline sim::StereoScenario SmallStereoScenario(const std::string& preset, double
     c->rig.camera = ScaledCamera(c->rig.camera, scale);
     c->render.supersampling = 1;
   }
-  st.stereo.camera = st.left.rig.camera;
-  st.stereo.projector = st.right.rig.camera;
+  st.stereo.left = st.left.rig.camera;
+  st.stereo.right = st.right.rig.camera;
   return st;
 }
 

@@ -11,6 +11,8 @@
 #include <QElapsedTimer>
 #include <QSignalSpy>
 #include <QTest>
+#include <clocale>
+#include <QDoubleSpinBox>
 #include <filesystem>
 #include <mutex>
 #include <fstream>
@@ -94,6 +96,28 @@ class CalibrationWizardTest : public QObject {
     fs::create_directories(dir_);
   }
   void cleanupTestCase() { fs::remove_all(dir_); }
+
+  // Decimals typed into the board's mm fields are kept, under a desktop language whose decimal
+  // separator is a comma too (a 1.5 % scale error otherwise: 32.5 became 32).
+  void boardSizesKeepTheirDecimalsInAnyLocale() {
+    const QLocale before;
+    QLocale::setDefault(QLocale(QLocale::German, QLocale::Germany));
+    std::setlocale(LC_NUMERIC, "de_DE.UTF-8");  // where the machine has it: strtod would read 32
+    CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    auto* square = w.findChild<QDoubleSpinBox*>("squareMm");
+    QVERIFY(square);
+    square->setFocus();
+    square->selectAll();
+    QTest::keyClicks(square, "32.5");
+    QTest::keyClick(square, Qt::Key_Tab);
+    QCOMPARE(square->value(), 32.5);
+    QCOMPARE(w.board().square_mm, 32.5);
+    QVERIFY(QString::fromStdString(w.board().ToString()).contains("32.5mm"));
+    std::setlocale(LC_NUMERIC, "C");
+    QLocale::setDefault(before);
+  }
 
   void cameraOnTheVirtualBoard() {
     CalibrationWizard w(CalibrationWizard::Kind::kCamera);
@@ -661,7 +685,7 @@ class CalibrationWizardTest : public QObject {
  private:
   // Screenshots for a person to look at (build/tests/<name>.png).
   void Shot(QWidget& w, const char* name) {
-    QTest::qWait(50);
+    QCoreApplication::processEvents();  // what is pending is drawn first
     w.grab().save(QString(FRINGE_TEST_OUTPUT_DIR) + "/" + name + ".png");
   }
   fs::path dir_;

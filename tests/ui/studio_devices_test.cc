@@ -223,11 +223,15 @@ class StudioDevicesTest : public QObject {
     w.setActiveCalibration(fake.sc.rig, "the fake camera's exact rig", "");
     QVERIFY2(w.measureLatency(), qPrintable(TakeMessages(&w).join("; ")));
     QVERIFY(w.sync().has_value());
-    // The studio waits the latency plus two steps (4 ms). The fake answers a trigger within about
-    // a millisecond, so a wait below 26 ms would show the previous pattern. Above, trigger delays
-    // on a loaded machine add steps (34 ms unloaded, 36-38 ms under ASan or a parallel build).
-    qInfo("latency measured through the projector window: %.1f ms (injected 30 ms)", w.sync()->latency_ms);
-    QVERIFY(w.sync()->latency_ms >= 26 + 4 && w.sync()->latency_ms <= 60);
+    // The studio waits the latency plus two steps (4 ms), stored as `fringe latency --project`
+    // stores it: the measured delay in latency_ms, the margin in settle_ms. The fake answers a
+    // trigger within about a millisecond, so a delay below 26 ms would show the previous pattern.
+    // Above, trigger delays on a loaded machine add steps (30 ms unloaded, 32-34 ms under ASan or
+    // a parallel build).
+    qInfo("latency measured through the projector window: %.1f ms + %.1f ms (injected 30 ms)", w.sync()->latency_ms,
+          w.sync()->settle_ms);
+    QVERIFY(w.sync()->latency_ms >= 26 && w.sync()->latency_ms <= 56);
+    QCOMPARE(w.sync()->settle_ms, 4.0);
     QVERIFY(w.cameraPanel()->findChild<QLabel*>("latency")->text().contains("latency"));
 
     // The scan: one frame per pattern, each of the right pattern, and the virtual device's accuracy.

@@ -10,6 +10,7 @@
 #include <QMessageBox>
 #include <QSignalSpy>
 #include <QSurfaceFormat>
+#include <QTabBar>
 #include <QTabWidget>
 #include <QTest>
 #include <QTimer>
@@ -29,6 +30,7 @@
 #include "ui/scan_list.h"
 #include "ui/vtk_view.h"
 #include "ui/projector_window.h"
+#include "ui/options_panel.h"
 #include "ui/scan_panel.h"
 #include "ui/view3d_panel.h"
 #include "ui/virtual_panel.h"
@@ -188,6 +190,12 @@ class StudioTest : public QObject {
     QVERIFY(*v->valueAt(640, 512) >= 9.0 && *v->valueAt(640, 512) <= 10.0);
     const double mean = cv::mean(v->map()(cv::Rect(620, 492, 41, 41)))[0];
     QVERIFY2(mean > 9.5, qPrintable(QString::number(mean)));
+    // A Gray code alone has no phase: the unwrapped tab shows projector columns, labelled so.
+    w.tabs()->setCurrentIndex(2);
+    ui::MapView* unwrapped = w.mapView("Unwrapped phase");
+    QVERIFY(unwrapped);
+    QTRY_VERIFY_WITH_TIMEOUT(!unwrapped->map().empty(), 30000);
+    QCOMPARE(unwrapped->unit(), QString("projector px"));
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
@@ -200,8 +208,8 @@ class StudioTest : public QObject {
     w.tabs()->setCurrentIndex(4);
     ui::MapView* v = w.mapView("Data modulation γ");
     v->setMap(cv::Mat(1024, 1280, CV_32F, cv::Scalar(0.5)), 0, 1);
-    QTest::qWait(50);
     const QPoint a = v->rect().center() - QPoint(60, 40), b = v->rect().center() + QPoint(60, 40);
+    QTRY_VERIFY(v->pixelAt(a).has_value() && v->pixelAt(b).has_value());  // laid out and drawn
     const auto pa = v->pixelAt(a), pb = v->pixelAt(b);
     QVERIFY(pa && pb);
     QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, a);
@@ -404,6 +412,25 @@ class StudioTest : public QObject {
     w.setLivePreview(false);
   }
 
+  // The live preview decodes with the calibration a scan would use: a marker pattern, whose
+  // markers are searched along the rig's epipolar curves, previews as absolute phase, as it scans.
+  void livePreviewOfAMarkerPatternIsAbsoluteAsItsScan() {
+    MainWindow w(TestOptions(true));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openDevice("virtual", "step-markers"));
+    auto* own = w.scanPanel()->findChild<QCheckBox*>("ownPattern");
+    QVERIFY(own && own->isEnabled());
+    own->setChecked(true);  // the preset's own sequence: one set with 20 embedded markers
+    w.tabs()->setCurrentIndex(2);
+    w.setLivePreview(true);
+    QTRY_VERIFY_WITH_TIMEOUT(w.shownPreview() && !w.shownPreview()->unwrapped.empty(), 60000);
+    const auto f = w.shownPreview();
+    w.setLivePreview(false);
+    QVERIFY2(!f->relative, "the preview's phase is relative: it did not get the calibration");
+    QVERIFY(f->valid_fraction > 0.5);
+  }
+
   // Preview and scan only: the user stays on a map tab. The one-off first render of a new scan in
   // the 3D view (VBO upload on software OpenGL, ~0.2 s) is a separate, user-visible step whose
   // duration scanAddsAnEntryWithTheExpectedPointCount reports.
@@ -416,6 +443,8 @@ class StudioTest : public QObject {
     w.tabs()->setCurrentIndex(1);
     QTRY_VERIFY_WITH_TIMEOUT(!w.mapView("Wrapped phase")->map().empty(), 30000);
     qint64 worst = 0;
+    long ticks = 0, ticks_in_scan = 0;
+    bool scanning = false;
     QElapsedTimer clock;
     clock.start();
     qint64 last = clock.elapsed();
@@ -425,20 +454,31 @@ class StudioTest : public QObject {
       worst = std::max(worst, now - last);
       if (now - last > 40) qInfo("gap %lld ms ending at t = %lld ms", now - last, now);
       last = now;
+      ++ticks;
+      ticks_in_scan += scanning;
     });
     tick.start(5);
-    QTest::qWait(2000);  // live preview
+    // The live preview goes on (five more frames reach the window) with the GUI thread ticking.
+    QSignalSpy previewed(w.livePreview(), &ui::LivePreview::frameReady);
+    QTRY_VERIFY_WITH_TIMEOUT(previewed.count() >= 5, 60000);
+    QVERIFY(ticks > 0);
     QSignalSpy ended(&w, &MainWindow::scanEnded);
     qInfo("scan starts at t = %lld ms", clock.elapsed());
+    scanning = true;
     QVERIFY(w.startScan());
     QVERIFY(ended.wait(120000));
+    scanning = false;
     qInfo("scan ended at t = %lld ms", clock.elapsed());
+    // The event loop ran while the scan worked (the scan is off the GUI thread), and the preview
+    // comes back after it.
+    QVERIFY2(ticks_in_scan > 0, "the GUI thread processed no event during the scan");
     w.tabs()->setCurrentIndex(1);
-    QTest::qWait(1500);  // preview resumed
+    previewed.clear();
+    QTRY_VERIFY_WITH_TIMEOUT(previewed.count() >= 2, 60000);
     tick.stop();
+    // The gaps themselves are reported, not asserted: wall-clock times depend on the machine's
+    // load (fringe bench times the live-preview frame).
     qInfo("longest GUI-thread gap: %lld ms (preview %.1f fps)", worst, w.previewFps());
-    // Reported, not asserted: wall-clock gaps depend on the machine's load (fringe bench times
-    // the live-preview frame).
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
@@ -463,13 +503,16 @@ class StudioTest : public QObject {
   void closingDuringAScanCancelsCleanly() {
     auto* w = new MainWindow(TestOptions());
     w->show();
+    QSignalSpy progress(w->scanController(), &ui::ScanController::progress);
     QVERIFY(w->startScan());
-    QTest::qWait(200);
+    QVERIFY(progress.wait(60000));  // under way
     QElapsedTimer t;
     t.start();
     QVERIFY(w->close());
     qInfo("close during a scan took %lld ms", t.elapsed());
-    QTest::qWait(100);  // let queued results arrive: none may add a scan after close
+    // Results already queued are delivered now: none may add a scan after close.
+    QCoreApplication::sendPostedEvents();
+    QCoreApplication::processEvents();
     QCOMPARE(w->scanList()->entryCount(), 0);
     QVERIFY(w->findChildren<QMessageBox*>().isEmpty());  // cancelling is not an error
     delete w;
@@ -549,7 +592,7 @@ class StudioTest : public QObject {
     QVERIFY(w.startScan());
     QVERIFY(added.wait(120000));
     const auto r = w.scanList()->entry(0).result;
-    QVERIFY(r && r->setup.options.stereo);
+    QVERIFY(r && r->setup.sensor.kind == geometry::SensorKind::kCameraRig);
     QCOMPARE(static_cast<int>(r->right_captures.size()), 18);
     const sim::GroundTruth truth = sim::VirtualRig(st.left.rig, st.left.scene, st.left.render).Truth();
     auto ev = pipeline::EvaluateAgainstTruth(r->cloud, truth, st.left.rig.camera, {});
@@ -563,7 +606,7 @@ class StudioTest : public QObject {
     MainWindow w2(TestOptions());
     QVERIFY(w2.openProject(project));
     const auto back = w2.scanList()->entry(0).result;
-    QVERIFY(back && back->setup.options.stereo);
+    QVERIFY(back && back->setup.sensor.kind == geometry::SensorKind::kCameraRig);
     QCOMPARE(static_cast<int>(back->right_captures.size()), 18);
     QVERIFY(back->right_decoded.vertical.present);
     // No two-camera calibration: the scan says where to load one; loading one scans again.
@@ -571,7 +614,7 @@ class StudioTest : public QObject {
     QVERIFY(w.openDevice("folder", QString::fromStdString(folder.string())));
     QSignalSpy ended(&w, &MainWindow::scanEnded);
     if (w.startScan()) QVERIFY(ended.wait(60000));
-    QVERIFY2(TakeMessages(&w).join(" ").contains("Load two-camera calibration"), qPrintable(w.lastError()));
+    QVERIFY2(TakeMessages(&w).join(" ").contains("Calibrate > Load calibration"), qPrintable(w.lastError()));
     QCOMPARE(w.scanList()->entryCount(), 1);
     QVERIFY(w.loadStereoCalibration(QString::fromStdString((dir_ / "stereo_moved.yaml").string())));
     QVERIFY(w.statusText().contains("stereo_moved.yaml"));
@@ -635,7 +678,7 @@ class StudioTest : public QObject {
       QCOMPARE(r->setup.sequence.groups[0].steps, steps[i]);
       QCOMPARE(static_cast<int>(r->captures.size()), w.scanList()->entry(i).result->setup.sequence.FrameCount());
       pipeline::ScanResult replay;
-      QVERIFY(pipeline::ProcessCaptures(r->captures, r->setup.sequence, r->setup.rig, {}, nullptr, &replay).ok());
+      QVERIFY(pipeline::ProcessCaptures(r->captures, r->setup.sequence, *r->setup.sensor.CameraProjector(), {}, nullptr, &replay).ok());
       const double expected = static_cast<double>(w.scanList()->entry(i).result->points);
       QVERIFY2(std::abs(replay.points - expected) <= 0.005 * expected, qPrintable(QString::number(replay.points)));
     }
@@ -663,8 +706,39 @@ class StudioTest : public QObject {
     const auto stamp = fs::last_write_time(fs::path(proj.toStdString()) / project->scans[0].file);
     QVERIFY(w2.saveProject(proj));
     QCOMPARE(fs::last_write_time(fs::path(proj.toStdString()) / project->scans[0].file), stamp);
+    // An imported mesh marks the session unsaved and is kept in the project, as a mesh alone.
+    const QString exported = QString::fromStdString((dir_ / "exported_sphere.ply").string());
+    QVERIFY(w2.exportScan(1, exported, true, true, true, false));
+    QVERIFY(w2.importMesh(exported));
+    QVERIFY(w2.hasUnsavedChanges());
+    QVERIFY(w2.saveProject(proj));
+    auto with_mesh = pipeline::LoadProject(proj.toStdString());
+    QVERIFY(with_mesh.ok());
+    QCOMPARE(with_mesh->scans.size(), size_t{3});
+    QVERIFY(with_mesh->scans[2].imported);
+    // A scan folder gone: the rest opens, the message names it, and it stays in the project.
+    fs::rename(fs::path(proj.toStdString()) / "scans" / with_mesh->scans[0].folder, dir_ / "moved_scan_folder");
+    MainWindow w3(TestOptions());
+    w3.show();
+    QVERIFY(w3.openProject(proj));  // opens: the message is a warning, not a refusal
+    QCOMPARE(w3.scanList()->entryCount(), 2);
+    QVERIFY(w3.scanList()->entry(1).imported);
+    const QString said = TakeMessages(&w3).join(" ");
+    QVERIFY2(said.contains("Opened 2 of 3 scans") && said.contains(QString::fromStdString(with_mesh->scans[0].name)),
+             qPrintable(said));
+    // The next scan's name follows the project's (no second "scan 2").
+    QSignalSpy added3(&w3, &MainWindow::scanAdded);
+    QVERIFY(w3.startScan());
+    QVERIFY(added3.wait(120000));
+    QCOMPARE(w3.scanList()->entry(2).name, QString("scan 3"));
+    QVERIFY(w3.saveProject(proj));
+    auto kept = pipeline::LoadProject(proj.toStdString());
+    QVERIFY(kept.ok());
+    QCOMPARE(kept->scans.size(), size_t{4});  // the unopened one kept, as stored
+    fs::rename(dir_ / "moved_scan_folder", fs::path(proj.toStdString()) / "scans" / with_mesh->scans[0].folder);
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
     w2.setUnsavedPrompt([] { return QMessageBox::Discard; });
+    w3.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
   // A studio scan with a non-default pattern is the CLI's `fringe scan --pattern` with the design
@@ -782,8 +856,79 @@ class StudioTest : public QObject {
     QVERIFY(added.wait(120000));
     const auto& r = *w.scanList()->entry(0).result;
     QCOMPARE(QString::fromStdString(r.setup.calibration), QString("calibration wizard"));
-    QVERIFY((r.setup.rig.projector_from_camera.translation - t).norm() < 1e-9);
+    QVERIFY((r.setup.sensor.projector_from_reference.translation - t).norm() < 1e-9);
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
+  // Every option of the core's schema reaches the studio: the Options panel (generated from the
+  // schema) or the scan panel shows it, and what the user types there reaches the next scan's plan.
+  void everySchemaOptionReachesTheStudio() {
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    ui::OptionsPanel* panel = w.optionsPanel();
+    QVERIFY(panel);
+    const auto shown = panel->optionNames();
+    const auto owned = ui::ScanPanel::OwnedOptions();
+    for (const auto& o : pipeline::ScanOptionSchema()) {
+      const bool here = std::find(shown.begin(), shown.end(), o.name) != shown.end();
+      const bool there = std::find(owned.begin(), owned.end(), o.name) != owned.end() || o.name == "sync.latency_ms";
+      QVERIFY2(here != there, qPrintable(QString::fromStdString(o.name + (here ? " is shown twice" : " is not shown"))));
+      if (here) QVERIFY(panel->editor(o.name) && panel->editor(o.name)->objectName() == QString::fromStdString(o.name));
+    }
+    // Typed as a user types (the Options tab raised): an int, a double with decimals, a choice and a bool.
+    auto* dock = w.findChild<QDockWidget*>("options_dock");
+    QVERIFY(dock);
+    dock->raise();
+    QTRY_VERIFY(panel->isVisible());
+    auto* erosion = qobject_cast<QSpinBox*>(panel->editor("decode.edge_erosion_px"));
+    auto* xi = qobject_cast<QDoubleSpinBox*>(panel->editor("decode.gray.xi"));
+    auto* labeling = qobject_cast<QComboBox*>(panel->editor("decode.gray.labeling"));
+    auto* filter = qobject_cast<QCheckBox*>(panel->editor("filter.enabled"));
+    QVERIFY(erosion && xi && labeling && filter);
+    erosion->setFocus();
+    erosion->selectAll();
+    QTest::keyClicks(erosion, "3");
+    QTest::keyClick(erosion, Qt::Key_Enter);
+    xi->setFocus();
+    xi->selectAll();
+    QTest::keyClicks(xi, "0.625");
+    QTest::keyClick(xi, Qt::Key_Enter);
+    labeling->setCurrentText("m2");
+    QTest::mouseClick(filter, Qt::LeftButton, {}, QPoint(4, filter->height() / 2));
+    const pipeline::ScanPlan plan = w.currentPlan();
+    QCOMPARE(plan.options.decode.edge_erosion_px, 3);
+    QCOMPARE(plan.options.decode.gray.xi, 0.625);
+    QCOMPARE(plan.options.decode.gray.labeling, decode::GrayLabeling::kM2);
+    QCOMPARE(plan.options.filter_outliers, false);
+    // The scan panel's own fields still win for the options it shows.
+    QCOMPARE(plan.options.decode.min_modulation, w.scanPanel()->scanOptions().decode.min_modulation);
+    // A reopened scan's options are shown again.
+    pipeline::ScanSettings s;
+    QVERIFY(pipeline::SetOption("decode.edge_erosion_px", "5", &s).ok());
+    panel->setSettings(s);
+    QCOMPARE(erosion->value(), 5);
+    QCOMPARE(w.currentPlan().options.decode.edge_erosion_px, 5);
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
+  // The virtual scanner's scene list offers every preset it opens as a device, two-camera ones too.
+  void sceneListOffersEveryPresetTheScannerOpens() {
+    MainWindow w(TestOptions());
+    auto* scene = w.findChild<QComboBox*>("scene");
+    QVERIFY(scene);
+    QStringList listed;
+    for (int i = 0; i < scene->count(); ++i) listed << scene->itemData(i).toString();
+    int openable = 0;
+    for (const auto& info : sim::ListPresets()) {
+      devices::DeviceOptions o;
+      o.source = info.name;
+      if (!devices::DescribeDevice(o).ok()) continue;
+      ++openable;
+      QVERIFY2(listed.contains(QString::fromStdString(info.name)), info.name.c_str());
+    }
+    QCOMPARE(scene->count(), openable);
+    QVERIFY(listed.contains("stereo-relief-vm") && listed.contains("planes-gray") && listed.contains("plane500-rgb"));
   }
 
   // A 1366x768 laptop screen holds the window and the wizards, even with long readouts.
@@ -795,6 +940,25 @@ class StudioTest : public QObject {
     QVERIFY2(w.minimumSizeHint().width() <= 1366 && w.minimumSizeHint().height() <= 768,
              qPrintable(QString("%1x%2").arg(w.minimumSizeHint().width()).arg(w.minimumSizeHint().height())));
     QCOMPARE(w.minimumSizeHint(), before);
+    // At 1366x768 with the default docks, the 3D view's tools are on screen (not behind an
+    // overflow) and every tab of the map tab bar can be seen and clicked, the 3D view's too.
+    for (const QSize screen : {QSize(1366, 768), QSize(1280, 720)}) {
+      w.resize(screen);
+      w.tabs()->setCurrentIndex(w.tabs()->count() - 1);
+      QApplication::processEvents();
+      for (const char* tool : {"pickMode", "fit", "colorBy"}) {
+        QWidget* t = w.view3dPanel()->findChild<QWidget*>(tool);
+        QVERIFY2(t && t->isVisible(), tool);
+        const QRect in_panel(t->mapTo(w.view3dPanel(), QPoint(0, 0)), t->size());
+        QVERIFY2(w.view3dPanel()->rect().contains(in_panel),
+                 qPrintable(QString("%1 at %2,%3 %4x%5 in a %6 px wide panel").arg(tool).arg(in_panel.x()).arg(in_panel.y())
+                                .arg(in_panel.width()).arg(in_panel.height()).arg(w.view3dPanel()->width())));
+      }
+      QTabBar* bar = w.tabs()->tabBar();
+      for (int i = 0; i < bar->count(); ++i)
+        QVERIFY2(bar->rect().contains(bar->tabRect(i)),
+                 qPrintable(QString("tab %1 (%2) off the bar at %3 px").arg(i).arg(bar->tabText(i)).arg(screen.width())));
+    }
     for (auto kind : {ui::CalibrationWizard::Kind::kCamera, ui::CalibrationWizard::Kind::kRig}) {
       ui::CalibrationWizard wizard(kind);
       wizard.show();
@@ -842,6 +1006,32 @@ class StudioTest : public QObject {
     QVERIFY(w.view3dPanel()->findChild<QCheckBox*>("grid")->isChecked());
     w.show();
     QVERIFY(!w.findChild<QDockWidget*>("log_dock")->isVisible());
+    QVERIFY(w.close());
+  }
+
+  // The user's own design is remembered, not the directions a method adds to it: with the
+  // eight-image method (both directions) a vertical-only design stays vertical-only next time.
+  void theUsersOwnDesignIsRememberedNotTheMethods() {
+    QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, QString::fromStdString((dir_ / "settings_own").string()));
+    ui::StudioOptions o = TestOptions();
+    o.use_settings = true;
+    o.device_from_settings = false;
+    {
+      MainWindow w(o);
+      patterns::PatternDesign d;  // cue, vertical only
+      w.scanPanel()->setDesign(d);
+      w.scanPanel()->setMethod("eight-image");
+      QVERIFY(w.scanPanel()->design().horizontal);  // what the scan projects
+      QVERIFY(w.close());
+    }
+    MainWindow w(o);
+    QCOMPARE(w.scanPanel()->methodName(), QString("eight-image"));
+    QVERIFY(!w.scanPanel()->ownDesign().horizontal);
+    auto* horizontal = w.scanPanel()->findChild<QCheckBox*>("horizontal");
+    QVERIFY(horizontal);
+    QVERIFY(!horizontal->isChecked());
+    w.scanPanel()->setMethod("nonlinear");
+    QCOMPARE(QString::fromStdString(w.scanPanel()->design().ToString()), QString("cue:steps=3:periods=16:dirs=v"));
     QVERIFY(w.close());
   }
 

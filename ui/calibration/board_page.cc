@@ -2,6 +2,7 @@
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QLocale>
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QHBoxLayout>
@@ -34,13 +35,23 @@ BoardPage::BoardPage(CalibrationModel* model, QWidget* parent) : QWizardPage(par
   rows_->setRange(2, 200);
   rows_->setValue(b.rows);
   square_ = new QDoubleSpinBox;
+  square_->setObjectName("squareMm");
   square_->setRange(1, 500);
   square_->setSuffix(" mm");
   square_->setValue(b.square_mm);
   marker_ = new QDoubleSpinBox;
+  marker_->setObjectName("markerMm");
   marker_->setRange(0, 500);
   marker_->setSuffix(" mm");
   marker_->setValue(18);
+  // A decimal point whatever the desktop's language: the board's sizes are written with one in its
+  // spec, the CLI's --board and the files.
+  // The board is remade when a size is entered, not at each key: a redraw between keys reformatted
+  // the field ("32" -> "32.00 mm", the cursor past the unit) and dropped the decimals typed next.
+  for (QDoubleSpinBox* mm : {square_, marker_}) {
+    mm->setLocale(QLocale::c());
+    mm->setKeyboardTracking(false);
+  }
   form->addRow("Type", type_);
   form->addRow("Columns (inner corners / circles / squares)", cols_);
   form->addRow("Rows", rows_);
