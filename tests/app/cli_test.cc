@@ -19,6 +19,9 @@
 #include "tests/support/run_fringe.h"
 #include "core/mesh/mesh_io.h"
 #include "core/pipeline/virtual_calibration.h"
+#include "core/geometry/sensor.h"
+#include "core/sim/presets.h"
+#include <random>
 #include "core/registration/poses_io.h"
 #include "core/registration/registration.h"
 
@@ -790,6 +793,54 @@ TEST_F(CliTest, DarkAndSaturatedCapturesHaveNoFringeContrast) {
     EXPECT_NE(r.err.find("% of pixels usable"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(P(std::string(kind) + ".ply")));
   }
+}
+
+// Two cameras calibrated from paired board images are written as a camera-rig sensor, which a
+// command that needs a camera + projector refuses naming both kinds.
+TEST_F(CliTest, CalibrateStereoWritesACameraRig) {
+  const auto board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
+  const geometry::RigCalibration lit = sim::StandardRig();
+  geometry::PinholeCamera cam2 = lit.camera;
+  cam2.distortion = {-0.05, 0.02, 0, 0, 0};
+  const geometry::Rigid3 c2_from_c1 = geometry::Rigid3::LookAt(Eigen::Vector3d(120, 0, 0), Eigen::Vector3d(0, 0, 650));
+  geometry::RigCalibration both{lit.camera, cam2, c2_from_c1};  // poses both cameras see whole
+  pipeline::BoardPoseOptions po;
+  po.min_distance_mm = 600;
+  po.max_distance_mm = 800;
+  std::mt19937 rng(21);
+  const auto poses = pipeline::RandomBoardPoses(board, both, 5, po, &rng);
+  ASSERT_EQ(poses.size(), 5u);
+  fs::create_directories(P("pair"));
+  for (size_t i = 0; i < poses.size(); ++i) {
+    auto scene1 = pipeline::BoardScene(board, poses[i], board.square_mm);
+    auto scene2 = pipeline::BoardScene(board, c2_from_c1 * poses[i], board.square_mm);
+    ASSERT_TRUE(scene1.ok() && scene2.ok());
+    geometry::RigCalibration rig2 = lit;
+    rig2.camera = cam2;
+    rig2.projector_from_camera = lit.projector_from_camera * c2_from_c1.Inverse();
+    sim::RenderOptions ro;
+    ro.seed = 7 + i;
+    ASSERT_TRUE(cv::imwrite(P(cv::format("pair/left_%zu.png", i)), sim::VirtualRig(lit, *scene1, ro).RenderUniform(1.0, 0)));
+    ASSERT_TRUE(cv::imwrite(P(cv::format("pair/right_%zu.png", i)), sim::VirtualRig(rig2, *scene2, ro).RenderUniform(1.0, 0)));
+  }
+  const Result r = RunFringe({"calibrate", "stereo", "--board", "chessboard:9x6:25mm", "--dist", "k1k2", "--left",
+                              P("pair") + "/left_*.png", "--right", P("pair") + "/right_*.png", "--out", P("pair.yaml"),
+                              "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_LT(r.Json()["stereo_rms_px"].get<double>(), 0.3);
+  auto sensor = geometry::ReadSensorCalibration(P("pair.yaml"));
+  ASSERT_TRUE(sensor.ok()) << sensor.status().ToString();
+  EXPECT_EQ(sensor->kind, geometry::SensorKind::kCameraRig);
+  ASSERT_EQ(sensor->cameras.size(), 2u);
+  EXPECT_FALSE(sensor->has_projector);
+  EXPECT_LT((sensor->Stereo()->right_from_left.translation - c2_from_c1.translation).norm(), 1.0);
+  std::ifstream in(P("pair.yaml"));
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("sensor: camera-rig"), std::string::npos);
+  const Result refused = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("pair.yaml"), "--out", P("pair.ply")});
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.err.find("is a camera-rig calibration"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(P("pair.ply")));
 }
 
 // The option schema: `fringe options --json` prints it, every option is a flag of `fringe scan`
