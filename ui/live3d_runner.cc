@@ -1,5 +1,7 @@
 #include "ui/live3d_runner.h"
 
+#include "ui/viz/poly_data.h"
+
 #include <QMetaObject>
 
 #include <chrono>
@@ -30,6 +32,8 @@ void Live3dRunner::start(sim::Scenario scenario, pipeline::LiveOptions options, 
     if (s.ok() && !stop_) {
       s = pipeline::RunLive(**source, scenario.sequence, scenario.rig, options, [&](const pipeline::LiveFrame& f) {
         auto cloud = std::make_shared<geometry::PointCloud>(*f.cloud);
+        // Converted here, off the GUI thread, every frame.
+        Live3dFrame frame{cloud, viz::ToPolyData(geometry::TriangleMesh{*cloud, {}, {}})};
         const auto now = std::chrono::steady_clock::now();
         recent.push_back(now);
         while (!recent.empty() && now - recent.front() > std::chrono::seconds(1)) recent.pop_front();
@@ -38,7 +42,7 @@ void Live3dRunner::start(sim::Scenario scenario, pipeline::LiveOptions options, 
         ++frames_;
         {
           std::lock_guard<std::mutex> l(mutex_);
-          latest_ = std::move(cloud);
+          latest_ = std::move(frame);
         }
         if (!notified_.exchange(true))
           QMetaObject::invokeMethod(this, [this] { emit frameReady(); }, Qt::QueuedConnection);
@@ -59,10 +63,12 @@ void Live3dRunner::stop() {
   running_ = false;
 }
 
-std::shared_ptr<const geometry::PointCloud> Live3dRunner::takeLatest() {
+Live3dFrame Live3dRunner::takeLatest() {
   std::lock_guard<std::mutex> l(mutex_);
   notified_ = false;
-  return std::move(latest_);
+  Live3dFrame out = std::move(latest_);
+  latest_ = {};
+  return out;
 }
 
 }  // namespace fringe::ui

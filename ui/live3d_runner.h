@@ -5,6 +5,8 @@
 // the pipeline.
 
 #include <QObject>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
 
 #include <atomic>
 #include <memory>
@@ -14,6 +16,13 @@
 #include "core/pipeline/live3d.h"
 
 namespace fringe::ui {
+
+/// A 3D frame as the view takes it: the cloud, and its vtkPolyData made on the worker (the GUI
+/// thread only swaps the actor's data).
+struct Live3dFrame {
+  std::shared_ptr<const geometry::PointCloud> cloud;
+  vtkSmartPointer<vtkPolyData> poly;
+};
 
 class Live3dRunner : public QObject {
   Q_OBJECT
@@ -27,8 +36,8 @@ class Live3dRunner : public QObject {
   /// Stops and waits for the worker.
   void stop();
   bool running() const { return running_.load(); }
-  /// The newest cloud not yet taken (nullptr if none): the GUI calls this on frameReady.
-  std::shared_ptr<const geometry::PointCloud> takeLatest();
+  /// The newest frame not yet taken (its cloud nullptr if none): the GUI calls this on frameReady.
+  Live3dFrame takeLatest();
   double fps() const { return fps_.load(); }              ///< 3D frames over the last second
   double latencyMs() const { return latency_ms_.load(); }  ///< of the newest frame
   long frames() const { return frames_.load(); }
@@ -44,7 +53,7 @@ class Live3dRunner : public QObject {
   std::atomic<double> fps_{0}, latency_ms_{0};
   std::atomic<long> frames_{0}, dropped_{0};
   std::mutex mutex_;
-  std::shared_ptr<const geometry::PointCloud> latest_;
+  Live3dFrame latest_;
 };
 
 }  // namespace fringe::ui

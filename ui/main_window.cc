@@ -454,10 +454,10 @@ bool MainWindow::setLive3d(bool on) {
 }
 
 void MainWindow::OnLive3dFrame() {
-  auto cloud = live3d_->takeLatest();
-  if (!cloud || !live3d_->running()) return;
+  const Live3dFrame frame = live3d_->takeLatest();
+  if (!frame.cloud || !frame.poly || !live3d_->running()) return;
   if (live3d_view_id_ >= 0) view3d()->scene().RemoveScan(live3d_view_id_);
-  live3d_view_id_ = view3d()->scene().AddScan(geometry::TriangleMesh{*cloud, {}, {}});
+  live3d_view_id_ = view3d()->scene().AddScan(frame.poly);  // converted on the worker
   view3d()->scene().SetColorMode(live3d_view_id_, static_cast<viz::ColorMode>(view3d_panel_->colorMode()));
   view3d()->update();
 }

@@ -1,6 +1,7 @@
 #include "core/pipeline/scan.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <cstdio>
@@ -610,5 +611,44 @@ mesh::Texture ScanTexture(const ScanResult& r) {
   t.uv = mesh::CameraUvs(r.mesh, *camera);
   return t;
 }
+
+geometry::TriangleMesh DisplayMesh(const ScanResult& r, size_t max_faces) {
+  const ScanOptions& options = r.setup.options;
+  if (r.mesh.faces.empty()) return geometry::TriangleMesh{r.cloud, {}, {}};
+  if (r.mesh.faces.size() <= max_faces || !r.cloud.organized()) return r.mesh;
+  const int stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(r.mesh.faces.size()) / max_faces)));
+  geometry::PointCloud sub;
+  sub.width = (r.cloud.width + stride - 1) / stride;
+  sub.height = (r.cloud.height + stride - 1) / stride;
+  const bool normals = !r.cloud.normals.empty(), colors = !r.cloud.colors.empty(), quality = !r.cloud.quality.empty();
+  // Each display vertex is the first valid point of its stride x stride block, so single-pixel holes
+  // (outliers the filter removed) do not punch stride-sized holes into the display mesh.
+  const int w = r.cloud.width, h = r.cloud.height;
+  auto pick = [&](int x0, int y0) {
+    for (int y = y0; y < std::min(y0 + stride, h); ++y)
+      for (int x = x0; x < std::min(x0 + stride, w); ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        if (geometry::PointCloud::IsValid(r.cloud.points[i])) return i;
+      }
+    return static_cast<size_t>(y0) * w + x0;
+  };
+  for (int y = 0; y < h; y += stride) {
+    for (int x = 0; x < w; x += stride) {
+      const size_t i = pick(x, y);
+      sub.points.push_back(r.cloud.points[i]);
+      if (normals) sub.normals.push_back(r.cloud.normals[i]);
+      if (colors) sub.colors.push_back(r.cloud.colors[i]);
+      if (quality) sub.quality.push_back(r.cloud.quality[i]);
+    }
+  }
+  mesh::OrganizedMeshOptions m = options.meshing;
+  const geometry::PinholeCamera* camera = r.setup.sensor.cameras.empty() ? nullptr : r.setup.sensor.cameras[0].Pinhole();
+  if (!(m.focal_px > 0) && camera) m.focal_px = 0.5 * (camera->fx + camera->fy);
+  m.focal_px /= stride;  // the subsampled grid's pixel footprint is `stride` times larger
+  geometry::TriangleMesh out;
+  if (!mesh::MeshOrganized(sub, m, &out).ok()) return r.mesh;
+  return out;
+}
+
 
 }  // namespace fringe::pipeline

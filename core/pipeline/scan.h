@@ -88,6 +88,12 @@ struct ScanResult {
   std::string BriefReport() const;
 };
 
+/// What a 3D view shows of a scan: its mesh up to `max_faces` triangles; a denser organized scan
+/// on every n-th row and column of the camera grid, n chosen to stay under it, each vertex the
+/// first valid point of its block (software OpenGL needs ~1 s for the first frame of 2.6 M
+/// triangles, ~40 ms for 300k; exports use the full mesh). A cloud without faces is itself.
+geometry::TriangleMesh DisplayMesh(const ScanResult& result, size_t max_faces = 400000);
+
 /// The fringe-free texture I' + I'' of a scan (markers and fringes vanish in it) as an 8-bit
 /// image — grey, or BGR from a colour camera (DecodeResult::colour_texture) — with the UVs of
 /// the scan's mesh vertices in it: for mesh::WriteTexturedObj.

@@ -541,3 +541,29 @@ TEST(AnyLens, AFisheyeCameraAndProjectorScanOnTheTrueSurface) {
 
 }  // namespace
 }  // namespace fringe::pipeline
+
+namespace fringe::pipeline {
+namespace {
+
+// What the 3D view shows: a dense organized scan thinned on its camera grid to the face budget,
+// a small one as it is.
+TEST(DisplayMesh, ADenseScanIsThinnedOnItsGridAndASmallOneKept) {
+  ScanPlan plan;
+  plan.device.source = "plane500";
+  auto prepared = PrepareScan(plan);
+  ASSERT_TRUE(prepared.ok());
+  ScanResult r;
+  ASSERT_TRUE(RunPreparedScan(*prepared, nullptr, &r).ok());
+  ASSERT_GT(r.mesh.faces.size(), 2000000u);  // 1280 x 1024
+  const geometry::TriangleMesh shown = DisplayMesh(r, 400000);
+  EXPECT_LE(shown.faces.size(), 400000u);
+  EXPECT_GT(shown.faces.size(), 200000u);  // a stride of 3: about 2.6 M / 9
+  const geometry::TriangleMesh same = DisplayMesh(r, r.mesh.faces.size());
+  EXPECT_EQ(same.faces.size(), r.mesh.faces.size());
+  // Its points are scan points (each the first valid one of its block).
+  for (size_t i = 0; i < shown.vertices.points.size(); i += 997)
+    if (geometry::PointCloud::IsValid(shown.vertices.points[i])) EXPECT_NEAR(shown.vertices.points[i].z(), 500, 2);
+}
+
+}  // namespace
+}  // namespace fringe::pipeline
