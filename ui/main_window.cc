@@ -341,7 +341,9 @@ void MainWindow::BuildDocks() {
 }
 
 pipeline::ScanOptions MainWindow::currentOptions() const {
-  return scan_panel_->scanOptions(options_panel_->settings().scan);
+  pipeline::ScanOptions o = scan_panel_->scanOptions(options_panel_->settings().scan);
+  if (colour_) o.decode.colour = *colour_;
+  return o;
 }
 
 pipeline::ScanPlan MainWindow::currentPlan() const {
@@ -361,6 +363,7 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
     plan.calibration_label = active->label.toStdString();
   }
   if (sync_) plan.sync = *sync_;
+  plan.gamma_lut = gamma_lut_;
   if (realCamera()) {
     // The open camera, the projector window as its projector; frames go to disk as they
     // arrive, so a camera lost mid-scan leaves what it delivered (the message says where).
@@ -375,13 +378,18 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
 }
 
 patterns::PatternSequence MainWindow::currentSequence() const {
-  if (folder_sequence_) return *folder_sequence_;
-  if (own_sequence_ && scan_panel_->ownPattern()) return *own_sequence_;
-  if (realCamera()) {
+  if (folder_sequence_) return *folder_sequence_;  // a recording keeps what it was projected with
+  patterns::PatternSequence s;
+  if (own_sequence_ && scan_panel_->ownPattern()) {
+    s = *own_sequence_;
+  } else if (realCamera()) {
     const QSize size = ProjectorSize();
-    return scan_panel_->design().MakeSequence(size.width(), size.height());
+    s = scan_panel_->design().MakeSequence(size.width(), size.height());
+  } else {
+    s = scan_panel_->design().MakeSequence(projector_width_, projector_height_);
   }
-  return scan_panel_->design().MakeSequence(projector_width_, projector_height_);
+  if (!gamma_lut_.empty()) s.precompensation = gamma_lut_;  // what PrepareScan projects too
+  return s;
 }
 
 void MainWindow::RestartPreview() {

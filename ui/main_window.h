@@ -124,6 +124,14 @@ class MainWindow : public QMainWindow {
   /// Loads the two cameras' calibration (`fringe calibrate stereo`'s stereo.yaml) for two-camera
   /// scans; false with a message when invalid. Until one is loaded the device's own is used.
   bool loadStereoCalibration(const QString& path);
+  /// The projector's gamma pre-compensation (fringe calibrate gamma's YAML) for the following
+  /// scans, the preview and the projected patterns; an empty path clears it.
+  bool loadGammaLut(const QString& path);
+  /// The colour camera's crosstalk compensation (fringe calibrate colour's YAML) for the following
+  /// decodes; an empty path clears it.
+  bool loadColourCalibration(const QString& path);
+  QString gammaLutFile() const { return gamma_file_; }
+  QString colourCalibrationFile() const { return colour_file_; }
   const std::optional<ActiveCalibration>& activeStereoCalibration() const { return stereo_calibration_; }
   /// What scans are triangulated with: the rig calibration, or for two-camera scans the cameras'.
   QString calibrationText() const;
@@ -219,6 +227,10 @@ class MainWindow : public QMainWindow {
   QString device_description_;  ///< devices::DeviceDescription::description
   std::optional<ActiveCalibration> calibration_;
   QString project_dir_;
+  std::vector<double> gamma_lut_;  ///< pre-compensation LUT, empty = none
+  QString gamma_file_;
+  std::optional<decode::ColourCompensation> colour_;  ///< crosstalk compensation of a colour camera
+  QString colour_file_;
   /// Scans of the open project that could not be opened (a folder gone): saved again as they are stored.
   std::vector<pipeline::ProjectScan> unopened_scans_;
 

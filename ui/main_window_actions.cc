@@ -29,6 +29,7 @@
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
 #include "ui/scan_list.h"
+#include "core/pipeline/colour_calibration.h"
 #include "ui/options_panel.h"
 #include "ui/scan_panel.h"
 #include "ui/view3d_panel.h"
@@ -119,6 +120,20 @@ void MainWindow::BuildMenus() {
     if (!path.isEmpty()) loadStereoCalibration(path);
   });
   calibrate->addAction("Use the device's own calibration", this, [this] { clearActiveCalibration(); });
+  calibrate->addSeparator();
+  calibrate->addAction("Load gamma LUT…", this, [this] {
+    const QString path = QFileDialog::getOpenFileName(this, "Gamma LUT (fringe calibrate gamma)", {}, "YAML (*.yaml *.yml)");
+    if (!path.isEmpty()) loadGammaLut(path);
+  });
+  calibrate->addAction("Load colour calibration…", this, [this] {
+    const QString path =
+        QFileDialog::getOpenFileName(this, "Colour calibration (fringe calibrate colour)", {}, "YAML (*.yaml *.yml)");
+    if (!path.isEmpty()) loadColourCalibration(path);
+  });
+  calibrate->addAction("No gamma LUT or colour calibration", this, [this] {
+    loadGammaLut({});
+    loadColourCalibration({});
+  });
   QMenu* scan = menuBar()->addMenu("&Scan");
   scan->addAction(live_action_);
   scan->addAction(scan_action_);
@@ -434,6 +449,44 @@ bool MainWindow::loadStereoCalibration(const QString& path) {
   return true;
 }
 
+bool MainWindow::loadGammaLut(const QString& path) {
+  if (path.isEmpty()) {
+    gamma_lut_.clear();
+    gamma_file_.clear();
+  } else {
+    auto lut = pipeline::ReadGammaLut(path.toStdString());
+    if (!lut.ok()) {
+      ShowError("Load gamma LUT", QString::fromStdString(lut.status().ToString()));
+      return false;
+    }
+    gamma_lut_ = *lut;
+    gamma_file_ = path;
+    FRINGE_LOG(kInfo) << "gamma pre-compensation for the following scans: " << path.toStdString();
+  }
+  UpdateStatus();
+  rebuild_timer_->start();  // the preview and the projected patterns follow
+  return true;
+}
+
+bool MainWindow::loadColourCalibration(const QString& path) {
+  if (path.isEmpty()) {
+    colour_.reset();
+    colour_file_.clear();
+  } else {
+    auto c = pipeline::ReadColourCalibration(path.toStdString());
+    if (!c.ok()) {
+      ShowError("Load colour calibration", QString::fromStdString(c.status().ToString()));
+      return false;
+    }
+    colour_ = *c;
+    colour_file_ = path;
+    FRINGE_LOG(kInfo) << "colour compensation for the following scans: " << path.toStdString();
+  }
+  UpdateStatus();
+  if (live_action_->isChecked()) RestartPreview();
+  return true;
+}
+
 QString MainWindow::calibrationText() const {
   if (scan_panel_->stereo()) {
     if (stereo_calibration_)
@@ -442,10 +495,13 @@ QString MainWindow::calibrationText() const {
     if (device_stereo_) return "camera rig: " + device_stereo_source_;
     return "two cameras: none — load one (Calibrate > Load calibration…)";
   }
+  QString extra;
+  if (!gamma_file_.isEmpty()) extra += "; gamma LUT " + QFileInfo(gamma_file_).fileName();
+  if (!colour_file_.isEmpty()) extra += "; colour " + QFileInfo(colour_file_).fileName();
   if (calibration_)
     return QString(calibration_->sensor.KindName()) + ": " + calibration_->label +
-           (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")");
-  if (device_rig_) return "camera-projector: " + device_rig_source_;
+           (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")") + extra;
+  if (device_rig_) return "camera-projector: " + device_rig_source_ + extra;
   return "none — load one (Calibrate > Load calibration…)";
 }
 
@@ -538,6 +594,8 @@ void MainWindow::SaveSettings() const {
   }
   if (calibration_ && QFileInfo::exists(calibration_->label)) s.setValue("calibration/file", calibration_->label);
   else s.remove("calibration/file");
+  s.setValue("calibration/gamma_lut", gamma_file_);
+  s.setValue("calibration/colour", colour_file_);
   scan_panel_->saveSettings(s);
   options_panel_->saveSettings(s);
   virtual_panel_->saveSettings(s);
@@ -576,6 +634,11 @@ void MainWindow::RestoreSettings() {
   }
   const QString calib = s.value("calibration/file").toString();
   if (!calib.isEmpty() && QFileInfo::exists(calib)) loadCalibration(calib);
+  for (const auto& [key, load] : {std::pair<const char*, bool (MainWindow::*)(const QString&)>{"calibration/gamma_lut", &MainWindow::loadGammaLut},
+                                  {"calibration/colour", &MainWindow::loadColourCalibration}}) {
+    const QString file = s.value(key).toString();
+    if (!file.isEmpty() && QFileInfo::exists(file)) (this->*load)(file);
+  }
   RefreshRecentMenu();
 }
 

@@ -21,6 +21,7 @@
 #include "core/base/memory.h"
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
+#include "core/pipeline/colour_calibration.h"
 #include "core/pipeline/scan.h"
 #include "ui/live_preview.h"
 #include "ui/calibration_wizard.h"
@@ -909,6 +910,40 @@ class StudioTest : public QObject {
     panel->setSettings(s);
     QCOMPARE(erosion->value(), 5);
     QCOMPARE(w.currentPlan().options.decode.edge_erosion_px, 5);
+    w.setUnsavedPrompt([] { return QMessageBox::Discard; });
+  }
+
+  // The gamma LUT and the colour calibration are applied from the studio too (they were CLI-only):
+  // loaded from the Calibrate menu, shown in the status bar, projected and decoded with, and kept
+  // with the scan; a bad file is refused naming it.
+  void gammaLutAndColourCalibrationReachTheScan() {
+    const std::string gamma = (dir_ / "gamma.yaml").string(), colour = (dir_ / "colour.yaml").string();
+    std::ofstream(gamma) << "%YAML:1.0\n---\nlut: [ 0., 0.2, 0.45, 0.7, 1. ]\n";
+    pipeline::ColourCalibration c;
+    c.compensation.mixing = cv::Matx33d(1, 0.1, 0, 0.05, 1, 0.1, 0, 0.1, 1);
+    QVERIFY(pipeline::WriteColourCalibration(colour, c).ok());
+    MainWindow w(TestOptions());
+    w.show();
+    QVERIFY(w.loadGammaLut(QString::fromStdString(gamma)));
+    QVERIFY(w.loadColourCalibration(QString::fromStdString(colour)));
+    QVERIFY(w.statusText().contains("gamma LUT gamma.yaml") && w.statusText().contains("colour colour.yaml"));
+    QCOMPARE(w.currentSequence().precompensation.size(), size_t{5});
+    QCOMPARE(w.currentPlan().gamma_lut.size(), size_t{5});
+    QSignalSpy added(&w, &MainWindow::scanAdded);
+    QVERIFY(w.startScan());
+    QVERIFY(added.wait(120000));
+    const auto& r = *w.scanList()->entry(0).result;
+    QCOMPARE(r.setup.sequence.precompensation.size(), size_t{5});
+    QVERIFY(r.setup.options.decode.colour.has_value());
+    QCOMPARE(r.setup.options.decode.colour->mixing(0, 1), 0.1);
+    // A file that is not a gamma calibration: refused, the loaded one stays.
+    const std::string bad = (dir_ / "not_gamma.yaml").string();
+    std::ofstream(bad) << "%YAML:1.0\n---\ngamma: 2.2\n";
+    QVERIFY(!w.loadGammaLut(QString::fromStdString(bad)));
+    QVERIFY(TakeMessages(&w).join(" ").contains("not_gamma.yaml"));
+    QCOMPARE(w.gammaLutFile(), QString::fromStdString(gamma));
+    QVERIFY(w.loadGammaLut({}) && w.loadColourCalibration({}));
+    QVERIFY(w.currentSequence().precompensation.empty());
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
   }
 
