@@ -43,9 +43,15 @@ function(fringe_add_test name)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
+  # A fresh build has no timing data: long suites (label slow) start first, so the run does not
+  # end on them alone.
+  set(cost 1)
+  if("slow" IN_LIST ARG_LABELS)
+    set(cost 20)
+  endif()
   # One ctest entry per test case (so `ctest -j` spreads a binary's cases over the cores), listed
   # when ctest runs (a build does not run the tests).
   gtest_discover_tests(${name} EXTRA_ARGS --gtest_brief=1 DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}"
+    PROPERTIES LABELS "${ARG_LABELS}" COST ${cost}
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR};FRINGE_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
 endfunction()

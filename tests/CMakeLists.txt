@@ -92,7 +92,7 @@ if(FRINGE_BUILD_GUI)
         set(runner)
       endif()
       add_test(NAME ${target}.${fn} COMMAND ${runner} $<TARGET_FILE:${target}> ${fn})
-      set_tests_properties(${target}.${fn} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+      set_tests_properties(${target}.${fn} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} COST 30
         ENVIRONMENT "${ARG_ENVIRONMENT}")
     endforeach()
     if(index EQUAL 0)
