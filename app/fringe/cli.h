@@ -39,6 +39,10 @@ nlohmann::json PoseJson(const geometry::Rigid3& pose);
 
 /// A CLI11 check: a finite number in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator FiniteIn(double lo, double hi);
+/// An option `name` taking WIDTHxHEIGHT in pixels, each side in [min_side, 16384], into *width and
+/// *height (which must outlive the parse); another text is a usage error naming the option.
+CLI::Option* AddSizeOption(CLI::App* app, const std::string& name, int min_side, int* width, int* height,
+                           const std::string& help);
 /// The schema's options as flags (pipeline::ScanOptionSchema(): one flag per option, its help
 /// with unit, range and default), and three older spellings: --depth-range MIN,MAX,
 /// --stripe-centres (--refine-edges false) and --colour-calib FILE.

@@ -43,6 +43,23 @@ int Fail(const Status& status) {
 
 void PrintJson(const json& j) { std::cout << j.dump() << std::endl; }
 
+CLI::Option* AddSizeOption(CLI::App* app, const std::string& name, int min_side, int* width, int* height,
+                           const std::string& help) {
+  return app->add_option_function<std::string>(
+      name,
+      [name, min_side, width, height](const std::string& v) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < min_side ||
+            h < min_side || w > 16384 || h > 16384)
+          throw CLI::ValidationError(name, "'" + v + "' is not WIDTHxHEIGHT in pixels (" + std::to_string(min_side) +
+                                               "..16384)");
+        *width = w;
+        *height = h;
+      },
+      help);
+}
+
 json PoseJson(const geometry::Rigid3& t) {
   json r = json::array();
   for (int i = 0; i < 3; ++i) r.push_back({t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2)});
@@ -190,18 +207,9 @@ std::function<int()> SetupSimulate(CLI::App* app) {
   };
   auto a = std::make_shared<Args>();
   app->add_option("--preset", a->preset, "scenario name (see --list)");
-  app->add_option_function<std::string>(
-      "--camera-size",
-      [a](const std::string& v) {
-        int w = 0, h = 0;
-        char x = 0, extra = 0;
-        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
-            w > 16384 || h > 16384)
-          throw CLI::ValidationError("--camera-size", "'" + v + "' is not WIDTHxHEIGHT in pixels (16..16384)");
-        a->camera_width = w;
-        a->camera_height = h;
-      },
-      "every camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for quick tests; default the preset's)");
+  AddSizeOption(app, "--camera-size", 16, &a->camera_width, &a->camera_height,
+                "every camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for quick tests; default the "
+                "preset's)");
   app->add_option("--out", a->out, "output folder (created)");
   app->add_flag("--list", a->list, "list the presets and exit");
   app->add_option("--noise", a->noise, "override camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));

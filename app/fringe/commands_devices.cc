@@ -50,19 +50,9 @@ void AddCameraOptions(CLI::App* app, devices::DeviceOptions* device, devices::Sy
   app->add_option("--second-camera", device->second_camera,
                   "real camera: the right camera of a two-camera rig (aravis:ID, v4l2:/dev/videoN) for --stereo; "
                   "opened with the same settings");
-  app->add_option_function<std::string>(
-         "--projector-size",
-         [device](const std::string& v) {
-           int w = 0, h = 0;
-           char x = 0, extra = 0;
-           if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 ||
-               w > 16384 || h > 16384)
-             throw CLI::ValidationError("--projector-size", "'" + v + "' is not WIDTHxHEIGHT in pixels (1..16384)");
-           device->projector_width = w;
-           device->projector_height = h;
-         },
-         "real camera: the projector's size WxH (default: from the calibration; needed for an external projector "
-         "with --stereo, whose calibration holds two cameras)");
+  AddSizeOption(app, "--projector-size", 1, &device->projector_width, &device->projector_height,
+                "real camera: the projector's size WxH (default: from the calibration; needed for an external "
+                "projector with --stereo, whose calibration holds two cameras)");
   app->add_option("--fake-scene", device->fake_scene,
                   "aravis: start Aravis's fake GigE camera in process, seeing this virtual scene (needs a "
                   "loopback-only network: unshare -n)");

@@ -54,18 +54,9 @@ std::function<int()> SetupScan(CLI::App* app) {
   app->add_option("--out", a->out, "output mesh or cloud (.ply/.obj)");
   app->add_option("--project", a->project, "also add the scan (captures, sequence, calibration, mesh) to this project folder");
   app->add_option("--noise", a->plan.device.noise_sigma, "virtual: camera noise sigma (8-bit DN)")->check(FiniteIn(0, 50));
-  app->add_option_function<std::string>(
-      "--camera-size",
-      [a](const std::string& v) {
-        int w = 0, h = 0;
-        char x = 0, extra = 0;
-        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
-          throw CLI::ValidationError("--camera-size", "'" + v + "' is not WIDTHxHEIGHT in pixels");
-        a->plan.device.camera_width = w;
-        a->plan.device.camera_height = h;
-      },
-      "virtual: the camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for a quick scan; default the "
-      "preset's)");
+  AddSizeOption(app, "--camera-size", 16, &a->plan.device.camera_width, &a->plan.device.camera_height,
+                "virtual: the camera's sensor WxH, the same lens scaled to it (e.g. 320x256 for a quick scan; default "
+                "the preset's)");
   app->add_option("--gamma-lut", a->gamma_lut, "pre-compensate the patterns with this gamma YAML (fringe calibrate gamma)");
   app->add_option("--projector-gamma", a->plan.device.projector_gamma, "virtual: the simulated projector's gamma")
       ->check(FiniteIn(0.05, 5));
