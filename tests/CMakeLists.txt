@@ -22,6 +22,7 @@ fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(registration_test SOURCES registration/registration_test.cc LINKS ${FRINGE_ALL} fringe::registration)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
                  pipeline/live3d_test.cc pipeline/project_replay_test.cc pipeline/options_schema_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
+fringe_add_test(capture_test SOURCES pipeline/capture_test.cc LINKS ${FRINGE_ALL})
 fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
 # Aravis's fake GigE camera on loopback, in a private network namespace.
 add_executable(aravis_test devices/aravis_test.cc)

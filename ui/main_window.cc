@@ -391,9 +391,9 @@ void MainWindow::OnPreviewFrame() {
 void MainWindow::ShowScanMaps(int row) {
   if (row < 0 || row >= scan_list_->entryCount()) return;
   const auto& r = scan_list_->entry(row).result;
-  if (!r || r->captures.empty() || r->decoded.mask.empty()) return;
+  if (!r || r->captures().empty() || r->decoded().mask.empty()) return;
   (void)preview_->takeLatest();  // a preview frame from before is older than what the user picked
-  shown_preview_ = MakePreviewFrame(r->captures.back(), r->decoded, false);
+  shown_preview_ = MakePreviewFrame(r->captures().back(), r->decoded(), false);
   OnPreviewFrame();
 }
 
@@ -458,6 +458,9 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   scan_label_->setText(QString("last scan: %L1 points in %2 s")
                            .arg(static_cast<qulonglong>(snap->result->points))
                            .arg(snap->result->timings.total_ms / 1000.0, 0, 'f', 2));
+  // Frames the capture's check retook (a projector presenting late): said where the user looks.
+  if (const std::string retakes = snap->result->capture.Describe(); !retakes.empty())
+    statusBar()->showMessage(QString::fromStdString(e.name.toStdString() + ": " + retakes), 15000);
   MarkUnsaved(true);
   if (options_.show_result_in_3d) tabs_->setCurrentIndex(tabs_->count() - 1);
   FRINGE_LOG(kInfo) << "added " << e.name.toStdString() << " to the scan list";

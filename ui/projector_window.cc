@@ -193,6 +193,7 @@ class MirroringProjector : public devices::Projector {
     return st;
   }
   void Interrupt() override { inner_->Interrupt(); }
+  bool Immediate() const override { return inner_->Immediate(); }
 
  private:
   std::shared_ptr<devices::Projector> inner_;

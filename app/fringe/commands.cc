@@ -435,7 +435,7 @@ int PrintReconstruction(const pipeline::ScanResult& r, const std::string& out, b
       two ? pipeline::StereoMethodName(r.setup.sequence) : reconstruct::MethodName(r.setup.options.triangulation.method);
   const reconstruct::StereoPhaseReport& rep = r.stereo_report;
   if (json_out) {
-    json j = {{"points", r.points},        {"valid_fraction", r.decoded.valid_fraction},
+    json j = {{"points", r.points},        {"valid_fraction", r.decoded().valid_fraction},
               {"method", method},          {"out", out},
               {"ms", r.timings.total_ms},  {"sensor", r.setup.sensor.KindName()},
               {"outliers_removed", r.outliers_removed}};
@@ -445,8 +445,8 @@ int PrintReconstruction(const pipeline::ScanResult& r, const std::string& out, b
                 {"off_epipolar", rep.off_epipolar}, {"inconsistent", rep.inconsistent}, {"ray_gap", rep.ray_gap},
                 {"epipolar_rms_px", rep.epipolar_rms_px}});
     } else {
-      j["vertical"] = UnwrapJson(r.decoded.vertical);
-      j["horizontal"] = UnwrapJson(r.decoded.horizontal);
+      j["vertical"] = UnwrapJson(r.decoded().vertical);
+      j["horizontal"] = UnwrapJson(r.decoded().horizontal);
     }
     PrintJson(j);
   } else if (two) {
@@ -474,7 +474,7 @@ int ReconstructProjectScan(const std::string& dir, const std::string& name, cons
     }
     auto r = pipeline::ReprocessProjectScan(dir, scan);
     if (!r.ok()) return Fail(r.status().WithContext(dir));
-    PrintDecodeNotes(r->decoded);
+    PrintDecodeNotes(r->decoded());
     return PrintReconstruction(*r, out, ascii, json_out, name);
   }
   return Fail(Status::BadInput(dir + ": no scan named '" + name + "' (the project has: " +
@@ -565,12 +565,12 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
     // The same checks a scan makes of its calibration (pipeline::SensorScans()).
     devices::DeviceSet set;
     set.camera = std::make_shared<devices::FolderCamera>(folders[0]);
-    if (folders.size() > 1) set.second_camera = std::make_shared<devices::FolderCamera>(folders[1]);
+    if (folders.size() > 1) set.more_cameras = {std::make_shared<devices::FolderCamera>(folders[1])};
     if (Status s = (*kind)->check(*sensor, set, seq, calib); !s.ok()) return Fail(s);
     pipeline::ScanResult r;
     Status s = (*kind)->process(frames, seq, *sensor, opt, nullptr, &r);
     if (!s.ok()) return Fail(s.WithContext(two ? calib : a->captures));
-    if (!two) PrintDecodeNotes(r.decoded);
+    if (!two) PrintDecodeNotes(r.decoded());
     return PrintReconstruction(r, a->out, a->ascii, a->json, "");
   };
 }

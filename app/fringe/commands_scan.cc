@@ -136,16 +136,18 @@ std::function<int()> SetupScan(CLI::App* app) {
     const double peak_rss_mb = usage.ru_maxrss / 1024.0;
     if (a->json) {
       PrintJson({{"points", r->points}, {"faces", r->mesh.faces.size()}, {"peak_rss_mb", peak_rss_mb},
-                 {"valid_fraction", r->decoded.valid_fraction}, {"out", a->out},
+                 {"valid_fraction", r->decoded().valid_fraction}, {"out", a->out},
                  {"pattern", r->setup.pattern}, {"frames", r->setup.sequence.FrameCount()},
                  {"calibration", r->setup.calibration},
                  {"capture_ms", r->timings.capture_ms},
                  {"process_ms", r->timings.total_ms - r->timings.capture_ms},
                  {"method", two ? pipeline::StereoMethodName(r->setup.sequence)
                                 : reconstruct::MethodName(plan.options.triangulation.method)},
-                 {"stereo", two}, {"sensor", r->setup.sensor.KindName()}});
+                 {"stereo", two}, {"sensor", r->setup.sensor.KindName()},
+                 {"frames_retaken", r->capture.retaken.size()}, {"sequence_retaken", r->capture.sequence_retaken}});
     } else {
       std::cout << "scan (" << prepared->devices.description << "): " << r->BriefReport() << " -> " << a->out << "\n";
+      if (const std::string retakes = r->capture.Describe(); !retakes.empty()) std::cout << "  " << retakes << "\n";
     }
     return 0;
   };

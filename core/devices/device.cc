@@ -8,16 +8,23 @@
 
 namespace fringe::devices {
 
-base::Status CaptureTogether(Camera& first, Camera& second, cv::Mat* first_frame, cv::Mat* second_frame) {
-  cv::Mat a, b;
-  base::Status second_status;
-  std::thread other([&] { second_status = second.Capture(&b); });
-  base::Status first_status = first.Capture(&a);
-  other.join();
-  if (!first_status.ok()) return first_status.WithContext("left camera");
-  if (!second_status.ok()) return second_status.WithContext("right camera");
-  *first_frame = std::move(a);
-  *second_frame = std::move(b);
+base::Status CaptureTogether(const std::vector<Camera*>& cameras, std::vector<cv::Mat>* frames) {
+  const size_t n = cameras.size();
+  if (n == 0) return base::Status::InvalidArgument("capture: no camera");
+  for (size_t i = 0; i < n; ++i)
+    if (!cameras[i]) return base::Status::InvalidArgument("capture: camera " + std::to_string(i + 1) + " is not open");
+  std::vector<cv::Mat> shot(n);
+  std::vector<base::Status> status(n);
+  std::vector<std::thread> others;
+  for (size_t i = 1; i < n; ++i) others.emplace_back([&, i] { status[i] = cameras[i]->Capture(&shot[i]); });
+  status[0] = cameras[0]->Capture(&shot[0]);
+  for (auto& t : others) t.join();
+  for (size_t i = 0; i < n; ++i) {
+    if (status[i].ok()) continue;
+    const std::string name = n == 2 ? (i == 0 ? "left camera" : "right camera") : "camera " + std::to_string(i + 1);
+    return status[i].WithContext(name);
+  }
+  *frames = std::move(shot);
   return base::Status::Ok();
 }
 

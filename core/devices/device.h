@@ -91,6 +91,9 @@ class Projector {
   /// one, returns kCancelled soon. For projectors that wait on something that may not come while
   /// the caller waits for the showing thread (a window on a busy GUI thread). Others ignore it.
   virtual void Interrupt() {}
+  /// True when a pattern is visible to the cameras by the time Show() returns (the virtual
+  /// scanner, a replayed folder): a capture has nothing to confirm (pipeline/capture.h).
+  virtual bool Immediate() const { return false; }
 };
 
 /// A camera + projector pair created together (they may share state, as the virtual rig does).
@@ -98,19 +101,27 @@ struct DeviceSet {
   /// Whatever the pair needs to live (a fake camera server). First, so it is destroyed last:
   /// after the camera that talks to it.
   std::shared_ptr<void> keep_alive;
-  std::shared_ptr<Camera> camera;
-  /// The right camera of a two-camera rig (phase_shifting.md §8), null for one camera. It sees the
-  /// same projector; a scan captures each pattern with both (CaptureTogether).
-  std::shared_ptr<Camera> second_camera;
+  std::shared_ptr<Camera> camera;  ///< the first (reference) camera
+  /// The rig's other cameras in order (a two-camera rig: the right one, phase_shifting.md §8),
+  /// empty for one camera. They see the same projector; a scan captures each pattern with all
+  /// (CaptureTogether).
+  std::vector<std::shared_ptr<Camera>> more_cameras;
   std::shared_ptr<Projector> projector;
   std::string description;
+
+  size_t CameraCount() const { return (camera ? 1 : 0) + more_cameras.size(); }
+  /// Camera `i` (0 = `camera`), null when there is none.
+  Camera* CameraAt(size_t i) const {
+    if (i == 0) return camera.get();
+    return i - 1 < more_cameras.size() ? more_cameras[i - 1].get() : nullptr;
+  }
 };
 
-/// One frame from each of two cameras for the pattern on show, both exposures begun together: the
-/// second camera's Capture runs on a thread of its own while the first runs on the caller's (with a
-/// hardware trigger both wait for the same pulse). Errors name the camera ("left camera: …"); on
-/// an error neither frame is kept.
-base::Status CaptureTogether(Camera& first, Camera& second, cv::Mat* first_frame, cv::Mat* second_frame);
+/// One frame from each camera for the pattern on show, all exposures begun together: every
+/// camera but the first captures on a thread of its own while the first runs on the caller's
+/// (with a hardware trigger all wait for the same pulse). Errors name the camera ("left camera:
+/// …", "right camera: …" for two, "camera 3: …" for more); on an error no frame is kept.
+base::Status CaptureTogether(const std::vector<Camera*>& cameras, std::vector<cv::Mat>* frames);
 
 /// `camera` behind a mutex: one call at a time from any thread (the studio's live preview, a
 /// scan and the settings panel share one open camera).

@@ -177,7 +177,7 @@ base::StatusOr<OpenedDevices> OpenStereoFolder(const DeviceOptions& o, bool make
     l->set_loop(o.loop);
     r->set_loop(o.loop);
     out.devices.camera = l;
-    out.devices.second_camera = r;
+    out.devices.more_cameras = {r};
     out.devices.projector = std::make_shared<ReplayProjector>(out.projector_width, out.projector_height);
     out.devices.description = out.description;
   }
@@ -291,7 +291,7 @@ base::StatusOr<OpenedDevices> OpenRealCamera(const DeviceOptions& o, bool make_d
     auto right = OpenRealCameraOnly(second.backend, second.source, o, &notes);
     if (!right.ok()) return right.status().WithContext("second camera " + o.second_camera);
     for (auto& n : notes) out.notes.push_back("second camera: " + n);
-    out.devices.second_camera = *right;
+    out.devices.more_cameras = {*right};
   }
   return out;
 }

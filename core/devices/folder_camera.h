@@ -49,6 +49,9 @@ class ReplayProjector : public Projector {
   int Width() const override { return width_; }
   int Height() const override { return height_; }
   base::Status Show(const patterns::PatternSequence&, int) override { return base::Status::Ok(); }
+  /// Its frames come in the recording's (or the external projector's) own order: a retake
+  /// would read the next one, so nothing is confirmed.
+  bool Immediate() const override { return true; }
 
  private:
   int width_, height_;

@@ -24,6 +24,7 @@ class SyncedProjector : public Projector {
     return Status::Ok();
   }
   void Interrupt() override { inner_->Interrupt(); }
+  bool Immediate() const override { return inner_->Immediate(); }
 
  private:
   std::shared_ptr<Projector> inner_;

@@ -53,8 +53,8 @@ DeviceSet MakeVirtualStereoDevices(const sim::StereoScenario& scenario) {
   DeviceSet set;
   set.projector = projector;
   set.camera = std::make_shared<VirtualCamera>(std::make_shared<const sim::VirtualRig>(l.rig, l.scene, l.render), projector);
-  set.second_camera =
-      std::make_shared<VirtualCamera>(std::make_shared<const sim::VirtualRig>(r.rig, r.scene, r.render), projector);
+  set.more_cameras = {
+      std::make_shared<VirtualCamera>(std::make_shared<const sim::VirtualRig>(r.rig, r.scene, r.render), projector)};
   set.description = "virtual scanner: " + scenario.name + " (two cameras)";
   return set;
 }

@@ -15,6 +15,7 @@ class VirtualProjector : public Projector {
   int Width() const override { return width_; }
   int Height() const override { return height_; }
   base::Status Show(const patterns::PatternSequence& sequence, int index) override;
+  bool Immediate() const override { return true; }  ///< the camera renders what it shows
 
   const patterns::PatternSequence* sequence() const { return sequence_.get(); }
   int index() const { return index_; }
@@ -41,7 +42,7 @@ class VirtualCamera : public Camera {
 
 /// Devices for a scenario (the rig is rendered lazily per capture).
 DeviceSet MakeVirtualDevices(const sim::Scenario& scenario);
-/// Two virtual cameras (left = camera, right = second_camera) lit by one virtual projector.
+/// Two virtual cameras (left = camera, right = more_cameras[0]) lit by one virtual projector.
 DeviceSet MakeVirtualStereoDevices(const sim::StereoScenario& scenario);
 
 }  // namespace fringe::devices

@@ -330,10 +330,10 @@ namespace {
 
 base::StatusOr<calib::PhaseErrorReport> PhaseError(const devices::DeviceSet& dev, const patterns::PatternSequence& seq,
                                                    const decode::DecodeOptions& o, base::JobContext* job) {
-  std::vector<cv::Mat> frames;
-  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, {}, &frames, job));
+  std::vector<std::vector<cv::Mat>> frames;
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, CaptureOptions{}, &frames, job));
   decode::DecodeResult dec;
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, o, &dec));
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames[0], o, &dec));
   const decode::DirectionMaps& d = dec.vertical.present ? dec.vertical : dec.horizontal;
   return calib::ResidualPhaseError(d.absolute, dec.mask);
 }
@@ -352,12 +352,12 @@ base::StatusOr<GammaSessionResult> CalibrateGamma(const devices::DeviceSet& dev,
     job->SetPlan({{"ramp", 1}, {"check", o.check_phase ? 2 : 0}});
     job->BeginStage("ramp", o.levels, "projecting the grey ramp");
   }
-  std::vector<cv::Mat> frames;
-  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, ramp, {}, &frames, job));
+  std::vector<std::vector<cv::Mat>> frames;
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, ramp, CaptureOptions{}, &frames, job));
   std::vector<double> levels;
   for (const auto& g : ramp.groups) levels.push_back(g.level);
   GammaSessionResult r;
-  auto curve = calib::MeasureResponse(frames, levels, o.response);
+  auto curve = calib::MeasureResponse(frames[0], levels, o.response);
   if (!curve.ok()) return curve.status();
   r.curve = *curve;
   auto fit = calib::FitGamma(r.curve, o.lut_size);

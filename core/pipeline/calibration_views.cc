@@ -138,9 +138,11 @@ base::StatusOr<ViewReport> CalibrationViewSet::CaptureRigView(const devices::Dev
   if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
   patterns::PatternSequence seq = CalibrationSequence(dev.projector->Width(), dev.projector->Height());
   if (job && !job->BeginStage("capture", seq.FrameCount(), "projecting the fringes")) return Status::Cancelled();
-  std::vector<cv::Mat> frames;
-  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, dir, &frames, job));
-  return AddRigCapture(dir, frames, seq);
+  std::vector<std::vector<cv::Mat>> frames;
+  CaptureOptions capture;
+  capture.keep_dir = dir;
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, capture, &frames, job));
+  return AddRigCapture(dir, frames[0], seq);
 }
 
 base::StatusOr<ViewReport> CalibrationViewSet::AddRigCapture(const std::string& name, const std::vector<cv::Mat>& frames,

@@ -302,6 +302,12 @@ std::vector<OptionSpec> MakeSchema() {
        FRINGE_NUM(sync.latency_ms)});
   add({"sync.settle_ms", "--settle-ms", "Settle", T::kDouble, "sync", "ms", 0, 10000, {},
        "extra wait after the latency (the projector's own fade)", FRINGE_NUM(sync.settle_ms)});
+  add({"sync.check_frames", "--check-frames", "Check frames", T::kBool, "sync", "", 0, 0, {},
+       "check each captured frame against the pattern it must show; retake one that shows the pattern before",
+       FRINGE_BOOL(scan.frame_check.enabled)});
+  add({"sync.retake_wait_ms", "--retake-wait-ms", "Retake wait", T::kDouble, "sync", "ms", 0, 10000, {},
+       "extra wait before a frame is retaken (it must be longer than any projector's delay)",
+       FRINGE_NUM(scan.frame_check.retake_wait_ms)});
   (void)inf;
   return o;
 }

@@ -174,10 +174,9 @@ Status WriteMeshOnly(const fs::path& root, const ScanResult& scan, ProjectScan* 
 // Writes an in-memory scan into `root/scans/<folder>`.
 Status WriteScan(const fs::path& root, const ScanResult& scan, ProjectScan* ps) {
   std::error_code ec;
-  const std::vector<const std::vector<cv::Mat>*> frames =
-      scan.setup.sensor.kind == geometry::SensorKind::kCameraRig
-          ? std::vector<const std::vector<cv::Mat>*>{&scan.captures, &scan.right_captures}
-          : std::vector<const std::vector<cv::Mat>*>{&scan.captures};
+  std::vector<const std::vector<cv::Mat>*> frames;
+  for (const auto& camera : scan.cameras) frames.push_back(&camera.captures);
+  if (frames.empty()) return Status::InvalidArgument(ps->name + ": the scan holds no captures");
   ps->sensor = scan.setup.sensor.kind;
   SetCameraFolders(ps, frames.size());
   for (const auto& dir : ps->cameras) {
@@ -634,12 +633,11 @@ base::StatusOr<ScanResult> LoadProjectScan(const std::string& dir, const Project
     if (!scan.colour_calibration.empty()) dopt.colour = r.setup.options.decode.colour;
     auto rig = r.setup.sensor.CameraProjector();
     if (rig.ok()) dopt.rig = *rig;
-    std::vector<cv::Mat>* frames[2] = {&r.captures, &r.right_captures};
-    decode::DecodeResult* decoded[2] = {&r.decoded, &r.right_decoded};
-    for (size_t c = 0; c < folders.size() && c < 2; ++c) {
-      FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(folders[c], frames[c]).WithContext(scan.name));
+    r.cameras.resize(folders.size());
+    for (size_t c = 0; c < folders.size(); ++c) {
+      FRINGE_RETURN_IF_ERROR(devices::LoadCaptures(folders[c], &r.cameras[c].captures).WithContext(scan.name));
       if (options.decode) {
-        Status s = decode::DecodeSequence(folders[c].sequence, *frames[c], dopt, decoded[c]);
+        Status s = decode::DecodeSequence(folders[c].sequence, r.cameras[c].captures, dopt, &r.cameras[c].decoded);
         if (!s.ok()) return s.WithContext(c == 0 ? scan.name : scan.name + " (camera " + std::to_string(c + 1) + ")");
       }
     }
@@ -656,8 +654,12 @@ base::StatusOr<ScanResult> ReprocessProjectScan(const std::string& dir, const Pr
   if (!loaded.ok()) return loaded.status();
   auto kind = SensorScanFor(loaded->setup.sensor.kind);
   if (!kind.ok()) return kind.status().WithContext(scan.name);
-  std::vector<std::vector<cv::Mat>> frames = {std::move(loaded->captures)};
-  if ((*kind)->cameras == 2) frames.push_back(std::move(loaded->right_captures));
+  std::vector<std::vector<cv::Mat>> frames;
+  for (auto& camera : loaded->cameras) frames.push_back(std::move(camera.captures));
+  if (frames.size() != static_cast<size_t>((*kind)->cameras))
+    return Status::BadInput(scan.name + ": " + std::to_string(frames.size()) + " cameras' captures, a " +
+                            geometry::SensorKindName(loaded->setup.sensor.kind) + " scan takes " +
+                            std::to_string((*kind)->cameras));
   ScanResult r;
   FRINGE_RETURN_IF_ERROR((*kind)->process(frames, loaded->setup.sequence, loaded->setup.sensor, loaded->setup.options,
                                           job, &r)

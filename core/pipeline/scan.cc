@@ -42,6 +42,10 @@ bool ScanOptions::Check(std::string* why) const {
     if (why) *why = "stereo_visibility." + w;
     return false;
   }
+  if (!frame_check.Check(&w)) {
+    if (why) *why = "frame_check." + w;
+    return false;
+  }
   return true;
 }
 
@@ -53,9 +57,9 @@ size_t ScanResult::MemoryBytes() const {
            c.projector.capacity() * sizeof(c.projector[0]);
   };
   size_t n = 0;
-  for (const auto& f : captures) n += mat(f);
-  for (const auto& f : right_captures) n += mat(f);
-  for (const auto* dr : {&decoded, &right_decoded}) {
+  for (const auto& camera : cameras) {
+    for (const auto& f : camera.captures) n += mat(f);
+    const decode::DecodeResult* dr = &camera.decoded;
     for (const auto* d : {&dr->vertical, &dr->horizontal}) {
       n += mat(d->absolute) + mat(d->coordinate);
       for (const auto& s : d->sets) n += mat(s.phase) + mat(s.bias) + mat(s.modulation) + mat(s.valid);
@@ -65,6 +69,16 @@ size_t ScanResult::MemoryBytes() const {
   n += mat(depth);
   n += cloud_bytes(cloud) + cloud_bytes(mesh.vertices) + mesh.faces.capacity() * sizeof(mesh.faces[0]);
   return n;
+}
+
+const std::vector<cv::Mat>& ScanResult::captures() const {
+  static const std::vector<cv::Mat> kNone;
+  return cameras.empty() ? kNone : cameras[0].captures;
+}
+
+const decode::DecodeResult& ScanResult::decoded() const {
+  static const decode::DecodeResult kNone;
+  return cameras.empty() ? kNone : cameras[0].decoded;
 }
 
 std::string ScanResult::BriefReport() const {
@@ -82,7 +96,8 @@ void FillSummary(ScanResult* r) {
   r->summary.status = Status::Ok();
   st["points"] = static_cast<double>(r->points);
   st["faces"] = static_cast<double>(r->mesh.faces.size());
-  st["valid_fraction"] = r->decoded.valid_fraction;
+  st["valid_fraction"] = r->decoded().valid_fraction;
+  if (r->capture.checked) st["frames_retaken"] = static_cast<double>(r->capture.retaken.size());
   st["outliers_removed"] = static_cast<double>(r->outliers_removed);
   st["capture_ms"] = r->timings.capture_ms;
   st["decode_ms"] = r->timings.decode_ms;
@@ -169,8 +184,10 @@ Status ProcessRaysInto(const std::vector<cv::Mat>& frames, const patterns::Patte
   const auto t0 = Clock::now();
   if (job && !job->BeginStage("decode", 1)) return Status::Cancelled();
   // Markers are searched along the pinhole rig's epipolar curves: another lens has none to give.
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &r->decoded));
-  FRINGE_RETURN_IF_ERROR(RequireAbsolute(r->decoded, opt));
+  r->cameras.resize(1);
+  decode::DecodeResult& decoded = r->cameras[0].decoded;
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, opt.decode, &decoded));
+  FRINGE_RETURN_IF_ERROR(RequireAbsolute(decoded, opt));
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
   const std::unique_ptr<geometry::CameraModel> model = sensor.cameras.at(0).Model();
@@ -181,7 +198,7 @@ Status ProcessRaysInto(const std::vector<cv::Mat>& frames, const patterns::Patte
   ro.normal_max_gap = opt.triangulation.normal_max_gap;
   ro.iterations = opt.triangulation.iterations;
   FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateRays(geometry::RayMapOf(*model), sensor.projector,
-                                                      sensor.projector_from_reference, r->decoded, ro, &r->cloud));
+                                                      sensor.projector_from_reference, decoded, ro, &r->cloud));
   DepthFromCloud(r);
   const auto t2 = Clock::now();
   // The lens's pixels per radian at the image centre stand for the focal length of the footprints.
@@ -206,8 +223,10 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
     with_rig.rig = rig;
     dopt = &with_rig;
   }
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, *dopt, &r->decoded));
-  FRINGE_RETURN_IF_ERROR(RequireAbsolute(r->decoded, opt));
+  r->cameras.resize(1);
+  decode::DecodeResult& decoded = r->cameras[0].decoded;
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, frames, *dopt, &decoded));
+  FRINGE_RETURN_IF_ERROR(RequireAbsolute(decoded, opt));
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("triangulate", 1)) return Status::Cancelled();
   if (!tri) {
@@ -215,7 +234,7 @@ Status ProcessInto(const std::vector<cv::Mat>& frames, const patterns::PatternSe
     if (!created.ok()) return created.status();
     tri = *created;
   }
-  FRINGE_RETURN_IF_ERROR(tri->Triangulate(r->decoded, &r->cloud, &r->depth));
+  FRINGE_RETURN_IF_ERROR(tri->Triangulate(decoded, &r->cloud, &r->depth));
   const auto t2 = Clock::now();
   return FinishCloud(opt, 0.5 * (rig.camera.fx + rig.camera.fy), job, r, t0, t1, t2);
 }
@@ -237,18 +256,21 @@ Status ProcessStereoInto(const std::vector<cv::Mat>& left, const std::vector<cv:
   if (job && !job->BeginStage("decode", 2)) return Status::Cancelled();
   decode::DecodeOptions dopt = opt.decode;
   dopt.rig.reset();  // markers need the projector's calibration, which two cameras do without
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, left, dopt, &r->decoded).WithContext("left camera"));
+  r->cameras.resize(2);
+  const decode::DecodeResult& left_decoded = r->cameras[0].decoded;
+  const decode::DecodeResult& right_decoded = r->cameras[1].decoded;
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, left, dopt, &r->cameras[0].decoded).WithContext("left camera"));
   if (job && !job->Step("left camera")) return Status::Cancelled();
-  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, right, dopt, &r->right_decoded).WithContext("right camera"));
+  FRINGE_RETURN_IF_ERROR(decode::DecodeSequence(seq, right, dopt, &r->cameras[1].decoded).WithContext("right camera"));
   if (job && !job->Step("right camera")) return Status::Cancelled();
   const auto t1 = Clock::now();
   if (job && !job->BeginStage("match", 1)) return Status::Cancelled();
   r->stereo_report = {};
   if (VisibilityModulated(seq)) {
-    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoVisibility(r->decoded, r->right_decoded, stereo, opt.stereo_visibility,
+    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoVisibility(left_decoded, right_decoded, stereo, opt.stereo_visibility,
                                                                     &r->cloud, &r->stereo_report, rays));
   } else {
-    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoPhase(r->decoded, r->right_decoded, stereo,
+    FRINGE_RETURN_IF_ERROR(reconstruct::TriangulateStereoPhase(left_decoded, right_decoded, stereo,
                                                                cv::Size(seq.projector_width, seq.projector_height),
                                                                opt.stereo_phase, &r->cloud, &r->stereo_report, rays));
   }
@@ -285,7 +307,7 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     *out = ScanResult{};  // never a partial result
     return s;
   }
-  out->captures = frames;
+  out->cameras[0].captures = frames;
   KeepSetup(seq, geometry::SensorCalibration::FromRig(rig), opt, out);
   return Status::Ok();
 }
@@ -307,7 +329,7 @@ Status ProcessCaptures(const std::vector<cv::Mat>& frames, const patterns::Patte
     *out = ScanResult{};
     return s;
   }
-  out->captures = frames;
+  out->cameras[0].captures = frames;
   KeepSetup(seq, sensor, opt, out);
   return Status::Ok();
 }
@@ -331,53 +353,9 @@ Status ProcessStereoCaptures(const std::vector<cv::Mat>& left, const std::vector
     *out = ScanResult{};
     return s;
   }
-  out->captures = left;
-  out->right_captures = right;
+  out->cameras[0].captures = left;
+  out->cameras[1].captures = right;
   KeepSetup(seq, stereo, opt, out);
-  return Status::Ok();
-}
-
-Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence, const std::string& keep_dir,
-                       std::vector<cv::Mat>* frames, base::JobContext* job, std::vector<cv::Mat>* second_frames) {
-  frames->clear();
-  if (second_frames) second_frames->clear();
-  if (!dev.camera || !dev.projector) return Status::InvalidArgument("capture: no camera or projector");
-  const bool two = second_frames != nullptr;
-  if (two && !dev.second_camera) return Status::InvalidArgument("capture: no second camera");
-  patterns::PatternSequence named = sequence;
-  named.NameFiles();
-  const std::filesystem::path keep_first = two ? std::filesystem::path(keep_dir) / "left" : std::filesystem::path(keep_dir);
-  const std::filesystem::path keep_second = std::filesystem::path(keep_dir) / "right";
-  if (!keep_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(keep_first, ec);
-    if (!ec && two) std::filesystem::create_directories(keep_second, ec);
-    if (ec) return Status::IoError(keep_dir + ": cannot create the capture folder: " + ec.message());
-  }
-  const int n = sequence.FrameCount();
-  for (int i = 0; i < n; ++i) {
-    const std::string at = "frame " + std::to_string(i + 1) + "/" + std::to_string(n);
-    const std::string kept =
-        keep_dir.empty() ? "" : " (" + std::to_string(i) + " frames captured so far are in " + keep_dir + ")";
-    FRINGE_RETURN_IF_ERROR(dev.projector->Show(sequence, i).WithContext("projector, " + at + kept));
-    cv::Mat f, g;
-    const Status captured = two ? devices::CaptureTogether(*dev.camera, *dev.second_camera, &f, &g) : dev.camera->Capture(&f);
-    FRINGE_RETURN_IF_ERROR(captured.WithContext("camera, " + at + kept));
-    if (f.empty() || (two && g.empty())) return Status::IoError("camera, " + at + kept + ": an empty frame");
-    if (!keep_dir.empty()) {
-      const auto ref = named.Frame(i);
-      const std::string& file = named.groups[ref.group].files[ref.index];
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_first / file).string(), f));
-      if (two) FRINGE_RETURN_IF_ERROR(WriteImageAtomically((keep_second / file).string(), g));
-    }
-    frames->push_back(f);
-    if (two) second_frames->push_back(g);
-    if (job && !job->Step(at)) return Status::Cancelled();
-  }
-  if (!keep_dir.empty()) {
-    FRINGE_RETURN_IF_ERROR(named.Save((keep_first / "sequence.json").string()));
-    if (two) FRINGE_RETURN_IF_ERROR(named.Save((keep_second / "sequence.json").string()));
-  }
   return Status::Ok();
 }
 
@@ -387,17 +365,23 @@ Status RunScan(devices::DeviceSet& dev, const patterns::PatternSequence& seq,
   if (!dev.camera || !dev.projector) return Status::InvalidArgument("scan: no camera or projector");
   auto kind = SensorScanFor(sensor.kind);
   if (!kind.ok()) return kind.status();
-  const bool two = (*kind)->cameras == 2;
-  if (two && !dev.second_camera)
-    return Status::InvalidArgument("scan: a two-camera scan needs a second camera (a stereo preset, a stereo folder, "
-                                   "or a second camera id)");
+  if (dev.CameraCount() < static_cast<size_t>((*kind)->cameras))
+    return Status::InvalidArgument("scan: a " + std::to_string((*kind)->cameras) + "-camera scan needs " +
+                                   std::to_string((*kind)->cameras) + " cameras, " + std::to_string(dev.CameraCount()) +
+                                   " are open (a stereo preset, a stereo folder, or a second camera id)");
   *out = ScanResult{};
   const auto t0 = Clock::now();
-  std::vector<std::vector<cv::Mat>> frames(two ? 2 : 1);
+  std::vector<std::vector<cv::Mat>> frames;
   if (job && !job->BeginStage("capture", seq.FrameCount())) return Status::Cancelled();
-  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, opt.keep_captures_dir, &frames[0], job, two ? &frames[1] : nullptr));
+  CaptureOptions capture;
+  capture.cameras = (*kind)->cameras;
+  capture.keep_dir = opt.keep_captures_dir;
+  capture.check = opt.frame_check;
+  CaptureReport report;
+  FRINGE_RETURN_IF_ERROR(CaptureSequence(dev, seq, capture, &frames, job, &report));
   const double capture_ms = Ms(t0, Clock::now());
   FRINGE_RETURN_IF_ERROR((*kind)->process(frames, seq, sensor, opt, job, out));
+  out->capture = report;
   out->timings.capture_ms = capture_ms;
   out->timings.total_ms += capture_ms;
   FillSummary(out);
@@ -442,8 +426,8 @@ Status CheckStereo(const geometry::SensorCalibration& sensor, const devices::Dev
   if (info.width && (info.width != pair->left.width || info.height != pair->left.height))
     return Status::BadInput(label + ": calibration is for a " + SizeText(pair->left.width, pair->left.height) +
                             " left camera, the left camera gives " + SizeText(info.width, info.height));
-  if (!dev.second_camera) return Status::InvalidArgument(label + ": the second camera is not open");
-  const auto right = dev.second_camera->Info();
+  if (dev.CameraCount() < 2) return Status::InvalidArgument(label + ": the second camera is not open");
+  const auto right = dev.CameraAt(1)->Info();
   if (right.width && (right.width != pair->right.width || right.height != pair->right.height))
     return Status::BadInput(label + ": calibration is for a " + SizeText(pair->right.width, pair->right.height) +
                             " right camera, the right camera gives " + SizeText(right.width, right.height));
@@ -550,7 +534,7 @@ base::StatusOr<PreparedScan> PrepareScan(const ScanPlan& plan) {
   if (plan.camera) {
     static_cast<devices::DeviceDescription&>(*opened) = *described;
     opened->devices.camera = plan.camera;
-    opened->devices.second_camera = plan.second_camera;
+    opened->devices.more_cameras = plan.more_cameras;
     opened->devices.description = described->description;
   } else {
     opened = devices::OpenDevices(device);
@@ -601,11 +585,12 @@ Status RunPreparedScan(PreparedScan& p, base::JobContext* job, ScanResult* resul
 
 mesh::Texture ScanTexture(const ScanResult& r) {
   mesh::Texture t;
-  if (r.decoded.texture.empty()) return t;
-  if (!r.decoded.colour_texture.empty())
-    r.decoded.colour_texture.convertTo(t.image, CV_8UC3, 255.0 / r.decoded.full_scale);  // BGR, saturates
+  const decode::DecodeResult& decoded = r.decoded();
+  if (decoded.texture.empty()) return t;
+  if (!decoded.colour_texture.empty())
+    decoded.colour_texture.convertTo(t.image, CV_8UC3, 255.0 / decoded.full_scale);  // BGR, saturates
   else
-    r.decoded.texture.convertTo(t.image, CV_8U, 255.0 / r.decoded.full_scale);
+    decoded.texture.convertTo(t.image, CV_8U, 255.0 / decoded.full_scale);
   const geometry::PinholeCamera* camera = r.setup.sensor.cameras.empty() ? nullptr : r.setup.sensor.cameras[0].Pinhole();
   if (!camera) return mesh::Texture{};  // UVs from a pinhole camera only
   t.uv = mesh::CameraUvs(r.mesh, *camera);

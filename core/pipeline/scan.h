@@ -23,6 +23,7 @@
 #include "core/mesh/filters.h"
 #include "core/mesh/mesh_io.h"
 #include "core/mesh/organized_mesh.h"
+#include "core/pipeline/capture.h"
 #include "core/reconstruct/stereo_phase.h"
 #include "core/reconstruct/stereo_visibility.h"
 #include "core/reconstruct/triangulator.h"
@@ -39,6 +40,9 @@ struct ScanOptions {
   /// When set, each frame is written to this folder as it arrives (frame_NNN.png; sequence.json
   /// once all are in), so a camera lost mid-scan or a crash keeps what was captured.
   std::string keep_captures_dir;
+  /// Each captured frame checked against the pattern it must show, and retaken when it shows
+  /// the one before (pipeline/capture.h).
+  FrameCheckOptions frame_check;
   /// How a camera rig's two cameras are matched (phase_shifting.md §8, §9; a camera-rig sensor).
   reconstruct::StereoPhaseOptions stereo_phase;
   reconstruct::StereoVisibilityOptions stereo_visibility;
@@ -66,15 +70,26 @@ struct ScanSetup {
   std::vector<std::string> camera_notes;  ///< settings the camera clamped or changed
 };
 
+/// One camera's part of a scan: its frames and their decode.
+struct CameraScan {
+  std::vector<cv::Mat> captures;
+  decode::DecodeResult decoded;
+};
+
 struct ScanResult {
   ScanSetup setup;  ///< filled in by RunScan/ProcessCaptures (sequence, rig, options); callers add the rest
-  std::vector<cv::Mat> captures;  ///< the (left) camera's frames
-  decode::DecodeResult decoded;
-  /// Two-camera scans (a camera-rig sensor): the right camera's frames, its decode, the matching.
-  std::vector<cv::Mat> right_captures;
-  decode::DecodeResult right_decoded;
+  /// Every camera's frames and decode in the sensor's order (one for a camera + projector; left,
+  /// right for two cameras). The first is the reference camera.
+  std::vector<CameraScan> cameras;
+  /// What the capture's frame check found (frames retaken; pipeline/capture.h). Empty for a
+  /// scan of frames captured before (ProcessCaptures).
+  CaptureReport capture;
+  /// Two-camera scans: how the cameras were matched.
   reconstruct::StereoPhaseReport stereo_report;
-  geometry::PointCloud cloud;   ///< organized, camera frame, mm
+  /// In the reference camera's frame, mm. Organized on that camera's grid (cloud.organized(),
+  /// the depth map beside it) when the sensor's points come one per pixel of it, as every
+  /// fringe scan's do; a sensor whose points do not (a swept laser) gives an unorganized cloud.
+  geometry::PointCloud cloud;
   cv::Mat depth;                ///< CV_32F Z (mm), NaN where invalid
   geometry::TriangleMesh mesh;  ///< empty faces when make_mesh is false
   size_t points = 0;            ///< valid points after filtering
@@ -86,6 +101,9 @@ struct ScanResult {
   size_t MemoryBytes() const;
   /// One line: "1310720 px, 1302211 points (99.35%), 2598532 faces, 54 ms".
   std::string BriefReport() const;
+  /// The reference camera's frames and decode (cameras[0]); empty when the scan has none.
+  const std::vector<cv::Mat>& captures() const;
+  const decode::DecodeResult& decoded() const;
 };
 
 /// What a 3D view shows of a scan: its mesh up to `max_faces` triangles; a denser organized scan
@@ -98,17 +116,6 @@ geometry::TriangleMesh DisplayMesh(const ScanResult& result, size_t max_faces = 
 /// image — grey, or BGR from a colour camera (DecodeResult::colour_texture) — with the UVs of
 /// the scan's mesh vertices in it: for mesh::WriteTexturedObj.
 mesh::Texture ScanTexture(const ScanResult& result);
-
-/// Shows every frame of `sequence` on `dev`'s projector and captures it with `dev`'s camera (a
-/// scan's capture, a rig calibration view's, the gamma ramp's); with `second_frames`, with both
-/// cameras at once (devices::CaptureTogether). With `keep_dir`, each frame is written there as it
-/// arrives (the sequence's file names, PNG, atomically; two cameras: keep_dir/left and /right) and
-/// sequence.json after the last: a capture folder. Errors name the device and the frame, and with
-/// `keep_dir` how many frames are kept where ("camera, frame 4/18 (3 frames captured so far are in
-/// DIR): …"). The job steps once per frame; its stage is the caller's.
-base::Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSequence& sequence,
-                             const std::string& keep_dir, std::vector<cv::Mat>* frames, base::JobContext* job = nullptr,
-                             std::vector<cv::Mat>* second_frames = nullptr);
 
 /// Captures with `devices` then processes. Fails with the device's, decoder's or triangulator's
 /// status (kCancelled when the job is stopped); on any failure `result` is left empty, never
@@ -182,7 +189,7 @@ struct ScanPlan {
   /// The camera to use instead of opening `device` (the studio keeps a real camera open between
   /// live preview and scans; its settings are the camera's own, `device.camera` is not applied).
   std::shared_ptr<devices::Camera> camera;
-  std::shared_ptr<devices::Camera> second_camera;  ///< …and its second camera, for a stereo scan
+  std::vector<std::shared_ptr<devices::Camera>> more_cameras;  ///< …and its other cameras (a camera rig)
   /// Waits after each pattern: the measured latency and a settle time (devices/sync.h).
   devices::SyncOptions sync;
 };

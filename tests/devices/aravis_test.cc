@@ -109,13 +109,27 @@ TEST_F(Aravis, SoftwareTriggerGivesOneFrameOfEachPatternDespiteALateProjector) {
   std::vector<int> expected(n);
   for (int i = 0; i < n; ++i) expected[i] = i;
 
-  // Without waiting for the projector, frames show the previous pattern: the check can fail.
+  // Without waiting for the projector and without the frame check, frames show the previous
+  // pattern: the check below can fail.
   {
     auto devs = rig.Devices({});
     rig.feed->ClearLog();
     pipeline::ScanResult r;
-    (void)pipeline::RunScan(devs, rig.sc.sequence, rig.sc.rig, {}, nullptr, &r);
+    pipeline::ScanOptions unchecked;
+    unchecked.frame_check.enabled = false;
+    (void)pipeline::RunScan(devs, rig.sc.sequence, rig.sc.rig, unchecked, nullptr, &r);
     EXPECT_NE(rig.feed->Log(), expected) << "a 30 ms late projector must be visible without sync";
+  }
+  // Without the wait but with the frame check (pipeline/capture.h): the late frames are found and
+  // taken again, and the scan is the synced one's (below).
+  size_t unsynced_points = 0;
+  {
+    auto devs = rig.Devices({});
+    pipeline::ScanResult r;
+    ASSERT_TRUE(pipeline::RunScan(devs, rig.sc.sequence, rig.sc.rig, {}, nullptr, &r).ok());
+    EXPECT_TRUE(r.capture.checked);
+    EXPECT_TRUE(r.capture.sequence_retaken || !r.capture.retaken.empty()) << "nothing was found late";
+    unsynced_points = r.points;
   }
   // Measured latency, then the scan waits for it: exactly one frame per pattern, each the right one.
   auto devs = rig.Devices({});
@@ -126,14 +140,18 @@ TEST_F(Aravis, SoftwareTriggerGivesOneFrameOfEachPatternDespiteALateProjector) {
   EXPECT_GE(latency->latency_ms, 26.0) << "the fake answers a trigger within about a millisecond";
   EXPECT_LE(latency->latency_ms, 30.0 + 4 * lo.step_ms);
   SyncOptions sync{latency->latency_ms, latency->RecommendedWaitMs(lo) - latency->latency_ms};
+  // The frame check confirms the first frame with one retake: that frame comes last.
+  expected.push_back(0);
   for (int run = 0; run < 3; ++run) {
     auto synced = rig.Devices(sync);
     rig.feed->ClearLog();
     const int sent_before = rig.fake->frames_sent();
     pipeline::ScanResult r;
     ASSERT_TRUE(pipeline::RunScan(synced, rig.sc.sequence, rig.sc.rig, {}, nullptr, &r).ok());
-    EXPECT_EQ(rig.fake->frames_sent() - sent_before, n) << "one triggered frame per pattern";
+    EXPECT_EQ(rig.fake->frames_sent() - sent_before, n + 1) << "one triggered frame per pattern, one confirmation";
     EXPECT_EQ(rig.feed->Log(), expected) << "run " << run;
+    EXPECT_TRUE(r.capture.retaken.empty() && !r.capture.sequence_retaken) << r.capture.Describe();
+    EXPECT_EQ(r.points, unsynced_points) << "the checked scan without sync took the same frames";
   }
 }
 

@@ -370,17 +370,36 @@ class RendezvousCamera : public Camera {
 TEST(TwoCameras, CaptureTogetherExposesBothAtOnceAndNamesTheFailingCamera) {
   std::atomic<int> started{0};
   RendezvousCamera left(&started, 1), right(&started, 2), unplugged(&started, 3, true);
-  cv::Mat a, b;
-  base::Status s = CaptureTogether(left, right, &a, &b);
+  std::vector<cv::Mat> shot;
+  base::Status s = CaptureTogether({&left, &right}, &shot);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  EXPECT_EQ(a.at<uint8_t>(0, 0), 1);
-  EXPECT_EQ(b.at<uint8_t>(0, 0), 2);
-  cv::Mat c, d;
-  s = CaptureTogether(left, unplugged, &c, &d);
+  ASSERT_EQ(shot.size(), 2u);
+  EXPECT_EQ(shot[0].at<uint8_t>(0, 0), 1);
+  EXPECT_EQ(shot[1].at<uint8_t>(0, 0), 2);
+  std::vector<cv::Mat> none;
+  s = CaptureTogether({&left, &unplugged}, &none);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("right camera"), std::string::npos) << s.ToString();
   EXPECT_NE(s.message().find("cable pulled"), std::string::npos) << s.ToString();
-  EXPECT_TRUE(c.empty() && d.empty());  // neither frame is kept
+  EXPECT_TRUE(none.empty());  // no frame is kept
+}
+
+// Any number of cameras: each exposes on its own thread at once (a camera that starts alone
+// waits for a partner, so the pairs' counter only stays even when all started together).
+TEST(CameraRig, CaptureTogetherTakesNCamerasAtOnceAndNamesTheFailingOne) {
+  std::atomic<int> started{0};
+  RendezvousCamera a(&started, 1), b(&started, 2), c(&started, 3), d(&started, 4), broken(&started, 5, true);
+  std::vector<cv::Mat> shot;
+  base::Status s = CaptureTogether({&a, &b, &c, &d}, &shot);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  ASSERT_EQ(shot.size(), 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(shot[i].at<uint8_t>(0, 0), i + 1);
+  std::vector<cv::Mat> kept;
+  s = CaptureTogether({&a, &b, &broken, &c}, &kept);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("camera 3"), std::string::npos) << s.ToString();
+  EXPECT_TRUE(kept.empty());
+  EXPECT_FALSE(CaptureTogether({}, &kept).ok());
 }
 
 TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
@@ -394,16 +413,17 @@ TEST(TwoCameras, VirtualStereoPresetHasTwoCamerasLitByOneProjector) {
   EXPECT_EQ(about->own_sequence->FrameCount(), 18);
   auto opened = OpenDevices(o);
   ASSERT_TRUE(opened.ok()) << opened.status().ToString();
-  ASSERT_TRUE(opened->devices.second_camera && opened->second_scenario);
+  ASSERT_TRUE(opened->devices.CameraCount() == 2 && opened->second_scenario);
   ASSERT_TRUE(opened->devices.projector->Show(*about->own_sequence, 7).ok());
-  cv::Mat l, r;
-  ASSERT_TRUE(CaptureTogether(*opened->devices.camera, *opened->devices.second_camera, &l, &r).ok());
+  std::vector<cv::Mat> shot;
+  ASSERT_TRUE(CaptureTogether({opened->devices.CameraAt(0), opened->devices.CameraAt(1)}, &shot).ok());
+  const cv::Mat& r = shot[1];
   ASSERT_EQ(r.size(), cv::Size(1280, 1024));
   // Each camera renders its own view of the pattern the one projector shows.
   const sim::Scenario& right = *opened->second_scenario;
   const cv::Mat expected = sim::VirtualRig(right.rig, right.scene, right.render).RenderFrame(*about->own_sequence, 7);
   EXPECT_EQ(cv::norm(r, expected, cv::NORM_INF), 0.0);
-  EXPECT_GT(cv::norm(l, r, cv::NORM_L1) / l.total(), 5.0);  // another viewpoint, another image
+  EXPECT_GT(cv::norm(shot[0], r, cv::NORM_L1) / shot[0].total(), 5.0);  // another viewpoint, another image
   // The object pose, given in the left camera's frame, moves the board for both cameras.
   o.object_offset_mm = 50;
   auto moved = VirtualStereoScenario(o);

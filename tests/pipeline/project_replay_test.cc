@@ -124,7 +124,7 @@ TEST(ProjectMeshOnly, AnImportedMeshIsKeptAsAMeshAlone) {
   auto mesh = LoadProjectScan(dir.string(), back->scans[1]);
   ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
   EXPECT_EQ(mesh->mesh.faces.size(), scan->mesh.faces.size());
-  EXPECT_TRUE(mesh->captures.empty());
+  EXPECT_TRUE(mesh->cameras.empty());
   auto again = ReprocessProjectScan(dir.string(), back->scans[1]);
   ASSERT_FALSE(again.ok());
   EXPECT_NE(again.status().message().find("an imported mesh"), std::string::npos) << again.status().ToString();

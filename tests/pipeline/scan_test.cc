@@ -155,7 +155,7 @@ TEST(Scan, RelativePhaseIsRefusedUnlessAccepted) {
   devices::DeviceSet dev2 = devices::MakeVirtualDevices(*sc);
   st = RunScan(dev2, sc->sequence, sc->rig, accept, nullptr, &r);
   ASSERT_TRUE(st.ok()) << st.ToString();
-  EXPECT_TRUE(r.decoded.vertical.relative);
+  EXPECT_TRUE(r.decoded().vertical.relative);
   EXPECT_GT(r.points, 1000000u);
 }
 
@@ -174,7 +174,7 @@ TEST(Scan, CancelMidwayLeavesNoPartialResult) {
   EXPECT_EQ(s.code(), base::StatusCode::kCancelled);
   EXPECT_EQ(r.points, 0u);
   EXPECT_TRUE(r.cloud.points.empty());
-  EXPECT_TRUE(r.captures.empty());
+  EXPECT_TRUE(r.captures().empty());
   EXPECT_TRUE(r.mesh.faces.empty());
   // Cancelling during processing (after all captures) also leaves nothing behind.
   base::JobContext late([&](const base::Progress& p) { return p.stage != "mesh"; });
@@ -252,7 +252,7 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
     ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
     EXPECT_EQ(loaded->mesh.faces.size(), made[i]->result.mesh.faces.size());
     ScanResult replay;
-    ASSERT_TRUE(ProcessCaptures(loaded->captures, loaded->setup.sequence, *loaded->setup.sensor.CameraProjector(), {},
+    ASSERT_TRUE(ProcessCaptures(loaded->captures(), loaded->setup.sequence, *loaded->setup.sensor.CameraProjector(), {},
                                 nullptr, &replay).ok());
     EXPECT_EQ(replay.points, made[i]->result.points);
   }
@@ -279,7 +279,7 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
   ASSERT_TRUE(SaveProject(other.string(), {{"plane", nullptr, dir_.string(), third->scans[0]}}, &copy).ok());
   auto copied = LoadProjectScan(other.string(), copy.scans[0]);
   ASSERT_TRUE(copied.ok()) << copied.status().ToString();
-  EXPECT_EQ(copied->captures.size(), plane.result.captures.size());
+  EXPECT_EQ(copied->captures().size(), plane.result.captures().size());
   fs::remove_all(other);
 }
 
@@ -325,7 +325,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   const sim::StereoScenario st = testing_support::SmallStereoScenario("stereo-plane");
   const fs::path kept = dir_ / "kept";
   devices::DeviceSet rig = devices::MakeVirtualStereoDevices(st);
-  ASSERT_TRUE(rig.second_camera);
+  ASSERT_EQ(rig.CameraCount(), 2u);
   const geometry::SensorCalibration pair = geometry::SensorCalibration::FromStereo(st.stereo);
   ScanOptions opt;
   opt.keep_captures_dir = kept.string();
@@ -335,8 +335,8 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   auto direct = std::make_shared<ScanResult>();
   Status s = RunScan(rig, st.left.sequence, pair, opt, nullptr, direct.get());
   ASSERT_TRUE(s.ok()) << s.ToString();
-  ASSERT_EQ(direct->right_captures.size(), direct->captures.size());
-  EXPECT_EQ(direct->captures.size(), 18u);
+  ASSERT_EQ(direct->cameras.at(1).captures.size(), direct->captures().size());
+  EXPECT_EQ(direct->captures().size(), 18u);
   EXPECT_TRUE(fs::exists(kept / "left" / "sequence.json") && fs::exists(kept / "right" / "sequence.json"));
   ASSERT_TRUE(geometry::WriteSensorCalibration((kept / "stereo.yaml").string(), pair).ok());
 
@@ -359,7 +359,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   const sim::GroundTruth truth = sim::VirtualRig(st.left.rig, st.left.scene, st.left.render).Truth();
   auto two = EvaluateAgainstTruth(r->cloud, truth, st.left.rig.camera, {});
   ScanResult single;
-  ASSERT_TRUE(ProcessCaptures(r->captures, r->setup.sequence, st.left.rig, {}, nullptr, &single).ok());
+  ASSERT_TRUE(ProcessCaptures(r->captures(), r->setup.sequence, st.left.rig, {}, nullptr, &single).ok());
   auto one = EvaluateAgainstTruth(single.cloud, truth, st.left.rig.camera, {});
   ASSERT_TRUE(two.ok() && one.ok());
   // The overlap: lit left pixels whose true point the right camera sees lit too.
@@ -383,7 +383,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   const auto& rep = r->stereo_report;
   std::printf("candidates %ld, no match %ld, off epipolar %ld, inconsistent %ld, ray gap %ld, matched %ld; decoded %.3f / %.3f\n",
               rep.candidates, rep.no_match, rep.off_epipolar, rep.inconsistent, rep.ray_gap, rep.matched,
-              r->decoded.valid_fraction, r->right_decoded.valid_fraction);
+              r->decoded().valid_fraction, r->cameras.at(1).decoded.valid_fraction);
   EXPECT_GT(one->rms_mm, 3 * two->rms_mm);
   EXPECT_GT(matched, 0.95 * overlap);  // measured 98.3 %
   EXPECT_LT(two->outlier_fraction, 0.002);
@@ -406,9 +406,9 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(back->setup.sensor.kind, geometry::SensorKind::kCameraRig);
   EXPECT_EQ(back->setup.options.decode.max_unwrap_residual, 2.0);  // the scan's own options came back
-  ASSERT_EQ(back->right_captures.size(), 18u);
+  ASSERT_EQ(back->cameras.at(1).captures.size(), 18u);
   ScanResult again;
-  ASSERT_TRUE(ProcessStereoCaptures(back->captures, back->right_captures, back->setup.sequence, back->setup.sensor,
+  ASSERT_TRUE(ProcessStereoCaptures(back->captures(), back->cameras.at(1).captures, back->setup.sequence, back->setup.sensor,
                                     back->setup.options, nullptr, &again).ok());
   EXPECT_EQ(again.points, r->points);
   auto replayed = ReprocessProjectScan((dir_ / "proj").string(), loaded->scans[0]);
@@ -420,7 +420,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   EXPECT_EQ(copy.scans[0].sensor, geometry::SensorKind::kCameraRig);
   auto copied = LoadProjectScan((dir_ / "copy").string(), copy.scans[0]);
   ASSERT_TRUE(copied.ok()) << copied.status().ToString();
-  EXPECT_EQ(copied->right_captures.size(), 18u);
+  EXPECT_EQ(copied->cameras.at(1).captures.size(), 18u);
 
   // Bad input. One camera asked for two:
   ScanPlan one_camera;
@@ -445,7 +445,7 @@ TEST_F(ProjectTest, TwoCameraScanMatchesByPhaseAndKeepsBothCamerasFrames) {
   ScanResult none;
   s = RunScan(away, st.left.sequence, pair, no_keep, nullptr, &none);
   EXPECT_FALSE(s.ok());
-  EXPECT_TRUE(none.captures.empty() && none.right_captures.empty());  // never a partial result
+  EXPECT_TRUE(none.cameras.empty());  // never a partial result
   // A stereo folder whose right camera recorded another sequence:
   fs::remove(kept / "right" / "frame_017.png");
   patterns::PatternSequence shorter = st.left.sequence;

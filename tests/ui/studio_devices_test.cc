@@ -247,8 +247,10 @@ class StudioDevicesTest : public QObject {
     const int n = r.setup.sequence.FrameCount();
     std::vector<int> expected(n);
     for (int i = 0; i < n; ++i) expected[i] = i;
+    expected.push_back(0);  // the frame check's confirmation of the first frame (pipeline/capture.h)
     QCOMPARE(fake.feed->Log(), expected);
-    QCOMPARE(fake.camera->frames_sent() - sent_before, n);
+    QCOMPARE(fake.camera->frames_sent() - sent_before, n + 1);
+    QVERIFY2(r.capture.checked && r.capture.retaken.empty(), r.capture.Describe().c_str());
     QVERIFY(w.projectorWindow()->presentedCount() - presented_before >= static_cast<quint64>(n));
     auto virt = devices::MakeVirtualDevices(fake.sc);
     pipeline::ScanResult direct;

@@ -141,8 +141,8 @@ class StudioTest : public QObject {
     QVERIFY(w.startScan());
     QVERIFY(added.wait(120000));
     const auto& r = w.scanList()->entry(0).result;
-    QVERIFY(r && !r->decoded.colour_texture.empty());
-    const cv::Vec3f centre = r->decoded.colour_texture.at<cv::Vec3f>(500, 700);  // B, G, R
+    QVERIFY(r && !r->decoded().colour_texture.empty());
+    const cv::Vec3f centre = r->decoded().colour_texture.at<cv::Vec3f>(500, 700);  // B, G, R
     QVERIFY2(centre[2] > centre[0] + 20, qPrintable(QString("%1 %2 %3").arg(centre[0]).arg(centre[1]).arg(centre[2])));
     QVERIFY(!r->mesh.vertices.colors.empty());
     w.setUnsavedPrompt([] { return QMessageBox::Discard; });
@@ -166,14 +166,14 @@ class StudioTest : public QObject {
     QVERIFY(added.wait(120000));
     const auto& r = w.scanList()->entry(0).result;
     QVERIFY(r);
-    QCOMPARE(static_cast<int>(r->captures.size()), 20);  // 10 bits and their inverses
-    QVERIFY(r->decoded.vertical.gray.used);
-    QCOMPARE(r->decoded.vertical.gray.labeling, decode::GrayLabeling::kM1);
+    QCOMPARE(static_cast<int>(r->captures().size()), 20);  // 10 bits and their inverses
+    QVERIFY(r->decoded().vertical.gray.used);
+    QCOMPARE(r->decoded().vertical.gray.labeling, decode::GrayLabeling::kM1);
     QVERIFY(r->points > 1000000);
     // The projector column at the centre, against the simulation's truth (refined by the edges).
     auto sc = sim::MakePreset("plane500");
     const sim::GroundTruth truth = sim::VirtualRig(sc->rig, sc->scene, sc->render).Truth();
-    const double u = r->decoded.vertical.coordinate.at<float>(512, 640);
+    const double u = r->decoded().vertical.coordinate.at<float>(512, 640);
     QVERIFY2(std::abs(u - truth.projector.at<cv::Vec2f>(512, 640)[0]) < 0.5, qPrintable(QString::number(u)));
     // The confident-bits tab: every bit confident on the lit board.
     const int tab = [&] {
@@ -594,7 +594,7 @@ class StudioTest : public QObject {
     QVERIFY(added.wait(120000));
     const auto r = w.scanList()->entry(0).result;
     QVERIFY(r && r->setup.sensor.kind == geometry::SensorKind::kCameraRig);
-    QCOMPARE(static_cast<int>(r->right_captures.size()), 18);
+    QCOMPARE(static_cast<int>(r->cameras.at(1).captures.size()), 18);
     const sim::GroundTruth truth = sim::VirtualRig(st.left.rig, st.left.scene, st.left.render).Truth();
     auto ev = pipeline::EvaluateAgainstTruth(r->cloud, truth, st.left.rig.camera, {});
     QVERIFY(ev.ok());
@@ -608,8 +608,8 @@ class StudioTest : public QObject {
     QVERIFY(w2.openProject(project));
     const auto back = w2.scanList()->entry(0).result;
     QVERIFY(back && back->setup.sensor.kind == geometry::SensorKind::kCameraRig);
-    QCOMPARE(static_cast<int>(back->right_captures.size()), 18);
-    QVERIFY(back->right_decoded.vertical.present);
+    QCOMPARE(static_cast<int>(back->cameras.at(1).captures.size()), 18);
+    QVERIFY(back->cameras.at(1).decoded.vertical.present);
     // No two-camera calibration: the scan says where to load one; loading one scans again.
     fs::rename(folder / "stereo.yaml", dir_ / "stereo_moved.yaml");
     QVERIFY(w.openDevice("folder", QString::fromStdString(folder.string())));
@@ -677,9 +677,9 @@ class StudioTest : public QObject {
       auto r = pipeline::LoadProjectScan(proj.toStdString(), project->scans[i]);
       QVERIFY2(r.ok(), r.status().ToString().c_str());
       QCOMPARE(r->setup.sequence.groups[0].steps, steps[i]);
-      QCOMPARE(static_cast<int>(r->captures.size()), w.scanList()->entry(i).result->setup.sequence.FrameCount());
+      QCOMPARE(static_cast<int>(r->captures().size()), w.scanList()->entry(i).result->setup.sequence.FrameCount());
       pipeline::ScanResult replay;
-      QVERIFY(pipeline::ProcessCaptures(r->captures, r->setup.sequence, *r->setup.sensor.CameraProjector(), {}, nullptr, &replay).ok());
+      QVERIFY(pipeline::ProcessCaptures(r->captures(), r->setup.sequence, *r->setup.sensor.CameraProjector(), {}, nullptr, &replay).ok());
       const double expected = static_cast<double>(w.scanList()->entry(i).result->points);
       QVERIFY2(std::abs(replay.points - expected) <= 0.005 * expected, qPrintable(QString::number(replay.points)));
     }
