@@ -20,6 +20,7 @@
 #include "core/decode/unwrap.h"
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/live3d.h"
+#include "core/pipeline/preview.h"
 #include "core/pipeline/scan.h"
 #include "core/reconstruct/stereo_phase.h"
 #include "core/reconstruct/stereo_visibility.h"
@@ -274,14 +275,11 @@ std::function<int()> SetupBench(CLI::App* app) {
       sim::Scenario live = *sc;
       live.render.supersampling = 1;
       devices::DeviceSet dev = devices::MakeVirtualDevices(live);
-      std::vector<cv::Mat> window = frames;
-      int next = 0;
-      base::Status ls;
+      pipeline::PreviewLoop loop(sc->sequence, opt.decode);  // the studio's own loop
+      base::Status ls = loop.Prime(frames);
       const double live_ms = MedianMs(a->repeat, [&] {
-        ls = dev.projector->Show(sc->sequence, next);
-        if (ls.ok()) ls = dev.camera->Capture(&window[next]);
-        if (ls.ok()) ls = decode::DecodeSequence(sc->sequence, window, opt.decode, &dec);
-        next = (next + 1) % sc->sequence.FrameCount();
+        if (ls.ok()) ls = loop.Step(dev);
+        if (ls.ok() && !(loop.fresh() && loop.decode_ok())) ls = base::Status::NoSignal("live preview: no decode");
       });
       if (!ls.ok()) return Fail(ls);
       add("live_preview_frame", live_ms, nullptr, 0);

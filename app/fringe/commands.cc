@@ -607,20 +607,11 @@ std::function<int()> SetupMesh(CLI::App* app) {
         if (!c.ok()) return Fail(rig.status());
         cam = *c;
       }
-      geometry::PointCloud grid = mesh::OrganizeOnCamera(m.vertices, cam);
-      size_t on_camera = 0;
-      for (const auto& p : grid.points) on_camera += std::isfinite(p.z());
-      if (on_camera == 0)
-        return Fail(Status::BadInput(a->calib + ": no point of " + a->in + " projects into this camera (another rig?)"));
-      if (a->filter) {
-        Status s = mesh::RemoveStatisticalOutliers({}, &grid, &removed);
-        if (!s.ok()) return Fail(s);
-      }
       mesh::OrganizedMeshOptions mo;
-      mo.focal_px = 0.5 * (cam.fx + cam.fy);
       mo.max_edge_factor = a->max_edge;
-      Status s = mesh::MeshOrganized(grid, mo, &m);
-      if (!s.ok()) return Fail(s);
+      const geometry::PointCloud points = m.vertices;
+      Status s = mesh::RemeshOnCamera(points, cam, a->filter, mo, &m, &removed);
+      if (!s.ok()) return Fail(s.WithContext(a->calib + ", " + a->in));
     } else if (a->filter) {
       if (!m.faces.empty())
         return Fail(Status::InvalidArgument("--filter works on point clouds; the input has faces"));
@@ -674,32 +665,19 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
     }
     if (a->plane) {
       json boards = json::array();
-      double ss = 0, p2p = 0;
-      size_t n = 0;
+      std::vector<pipeline::FlatBoardReport> reports;
       for (const auto& path : a->clouds) {
         auto in = mesh::ReadMesh(path);
         if (!in.ok()) return Fail(in.status());
         auto ev = pipeline::EvaluateFlatBoard(in->vertices, 800, a->profile_row);
         if (!ev.ok()) return Fail(ev.status().WithContext(path));
         const auto& f = ev->fit;
-        ss += f.rms_mm * f.rms_mm * f.points;
-        n += f.points;
-        p2p = std::max(p2p, f.peak_to_peak_mm);
         json b = {{"cloud", path}, {"rms_mm", f.rms_mm}, {"peak_to_peak_mm", f.peak_to_peak_mm},
                   {"mean_abs_mm", f.mean_abs_mm}, {"points", f.points},
                   {"normal", {f.plane.normal.x(), f.plane.normal.y(), f.plane.normal.z()}}, {"d", f.plane.d}};
         if (!a->error_maps.empty()) {
           const std::string stem = (fs::path(a->error_maps) / fs::path(path).stem()).string();
-          Status s = pipeline::WriteImageAtomically(stem + "_error.png",
-                                                    pipeline::ErrorMapImage(ev->error_map, a->range > 0 ? a->range : 3 * f.rms_mm));
-          if (s.ok()) s = pipeline::WriteImageAtomically(stem + "_error.tiff", ev->error_map);
-          if (s.ok()) {
-            std::string csv = "position_mm,error_mm\n";
-            for (size_t i = 0; i < ev->row_profile.size(); ++i)
-              if (std::isfinite(ev->row_profile[i])) csv += cv::format("%.3f,%.5f\n", (i + 0.5) * ev->cell_mm, ev->row_profile[i]);
-            s = base::WriteTextFileAtomically(stem + "_profile.csv", csv);
-          }
-          if (!s.ok()) return Fail(s);
+          if (Status s = pipeline::WriteFlatBoardMaps(*ev, stem, a->range); !s.ok()) return Fail(s);
           b["error_map"] = stem + "_error.png";
           b["profile"] = stem + "_profile.csv";
         }
@@ -708,8 +686,10 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
         if (!a->json)
           std::printf("%s: plane fit over %zu points: RMS %.4f mm, peak-to-peak %.4f mm\n", path.c_str(), f.points,
                       f.rms_mm, f.peak_to_peak_mm);
+        reports.push_back(std::move(*ev));
       }
-      const double rms = std::sqrt(ss / std::max<size_t>(n, 1));
+      const pipeline::FlatBoardsSummary all = pipeline::CombineFlatBoards(reports);
+      const double rms = all.rms_mm, p2p = all.peak_to_peak_mm;
       if (a->json) {
         json j = boards.size() == 1 ? boards[0] : json::object();
         j["rms_mm"] = rms;

@@ -153,24 +153,10 @@ int RunColour(const ColourArgs* c) {
   if (c->device == "virtual") {
     auto sc = sim::MakePreset(c->preset);
     if (!sc.ok()) return Fail(sc.status());
-    if (!sc->render.colour_camera)
-      return Fail(Status::InvalidArgument("calibrate colour: preset '" + c->preset +
-                                          "' has a mono camera; use a colour one (plane500-rgb)"));
-    bool packed = false;
-    for (const auto& g : sc->sequence.groups) packed |= g.rgb_packed;
-    if (!packed)
-      return Fail(Status::InvalidArgument("calibrate colour: preset '" + c->preset + "' has no rgb_packed fringe set"));
-    seq = pipeline::ColourCalibrationSequence(sc->sequence);
-    sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
-    int frame = 0;
-    for (size_t gi = 0; gi < seq.groups.size(); ++gi) {
-      if (seq.groups[gi].rgb_packed) {
-        frames.push_back(rig.RenderRgbPacked(seq, static_cast<int>(gi)));
-        frame += seq.groups[gi].FrameCount();
-      } else {
-        frames.push_back(rig.RenderFrame(seq, frame++));
-      }
-    }
+    auto set = pipeline::RenderVirtualColourCalibration(*sc);
+    if (!set.ok()) return Fail(set.status());
+    seq = std::move(set->sequence);
+    frames = std::move(set->frames);
   } else if (c->device == "folder") {
     if (c->captures.empty()) return Fail(Status::InvalidArgument("calibrate colour --device folder needs --captures DIR"));
     auto folder = devices::OpenCaptureFolder(c->captures);

@@ -197,39 +197,6 @@ struct OmniSfmArgs {
   bool json = false;
 };
 
-// "x1 y1 x2 y2 [label]" per line (spaces or commas), '#' comments.
-Status ReadMatches(const std::string& path, std::vector<Eigen::Vector2d>* a, std::vector<Eigen::Vector2d>* b,
-                   std::vector<std::string>* labels) {
-  auto text = base::ReadTextFile(path, 64u << 20);
-  if (!text.ok()) return text.status();
-  std::istringstream in(*text);
-  std::string line;
-  int no = 0;
-  while (std::getline(in, line)) {
-    ++no;
-    for (char& ch : line)
-      if (ch == ',' || ch == '\t' || ch == '\r') ch = ' ';
-    const size_t first = line.find_first_not_of(' ');
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream ls(line);
-    double v[4];
-    for (double& x : v) {
-      std::string tok;
-      char* end = nullptr;
-      if (!(ls >> tok) || (x = std::strtod(tok.c_str(), &end), end == tok.c_str() || *end != '\0' || !std::isfinite(x)))
-        return Status::BadInput(path + ":" + std::to_string(no) + ": expected 'x1 y1 x2 y2 [label]'");
-    }
-    std::string label;
-    ls >> label;
-    a->emplace_back(v[0], v[1]);
-    b->emplace_back(v[2], v[3]);
-    labels->push_back(label);
-    if (a->size() > 1000000) return Status::BadInput(path + ": more than 1 000 000 matches");
-  }
-  if (a->empty()) return Status::BadInput(path + ": no matches");
-  return Status::Ok();
-}
-
 int RunOmniSfm(const OmniSfmArgs& a) {
   auto c1 = geometry::ReadOmniCalibration(a.calib);
   if (!c1.ok()) return Fail(c1.status().WithContext("--calib"));
@@ -239,28 +206,24 @@ int RunOmniSfm(const OmniSfmArgs& a) {
     if (!c2.ok()) return Fail(c2.status().WithContext("--calib2"));
     cam2 = *c2;
   }
-  std::vector<Eigen::Vector2d> p1, p2;
-  std::vector<std::string> labels;
-  if (Status s = ReadMatches(a.matches, &p1, &p2, &labels); !s.ok()) return Fail(s.WithContext("--matches"));
-  std::vector<Eigen::Vector3d> r1(p1.size()), r2(p2.size());
-  for (size_t i = 0; i < p1.size(); ++i)
-    if (!c1->PixelToRay(p1[i], &r1[i]) || !cam2.PixelToRay(p2[i], &r2[i]))
-      return Fail(Status::BadInput(a.matches + ": match " + std::to_string(i) + " lies outside the camera model"));
+  auto matches = geometry::ReadMatchFile(a.matches);
+  if (!matches.ok()) return Fail(matches.status().WithContext("--matches"));
   geometry::TwoViewOptions o;
   o.max_epipolar_deg = a.max_epipolar;
-  auto r = geometry::RelativePoseFromRays(r1, r2, o);
-  if (!r.ok()) return Fail(r.status().WithContext(a.matches));
-  bool scaled = false;
+  std::optional<geometry::KnownLength> known;
   if (!a.known.empty()) {
-    int i = -1, j = -1;
-    double len = 0;
+    geometry::KnownLength k;
     char tail = 0;
-    if (std::sscanf(a.known.c_str(), "%d,%d,%lf%c", &i, &j, &len, &tail) != 3)
+    if (std::sscanf(a.known.c_str(), "%d,%d,%lf%c", &k.i, &k.j, &k.length_mm, &tail) != 3)
       return Fail(Status::InvalidArgument("--known-length: expected I,J,LENGTH (match indices from 0, mm), not '" + a.known + "'"));
-    if (Status s = geometry::ScaleTwoView(i, j, len, &*r); !s.ok()) return Fail(s.WithContext("--known-length"));
-    scaled = true;
+    known = k;
   }
-  const auto planes = geometry::FitPlaneGroups(r->points, labels);
+  auto session = geometry::RunTwoViewSession(*c1, cam2, *matches, o, known);
+  if (!session.ok()) return Fail(session.status().WithContext(a.matches));
+  const geometry::TwoViewResult* r = &session->views;
+  const bool scaled = session->metric;
+  const auto& planes = session->planes;
+  const auto& p1 = matches->first;
   if (!a.out.empty()) {
     geometry::PointCloud cloud;
     for (size_t i = 0; i < r->points.size(); ++i)

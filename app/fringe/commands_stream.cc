@@ -12,7 +12,8 @@ using nlohmann::json;
 
 std::function<int()> SetupStream(CLI::App* app) {
   struct Args {
-    std::string device = "virtual", preset = "sphere-moving", source, size, calib;
+    std::string device = "virtual", preset = "sphere-moving", source, calib;
+    int width = 0, height = 0;
     double seconds = 10, rate = 120;
     int cycles = 24, queue = 1;
     bool json = false;
@@ -22,7 +23,7 @@ std::function<int()> SetupStream(CLI::App* app) {
   app->add_option("--device", a->device, "virtual (a moving scene, pre-rendered) | folder (--source, replayed)");
   app->add_option("--preset", a->preset, "virtual: the scenario (sphere-moving, sphere-moving-rgb, ...)");
   app->add_option("--source", a->source, "folder: a capture folder (one pattern cycle, replayed)");
-  app->add_option("--size", a->size, "virtual: camera size WxH (e.g. 640x480; default the preset's)");
+  AddSizeOption(app, "--size", 16, &a->width, &a->height, "virtual: camera size WxH (e.g. 640x480; default the preset's)");
   app->add_option("--seconds", a->seconds, "how long to run")->check(FiniteIn(0.01, 86400));
   app->add_option("--fps", a->rate, "3D frames per second the source delivers (a camera at 3x that for 3 images)")
       ->check(FiniteIn(0.1, 10000));
@@ -33,49 +34,28 @@ std::function<int()> SetupStream(CLI::App* app) {
   AddUnwrapOptions(app, &a->unwrap);
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
-    pipeline::LiveOptions opt;
-    opt.seconds = a->seconds;
-    opt.rate_3d_hz = a->rate;
-    opt.queue_capacity = a->queue;
-    opt.scan.make_mesh = false;
-    opt.scan.filter_outliers = false;
-    opt.scan.triangulation.compute_normals = false;
-    if (Status u = ApplyUnwrapOptions(a->unwrap, &opt.scan.decode); !u.ok()) return Fail(u);
-    std::unique_ptr<pipeline::LiveSource> source;
-    patterns::PatternSequence sequence;
-    geometry::RigCalibration rig;
-    std::string size = "native";
+    decode::DecodeOptions decode;
+    if (Status u = ApplyUnwrapOptions(a->unwrap, &decode); !u.ok()) return Fail(u);
+    base::StatusOr<pipeline::LiveSession> session = Status::InvalidArgument("");
     if (a->device == "virtual") {
-      auto sc = sim::MakePreset(a->preset);
-      if (!sc.ok()) return Fail(sc.status());
-      sim::Scenario scenario = *sc;
-      if (!a->size.empty()) {
-        int w = 0, h = 0;
-        char x = 0;
-        if (std::sscanf(a->size.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 ||
-            h > 8192)
-          return Fail(Status::InvalidArgument("--size: expected WxH within 16..8192, got '" + a->size + "'"));
-        scenario = pipeline::ResizeCamera(scenario, w, h);
-      }
-      auto s = pipeline::MakeVirtualLiveSource(scenario, a->cycles);
-      if (!s.ok()) return Fail(s.status());
-      source = std::move(*s);
-      sequence = scenario.sequence;
-      rig = scenario.rig;
-      size = std::to_string(rig.camera.width) + "x" + std::to_string(rig.camera.height);
+      session = pipeline::MakeVirtualLiveSession(a->preset, a->width, a->height, a->cycles);
     } else if (a->device == "folder") {
       if (a->source.empty()) return Fail(Status::InvalidArgument("stream --device folder needs --source DIR"));
-      auto s = pipeline::MakeFolderLiveSource(a->source, &sequence);
-      if (!s.ok()) return Fail(s.status());
-      source = std::move(*s);
-      auto r = geometry::ReadRigCalibration(a->calib.empty() ? a->source + "/calibration.yaml" : a->calib);
-      if (!r.ok()) return Fail(r.status());
-      rig = *r;
+      session = pipeline::MakeFolderLiveSession(a->source, a->calib);
     } else {
       return Fail(Status::InvalidArgument("--device: unknown '" + a->device + "' (virtual, folder)"));
     }
+    if (!session.ok()) return Fail(session.status());
+    pipeline::ScanOptions scan;
+    scan.decode = decode;
+    pipeline::LiveOptions opt = pipeline::LiveSessionOptions(scan, session->sequence, a->rate, a->seconds, /*show_relative=*/false);
+    opt.queue_capacity = a->queue;
+    std::unique_ptr<pipeline::LiveSource>& source = session->source;
+    const std::string size = a->device == "virtual" && session->size == "native"
+                                 ? std::to_string(session->rig.camera.width) + "x" + std::to_string(session->rig.camera.height)
+                                 : session->size;
     pipeline::LiveStats st;
-    Status s = pipeline::RunLive(*source, sequence, rig, opt, nullptr, nullptr, &st);
+    Status s = pipeline::RunLive(*source, session->sequence, session->rig, opt, nullptr, nullptr, &st);
     if (!s.ok()) return Fail(s);
     if (st.frames == 0)
       return Fail(Status::NoSignal("stream: no 3D frame completed" +

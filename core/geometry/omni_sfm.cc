@@ -4,6 +4,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <map>
+#include <sstream>
+
+#include "core/base/atomic_file.h"
+#include "core/base/numbers.h"
 
 namespace fringe::geometry {
 using base::Status;
@@ -292,6 +296,62 @@ std::vector<PlaneGroupFit> FitPlaneGroups(const std::vector<Eigen::Vector3d>& po
 double PlaneAngleDeg(const Plane& a, const Plane& b) {
   const double c = std::min(1.0, std::abs(a.normal.normalized().dot(b.normal.normalized())));
   return std::acos(c) * 180 / M_PI;
+}
+
+base::StatusOr<ImageMatches> ReadMatchFile(const std::string& path) {
+  auto text = base::ReadTextFile(path, 64u << 20);
+  if (!text.ok()) return text.status();
+  ImageMatches m;
+  std::istringstream in(*text);
+  std::string line;
+  int no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    for (char& ch : line)
+      if (ch == ',' || ch == '\t' || ch == '\r') ch = ' ';
+    const size_t first = line.find_first_not_of(' ');
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ls(line);
+    double v[4];
+    for (double& x : v) {
+      std::string tok;
+      if (!(ls >> tok) || !base::ParseDouble(tok, &x) || !std::isfinite(x))
+        return base::Status::BadInput(path + ":" + std::to_string(no) + ": expected 'x1 y1 x2 y2 [label]'");
+    }
+    std::string label;
+    ls >> label;
+    m.first.emplace_back(v[0], v[1]);
+    m.second.emplace_back(v[2], v[3]);
+    m.labels.push_back(label);
+    if (m.first.size() > 1000000) return base::Status::BadInput(path + ": more than 1 000 000 matches");
+  }
+  if (m.first.empty()) return base::Status::BadInput(path + ": no matches");
+  return m;
+}
+
+base::StatusOr<TwoViewSession> RunTwoViewSession(const CameraModel& first, const CameraModel& second,
+                                                 const ImageMatches& matches, const TwoViewOptions& options,
+                                                 const std::optional<KnownLength>& known) {
+  const size_t n = matches.first.size();
+  if (matches.second.size() != n)
+    return base::Status::BadInput("matches: " + std::to_string(n) + " points in the first image, " +
+                                  std::to_string(matches.second.size()) + " in the second");
+  std::vector<Eigen::Vector3d> r1(n), r2(n);
+  for (size_t i = 0; i < n; ++i)
+    if (!first.PixelToRay(matches.first[i], &r1[i]) || !second.PixelToRay(matches.second[i], &r2[i]))
+      return base::Status::BadInput("match " + std::to_string(i) + " lies outside the camera model");
+  auto views = RelativePoseFromRays(r1, r2, options);
+  if (!views.ok()) return views.status();
+  TwoViewSession session;
+  session.views = std::move(*views);
+  if (known) {
+    FRINGE_RETURN_IF_ERROR(ScaleTwoView(known->i, known->j, known->length_mm, &session.views));
+    session.metric = true;
+  }
+  std::vector<std::string> labels = matches.labels;
+  labels.resize(n);
+  session.planes = FitPlaneGroups(session.views.points, labels);
+  return session;
 }
 
 }  // namespace fringe::geometry

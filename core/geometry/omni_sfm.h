@@ -8,10 +8,12 @@
 // evaluation: planes fitted to labelled groups of points and the angles between them.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/base/status.h"
+#include "core/geometry/omni_camera.h"
 #include "core/geometry/pose.h"
 #include "core/geometry/triangulation.h"
 
@@ -57,5 +59,33 @@ std::vector<PlaneGroupFit> FitPlaneGroups(const std::vector<Eigen::Vector3d>& po
 /// The angle between two planes, in [0, 90] degrees (a fitted normal has no side: a dihedral of
 /// 94.6° reads 85.4°; its distance from 90° is the same).
 double PlaneAngleDeg(const Plane& a, const Plane& b);
+
+/// Matches between two images as a file holds them: "x1 y1 x2 y2 [label]" per line (spaces,
+/// tabs or commas), '#' comments; the label names a plane's group.
+struct ImageMatches {
+  std::vector<Eigen::Vector2d> first, second;
+  std::vector<std::string> labels;
+};
+/// Reads a match file; errors name the file and line ("m.txt:4: expected 'x1 y1 x2 y2
+/// [label]'"), an empty file and more than 1 000 000 matches.
+base::StatusOr<ImageMatches> ReadMatchFile(const std::string& path);
+
+/// A two-view session: the matches' pixels through each camera's model to rays, the relative pose
+/// and points, the metric scale from one known length (when `known` is set: match indices i, j
+/// and their distance in mm), the labelled groups' planes.
+struct KnownLength {
+  int i = -1, j = -1;
+  double length_mm = 0;
+};
+struct TwoViewSession {
+  TwoViewResult views;
+  std::vector<PlaneGroupFit> planes;
+  bool metric = false;  ///< scaled by a known length
+};
+/// Fails naming the match that lies outside a camera model, and as RelativePoseFromRays and
+/// ScaleTwoView do.
+base::StatusOr<TwoViewSession> RunTwoViewSession(const CameraModel& first, const CameraModel& second,
+                                                 const ImageMatches& matches, const TwoViewOptions& options,
+                                                 const std::optional<KnownLength>& known);
 
 }  // namespace fringe::geometry

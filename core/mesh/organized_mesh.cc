@@ -1,5 +1,7 @@
 #include "core/mesh/organized_mesh.h"
 
+#include "core/mesh/filters.h"
+
 #include "core/base/parallel.h"
 
 #include <algorithm>
@@ -164,6 +166,24 @@ geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& v, const geome
     if (!v.projector.empty()) grid.projector[k] = v.projector[i];
   }
   return grid;
+}
+
+base::Status RemeshOnCamera(const geometry::PointCloud& points, const geometry::PinholeCamera& camera, bool filter,
+                            OrganizedMeshOptions options, geometry::TriangleMesh* mesh, size_t* removed) {
+  if (removed) *removed = 0;
+  geometry::PointCloud grid = OrganizeOnCamera(points, camera);
+  size_t on_camera = 0;
+  for (const auto& p : grid.points) on_camera += std::isfinite(p.z());
+  if (on_camera == 0)
+    return base::Status::BadInput("no point projects into the " + std::to_string(camera.width) + "x" +
+                                  std::to_string(camera.height) + " camera (the cloud of another rig?)");
+  if (filter) {
+    size_t n = 0;
+    FRINGE_RETURN_IF_ERROR(RemoveStatisticalOutliers({}, &grid, &n));
+    if (removed) *removed = n;
+  }
+  options.focal_px = 0.5 * (camera.fx + camera.fy);
+  return MeshOrganized(grid, options, mesh);
 }
 
 }  // namespace fringe::mesh

@@ -32,4 +32,11 @@ base::Status MeshOrganized(const geometry::PointCloud& cloud, const OrganizedMes
 /// What `fringe mesh --calib` does before meshing a cloud that lost its grid (e.g. a PLY export).
 geometry::PointCloud OrganizeOnCamera(const geometry::PointCloud& points, const geometry::PinholeCamera& camera);
 
+/// A cloud (or a mesh's vertices) meshed again on a camera's grid, as `fringe mesh --calib` does:
+/// organized on `camera` (OrganizeOnCamera), with `filter` its statistical outliers removed
+/// (`*removed` counts them), then meshed with the camera's focal length as the footprint's.
+/// kBadInput when no point projects into the camera (the cloud of another rig).
+base::Status RemeshOnCamera(const geometry::PointCloud& points, const geometry::PinholeCamera& camera, bool filter,
+                            OrganizedMeshOptions options, geometry::TriangleMesh* mesh, size_t* removed);
+
 }  // namespace fringe::mesh

@@ -1,5 +1,5 @@
 fringe_add_library(pipeline
-  SOURCES scan.cc capture.cc evaluate.cc project.cc maps_io.cc calibrate.cc calibration_views.cc virtual_calibration.cc
+  SOURCES scan.cc capture.cc preview.cc evaluate.cc project.cc maps_io.cc calibrate.cc calibration_views.cc virtual_calibration.cc
           colour_calibration.cc live3d.cc graycode_study.cc options_schema.cc
   PUBLIC_LINKS fringe::calib fringe::devices fringe::mesh fringe::reconstruct fringe::decode fringe::sim
                fringe::geometry fringe::patterns fringe::base

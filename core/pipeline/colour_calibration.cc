@@ -1,5 +1,7 @@
 #include "core/pipeline/colour_calibration.h"
 
+#include "core/sim/renderer.h"
+
 #include <cmath>
 
 #include "core/geometry/calibration_io.h"
@@ -170,6 +172,29 @@ base::StatusOr<decode::ColourCompensation> ReadColourCalibration(const std::stri
   });
   if (!st.ok()) return st.WithContext(path);
   return c;
+}
+
+base::StatusOr<ColourCalibrationSet> RenderVirtualColourCalibration(const sim::Scenario& scenario) {
+  if (!scenario.render.colour_camera)
+    return base::Status::InvalidArgument("calibrate colour: preset '" + scenario.name +
+                                         "' has a mono camera; use a colour one (plane500-rgb)");
+  bool packed = false;
+  for (const auto& g : scenario.sequence.groups) packed |= g.rgb_packed;
+  if (!packed)
+    return base::Status::InvalidArgument("calibrate colour: preset '" + scenario.name + "' has no rgb_packed fringe set");
+  ColourCalibrationSet set;
+  set.sequence = ColourCalibrationSequence(scenario.sequence);
+  sim::VirtualRig rig(scenario.rig, scenario.scene, scenario.render);
+  int frame = 0;
+  for (size_t g = 0; g < set.sequence.groups.size(); ++g) {
+    if (set.sequence.groups[g].rgb_packed) {
+      set.frames.push_back(rig.RenderRgbPacked(set.sequence, static_cast<int>(g)));
+      frame += set.sequence.groups[g].FrameCount();
+    } else {
+      set.frames.push_back(rig.RenderFrame(set.sequence, frame++));
+    }
+  }
+  return set;
 }
 
 }  // namespace fringe::pipeline

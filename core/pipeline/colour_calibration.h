@@ -19,6 +19,7 @@
 #include "core/base/status.h"
 #include "core/decode/decoder.h"
 #include "core/patterns/sequence.h"
+#include "core/sim/presets.h"
 
 namespace fringe::pipeline {
 
@@ -31,6 +32,15 @@ struct ColourCalibration {
 
 /// Black, red, green, blue (full level) flats, then `fringes` (an rgb_packed set, one file).
 patterns::PatternSequence ColourCalibrationSequence(const patterns::PatternSequence& fringes);
+
+/// The calibration set the virtual scanner's colour camera captures for `scenario` (a colour
+/// camera and an rgb_packed fringe set, else kInvalidArgument naming what it lacks):
+/// ColourCalibrationSequence of its sequence and the frames rendered in its order.
+struct ColourCalibrationSet {
+  patterns::PatternSequence sequence;
+  std::vector<cv::Mat> frames;
+};
+base::StatusOr<ColourCalibrationSet> RenderVirtualColourCalibration(const sim::Scenario& scenario);
 
 /// `frames` in `sequence` order (colour captures; the rgb_packed set as one image). Errors name
 /// what is missing (a channel flat, the colour shot) or wrong (grey captures, no lit pixels).

@@ -1,4 +1,6 @@
 #include "core/pipeline/evaluate.h"
+#include "core/base/atomic_file.h"
+#include "core/pipeline/maps_io.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -213,6 +215,29 @@ cv::Mat ErrorMapImage(const cv::Mat& error_mm, double range_mm) {
   label(0, 10 + ramp.rows / 2 + 4);
   label(-range, 10 + ramp.rows);
   return out;
+}
+
+base::Status WriteFlatBoardMaps(const FlatBoardReport& report, const std::string& stem, double range_mm) {
+  const double range = range_mm > 0 ? range_mm : 3 * report.fit.rms_mm;
+  FRINGE_RETURN_IF_ERROR(WriteImageAtomically(stem + "_error.png", ErrorMapImage(report.error_map, range)));
+  FRINGE_RETURN_IF_ERROR(WriteImageAtomically(stem + "_error.tiff", report.error_map));
+  std::string csv = "position_mm,error_mm\n";
+  for (size_t i = 0; i < report.row_profile.size(); ++i)
+    if (std::isfinite(report.row_profile[i]))
+      csv += cv::format("%.3f,%.5f\n", (i + 0.5) * report.cell_mm, report.row_profile[i]);
+  return base::WriteTextFileAtomically(stem + "_profile.csv", csv);
+}
+
+FlatBoardsSummary CombineFlatBoards(const std::vector<FlatBoardReport>& boards) {
+  FlatBoardsSummary s;
+  double ss = 0;
+  for (const auto& b : boards) {
+    ss += b.fit.rms_mm * b.fit.rms_mm * b.fit.points;
+    s.points += b.fit.points;
+    s.peak_to_peak_mm = std::max(s.peak_to_peak_mm, b.fit.peak_to_peak_mm);
+  }
+  s.rms_mm = std::sqrt(ss / std::max<size_t>(s.points, 1));
+  return s;
 }
 
 }  // namespace fringe::pipeline

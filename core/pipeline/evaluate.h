@@ -72,4 +72,17 @@ base::StatusOr<FlatBoardReport> EvaluateFlatBoard(const geometry::PointCloud& cl
 /// a labelled colour bar; 8-bit BGR for imwrite.
 cv::Mat ErrorMapImage(const cv::Mat& error_mm, double range_mm);
 
+/// A flat board's maps as files, what `fringe evaluate --plane --error-maps DIR` writes:
+/// `stem`_error.png (ErrorMapImage, ±range_mm; 0: 3 × the fit's RMS), `stem`_error.tiff (the mm
+/// values) and `stem`_profile.csv (position_mm,error_mm along the profile row), atomically.
+base::Status WriteFlatBoardMaps(const FlatBoardReport& report, const std::string& stem, double range_mm);
+
+/// Several boards as one: the RMS over all their points, the largest peak-to-peak.
+struct FlatBoardsSummary {
+  double rms_mm = 0;
+  double peak_to_peak_mm = 0;
+  size_t points = 0;
+};
+FlatBoardsSummary CombineFlatBoards(const std::vector<FlatBoardReport>& boards);
+
 }  // namespace fringe::pipeline

@@ -325,4 +325,51 @@ Status RunLive(LiveSource& source, const patterns::PatternSequence& sequence, co
   return Status::Ok();
 }
 
+base::StatusOr<LiveSession> MakeVirtualLiveSession(const std::string& preset, int width, int height, int cycles,
+                                                   base::JobContext* job) {
+  auto sc = sim::MakePreset(preset);
+  if (!sc.ok()) return sc.status();
+  sim::Scenario scenario = *sc;
+  if ((width == 0) != (height == 0) || width < 0 || height < 0 || (width > 0 && (width < 16 || height < 16)) ||
+      width > 8192 || height > 8192)
+    return base::Status::InvalidArgument("live camera size: expected WxH within 16..8192, got " +
+                                         std::to_string(width) + "x" + std::to_string(height));
+  LiveSession session;
+  if (width > 0) {
+    scenario = ResizeCamera(scenario, width, height);
+    session.size = std::to_string(width) + "x" + std::to_string(height);
+  }
+  auto source = MakeVirtualLiveSource(scenario, cycles, job);
+  if (!source.ok()) return source.status();
+  session.source = std::move(*source);
+  session.sequence = scenario.sequence;
+  session.rig = scenario.rig;
+  return session;
+}
+
+base::StatusOr<LiveSession> MakeFolderLiveSession(const std::string& dir, const std::string& calibration_file) {
+  LiveSession session;
+  auto source = MakeFolderLiveSource(dir, &session.sequence);
+  if (!source.ok()) return source.status();
+  session.source = std::move(*source);
+  auto rig = geometry::ReadRigCalibration(calibration_file.empty() ? dir + "/calibration.yaml" : calibration_file);
+  if (!rig.ok()) return rig.status();
+  session.rig = *rig;
+  return session;
+}
+
+LiveOptions LiveSessionOptions(const ScanOptions& scan, const patterns::PatternSequence& sequence, double rate_3d_hz,
+                               double seconds, bool show_relative) {
+  LiveOptions o;
+  o.rate_3d_hz = rate_3d_hz;
+  o.seconds = seconds;
+  o.scan = scan;
+  o.scan.make_mesh = false;
+  o.scan.filter_outliers = false;
+  o.scan.triangulation.compute_normals = false;
+  if (show_relative && o.scan.decode.absolute == decode::AbsoluteMethod::kAuto && !decode::HasAbsoluteReference(sequence))
+    o.scan.decode.absolute = decode::AbsoluteMethod::kNone;
+  return o;
+}
+
 }  // namespace fringe::pipeline

@@ -82,6 +82,28 @@ struct LiveStats {
   std::string last_error;  ///< of the last failed cycle
 };
 
+/// A live 3D session's source with what it is triangulated with, set up the same way for the
+/// studio's Live 3D and `fringe stream`.
+struct LiveSession {
+  std::unique_ptr<LiveSource> source;
+  patterns::PatternSequence sequence;
+  geometry::RigCalibration rig;
+  std::string size = "native";  ///< "640x480" when the camera was resized
+};
+/// The virtual scanner's `preset` moving: the camera resized to width × height (0 × 0: the
+/// preset's own; ResizeCamera), `cycles` cycles pre-rendered (cancellable through `job`).
+base::StatusOr<LiveSession> MakeVirtualLiveSession(const std::string& preset, int width, int height, int cycles,
+                                                   base::JobContext* job = nullptr);
+/// A capture folder replayed, with its calibration (`calibration_file`, default DIR/calibration.yaml).
+base::StatusOr<LiveSession> MakeFolderLiveSession(const std::string& dir, const std::string& calibration_file);
+/// The options a live session runs with: `scan`'s decode and triangulation, one cloud per cycle
+/// (no mesh, no outlier filter, no normals). With `show_relative`, a sequence with nothing giving
+/// its absolute phase (one fringe set) shows the relative shape with its unknown offset instead
+/// of being refused, unless an absolute method was chosen (the studio's live view; `fringe
+/// stream` refuses unless --absolute none accepts it, as a scan does).
+LiveOptions LiveSessionOptions(const ScanOptions& scan, const patterns::PatternSequence& sequence, double rate_3d_hz,
+                               double seconds, bool show_relative);
+
 /// Runs the pipeline until `options.seconds` pass or `stop` is set. `on_frame` runs on the
 /// display stage's thread. Fails for bad options, a calibration the triangulator refuses, or a
 /// source that cannot deliver; a cycle that does not decode is counted in `failed`.

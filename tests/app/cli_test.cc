@@ -497,6 +497,12 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   // k1 = -0.08 ignored by the linear method bends the board: worse RMS.
   EXPECT_GT(b["boards"][1]["rms_mm"].get<double>(), 4 * b["boards"][0]["rms_mm"].get<double>());
   EXPECT_GE(b["peak_to_peak_mm"].get<double>(), b["boards"][1]["peak_to_peak_mm"].get<double>());
+  double sum_sq = 0, total = 0;  // the combined RMS is over all the boards' points (pipeline::CombineFlatBoards)
+  for (const auto& board : b["boards"]) {
+    sum_sq += std::pow(board["rms_mm"].get<double>(), 2) * board["points"].get<double>();
+    total += board["points"].get<double>();
+  }
+  EXPECT_NEAR(b["rms_mm"].get<double>(), std::sqrt(sum_sq / total), 1e-9);
   for (const char* f : {"maps/cloud_error.png", "maps/cloud_error.tiff", "maps/linear_profile.csv"})
     EXPECT_TRUE(fs::exists(P(f))) << f;
   const cv::Mat map = cv::imread(P("maps/linear_error.tiff"), cv::IMREAD_UNCHANGED);

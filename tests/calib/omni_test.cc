@@ -2,6 +2,8 @@
 // truth, omni_taylor.md §6) and the real catadioptric images of ../shared/data with OCamCalib's
 // own model of that camera.
 #include <gtest/gtest.h>
+
+#include "core/base/atomic_file.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -623,11 +625,16 @@ TEST(OmniSfm, TrihedronPlanesComeOutOrthogonal) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0, 0.5);
   std::vector<Eigen::Vector3d> r1, r2;
-  for (const auto& p : object) {
+  std::string match_file = "# x1 y1 x2 y2 face\n";
+  for (size_t k = 0; k < object.size(); ++k) {
+    const Eigen::Vector3d& p = object[k];
     Eigen::Vector2d a, b;
     ASSERT_TRUE(cam.ProjectPoint(c1 * p, &a) && cam.ProjectPoint(c2 * p, &b));
     a += Eigen::Vector2d(noise(rng), noise(rng));
     b += Eigen::Vector2d(noise(rng), noise(rng));
+    char line[200];
+    std::snprintf(line, sizeof(line), "%.17g, %.17g\t%.17g %.17g %s\n", a.x(), a.y(), b.x(), b.y(), labels[k].c_str());
+    match_file += line;
     Eigen::Vector3d ra, rb;
     ASSERT_TRUE(cam.PixelToRay(a, &ra) && cam.PixelToRay(b, &rb));
     r1.push_back(ra), r2.push_back(rb);
@@ -654,6 +661,28 @@ TEST(OmniSfm, TrihedronPlanesComeOutOrthogonal) {
               sfm->inliers, object.size(), sfm->epipolar_rms_deg, rot_err, t_err);
   EXPECT_LT(worst, 0.5);
   EXPECT_LT(rot_err, 0.5);
+  // The same as a session over a match file (fringe omni sfm's): the same planes, metric.
+  const std::string path = ::testing::TempDir() + "/trihedron_matches.txt";
+  ASSERT_TRUE(base::WriteTextFileAtomically(path, match_file).ok());
+  auto matches = ReadMatchFile(path);
+  ASSERT_TRUE(matches.ok()) << matches.status().ToString();
+  ASSERT_EQ(matches->first.size(), object.size());
+  auto session = RunTwoViewSession(cam, cam, *matches, {}, KnownLength{0, 10, 50.0});
+  ASSERT_TRUE(session.ok()) << session.status().ToString();
+  EXPECT_TRUE(session->metric);
+  ASSERT_EQ(session->planes.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(session->planes[i].label, planes[i].label);
+    EXPECT_NEAR(session->planes[i].rms, planes[i].rms, 1e-9);
+  }
+  EXPECT_NEAR(session->views.second_from_first.translation.norm(), sfm->second_from_first.translation.norm(), 1e-9);
+  ASSERT_TRUE(base::WriteTextFileAtomically(path, "1 2 3 4 x\n5 6 seven 8\n").ok());
+  const base::Status bad = ReadMatchFile(path).status();
+  EXPECT_NE(bad.message().find("trihedron_matches.txt:2: expected 'x1 y1 x2 y2 [label]'"), std::string::npos) << bad.ToString();
+  ImageMatches outside = *matches;
+  outside.first[3] = Eigen::Vector2d(std::nan(""), 0);  // no ray
+  EXPECT_NE(RunTwoViewSession(cam, cam, outside, {}, std::nullopt).status().message().find("match 3 lies outside"),
+            std::string::npos);
   // Bad input: too few matches, different counts.
   std::vector<Eigen::Vector3d> few(r1.begin(), r1.begin() + 7);
   EXPECT_EQ(RelativePoseFromRays(few, few).status().code(), base::StatusCode::kBadInput);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -252,6 +253,31 @@ TEST(OrganizedMesh, FullGridAndNoFacesAcrossAStep) {
   holes.points[5 * 40 + 5] = Eigen::Vector3f::Constant(NAN);
   ASSERT_TRUE(MeshOrganized(holes, o, &m).ok());
   EXPECT_EQ(m.faces.size(), 2u * 39 * 29 - 4);  // each of the 4 cells around a missing vertex keeps one triangle
+}
+
+// A cloud that lost its grid (a PLY export, shuffled) meshed again on its camera: every pixel's
+// point back in place gives the full grid of faces; the cloud of another rig is refused.
+TEST(OrganizedMesh, RemeshOnCameraRestoresTheGrid) {
+  geometry::PinholeCamera cam;
+  cam.width = 40, cam.height = 30, cam.fx = cam.fy = 100, cam.cx = 19.5, cam.cy = 14.5;
+  PointCloud cloud;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      cloud.points.emplace_back((x - cam.cx) * 5.0f, (y - cam.cy) * 5.0f, 500.f);  // z = 500: pixel (x, y)
+  std::mt19937 rng(3);
+  std::shuffle(cloud.points.begin(), cloud.points.end(), rng);
+  cloud.width = static_cast<int>(cloud.points.size());
+  cloud.height = 1;
+  TriangleMesh m;
+  size_t removed = 7;
+  ASSERT_TRUE(RemeshOnCamera(cloud, cam, false, {}, &m, &removed).ok());
+  EXPECT_EQ(m.faces.size(), 2u * 39 * 29);
+  EXPECT_EQ(removed, 0u);
+  PointCloud behind = cloud;
+  for (auto& p : behind.points) p.z() = -500;
+  const base::Status s = RemeshOnCamera(behind, cam, false, {}, &m, &removed);
+  EXPECT_EQ(s.code(), base::StatusCode::kBadInput);
+  EXPECT_NE(s.message().find("no point projects into the 40x30 camera"), std::string::npos) << s.ToString();
 }
 
 TEST(OutlierFilter, OrganizedAndPclRemoveInjectedOutliers) {

@@ -27,17 +27,11 @@ struct ColourSet {
 ColourSet Render() {
   ColourSet c;
   c.scenario = testing_support::SmallScenario("plane500-rgb");
-  c.sequence = ColourCalibrationSequence(c.scenario.sequence);
-  sim::VirtualRig rig(c.scenario.rig, c.scenario.scene, c.scenario.render);
-  int frame = 0;
-  for (size_t g = 0; g < c.sequence.groups.size(); ++g) {
-    if (c.sequence.groups[g].rgb_packed) {
-      c.frames.push_back(rig.RenderRgbPacked(c.sequence, static_cast<int>(g)));
-      frame += 3;
-    } else {
-      c.frames.push_back(rig.RenderFrame(c.sequence, frame++));
-    }
-  }
+  auto set = RenderVirtualColourCalibration(c.scenario);  // fringe calibrate colour --device virtual's
+  EXPECT_TRUE(set.ok()) << set.status().ToString();
+  if (!set.ok()) return c;
+  c.sequence = set->sequence;
+  c.frames = set->frames;
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 
+#include "core/patterns/design.h"
 #include "core/pipeline/live3d.h"
 #include "tests/support/small_scenario.h"
 
@@ -96,6 +97,40 @@ TEST(Live3d, ResizedCameraKeepsTheViewCentred) {
   // The optical axis stays at the same place relative to the image centre.
   EXPECT_NEAR(small.rig.camera.cx - 319.5, 0.5 * (sc.rig.camera.cx - 639.5), 1e-9);
   EXPECT_NEAR(small.rig.camera.cy - 239.5, 0.5 * (sc.rig.camera.cy - 511.5), 1e-9);
+}
+
+// One set-up for the studio's Live 3D and fringe stream: the session at the size asked for, its
+// options a cloud per cycle, a relative shape for one fringe set, an absolute method kept.
+TEST(Live3d, SessionSetUpIsSharedByTheStudioAndStream) {
+  auto session = MakeVirtualLiveSession("sphere-moving", 160, 128, 2);
+  ASSERT_TRUE(session.ok()) << session.status().ToString();
+  EXPECT_EQ(session->size, "160x128");
+  EXPECT_EQ(session->rig.camera.width, 160);
+  std::vector<cv::Mat> frames;
+  ASSERT_TRUE(session->source->Capture(0, &frames).ok());
+  ASSERT_EQ(static_cast<int>(frames.size()), session->sequence.FrameCount());
+  EXPECT_EQ(frames[0].cols, 160);
+  EXPECT_FALSE(MakeVirtualLiveSession("sphere-moving", 160, 0, 2).ok());
+  EXPECT_FALSE(MakeVirtualLiveSession("no-such-preset", 0, 0, 2).ok());
+  EXPECT_FALSE(MakeFolderLiveSession("/nonexistent/folder", "").ok());
+
+  ScanOptions scan;
+  LiveOptions o = LiveSessionOptions(scan, session->sequence, 30, 5, true);
+  EXPECT_FALSE(o.scan.make_mesh || o.scan.filter_outliers || o.scan.triangulation.compute_normals);
+  EXPECT_EQ(o.rate_3d_hz, 30);
+  EXPECT_EQ(o.seconds, 5);
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  const bool referenced = decode::HasAbsoluteReference(session->sequence);
+  EXPECT_EQ(o.scan.decode.absolute, referenced ? decode::AbsoluteMethod::kAuto : decode::AbsoluteMethod::kNone);
+  auto single = patterns::PatternDesign::Parse("single:steps=4:periods=16");
+  ASSERT_TRUE(single.ok()) << single.status().ToString();
+  const patterns::PatternSequence one_set = single->MakeSequence(1024, 768);
+  ASSERT_FALSE(decode::HasAbsoluteReference(one_set));
+  EXPECT_EQ(LiveSessionOptions(scan, one_set, 30, 5, true).scan.decode.absolute, decode::AbsoluteMethod::kNone);
+  EXPECT_EQ(LiveSessionOptions(scan, one_set, 30, 5, false).scan.decode.absolute, decode::AbsoluteMethod::kAuto);
+  scan.decode.absolute = decode::AbsoluteMethod::kPhaseJump;
+  EXPECT_EQ(LiveSessionOptions(scan, one_set, 30, 5, true).scan.decode.absolute, decode::AbsoluteMethod::kPhaseJump);
 }
 
 }  // namespace
