@@ -22,7 +22,7 @@ fringe_add_test(sim_test SOURCES sim/sim_test.cc LINKS fringe::sim)
 fringe_add_test(registration_test SOURCES registration/registration_test.cc LINKS ${FRINGE_ALL} fringe::registration)
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
                  pipeline/live3d_test.cc pipeline/project_replay_test.cc pipeline/options_schema_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
-fringe_add_test(capture_test SOURCES pipeline/capture_test.cc LINKS ${FRINGE_ALL})
+fringe_add_test(capture_test SOURCES pipeline/capture_test.cc pipeline/preview_test.cc LINKS ${FRINGE_ALL})
 fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
 # Aravis's fake GigE camera on loopback, in a private network namespace.
 add_executable(aravis_test devices/aravis_test.cc)
@@ -117,6 +117,8 @@ if(FRINGE_BUILD_GUI)
   # (fringe bench times the preview frame), and its waits allow for a loaded machine.
   fringe_add_qtest_functions(studio_test ui/studio_test.cc XVFB 110 TIMEOUT 600 LABELS "gui;slow;realdata"
     ENVIRONMENT "FRINGE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  # The session model, headless (no window, no display).
+  fringe_add_test(studio_session_test SOURCES ui/studio_session_test.cc LINKS fringe::ui)
   fringe_add_gui_test(render_test ui/render_test.cc "render")
   add_test(NAME render_test COMMAND ${FRINGE_XVFB} $<TARGET_FILE:render_test>)
   set_tests_properties(render_test PROPERTIES LABELS "render;gui" TIMEOUT 300

@@ -7,8 +7,8 @@ add_subdirectory(viz)
 set(CMAKE_AUTOMOC ON)
 add_library(fringe_ui STATIC options_panel.cc
   vtk_view.cc map_view.cc projector_window.cc scan_controller.cc live_preview.cc live3d_runner.cc
-  scan_list.cc main_window.cc main_window_docks.cc main_window_actions.cc main_window_calibration.cc main_window_devices.cc camera_panel.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
-  job_runner.cc screenshots.cc calibration_wizard.cc registration_panel.cc
+  scan_list.cc studio_session.cc main_window.cc main_window_docks.cc main_window_actions.cc main_window_calibration.cc main_window_devices.cc camera_panel.cc scan_panel.cc virtual_panel.cc view3d_panel.cc
+  worker.cc screenshots.cc calibration_wizard.cc registration_panel.cc
   calibration/calibration_model.cc calibration/calibration_model_device.cc calibration/board_page.cc calibration/source_page.cc calibration/views_page.cc
   calibration/solve_page.cc calibration/summary_page.cc calibration/image_overlay_view.cc
   calibration/coverage_view.cc calibration/error_bar_chart.cc)

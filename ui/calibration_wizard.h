@@ -1,7 +1,7 @@
 #pragma once
 // The click-through calibration wizard: a camera alone, or a camera + projector rig. It wires one
 // QWizardPage per step (ui/calibration/*_page) to a shared CalibrationModel; Next is enabled only
-// once a page's work is done (isComplete), long work runs on the model's JobRunner, and Cancel
+// once a page's work is done (isComplete), long work runs on the model's Worker, and Cancel
 // (or Esc) with captured views asks before throwing them away and stops a running job.
 //
 //   1. Board    2. Source    3. Views (live detection, coverage, hints)    4. Solve    5. Summary

@@ -1,5 +1,7 @@
 #include "ui/camera_panel.h"
 
+#include "ui/worker.h"
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QCoreApplication>
@@ -108,13 +110,14 @@ CameraPanel::CameraPanel(QWidget* parent) : QWidget(parent) {
   connect(apply_, &QPushButton::clicked, this, &CameraPanel::applyRequested);
   connect(measure_, &QPushButton::clicked, this, &CameraPanel::measureLatencyRequested);
   poll_ = new QTimer(this);
+  lister_ = new Worker(this);
   connect(poll_, &QTimer::timeout, this, &CameraPanel::refresh);
   showControls({}, false);
   Rebuild();
 }
 
 CameraPanel::~CameraPanel() {
-  if (worker_.joinable()) worker_.join();
+  lister_->join();
 }
 
 void CameraPanel::startWatching(int interval_ms) {
@@ -127,24 +130,21 @@ void CameraPanel::startWatching(int interval_ms) {
 }
 
 void CameraPanel::refresh() {
-  if (listing_.exchange(true)) return;  // one listing at a time
-  if (worker_.joinable()) worker_.join();
+  if (lister_->busy()) return;  // one listing at a time
   const bool probe = !listed_once_;
-  QPointer<CameraPanel> self(this);
-  worker_ = std::thread([self, probe] {
-    devices::ListOptions o;
-    o.probe_cameras = probe;  // polling never opens a camera (ours may be streaming)
-    std::vector<devices::AttachedDevice> cameras;
-    for (auto& d : devices::ListAttachedDevices(o))
-      if (d.kind == "aravis" || d.kind == "v4l2") cameras.push_back(std::move(d));
-    QMetaObject::invokeMethod(qApp, [self, cameras = std::move(cameras)]() mutable {
-      if (self) self->OnListed(std::move(cameras));
-    }, Qt::QueuedConnection);
-  });
+  auto listed = std::make_shared<std::vector<devices::AttachedDevice>>();
+  lister_->start(
+      [listed, probe](base::JobContext*) {
+        devices::ListOptions o;
+        o.probe_cameras = probe;  // polling never opens a camera (ours may be streaming)
+        for (auto& d : devices::ListAttachedDevices(o))
+          if (d.kind == "aravis" || d.kind == "v4l2") listed->push_back(std::move(d));
+        return base::Status::Ok();
+      },
+      [this, listed](const base::Status&) { OnListed(std::move(*listed)); });
 }
 
 void CameraPanel::OnListed(std::vector<devices::AttachedDevice> cameras) {
-  listing_ = false;
   std::set<std::string> before, after;
   for (const auto& c : cameras_) before.insert(c.id);
   for (const auto& c : cameras) after.insert(c.id);

@@ -12,7 +12,6 @@
 
 #include <atomic>
 #include <optional>
-#include <thread>
 #include <vector>
 
 #include "core/devices/factory.h"
@@ -27,6 +26,8 @@ class QPushButton;
 class QTimer;
 
 namespace fringe::ui {
+
+class Worker;
 
 class CameraPanel : public QWidget {
   Q_OBJECT
@@ -88,8 +89,7 @@ class CameraPanel : public QWidget {
   QString folder_;
   devices::CameraControls controls_;
   bool listed_once_ = false;
-  std::thread worker_;
-  std::atomic<bool> listing_{false};
+  Worker* lister_ = nullptr;  ///< lists the attached cameras off the GUI thread
 };
 
 }  // namespace fringe::ui

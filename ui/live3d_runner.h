@@ -1,8 +1,8 @@
 #pragma once
 // The studio's Live 3D mode: pipeline::RunLive (acquire → wrap/unwrap → triangulate, three
-// threads) on a worker, fed by the virtual scanner's moving scene. The newest cloud replaces an
-// unread one, so a slow view skips frames instead of queueing them; fps and latency are those of
-// the pipeline.
+// threads) on a Worker (ui/worker.h), fed by the virtual scanner's moving scene. The newest cloud
+// replaces an unread one in a LatestSlot, so a slow view skips frames instead of queueing them;
+// fps and latency are those of the pipeline.
 
 #include <QObject>
 #include <vtkPolyData.h>
@@ -11,9 +11,9 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 #include "core/pipeline/live3d.h"
+#include "ui/worker.h"
 
 namespace fringe::ui {
 
@@ -30,9 +30,10 @@ class Live3dRunner : public QObject {
   explicit Live3dRunner(QObject* parent = nullptr);
   ~Live3dRunner() override;
 
-  /// Pre-renders `cycles` pattern cycles of `scenario` on the worker, then runs the pipeline until
-  /// stop(). A running session is stopped first.
-  void start(sim::Scenario scenario, pipeline::LiveOptions options, int cycles = 12);
+  /// Sets up the virtual scanner's `preset` at width × height on the worker (cycles pre-rendered,
+  /// pipeline::MakeVirtualLiveSession), then runs the pipeline with `scan`'s options
+  /// (pipeline::LiveSessionOptions) until stop(). A running session is stopped first.
+  void start(std::string preset, int width, int height, pipeline::ScanOptions scan, int cycles = 12);
   /// Stops and waits for the worker.
   void stop();
   bool running() const { return running_.load(); }
@@ -48,12 +49,11 @@ class Live3dRunner : public QObject {
   void failed(const QString& message);
 
  private:
-  std::thread worker_;
-  std::atomic<bool> stop_{false}, running_{false}, notified_{false};
+  Worker* worker_;
+  LatestSlot<Live3dFrame> slot_;
+  std::atomic<bool> stop_{false}, running_{false};
   std::atomic<double> fps_{0}, latency_ms_{0};
   std::atomic<long> frames_{0}, dropped_{0};
-  std::mutex mutex_;
-  Live3dFrame latest_;
 };
 
 }  // namespace fringe::ui

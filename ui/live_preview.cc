@@ -1,5 +1,7 @@
 #include "ui/live_preview.h"
 
+#include "core/pipeline/preview.h"
+
 #include <QMetaObject>
 #include <algorithm>
 #include <chrono>
@@ -8,19 +10,14 @@
 
 namespace fringe::ui {
 
-LivePreview::LivePreview(QObject* parent) : QObject(parent) {}
+LivePreview::LivePreview(QObject* parent)
+    : QObject(parent), worker_(new Worker(this)), slot_(this, [this] { emit frameReady(); }) {}
 
 LivePreview::~LivePreview() { stop(); }
 
 void LivePreview::stop() {
-  *stop_ = true;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& weak : projectors_)
-      if (auto p = weak.lock()) p->Interrupt();
-    projectors_.clear();
-  }
-  if (worker_.joinable()) worker_.join();
+  worker_->cancel();  // interrupts a Show waiting for the window (Run's onCancel)
+  worker_->join();
   running_ = false;
   fps_ = 0;
 }
@@ -69,90 +66,64 @@ std::shared_ptr<PreviewFrame> MakePreviewFrame(const cv::Mat& camera, const deco
 }
 
 void LivePreview::requestStop() {
-  *stop_ = true;
+  worker_->cancel();
   running_ = false;
   fps_ = 0;
 }
 
 void LivePreview::start(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
                         patterns::PatternSequence sequence, decode::DecodeOptions options) {
-  *stop_ = true;  // the previous worker, if any, finishes its frame and ends
-  std::thread previous = std::move(worker_);
-  stop_ = std::make_shared<std::atomic<bool>>(false);
   running_ = true;
-  auto stop = stop_;
-  worker_ = std::thread([this, previous = std::move(previous), open_devices = std::move(open_devices),
-                         sequence = std::move(sequence), options, stop]() mutable {
-    if (previous.joinable()) previous.join();
-    Run(std::move(open_devices), std::move(sequence), options, stop);
-  });
+  slot_.clear();
+  // The previous run, if any, finishes its frame and ends; this one starts after it.
+  worker_->restart(
+      [this, open_devices = std::move(open_devices), sequence = std::move(sequence), options](base::JobContext* job) {
+        return Run(open_devices, sequence, options, job);
+      },
+      [this](const base::Status& s) {
+        if (s.ok() || s.code() == base::StatusCode::kCancelled) return;
+        running_ = false;
+        fps_ = 0;
+        emit failed(QString::fromStdString(s.ToString()));
+      });
 }
 
-std::shared_ptr<const PreviewFrame> LivePreview::takeLatest() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  notified_ = false;
-  return std::move(latest_);
-}
+std::shared_ptr<const PreviewFrame> LivePreview::takeLatest() { return slot_.take().value_or(nullptr); }
 
-void LivePreview::Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
-                      patterns::PatternSequence seq, decode::DecodeOptions opt,
-                      std::shared_ptr<std::atomic<bool>> stop) {
+base::Status LivePreview::Run(const std::function<base::StatusOr<devices::DeviceSet>()>& open_devices,
+                              const patterns::PatternSequence& seq, const decode::DecodeOptions& opt,
+                              base::JobContext* job) {
   auto opened = open_devices();
-  if (!opened.ok()) {
-    const QString m = QString::fromStdString(opened.status().ToString());
-    QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
-    return;
-  }
+  if (!opened.ok()) return opened.status();
   devices::DeviceSet dev = *opened;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (*stop) return;  // stopped while the devices opened: stop() has interrupted the others
-    projectors_.erase(std::remove_if(projectors_.begin(), projectors_.end(), [](const auto& w) { return w.expired(); }),
-                      projectors_.end());
-    projectors_.push_back(dev.projector);
-  }
-  const int n = seq.FrameCount();
-  std::vector<cv::Mat> frames(n);
-  std::vector<bool> have(n, false);
-  decode::DecodeResult dec;
+  std::weak_ptr<devices::Projector> projector = dev.projector;
+  worker_->onCancel([projector] {
+    if (auto p = projector.lock()) p->Interrupt();
+  });
+  if (job->Cancelled()) return base::Status::Cancelled();  // stopped while the devices opened
+  pipeline::PreviewLoop loop(seq, opt);  // the sliding window (core/pipeline/preview.h)
   std::deque<std::chrono::steady_clock::time_point> stamps;
-  long number = 0;
-  for (int i = 0; !*stop; i = (i + 1) % n) {
-    base::Status s = dev.projector->Show(seq, i);
-    cv::Mat f;
-    if (s.ok()) s = dev.camera->Capture(&f);
-    if (!s.ok()) {
-      if (*stop) break;  // interrupted by stop(): not a failure
-      running_ = false;
-      const QString m = QString::fromStdString(s.ToString());
-      QMetaObject::invokeMethod(this, [this, m] { emit failed(m); }, Qt::QueuedConnection);
-      break;
-    }
-    frames[i] = f;
-    have[i] = true;
-    if (std::find(have.begin(), have.end(), false) != have.end()) continue;
+  while (!job->Cancelled()) {
+    const base::Status s = loop.Step(dev);
+    if (!s.ok()) return job->Cancelled() ? base::Status::Cancelled() : s;  // interrupted by stop(): not a failure
+    if (!loop.fresh()) continue;
     std::shared_ptr<PreviewFrame> frame;
-    if (decode::DecodeSequence(seq, frames, opt, &dec).ok()) {
-      frame = MakePreviewFrame(f, dec, true);
+    if (loop.decode_ok()) {
+      frame = MakePreviewFrame(loop.latest(), loop.decoded(), true);
     } else {
       frame = std::make_shared<PreviewFrame>();
-      frame->camera = f;
+      frame->camera = loop.latest();
     }
-    frame->number = ++number;
+    frame->number = loop.decodes();
     const auto now = std::chrono::steady_clock::now();
     stamps.push_back(now);
     while (!stamps.empty() && now - stamps.front() > std::chrono::seconds(1)) stamps.pop_front();
     if (stamps.size() > 1)
       fps_ = (stamps.size() - 1) / std::chrono::duration<double>(stamps.back() - stamps.front()).count();
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (latest_) ++dropped_;  // the GUI has not taken the previous one: replace it
-      latest_ = frame;
-    }
-    if (*stop) break;  // a newer worker owns the snapshot slot now
-    if (!notified_.exchange(true))
-      QMetaObject::invokeMethod(this, [this] { emit frameReady(); }, Qt::QueuedConnection);
+    if (job->Cancelled()) break;  // a newer run owns the slot now
+    slot_.publish(std::move(frame));
   }
+  return base::Status::Cancelled();
 }
 
 }  // namespace fringe::ui

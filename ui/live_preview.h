@@ -1,8 +1,8 @@
 #pragma once
-// Live preview: a worker captures frame after frame (cycling through the sequence), keeps the
-// latest capture of every frame index and decodes the whole set after each new capture, so the
-// maps refresh at the camera's rate. The newest snapshot replaces an unread one: when the GUI is
-// slower than the camera, frames are dropped, never queued.
+// Live preview: a Worker (ui/worker.h) captures frame after frame (cycling through the
+// sequence), keeps the latest capture of every frame index and decodes the whole set after each
+// new capture, so the maps refresh at the camera's rate. The newest snapshot replaces an unread
+// one in a LatestSlot: when the GUI is slower than the camera, frames are dropped, never queued.
 
 #include <QObject>
 
@@ -10,11 +10,11 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <thread>
 #include <vector>
 
 #include "core/decode/decoder.h"
 #include "core/devices/device.h"
+#include "ui/worker.h"
 
 namespace fringe::ui {
 
@@ -61,26 +61,21 @@ class LivePreview : public QObject {
   std::shared_ptr<const PreviewFrame> takeLatest();
   /// Previews decoded per second over the last second.
   double fps() const { return fps_.load(); }
-  long dropped() const { return dropped_.load(); }
+  long dropped() const { return slot_.dropped(); }
 
  signals:
   void frameReady();
   void failed(const QString& message);
 
  private:
-  void Run(std::function<base::StatusOr<devices::DeviceSet>()> open_devices,
-           patterns::PatternSequence sequence, decode::DecodeOptions options,
-           std::shared_ptr<std::atomic<bool>> stop);
+  base::Status Run(const std::function<base::StatusOr<devices::DeviceSet>()>& open_devices,
+                   const patterns::PatternSequence& sequence, const decode::DecodeOptions& options,
+                   base::JobContext* job);
 
-  std::thread worker_;
-  std::shared_ptr<std::atomic<bool>> stop_ = std::make_shared<std::atomic<bool>>(false);
-  std::atomic<bool> running_{false}, notified_{false};
+  Worker* worker_;
+  LatestSlot<std::shared_ptr<const PreviewFrame>> slot_;
+  std::atomic<bool> running_{false};
   std::atomic<double> fps_{0};
-  std::atomic<long> dropped_{0};
-  std::mutex mutex_;
-  std::shared_ptr<const PreviewFrame> latest_;
-  /// The projectors workers are using, for stop() to interrupt (guarded by mutex_).
-  std::vector<std::weak_ptr<devices::Projector>> projectors_;
 };
 
 }  // namespace fringe::ui

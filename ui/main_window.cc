@@ -21,7 +21,7 @@
 #include <QToolBar>
 
 #include "core/base/logging.h"
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 #include "ui/map_view.h"
 #include "ui/projector_window.h"
 #include "ui/registration_panel.h"
@@ -52,7 +52,7 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
     if (!closing_) ShowError("Live 3D stopped", m);
   });
   controller_ = new ScanController(this);
-  jobs_ = new JobRunner(this);
+  jobs_ = new Worker(this);
   projector_ = new ProjectorWindow(this);
   ask_unsaved_ = [this] {
     return QMessageBox::question(this, "Unsaved scans",
@@ -94,8 +94,8 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
     progress_->setFormat(stage + " %p%");
   };
   connect(controller_, &ScanController::progress, this, show_progress);
-  connect(jobs_, &JobRunner::progress, this, show_progress);
-  connect(jobs_, &JobRunner::busyChanged, progress_, &QProgressBar::setVisible);
+  connect(jobs_, &Worker::progress, this, show_progress);
+  connect(jobs_, &Worker::busyChanged, progress_, &QProgressBar::setVisible);
   connect(controller_, &ScanController::finished, this, &MainWindow::OnScanFinished);
   auto scan_over = [this] {
     progress_->setVisible(false);
@@ -233,7 +233,7 @@ void MainWindow::BuildUi() {
 
 pipeline::ScanOptions MainWindow::currentOptions() const {
   pipeline::ScanOptions o = scan_panel_->scanOptions(options_panel_->settings().scan);
-  if (colour_) o.decode.colour = *colour_;
+  if (session_.colour) o.decode.colour = *session_.colour;
   return o;
 }
 
@@ -241,24 +241,24 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
   pipeline::ScanPlan plan;
   // The virtual panel's changes apply to the virtual scanner only; a recording replays its own
   // sequence, every other device projects the panel's design.
-  if (device_ == "virtual") plan.device = virtual_panel_->deviceOptions();
-  plan.device.backend = device_.toStdString();
-  plan.device.source = source_.toStdString();
-  if (!folder_sequence_ && !scan_panel_->ownPattern()) plan.pattern = scan_panel_->design().ToString();
+  if (session_.device == "virtual") plan.device = virtual_panel_->deviceOptions();
+  plan.device.backend = session_.device.toStdString();
+  plan.device.source = session_.source.toStdString();
+  if (!session_.folder_sequence && !scan_panel_->ownPattern()) plan.pattern = scan_panel_->design().ToString();
   plan.options = currentOptions();
   // Two cameras are triangulated with their own calibration (the projector needs none).
   if (scan_panel_->stereo()) plan.sensor = geometry::SensorKind::kCameraRig;
-  const auto& active = scan_panel_->stereo() ? stereo_calibration_ : calibration_;
+  const auto& active = scan_panel_->stereo() ? session_.stereo_calibration : session_.calibration;
   if (active) {
     plan.calibration = active->sensor;
     plan.calibration_label = active->label.toStdString();
   }
-  if (sync_) plan.sync = *sync_;
-  plan.gamma_lut = gamma_lut_;
+  if (session_.sync) plan.sync = *session_.sync;
+  plan.gamma_lut = session_.gamma_lut;
   if (realCamera()) {
     // The open camera, the projector window as its projector; frames go to disk as they
     // arrive, so a camera lost mid-scan leaves what it delivered (the message says where).
-    plan.camera = camera_;
+    plan.camera = session_.camera;
     plan.projector = MakeWindowProjectorForScan();
     plan.options.keep_captures_dir =
         (QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/captures/" +
@@ -269,17 +269,17 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
 }
 
 patterns::PatternSequence MainWindow::currentSequence() const {
-  if (folder_sequence_) return *folder_sequence_;  // a recording keeps what it was projected with
+  if (session_.folder_sequence) return *session_.folder_sequence;  // a recording keeps what it was projected with
   patterns::PatternSequence s;
-  if (own_sequence_ && scan_panel_->ownPattern()) {
-    s = *own_sequence_;
+  if (session_.own_sequence && scan_panel_->ownPattern()) {
+    s = *session_.own_sequence;
   } else if (realCamera()) {
     const QSize size = ProjectorSize();
     s = scan_panel_->design().MakeSequence(size.width(), size.height());
   } else {
-    s = scan_panel_->design().MakeSequence(projector_width_, projector_height_);
+    s = scan_panel_->design().MakeSequence(session_.projector_width, session_.projector_height);
   }
-  if (!gamma_lut_.empty()) s.precompensation = gamma_lut_;  // what PrepareScan projects too
+  if (!session_.gamma_lut.empty()) s.precompensation = session_.gamma_lut;  // what PrepareScan projects too
   return s;
 }
 
@@ -291,7 +291,7 @@ void MainWindow::RestartPreview() {
   // With the calibration a scan would use: markers are searched along its epipolar curves, so a
   // marker pattern previews as absolute phase, as it scans.
   decode::DecodeOptions decode = currentOptions().decode;
-  const geometry::SensorCalibration* sensor = calibration_ ? &calibration_->sensor : device_rig_ ? &*device_rig_ : nullptr;
+  const geometry::SensorCalibration* sensor = session_.calibration ? &session_.calibration->sensor : session_.device_rig ? &*session_.device_rig : nullptr;
   if (sensor && !scan_panel_->stereo())
     if (auto rig = sensor->CameraProjector(); rig.ok()) decode.rig = *rig;
   preview_->start(MakeOpener(true), currentSequence(), decode);
@@ -320,29 +320,19 @@ bool MainWindow::setLive3d(bool on) {
     UpdateStatus();
     return true;
   }
-  if (device_ != "virtual") {
+  if (session_.device != "virtual") {
     uncheck();
     ShowError("Live 3D", "Live 3D runs on the virtual scanner here; for recorded captures use "
                          "`fringe stream --device folder --source DIR`.");
     return false;
   }
-  auto sc = sim::MakePreset(virtual_panel_->scene().toStdString());
-  if (!sc.ok()) {
+  if (base::Status known = sim::MakePreset(virtual_panel_->scene().toStdString()).status(); !known.ok()) {
     uncheck();
-    ShowError("Live 3D", QString::fromStdString(sc.status().ToString()));
+    ShowError("Live 3D", QString::fromStdString(known.ToString()));
     return false;
   }
   setLivePreview(false);  // one user of the virtual scene's CPU at a time
-  pipeline::LiveOptions opt;
-  opt.rate_3d_hz = 60;
-  opt.scan = currentOptions();
-  opt.scan.make_mesh = false;
-  opt.scan.filter_outliers = false;
-  opt.scan.triangulation.compute_normals = false;
-  // One fringe set without a reference: show the shape with its unknown offset rather than refuse.
-  if (opt.scan.decode.absolute == decode::AbsoluteMethod::kAuto && !decode::HasAbsoluteReference(sc->sequence))
-    opt.scan.decode.absolute = decode::AbsoluteMethod::kNone;
-  live3d_->start(pipeline::ResizeCamera(*sc, 640, 480), opt);
+  live3d_->start(virtual_panel_->scene().toStdString(), 640, 480, currentOptions());
   if (live3d_action_->isChecked() != on) {
     const QSignalBlocker block(live3d_action_);
     live3d_action_->setChecked(true);
@@ -416,11 +406,11 @@ bool MainWindow::startScan() {
   auto taken = [this](const QString& name) {
     for (int i = 0; i < scan_list_->entryCount(); ++i)
       if (scan_list_->entry(i).name == name) return true;
-    for (const auto& u : unopened_scans_)
+    for (const auto& u : session_.unopened_scans)
       if (QString::fromStdString(u.name) == name) return true;
     return false;
   };
-  do req.name = QString("scan %1").arg(++scan_counter_);
+  do req.name = QString("scan %1").arg(++session_.scan_counter);
   while (taken(req.name));
   if (!controller_->start(std::move(req))) return false;
   scan_action_->setEnabled(false);
@@ -428,7 +418,7 @@ bool MainWindow::startScan() {
   progress_->setValue(0);
   progress_->setVisible(true);
   FRINGE_LOG(kInfo) << "scan started: "
-                    << (folder_sequence_              ? std::string("recorded sequence")
+                    << (session_.folder_sequence              ? std::string("recorded sequence")
                         : scan_panel_->ownPattern()   ? std::string("the preset's own sequence")
                                                       : scan_panel_->design().ToString())
                     << (scan_panel_->stereo() ? ", two cameras" : "")
@@ -494,7 +484,7 @@ QString MainWindow::statusText() const {
 double MainWindow::previewFps() const { return preview_->fps(); }
 
 void MainWindow::UpdateStatus() {
-  const QString dev = device_description_;
+  const QString dev = session_.description;
   device_label_->setText(dev + (live3d_->running() ? " — live 3D" : preview_->running() ? " — live" : controller_->busy() ? " — scanning" : " — idle") +
                          (patternsShown() ? " — patterns on" : ""));
   calib_label_->setText("calibration: " + calibrationText());
@@ -508,14 +498,14 @@ void MainWindow::UpdateStatus() {
 }
 
 void MainWindow::MarkUnsaved(bool unsaved) {
-  unsaved_ = unsaved;
+  session_.unsaved = unsaved;
   UpdateTitle();
 }
 
 void MainWindow::UpdateTitle() {
-  const QString project = project_dir_.isEmpty() ? "untitled" : QFileInfo(project_dir_).fileName();
+  const QString project = session_.project_dir.isEmpty() ? "untitled" : QFileInfo(session_.project_dir).fileName();
   setWindowTitle(project + "[*] — Fringe Studio");
-  setWindowModified(unsaved_);
+  setWindowModified(session_.unsaved);
 }
 
 void MainWindow::FlushLog() {

@@ -4,7 +4,7 @@
 // pipeline::PrepareScan + RunPreparedScan (as `fringe scan`), projects through
 // pipeline::SaveProject / LoadProject (as `fringe scan --project`), devices through
 // devices::OpenDevices, latency through devices::MeasureLatency (as `fringe latency`). Long work
-// runs on ScanController / JobRunner threads. Device handling is in main_window_devices.cc.
+// runs on ScanController / Worker threads. Device handling is in main_window_devices.cc.
 //
 // A real camera (Aravis, V4L2) is opened once and shared, behind a mutex, by the live preview,
 // scans and the settings panel; its projector is the projector window (MakeWindowProjector).
@@ -24,6 +24,7 @@
 #include "ui/live3d_runner.h"
 #include "ui/live_preview.h"
 #include "ui/scan_controller.h"
+#include "ui/studio_session.h"
 
 class QAction;
 class QLabel;
@@ -39,7 +40,7 @@ namespace fringe::ui {
 
 class CalibrationWizard;
 class CameraPanel;
-class JobRunner;
+class Worker;
 class MapView;
 class ProjectorWindow;
 class RegistrationPanel;
@@ -58,14 +59,6 @@ struct StudioOptions {
   bool device_from_settings = true;  ///< reopen the last device (false: `device`/`source` were asked for)
   bool show_result_in_3d = true;  ///< switch to the 3D view when a scan finishes
   int watch_cameras_ms = 3000;    ///< hot-plug polling of the camera list (0: list once)
-};
-
-/// The calibration scans use when the user chose one (a file, or a wizard's result): a sensor of
-/// any kind (geometry/sensor.h), shown in the status bar by its kind.
-struct ActiveCalibration {
-  geometry::SensorCalibration sensor;
-  QString label;  ///< file path or "calibration wizard"
-  QString info;   ///< "RMS 0.34 px, 2026-12-15 20:01"
 };
 
 /// "scan" with the "OBJ (*.obj)" filter -> "scan.obj"; a name with an extension is kept.
@@ -98,10 +91,11 @@ class MainWindow : public QMainWindow {
   /// for the following scans and stores it in the open project. False with a message on failure.
   bool measureLatency();
   /// The latency and settle time scans wait (measured, or the project's).
-  const std::optional<devices::SyncOptions>& sync() const { return sync_; }
-  bool realCamera() const { return device_ == "aravis" || device_ == "v4l2"; }
+  const std::optional<devices::SyncOptions>& sync() const { return session_.sync; }
+  bool realCamera() const { return session_.RealCamera(); }
+  const StudioSession& session() const { return session_; }
   /// The open real camera (null for the virtual scanner and folders).
-  std::shared_ptr<devices::Camera> camera() const { return camera_; }
+  std::shared_ptr<devices::Camera> camera() const { return session_.camera; }
   /// `cloud`: the scan's points (every valid one) instead of its mesh.
   bool exportScan(int row, const QString& path, bool binary, bool colors, bool normals, bool cloud = false);
   /// Adds a PLY/OBJ mesh or cloud to the scan list (not saved with projects: it has no captures).
@@ -120,7 +114,7 @@ class MainWindow : public QMainWindow {
   }
   /// Back to the device's own calibration (the virtual rig's, a folder's calibration.yaml).
   void clearActiveCalibration();
-  const std::optional<ActiveCalibration>& activeCalibration() const { return calibration_; }
+  const std::optional<ActiveCalibration>& activeCalibration() const { return session_.calibration; }
   /// Loads the two cameras' calibration (`fringe calibrate stereo`'s stereo.yaml) for two-camera
   /// scans; false with a message when invalid. Until one is loaded the device's own is used.
   bool loadStereoCalibration(const QString& path);
@@ -130,9 +124,9 @@ class MainWindow : public QMainWindow {
   /// The colour camera's crosstalk compensation (fringe calibrate colour's YAML) for the following
   /// decodes; an empty path clears it.
   bool loadColourCalibration(const QString& path);
-  QString gammaLutFile() const { return gamma_file_; }
-  QString colourCalibrationFile() const { return colour_file_; }
-  const std::optional<ActiveCalibration>& activeStereoCalibration() const { return stereo_calibration_; }
+  QString gammaLutFile() const { return session_.gamma_file; }
+  QString colourCalibrationFile() const { return session_.colour_file; }
+  const std::optional<ActiveCalibration>& activeStereoCalibration() const { return session_.stereo_calibration; }
   /// What scans are triangulated with: the rig calibration, or for two-camera scans the cameras'.
   QString calibrationText() const;
   void showProjectorOn(int screen_index);
@@ -158,20 +152,22 @@ class MainWindow : public QMainWindow {
   /// The 3D view's id of the Live 3D cloud (−1 when none is shown).
   int live3dViewId() const { return live3d_view_id_; }
   ScanController* scanController() const { return controller_; }
-  QString device() const { return device_; }
-  QString source() const { return source_; }
-  QString projectDir() const { return project_dir_; }
+  QString device() const { return session_.device; }
+  QString source() const { return session_.source; }
+  QString projectDir() const { return session_.project_dir; }
   /// The plan the next scan runs: `fringe scan` with the same plan scans the same way.
   pipeline::ScanPlan currentPlan() const;
   /// The options the next scan, the preview and Live 3D use: the Options panel's, with the scan
   /// panel's own fields.
   pipeline::ScanOptions currentOptions() const;
+  /// What the panels say about the next scan (the session turns it into a plan and a sequence).
+  ScanChoices currentChoices() const;
   patterns::PatternSequence currentSequence() const;
   QString statusText() const;
   double previewFps() const;
   /// Opens the calibration wizard (non-modal): a camera, or camera + projector when `rig`.
   CalibrationWizard* openCalibrationWizard(bool rig);
-  bool hasUnsavedChanges() const { return unsaved_; }
+  bool hasUnsavedChanges() const { return session_.unsaved; }
   QString lastError() const { return last_error_; }
   /// Replaces the "save changes?" question on close/open (tests answer it).
   void setUnsavedPrompt(std::function<QMessageBox::StandardButton()> ask) { ask_unsaved_ = std::move(ask); }
@@ -215,32 +211,11 @@ class MainWindow : public QMainWindow {
   std::shared_ptr<devices::Projector> MakeWindowProjectorForScan() const;
 
   StudioOptions options_;
-  QString device_ = "virtual", source_ = "plane500";
-  int projector_width_ = 1024, projector_height_ = 768;  ///< of the device's projector
-  std::optional<patterns::PatternSequence> folder_sequence_;
-  std::optional<geometry::SensorCalibration> device_rig_;  ///< the camera + projector calibration the device brings
-  QString device_rig_source_;
-  std::optional<geometry::StereoPair> device_stereo_;  ///< the two cameras' calibration the device brings
-  QString device_stereo_source_;
-  std::optional<ActiveCalibration> stereo_calibration_;  ///< a two-camera calibration the user loaded
-  std::optional<patterns::PatternSequence> own_sequence_;  ///< the virtual preset's own sequence
-  QString device_description_;  ///< devices::DeviceDescription::description
-  std::optional<ActiveCalibration> calibration_;
-  QString project_dir_;
-  std::vector<double> gamma_lut_;  ///< pre-compensation LUT, empty = none
-  QString gamma_file_;
-  std::optional<decode::ColourCompensation> colour_;  ///< crosstalk compensation of a colour camera
-  QString colour_file_;
-  /// Scans of the open project that could not be opened (a folder gone): saved again as they are stored.
-  std::vector<pipeline::ProjectScan> unopened_scans_;
-
-  // the open real camera (aravis, v4l2): shared by preview, scans and the settings panel
-  std::shared_ptr<devices::Camera> camera_;
-  std::shared_ptr<void> camera_alive_;
-  /// Calibration wizards capturing from camera_: they let go of it when the studio switches.
+  /// The session: device, calibrations, sync, project (the model the widgets are wired to).
+  StudioSession session_;
+  /// Calibration wizards capturing from session_.camera: they let go of it when the studio switches.
   std::vector<QPointer<CalibrationWizard>> camera_wizards_;
   void WithdrawCameraFromWizards(const QString& next);
-  std::optional<devices::SyncOptions> sync_;
 
   // widgets
   CameraPanel* camera_panel_ = nullptr;
@@ -276,11 +251,9 @@ class MainWindow : public QMainWindow {
   Live3dRunner* live3d_ = nullptr;
   int live3d_view_id_ = -1;
   ScanController* controller_ = nullptr;
-  JobRunner* jobs_ = nullptr;
+  Worker* jobs_ = nullptr;
   std::shared_ptr<const PreviewFrame> shown_preview_;
-  bool unsaved_ = false;
   bool closing_ = false;
-  int scan_counter_ = 0;
   QString last_error_;
   std::function<QMessageBox::StandardButton()> ask_unsaved_;
   std::function<bool()> ask_use_calibration_;

@@ -1,6 +1,6 @@
 // MainWindow: menus and the actions behind them (projects, export/import, the projector window,
 // settings; calibrations in main_window_calibration.cc). Each action calls one core function; long
-// ones run on the JobRunner.
+// ones run on the Worker.
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
@@ -26,7 +26,7 @@
 #include "core/pipeline/project.h"
 #include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
 #include "ui/scan_list.h"
@@ -57,7 +57,7 @@ void MainWindow::BuildMenus() {
     if (!dir.isEmpty()) openProject(dir);
   });
   file->addAction("&Save project…", QKeySequence::Save, this, [this] {
-    const QString dir = QFileDialog::getExistingDirectory(this, "Save project into folder", project_dir_);
+    const QString dir = QFileDialog::getExistingDirectory(this, "Save project into folder", session_.project_dir);
     if (!dir.isEmpty()) saveProject(dir);
   });
   recent_menu_ = file->addMenu("Recent projects");
@@ -240,16 +240,16 @@ bool MainWindow::saveProject(const QString& dir) {
                      e.imported});
   }
   // Scans of the opened project that could not be opened stay in it as they are stored.
-  for (const auto& u : unopened_scans_) scans.push_back({u.name, nullptr, project_dir_.toStdString(), u});
+  for (const auto& u : session_.unopened_scans) scans.push_back({u.name, nullptr, session_.project_dir.toStdString(), u});
   if (scans.empty()) {
     ShowError("Save project", "There are no scans to save yet.");
     return false;
   }
   auto project = std::make_shared<pipeline::Project>();
   project->name = QFileInfo(dir).fileName().toStdString();
-  project->device = device_.toStdString();
-  project->source = source_.toStdString();
-  project->sync = sync_;
+  project->device = session_.device.toStdString();
+  project->source = session_.source.toStdString();
+  project->sync = session_.sync;
   const std::string d = dir.toStdString();
   base::Status s;
   if (!RunJobAndWait([d, scans, project](base::JobContext* job) { return pipeline::SaveProject(d, scans, project.get(), job); }, &s)) {
@@ -262,9 +262,9 @@ bool MainWindow::saveProject(const QString& dir) {
     e.stored_in = dir;
     e.stored = project->scans[static_cast<size_t>(r)];
   }
-  for (size_t k = 0; k < unopened_scans_.size(); ++k)
-    unopened_scans_[k] = project->scans[static_cast<size_t>(scan_list_->entryCount()) + k];
-  project_dir_ = dir;
+  for (size_t k = 0; k < session_.unopened_scans.size(); ++k)
+    session_.unopened_scans[k] = project->scans[static_cast<size_t>(scan_list_->entryCount()) + k];
+  session_.project_dir = dir;
   MarkUnsaved(false);
   AddRecentProject(dir);
   FRINGE_LOG(kInfo) << "project saved to " << d << ": " << project->scans.size() << " scans";
@@ -272,11 +272,11 @@ bool MainWindow::saveProject(const QString& dir) {
 }
 
 bool MainWindow::AskToSaveFirst() {
-  if (!unsaved_ || scan_list_->entryCount() == 0) return true;
+  if (!session_.unsaved || scan_list_->entryCount() == 0) return true;
   const auto answer = ask_unsaved_();
   if (answer == QMessageBox::Cancel) return false;
   if (answer != QMessageBox::Save) return true;
-  const QString dir = project_dir_.isEmpty() ? QFileDialog::getExistingDirectory(this, "Save project into folder") : project_dir_;
+  const QString dir = session_.project_dir.isEmpty() ? QFileDialog::getExistingDirectory(this, "Save project into folder") : session_.project_dir;
   return !dir.isEmpty() && saveProject(dir);
 }
 
@@ -322,11 +322,11 @@ bool MainWindow::openProject(const QString& dir) {
   }
   // The session becomes the project: its scans, its device.
   scan_list_->clearEntries();  // (MarkUnsaved(false) below: the session is the saved project)
-  unopened_scans_.clear();
+  session_.unopened_scans.clear();
   const auto& project = loaded->project;
   for (size_t i = 0; i < project.scans.size(); ++i) {
     if (!loaded->scans[i]) {
-      unopened_scans_.push_back(project.scans[i]);
+      session_.unopened_scans.push_back(project.scans[i]);
       continue;
     }
     ScanEntry e;
@@ -340,12 +340,12 @@ bool MainWindow::openProject(const QString& dir) {
     scan_list_->addEntry(e);
   }
   // The next scan numbers follow the project's (no second "scan 1").
-  scan_counter_ = 0;
+  session_.scan_counter = 0;
   // The rig's measured latency travels with the project.
-  sync_ = project.sync;
-  camera_panel_->setLatency(sync_, sync_ ? "from the project" : QString());
+  session_.sync = project.sync;
+  camera_panel_->setLatency(session_.sync, session_.sync ? "from the project" : QString());
   const QString device = QString::fromStdString(project.device), source = QString::fromStdString(project.source);
-  if (device != device_ || source != source_) openDevice(device, source);  // a message if it is gone
+  if (device != session_.device || source != session_.source) openDevice(device, source);  // a message if it is gone
   // The panel as the last scan was made (its pattern design and method).
   const pipeline::ProjectScan* made = nullptr;  // the last scan made here (not an imported mesh)
   for (const auto& ps : project.scans)
@@ -363,7 +363,7 @@ bool MainWindow::openProject(const QString& dir) {
   view3d()->scene().ResetCamera();
   view3d_panel_->refreshReadout();
   if (scan_list_->entryCount() > 0) scan_list_->setCurrentRow(0);
-  project_dir_ = dir;
+  session_.project_dir = dir;
   MarkUnsaved(false);
   AddRecentProject(dir);
   FRINGE_LOG(kInfo) << "opened project " << project.name << " (" << d << "): " << project.scans.size() << " scans";
@@ -418,8 +418,8 @@ void MainWindow::SaveSettings() const {
   QSettings s;
   s.setValue("window/geometry", saveGeometry());
   s.setValue("window/state", saveState());
-  s.setValue("device/backend", device_);
-  s.setValue("device/source", source_);
+  s.setValue("device/backend", session_.device);
+  s.setValue("device/source", session_.source);
   view3d_panel_->saveSettings(s);
   // The projector's screen by name (its index changes when screens come and go).
   if (screen_combo_->currentIndex() >= 0) {
@@ -427,10 +427,10 @@ void MainWindow::SaveSettings() const {
     if (screen_combo_->currentIndex() < screens.size())
       s.setValue("projector/screen", screens[screen_combo_->currentIndex()].name);
   }
-  if (calibration_ && QFileInfo::exists(calibration_->label)) s.setValue("calibration/file", calibration_->label);
+  if (session_.calibration && QFileInfo::exists(session_.calibration->label)) s.setValue("calibration/file", session_.calibration->label);
   else s.remove("calibration/file");
-  s.setValue("calibration/gamma_lut", gamma_file_);
-  s.setValue("calibration/colour", colour_file_);
+  s.setValue("calibration/gamma_lut", session_.gamma_file);
+  s.setValue("calibration/colour", session_.colour_file);
   scan_panel_->saveSettings(s);
   options_panel_->saveSettings(s);
   virtual_panel_->saveSettings(s);

@@ -18,25 +18,8 @@
 
 namespace fringe::ui {
 
-namespace {
-// A calibration file as the status bar shows it: the sensor, its path, "RMS 0.34 px, DATE". Any
-// kind (an old file without sensor: as `kind` when given).
-base::StatusOr<ActiveCalibration> ReadActiveCalibration(const QString& path,
-                                                        std::optional<geometry::SensorKind> kind = std::nullopt) {
-  auto sensor = kind ? geometry::ReadSensorCalibration(path.toStdString(), *kind)
-                     : geometry::ReadSensorCalibration(path.toStdString());
-  if (!sensor.ok()) return sensor.status();
-  if (!pipeline::SensorScanFor(sensor->kind).ok())
-    return base::Status::Unsupported(path.toStdString() + ": a " + sensor->Describe() + " does not scan fringes");
-  const auto info = pipeline::ReadCalibrationInfo(path.toStdString());
-  QString text = QString::fromStdString(info.date);
-  if (info.rms_px >= 0) text = QString("RMS %1 px, %2").arg(info.rms_px, 0, 'f', 3).arg(text);
-  return ActiveCalibration{*sensor, path, text};
-}
-}  // namespace
-
 bool MainWindow::loadCalibration(const QString& path) {
-  auto c = ReadActiveCalibration(path);
+  auto c = StudioSession::ReadCalibration(path);
   if (!c.ok()) {
     ShowError("Load calibration", QString::fromStdString(c.status().ToString()));
     return false;
@@ -46,11 +29,7 @@ bool MainWindow::loadCalibration(const QString& path) {
 }
 
 bool MainWindow::saveCalibration(const QString& path) {
-  std::optional<geometry::SensorCalibration> sensor;
-  if (scan_panel_->stereo() && stereo_calibration_) sensor = stereo_calibration_->sensor;
-  else if (scan_panel_->stereo() && device_stereo_) sensor = geometry::SensorCalibration::FromStereo(*device_stereo_);
-  else if (calibration_) sensor = calibration_->sensor;
-  else if (device_rig_) sensor = *device_rig_;
+  const std::optional<geometry::SensorCalibration> sensor = session_.CalibrationToSave(scan_panel_->stereo());
   if (!sensor) {
     ShowError("Save calibration", "There is no calibration to save: load one or run the calibration wizard.");
     return false;
@@ -62,25 +41,23 @@ bool MainWindow::saveCalibration(const QString& path) {
 
 void MainWindow::setActiveCalibration(const geometry::SensorCalibration& sensor, const QString& label,
                                       const QString& info) {
-  if (sensor.kind == geometry::SensorKind::kCameraRig) {
-    stereo_calibration_ = ActiveCalibration{sensor, label, info};
+  session_.SetCalibration(ActiveCalibration{sensor, label, info});
+  if (sensor.kind == geometry::SensorKind::kCameraRig)
     FRINGE_LOG(kInfo) << "two-camera calibration for the following two-camera scans: " << label.toStdString();
-  } else {
-    calibration_ = ActiveCalibration{sensor, label, info};
+  else
     FRINGE_LOG(kInfo) << "calibration for the following scans: " << calibrationText().toStdString();
-  }
   if (live_action_->isChecked()) RestartPreview();  // the preview decodes with it too
   UpdateStatus();
 }
 
 void MainWindow::clearActiveCalibration() {
-  calibration_.reset();
-  stereo_calibration_.reset();
+  session_.calibration.reset();
+  session_.stereo_calibration.reset();
   UpdateStatus();
 }
 
 bool MainWindow::loadStereoCalibration(const QString& path) {
-  auto c = ReadActiveCalibration(path, geometry::SensorKind::kCameraRig);
+  auto c = StudioSession::ReadCalibration(path, geometry::SensorKind::kCameraRig);
   if (!c.ok()) {
     ShowError("Load two-camera calibration", QString::fromStdString(c.status().ToString()));
     return false;
@@ -90,38 +67,22 @@ bool MainWindow::loadStereoCalibration(const QString& path) {
 }
 
 bool MainWindow::loadGammaLut(const QString& path) {
-  if (path.isEmpty()) {
-    gamma_lut_.clear();
-    gamma_file_.clear();
-  } else {
-    auto lut = pipeline::ReadGammaLut(path.toStdString());
-    if (!lut.ok()) {
-      ShowError("Load gamma LUT", QString::fromStdString(lut.status().ToString()));
-      return false;
-    }
-    gamma_lut_ = *lut;
-    gamma_file_ = path;
-    FRINGE_LOG(kInfo) << "gamma pre-compensation for the following scans: " << path.toStdString();
+  if (const base::Status s = session_.LoadGammaLut(path); !s.ok()) {
+    ShowError("Load gamma LUT", QString::fromStdString(s.ToString()));
+    return false;
   }
+  if (!path.isEmpty()) FRINGE_LOG(kInfo) << "gamma pre-compensation for the following scans: " << path.toStdString();
   UpdateStatus();
   rebuild_timer_->start();  // the preview and the projected patterns follow
   return true;
 }
 
 bool MainWindow::loadColourCalibration(const QString& path) {
-  if (path.isEmpty()) {
-    colour_.reset();
-    colour_file_.clear();
-  } else {
-    auto c = pipeline::ReadColourCalibration(path.toStdString());
-    if (!c.ok()) {
-      ShowError("Load colour calibration", QString::fromStdString(c.status().ToString()));
-      return false;
-    }
-    colour_ = *c;
-    colour_file_ = path;
-    FRINGE_LOG(kInfo) << "colour compensation for the following scans: " << path.toStdString();
+  if (const base::Status s = session_.LoadColourCalibration(path); !s.ok()) {
+    ShowError("Load colour calibration", QString::fromStdString(s.ToString()));
+    return false;
   }
+  if (!path.isEmpty()) FRINGE_LOG(kInfo) << "colour compensation for the following scans: " << path.toStdString();
   UpdateStatus();
   if (live_action_->isChecked()) RestartPreview();
   return true;
@@ -129,26 +90,26 @@ bool MainWindow::loadColourCalibration(const QString& path) {
 
 QString MainWindow::calibrationText() const {
   if (scan_panel_->stereo()) {
-    if (stereo_calibration_)
-      return "camera rig: " + stereo_calibration_->label +
-             (stereo_calibration_->info.isEmpty() ? "" : " (" + stereo_calibration_->info + ")");
-    if (device_stereo_) return "camera rig: " + device_stereo_source_;
+    if (session_.stereo_calibration)
+      return "camera rig: " + session_.stereo_calibration->label +
+             (session_.stereo_calibration->info.isEmpty() ? "" : " (" + session_.stereo_calibration->info + ")");
+    if (session_.device_stereo) return "camera rig: " + session_.device_stereo_source;
     return "two cameras: none — load one (Calibrate > Load calibration…)";
   }
   QString extra;
-  if (!gamma_file_.isEmpty()) extra += "; gamma LUT " + QFileInfo(gamma_file_).fileName();
-  if (!colour_file_.isEmpty()) extra += "; colour " + QFileInfo(colour_file_).fileName();
-  if (calibration_)
-    return QString(calibration_->sensor.KindName()) + ": " + calibration_->label +
-           (calibration_->info.isEmpty() ? "" : " (" + calibration_->info + ")") + extra;
-  if (device_rig_) return "camera-projector: " + device_rig_source_ + extra;
+  if (!session_.gamma_file.isEmpty()) extra += "; gamma LUT " + QFileInfo(session_.gamma_file).fileName();
+  if (!session_.colour_file.isEmpty()) extra += "; colour " + QFileInfo(session_.colour_file).fileName();
+  if (session_.calibration)
+    return QString(session_.calibration->sensor.KindName()) + ": " + session_.calibration->label +
+           (session_.calibration->info.isEmpty() ? "" : " (" + session_.calibration->info + ")") + extra;
+  if (session_.device_rig) return "camera-projector: " + session_.device_rig_source + extra;
   return "none — load one (Calibrate > Load calibration…)";
 }
 
 CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
   auto* w = new CalibrationWizard(rig ? CalibrationWizard::Kind::kRig : CalibrationWizard::Kind::kCamera, this);
   w->setAttribute(Qt::WA_DeleteOnClose);
-  if (device_ == "folder") w->useFolders({source_});
+  if (session_.device == "folder") w->useFolders({session_.source});
   if (realCamera()) {
     // The open camera (a rig: with the projector window, synced as scans are) is the wizard's
     // source; the studio's own live image stops so the two do not take turns with it, and
@@ -159,9 +120,9 @@ CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
     if (was_live) connect(w, &QObject::destroyed, this, [this] { if (realCamera()) setLivePreview(true); });
     if (rig && !patternsShown()) showProjectorOn(screen_combo_->currentIndex());
     DeviceOpener open = MakeOpener(false);
-    const std::optional<devices::SyncOptions> sync = sync_;
+    const std::optional<devices::SyncOptions> sync = session_.sync;
     CalibrationModel::LiveDevice d;
-    d.description = device_description_;
+    d.description = session_.description;
     d.keep_dir = QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/calibration/" +
                  QDateTime::currentDateTime().toString("yyyyMMdd-hhmmss");
     d.open = [open, sync]() -> base::StatusOr<devices::DeviceSet> {

@@ -12,7 +12,7 @@
 #include "core/pipeline/project.h"
 #include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 #include "ui/main_window.h"
 #include "ui/projector_window.h"
 #include "ui/scan_panel.h"
@@ -43,12 +43,12 @@ QDockWidget* MainWindow::BuildCameraDock() {
   addDockWidget(Qt::LeftDockWidgetArea, dock);
   connect(camera_panel_, &CameraPanel::cameraChosen, this, [this](const QString& backend, const QString& source) {
     const bool ok = backend == "virtual" ? openDevice("virtual", virtual_panel_->scene()) : openDevice(backend, source);
-    if (!ok) camera_panel_->setCurrent(device_ == "virtual" ? "virtual" : device_ + ":" + source_);
+    if (!ok) camera_panel_->setCurrent(session_.device == "virtual" ? "virtual" : session_.device + ":" + session_.source);
   });
   connect(camera_panel_, &CameraPanel::folderRequested, this, [this] {
     const QString dir = QFileDialog::getExistingDirectory(this, "Capture folder (with sequence.json)");
     if (dir.isEmpty() || !openDevice("folder", dir))
-      camera_panel_->setCurrent(device_ == "virtual" ? "virtual" : device_ + ":" + source_);
+      camera_panel_->setCurrent(session_.device == "virtual" ? "virtual" : session_.device + ":" + session_.source);
   });
   connect(camera_panel_, &CameraPanel::applyRequested, this, &MainWindow::applyCameraPanelSettings);
   connect(camera_panel_, &CameraPanel::measureLatencyRequested, this, [this] { measureLatency(); });
@@ -77,37 +77,37 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
   }
   preview_->requestStop();
   WithdrawCameraFromWizards(device == "virtual" ? "the virtual scanner" : "the image folder " + source);
-  camera_.reset();  // a real camera is released once the preview worker lets go of it
-  camera_alive_.reset();
-  folder_sequence_ = about->native_sequence;
-  projector_width_ = about->projector_width;
-  projector_height_ = about->projector_height;
-  device_rig_ = about->rig;
-  device_rig_source_ = QString::fromStdString(about->rig_source);
-  device_stereo_ = about->stereo;
-  device_stereo_source_ = QString::fromStdString(about->stereo_source);
-  own_sequence_ = about->own_sequence;
-  device_description_ = QString::fromStdString(about->description);
+  session_.camera.reset();  // a real camera is released once the preview worker lets go of it
+  session_.camera_alive.reset();
+  session_.folder_sequence = about->native_sequence;
+  session_.projector_width = about->projector_width;
+  session_.projector_height = about->projector_height;
+  session_.device_rig = about->rig;
+  session_.device_rig_source = QString::fromStdString(about->rig_source);
+  session_.device_stereo = about->stereo;
+  session_.device_stereo_source = QString::fromStdString(about->stereo_source);
+  session_.own_sequence = about->own_sequence;
+  session_.description = QString::fromStdString(about->description);
   if (device == "virtual") virtual_panel_->setScene(source);
-  device_ = device;
-  source_ = source;
+  session_.device = device;
+  session_.source = source;
   camera_panel_->setCurrent(device == "virtual" ? "virtual" : device + ":" + source);
   camera_panel_->showControls({}, false);
   camera_panel_->showNotes({});
   // A recording brings its own sequence and has no scene: those panels do not apply.
-  scan_panel_->setFolderMode(folder_sequence_.has_value());
-  scan_panel_->setOwnPatternAvailable(own_sequence_.has_value());
+  scan_panel_->setFolderMode(session_.folder_sequence.has_value());
+  scan_panel_->setOwnPatternAvailable(session_.own_sequence.has_value());
   scan_panel_->setTwoCameras(about->two_cameras);
   virtual_dock_->setEnabled(device == "virtual");
   if (live_action_->isChecked() && !controller_->busy()) RestartPreview();
   UpdateStatus();
   FRINGE_LOG(kInfo) << "device: " << device.toStdString() << " " << source.toStdString()
-                    << (device_rig_ ? "" : " (no calibration.yaml: load a calibration to scan)");
+                    << (session_.device_rig ? "" : " (no calibration.yaml: load a calibration to scan)");
   return true;
 }
 
 bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
-  if (device == device_ && source == source_ && camera_) return true;  // already open
+  if (device == session_.device && source == session_.source && session_.camera) return true;  // already open
   if (controller_->busy()) {
     ShowError("Camera", "A scan is running: cancel it before changing the camera.");
     return false;
@@ -125,23 +125,23 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
     if (live_action_->isChecked()) RestartPreview();
     return false;
   }
-  camera_ = devices::MakeSerializedCamera(opened->devices.camera);
-  camera_alive_ = opened->devices.keep_alive;
-  folder_sequence_.reset();
-  device_rig_.reset();
-  device_rig_source_.clear();
-  device_stereo_.reset();
-  device_stereo_source_.clear();
-  own_sequence_.reset();
+  session_.camera = devices::MakeSerializedCamera(opened->devices.camera);
+  session_.camera_alive = opened->devices.keep_alive;
+  session_.folder_sequence.reset();
+  session_.device_rig.reset();
+  session_.device_rig_source.clear();
+  session_.device_stereo.reset();
+  session_.device_stereo_source.clear();
+  session_.own_sequence.reset();
   scan_panel_->setOwnPatternAvailable(false);
   scan_panel_->setTwoCameras(false);
-  device_ = device;
-  source_ = source;
-  const devices::CameraInfo info = camera_->Info();
-  device_description_ = QString::fromStdString(opened->devices.description);
+  session_.device = device;
+  session_.source = source;
+  const devices::CameraInfo info = session_.camera->Info();
+  session_.description = QString::fromStdString(opened->devices.description);
   camera_panel_->setCurrent(device + ":" + source);
   if (QScreen* screen = projector_->screen()) camera_panel_->setRefreshHz(screen->refreshRate());
-  camera_panel_->showControls(camera_->Controls(), true);
+  camera_panel_->showControls(session_.camera->Controls(), true);
   camera_panel_->showNotes(ToQt(opened->notes));
   scan_panel_->setFolderMode(false);
   virtual_dock_->setEnabled(false);
@@ -155,8 +155,8 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
 }
 
 QSize MainWindow::ProjectorSize() const {
-  if (calibration_ && calibration_->sensor.has_projector)
-    return {calibration_->sensor.projector.width, calibration_->sensor.projector.height};
+  if (session_.calibration && session_.calibration->sensor.has_projector)
+    return {session_.calibration->sensor.projector.width, session_.calibration->sensor.projector.height};
   const auto screens = ListScreens();
   const int i = screen_combo_ ? screen_combo_->currentIndex() : -1;
   if (i >= 0 && i < screens.size() && screens.size() > 1) return screens[i].device_size;
@@ -170,10 +170,10 @@ std::shared_ptr<devices::Projector> MainWindow::MakeWindowProjectorForScan() con
 
 DeviceOpener MainWindow::MakeOpener(bool loop_folder) const {
   if (realCamera()) {
-    auto camera = camera_;
-    auto alive = camera_alive_;
+    auto camera = session_.camera;
+    auto alive = session_.camera_alive;
     auto projector = MakeWindowProjectorForScan();
-    const std::string description = device_description_.toStdString();
+    const std::string description = session_.description.toStdString();
     return [camera, alive, projector, description]() -> base::StatusOr<devices::DeviceSet> {
       if (!camera) return base::Status::IoError("camera: not open");
       devices::DeviceSet set;
@@ -210,12 +210,12 @@ bool MainWindow::applyCameraPanelSettings() {
 }
 
 bool MainWindow::applyCameraSettings(const devices::CameraSettings& settings, std::vector<std::string> notes) {
-  if (!camera_) {
+  if (!session_.camera) {
     ShowError("Camera settings", "The virtual scanner and recordings have no camera settings.");
     return false;
   }
-  const base::Status s = camera_->Configure(settings, &notes);  // waits for a running capture
-  camera_panel_->showControls(camera_->Controls(), true);
+  const base::Status s = session_.camera->Configure(settings, &notes);  // waits for a running capture
+  camera_panel_->showControls(session_.camera->Controls(), true);
   if (!s.ok()) {
     camera_panel_->showNotes({QString::fromStdString(s.message())}, true);
     ShowError("Camera settings", QString::fromStdString(s.ToString()));
@@ -251,14 +251,14 @@ bool MainWindow::measureLatency() {
   }
   // The measured delay and its margin, as `fringe latency --project` stores them (devices/sync.h).
   const devices::SyncOptions sync = result->Sync(options);
-  sync_ = sync;
+  session_.sync = sync;
   QString where = "for this session";
-  if (!project_dir_.isEmpty()) {
-    const base::Status stored = pipeline::SetProjectSync(project_dir_.toStdString(), sync);
+  if (!session_.project_dir.isEmpty()) {
+    const base::Status stored = pipeline::SetProjectSync(session_.project_dir.toStdString(), sync);
     if (!stored.ok()) ShowError("Latency", "measured, but not stored in the project: " + QString::fromStdString(stored.ToString()));
     else where = "stored in the project";
   }
-  camera_panel_->setLatency(sync_, where);
+  camera_panel_->setLatency(session_.sync, where);
   FRINGE_LOG(kInfo) << "latency: " << result->latency_ms << " ms (waiting " << sync.latency_ms << " ms; dark "
                     << result->dark_level << ", bright " << result->bright_level << ", " << result->captures
                     << " captures), " << where.toStdString();
@@ -275,10 +275,10 @@ void MainWindow::WithdrawCameraFromWizards(const QString& next) {
 void MainWindow::OnCamerasChanged(const QStringList& added, const QStringList& removed) {
   for (const QString& id : added) FRINGE_LOG(kInfo) << "camera attached: " << id.toStdString();
   for (const QString& id : removed) FRINGE_LOG(kWarning) << "camera removed: " << id.toStdString();
-  if (realCamera() && removed.contains(device_ + ":" + source_)) {
+  if (realCamera() && removed.contains(session_.device + ":" + session_.source)) {
     // Unplugged: the preview stops on its own (capture fails); scans are refused until the
     // camera is back or another one is chosen.
-    device_description_ = device_ + ":" + source_ + " (disconnected)";
+    session_.description = session_.device + ":" + session_.source + " (disconnected)";
     UpdateStatus();
   }
 }

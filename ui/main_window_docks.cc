@@ -73,7 +73,7 @@ void MainWindow::BuildDocks() {
   tabifyDockWidget(camera_dock, virt_dock);
   camera_dock->raise();
   connect(virtual_panel_, &VirtualPanel::sceneChosen, this, [this](const QString& preset) {
-    if (device_ == "virtual") openDevice("virtual", preset);
+    if (session_.device == "virtual") openDevice("virtual", preset);
   });
   connect(virtual_panel_, &VirtualPanel::changed, this, [this] { rebuild_timer_->start(); });
 

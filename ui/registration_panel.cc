@@ -16,7 +16,7 @@
 #include <cmath>
 
 #include "core/mesh/mesh_io.h"
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 #include "ui/scan_list.h"
 #include "ui/viz/scene_view.h"
 
@@ -34,7 +34,7 @@ RegistrationPanel::RegistrationPanel(ScanList* scans, std::function<viz::SceneVi
                                      QWidget* parent)
     : QWidget(parent), scans_(scans), scene_(std::move(scene)), repaint_(std::move(repaint)) {
   setObjectName("registration");
-  runner_ = new JobRunner(this);
+  runner_ = new Worker(this);
   auto* layout = new QVBoxLayout(this);
   choice_ = new QListWidget;
   choice_->setObjectName("registrationScans");

@@ -2,7 +2,7 @@
 // The registration panel: pick scans of the session, register them (core/registration: by
 // projector coordinate, features + ICP, or ICP), see each view in its own colour or by its residual
 // per point in the 3D view, accept or undo the poses, export the merged model. The work runs on a
-// JobRunner thread; the panel only shows results.
+// Worker thread; the panel only shows results.
 
 #include <QWidget>
 
@@ -25,7 +25,7 @@ class SceneView;
 
 namespace fringe::ui {
 
-class JobRunner;
+class Worker;
 class ScanList;
 
 class RegistrationPanel : public QWidget {
@@ -76,7 +76,7 @@ class RegistrationPanel : public QWidget {
   QPushButton* export_button_;
   QTableWidget* table_;
   QLabel* summary_;
-  JobRunner* runner_;
+  Worker* runner_;
   // The last registration: the scans' rows in the session list, their clouds, poses, residuals.
   std::vector<int> rows_;
   std::vector<registration::ScanView> views_;

@@ -1,7 +1,7 @@
 #pragma once
-// Runs a scan job off the GUI thread: progress is throttled to ~10 Hz and delivered queued;
-// the result arrives as an immutable snapshot together with its VTK poly data (built on the
-// worker so the GUI thread never converts millions of points). Cancel stops at the next poll;
+// Runs a scan job on a Worker (ui/worker.h): progress is throttled to ~10 Hz and delivered
+// queued; the result arrives as an immutable snapshot together with its VTK poly data (built on
+// the worker so the GUI thread never converts millions of points). Cancel stops at the next poll;
 // destroying the controller cancels and joins.
 
 #include <QObject>
@@ -10,7 +10,6 @@
 #include <atomic>
 #include <functional>
 #include <memory>
-#include <thread>
 
 #include "core/devices/device.h"
 #include "core/pipeline/scan.h"
@@ -18,6 +17,8 @@
 class vtkPolyData;
 
 namespace fringe::ui {
+
+class Worker;
 
 /// Opens the devices on the worker thread (a virtual rig takes ~0.5 s to set up).
 using DeviceOpener = std::function<base::StatusOr<devices::DeviceSet>()>;
@@ -50,7 +51,7 @@ class ScanController : public QObject {
   /// Starts a scan; false when one is already running.
   bool start(ScanRequest request);
   void cancel();
-  bool busy() const { return busy_.load(); }
+  bool busy() const;
   /// Blocks until the worker has finished (used on close).
   void join();
 
@@ -61,9 +62,7 @@ class ScanController : public QObject {
   void cancelled();
 
  private:
-  std::thread worker_;
-  std::atomic<bool> busy_{false};
-  std::shared_ptr<base::JobContext> job_;
+  Worker* worker_;
 };
 
 }  // namespace fringe::ui

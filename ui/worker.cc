@@ -1,6 +1,5 @@
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 
-#include <QMetaObject>
 #include <chrono>
 
 namespace fringe::ui {
@@ -20,7 +19,7 @@ std::shared_ptr<base::JobContext> MakeThrottledJob(QObject* receiver,
   });
 }
 
-JobRunner::JobRunner(QObject* parent) : QObject(parent) {
+Worker::Worker(QObject* parent) : QObject(parent) {
   show_timer_.setSingleShot(true);
   show_timer_.setInterval(150);
   connect(&show_timer_, &QTimer::timeout, this, [this] {
@@ -28,22 +27,47 @@ JobRunner::JobRunner(QObject* parent) : QObject(parent) {
   });
 }
 
-JobRunner::~JobRunner() {
+Worker::~Worker() {
   cancel();
   join();
 }
 
-void JobRunner::join() {
+void Worker::join() {
   if (worker_.joinable()) worker_.join();
 }
 
-void JobRunner::cancel() {
-  if (auto job = job_) job->RequestStop();
+void Worker::onCancel(std::function<void()> f) {
+  std::lock_guard<std::mutex> lock(cancel_mutex_);
+  on_cancel_.push_back(std::move(f));
 }
 
-bool JobRunner::start(Work work, Done done) {
+void Worker::cancel() {
+  pending_.reset();
+  if (auto job = job_) job->RequestStop();
+  std::vector<std::function<void()>> calls;
+  {
+    std::lock_guard<std::mutex> lock(cancel_mutex_);
+    calls = on_cancel_;
+  }
+  for (auto& f : calls) f();
+}
+
+void Worker::restart(Work work, Done done) {
+  if (!busy_) {
+    start(std::move(work), std::move(done));
+    return;
+  }
+  cancel();
+  pending_ = Pending{std::move(work), std::move(done)};
+}
+
+bool Worker::start(Work work, Done done) {
   if (busy_.exchange(true)) return false;
   join();
+  {
+    std::lock_guard<std::mutex> lock(cancel_mutex_);
+    on_cancel_.clear();
+  }
   job_ = MakeThrottledJob(this, [this](double f, const QString& stage) { emit progress(f, stage); });
   show_timer_.start();
   auto job = job_;
@@ -60,6 +84,11 @@ bool JobRunner::start(Work work, Done done) {
       show_timer_.stop();
       emit busyChanged(false);
       if (done) done(s);
+      if (pending_) {  // a restart waited for this job to end
+        Pending next = std::move(*pending_);
+        pending_.reset();
+        start(std::move(next.work), std::move(next.done));
+      }
     }, Qt::QueuedConnection);
   });
   return true;

@@ -17,6 +17,8 @@
 #include <cmath>
 #include <filesystem>
 #include <unistd.h>
+#include <thread>
+#include <atomic>
 
 #include "core/base/memory.h"
 #include "core/devices/virtual_devices.h"
@@ -30,6 +32,7 @@
 #include "ui/registration_panel.h"
 #include "ui/scan_list.h"
 #include "ui/vtk_view.h"
+#include "ui/worker.h"
 #include "ui/projector_window.h"
 #include "ui/options_panel.h"
 #include "ui/scan_panel.h"
@@ -116,6 +119,50 @@ class StudioTest : public QObject {
     QVERIFY(w.openDevice("folder", QString::fromStdString(folder)));
     QVERIFY(!w.setLive3d(true));
     QVERIFY2(TakeMessages(&w).join(" ").contains("fringe stream"), qPrintable(w.lastError()));
+  }
+
+  // The one worker: a restart cancels the running job (its cancel hooks run, e.g. a projector's
+  // Interrupt), returns at once, and runs the new job after the old one ended; a LatestSlot
+  // keeps only the newest value and says once that one is there.
+  void workerRestartsWithoutWaitingAndTheSlotKeepsTheNewest() {
+    ui::Worker worker;
+    std::atomic<int> first_polls{0};
+    std::atomic<bool> interrupted{false};
+    std::vector<QString> order;
+    QVERIFY(worker.start(
+        [&](base::JobContext* job) {
+          worker.onCancel([&] { interrupted = true; });
+          while (!job->Cancelled()) {
+            ++first_polls;
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          }
+          return base::Status::Ok();
+        },
+        [&](const base::Status& st) { order.push_back("first " + QString::fromStdString(st.ToString())); }));
+    QTRY_VERIFY(first_polls > 3);
+    QVERIFY(!worker.start([](base::JobContext*) { return base::Status::Ok(); }));  // busy: refused
+    QElapsedTimer t;
+    t.start();
+    worker.restart([](base::JobContext*) { return base::Status::Ok(); },
+                   [&](const base::Status& st) { order.push_back(st.ok() ? "second ok" : "second failed"); });
+    QVERIFY(t.elapsed() < 50);  // the GUI thread did not wait for the first job
+    QVERIFY(interrupted.load());
+    QTRY_COMPARE(order.size(), size_t{2});
+    QVERIFY2(order[0].startsWith("first") && order[0].contains("ancel"), qPrintable(order[0]));
+    QCOMPARE(order[1], QString("second ok"));
+    // The slot: three values published before the GUI looked, one notification, the newest kept.
+    QObject receiver;
+    int ready = 0;
+    ui::LatestSlot<int> slot(&receiver, [&] { ++ready; });
+    worker.join();
+    QVERIFY(worker.start([&](base::JobContext*) {
+      for (int v : {1, 2, 3}) slot.publish(v);
+      return base::Status::Ok();
+    }));
+    QTRY_COMPARE(ready, 1);
+    QCOMPARE(slot.take().value_or(-1), 3);
+    QCOMPARE(slot.dropped(), 2L);
+    QVERIFY(!slot.take());
   }
 
   // A colour capture (a folder of colour shots, a colour camera) shows as its grey.

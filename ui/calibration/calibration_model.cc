@@ -3,7 +3,7 @@
 #include <QFileInfo>
 
 #include "core/sim/renderer.h"
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 
 namespace fringe::ui {
 
@@ -44,10 +44,10 @@ CalibrationModel::CalibrationModel(Kind kind, QObject* parent)
       kind_(kind),
       views_(kind, *calib::BoardSpec::Parse("chessboard:9x6:25mm")),
       virtual_rig_(pipeline::DistortedStandardRig()) {
-  jobs_ = new JobRunner(this);
-  preview_jobs_ = new JobRunner(this);
-  connect(jobs_, &JobRunner::progress, this, &CalibrationModel::progress);
-  connect(jobs_, &JobRunner::busyChanged, this, &CalibrationModel::busyChanged);
+  jobs_ = new Worker(this);
+  preview_jobs_ = new Worker(this);
+  connect(jobs_, &Worker::progress, this, &CalibrationModel::progress);
+  connect(jobs_, &Worker::busyChanged, this, &CalibrationModel::busyChanged);
   views_.mutable_options().camera.model = calib::DistortionModel::kK1K2;
   views_.mutable_options().projector.model = calib::DistortionModel::kK1K2;
 }

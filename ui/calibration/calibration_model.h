@@ -3,7 +3,7 @@
 // not in the wizard): the board, where the views come from, the core view set
 // (pipeline::CalibrationViewSet: the same rules, messages, coverage and hints as `fringe
 // calibrate`), the virtual board's pose and live preview, and the solve result. Rendering,
-// detection, loading and solving run on JobRunner threads; the view set is only changed on the
+// detection, loading and solving run on Worker threads; the view set is only changed on the
 // GUI thread (a worker adds to a copy that replaces it when the job is done).
 #include <QObject>
 #include <QStringList>
@@ -18,7 +18,7 @@
 
 namespace fringe::ui {
 
-class JobRunner;
+class Worker;
 
 class CalibrationModel : public QObject {
   Q_OBJECT
@@ -181,8 +181,8 @@ class CalibrationModel : public QObject {
   int omni_degree_ = 4;
   bool saved_ = false;
   QString last_error_;
-  JobRunner* jobs_ = nullptr;
-  JobRunner* preview_jobs_ = nullptr;
+  Worker* jobs_ = nullptr;
+  Worker* preview_jobs_ = nullptr;
 };
 
 }  // namespace fringe::ui

@@ -8,7 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "ui/job_runner.h"
+#include "ui/worker.h"
 
 namespace fringe::ui {
 
