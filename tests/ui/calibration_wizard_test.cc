@@ -427,12 +427,15 @@ class CalibrationWizardTest : public QObject {
     QVERIFY(capture_and_wait());
     QCOMPARE(w.viewCount(), 9);
     Shot(w, "wizard_live_camera");
-    // Leaving the page stops the live image (at most the capture in flight ends).
+    // Leaving the page stops the live image: once the capture in flight has ended, no other
+    // comes for three of the loop's periods (it would re-capture within one).
     w.next();
     QCOMPARE(w.currentId(), static_cast<int>(CalibrationWizard::kSolvePage));
+    QVERIFY(!w.model()->live());
+    QTRY_VERIFY_WITH_TIMEOUT(!w.model()->previewBusy(), 10000);
     const int captured = camera->captures();
-    QTest::qWait(800);
-    QVERIFY(camera->captures() <= captured + 1);
+    QTest::qWait(3 * w.model()->live_interval_ms);
+    QCOMPARE(camera->captures(), captured);
     w.findChild<QComboBox*>("omniDegree")->setCurrentText("4");
     QSignalSpy solved(&w, &CalibrationWizard::solved);
     w.solve();

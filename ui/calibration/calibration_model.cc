@@ -464,4 +464,6 @@ bool CalibrationModel::saveTo(const QString& path) {
   return true;
 }
 
+bool CalibrationModel::previewBusy() const { return preview_jobs_->busy(); }
+
 }  // namespace fringe::ui

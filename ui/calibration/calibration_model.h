@@ -68,6 +68,8 @@ class CalibrationModel : public QObject {
   /// ends (the wizard turns it on while the Views page shows).
   void setLive(bool on);
   bool live() const { return live_; }
+  /// A preview capture or detection is in flight.
+  bool previewBusy() const;
   int live_interval_ms = 150;
   bool virtualSource() const { return virtual_source_; }
   QStringList folders() const { return folders_; }
