@@ -237,28 +237,28 @@ pipeline::ScanOptions MainWindow::currentOptions() const {
   return o;
 }
 
+ScanChoices MainWindow::currentChoices() const {
+  ScanChoices c;
+  c.design = scan_panel_->design();
+  c.own_pattern = scan_panel_->ownPattern();
+  c.two_cameras = scan_panel_->stereo();
+  c.options = scan_panel_->scanOptions(options_panel_->settings().scan);
+  c.virtual_device = VirtualDeviceOptions();
+  return c;
+}
+
+devices::DeviceOptions MainWindow::VirtualDeviceOptions() const {
+  devices::DeviceOptions o = virtual_panel_->deviceOptions();
+  o.camera_width = options_.virtual_camera_width;
+  o.camera_height = options_.virtual_camera_height;
+  return o;
+}
+
 pipeline::ScanPlan MainWindow::currentPlan() const {
-  pipeline::ScanPlan plan;
-  // The virtual panel's changes apply to the virtual scanner only; a recording replays its own
-  // sequence, every other device projects the panel's design.
-  if (session_.device == "virtual") plan.device = virtual_panel_->deviceOptions();
-  plan.device.backend = session_.device.toStdString();
-  plan.device.source = session_.source.toStdString();
-  if (!session_.folder_sequence && !scan_panel_->ownPattern()) plan.pattern = scan_panel_->design().ToString();
-  plan.options = currentOptions();
-  // Two cameras are triangulated with their own calibration (the projector needs none).
-  if (scan_panel_->stereo()) plan.sensor = geometry::SensorKind::kCameraRig;
-  const auto& active = scan_panel_->stereo() ? session_.stereo_calibration : session_.calibration;
-  if (active) {
-    plan.calibration = active->sensor;
-    plan.calibration_label = active->label.toStdString();
-  }
-  if (session_.sync) plan.sync = *session_.sync;
-  plan.gamma_lut = session_.gamma_lut;
+  pipeline::ScanPlan plan = session_.Plan(currentChoices());
   if (realCamera()) {
-    // The open camera, the projector window as its projector; frames go to disk as they
-    // arrive, so a camera lost mid-scan leaves what it delivered (the message says where).
-    plan.camera = session_.camera;
+    // The projector window as the camera's projector; frames go to disk as they arrive, so a
+    // camera lost mid-scan leaves what it delivered (the message says where).
     plan.projector = MakeWindowProjectorForScan();
     plan.options.keep_captures_dir =
         (QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/captures/" +
@@ -269,18 +269,8 @@ pipeline::ScanPlan MainWindow::currentPlan() const {
 }
 
 patterns::PatternSequence MainWindow::currentSequence() const {
-  if (session_.folder_sequence) return *session_.folder_sequence;  // a recording keeps what it was projected with
-  patterns::PatternSequence s;
-  if (session_.own_sequence && scan_panel_->ownPattern()) {
-    s = *session_.own_sequence;
-  } else if (realCamera()) {
-    const QSize size = ProjectorSize();
-    s = scan_panel_->design().MakeSequence(size.width(), size.height());
-  } else {
-    s = scan_panel_->design().MakeSequence(session_.projector_width, session_.projector_height);
-  }
-  if (!session_.gamma_lut.empty()) s.precompensation = session_.gamma_lut;  // what PrepareScan projects too
-  return s;
+  const QSize size = realCamera() ? ProjectorSize() : QSize();
+  return session_.Sequence(currentChoices(), size.width(), size.height());
 }
 
 void MainWindow::RestartPreview() {
@@ -403,15 +393,11 @@ bool MainWindow::startScan() {
   req.settle_ms = scan_panel_->settleMs();
   req.color_mode = view3d_panel_->colorMode();
   // The next number no scan of the session has (a reopened project's scans keep theirs).
-  auto taken = [this](const QString& name) {
+  req.name = session_.NextScanName([this](const QString& name) {
     for (int i = 0; i < scan_list_->entryCount(); ++i)
       if (scan_list_->entry(i).name == name) return true;
-    for (const auto& u : session_.unopened_scans)
-      if (QString::fromStdString(u.name) == name) return true;
     return false;
-  };
-  do req.name = QString("scan %1").arg(++session_.scan_counter);
-  while (taken(req.name));
+  });
   if (!controller_->start(std::move(req))) return false;
   scan_action_->setEnabled(false);
   cancel_action_->setEnabled(true);

@@ -59,6 +59,9 @@ struct StudioOptions {
   bool device_from_settings = true;  ///< reopen the last device (false: `device`/`source` were asked for)
   bool show_result_in_3d = true;  ///< switch to the 3D view when a scan finishes
   int watch_cameras_ms = 3000;    ///< hot-plug polling of the camera list (0: list once)
+  /// The virtual scanner's camera scaled to this size (0 × 0: the preset's; tests use 320 × 256
+  /// where full size proves nothing, as `fringe scan --camera-size`).
+  int virtual_camera_width = 0, virtual_camera_height = 0;
 };
 
 /// "scan" with the "OBJ (*.obj)" filter -> "scan.obj"; a name with an extension is kept.
@@ -162,6 +165,8 @@ class MainWindow : public QMainWindow {
   pipeline::ScanOptions currentOptions() const;
   /// What the panels say about the next scan (the session turns it into a plan and a sequence).
   ScanChoices currentChoices() const;
+  /// The virtual panel's device options at the studio's virtual camera size.
+  devices::DeviceOptions VirtualDeviceOptions() const;
   patterns::PatternSequence currentSequence() const;
   QString statusText() const;
   double previewFps() const;

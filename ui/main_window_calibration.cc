@@ -88,23 +88,7 @@ bool MainWindow::loadColourCalibration(const QString& path) {
   return true;
 }
 
-QString MainWindow::calibrationText() const {
-  if (scan_panel_->stereo()) {
-    if (session_.stereo_calibration)
-      return "camera rig: " + session_.stereo_calibration->label +
-             (session_.stereo_calibration->info.isEmpty() ? "" : " (" + session_.stereo_calibration->info + ")");
-    if (session_.device_stereo) return "camera rig: " + session_.device_stereo_source;
-    return "two cameras: none — load one (Calibrate > Load calibration…)";
-  }
-  QString extra;
-  if (!session_.gamma_file.isEmpty()) extra += "; gamma LUT " + QFileInfo(session_.gamma_file).fileName();
-  if (!session_.colour_file.isEmpty()) extra += "; colour " + QFileInfo(session_.colour_file).fileName();
-  if (session_.calibration)
-    return QString(session_.calibration->sensor.KindName()) + ": " + session_.calibration->label +
-           (session_.calibration->info.isEmpty() ? "" : " (" + session_.calibration->info + ")") + extra;
-  if (session_.device_rig) return "camera-projector: " + session_.device_rig_source + extra;
-  return "none — load one (Calibrate > Load calibration…)";
-}
+QString MainWindow::calibrationText() const { return session_.CalibrationText(scan_panel_->stereo()); }
 
 CalibrationWizard* MainWindow::openCalibrationWizard(bool rig) {
   auto* w = new CalibrationWizard(rig ? CalibrationWizard::Kind::kRig : CalibrationWizard::Kind::kCamera, this);

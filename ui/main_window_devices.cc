@@ -60,7 +60,7 @@ QDockWidget* MainWindow::BuildCameraDock() {
 
 bool MainWindow::openDevice(const QString& device, const QString& source) {
   if (device == "aravis" || device == "v4l2") return OpenRealCamera(device, source);
-  devices::DeviceOptions o = device == "virtual" ? virtual_panel_->deviceOptions() : devices::DeviceOptions{};
+  devices::DeviceOptions o = device == "virtual" ? VirtualDeviceOptions() : devices::DeviceOptions{};
   o.backend = device.toStdString();
   o.source = source.toStdString();
   std::string why;
@@ -77,20 +77,8 @@ bool MainWindow::openDevice(const QString& device, const QString& source) {
   }
   preview_->requestStop();
   WithdrawCameraFromWizards(device == "virtual" ? "the virtual scanner" : "the image folder " + source);
-  session_.camera.reset();  // a real camera is released once the preview worker lets go of it
-  session_.camera_alive.reset();
-  session_.folder_sequence = about->native_sequence;
-  session_.projector_width = about->projector_width;
-  session_.projector_height = about->projector_height;
-  session_.device_rig = about->rig;
-  session_.device_rig_source = QString::fromStdString(about->rig_source);
-  session_.device_stereo = about->stereo;
-  session_.device_stereo_source = QString::fromStdString(about->stereo_source);
-  session_.own_sequence = about->own_sequence;
-  session_.description = QString::fromStdString(about->description);
+  session_.SetDescribedDevice(device, source, *about);
   if (device == "virtual") virtual_panel_->setScene(source);
-  session_.device = device;
-  session_.source = source;
   camera_panel_->setCurrent(device == "virtual" ? "virtual" : device + ":" + source);
   camera_panel_->showControls({}, false);
   camera_panel_->showNotes({});
@@ -125,20 +113,10 @@ bool MainWindow::OpenRealCamera(const QString& device, const QString& source) {
     if (live_action_->isChecked()) RestartPreview();
     return false;
   }
-  session_.camera = devices::MakeSerializedCamera(opened->devices.camera);
-  session_.camera_alive = opened->devices.keep_alive;
-  session_.folder_sequence.reset();
-  session_.device_rig.reset();
-  session_.device_rig_source.clear();
-  session_.device_stereo.reset();
-  session_.device_stereo_source.clear();
-  session_.own_sequence.reset();
+  session_.SetRealCamera(device, source, *opened, devices::MakeSerializedCamera(opened->devices.camera));
   scan_panel_->setOwnPatternAvailable(false);
   scan_panel_->setTwoCameras(false);
-  session_.device = device;
-  session_.source = source;
   const devices::CameraInfo info = session_.camera->Info();
-  session_.description = QString::fromStdString(opened->devices.description);
   camera_panel_->setCurrent(device + ":" + source);
   if (QScreen* screen = projector_->screen()) camera_panel_->setRefreshHz(screen->refreshRate());
   camera_panel_->showControls(session_.camera->Controls(), true);

@@ -245,6 +245,7 @@ std::function<int()> SetupSimulate(CLI::App* app) {
       set.views = a->views;
       set.seed = static_cast<uint64_t>(a->seed);
       set.fringes = !a->no_fringes;
+      if (a->camera_width > 0) set.rig.camera = set.rig.camera.ScaledTo(a->camera_width, a->camera_height);
       if (a->noise >= 0) set.render.noise_sigma = a->noise;
       if (a->supersampling > 0) set.render.supersampling = a->supersampling;
       Status s = pipeline::WriteVirtualCalibrationSet(a->out, set);

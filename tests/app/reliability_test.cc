@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "core/pipeline/project.h"
@@ -212,9 +213,13 @@ TEST_F(Reliability, ConcurrentScansIntoOneProjectKeepBoth) {
 }
 
 TEST_F(Reliability, DegenerateCalibrationViewSetsAreRefused) {
-  ASSERT_EQ(RunFringe({"simulate", "--preset", "board", "--board", "chessboard:9x6:25mm", "--views", "4", "--out", P("cal")}).code, 0);
+  // A 640 x 512 camera: the refusals do not depend on the image size.
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "board", "--board", "chessboard:9x6:25mm", "--views", "4", "--no-fringes",
+                       "--camera-size", "640x512", "--out", P("cal")}).code, 0);
+  const cv::Mat board = cv::imread(P("cal/board_00.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(board.size(), cv::Size(640, 512)) << "simulate --board takes --camera-size";
   fs::create_directories(P("same"));
-  for (int i = 0; i < 20; ++i) fs::copy(P("cal/board_01.png"), P("same/b" + std::to_string(100 + i) + ".png"));
+  for (int i = 0; i < 8; ++i) fs::copy(P("cal/board_01.png"), P("same/b" + std::to_string(100 + i) + ".png"));
   ExpectFails({"calibrate", "camera", "--board", "chessboard:9x6:25mm", "--images", P("same") + "/*.png", "--out", P("d.yaml")},
               1, "distinct board poses", P("d.yaml"));
   ExpectFails({"calibrate", "stereo", "--board", "chessboard:9x6:25mm", "--left", P("cal") + "/board_0*.png", "--right",

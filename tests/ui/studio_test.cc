@@ -68,16 +68,25 @@ using fringe::ui::MainWindow;
 namespace {
 namespace fs = std::filesystem;
 
-ui::StudioOptions TestOptions(bool live = false) {
+// The studio's virtual camera in these tests: 320 x 256 where full size proves nothing (a test
+// that measures at full size asks for it).
+constexpr int kTestCameraWidth = 320, kTestCameraHeight = 256;
+
+ui::StudioOptions TestOptions(bool live = false, bool full_size = false) {
   ui::StudioOptions o;
   o.live = live;
   o.use_settings = false;
+  if (!full_size) {
+    o.virtual_camera_width = kTestCameraWidth;
+    o.virtual_camera_height = kTestCameraHeight;
+  }
   return o;
 }
 
 // The same scan the studio runs, straight through the core, for the expected point count.
 size_t ExpectedPoints() {
   auto sc = sim::MakePreset("plane500");
+  if (sc.ok()) sc->rig.camera = sc->rig.camera.ScaledTo(kTestCameraWidth, kTestCameraHeight);
   auto dev = devices::MakeVirtualDevices(*sc);
   pipeline::ScanResult r;
   auto s = pipeline::RunScan(dev, sc->sequence, sc->rig, {}, nullptr, &r);
@@ -180,7 +189,7 @@ class StudioTest : public QObject {
   // The virtual colour camera: the scan's mesh carries the sphere's orange (the camera's
   // mixing makes it yellower; only the order of the channels is checked).
   void colourCameraScanIsColoured() {
-    MainWindow w(TestOptions());
+    MainWindow w(TestOptions(false, /*full_size=*/true));
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QVERIFY(w.openDevice("virtual", "sphere-colour"));
@@ -198,7 +207,7 @@ class StudioTest : public QObject {
   // Gray code as a scan method: chosen in the pattern panel, scanned, decoded alone (the MRF),
   // and its decode-quality map (confident bits per pixel) among the map tabs.
   void grayCodeScanShowsConfidentBits() {
-    MainWindow w(TestOptions());
+    MainWindow w(TestOptions(false, /*full_size=*/true));
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QVERIFY(w.openDevice("virtual", "plane500"));
@@ -414,7 +423,7 @@ class StudioTest : public QObject {
   }
 
   void mapTabsShowTheSimulatedValues() {
-    MainWindow w(TestOptions(true));
+    MainWindow w(TestOptions(true, /*full_size=*/true));
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     auto sc = sim::MakePreset("plane500");
@@ -531,7 +540,7 @@ class StudioTest : public QObject {
   }
 
   void cancelMidwayAddsNothing() {
-    MainWindow w(TestOptions());
+    MainWindow w(TestOptions(false, /*full_size=*/true));
     w.show();
     QSignalSpy ended(&w, &MainWindow::scanEnded);
     QSignalSpy added(&w, &MainWindow::scanAdded);
@@ -549,7 +558,7 @@ class StudioTest : public QObject {
   }
 
   void closingDuringAScanCancelsCleanly() {
-    auto* w = new MainWindow(TestOptions());
+    auto* w = new MainWindow(TestOptions(false, /*full_size=*/true));
     w->show();
     QSignalSpy progress(w->scanController(), &ui::ScanController::progress);
     QVERIFY(w->startScan());
@@ -807,7 +816,8 @@ class StudioTest : public QObject {
     const auto& studio = *w.scanList()->entry(0).result;
     const fs::path out = dir_ / "cli_gray.ply";
     const auto cli = fringe::testing_support::RunFringe({"scan", "--preset", "plane500", "--pattern", shown.toStdString(), "--noise", "1",
-                                "--projector-gamma", "1", "--no-mesh", "--no-filter", "--out", out.string(), "--json"});
+                                "--projector-gamma", "1", "--no-mesh", "--no-filter", "--camera-size", "320x256",
+                                "--out", out.string(), "--json"});
     QVERIFY2(cli.code == 0, cli.err.c_str());
     auto cloud = mesh::ReadMesh(out.string());
     QVERIFY(cloud.ok());
@@ -879,7 +889,7 @@ class StudioTest : public QObject {
     set.views = 4;
     const fs::path cal = dir_ / "wizard_cal";
     QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
-    MainWindow w(TestOptions());
+    MainWindow w(TestOptions(false, /*full_size=*/true));
     w.show();
     w.setUseCalibrationPrompt([] { return true; });
     ui::CalibrationWizard* wizard = w.openCalibrationWizard(true);
