@@ -967,13 +967,17 @@ class CalibrateCli : public CliTest {
     CliTest::SetUpTestSuite();
     pipeline::VirtualCalibrationSet set;
     set.views = 4;
+    // A 640 x 512 camera (the standard rig's lens scaled): the messages and the solve's checks do
+    // not depend on the size, and detection on a quarter of the pixels keeps the suite quick.
+    set.rig.camera = set.rig.camera.ScaledTo(640, 512);
     ASSERT_TRUE(testing_support::CachedFixture(
-        "cli_cal4", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, set).ok(); }, root_ / "cal"));
+        "cli_cal4_640", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, set).ok(); },
+        root_ / "cal"));
     pipeline::VirtualCalibrationSet flat = set;
     flat.fringes = false;
     flat.poses.min_tilt_deg = flat.poses.max_tilt_deg = 0;
     ASSERT_TRUE(testing_support::CachedFixture(
-        "cli_flat4", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, flat).ok(); },
+        "cli_flat4_640", [&](const std::string& d) { return pipeline::WriteVirtualCalibrationSet(d, flat).ok(); },
         root_ / "flat"));
   }
   std::vector<std::string> Boards(const std::string& set, int n) const {
@@ -997,7 +1001,7 @@ TEST_F(CalibrateCli, CameraAndRigSucceedWithTheDocumentedJson) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.Json();
   EXPECT_LT(j["rms_px"].get<double>(), 0.3);
-  EXPECT_NEAR(j["camera"]["fx"].get<double>(), 2000, 10);
+  EXPECT_NEAR(j["camera"]["fx"].get<double>(), 1000, 5);  // the rig's 2000 px at half the size
   EXPECT_TRUE(fs::exists(cam_out));
   const Result rig = RunFringe({"calibrate", "projector", "--board", "chessboard:9x6:25mm", "--dist", "k1k2",
                                 "--captures", P("cal/view_00"), P("cal/view_01"), P("cal/view_02"), P("cal/view_03"),
@@ -1024,10 +1028,10 @@ TEST_F(CalibrateCli, BadInputGetsSpecificMessages) {
   ExpectFails(CameraArgs(Boards("flat", 4), out), "degenerate poses", out);
   // Images of different sizes.
   cv::Mat small;
-  cv::resize(cv::imread(P("cal/board_01.png"), cv::IMREAD_UNCHANGED), small, cv::Size(640, 512));
+  cv::resize(cv::imread(P("cal/board_01.png"), cv::IMREAD_UNCHANGED), small, cv::Size(320, 256));
   cv::imwrite(P("small.png"), small);
   ExpectFails(CameraArgs({P("cal/board_00.png"), P("small.png"), P("cal/board_02.png")}, out),
-              "small.png: image is 640x512 but " + P("cal/board_00.png") + " is 1280x1024", out);
+              "small.png: image is 320x256 but " + P("cal/board_00.png") + " is 640x512", out);
   // A capture folder with a missing frame.
   fs::copy(root_ / "cal/view_01", root_ / "broken", fs::copy_options::recursive);
   fs::remove(root_ / "broken/frame_004.png");
