@@ -143,8 +143,11 @@ class Capturer {
     FRINGE_RETURN_IF_ERROR(captured.WithContext("camera, " + at + Kept()));
     for (const auto& f : *shot)
       if (f.empty()) return Status::IoError("camera, " + at + Kept() + ": an empty frame");
+    ++captures_;
     return Status::Ok();
   }
+
+  int captures() const { return captures_; }
 
   Status Keep(int i, const std::vector<cv::Mat>& shot) {
     if (keep_.empty()) return Status::Ok();
@@ -271,6 +274,7 @@ class Capturer {
   std::vector<std::filesystem::path> keep_;
   std::unique_ptr<PatternSamples> patterns_;
   int kept_ = 0;
+  int captures_ = 0;
 };
 
 }  // namespace
@@ -314,6 +318,7 @@ Status CaptureSequence(const devices::DeviceSet& dev, const patterns::PatternSeq
     }
     if (!rep.retaken.empty() || rep.sequence_retaken) FRINGE_LOG(kWarning) << "capture: " << rep.Describe();
   }
+  rep.captures = capturer.captures();
   return capturer.Finish();
 }
 

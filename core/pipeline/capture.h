@@ -59,6 +59,7 @@ struct CaptureReport {
   bool sequence_retaken = false; ///< the first frame was late: the whole sequence was taken again
   double added_wait_ms = 0;      ///< the extra wait every frame got after that
   bool checked = false;          ///< false: check off, or a projector whose Show is already visible
+  int captures = 0;              ///< frames captured per camera in all: passes, confirmations, retakes
   /// "frames 4, 9 of 24 showed the previous pattern and were retaken" (empty when nothing was).
   std::string Describe() const;
 };

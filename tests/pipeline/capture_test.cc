@@ -180,6 +180,8 @@ TEST(FrameCheck, FramesPresentedLateUnderCpuLoadAreFoundAndRetaken) {
   EXPECT_TRUE(report.checked);
   EXPECT_FALSE(report.sequence_retaken);
   EXPECT_TRUE(std::count(report.retaken.begin(), report.retaken.end(), 3));
+  // Every capture is counted: the pass, the first frame's confirmation, at least one per retake.
+  EXPECT_GE(report.captures, rig.scenario.sequence.FrameCount() + 1 + static_cast<int>(report.retaken.size()));
   EXPECT_NE(report.Describe().find("4"), std::string::npos) << report.Describe();  // 1-based: frame 4
   EXPECT_NE(report.Describe().find("retaken"), std::string::npos) << report.Describe();
 }
@@ -234,6 +236,7 @@ TEST(FrameCheck, AnImmediateProjectorIsNotChecked) {
   ASSERT_TRUE(CaptureSequence(dev, sc.sequence, CaptureOptions{}, &frames, nullptr, &report).ok());
   EXPECT_FALSE(report.checked);
   EXPECT_TRUE(report.retaken.empty());
+  EXPECT_EQ(report.captures, sc.sequence.FrameCount());  // one per frame, nothing confirmed
   // Bad options are refused naming the field.
   CaptureOptions bad;
   bad.check.min_change = 1.5;
