@@ -375,8 +375,9 @@ std::vector<AttachedDevice> ListAttachedDevices(const ListOptions& options) {
     if (options.probe_cameras) {
       auto sc = sim::MakePreset(name);
       if (sc.ok()) {
-        d.width = sc->rig.camera.width;
-        d.height = sc->rig.camera.height;
+        const cv::Size size = sim::CameraImageSize(*sc);
+        d.width = size.width;
+        d.height = size.height;
         if (sc->render.bit_depth == 16) d.formats = {"Mono16"};
       }
     }

@@ -356,6 +356,10 @@ std::shared_ptr<const VirtualRig> MakeVirtualRig(const Scenario& sc, const Scene
                                             std::shared_ptr<const geometry::CameraModel>(cam.Model()));
 }
 
+cv::Size CameraImageSize(const Scenario& sc) {
+  return sc.lens ? geometry::LensSize(*sc.lens) : cv::Size(sc.rig.camera.width, sc.rig.camera.height);
+}
+
 geometry::SensorCalibration ScenarioSensor(const Scenario& sc) {
   geometry::SensorCalibration s = geometry::SensorCalibration::FromRig(sc.rig);
   if (sc.lens) s.cameras[0].lens = *sc.lens;
@@ -449,9 +453,7 @@ base::StatusOr<Scenario> MakePreset(const std::string& name) {
     s.scene.spheres.push_back(sp);
     s.scene.planes.push_back(Wall(650));
     const geometry::EquidistantFisheye lens = VirtualFisheyeLens();
-    s.lens = lens;
-    // The renderer takes the image size from the rig's camera; the rays come from the lens.
-    s.rig.camera = s.rig.camera.ScaledTo(lens.width, lens.height);
+    s.lens = lens;  // the image and its rays come from the lens (sim::MakeVirtualRig)
   } else if (name == "sphere") {
     SphereObject sp;
     sp.center = Eigen::Vector3d(0, 0, 520);

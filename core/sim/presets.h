@@ -22,7 +22,8 @@ struct Scenario {
   std::string description;
   geometry::RigCalibration rig;
   /// The camera's lens when it is not rig.camera's pinhole (a fisheye, a mirror camera): the scene
-  /// is seen through it, and rig.camera only gives its image size to the renderer.
+  /// is seen through it at its own image size; rig.camera is then unused (the renderer's
+  /// rig().camera is derived from the lens).
   std::optional<geometry::Lens> lens;
   Scene scene;
   patterns::PatternSequence sequence;
@@ -36,6 +37,8 @@ struct Scenario {
 /// The renderer of `scenario` (through its lens when it has one), of `scene` instead of its own
 /// when given (a moved scene). Shared: a renderer is built once and never copied.
 std::shared_ptr<const VirtualRig> MakeVirtualRig(const Scenario& scenario, const Scene* scene = nullptr);
+/// The camera's image size: its lens's, or rig.camera's.
+cv::Size CameraImageSize(const Scenario& scenario);
 /// The scenario's sensor: a camera-projector with its lens (or rig.camera) and rig.projector.
 geometry::SensorCalibration ScenarioSensor(const Scenario& scenario);
 /// The virtual 185° equidistant fisheye (960×768, the image circle 0.48 × its height).

@@ -59,8 +59,10 @@ VirtualRig::VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions 
                        std::shared_ptr<const geometry::CameraModel> camera)
     : rig_(std::move(rig)), scene_(std::move(scene)), options_(options), camera_(std::move(camera)) {
   FRINGE_CHECK_MSG(camera_ != nullptr, "VirtualRig: a camera model is required");
-  FRINGE_CHECK_MSG(camera_->ImageSize() == cv::Size(rig_.camera.width, rig_.camera.height),
-                   "VirtualRig: the camera model's image size must be the rig camera's");
+  // The image is the lens's. rig().camera stands for it where a pinhole is asked for (its size;
+  // its focal length, scaled with it, for pixel footprints): the scenario need not give one.
+  const cv::Size size = camera_->ImageSize();
+  if (size != cv::Size(rig_.camera.width, rig_.camera.height)) rig_.camera = rig_.camera.ScaledTo(size.width, size.height);
   Init();
 }
 

@@ -75,8 +75,9 @@ class VirtualRig {
   // Not copied: its caches point into its own members (share one instead: sim::MakeVirtualRig).
   VirtualRig(const VirtualRig&) = delete;
   VirtualRig& operator=(const VirtualRig&) = delete;
-  /// The camera's rays from `camera` (its image size must be rig.camera's; the rig's pinhole is
-  /// otherwise unused): fringe scenes and boards seen through a fisheye or a mirror.
+  /// The camera's rays from `camera`, the image of its size (rig.camera is not used but for the
+  /// projector's pose relative to it; rig().camera is then rig.camera scaled to the lens's
+  /// image): fringe scenes and boards seen through a fisheye or a mirror.
   VirtualRig(geometry::RigCalibration rig, Scene scene, RenderOptions options,
              std::shared_ptr<const geometry::CameraModel> camera);
 
