@@ -121,6 +121,7 @@ class CalibrationWizardTest : public QObject {
 
   void cameraOnTheVirtualBoard() {
     CalibrationWizard w(CalibrationWizard::Kind::kCamera);
+    w.model()->setVirtualCameraSize(640, 512);  // the standard lens at half the size: the same views
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     // Page 1: an invalid board is refused with a message; a valid one is taken.
@@ -170,13 +171,14 @@ class CalibrationWizardTest : public QObject {
     QVERIFY(w.saveTo(path));
     auto back = geometry::ReadCameraCalibration(path.toStdString());
     QVERIFY2(back.ok(), back.status().ToString().c_str());
-    QCOMPARE(back->width, 1280);
+    QCOMPARE(back->width, 640);
     Shot(w, "wizard_camera_summary");
   }
 
   void rigFromCaptureFoldersWithProblemsReported() {
     pipeline::VirtualCalibrationSet set;
     set.views = 4;
+    set.rig.camera = set.rig.camera.ScaledTo(640, 512);  // the standard lens at half the size
     const fs::path cal = dir_ / "cal";
     QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
     // One more folder with a missing frame: it is skipped with the file named.

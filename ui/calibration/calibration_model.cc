@@ -466,4 +466,8 @@ bool CalibrationModel::saveTo(const QString& path) {
 
 bool CalibrationModel::previewBusy() const { return preview_jobs_->busy(); }
 
+void CalibrationModel::setVirtualCameraSize(int width, int height) {
+  if (width >= 16 && height >= 16) virtual_rig_.camera = virtual_rig_.camera.ScaledTo(width, height);
+}
+
 }  // namespace fringe::ui

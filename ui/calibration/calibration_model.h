@@ -134,6 +134,9 @@ class CalibrationModel : public QObject {
   bool saveTo(const QString& path);
   QString lastError() const { return last_error_; }
   const geometry::RigCalibration& virtualRig() const { return virtual_rig_; }
+  /// The virtual scanner's camera scaled to width × height (the same lens; before any view is
+  /// taken: tests use 640 × 512 where full size proves nothing).
+  void setVirtualCameraSize(int width, int height);
 
  signals:
   void viewsChanged();
