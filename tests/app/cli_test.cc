@@ -805,7 +805,8 @@ TEST_F(CliTest, DarkAndSaturatedCapturesHaveNoFringeContrast) {
 // command that needs a camera + projector refuses naming both kinds.
 TEST_F(CliTest, CalibrateStereoWritesACameraRig) {
   const auto board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
-  const geometry::RigCalibration lit = sim::StandardRig();
+  geometry::RigCalibration lit = sim::StandardRig();
+  lit.camera = lit.camera.ScaledTo(640, 512);  // the standard lens at half the size: what is checked holds
   geometry::PinholeCamera cam2 = lit.camera;
   cam2.distortion = {-0.05, 0.02, 0, 0, 0};
   const geometry::Rigid3 c2_from_c1 = geometry::Rigid3::LookAt(Eigen::Vector3d(120, 0, 0), Eigen::Vector3d(0, 0, 650));
@@ -814,8 +815,8 @@ TEST_F(CliTest, CalibrateStereoWritesACameraRig) {
   po.min_distance_mm = 600;
   po.max_distance_mm = 800;
   std::mt19937 rng(21);
-  const auto poses = pipeline::RandomBoardPoses(board, both, 5, po, &rng);
-  ASSERT_EQ(poses.size(), 5u);
+  const auto poses = pipeline::RandomBoardPoses(board, both, 8, po, &rng);
+  ASSERT_EQ(poses.size(), 8u);
   fs::create_directories(P("pair"));
   for (size_t i = 0; i < poses.size(); ++i) {
     auto scene1 = pipeline::BoardScene(board, poses[i], board.square_mm);
@@ -839,7 +840,9 @@ TEST_F(CliTest, CalibrateStereoWritesACameraRig) {
   EXPECT_EQ(sensor->kind, geometry::SensorKind::kCameraRig);
   ASSERT_EQ(sensor->cameras.size(), 2u);
   EXPECT_FALSE(sensor->has_projector);
-  EXPECT_LT((sensor->Stereo()->right_from_left.translation - c2_from_c1.translation).norm(), 1.0);
+  const double baseline_error = (sensor->Stereo()->right_from_left.translation - c2_from_c1.translation).norm();
+  std::printf("stereo from 8 rendered pairs (640x512): baseline off by %.3f mm\n", baseline_error);
+  EXPECT_LT(baseline_error, 1.0);
   std::ifstream in(P("pair.yaml"));
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_NE(text.find("sensor: camera-rig"), std::string::npos);
