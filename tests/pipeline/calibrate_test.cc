@@ -247,7 +247,8 @@ TEST_F(VirtualRigCalibration, ViewSetRulesCoverageAndHints) {
 // Two cameras that see the same rendered board poses: the relative pose is recovered.
 TEST(StereoCameras, FromPairedRenderedImages) {
   const auto board = *calib::BoardSpec::Parse("chessboard:9x6:25mm");
-  const geometry::RigCalibration lit = sim::StandardRig();  // camera 1 + the projector that lights the board
+  geometry::RigCalibration lit = sim::StandardRig();  // camera 1 + the projector that lights the board
+  lit.camera = lit.camera.ScaledTo(640, 512);           // the standard lens at half the size
   geometry::PinholeCamera cam2 = lit.camera;
   cam2.distortion = {-0.05, 0.02, 0, 0, 0};
   const geometry::Rigid3 c2_from_c1 = geometry::Rigid3::LookAt(Eigen::Vector3d(120, 0, 0), Eigen::Vector3d(0, 0, 650));
@@ -259,8 +260,8 @@ TEST(StereoCameras, FromPairedRenderedImages) {
   po.min_distance_mm = 600;
   po.max_distance_mm = 800;
   std::mt19937 rng(21);
-  const auto poses = RandomBoardPoses(board, both, 5, po, &rng);
-  ASSERT_EQ(poses.size(), 5u);
+  const auto poses = RandomBoardPoses(board, both, 10, po, &rng);
+  ASSERT_EQ(poses.size(), 10u);
   const fs::path dir = fs::temp_directory_path() / ("fringe_stereo_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::vector<std::string> left, right;
