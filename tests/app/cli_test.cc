@@ -40,9 +40,10 @@ class CliTest : public ::testing::Test {
     // Rendered once for all the suite's processes (ctest runs each test case on its own).
     std::string err;
     ASSERT_TRUE(testing_support::CachedFixture(
-        "cli_sim",
+        "cli_sim_640",
         [&](const std::string& d) {
-          const Result r = RunFringe({"simulate", "--preset", "plane500", "--out", d});
+          // plane500 at 640 x 512 (its lens scaled): the CLI's behaviour does not depend on the size.
+          const Result r = RunFringe({"simulate", "--preset", "plane500", "--camera-size", "640x512", "--out", d});
           err = r.err;
           return r.code == 0;
         },
@@ -306,7 +307,9 @@ TEST_F(CliTest, GrayCodeMrfDecodeAndDegradationStudy) {
 
 // Two cameras and an uncalibrated projector: the stereo preset's layout and `reconstruct --stereo`.
 TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
-  const Result sim = RunFringe({"simulate", "--preset", "stereo-plane", "--out", P("stereo"), "--supersampling", "1", "--json"});
+  // 640 x 512 cameras (the preset's lenses scaled), as the one-camera captures in sim/.
+  const Result sim = RunFringe({"simulate", "--preset", "stereo-plane", "--out", P("stereo"), "--supersampling", "1",
+                                "--camera-size", "640x512", "--json"});
   ASSERT_EQ(sim.code, 0) << sim.err;
   for (const char* f : {"left/sequence.json", "right/sequence.json", "stereo.yaml", "left/calibration.yaml",
                         "left/truth/depth.tiff"})
@@ -314,7 +317,8 @@ TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
   const Result rec = RunFringe({"reconstruct", "--stereo", "--captures-left", P("stereo/left"), "--captures-right",
                                 P("stereo/right"), "--calib", P("stereo/stereo.yaml"), "--out", P("stereo.ply"), "--json"});
   ASSERT_EQ(rec.code, 0) << rec.err;
-  EXPECT_GT(rec.Json()["points"].get<long>(), 400000);
+  std::printf("stereo-plane at 640x512: %ld points\n", rec.Json()["points"].get<long>());
+  EXPECT_GT(rec.Json()["points"].get<long>(), 400000 / 4);  // 30 % of the pixels, as at full size
   const Result single = RunFringe({"reconstruct", "--captures", P("stereo/left"), "--out", P("stereo_single.ply")});
   ASSERT_EQ(single.code, 0) << single.err;
   double rms[2];
@@ -460,7 +464,7 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result rec = RunFringe({"reconstruct", "--captures", P("sim"), "--calib", P("sim/calibration.yaml"),
                           "--out", P("cloud.ply"), "--json"});
   ASSERT_EQ(rec.code, 0) << rec.err;
-  EXPECT_GT(rec.Json()["points"].get<int>(), 1290000);
+  EXPECT_GT(rec.Json()["points"].get<int>(), 0.984 * 640 * 512);  // 98.4 % of the camera's pixels
   const Result ev = RunFringe({"evaluate", "--cloud", P("cloud.ply"), "--truth", P("sim"), "--json", "--error-maps",
                               P("truth_err")});
   ASSERT_EQ(ev.code, 0) << ev.err;
@@ -512,7 +516,7 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
   const Result m = RunFringe({"mesh", "--in", P("cloud.ply"), "--calib", P("sim/calibration.yaml"), "--out",
                         P("mesh.obj"), "--json"});
   ASSERT_EQ(m.code, 0) << m.err;
-  EXPECT_GT(m.Json()["faces"].get<int>(), 2000000);
+  EXPECT_GT(m.Json()["faces"].get<int>(), 0.95 * 2 * 639 * 511);  // 95 % of the grid's triangles
   auto back = mesh::ReadMesh(P("mesh.obj"));
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->faces.size(), m.Json()["faces"].get<size_t>());
@@ -592,7 +596,7 @@ TEST_F(CliTest, DecodeWritesFloatMapsAndPreviews) {
   const cv::Mat u = cv::imread(P("maps/projector_u.tiff"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(u.type(), CV_32F);
   const cv::Mat tu = cv::imread(P("sim/truth/projector_u.tiff"), cv::IMREAD_UNCHANGED);
-  EXPECT_NEAR(u.at<float>(512, 640), tu.at<float>(512, 640), 0.5);
+  EXPECT_NEAR(u.at<float>(256, 320), tu.at<float>(256, 320), 0.5);
 }
 
 // The omni model from the real catadioptric images (../shared/data; skipped when absent), its
@@ -746,9 +750,9 @@ TEST_F(CliTest, MissingOrUnreadableImages) {
 TEST_F(CliTest, ImagesOfDifferentSizes) {
   const std::string d = Copy("sizes");
   cv::Mat img = cv::imread(d + "/frame_003.png", cv::IMREAD_UNCHANGED);
-  cv::resize(img, img, cv::Size(640, 512));
+  cv::resize(img, img, cv::Size(320, 256));
   cv::imwrite(d + "/frame_003.png", img);
-  ExpectFails({"reconstruct", "--captures", d, "--out", P("o3.ply")}, "frame_003.png: image is 640x512, but",
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o3.ply")}, "frame_003.png: image is 320x256, but",
               P("o3.ply"));
 }
 
@@ -766,10 +770,10 @@ TEST_F(CliTest, CalibrationForAnotherResolution) {
   const std::string d = Copy("resolution");
   std::ifstream in(d + "/calibration.yaml");
   std::string yaml((std::istreambuf_iterator<char>(in)), {});
-  yaml.replace(yaml.find("image_width: 1280"), 17, "image_width: 640");
-  yaml.replace(yaml.find("image_height: 1024"), 18, "image_height: 512");
+  yaml.replace(yaml.find("image_width: 640"), 16, "image_width: 320");
+  yaml.replace(yaml.find("image_height: 512"), 17, "image_height: 256");
   std::ofstream(d + "/calibration.yaml") << yaml;
-  ExpectFails({"reconstruct", "--captures", d, "--out", P("o5.ply")}, "calibration is for a 640x512 camera",
+  ExpectFails({"reconstruct", "--captures", d, "--out", P("o5.ply")}, "calibration is for a 320x256 camera",
               P("o5.ply"));
 }
 
