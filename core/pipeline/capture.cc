@@ -28,8 +28,8 @@ bool FrameCheckOptions::Check(std::string* why) const {
 std::string CaptureReport::Describe() const {
   std::string s;
   if (sequence_retaken)
-    s = "the first frame showed what was on the projector before (the projector presents later than the sync wait): "
-        "the sequence was captured again with " +
+    s = "the first pass did not follow the projector (its first frame showed what was on before, or no frame "
+        "changed: the projector presents later than the sync wait): the sequence was captured again with " +
         std::to_string(static_cast<int>(std::lround(added_wait_ms))) + " ms more per frame; measure the latency";
   if (!retaken.empty()) {
     std::string list;
@@ -187,16 +187,16 @@ class Capturer {
       for (const auto& f : (*frames)[c]) thumbs[c].push_back(FrameThumbnail(f));
     if (!patterns_) patterns_ = std::make_unique<PatternSamples>(seq_);
     const PatternSamples& p = *patterns_;
-    // The yardstick: each camera's frame change per unit of pattern change between neighbours.
-    // A high quantile: frames showing an older pattern only pull ratios down, and they may be
-    // most of a short sequence.
+    // The yardstick: each camera's frame change per unit of pattern change between neighbours,
+    // the largest ratio: frames showing an older pattern only pull ratios down, and they may be
+    // all but one of a short sequence (a ratio too high only makes retakes that confirm).
     std::vector<double> gain(nc, 0.0), neighbour_change;
     for (int i = 1; i < n_; ++i) neighbour_change.push_back(p.Change(i, i - 1));
     for (size_t c = 0; c < nc; ++c) {
       std::vector<double> r;
       for (int i = 1; i < n_; ++i)
         if (neighbour_change[i - 1] > kDistinct) r.push_back(FrameChange(thumbs[c][i], thumbs[c][i - 1]) / neighbour_change[i - 1]);
-      gain[c] = Quantile(r, 0.8);
+      gain[c] = r.empty() ? 0.0 : *std::max_element(r.begin(), r.end());
     }
     // The first frame, against its own retake after the long wait.
     {
@@ -209,6 +209,14 @@ class Capturer {
         const double typical = gain[c] * usual_change;
         const double limit = std::max((1 - o_.check.min_change) * typical, 0.01);
         if (FrameChange(thumbs[c][0], FrameThumbnail(again[c])) > limit) {
+          *late = true;
+          return Status::Ok();
+        }
+        // No change through the whole pass although the patterns change: every frame may show
+        // the first (a projector that did not follow), or the camera barely sees the projector.
+        // The first pass is taken again with the longer wait; a second such pass is accepted as
+        // what the camera sees (too little contrast: the decode says so).
+        if (extra_ms == 0 && usual_change > kDistinct && typical < 0.01) {
           *late = true;
           return Status::Ok();
         }

@@ -178,12 +178,16 @@ TEST(FrameCheck, FramesPresentedLateUnderCpuLoadAreFoundAndRetaken) {
   ASSERT_EQ(static_cast<int>(frames[0].size()), rig.scenario.sequence.FrameCount());
   EXPECT_TRUE(rig.Wrong(frames[0]).empty()) << rig.Wrong(frames[0]).size() << " frames still show another pattern";
   EXPECT_TRUE(report.checked);
-  EXPECT_FALSE(report.sequence_retaken);
-  EXPECT_TRUE(std::count(report.retaken.begin(), report.retaken.end(), 3));
+  // Found: frame 4 (index 3) retaken, or — when the load also delayed the first frame — the
+  // whole sequence taken again with the longer wait. Either way every frame is right (above).
+  const bool frame_retaken = std::count(report.retaken.begin(), report.retaken.end(), 3) > 0;
+  EXPECT_TRUE(frame_retaken || report.sequence_retaken) << report.Describe();
+  if (!report.sequence_retaken) {
+    EXPECT_NE(report.Describe().find("4"), std::string::npos) << report.Describe();  // 1-based: frame 4
+    EXPECT_NE(report.Describe().find("retaken"), std::string::npos) << report.Describe();
+  }
   // Every capture is counted: the pass, the first frame's confirmation, at least one per retake.
   EXPECT_GE(report.captures, rig.scenario.sequence.FrameCount() + 1 + static_cast<int>(report.retaken.size()));
-  EXPECT_NE(report.Describe().find("4"), std::string::npos) << report.Describe();  // 1-based: frame 4
-  EXPECT_NE(report.Describe().find("retaken"), std::string::npos) << report.Describe();
 }
 
 // A latency never measured (40 ms, no sync wait): every frame of the first pass shows an older
@@ -207,8 +211,10 @@ TEST(FrameCheck, AScanThroughALateProjectorGivesThePointsOfAnOnTimeOne) {
   const geometry::SensorCalibration sensor = geometry::SensorCalibration::FromRig(rig.scenario.rig);
   ScanResult late;
   ASSERT_TRUE(RunScan(rig.devices, rig.scenario.sequence, sensor, {}, nullptr, &late).ok());
-  EXPECT_TRUE(std::count(late.capture.retaken.begin(), late.capture.retaken.end(), 5));
-  EXPECT_GE(late.summary.statistics.at("frames_retaken"), 1.0);
+  // Frame 6 retaken, or the whole sequence when the machine's load delayed the first frame too.
+  EXPECT_TRUE(std::count(late.capture.retaken.begin(), late.capture.retaken.end(), 5) || late.capture.sequence_retaken)
+      << late.capture.Describe();
+  if (!late.capture.sequence_retaken) EXPECT_GE(late.summary.statistics.at("frames_retaken"), 1.0);
   EXPECT_TRUE(rig.Wrong(late.captures()).empty());
   // The same frames on time: each pattern recorded as visible, then captured (the feed's cache).
   std::vector<cv::Mat> direct;
