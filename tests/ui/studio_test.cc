@@ -136,7 +136,7 @@ class StudioTest : public QObject {
   void workerRestartsWithoutWaitingAndTheSlotKeepsTheNewest() {
     ui::Worker worker;
     std::atomic<int> first_polls{0};
-    std::atomic<bool> interrupted{false};
+    std::atomic<bool> interrupted{false}, released{false}, waited_for_release{false};
     std::vector<QString> order;
     QVERIFY(worker.start(
         [&](base::JobContext* job) {
@@ -145,20 +145,24 @@ class StudioTest : public QObject {
             ++first_polls;
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
           }
+          // Cancelled: the job still runs until the GUI thread is past restart(). A restart that
+          // waited for the job would never return; the guard only keeps that from hanging.
+          for (int i = 0; i < 30000 && !released; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          waited_for_release = released.load();
           return base::Status::Ok();
         },
         [&](const base::Status& st) { order.push_back("first " + QString::fromStdString(st.ToString())); }));
     QTRY_VERIFY(first_polls > 3);
     QVERIFY(!worker.start([](base::JobContext*) { return base::Status::Ok(); }));  // busy: refused
-    QElapsedTimer t;
-    t.start();
     worker.restart([](base::JobContext*) { return base::Status::Ok(); },
                    [&](const base::Status& st) { order.push_back(st.ok() ? "second ok" : "second failed"); });
-    QVERIFY(t.elapsed() < 50);  // the GUI thread did not wait for the first job
+    QVERIFY(worker.busy());  // restart() returned while the first job still runs
+    released = true;
     QVERIFY(interrupted.load());
     QTRY_COMPARE(order.size(), size_t{2});
     QVERIFY2(order[0].startsWith("first") && order[0].contains("ancel"), qPrintable(order[0]));
     QCOMPARE(order[1], QString("second ok"));
+    QVERIFY(waited_for_release.load());  // the first job ended after restart() had returned
     // The slot: three values published before the GUI looked, one notification, the newest kept.
     QObject receiver;
     int ready = 0;
