@@ -28,9 +28,21 @@ fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL}
 add_executable(aravis_test devices/aravis_test.cc)
 target_link_libraries(aravis_test PRIVATE ${FRINGE_ALL} fringe_test_main GTest::gtest)
 fringe_set_options(aravis_test)
-add_test(NAME aravis_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh $<TARGET_FILE:aravis_test> --gtest_brief=1)
-# RUN_SERIAL: its latency test times the fake camera's answers to triggers, which a loaded machine delays (docs/devices.md).
-set_tests_properties(aravis_test PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+# One ctest entry per test case (Aravis.<case>), each in its own namespace with its own fake.
+# RUN_SERIAL only for the one that times the fake camera's answers to triggers against the
+# projector's latency, which a loaded machine delays (docs/devices.md); the others wait on the
+# fake's timeouts and run beside the rest of the suite.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/devices/aravis_test.cc aravis_cases REGEX "^TEST_F\\(Aravis, [A-Za-z0-9_]+\\)")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/devices/aravis_test.cc)
+foreach(line ${aravis_cases})
+  string(REGEX REPLACE "^TEST_F\\(Aravis, ([A-Za-z0-9_]+)\\).*" "\\1" case "${line}")
+  add_test(NAME Aravis.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh $<TARGET_FILE:aravis_test>
+           --gtest_filter=Aravis.${case} --gtest_brief=1)
+  set_tests_properties(Aravis.${case} PROPERTIES LABELS "unit;devices" SKIP_RETURN_CODE 77 TIMEOUT 300)
+  if(case MATCHES "Trigger")
+    set_tests_properties(Aravis.${case} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endforeach()
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli fringe::registration LABELS "unit;slow")
 target_compile_definitions(cli_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
@@ -139,12 +151,19 @@ if(FRINGE_BUILD_GUI)
            $<TARGET_FILE:studio_devices_test> scanThroughTheCameraWithTheProjectorWindowMatchesTheVirtualDevice)
   set_tests_properties(studio_devices_test PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
     RUN_SERIAL TRUE ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
-  add_test(NAME studio_devices_more_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh ${FRINGE_XVFB}
-           $<TARGET_FILE:studio_devices_test> hotPlugListsACameraWhenItAppearsAndDropsItWhenItGoes
-           cameraLostMidScanKeepsItsFramesAndTheStudioStaysUsable rigCalibratedThroughTheCameraAndTheProjectorWindow
-           aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice closingTheProjectorWindowAbortsTheScanWithAMessage)
-  set_tests_properties(studio_devices_more_test PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
-    ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  set(index 0)
+  # The other functions, one ctest entry each (studio_devices_test.<function>), each in its own
+  # namespace with its own fake; they wait on the fake's timeouts more than they compute.
+  foreach(fn hotPlugListsACameraWhenItAppearsAndDropsItWhenItGoes cameraLostMidScanKeepsItsFramesAndTheStudioStaysUsable
+          rigCalibratedThroughTheCameraAndTheProjectorWindow aCameraInUseElsewhereGivesAClearMessageAndKeepsTheDevice
+          closingTheProjectorWindowAbortsTheScanWithAMessage)
+    math(EXPR display "400 + 3 * ${index}")  # each its own X server (see fringe_add_qtest_functions)
+    math(EXPR index "${index} + 1")
+    add_test(NAME studio_devices_test.${fn} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/devices/in_netns.sh ${XVFB_RUN} -a -n ${display}
+             -s "-screen 0 1600x1000x24" $<TARGET_FILE:studio_devices_test> ${fn})
+    set_tests_properties(studio_devices_test.${fn} PROPERTIES LABELS "gui;devices" SKIP_RETURN_CODE 77 TIMEOUT 600
+      ENVIRONMENT "XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  endforeach()
   fringe_add_gui_test(projector_test ui/projector_test.cc "gui")
   add_test(NAME projector_test COMMAND projector_test)
   set_tests_properties(projector_test PROPERTIES LABELS "gui" TIMEOUT 120

@@ -80,7 +80,7 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
   const Result list = RunFringe({"simulate", "--list"});
   for (const char* p : {"step-1freq", "step-markers", "step-centerline", "step-phase-jump", "relief-markers"})
     EXPECT_NE(list.out.find(p), std::string::npos) << p;
-  ASSERT_EQ(RunFringe({"simulate", "--preset", "step-1freq", "--out", P("one")}).code, 0);
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "step-1freq", "--camera-size", "640x512", "--out", P("one")}).code, 0);
   const Result dec = RunFringe({"decode", "--captures", P("one"), "--unwrap", "quality", "--out", P("one_maps"), "--json"});
   ASSERT_EQ(dec.code, 0) << dec.err;
   const json j = dec.Json();
@@ -104,21 +104,23 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
               "no reference-line image", P("no_maps"));
   EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--unwrap", "spiral", "--out", P("no_maps")}).code, 2);
   EXPECT_EQ(RunFringe({"decode", "--captures", P("one"), "--search-window", "1,2,3", "--out", P("no_maps")}).code, 2);
-  // A 3-image scan from a pattern kind, meshed to OBJ with its fringe-free texture.
-  const Result scan = RunFringe({"scan", "--pattern", "jump", "--out", P("jump_scan.obj"), "--json"});
+  // A 3-image scan from a pattern kind, meshed to OBJ with its fringe-free texture (a half-size
+  // camera: 327,680 pixels, two faces for nearly each).
+  const Result scan = RunFringe({"scan", "--pattern", "jump", "--camera-size", "640x512", "--out", P("jump_scan.obj"), "--json"});
   ASSERT_EQ(scan.code, 0) << scan.err;
   EXPECT_EQ(scan.Json()["frames"].get<int>(), 3);
-  EXPECT_GT(scan.Json()["faces"].get<int>(), 1000000);
+  EXPECT_GT(scan.Json()["faces"].get<int>(), 250000);
   EXPECT_TRUE(fs::exists(P("jump_scan.mtl")));
   const cv::Mat tex = cv::imread(P("jump_scan.png"), cv::IMREAD_UNCHANGED);
-  EXPECT_EQ(tex.cols, 1280);
+  EXPECT_EQ(tex.cols, 640);
   EXPECT_EQ(tex.type(), CV_8UC1);
   // A colour camera: the texture is in colour (the orange sphere: red above blue).
-  const Result colour = RunFringe({"scan", "--preset", "sphere-colour", "--out", P("colour_scan.obj"), "--json"});
+  const Result colour =
+      RunFringe({"scan", "--preset", "sphere-colour", "--camera-size", "640x512", "--out", P("colour_scan.obj"), "--json"});
   ASSERT_EQ(colour.code, 0) << colour.err;
   const cv::Mat ctex = cv::imread(P("colour_scan.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(ctex.type(), CV_8UC3);
-  const cv::Vec3b centre = ctex.at<cv::Vec3b>(500, 700);
+  const cv::Vec3b centre = ctex.at<cv::Vec3b>(250, 350);
   EXPECT_GT(centre[2], centre[0] + 20) << centre;
   // The 6-image set with spatial unwrapping: the cue only fixes each region's order.
   const Result cue = RunFringe({"decode", "--captures", P("sim"), "--unwrap", "quality", "--out", P("cue_maps"), "--json"});
@@ -382,7 +384,7 @@ TEST_F(CliTest, StereoPresetReconstructsByPhaseMatching) {
 
 TEST_F(CliTest, ViewsReliefRegistersByPhaseAndByFeatures) {
   const Result sim = RunFringe({"simulate", "--preset", "views-relief", "--views", "3", "--out", P("views"), "--supersampling",
-                                "1", "--json"});
+                                "1", "--camera-size", "640x512", "--json"});
   ASSERT_EQ(sim.code, 0) << sim.err;
   EXPECT_EQ(sim.Json()["views"].size(), 3u);
   std::vector<std::string> scans;
@@ -411,7 +413,7 @@ TEST_F(CliTest, ViewsReliefRegistersByPhaseAndByFeatures) {
     ASSERT_EQ(reg.code, 0) << reg.err;
     const json j = reg.Json();
     EXPECT_EQ(j["registered"].get<int>(), static_cast<int>(count));
-    EXPECT_GT(j["merged_points"].get<long>(), 50000);
+    EXPECT_GT(j["merged_points"].get<long>(), 20000);  // ~34,000 from half-size views
     for (const auto& v : j["views"]) {
       for (const char* k : {"name", "rotation", "translation", "rms_mm", "overlap"}) EXPECT_TRUE(v.contains(k)) << k;
     }
@@ -567,8 +569,8 @@ TEST_F(CliTest, ScanVirtualWritesAMeshAndAProject) {
 }
 
 TEST_F(CliTest, ScanPatternDesignsAreTheStudiosAndAreChecked) {
-  const Result r = RunFringe({"scan", "--preset", "plane500", "--pattern", "gray:steps=4:periods=32:dirs=v",
-                              "--no-mesh", "--out", P("gray.ply"), "--json"});
+  const Result r = RunFringe({"scan", "--preset", "plane500", "--camera-size", "640x512", "--pattern",
+                              "gray:steps=4:periods=32:dirs=v", "--no-mesh", "--out", P("gray.ply"), "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.Json();
   EXPECT_EQ(j["pattern"], "gray:steps=4:periods=32:dirs=v");
@@ -581,7 +583,7 @@ TEST_F(CliTest, ScanPatternDesignsAreTheStudiosAndAreChecked) {
     EXPECT_NE(b.err.find("pattern design"), std::string::npos) << b.err;
   }
   // A recording replays its own sequence: a design for a folder is refused.
-  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500", "--out", P("rec")}).code, 0);
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500", "--camera-size", "320x256", "--out", P("rec")}).code, 0);
   const Result f = RunFringe({"scan", "--device", "folder", "--source", P("rec"), "--pattern", "cue", "--out", P("f.ply")});
   EXPECT_EQ(f.code, 2);
   EXPECT_NE(f.err.find("replays its own"), std::string::npos) << f.err;

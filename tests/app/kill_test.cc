@@ -91,7 +91,8 @@ TEST(KillDuringSave, ProjectAlwaysReopensWithThePreviousOrTheNewState) {
   fs::create_directories(dir);
   const fs::path project = dir / "project";
   // A recording replayed (no rendering): a run is mostly the save, which is what the kills aim at.
-  ASSERT_EQ(testing_support::RunFringe({"simulate", "--preset", "plane500", "--supersampling", "1", "--out",
+  // Half-size frames: the save has the same steps with fewer bytes.
+  ASSERT_EQ(testing_support::RunFringe({"simulate", "--preset", "plane500", "--supersampling", "1", "--camera-size", "640x512", "--out",
                                         (dir / "sim").string()}).code, 0);
   const std::vector<std::string> scan = {FRINGE_CLI_PATH, "scan", "--no-mesh", "--device", "folder:" + (dir / "sim").string(),
                                          "--out", (dir / "out.ply").string(), "--project", project.string()};

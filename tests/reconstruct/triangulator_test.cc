@@ -26,22 +26,37 @@ struct Outcome {
   pipeline::TruthEvaluation ev;
 };
 
-Outcome Reconstruct(const sim::Scenario& sc, Method method, const geometry::RigCalibration* calib = nullptr) {
+// A scenario rendered and decoded once, for triangulating it by several methods.
+struct Decoded {
+  decode::DecodeResult dec;
+  sim::GroundTruth truth;
+};
+
+Decoded RenderAndDecode(const sim::Scenario& sc) {
   sim::VirtualRig rig(sc.rig, sc.scene, sc.render);
   std::vector<cv::Mat> frames;
   EXPECT_TRUE(rig.RenderSequence(sc.sequence, &frames).ok());
-  decode::DecodeResult dec;
-  EXPECT_TRUE(decode::DecodeSequence(sc.sequence, frames, {}, &dec).ok());
+  Decoded d;
+  EXPECT_TRUE(decode::DecodeSequence(sc.sequence, frames, {}, &d.dec).ok());
+  d.truth = rig.Truth();
+  return d;
+}
+
+Outcome Reconstruct(const sim::Scenario& sc, const Decoded& d, Method method, const geometry::RigCalibration* calib = nullptr) {
   TriangulationOptions o;
   o.method = method;
   auto tri = Triangulator::Create(calib ? *calib : sc.rig, o);
   EXPECT_TRUE(tri.ok());
   Outcome r;
-  EXPECT_TRUE((*tri)->Triangulate(dec, &r.cloud).ok());
-  auto ev = pipeline::EvaluateAgainstTruth(r.cloud, rig.Truth(), sc.rig.camera, {});
+  EXPECT_TRUE((*tri)->Triangulate(d.dec, &r.cloud).ok());
+  auto ev = pipeline::EvaluateAgainstTruth(r.cloud, d.truth, sc.rig.camera, {});
   EXPECT_TRUE(ev.ok()) << ev.status().ToString();
   r.ev = *ev;
   return r;
+}
+
+Outcome Reconstruct(const sim::Scenario& sc, Method method, const geometry::RigCalibration* calib = nullptr) {
+  return Reconstruct(sc, RenderAndDecode(sc), method, calib);
 }
 
 // Normals from the organized grid, checked against the true surface normal. With 0.09 mm depth noise
@@ -113,8 +128,9 @@ TEST(Triangulator, NonlinearMethodsBeatTheLinearOneOnAFlatBoard) {
   ASSERT_TRUE(sc.ok());
   sc->rig.projector.distortion = {0.04, 0, 0, 0, 0};  // k1 only: the source's projector model
   std::map<Method, double> plane_rms, truth_rms;
+  const Decoded decoded = RenderAndDecode(*sc);  // one capture, triangulated by each method
   for (Method m : {Method::kLinear, Method::kNonlinear, Method::kEightImage, Method::kIterative, Method::kCubic}) {
-    const Outcome o = Reconstruct(*sc, m);
+    const Outcome o = Reconstruct(*sc, decoded, m);
     auto pe = pipeline::EvaluatePlane(o.cloud);
     ASSERT_TRUE(pe.ok());
     plane_rms[m] = pe->rms_mm;
@@ -136,8 +152,9 @@ TEST(Triangulator, IterativeAndCubicAreExactWithoutNoise) {
   auto sc = sim::MakePreset("plane500-clean");
   ASSERT_TRUE(sc.ok());
   sc->rig.projector.distortion = {0.04, 0, 0, 0, 0};
-  EXPECT_LT(Reconstruct(*sc, Method::kCubic).ev.max_mm, 0.005);
-  EXPECT_LT(Reconstruct(*sc, Method::kIterative).ev.max_mm, 0.01);
+  const Decoded decoded = RenderAndDecode(*sc);
+  EXPECT_LT(Reconstruct(*sc, decoded, Method::kCubic).ev.max_mm, 0.005);
+  EXPECT_LT(Reconstruct(*sc, decoded, Method::kIterative).ev.max_mm, 0.01);
 }
 
 TEST(Triangulator, NoiseFreeRenderingIsExact) {
@@ -151,8 +168,9 @@ TEST(Triangulator, NoiseFreeRenderingIsExact) {
 TEST(Triangulator, LinearMethodIgnoresDistortionAndPaysForIt) {
   auto sc = sim::MakePreset("plane500-clean");
   ASSERT_TRUE(sc.ok());
-  const Outcome lin = Reconstruct(*sc, Method::kLinear);
-  const Outcome non = Reconstruct(*sc, Method::kNonlinear);
+  const Decoded decoded = RenderAndDecode(*sc);
+  const Outcome lin = Reconstruct(*sc, decoded, Method::kLinear);
+  const Outcome non = Reconstruct(*sc, decoded, Method::kNonlinear);
   // k1 = -0.08 bends rays by up to ~15 px at the corners: millimetres of error.
   EXPECT_GT(lin.ev.rms_mm, 100 * non.ev.rms_mm);
   // Without distortion both are the same solve.
@@ -166,8 +184,9 @@ TEST(Triangulator, EightImageMethodCorrectsProjectorDistortion) {
   ASSERT_TRUE(sc.ok());
   sc->render.noise_sigma = 0;
   sc->render.bit_depth = 16;
-  const Outcome eight = Reconstruct(*sc, Method::kEightImage);
-  const Outcome one_row = Reconstruct(*sc, Method::kNonlinear);  // treats the projector as linear
+  const Decoded decoded = RenderAndDecode(*sc);
+  const Outcome eight = Reconstruct(*sc, decoded, Method::kEightImage);
+  const Outcome one_row = Reconstruct(*sc, decoded, Method::kNonlinear);  // treats the projector as linear
   EXPECT_LT(eight.ev.max_mm, 0.005);
   EXPECT_GT(one_row.ev.rms_mm, 0.1);
 }
@@ -622,7 +641,9 @@ StereoRun RunStereo(const std::string& preset, double max_unwrap_residual) {
   sim::GroundTruth truth;
   for (int k = 0; k < 2; ++k) {
     const sim::Scenario& c = k == 0 ? sc->left : sc->right;
-    sim::VirtualRig rig(c.rig, c.scene, c.render);
+    sim::RenderOptions render = c.render;
+    render.supersampling = 1;  // one sample per pixel: the suite's time (both methods see the same images)
+    sim::VirtualRig rig(c.rig, c.scene, render);
     std::vector<cv::Mat> frames;
     EXPECT_TRUE(rig.RenderSequence(c.sequence, &frames).ok());
     EXPECT_TRUE(decode::DecodeSequence(c.sequence, frames, dopt, &dec[k]).ok());

@@ -655,6 +655,7 @@ class CalibrationWizardTest : public QObject {
   void cancelStopsARunningSolve() {
     pipeline::VirtualCalibrationSet set;
     set.views = 4;
+    set.rig.camera = set.rig.camera.ScaledTo(640, 512);  // the standard lens at half the size
     const fs::path cal = dir_ / "cancel_cal";
     QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
     QStringList folders;

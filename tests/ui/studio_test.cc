@@ -891,9 +891,13 @@ class StudioTest : public QObject {
   void wizardResultAppliedAtFinishIsUsedByTheNextScan() {
     pipeline::VirtualCalibrationSet set;
     set.views = 4;
+    set.rig.camera = set.rig.camera.ScaledTo(640, 512);  // the standard lens at half the size
     const fs::path cal = dir_ / "wizard_cal";
     QVERIFY(pipeline::WriteVirtualCalibrationSet(cal.string(), set).ok());
-    MainWindow w(TestOptions(false, /*full_size=*/true));
+    ui::StudioOptions options = TestOptions();
+    options.virtual_camera_width = 640;  // the calibrated camera's size
+    options.virtual_camera_height = 512;
+    MainWindow w(options);
     w.show();
     w.setUseCalibrationPrompt([] { return true; });
     ui::CalibrationWizard* wizard = w.openCalibrationWizard(true);
