@@ -78,16 +78,25 @@ std::function<int()> SetupBench(CLI::App* app) {
     bool json = false, no_multiview = false;
     int repeat = 21;
     std::string preset = "plane500";
+    int camera_width = 0, camera_height = 0;
   };
   auto a = std::make_shared<Args>();
   app->add_option("--repeat", a->repeat, "timed runs per benchmark (median reported)")->check(CLI::Range(1, 1000));
   app->add_option("--preset", a->preset, "scene rendered as input");
   app->add_flag("--json", a->json, "print the results as JSON");
+  AddSizeOption(app, "--camera-size", 16, &a->camera_width, &a->camera_height,
+                "the single-camera benchmarks' sensor WxH, the same lens scaled to it (default the preset's, "
+                "1280x1024; live 3D is timed at 640x480 and 1280x1024, the two-camera and omni inputs keep theirs)");
   app->add_flag("--no-multiview", a->no_multiview,
                 "skip the two-camera matching and the six-view registration (their inputs take ~15 s to render)");
   return [a]() {
     auto sc = sim::MakePreset(a->preset);
     if (!sc.ok()) return Fail(sc.status());
+    // The single-camera inputs at the asked size (the same lens scaled).
+    auto sized = [&](const sim::Scenario& c) {
+      return a->camera_width > 0 ? pipeline::ResizeCamera(c, a->camera_width, a->camera_height) : c;
+    };
+    *sc = sized(*sc);
     sim::VirtualRig rig(sc->rig, sc->scene, sc->render);
     std::vector<cv::Mat> frames;
     base::Status s = rig.RenderSequence(sc->sequence, &frames);
@@ -152,6 +161,7 @@ std::function<int()> SetupBench(CLI::App* app) {
       const double ours = MedianMs(std::max(std::min(3, a->repeat), a->repeat / 3), [&] { (void)decode::UnwrapSpatial(pm.phase, {}, {}, &su); });
       auto step = sim::MakePreset("step");
       if (!step.ok()) return Fail(step.status());
+      *step = sized(*step);
       sim::VirtualRig step_rig(step->rig, step->scene, step->render);
       std::vector<cv::Mat> step_frames;
       s = step_rig.RenderSequence(step->sequence, &step_frames);
@@ -284,10 +294,11 @@ std::function<int()> SetupBench(CLI::App* app) {
       if (!ls.ok()) return Fail(ls);
       add("live_preview_frame", live_ms, nullptr, 0);
     }
-    // Gray code (graycode_mrf.md): a 1280x1024 capture of the planes-gray scene, x and y codes with
+    // Gray code (graycode_mrf.md): a 1280x1024 capture (or --camera-size) of the planes-gray scene, x and y codes with
     // inverses (40 images), 40 % contrast reduction and σ = 5 DN so that the MRF has work.
     {
-      auto gs = sim::PlanesGrayCamera(0, 0, cv::Size(1280, 1024));
+      auto gs = sim::PlanesGrayCamera(0, 0, a->camera_width > 0 ? cv::Size(a->camera_width, a->camera_height)
+                                                                 : cv::Size(1280, 1024));
       if (!gs.ok()) return Fail(gs.status());
       gs->render.supersampling = 1;
       gs->render.noise_sigma = 5;

@@ -923,7 +923,9 @@ TEST_F(CliTest, UsageErrorsExitNonZero) {
 }
 
 TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
-  const Result r = RunFringe({"bench", "--json", "--repeat", "1", "--no-multiview"});
+  // At half size: the report's shape and its peers do not depend on it (the medians are the
+  // bench's own business, at the default 1280x1024).
+  const Result r = RunFringe({"bench", "--json", "--repeat", "1", "--no-multiview", "--camera-size", "640x512"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.Json();
   EXPECT_TRUE(j.contains("machine"));
@@ -931,8 +933,8 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
   std::set<std::string> names, live_sizes;
   for (const auto& e : j["results"]) {
     for (const char* k : {"name", "size", "median_ms", "peer", "peer_median_ms"}) EXPECT_TRUE(e.contains(k)) << k;
-    // Timed on the preset's own frames (plane500: 1280x1024), with the peer on the same input;
-    // live 3D frames at both of the sizes.
+    // Timed on the preset's frames at the asked size, with the peer on the same input; live 3D
+    // frames at both of the sizes.
     const std::string name = e["name"].get<std::string>();
     if (name == "live3d_frame") {
       live_sizes.insert(e["size"].get<std::string>());
@@ -941,7 +943,7 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
       // The omni model's entries: their own synthetic inputs.
       EXPECT_EQ(e["size"], name == "omni_world2cam_1M" ? "1M points" : "12x48 corners") << e.dump();
     } else {
-      EXPECT_EQ(e["size"], "1280x1024") << e.dump();
+      EXPECT_EQ(e["size"], "640x512") << e.dump();
     }
     EXPECT_TRUE(std::isfinite(e["median_ms"].get<double>()) && e["median_ms"].get<double>() > 0) << e.dump();
     EXPECT_EQ(e["peer"].is_null(), e["peer_median_ms"].is_null()) << e.dump();
@@ -952,7 +954,7 @@ TEST_F(CliTest, BenchReportsMediansAndTheOpenCvPeer) {
     if (e["name"] == "quality_unwrap") {
       // Spatial unwrapping on the 20 mm step: ours keeps every pixel in its turn there.
       ASSERT_TRUE(e.contains("wrong_pixels_on_step") && e.contains("compared_pixels_on_step")) << e.dump();
-      EXPECT_GT(e["compared_pixels_on_step"].get<int>(), 1000000);
+      EXPECT_GT(e["compared_pixels_on_step"].get<int>(), 250000);  // of 327,680
       EXPECT_LE(e["wrong_pixels_on_step"].get<int>(), e["compared_pixels_on_step"].get<int>() / 1000);
       if (!e["peer"].is_null()) {
         EXPECT_TRUE(e.contains("peer_wrong_pixels_on_step")) << e.dump();
