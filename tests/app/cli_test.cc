@@ -525,16 +525,17 @@ TEST_F(CliTest, ReconstructThenEvaluateAgainstTruthAndPlane) {
 }
 
 TEST_F(CliTest, ScanVirtualWritesAMeshAndAProject) {
-  const Result r = RunFringe({"scan", "--device", "virtual", "--preset", "plane500", "--out", P("scan.ply"),
-                        "--project", P("proj"), "--json"});
+  // Half-size cameras: what is checked is the round trip, not the accuracy.
+  const Result r = RunFringe({"scan", "--device", "virtual", "--preset", "plane500", "--camera-size", "640x512", "--out",
+                              P("scan.ply"), "--project", P("proj"), "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.Json();
-  EXPECT_GT(j["faces"].get<int>(), 2000000);
+  EXPECT_GT(j["faces"].get<int>(), 500000);  // two for nearly each of the 327,680 pixels
   auto m = mesh::ReadMesh(P("scan.ply"));
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->faces.size(), j["faces"].get<size_t>());
-  const Result r2 = RunFringe({"scan", "--device", "virtual", "--preset", "sphere", "--out", P("sphere.ply"),
-                         "--project", P("proj"), "--json"});
+  const Result r2 = RunFringe({"scan", "--device", "virtual", "--preset", "sphere", "--camera-size", "640x512", "--out",
+                               P("sphere.ply"), "--project", P("proj"), "--json"});
   ASSERT_EQ(r2.code, 0) << r2.err;
   // Two scans, each with its own captures (sequence.json inside) and calibration; each
   // reconstructs from what was saved to its own point count.
