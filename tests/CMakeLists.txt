@@ -23,7 +23,7 @@ fringe_add_test(registration_test SOURCES registration/registration_test.cc LINK
 fringe_add_test(pipeline_test SOURCES pipeline/scan_test.cc pipeline/calibrate_test.cc pipeline/colour_test.cc
                  pipeline/live3d_test.cc pipeline/project_replay_test.cc pipeline/options_schema_test.cc LINKS ${FRINGE_ALL} LABELS "unit;slow")
 fringe_add_test(capture_test SOURCES pipeline/capture_test.cc pipeline/preview_test.cc LINKS ${FRINGE_ALL})
-fringe_add_test(devices_test SOURCES devices/devices_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
+fringe_add_test(devices_test SOURCES devices/devices_test.cc devices/capture_files_test.cc LINKS ${FRINGE_ALL} opencv_videoio opencv_imgcodecs)
 # Aravis's fake GigE camera on loopback, in a private network namespace.
 add_executable(aravis_test devices/aravis_test.cc)
 target_link_libraries(aravis_test PRIVATE ${FRINGE_ALL} fringe_test_main GTest::gtest)
@@ -48,6 +48,10 @@ target_compile_definitions(cli_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SO
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
 target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
 add_dependencies(reliability_test fringe)
+# A project folder is the user's: clean-up, links, manifests, concurrent writers (issue 28).
+fringe_add_test(project_safety_test SOURCES app/project_safety_test.cc LINKS fringe_cli LABELS "unit;reliability")
+target_compile_definitions(project_safety_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
+add_dependencies(project_safety_test fringe)
 # 20 SIGKILLs during `fringe scan --project`: the project always reopens unmixed.
 fringe_add_test(kill_test SOURCES app/kill_test.cc LINKS fringe_cli LABELS "slow;reliability")
 target_compile_definitions(kill_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")

@@ -10,6 +10,7 @@
 #include "core/devices/virtual_devices.h"
 #include "core/pipeline/calibrate.h"
 #include "core/pipeline/colour_calibration.h"
+#include "core/pipeline/live3d.h"
 #include "core/sim/presets.h"
 
 namespace fringe::cli {
@@ -119,6 +120,7 @@ struct GammaArgs {
   std::string device = "virtual", preset = "plane500", captures, out;
   double gamma = 2.2;
   int levels = 17;
+  int camera_width = 0, camera_height = 0;  ///< virtual: the sensor (0: the preset's)
   bool json = false;
 };
 
@@ -144,6 +146,7 @@ struct Session {
 // --- calibrate colour --------------------------------------------------------------------------
 struct ColourArgs {
   std::string device = "virtual", preset = "plane500-rgb", captures, out;
+  int camera_width = 0, camera_height = 0;  ///< virtual: the sensor (0: the preset's)
   bool json = false;
 };
 
@@ -153,12 +156,15 @@ int RunColour(const ColourArgs* c) {
   if (c->device == "virtual") {
     auto sc = sim::MakePreset(c->preset);
     if (!sc.ok()) return Fail(sc.status());
+    if (c->camera_width > 0) *sc = pipeline::ResizeCamera(*sc, c->camera_width, c->camera_height);
     auto set = pipeline::RenderVirtualColourCalibration(*sc);
     if (!set.ok()) return Fail(set.status());
     seq = std::move(set->sequence);
     frames = std::move(set->frames);
   } else if (c->device == "folder") {
     if (c->captures.empty()) return Fail(Status::InvalidArgument("calibrate colour --device folder needs --captures DIR"));
+    if (c->camera_width > 0)
+      return Fail(Status::InvalidArgument("--camera-size: applies to --device virtual (a folder's captures have their size)"));
     auto folder = devices::OpenCaptureFolder(c->captures);
     if (!folder.ok()) return Fail(folder.status());
     Status s = devices::LoadCaptures(*folder, &frames);
@@ -203,12 +209,15 @@ int RunGamma(const GammaArgs* g) {
   if (g->device == "virtual") {
     auto sc = sim::MakePreset(g->preset);
     if (!sc.ok()) return Fail(sc.status());
+    if (g->camera_width > 0) *sc = pipeline::ResizeCamera(*sc, g->camera_width, g->camera_height);
     sc->render.gamma = g->gamma;
     std::string why;
     if (!sc->render.Check(&why)) return Fail(Status::InvalidArgument("--gamma: " + why));
     r = pipeline::CalibrateGamma(devices::MakeVirtualDevices(*sc), sc->sequence, o);
   } else if (g->device == "folder") {
     if (g->captures.empty()) return Fail(Status::InvalidArgument("calibrate gamma --device folder needs --captures DIR"));
+    if (g->camera_width > 0)
+      return Fail(Status::InvalidArgument("--camera-size: applies to --device virtual (a folder's captures have their size)"));
     r = pipeline::CalibrateGammaFromFolder(g->captures, o);
   } else {
     return Fail(Status::InvalidArgument("--device: unknown '" + g->device + "' (virtual, folder)"));
@@ -392,12 +401,16 @@ std::function<int()> SetupCalibrate(CLI::App* app) {
   auto run_omni = SetupCalibrateOmni(omni);
   colour->add_option("--device", co->device, "virtual (renders the set) | folder (recorded: --captures)");
   colour->add_option("--preset", co->preset, "virtual: a colour-camera scene (plane500-rgb)");
+  AddSizeOption(colour, "--camera-size", 16, &co->camera_width, &co->camera_height,
+                "virtual: the camera's sensor WxH, the same lens scaled to it (default the preset's)");
   colour->add_option("--captures,--source", co->captures,
                      "folder: captures of black, red, green, blue flats and an rgb_packed shot (sequence.json)");
   colour->add_option("--out", co->out, "output colour YAML; fringe scan/reconstruct --colour-calib reads it");
   colour->add_flag("--json", co->json, "print a JSON summary");
   gamma->add_option("--device", g->device, "virtual (projects the ramp) | folder (recorded: --captures)");
   gamma->add_option("--preset", g->preset, "virtual: the scene (a flat one for the phase check)");
+  AddSizeOption(gamma, "--camera-size", 16, &g->camera_width, &g->camera_height,
+                "virtual: the camera's sensor WxH, the same lens scaled to it (default the preset's)");
   gamma->add_option("--gamma", g->gamma, "virtual: the simulated projector's exponent")->check(FiniteIn(0.05, 5));
   gamma->add_option("--captures", g->captures, "folder: a ramp capture folder (sequence.json with flat groups)");
   gamma->add_option("--levels", g->levels, "virtual: ramp levels")->check(CLI::Range(3, 1024));

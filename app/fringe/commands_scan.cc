@@ -90,14 +90,12 @@ std::function<int()> SetupScan(CLI::App* app) {
     } else if (plan.device.backend == "folder" && plan.device.source.empty()) {
       return Fail(Status::InvalidArgument("scan: --device folder needs --source DIR"));
     }
-    if (!a->project.empty() && !sync_given) {
-      // The rig's measured latency, when `fringe latency --project` stored one.
-      std::error_code ec;
-      if (fs::exists(fs::path(a->project) / "project.json", ec)) {
-        auto project = pipeline::LoadProject(a->project);
-        if (!project.ok()) return Fail(project.status());
-        if (project->sync) plan.sync = *project->sync;
-      }
+    if (!a->project.empty()) {
+      // The project is checked before the scan is made (a scan that cannot be kept is not made);
+      // its measured latency, when `fringe latency --project` stored one, is the sync.
+      auto project = pipeline::CheckProjectFolder(a->project);
+      if (!project.ok()) return Fail(project.status());
+      if (!sync_given && *project && (*project)->sync) plan.sync = *(*project)->sync;
     }
     if (!a->gamma_lut.empty()) {
       auto lut = pipeline::ReadGammaLut(a->gamma_lut);

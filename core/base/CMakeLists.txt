@@ -1,3 +1,3 @@
 fringe_add_library(base
-  SOURCES check.cc status.cc logging.cc job.cc atomic_file.cc memory.cc
+  SOURCES check.cc status.cc logging.cc job.cc atomic_file.cc image_probe.cc memory.cc
   PUBLIC_LINKS opencv_core Threads::Threads)

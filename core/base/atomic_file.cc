@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -53,6 +55,31 @@ Status CopyIntoSpecialFile(const std::string& from, const std::string& to) {
 
 }  // namespace
 
+namespace {
+constexpr char kTemporaryPrefix[] = ".fringe-tmp-";
+}  // namespace
+
+std::string TemporaryName(const std::string& extension) {
+  static std::atomic<unsigned> counter{0};
+  std::string name = kTemporaryPrefix + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const bool plain = extension.size() >= 2 && extension.size() <= 16 && extension[0] == '.' &&
+                     std::all_of(extension.begin() + 1, extension.end(), [](unsigned char c) { return std::isalnum(c); });
+  return plain ? name + extension : name;
+}
+
+bool IsTemporaryName(const std::string& name) {
+  const size_t n = sizeof(kTemporaryPrefix) - 1;
+  if (name.compare(0, n, kTemporaryPrefix) != 0) return false;
+  // <pid>-<n>[.ext]
+  size_t i = n, digits = 0;
+  while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) ++i, ++digits;
+  if (digits == 0 || i >= name.size() || name[i] != '-') return false;
+  ++i;
+  digits = 0;
+  while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) ++i, ++digits;
+  return digits > 0 && (i == name.size() || name[i] == '.');
+}
+
 Status WriteFileAtomically(const std::string& path,
                            const std::function<Status(const std::string&)>& write) {
   const fs::path target(path);
@@ -68,9 +95,7 @@ Status WriteFileAtomically(const std::string& path,
   // Keep the extension last: some writers (OpenCV imwrite, FileStorage) pick the format from it.
   // A device node's folder (/dev) may not take files: its temporary file goes to the temp folder.
   const fs::path temp_dir = special ? fs::temp_directory_path(ec) : target.parent_path();
-  const std::string temp = (temp_dir / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                                        target.extension().string()))
-                               .string();
+  const std::string temp = (temp_dir / TemporaryName(target.extension().string())).string();
   Status status;
   try {
     status = write(temp);

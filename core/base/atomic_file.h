@@ -16,6 +16,14 @@ namespace fringe::base {
 Status WriteFileAtomically(const std::string& path,
                            const std::function<Status(const std::string& temp_path)>& write);
 
+/// A name for a temporary file of this process: ".fringe-tmp-<pid>-<n>" plus `extension`
+/// (kept when it is a short one: some writers pick the format from it). Never longer than 64
+/// bytes, whatever the final name's length; unique within the process.
+std::string TemporaryName(const std::string& extension);
+/// Whether `name` (a file name, no folder) is one TemporaryName makes. Clean-up code removes
+/// only such names: a user's "movie.mkv.part" or ".bashrc.tmp" is never taken for ours.
+bool IsTemporaryName(const std::string& name);
+
 /// Writes `contents` to `path` atomically.
 Status WriteTextFileAtomically(const std::string& path, const std::string& contents);
 

@@ -1,10 +1,24 @@
 #include "core/base/memory.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 
 namespace fringe::base {
+
+uint64_t MemoryBudgetBytes() {
+  uint64_t limit = uint64_t{64} << 30;
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) limit = std::min<uint64_t>(limit, static_cast<uint64_t>(pages) * static_cast<uint64_t>(page));
+  rlimit as{};
+  if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) limit = std::min<uint64_t>(limit, as.rlim_cur);
+  return limit / 2;
+}
 
 void TuneAllocatorForLargeImages() {
 #if defined(__GLIBC__)

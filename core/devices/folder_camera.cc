@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/base/atomic_file.h"
+#include "core/base/image_probe.h"
 
 namespace fringe::devices {
 namespace fs = std::filesystem;
@@ -35,94 +36,83 @@ base::StatusOr<CaptureFolder> OpenCaptureFolder(const std::string& dir) {
   return f;
 }
 
+base::StatusOr<base::ImageProbe> ProbeCapture(const std::string& path, const std::string& bytes,
+                                              const CaptureLimits& limits) {
+  auto probe = base::ProbeImage(path, bytes);
+  if (!probe.ok()) return probe.status().code() == base::StatusCode::kUnsupported
+                              ? Status::BadInput(probe.status().message())
+                              : probe.status();
+  if (limits.width > 0 && (probe->width != limits.width || probe->height != limits.height))
+    return Status::BadInput(path + ": image is " + std::to_string(probe->width) + "x" + std::to_string(probe->height) +
+                            ", but " + limits.what + " is " + std::to_string(limits.width) + "x" +
+                            std::to_string(limits.height));
+  if (probe->DecodedBytes() > limits.max_bytes)
+    return Status::BadInput(path + ": its header claims " + std::to_string(probe->width) + "x" +
+                            std::to_string(probe->height) + " pixels of " + std::to_string(probe->channels) + "x" +
+                            std::to_string(8 * probe->bytes_per_sample) + " bits (" +
+                            std::to_string(probe->DecodedBytes() >> 20) + " MiB decoded), more than the " +
+                            std::to_string(limits.max_bytes >> 20) + " MiB a capture may take; not decoded");
+  return probe;
+}
+
 namespace {
 
-uint32_t Crc32(const unsigned char* data, size_t n, uint32_t crc = 0xffffffffu) {
-  static const auto table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
-  return crc;
-}
-
-uint32_t BigEndian32(const unsigned char* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-
-// A PNG's structure, checked before libpng sees it: chunks within the file with correct CRCs,
-// a sane IHDR, IEND last. Truncated or damaged captures (a killed writer, a bad disk) get our
-// message instead of libpng's own "libpng error: …" on stderr and a vague failure.
-Status CheckPng(const std::string& path, const std::string& bytes) {
-  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
-  const size_t n = bytes.size();
-  size_t at = 8;
-  bool ihdr = false;
-  while (at + 12 <= n) {
-    const uint32_t length = BigEndian32(b + at);
-    if (length > n - at - 12)
-      return Status::BadInput(path + ": truncated PNG (a chunk at byte " + std::to_string(at) + " runs past the end)");
-    const unsigned char* type = b + at + 4;
-    const uint32_t crc = BigEndian32(b + at + 8 + length);
-    if ((Crc32(type, 4 + length) ^ 0xffffffffu) != crc)
-      return Status::BadInput(path + ": damaged PNG (checksum error in the " + std::string(type, type + 4) +
-                              " chunk at byte " + std::to_string(at) + ")");
-    const std::string name(type, type + 4);
-    if (!ihdr) {
-      if (name != "IHDR" || length != 13) return Status::BadInput(path + ": malformed PNG (no IHDR chunk first)");
-      const uint32_t w = BigEndian32(type + 4), h = BigEndian32(type + 8);
-      if (w == 0 || h == 0 || w > 16384 || h > 16384)
-        return Status::BadInput(path + ": PNG of " + std::to_string(w) + "x" + std::to_string(h) +
-                                " pixels (captures are 1..16384 pixels a side)");
-      ihdr = true;
-    }
-    if (name == "IEND") return Status::Ok();
-    at += 12 + length;
-  }
-  return Status::BadInput(path + ": truncated PNG (it ends before its IEND chunk)");
-}
-
-}  // namespace
-
-base::StatusOr<cv::Mat> ReadCapture(const std::string& path) {
-  // Regular files only, of bounded size (never a FIFO or a device).
-  auto bytes = base::ReadTextFile(path, size_t{1} << 30);
-  if (!bytes.ok()) return bytes.status();
-  static const char kPngMagic[] = "\x89PNG\r\n\x1a\n";
-  if (bytes->compare(0, 8, kPngMagic, 8) == 0) FRINGE_RETURN_IF_ERROR(CheckPng(path, *bytes));
+base::StatusOr<cv::Mat> DecodeCapture(const std::string& path, const std::string& bytes, const base::ImageProbe& probe) {
   cv::Mat m;
   try {
-    const cv::Mat buffer(1, static_cast<int>(bytes->size()), CV_8U, bytes->data());
+    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
     m = cv::imdecode(buffer, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   } catch (const cv::Exception& e) {
     return Status::BadInput(path + ": cannot read image: " + e.what());
   }
   if (m.empty()) return Status::BadInput(path + ": cannot read image (not an image, or damaged)");
+  if (m.cols != probe.width || m.rows != probe.height)
+    return Status::BadInput(path + ": decoded as " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                            " but its header says " + std::to_string(probe.width) + "x" + std::to_string(probe.height));
   if (m.depth() != CV_8U && m.depth() != CV_16U)
     return Status::BadInput(path + ": unsupported pixel type (need 8 or 16-bit)");
   if (m.channels() == 4) cv::extractChannel(m, m, 0);
   return m;
 }
 
-Status LoadCaptures(const CaptureFolder& folder, std::vector<cv::Mat>* frames) {
+}  // namespace
+
+base::StatusOr<cv::Mat> ReadCapture(const std::string& path, const CaptureLimits& limits) {
+  // Regular files only, of bounded size (never a FIFO or a device).
+  auto bytes = base::ReadTextFile(path, size_t{1} << 30);
+  if (!bytes.ok()) return bytes.status();
+  // The header first: a file that is not whole, or claims another size or more memory than a
+  // capture may take, is refused before any decoder allocates for it.
+  auto probe = ProbeCapture(path, *bytes, limits);
+  if (!probe.ok()) return probe.status();
+  return DecodeCapture(path, *bytes, *probe);
+}
+
+Status LoadCaptures(const CaptureFolder& folder, std::vector<cv::Mat>* frames, const CaptureLimits& limits) {
   frames->clear();
+  CaptureLimits each = limits;
   for (size_t i = 0; i < folder.files.size(); ++i) {
-    auto img = ReadCapture(folder.files[i]);
-    if (!img.ok()) return img.status();
-    if (!frames->empty()) {
-      const cv::Mat& first = frames->front();
-      if (img->size() != first.size())
-        return Status::BadInput(folder.files[i] + ": image is " + std::to_string(img->cols) + "x" +
-                                std::to_string(img->rows) + ", but " + folder.files[0] + " is " +
-                                std::to_string(first.cols) + "x" + std::to_string(first.rows));
-      if (img->depth() != first.depth())
-        return Status::BadInput(folder.files[i] + ": bit depth differs from " + folder.files[0]);
+    auto bytes = base::ReadTextFile(folder.files[i], size_t{1} << 30);
+    if (!bytes.ok()) return bytes.status();
+    auto probe = ProbeCapture(folder.files[i], *bytes, each);
+    if (!probe.ok()) return probe.status();
+    if (i == 0) {
+      // Every frame must be the first one's size: the others are compared by their headers. The
+      // whole set is budgeted from the first (a sequence may name one file many times).
+      each.width = probe->width;
+      each.height = probe->height;
+      each.what = folder.files[0];
+      const uint64_t need = probe->DecodedBytes() * folder.files.size();
+      if (need > limits.max_total_bytes)
+        return Status::BadInput(folder.dir + "/sequence.json: its " + std::to_string(folder.files.size()) + " frames of " +
+                                std::to_string(probe->width) + "x" + std::to_string(probe->height) + " would take " +
+                                std::to_string(need >> 20) + " MiB decoded, more than the " +
+                                std::to_string(limits.max_total_bytes >> 20) + " MiB a capture set may take");
     }
+    auto img = DecodeCapture(folder.files[i], *bytes, *probe);
+    if (!img.ok()) return img.status();
+    if (!frames->empty() && img->depth() != frames->front().depth())
+      return Status::BadInput(folder.files[i] + ": bit depth differs from " + folder.files[0]);
     frames->push_back(std::move(img).value());
   }
   return Status::Ok();

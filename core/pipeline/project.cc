@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -52,6 +53,24 @@ bool InsideProject(const std::string& rel) {
   return true;
 }
 
+// Why `folder` cannot name a scan's own folder under scans/ ("" when it can): one plain name, not
+// "." or "..", not hidden (this program's own temporary names start with a dot).
+std::string FolderProblem(const std::string& folder) {
+  if (folder.empty()) return "is empty";
+  if (folder.find('/') != std::string::npos) return "is not one folder name";
+  if (folder[0] == '.') return "is '.', '..' or a hidden name";
+  return "";
+}
+
+// The record a scan folder carries from its creation: clean-up removes a folder no manifest
+// names only when it carries one (a killed writer's), never a folder the user put there.
+constexpr char kScanRecord[] = ".fringe-scan";
+
+bool IsSymlink(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_symlink(fs::symlink_status(p, ec));
+}
+
 json ScanJson(const ProjectScan& s) {
   if (s.imported)
     return {{"name", s.name}, {"folder", s.folder}, {"file", s.file}, {"imported", true}, {"points", s.points},
@@ -85,7 +104,10 @@ class ProjectLock {
  public:
   static base::StatusOr<std::unique_ptr<ProjectLock>> Take(const fs::path& root, bool wait) {
     const std::string path = (root / ".fringe-lock").string();
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    // Never through a symbolic link: that would create or lock a file outside the project.
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd < 0 && errno == ELOOP)
+      return Status::BadInput(path + ": is a symbolic link; a project's lock must be a file of its own (remove the link)");
     if (fd < 0) return Status::IoError(path + ": cannot create the project lock: " + std::strerror(errno));
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(wait ? 120 : 0);
     while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -110,28 +132,54 @@ base::StatusOr<std::unique_ptr<ProjectLock>> LockForWriting(const fs::path& root
   std::error_code ec;
   *existed = fs::exists(root, ec);
   if (*existed && !fs::is_directory(root, ec)) return Status::BadInput(root.string() + ": exists and is not a folder");
+  // Inside a project nothing is written through a symbolic link.
+  for (const char* name : {"project.json", ".fringe-lock", "scans"})
+    if (IsSymlink(root / name))
+      return Status::BadInput((root / name).string() + ": is a symbolic link; a project's own files are not followed "
+                              "through links (the project is left as it is)");
   fs::create_directories(root / "scans", ec);
   if (ec) return Status::IoError(root.string() + ": cannot create project folders: " + ec.message());
   return ProjectLock::Take(root, true);
 }
 
-// A temporary file of WriteFileAtomically (".name.tmp<pid>.ext") or CopyFile ("*.part").
-bool IsTempFile(const std::string& name) {
-  return (name.size() > 1 && name[0] == '.' && name.find(".tmp") != std::string::npos) ||
-         (name.size() > 5 && name.compare(name.size() - 5, 5, ".part") == 0);
-}
-
-// Removes what a killed writer left: temporary files at the top and scan folders that `manifest`
-// does not name. Call with the lock held.
+// Removes what a killed writer of this program left, and nothing else: its temporary files at the
+// top (base::IsTemporaryName) and scan folders that `manifest` does not name and that carry the
+// scan record. Only in a folder with a manifest (never in a folder that is not a project); call
+// with the lock held and `manifest` read under it.
 void RemoveDebris(const fs::path& root, const Project* manifest) {
+  if (!manifest) return;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(root, ec))
-    if (e.is_regular_file(ec) && IsTempFile(e.path().filename().string())) fs::remove(e.path(), ec);
-  if (!manifest || manifest->version < 2) return;
+    if (!IsSymlink(e.path()) && e.is_regular_file(ec) && base::IsTemporaryName(e.path().filename().string()))
+      fs::remove(e.path(), ec);
+  if (manifest->version < 2 || IsSymlink(root / "scans")) return;
   std::set<std::string> named;
   for (const auto& s : manifest->scans) named.insert(s.folder);
-  for (const auto& e : fs::directory_iterator(root / "scans", ec))
-    if (e.is_directory(ec) && !named.count(e.path().filename().string())) fs::remove_all(e.path(), ec);
+  for (const auto& e : fs::directory_iterator(root / "scans", ec)) {
+    const std::string name = e.path().filename().string();
+    if (IsSymlink(e.path()) || !e.is_directory(ec) || named.count(name)) continue;
+    if (base::IsTemporaryName(name)) {  // a scan folder still being made when the writer died
+      fs::remove_all(e.path(), ec);
+      continue;
+    }
+    const fs::path record = e.path() / kScanRecord;
+    if (!IsSymlink(record) && fs::is_regular_file(record, ec)) fs::remove_all(e.path(), ec);
+  }
+}
+
+// Creates `scans/<folder>` holding its scan record.
+Status MakeScanFolder(const fs::path& scans, const std::string& folder, const std::string& name) {
+  std::error_code ec;
+  const fs::path temp = scans / base::TemporaryName("");
+  fs::create_directory(temp, ec);
+  if (ec) return Status::IoError(temp.string() + ": cannot create folder: " + ec.message());
+  Status st = base::WriteTextFileAtomically((temp / kScanRecord).string(), "written by Fringe Studio for scan '" + name + "'\n");
+  if (st.ok()) {
+    fs::rename(temp, scans / folder, ec);
+    if (ec) st = Status::IoError((scans / folder).string() + ": cannot create folder: " + ec.message());
+  }
+  if (!st.ok()) fs::remove_all(temp, ec);
+  return st;
 }
 
 ProjectScan EntryFor(const std::string& name, const std::string& folder) {
@@ -225,7 +273,7 @@ Status WriteScan(const fs::path& root, const ScanResult& scan, ProjectScan* ps) 
 Status CopyFile(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::create_directories(to.parent_path(), ec);
-  const fs::path temp = to.string() + ".part";
+  const fs::path temp = to.parent_path() / base::TemporaryName(to.extension().string());
   fs::copy_file(from, temp, fs::copy_options::overwrite_existing, ec);
   if (!ec) fs::rename(temp, to, ec);
   if (ec) {
@@ -348,7 +396,11 @@ Status SaveProjectLocked(const fs::path& root, const std::vector<ScanToSave>& sc
         folder = SafeFileName(s.name) + "-" + std::to_string(k);
       taken.insert(folder);
       ProjectScan ps = EntryFor(s.name, folder);
-      Status st = s.result && s.mesh_only ? WriteMeshOnly(root, *s.result, &ps)
+      // The folder appears with its record in it (made under a temporary name, then renamed): a
+      // kill at any moment leaves nothing the clean-up could not tell for ours.
+      Status st = MakeScanFolder(root / "scans", folder, s.name);
+      if (st.ok())
+        st = s.result && s.mesh_only ? WriteMeshOnly(root, *s.result, &ps)
                   : s.result           ? WriteScan(root, *s.result, &ps)
                            : !s.stored_in.empty() ? CopyScan(fs::path(s.stored_in), s.stored, root, &ps)
                                                   : Status::InvalidArgument(s.name + ": nothing to save");
@@ -433,14 +485,38 @@ Status SetProjectSync(const std::string& dir, const devices::SyncOptions& sync) 
 base::StatusOr<Project> LoadProject(const std::string& dir) {
   auto p = LoadProjectUnlocked(dir);
   if (!p.ok()) return p;
-  // Tidy what a killed writer left, unless a writer is at work right now.
+  // Tidy what a killed writer left, unless a writer is at work right now. The manifest is read
+  // again under the lock: the copy above may be older than a scan another writer added since,
+  // and tidying from it would take that scan's folder for debris.
+  if (IsSymlink(fs::path(dir) / ".fringe-lock")) return p;
   auto lock = ProjectLock::Take(fs::path(dir), false);
-  if (lock.ok()) RemoveDebris(fs::path(dir), &p.value());
-  return p;
+  if (!lock.ok()) return p;
+  auto current = LoadProjectUnlocked(dir);
+  if (!current.ok()) return current;
+  RemoveDebris(fs::path(dir), &current.value());
+  return current;
+}
+
+base::StatusOr<std::optional<Project>> CheckProjectFolder(const std::string& dir) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(root, ec))) return std::optional<Project>();
+  if (!fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
+  for (const char* name : {"project.json", ".fringe-lock", "scans"})
+    if (IsSymlink(root / name))
+      return Status::BadInput((root / name).string() + ": is a symbolic link; a project's own files are not followed "
+                              "through links (the project is left as it is)");
+  if (!fs::exists(root / "project.json", ec)) return std::optional<Project>();
+  auto p = LoadProjectUnlocked(dir);
+  if (!p.ok()) return p.status();
+  return std::optional<Project>(*p);
 }
 
 base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
   const std::string path = (fs::path(dir) / "project.json").string();
+  if (IsSymlink(path))
+    return Status::BadInput(path + ": is a symbolic link; a project's manifest must be a file of its own (the project "
+                            "is left as it is)");
   auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
   FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text, 16));
@@ -491,8 +567,11 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
         ps.faces = s.value("faces", size_t{0});
         if (!InsideProject(ps.file))
           return Status::BadInput(path + ": " + field + ".file: '" + ps.file + "' is not a path inside the project");
-        if (ps.folder.empty() || !InsideProject(ps.folder) || ps.folder.find('/') != std::string::npos)
-          return Status::BadInput(path + ": " + field + ".folder: '" + ps.folder + "' is not a folder name");
+        if (const std::string why = FolderProblem(ps.folder); !why.empty())
+          return Status::BadInput(path + ": " + field + ".folder: '" + ps.folder + "' " + why);
+        if (ps.file.rfind("scans/" + ps.folder + "/", 0) != 0)
+          return Status::BadInput(path + ": " + field + ".file: '" + ps.file + "' is not inside the scan's folder scans/" +
+                                  ps.folder);
         p.scans.push_back(ps);
         continue;
       }
@@ -552,12 +631,29 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       for (const auto& [what, rel] : paths)
         if (!InsideProject(rel))
           return Status::BadInput(path + ": " + field + "." + what + ": '" + rel + "' is not a path inside the project");
-      if (p.version >= 2 && (ps.folder.empty() || !InsideProject(ps.folder) || ps.folder.find('/') != std::string::npos))
-        return Status::BadInput(path + ": " + field + ".folder: '" + ps.folder + "' is not a folder name");
+      if (p.version >= 2) {
+        // Each scan describes its own folder: a plain name, and every file of the scan inside it
+        // (a manifest that named "." or another scan's folder would have the next save delete it).
+        if (const std::string why = FolderProblem(ps.folder); !why.empty())
+          return Status::BadInput(path + ": " + field + ".folder: '" + ps.folder + "' " + why);
+        paths.push_back({"sequence", ps.sequence});
+        for (const auto& [what, rel] : paths)
+          if (rel.rfind("scans/" + ps.folder + "/", 0) != 0)
+            return Status::BadInput(path + ": " + field + "." + what + ": '" + rel + "' is not inside the scan's folder scans/" +
+                                    ps.folder);
+      }
       p.scans.push_back(ps);
     }
   } catch (const json::exception& e) {
     return Status::BadInput(path + ": " + field + ": " + e.what());
+  }
+  std::map<std::string, size_t> owner;
+  for (size_t i = 0; i < p.scans.size(); ++i) {
+    const std::string& folder = p.scans[i].folder;
+    if (folder.empty()) continue;
+    if (const auto [at, fresh] = owner.emplace(folder, i); !fresh)
+      return Status::BadInput(path + ": scans[" + std::to_string(i) + "].folder: '" + folder + "' is scans[" +
+                              std::to_string(at->second) + "]'s folder too (each scan has its own)");
   }
   return p;
 }

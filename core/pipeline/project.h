@@ -107,6 +107,11 @@ base::Status SetProjectSync(const std::string& dir, const devices::SyncOptions& 
 /// Reads project.json; errors name the file and field. Paths are checked to stay inside `dir`.
 base::StatusOr<Project> LoadProject(const std::string& dir);
 
+/// Whether `dir` can take a scan, checked before one is made: a folder (or nothing yet), no
+/// symbolic link where the project's own files go, and a manifest (when there is one) that reads.
+/// The manifest when there is one, std::nullopt otherwise.
+base::StatusOr<std::optional<Project>> CheckProjectFolder(const std::string& dir);
+
 struct LoadScanOptions {
   bool mesh = true;      ///< read the mesh/cloud file
   bool captures = true;  ///< read the frames (and decode them when `decode` is set)

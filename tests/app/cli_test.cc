@@ -131,13 +131,15 @@ TEST_F(CliTest, OneFringeSetDecodesRelativeAndReconstructRefusesUnlessAccepted) 
 
 // Colour single shot: the calibration's contract keys, and --colour-calib applied by reconstruct.
 TEST_F(CliTest, CalibrateColourThenReconstructTheColourShot) {
-  const Result cal = RunFringe({"calibrate", "colour", "--device", "virtual", "--out", P("colour.yaml"), "--json"});
+  // Half-size cameras: the crosstalk and its compensation do not depend on the sensor's size.
+  const Result cal = RunFringe({"calibrate", "colour", "--device", "virtual", "--camera-size", "640x512", "--out",
+                                P("colour.yaml"), "--json"});
   ASSERT_EQ(cal.code, 0) << cal.err;
   const json c = cal.Json();
   const double before = c["periodic_phase_error_before_rad"].get<double>();
   const double after = c["periodic_phase_error_after_rad"].get<double>();
   EXPECT_GE(before, 3 * after);
-  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500-rgb", "--out", P("rgb")}).code, 0);
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500-rgb", "--camera-size", "640x512", "--out", P("rgb")}).code, 0);
   double rms[2];
   for (int with = 0; with < 2; ++with) {
     std::vector<std::string> args = {"reconstruct", "--captures", P("rgb"), "--out", P("rgb.ply")};
@@ -152,8 +154,12 @@ TEST_F(CliTest, CalibrateColourThenReconstructTheColourShot) {
   // Not a colour calibration; a mono preset.
   ExpectFails({"reconstruct", "--captures", P("rgb"), "--colour-calib", P("sim/calibration.yaml"), "--out", P("x.ply")},
               "colour_mixing", P("x.ply"));
-  ExpectFails({"calibrate", "colour", "--device", "virtual", "--preset", "plane500", "--out", P("c2.yaml")},
+  ExpectFails({"calibrate", "colour", "--device", "virtual", "--preset", "plane500", "--camera-size", "320x256", "--out",
+               P("c2.yaml")},
               "mono camera", P("c2.yaml"));
+  // A flag that does not apply is refused (exit 2), not ignored.
+  EXPECT_EQ(RunFringe({"calibrate", "colour", "--device", "folder", "--captures", P("rgb"), "--camera-size", "320x256",
+                       "--out", P("c3.yaml")}).code, 2);
 }
 
 // Live 3D: the contract keys (the rates are machine-dependent: `fringe stream` reports them).

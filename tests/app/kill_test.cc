@@ -18,6 +18,7 @@
 #include <random>
 #include <thread>
 
+#include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 #include "core/patterns/sequence.h"
 #include "core/pipeline/project.h"
@@ -51,7 +52,7 @@ bool SaveStarted(const fs::path& project, size_t known) {
   for (const auto& e : fs::directory_iterator(project / "scans", ec)) folders += e.is_directory(ec);
   if (folders > known) return true;
   for (const auto& e : fs::directory_iterator(project, ec))
-    if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
+    if (base::IsTemporaryName(e.path().filename().string())) return true;
   return false;
 }
 
@@ -77,8 +78,7 @@ void ExpectConsistent(const fs::path& root, const pipeline::Project& p) {
   }
   for (const auto& e : fs::recursive_directory_iterator(root)) {
     const std::string name = e.path().filename().string();
-    EXPECT_EQ(name.find(".tmp"), std::string::npos) << "temporary file left: " << e.path();
-    EXPECT_FALSE(name.size() > 5 && name.substr(name.size() - 5) == ".part") << "partial copy left: " << e.path();
+    EXPECT_FALSE(base::IsTemporaryName(name)) << "temporary file left: " << e.path();
     if (e.path().parent_path() == root / "scans") {
       EXPECT_TRUE(folders.count(name)) << "scan folder no manifest names: " << e.path();
     }

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "core/base/atomic_file.h"
 #include "core/pipeline/project.h"
 #include "tests/support/run_fringe.h"
 
@@ -128,6 +129,24 @@ TEST_F(Reliability, DamagedCapturesAreNamedWithoutLibraryNoise) {
     EXPECT_EQ(r.err.find("libpng"), std::string::npos) << "no library noise before the error: " << r.err;
     EXPECT_FALSE(fs::exists(P("x.ply")));
   }
+  // A truncated JPEG (libjpeg would fill the missing part with grey and go on), and a BMP cut
+  // short: refused by name, with exit 1 and no output.
+  const cv::Mat frame = cv::imread(P("sim/frame_002.png"), cv::IMREAD_UNCHANGED);
+  for (const std::string ext : {".jpg", ".bmp"}) {
+    std::vector<uchar> buf;
+    ASSERT_TRUE(cv::imencode(ext, frame, buf));
+    const std::string dir = EditedCaptures("cut" + ext.substr(1), [&](nlohmann::json& j) {
+      for (auto& g : j["groups"])
+        for (auto& f : g["files"])
+          if (f == "frame_002.png") f = "frame_002" + ext;
+    });
+    std::ofstream(dir + "/frame_002" + ext, std::ios::binary).write(reinterpret_cast<const char*>(buf.data()),
+                                                                    static_cast<std::streamsize>(buf.size() * 2 / 3));
+    const auto r = RunFringe({"reconstruct", "--captures", dir, "--out", P("x.ply")});
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("frame_002" + ext + ": truncated"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(P("x.ply")));
+  }
 }
 
 TEST_F(Reliability, SequenceNumbersAreReadStrictly) {
@@ -175,11 +194,11 @@ TEST_F(Reliability, ImplausibleCalibrationsGiveAnErrorNotAnEmptyFile) {
 }
 
 TEST_F(Reliability, WritesAreCheckedAndDeviceNodesWrittenInPlace) {
-  ExpectFails({"calibrate", "gamma", "--levels", "5", "--out", "/dev/full"}, 1, "No space left");
+  ExpectFails({"calibrate", "gamma", "--levels", "5", "--camera-size", "320x256", "--out", "/dev/full"}, 1, "No space left");
   struct stat st {};
   ASSERT_EQ(::stat("/dev/full", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode)) << "never renamed over";
-  const auto r = RunFringe({"calibrate", "gamma", "--levels", "5", "--out", "/dev/null"});
+  const auto r = RunFringe({"calibrate", "gamma", "--levels", "5", "--camera-size", "320x256", "--out", "/dev/null"});
   EXPECT_EQ(r.code, 0) << r.err;
   ASSERT_EQ(::stat("/dev/null", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode)) << "/dev/null stays a device";
@@ -201,15 +220,14 @@ TEST_F(Reliability, ConcurrentScansIntoOneProjectKeepBoth) {
   const std::string project = P("shared_project");
   // Two processes: the CLI twice at once (in-process runs would share gtest's captured streams).
   const std::string fringe = FRINGE_CLI_PATH;
-  const std::string cmd = fringe + " scan --no-mesh --out " + P("a.ply") + " --project " + project +
-                          " >/dev/null 2>&1 & " + fringe + " scan --no-mesh --out " + P("b.ply") + " --project " +
-                          project + " >/dev/null 2>&1; wait";
+  const std::string scan = fringe + " scan --no-mesh --camera-size 320x256 --project " + project + " --out ";
+  const std::string cmd = scan + P("a.ply") + " >/dev/null 2>&1 & " + scan + P("b.ply") + " >/dev/null 2>&1; wait";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   auto p = pipeline::LoadProject(project);
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   EXPECT_EQ(p->scans.size(), 2u) << "neither scan is lost";
   for (const auto& e : fs::recursive_directory_iterator(project))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_FALSE(base::IsTemporaryName(e.path().filename().string())) << e.path();
 }
 
 TEST_F(Reliability, DegenerateCalibrationViewSetsAreRefused) {

@@ -258,7 +258,7 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
   }
   // Nothing half-written is left behind.
   for (const auto& e : fs::recursive_directory_iterator(dir_))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_FALSE(base::IsTemporaryName(e.path().filename().string())) << e.path();
 
   // Saving again with the first scan kept (as stored) and the second dropped: the kept scan's
   // files are untouched, the dropped one's folder goes once the new manifest is in force.
