@@ -46,7 +46,8 @@ endforeach()
 fringe_add_test(cli_test SOURCES app/cli_test.cc LINKS fringe_cli fringe::registration LABELS "unit;slow")
 target_compile_definitions(cli_test PRIVATE FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 fringe_add_test(reliability_test SOURCES app/reliability_test.cc LINKS fringe_cli LABELS "unit;reliability")
-target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>")
+target_compile_definitions(reliability_test PRIVATE FRINGE_CLI_PATH="$<TARGET_FILE:fringe>"
+                           FRINGE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 add_dependencies(reliability_test fringe)
 # A project folder is the user's: clean-up, links, manifests, concurrent writers (issue 28).
 fringe_add_test(project_safety_test SOURCES app/project_safety_test.cc LINKS fringe_cli LABELS "unit;reliability")

@@ -451,7 +451,9 @@ void MainWindow::OnScanFinished(std::shared_ptr<const ScanSnapshot> snap) {
   emit scanEnded();
 }
 
-void MainWindow::ShowError(const QString& title, const QString& message) {
+void MainWindow::ShowError(const QString& title, const QString& raw) {
+  // Messages quote files: their control characters are shown escaped, never acted on.
+  const QString message = QString::fromStdString(base::Printable(raw.toStdString()));
   last_error_ = message;
   FRINGE_LOG(kError) << title.toStdString() << ": " << message.toStdString();
   if (closing_) return;

@@ -32,7 +32,7 @@ std::function<int()> SetupCalibrate(CLI::App* app);  // commands_calibrate.cc
 std::function<int()> SetupExperiment(CLI::App* app);  // commands_experiment.cc
 
 int Fail(const Status& status) {
-  std::cerr << "fringe: " << status.ToString() << "\n";
+  std::cerr << "fringe: " << base::Printable(status.ToString()) << "\n";  // file contents may be quoted
   switch (status.code()) {
     case base::StatusCode::kOk: return 0;
     case base::StatusCode::kCancelled: return 130;

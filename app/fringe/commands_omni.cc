@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/fringe/cli.h"
+#include "core/base/image_probe.h"
 #include "core/base/atomic_file.h"
 #include "core/geometry/omni_io.h"
 #include "core/geometry/omni_sfm.h"
@@ -124,8 +125,9 @@ Status ReadInputs(const OmniImageArgs& a, geometry::TaylorOmniCamera* cam, cv::M
   auto c = geometry::ReadOmniCalibration(a.calib);
   if (!c.ok()) return c.status().WithContext("--calib");
   *cam = *c;
-  *image = cv::imread(a.in, cv::IMREAD_UNCHANGED);
-  if (image->empty()) return Status::BadInput(a.in + ": not a readable image");
+  auto read = base::ReadImageFile(a.in, cv::IMREAD_UNCHANGED);  // a regular, whole file (never a FIFO)
+  if (!read.ok()) return read.status();
+  *image = std::move(read).value();
   return Status::Ok();
 }
 

@@ -1,8 +1,14 @@
 #include "core/base/image_probe.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/base/atomic_file.h"
+#include "core/base/memory.h"
 
 namespace fringe::base {
 namespace {
@@ -282,6 +288,27 @@ StatusOr<ImageProbe> ProbeImage(const std::string& path, const std::string& byte
   if (n >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6' && std::isspace(b[2])) return ProbePnm(path, b, n);
   if (n == 0) return Status::BadInput(path + ": empty file, not an image");
   return Status::Unsupported(path + ": not an image (not a PNG, JPEG, TIFF, BMP or PNM file)");
+}
+
+StatusOr<cv::Mat> ReadImageFile(const std::string& path, int flags, uint64_t max_bytes) {
+  if (max_bytes == 0) max_bytes = std::min<uint64_t>(uint64_t{1} << 30, MemoryBudgetBytes() / 4);
+  auto bytes = ReadTextFile(path, size_t{1} << 30);
+  if (!bytes.ok()) return bytes.status();
+  auto probe = ProbeImage(path, *bytes);
+  if (!probe.ok()) return Status::BadInput(probe.status().message());
+  if (probe->DecodedBytes() > max_bytes)
+    return Status::BadInput(path + ": its header claims " + std::to_string(probe->width) + "x" + std::to_string(probe->height) +
+                            " pixels (" + std::to_string(probe->DecodedBytes() >> 20) + " MiB decoded), more than the " +
+                            std::to_string(max_bytes >> 20) + " MiB an image may take; not decoded");
+  cv::Mat m;
+  try {
+    const cv::Mat buffer(1, static_cast<int>(bytes->size()), CV_8U, bytes->data());
+    m = cv::imdecode(buffer, flags);
+  } catch (const cv::Exception& e) {
+    return Status::BadInput(path + ": cannot read image: " + e.what());
+  }
+  if (m.empty()) return Status::BadInput(path + ": cannot read image (damaged?)");
+  return m;
 }
 
 }  // namespace fringe::base

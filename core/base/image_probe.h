@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include <opencv2/core/mat.hpp>
+
 #include "core/base/status.h"
 
 namespace fringe::base {
@@ -29,5 +31,11 @@ struct ImageProbe {
 /// up to the EOI marker; TIFF strips or tiles inside the file; BMP and PNM pixel data present.
 /// kBadInput naming the file and what is wrong; kUnsupported for another format.
 StatusOr<ImageProbe> ProbeImage(const std::string& path, const std::string& bytes);
+
+/// Reads the image file `path` with OpenCV's `flags` (cv::IMREAD_*), checked first: a regular
+/// file (never a FIFO or device, which would never end), whole (ProbeImage), and a header that
+/// claims at most `max_bytes` decoded (default: a quarter of base::MemoryBudgetBytes). Errors
+/// name the file.
+StatusOr<cv::Mat> ReadImageFile(const std::string& path, int flags, uint64_t max_bytes = 0);
 
 }  // namespace fringe::base

@@ -4,6 +4,8 @@
 #include <iostream>
 #include <mutex>
 
+#include "core/base/status.h"
+
 namespace fringe::base {
 namespace {
 
@@ -46,7 +48,7 @@ void Log(LogLevel level, const std::string& message) {
   if (State().sink) {
     State().sink(level, message);
   } else {
-    std::cerr << "[" << LogLevelName(level) << "] " << message << "\n";
+    std::cerr << "[" << LogLevelName(level) << "] " << Printable(message) << "\n";
   }
 }
 

@@ -68,6 +68,11 @@ class StatusOr {
   T value_{};
 };
 
+/// `text` safe to print on a terminal or in a dialog: control characters (C0, DEL, C1) and bytes
+/// that are not UTF-8 become \xNN, so a message quoting a file's contents (a PLY element name, a
+/// YAML key) cannot move the cursor or clear the screen. Valid UTF-8 text is kept.
+std::string Printable(const std::string& text);
+
 }  // namespace fringe::base
 
 /// Returns early from a function returning Status / StatusOr when `expr` fails.

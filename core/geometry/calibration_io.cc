@@ -36,6 +36,12 @@ Status ReadMatrixNode(const cv::FileNode& parent, const std::string& name, int r
     return Status::BadInput(where + name + ": not a matrix (expected !!opencv-matrix)");
   }
   if (m.empty()) return Status::BadInput(where + name + ": not a matrix (expected !!opencv-matrix)");
+  // Geometry is real-valued: an integer type would read silently changed (fx 1523.7 as 8-bit 255).
+  if (m.depth() != CV_32F && m.depth() != CV_64F) {
+    const std::string dt = node.isMap() && node["dt"].isString() ? static_cast<std::string>(node["dt"]) : "?";
+    return Status::BadInput(where + name + ".dt: '" + dt + "' is an integer type; a calibration's matrices are " +
+                            "f (float) or d (double)");
+  }
   m.convertTo(m, CV_64F);
   if (rows > 0 && cols > 0 && (m.rows != rows || m.cols != cols)) {
     return Status::BadInput(where + name + ": expected " + std::to_string(rows) + "x" +

@@ -34,6 +34,17 @@ struct PointCloud {
     for (const auto& p : points) n += IsValid(p);
     return n;
   }
+  /// Coordinates beyond this many mm are no measurement: kd-tree arithmetic (FLANN in PCL)
+  /// overflows and asserts on them.
+  static constexpr float kMaxCoordinateMm = 1e6f;
+  /// Points that are neither invalid (NaN x marks a missing point) nor finite within
+  /// ±kMaxCoordinateMm on every axis: a corrupt file's, to be refused before any search sees them.
+  size_t CountImplausible() const {
+    size_t n = 0;
+    for (const auto& p : points)
+      n += IsValid(p) && !(p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCoordinateMm);
+    return n;
+  }
   /// A copy with the invalid points removed (unorganized).
   PointCloud Compacted() const {
     PointCloud out;

@@ -91,6 +91,9 @@ Status RemoveStatisticalOutliers(const OutlierFilterOptions& opt, PointCloud* cl
                                  size_t* removed) {
   std::string why;
   if (!opt.Check(&why)) return Status::InvalidArgument("outlier filter: " + why);
+  if (const size_t bad = cloud->CountImplausible(); bad > 0)
+    return Status::BadInput("outlier filter: " + std::to_string(bad) + " of " + std::to_string(cloud->size()) +
+                            " points have infinite coordinates or coordinates beyond ±1e6 mm (NaN marks a missing point)");
   if (!cloud->organized()) return internal::RemoveStatisticalOutliersPcl(opt, cloud, removed);
 
   const int w = cloud->width, h = cloud->height, rad = opt.neighbours <= 8 ? 1 : 2;

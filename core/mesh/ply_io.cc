@@ -89,7 +89,13 @@ class BodyReader {
     }
     return true;
   }
-  size_t remaining() const { return format_ == Format::kAscii ? data_.size() : data_.size() - pos_; }
+  /// Bytes of the body not read yet.
+  size_t remaining() {
+    if (format_ != Format::kAscii) return data_.size() - pos_;
+    const std::streamoff at = ascii_.tellg();
+    const size_t body = data_.size() - pos_;
+    return at < 0 ? 0 : body - std::min<size_t>(body, static_cast<size_t>(at));
+  }
 
  private:
   const std::string& data_;
@@ -221,8 +227,12 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
     if (format != Format::kAscii && min_bytes > 0 && e.count > reader.remaining() / min_bytes)
       return Status::BadInput(path + ": element '" + e.name + "' declares " + std::to_string(e.count) +
                               " entries but the file is too short (truncated?)");
-    if (format == Format::kAscii && e.count > data.size())
-      return Status::BadInput(path + ": element '" + e.name + "' count exceeds the file size");
+    // ASCII too: each value takes at least a character and a separator, so the body left bounds
+    // the count before anything is allocated for it.
+    if (format == Format::kAscii && e.count > reader.remaining() / (2 * e.props.size()))
+      return Status::BadInput(path + ": element '" + e.name + "' declares " + std::to_string(e.count) +
+                              " entries but the rest of the file holds at most " +
+                              std::to_string(reader.remaining() / (2 * e.props.size())) + " (truncated?)");
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
     int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iq = -1, ipu = -1, ipv = -1;

@@ -153,17 +153,10 @@ base::StatusOr<decode::ColourCompensation> ReadColourCalibration(const std::stri
   decode::ColourCompensation c;
   Status st = geometry::ReadStorage(path, [&](const cv::FileNode& root) -> Status {
     cv::Mat m, b;
-    try {
-      root["colour_mixing"] >> m;
-      root["colour_black"] >> b;
-    } catch (const cv::Exception&) {
-      return Status::BadInput("colour_mixing/colour_black: not matrices");
-    }
-    if (m.empty()) return Status::BadInput("colour_mixing: missing (not a colour calibration)");
-    if (m.rows != 3 || m.cols != 3) return Status::BadInput("colour_mixing: must be 3x3");
+    if (root["colour_mixing"].empty()) return Status::BadInput("colour_mixing: missing (not a colour calibration)");
+    FRINGE_RETURN_IF_ERROR(geometry::ReadMatrixNode(root, "colour_mixing", 3, 3, &m, ""));
+    FRINGE_RETURN_IF_ERROR(geometry::ReadMatrixNode(root, "colour_black", 0, 0, &b, ""));
     if (b.total() != 3) return Status::BadInput("colour_black: must have 3 values");
-    m.convertTo(m, CV_64F);
-    b.convertTo(b, CV_64F);
     for (int i = 0; i < 9; ++i) c.mixing.val[i] = m.at<double>(i / 3, i % 3);
     for (int i = 0; i < 3; ++i) c.black[i] = b.at<double>(i);
     std::string why;

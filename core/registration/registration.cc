@@ -44,6 +44,10 @@ double RotationAngleDeg(const Eigen::Matrix3d& r) {
 
 namespace {
 
+// The fewest valid points a scan registered by features or ICP may have (neighbourhoods for
+// normals and descriptors, a RANSAC sample of matches).
+constexpr size_t kMinPointsForSearch = 100;
+
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -476,6 +480,11 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
   for (size_t v = 0; v < n; ++v) {
     const PointCloud& c = scans[v].cloud;
     View& w = views[v];
+    // Checked before any search sees them: PCL's kd-trees assert on infinite and huge values.
+    if (const size_t bad = c.CountImplausible(); bad > 0)
+      return Status::BadInput("register: scan '" + scans[v].name + "': " + std::to_string(bad) + " of " +
+                              std::to_string(c.size()) + " points have infinite coordinates or coordinates beyond " +
+                              "±1e6 mm (NaN marks a missing point)");
     const bool has_proj = c.projector.size() == c.points.size();
     for (size_t i = 0; i < c.points.size(); ++i) {
       if (!PointCloud::IsValid(c.points[i]) || !c.points[i].allFinite()) continue;
@@ -491,7 +500,12 @@ base::StatusOr<RegistrationResult> RegisterViews(const std::vector<ScanView>& sc
                               "in both directions: reconstruct it from vertical and horizontal fringes, or use --method "
                               "features");
     }
-    if (w.points.size() < 3) return Status::BadInput("register: scan '" + scans[v].name + "' has no valid points");
+    // Features need neighbourhoods for their normals and descriptors and RANSAC a sample of
+    // matches; ICP a neighbourhood per point: a handful of points is no scan.
+    const size_t needed = o.method == Method::kPhase ? 3 : kMinPointsForSearch;
+    if (w.points.size() < needed)
+      return Status::BadInput("register: scan '" + scans[v].name + "' has " + std::to_string(w.points.size()) +
+                              " valid points; --method " + MethodName(o.method) + " needs at least " + std::to_string(needed));
     PointCloud pc;
     pc.points = w.points;
     w.spacing = MedianSpacing(pc);
@@ -794,6 +808,10 @@ base::StatusOr<MergeResult> MergeViews(const std::vector<ScanView>& scans, const
   if (std::string why; !o.Check(&why)) return Status::InvalidArgument("merge options: " + why);
   if (scans.size() != poses.size())
     return Status::InvalidArgument("merge: " + std::to_string(scans.size()) + " scans but " + std::to_string(poses.size()) + " poses");
+  for (size_t v = 0; v < scans.size(); ++v)
+    if (const size_t bad = scans[v].cloud.CountImplausible(); poses[v].registered && bad > 0)
+      return Status::BadInput("merge: scan '" + scans[v].name + "': " + std::to_string(bad) +
+                              " points have infinite coordinates or coordinates beyond ±1e6 mm");
   MergeResult r;
   r.voxel_mm = o.voxel_mm;
   if (!(r.voxel_mm > 0)) {

@@ -1,5 +1,7 @@
 #include "core/sim/presets.h"
 
+#include "core/base/image_probe.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -681,8 +683,9 @@ base::StatusOr<GroundTruth> ReadGroundTruth(const std::string& dir) {
     const std::string p = (d / name).string();
     std::error_code ec;
     if (!fs::exists(p, ec)) return Status::BadInput(p + ": missing (not a ground-truth folder?)");
-    *out = cv::imread(p, flags);
-    if (out->empty()) return Status::BadInput(p + ": cannot read image");
+    auto image = base::ReadImageFile(p, flags);  // a regular, whole file (never a FIFO)
+    if (!image.ok()) return image.status();
+    *out = std::move(image).value();
     return Status::Ok();
   };
   FRINGE_RETURN_IF_ERROR(read("depth.tiff", cv::IMREAD_UNCHANGED, &t.depth));

@@ -753,7 +753,7 @@ TEST_F(CliTest, MissingOrUnreadableImages) {
   ExpectFails({"reconstruct", "--captures", d, "--out", P("o1.ply")}, "frame_002.png: missing frame", P("o1.ply"));
   const std::string u = Copy("unreadable");
   std::ofstream(fs::path(u) / "frame_002.png") << "not a png";
-  ExpectFails({"reconstruct", "--captures", u, "--out", P("o2.ply")}, "frame_002.png: cannot read image", P("o2.ply"));
+  ExpectFails({"reconstruct", "--captures", u, "--out", P("o2.ply")}, "frame_002.png: not an image", P("o2.ply"));
 }
 
 TEST_F(CliTest, ImagesOfDifferentSizes) {

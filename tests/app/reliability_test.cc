@@ -4,7 +4,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -107,6 +109,21 @@ TEST_F(Reliability, SpecialFilesAreNotRead) {
   ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("empty.yaml"), "--out", P("x.ply")}, 1, "is empty");
   ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", "/dev/null", "--out", P("x.ply")}, 1, "not a regular file");
   ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("sim"), "--out", P("x.ply")}, 1, "is a folder");
+  // Images where a file is expected: a FIFO depth map in a ground-truth folder, a FIFO as the
+  // omni commands' input (each would block forever in a decoder's read).
+  ASSERT_EQ(RunFringe({"reconstruct", "--captures", P("sim"), "--out", P("special_cloud.ply")}).code, 0);
+  fs::copy(P("sim/truth"), P("fifo_truth"), fs::copy_options::recursive);
+  fs::remove(P("fifo_truth/depth.tiff"));
+  ASSERT_EQ(::mkfifo(P("fifo_truth/depth.tiff").c_str(), 0644), 0);
+  ExpectFails({"evaluate", "--cloud", P("special_cloud.ply"), "--truth", P("fifo_truth"), "--json"}, 1,
+              "depth.tiff: is not a regular file");
+  const fs::path ocam = fs::path(FRINGE_SHARED_DATA_DIR) / "omni_catadioptric_vmr" / "calib_results_catadioptric.txt";
+  if (fs::exists(ocam)) {
+    ASSERT_EQ(::mkfifo(P("fifo_image.png").c_str(), 0644), 0);
+    for (const char* sub : {"panorama", "undistort"})
+      ExpectFails({"omni", sub, "--calib", ocam.string(), "--in", P("fifo_image.png"), "--out", P("o.png")}, 1,
+                  "fifo_image.png: is not a regular file", P("o.png"));
+  }
 }
 
 TEST_F(Reliability, DamagedCapturesAreNamedWithoutLibraryNoise) {
@@ -147,6 +164,18 @@ TEST_F(Reliability, DamagedCapturesAreNamedWithoutLibraryNoise) {
     EXPECT_NE(r.err.find("frame_002" + ext + ": truncated"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(P("x.ply")));
   }
+}
+
+// A matrix of an integer type would read silently changed (fx 1000 as 8-bit 255, and a scan of a
+// few hundred points): refused, naming the matrix's dt.
+TEST_F(Reliability, IntegerCalibrationMatricesAreRefused) {
+  std::string yaml = Read(P("sim/calibration.yaml"));
+  const size_t at = yaml.find("dt: d");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 5, "dt: u");
+  Write("u8_calibration.yaml", yaml);
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("u8_calibration.yaml"), "--out", P("x.ply")}, 1,
+              "camera_matrix.dt: 'u' is an integer type", P("x.ply"));
 }
 
 TEST_F(Reliability, SequenceNumbersAreReadStrictly) {
@@ -206,6 +235,54 @@ TEST_F(Reliability, WritesAreCheckedAndDeviceNodesWrittenInPlace) {
   ExpectFails({"reconstruct", "--captures", P("sim"), "--out", P("a_folder.ply")}, 1, "is a folder");
   // A simulation that cannot be completed leaves no folder behind.
   ExpectFails({"simulate", "--preset", "no_such_preset", "--out", P("never")}, 2, "no_such_preset", P("never"));
+}
+
+// A file whose contents carry terminal escapes: the message quotes them escaped.
+TEST_F(Reliability, MessagesEscapeControlCharactersFromFiles) {
+  Write("escape.ply", "ply\nformat binary_little_endian 1.0\nelement \x1b[2J\x1b]0;pwned\x07 5\nproperty float x\nend_header\n");
+  const auto r = RunFringe({"mesh", "--in", P("escape.ply"), "--out", P("escape_out.ply")});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << "no raw escape reaches the terminal";
+  EXPECT_EQ(r.err.find('\x07'), std::string::npos);
+  EXPECT_NE(r.err.find("\\x1b[2J\\x1b]0;pwned\\x07"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(P("escape_out.ply")));
+}
+
+// Clouds are checked before any PCL search sees them: infinite and huge coordinates (FLANN's
+// arithmetic asserts on them) and too few points for the method (RANSAC and ICP crashed on 3).
+TEST_F(Reliability, CloudsAreCheckedBeforeTheSearchesSeeThem) {
+  auto ply = [&](const std::string& name, const std::vector<std::array<float, 3>>& pts) {
+    std::string t = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(pts.size()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    for (const auto& p : pts) t += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+    Write(name, t);
+    return P(name);
+  };
+  std::vector<std::array<float, 3>> grid;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 30; ++x) grid.push_back({float(x), float(y), float(500 + (x * y) % 7)});
+  const std::string good = ply("grid.ply", grid);
+  auto with = [&](const std::string& name, std::array<float, 3> bad) {
+    auto pts = grid;
+    pts[17] = bad;
+    pts[401] = bad;
+    return ply(name, pts);
+  };
+  const std::string inf = with("inf.ply", {1, std::numeric_limits<float>::infinity(), 2});
+  const std::string huge = with("huge.ply", {1, 1e30f, 2});
+  const std::string three = ply("three.ply", {{0, 0, 500}, {1, 0, 500}, {0, 1, 500}});
+  for (const char* method : {"features", "icp"}) {
+    SCOPED_TRACE(method);
+    for (const std::string& bad : {inf, huge}) {
+      ExpectFails({"register", "--scans", good, bad, "--method", method, "--out", P("merged.ply"), "--poses", P("poses.json")}, 1,
+                  fs::path(bad).stem().string() + "': 2 of 900 points have infinite coordinates", P("merged.ply"));
+      EXPECT_FALSE(fs::exists(P("poses.json")));
+    }
+    ExpectFails({"register", "--scans", good, three, "--method", method, "--out", P("merged.ply")}, 1,
+                "'three' has 3 valid points; --method " + std::string(method) + " needs at least", P("merged.ply"));
+  }
+  // The mesh filter's outlier search, the same.
+  ExpectFails({"mesh", "--in", huge, "--filter", "--out", P("filtered.ply")}, 1, "2 of 900 points have infinite", P("filtered.ply"));
 }
 
 TEST_F(Reliability, CorruptProjectsAreRefusedNeverReplaced) {

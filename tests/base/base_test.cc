@@ -25,6 +25,15 @@ TEST(Status, CarriesCodeMessageAndContext) {
   EXPECT_EQ(s.ToString(), "bad input: captures: frame_003.png: image is 640x480");
 }
 
+// Messages quote files: a terminal escape in a file's contents is shown, never acted on.
+TEST(Status, PrintableEscapesControlCharactersAndKeepsUtf8) {
+  EXPECT_EQ(Printable("element '\x1b[2J' in scan.ply"), "element '\\x1b[2J' in scan.ply");
+  EXPECT_EQ(Printable("a\tb\nc\x7f"), "a\\x09b\\x0ac\\x7f");
+  EXPECT_EQ(Printable("Messung_\xc3\xa4\xe2\x82\xac.ply"), "Messung_\xc3\xa4\xe2\x82\xac.ply");  // ä, €
+  EXPECT_EQ(Printable("\xc2\x9b" "2J"), "\\xc2\\x9b2J");  // C1 CSI
+  EXPECT_EQ(Printable("\xff\xe2\x82"), "\\xff\\xe2\\x82");  // not UTF-8
+}
+
 TEST(StatusOr, HoldsValueOrStatus) {
   StatusOr<int> v = 7;
   ASSERT_TRUE(v.ok());

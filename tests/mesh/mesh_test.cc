@@ -182,6 +182,11 @@ TEST_F(MeshIoTest, MalformedFilesGetClearMessages) {
       {"truncated.ply", good.substr(0, good.size() - 20), "truncated"},
       {"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
                    "property float y\nproperty float z\nend_header\n", "too short"},
+      // Counts from an ASCII header are as untrusted as binary ones: 110 M vertices claimed by a
+      // file of two, refused before anything is allocated for them.
+      {"hugeascii.ply", "ply\nformat ascii 1.0\nelement vertex 110000000\nproperty float x\nproperty float y\n"
+                        "property float z\nend_header\n0 0 0\n1 1 1\n" + std::string(4000, ' '),
+       "declares 110000000 entries but the rest of the file holds at most"},
       {"noxyz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float q\nend_header\n1\n", "lacks x"},
       {"badface.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
