@@ -10,7 +10,7 @@ packages=(
   build-essential cmake ninja-build ccache pkg-config git help2man
   # core
   libeigen3-dev libopencv-dev libopencv-contrib-dev libceres-dev libpcl-dev
-  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
+  nlohmann-json3-dev libyaml-dev libexpat1-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # cameras: GenICam through Aravis (optional at build time); network namespaces for its tests

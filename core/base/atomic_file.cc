@@ -154,60 +154,6 @@ StatusOr<std::string> ReadTextFile(const std::string& path, size_t max_bytes) {
   return out;
 }
 
-int MaxNestingDepth(const std::string& text) {
-  int depth = 0, max_depth = 0, xml = 0;
-  bool in_string = false, no_more_close = false;
-  char quote = 0;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') ++i;
-      else if (c == quote) in_string = false;
-      continue;
-    }
-    switch (c) {
-      case '"':
-        in_string = true;
-        quote = c;
-        break;
-      case '{':
-      case '[':
-        max_depth = std::max(max_depth, ++depth + xml);
-        break;
-      case '}':
-      case ']':
-        depth = std::max(0, depth - 1);
-        break;
-      case '<':
-        if (i + 1 < text.size()) {
-          const char n = text[i + 1];
-          if (n == '/') xml = std::max(0, xml - 1);
-          else if (n != '?' && n != '!') {
-            // <tag …/> does not nest; a '<' with no '>' after it is no tag at all.
-            const size_t close = no_more_close ? std::string::npos : text.find('>', i);
-            if (close == std::string::npos) {
-              no_more_close = true;
-              break;
-            }
-            if (text[close - 1] == '/') break;
-            max_depth = std::max(max_depth, depth + ++xml);
-          }
-        }
-        break;
-      default: break;
-    }
-  }
-  return max_depth;
-}
-
-Status CheckNesting(const std::string& path, const std::string& text, int max_depth) {
-  const int d = MaxNestingDepth(text);
-  if (d > max_depth)
-    return Status::BadInput(path + ": nests " + std::to_string(d) + " levels deep (at most " +
-                            std::to_string(max_depth) + " are accepted)");
-  return Status::Ok();
-}
-
 std::string LowerExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);

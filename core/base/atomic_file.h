@@ -32,12 +32,6 @@ Status WriteTextFileAtomically(const std::string& path, const std::string& conte
 /// too large or unreadable.
 StatusOr<std::string> ReadTextFile(const std::string& path, size_t max_bytes = 64u << 20);
 
-/// The deepest nesting of {…}/[…] (outside quoted strings) or of XML elements in `text`.
-int MaxNestingDepth(const std::string& text);
-/// kBadInput naming `path` when `text` nests deeper than `max_depth` (parsers that recurse,
-/// such as OpenCV FileStorage, would overflow the stack).
-Status CheckNesting(const std::string& path, const std::string& text, int max_depth = 64);
-
 /// The extension of `path` in lower case without the dot ("ply"), or "" if none.
 std::string LowerExtension(const std::string& path);
 

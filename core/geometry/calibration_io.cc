@@ -1,3 +1,4 @@
+#include "core/base/structure_check.h"
 #include "core/geometry/calibration_io.h"
 
 #include <filesystem>
@@ -158,7 +159,8 @@ Status ReadStorage(const std::string& path, const std::function<Status(const cv:
   if (const size_t nul = text->find('\0'); nul != std::string::npos)
     return Status::BadInput(path + ": byte " + std::to_string(nul) + " is NUL: not a text file (expected an OpenCV "
                             "YAML/XML/JSON calibration)");
-  FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text));
+  // Depth, size, aliases and duplicate keys checked by parsers that never recurse (FileStorage's do).
+  FRINGE_RETURN_IF_ERROR(base::CheckStructure(path, *text));
   try {
     cv::FileStorage fs(*text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_AUTO);
     if (!fs.isOpened()) return Status::BadInput(path + ": cannot read as OpenCV YAML/XML/JSON");

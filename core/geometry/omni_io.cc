@@ -1,3 +1,4 @@
+#include "core/base/structure_check.h"
 #include "core/geometry/omni_io.h"
 
 #include "core/base/numbers.h"
@@ -128,7 +129,7 @@ Status WriteOcamCalibResults(const std::string& path, const TaylorOmniCamera& ca
 base::StatusOr<TaylorOmniCamera> ReadPyOcamCalibJson(const std::string& path) {
   auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
-  FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text));
+  FRINGE_RETURN_IF_ERROR(base::CheckStructure(path, *text, {16}));
   nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return Status::BadInput(path + ": not a JSON object");
   auto numbers = [&](const nlohmann::json& a, const char* key, size_t lo, size_t hi, std::vector<double>* out) -> Status {

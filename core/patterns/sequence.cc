@@ -1,3 +1,4 @@
+#include "core/base/structure_check.h"
 #include "core/patterns/sequence.h"
 
 #include <nlohmann/json.hpp>
@@ -545,7 +546,7 @@ double FiniteNumber(const json& v) {
 }  // namespace
 
 base::StatusOr<PatternSequence> PatternSequence::FromJson(const std::string& text) {
-  FRINGE_RETURN_IF_ERROR(base::CheckNesting("sequence", text, 16));
+  FRINGE_RETURN_IF_ERROR(base::CheckStructure("sequence", text, {16}));
   json j;
   try {
     j = json::parse(text);

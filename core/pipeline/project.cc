@@ -1,3 +1,4 @@
+#include "core/base/structure_check.h"
 #include "core/pipeline/project.h"
 
 #include <fcntl.h>
@@ -519,7 +520,7 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
                             "is left as it is)");
   auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
-  FRINGE_RETURN_IF_ERROR(base::CheckNesting(path, *text, 16));
+  FRINGE_RETURN_IF_ERROR(base::CheckStructure(path, *text, {16}));
   Project p;
   std::string field = "(top level)";
   try {
@@ -528,6 +529,8 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
     field = "format";
     if (j.value("format", "") != "fringe-project") return Status::BadInput(path + ": format: not a fringe-project");
     field = "version";
+    if (j.contains("version") && !j["version"].is_number_integer())
+      return Status::BadInput(path + ": version: " + j["version"].dump() + " is not a whole number (1 to 3)");
     p.version = j.value("version", 1);
     if (p.version < 1 || p.version > kVersion)
       return Status::BadInput(path + ": version: " + std::to_string(p.version) + " is not supported (1 to 3)");

@@ -1,3 +1,4 @@
+#include "core/base/structure_check.h"
 #include "core/registration/poses_io.h"
 
 #include <nlohmann/json.hpp>
@@ -35,6 +36,7 @@ Status WritePoses(const std::string& path, const std::vector<NamedPose>& poses) 
 base::StatusOr<std::vector<NamedPose>> ReadPoses(const std::string& path) {
   auto text = base::ReadTextFile(path, size_t{64} << 20);
   if (!text.ok()) return text.status();
+  FRINGE_RETURN_IF_ERROR(base::CheckStructure(path, *text, {16}));
   json j;
   try {
     j = json::parse(*text);

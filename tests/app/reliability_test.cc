@@ -69,10 +69,40 @@ TEST_F(Reliability, DeeplyNestedCalibrationFilesAreRefusedBeforeParsing) {
   std::string json = "{\"camera\": ";
   for (int i = 0; i < 40000; ++i) json += "[";
   Write("nested.json", json + std::string(40000, ']') + "}");
-  for (const char* f : {"nested.yaml", "nested.xml", "nested.json"}) {
-    ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P(f), "--out", P("x.ply")}, 1, "nests", P("x.ply"));
+  // The grammar's other ways to nest (issue 28): YAML block sequences and block mappings, flow
+  // collections beside quoted scalars that hold brackets, XML with comments between its levels.
+  std::string block = "%YAML:1.0\ncamera:\n";
+  for (int i = 0; i < 40000; ++i) block += "- ";
+  Write("block_seq.yaml", block + "1\n");
+  std::string indented = "%YAML:1.0\n";
+  for (int i = 0; i < 2000; ++i) indented += std::string(i, ' ') + "k" + std::to_string(i) + ":\n";
+  Write("block_map.yaml", indented + std::string(2000, ' ') + "1\n");
+  std::string quoted = "%YAML:1.0\ncamera: ";
+  for (int i = 0; i < 40000; ++i) quoted += "[\"}]\", ";
+  Write("quoted.yaml", quoted + "1" + std::string(40000, ']') + "\n");
+  std::string commented = "<?xml version=\"1.0\"?>\n<opencv_storage>";
+  for (int i = 0; i < 40000; ++i) commented += "<a><!-- </a> -->";
+  for (int i = 0; i < 40000; ++i) commented += "</a>";
+  Write("commented.xml", commented + "</opencv_storage>\n");
+  for (const char* f : {"nested.yaml", "nested.xml", "nested.json", "block_seq.yaml", "block_map.yaml", "quoted.yaml",
+                        "commented.xml"}) {
+    SCOPED_TRACE(f);
+    ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P(f), "--out", P("x.ply")}, 1, "nests deeper than", P("x.ply"));
     ExpectFails({"scan", "--gamma-lut", P(f), "--out", P("x.ply")}, 1, f, P("x.ply"));
+    ExpectFails({"omni", "panorama", "--calib", P(f), "--in", P("sim/frame_000.png"), "--out", P("x.png")}, 1, f, P("x.png"));
   }
+  // Aliases (a "billion laughs" in a few lines) and a repeated key: refused, named.
+  Write("alias.yaml", "%YAML:1.0\na: &x [1, 2]\nb: *x\n");
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("alias.yaml"), "--out", P("x.ply")}, 1,
+              "alias.yaml: line 3, column 4: YAML aliases", P("x.ply"));
+  std::string twice = Read(P("sim/calibration.yaml"));
+  twice += "camera:\n   image_width: 10\n";
+  Write("twice.yaml", twice);
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("twice.yaml"), "--out", P("x.ply")}, 1,
+              "the key 'camera' appears twice", P("x.ply"));
+  Write("broken.yaml", "%YAML:1.0\ncamera:\n  a: [1, 2\n  b: 3\n");
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--calib", P("broken.yaml"), "--out", P("x.ply")}, 1,
+              "broken.yaml: line ", P("x.ply"));
 }
 
 TEST_F(Reliability, HeaderSizesAreBounded) {

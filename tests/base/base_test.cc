@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/core/persistence.hpp>
+
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 #include <unistd.h>
 
+#include "core/base/structure_check.h"
 #include "core/base/atomic_file.h"
 #include "core/base/check.h"
 #include "core/base/job.h"
@@ -32,6 +35,43 @@ TEST(Status, PrintableEscapesControlCharactersAndKeepsUtf8) {
   EXPECT_EQ(Printable("Messung_\xc3\xa4\xe2\x82\xac.ply"), "Messung_\xc3\xa4\xe2\x82\xac.ply");  // ä, €
   EXPECT_EQ(Printable("\xc2\x9b" "2J"), "\\xc2\\x9b2J");  // C1 CSI
   EXPECT_EQ(Printable("\xff\xe2\x82"), "\\xff\\xe2\\x82");  // not UTF-8
+}
+
+// Structure checked by parsers that never recurse, for every grammar a loader reads (issue 28).
+TEST(Structure, GrammarsAreBoundedWithoutRecursionAndNameWhere) {
+  // What OpenCV writes passes, in each of its formats.
+  for (const char* ext : {".yaml", ".xml", ".json"}) {
+    cv::FileStorage fs(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "camera" << "{" << "image_width" << 640 << "camera_matrix" << cv::Mat::eye(3, 3, CV_64F) << "}";
+    fs << "views" << "[" << "{" << "rms" << 0.2 << "}" << "]";
+    const std::string text = fs.releaseAndGetString();
+    EXPECT_TRUE(CheckStructure(std::string("written") + ext, text).ok()) << CheckStructure("w", text).ToString() << "\n" << text;
+  }
+  auto refused = [](const std::string& text, const std::string& expect, StructureLimits limits = {}) {
+    const Status s = CheckStructure("f", text, limits);
+    EXPECT_FALSE(s.ok()) << text.substr(0, 80);
+    EXPECT_NE(s.message().find(expect), std::string::npos) << s.message();
+  };
+  std::string deep;
+  for (int i = 0; i < 100000; ++i) deep += "- ";
+  refused(deep + "1\n", "nests deeper than 64 levels");
+  refused(std::string(100000, '[') + std::string(100000, ']'), "nests deeper than 64 levels");
+  std::string xml = "<r>";
+  for (int i = 0; i < 100000; ++i) xml += "<a><!-- <b> -->";
+  refused(xml, "nests deeper than 64 levels");
+  refused("<!DOCTYPE r [<!ENTITY a \"aaaa\">]><r>&a;</r>", "document type");
+  refused("a: &x 1\nb: *x\n", "line 2, column 4: YAML aliases");
+  refused("a: 1\nb: 2\na: 3\n", "line 3, column 1: the key 'a' appears twice");
+  refused("{\"a\": 1, \"a\": 2}", "the key \"a\" appears twice");
+  refused("{\n  \"a\": 1,\n  \"b\" 2\n}", "line 3, column");
+  refused("a: [1, 2\nb: 3\n", "line ");
+  refused("<r><a></r>", "line 1, column");
+  StructureLimits few;
+  few.max_nodes = 10;
+  refused("[1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]", "more than 10 values", few);
+  refused("- 1\n- 2\n- 3\n- 4\n- 5\n- 6\n- 7\n- 8\n- 9\n- 10\n- 11\n", "more than 10 values", few);
+  EXPECT_TRUE(CheckStructure("f", "\xEF\xBB\xBF{\"a\": [1, {\"b\": null}]}").ok());
+  EXPECT_TRUE(CheckStructure("f", "%YAML:1.0\n---\na: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: d\n   data: [ 1. ]\n").ok());
 }
 
 TEST(StatusOr, HoldsValueOrStatus) {
