@@ -535,7 +535,13 @@ std::function<int()> SetupReconstruct(CLI::App* app) {
       settings.scan.stereo_phase.epipolar_band_px = settings.scan.stereo_visibility.epipolar_band_px = a->epipolar_band_px;
     if (Status u = ApplyOptionFlags(a->options, &settings); !u.ok()) return Fail(u);
     const pipeline::ScanOptions& opt = settings.scan;
+    // A flag that does not apply is refused, not ignored.
+    if (!a->captures.empty() && (a->stereo || !a->left.empty() || !a->right.empty()))
+      return Fail(Status::InvalidArgument("reconstruct: --captures is one camera's folder; --stereo, --captures-left and "
+                                          "--captures-right do not apply with it (give the two cameras' folders instead)"));
     const bool two = a->stereo || (a->captures.empty() && (!a->left.empty() || !a->right.empty()));
+    if (!two && a->epipolar_band_px > 0)
+      return Fail(Status::InvalidArgument("--epipolar-band: applies to two cameras (--captures-left, --captures-right)"));
     if (!two && a->captures.empty())
       return Fail(Status::InvalidArgument("reconstruct: --captures DIR is required (or --stereo, or --project)"));
     const std::string calib = two ? a->calib : DefaultCalibration(a->captures, a->calib);
@@ -588,7 +594,7 @@ std::function<int()> SetupMesh(CLI::App* app) {
   app->add_option("--out", a->out, "output mesh (.ply/.obj)")->required();
   app->add_option("--calib", a->calib,
                   "rig/camera calibration: re-grid the points on the camera's pixels and mesh them");
-  app->add_option("--max-edge-factor", a->max_edge, "longest edge in pixel footprints");
+  app->add_option("--max-edge-factor", a->max_edge, "longest edge in pixel footprints")->check(FiniteIn(0.01, 1000));
   app->add_flag("--filter", a->filter, "remove statistical outliers first");
   app->add_flag("--ascii", a->ascii, "ASCII PLY");
   app->add_flag("--json", a->json, "print a JSON summary");
@@ -652,9 +658,11 @@ std::function<int()> SetupEvaluate(CLI::App* app) {
   app->add_option("--error-maps", a->error_maps,
                   "write <cloud>_error.png (false colour) and <cloud>_error.tiff (signed mm per camera pixel) into "
                   "this folder; --plane adds <cloud>_profile.csv");
-  app->add_option("--range", a->range, "colour range of the error maps, ± mm (default: 3 x the RMS)");
-  app->add_option("--profile-row", a->profile_row, "--plane: error map row of the profile (default: the middle)");
-  app->add_option("--edge-margin", a->margin, "ignore truth pixels this close to edges/jumps (px)");
+  app->add_option("--range", a->range, "colour range of the error maps, ± mm (default: 3 x the RMS)")
+      ->check(FiniteIn(1e-6, 1e6));
+  app->add_option("--profile-row", a->profile_row, "--plane: error map row of the profile (default: the middle)")
+      ->check(CLI::Range(0, 65535));
+  app->add_option("--edge-margin", a->margin, "ignore truth pixels this close to edges/jumps (px)")->check(CLI::Range(0, 1000));
   app->add_flag("--json", a->json, "print a JSON summary");
   return [a]() {
     if (a->plane == !a->truth.empty())

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/fringe/cli.h"
+#include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 #include "core/registration/poses_io.h"
 #include "core/registration/registration.h"
@@ -86,13 +87,10 @@ std::function<int()> SetupRegister(CLI::App* app) {
       registered += v.registered;
       if (!v.registered) std::cerr << "fringe: register: '" << v.name << "' left unregistered: " << v.reason << "\n";
     }
-    if (!a->poses.empty()) {
-      std::vector<registration::NamedPose> poses;
-      for (const auto& v : r->views)
-        poses.push_back({v.name, v.registered, v.world_from_view, {{"rms_mm", v.rms_mm}, {"overlap", v.overlap}}});
-      Status s = registration::WritePoses(a->poses, poses);
-      if (!s.ok()) return Fail(s);
-    }
+    // Nothing is written for a failed registration; what is written, is written as one set.
+    if (registered < 2)
+      return Fail(Status::NoSignal("register: no view overlaps the first one enough to be registered"));
+    base::AtomicFileSet outputs;
     registration::MergeOptions mo;
     mo.voxel_mm = a->voxel;
     mo.poisson = !a->surface.empty();
@@ -105,15 +103,23 @@ std::function<int()> SetupRegister(CLI::App* app) {
       merged_points = merged->points.size();
       voxel = merged->voxel_mm;
       if (!a->out.empty()) {
-        Status s = mesh::WritePointCloud(a->out, merged->points);
+        Status s = outputs.Add(a->out, [&](const std::string& t) { return mesh::WritePointCloud(t, merged->points); });
         if (!s.ok()) return Fail(s);
       }
       if (!a->surface.empty()) {
         surface_faces = merged->surface.faces.size();
-        Status s = mesh::WriteMesh(a->surface, merged->surface);
+        Status s = outputs.Add(a->surface, [&](const std::string& t) { return mesh::WriteMesh(t, merged->surface); });
         if (!s.ok()) return Fail(s);
       }
     }
+    if (!a->poses.empty()) {
+      std::vector<registration::NamedPose> poses;
+      for (const auto& v : r->views)
+        poses.push_back({v.name, v.registered, v.world_from_view, {{"rms_mm", v.rms_mm}, {"overlap", v.overlap}}});
+      Status s = outputs.Add(a->poses, [&](const std::string& t) { return registration::WritePoses(t, poses); });
+      if (!s.ok()) return Fail(s);
+    }
+    if (Status s = outputs.Commit(); !s.ok()) return Fail(s);
     if (a->json) {
       json views = json::array();
       for (const auto& v : r->views) {
@@ -144,8 +150,6 @@ std::function<int()> SetupRegister(CLI::App* app) {
                   registered, r->views.size(), registration::MethodName(*method), r->edges.size(), r->seconds,
                   merged_points, voxel);
     }
-    if (registered < 2)
-      return Fail(Status::NoSignal("register: no view overlaps the first one enough to be registered"));
     return 0;
   };
 }

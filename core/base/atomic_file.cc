@@ -121,6 +121,66 @@ Status WriteFileAtomically(const std::string& path,
   return Status::Ok();
 }
 
+AtomicFileSet::~AtomicFileSet() {
+  std::error_code ec;
+  for (const auto& f : staged_) fs::remove(f.temp, ec);
+}
+
+Status AtomicFileSet::Add(const std::string& path, const std::function<Status(const std::string&)>& write) {
+  const fs::path target(path);
+  std::error_code ec;
+  if (path.empty()) return Status::InvalidArgument("output path is empty");
+  if (target.has_parent_path() && !fs::exists(target.parent_path(), ec))
+    return Status::IoError(path + ": folder " + target.parent_path().string() + " does not exist");
+  const auto type = fs::status(target, ec).type();
+  if (type == fs::file_type::directory) return Status::IoError(path + ": is a folder, expected a file name");
+  const bool special = type != fs::file_type::not_found && type != fs::file_type::regular &&
+                       type != fs::file_type::none && type != fs::file_type::unknown;
+  const fs::path dir = special ? fs::temp_directory_path(ec) : target.parent_path();
+  Staged f{(dir / TemporaryName(target.extension().string())).string(), path, special};
+  Status status;
+  try {
+    status = write(f.temp);
+  } catch (const std::exception& e) {
+    status = Status::IoError(std::string("writing failed: ") + e.what());
+  }
+  if (status.ok() && !fs::exists(f.temp, ec)) status = Status::IoError("writer produced no file");
+  if (!status.ok()) {
+    fs::remove(f.temp, ec);
+    return status.WithContext(path);
+  }
+  staged_.push_back(f);
+  return Status::Ok();
+}
+
+Status AtomicFileSet::AddText(const std::string& path, const std::string& contents) {
+  return Add(path, [&](const std::string& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) return Status::IoError(std::string("cannot open for writing: ") + std::strerror(errno));
+    out << contents;
+    out.close();
+    if (!out) return Status::IoError("write failed (disk full?)");
+    return Status::Ok();
+  });
+}
+
+Status AtomicFileSet::Commit() {
+  std::error_code ec;
+  Status result;
+  for (const auto& f : staged_) {
+    if (!result.ok()) break;
+    if (f.special) {
+      result = CopyIntoSpecialFile(f.temp, f.target);
+    } else {
+      fs::rename(f.temp, f.target, ec);
+      if (ec) result = Status::IoError(f.target + ": cannot replace the file: " + ec.message());
+    }
+  }
+  for (const auto& f : staged_) fs::remove(f.temp, ec);
+  staged_.clear();
+  return result;
+}
+
 Status WriteTextFileAtomically(const std::string& path, const std::string& contents) {
   return WriteFileAtomically(path, [&](const std::string& temp) {
     std::ofstream out(temp, std::ios::binary);

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/base/status.h"
 
@@ -23,6 +24,31 @@ std::string TemporaryName(const std::string& extension);
 /// Whether `name` (a file name, no folder) is one TemporaryName makes. Clean-up code removes
 /// only such names: a user's "movie.mkv.part" or ".bashrc.tmp" is never taken for ours.
 bool IsTemporaryName(const std::string& name);
+
+/// Several outputs of one command written as a set (a textured OBJ with its MTL and PNG, a merged
+/// cloud with its poses): each is written to a temporary file beside its target, and only when
+/// all are written does Commit rename them, in the order they were added — add the file a reader
+/// opens first (the OBJ that names the MTL, which names the PNG) last. A failure before Commit (a
+/// full disk) leaves every target as it was; the temporaries go with the set.
+class AtomicFileSet {
+ public:
+  AtomicFileSet() = default;
+  AtomicFileSet(const AtomicFileSet&) = delete;
+  AtomicFileSet& operator=(const AtomicFileSet&) = delete;
+  ~AtomicFileSet();
+  /// Writes `path`'s new contents: `write` must create the file at the path it is given.
+  Status Add(const std::string& path, const std::function<Status(const std::string& temp_path)>& write);
+  Status AddText(const std::string& path, const std::string& contents);
+  /// Renames every staged file onto its target, in order.
+  Status Commit();
+
+ private:
+  struct Staged {
+    std::string temp, target;
+    bool special = false;  ///< a device node or FIFO: copied into, never renamed over
+  };
+  std::vector<Staged> staged_;
+};
 
 /// Writes `contents` to `path` atomically.
 Status WriteTextFileAtomically(const std::string& path, const std::string& contents);

@@ -130,8 +130,10 @@ base::StatusOr<TaylorOmniCamera> ReadPyOcamCalibJson(const std::string& path) {
   auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
   FRINGE_RETURN_IF_ERROR(base::CheckStructure(path, *text, {16}));
-  nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);  // a byte-order mark is skipped
   if (j.is_discarded() || !j.is_object()) return Status::BadInput(path + ": not a JSON object");
+  if (!j.contains("taylor_coefficient"))
+    return Status::BadInput(path + ": not a py-OCamCalib model (no taylor_coefficient)");
   auto numbers = [&](const nlohmann::json& a, const char* key, size_t lo, size_t hi, std::vector<double>* out) -> Status {
     if (!a.is_array() || a.size() < lo || a.size() > hi)
       return Status::BadInput(path + ": " + key + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
@@ -262,11 +264,17 @@ Status WriteOmniYaml(const std::string& path, const TaylorOmniCamera& camera, co
 base::StatusOr<TaylorOmniCamera> ReadOmniCalibration(const std::string& path) {
   auto text = base::ReadTextFile(path, 16u << 20);
   if (!text.ok()) return text.status();
-  const size_t first = text->find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && (*text)[first] == '{' && text->find("taylor_coefficient") != std::string::npos)
+  // The format from the text: JSON (after an optional UTF-8 byte-order mark) is py-OCamCalib's,
+  // whatever its top level; YAML is ours; anything else OCamCalib's calib_results.txt.
+  const size_t bom = text->compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  const size_t first = text->find_first_not_of(" \t\r\n", bom);
+  const char c = first == std::string::npos ? 0 : (*text)[first];
+  if (c == '{' || c == '[') {
+    if (c == '[') return Status::BadInput(path + ": a JSON array; a py-OCamCalib model is a JSON object");
     return ReadPyOcamCalibJson(path);
+  }
   if (text->find("taylor-omni") != std::string::npos) return ReadOmniYaml(path);
-  if (text->find("%YAML") != std::string::npos || (first != std::string::npos && (*text)[first] == '{'))
+  if (text->find("%YAML") != std::string::npos)
     return Status::BadInput(path + ": not an omni calibration (no model: taylor-omni, no taylor_coefficient)");
   return ReadOcamCalibResults(path);
 }

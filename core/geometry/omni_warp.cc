@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "core/base/memory.h"
 #include "core/base/parallel.h"
 
 namespace fringe::geometry {
@@ -81,6 +82,18 @@ Status PanoramaMaps(const TaylorOmniCamera& camera, const PanoramaOptions& o, cv
 }
 
 namespace {
+// The maps (two floats a pixel) and the output image of a WxH view, against the memory budget.
+Status FitsTheBudget(const char* what, const cv::Size& size, const cv::Mat& image) {
+  const uint64_t need = static_cast<uint64_t>(size.width) * static_cast<uint64_t>(size.height) *
+                        (2 * sizeof(float) + static_cast<uint64_t>(image.elemSize()));
+  const uint64_t budget = base::MemoryBudgetBytes();
+  if (need > budget)
+    return Status::BadInput(std::string(what) + ": " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                            " needs " + std::to_string(need >> 20) + " MiB (its maps and image), more than the " +
+                            std::to_string(budget >> 20) + " MiB budget (half of this machine's memory or ulimit -v)");
+  return Status::Ok();
+}
+
 Status SameSize(const cv::Mat& image, const TaylorOmniCamera& camera) {
   if (image.empty()) return Status::BadInput("the image is empty");
   if (image.cols != camera.width || image.rows != camera.height)
@@ -93,6 +106,8 @@ Status SameSize(const cv::Mat& image, const TaylorOmniCamera& camera) {
 base::StatusOr<cv::Mat> RenderPerspectiveView(const cv::Mat& image, const TaylorOmniCamera& camera,
                                               const PerspectiveViewOptions& options) {
   FRINGE_RETURN_IF_ERROR(SameSize(image, camera));
+  FRINGE_RETURN_IF_ERROR(FitsTheBudget("perspective view",
+                                       options.size.area() > 0 ? options.size : cv::Size(camera.width, camera.height), image));
   cv::Mat mx, my, out;
   FRINGE_RETURN_IF_ERROR(PerspectiveViewMaps(camera, options, &mx, &my));
   cv::remap(image, out, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
@@ -101,6 +116,7 @@ base::StatusOr<cv::Mat> RenderPerspectiveView(const cv::Mat& image, const Taylor
 
 base::StatusOr<cv::Mat> RenderPanorama(const cv::Mat& image, const TaylorOmniCamera& camera, const PanoramaOptions& options) {
   FRINGE_RETURN_IF_ERROR(SameSize(image, camera));
+  FRINGE_RETURN_IF_ERROR(FitsTheBudget("panorama", cv::Size(options.width, options.height), image));
   cv::Mat mx, my, out;
   FRINGE_RETURN_IF_ERROR(PanoramaMaps(camera, options, &mx, &my));
   cv::remap(image, out, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));

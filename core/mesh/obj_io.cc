@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/base/numbers.h"
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 
@@ -40,7 +41,7 @@ base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
       if (!(ls >> x >> y >> z)) return Status::BadInput(where + "vertex needs 3 numbers");
       for (const double d : {x, y, z}) {
         if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
-          return Status::BadInput(where + "vertex coordinate " + std::to_string(d) + " is beyond single precision");
+          return Status::BadInput(where + "vertex coordinate " + base::ShortNumber(d) + " is beyond single precision");
       }
       v.points.emplace_back(x, y, z);
       double r, g, b;
@@ -56,7 +57,7 @@ base::StatusOr<TriangleMesh> ReadObj(const std::string& path) {
       if (!(ls >> x >> y >> z)) return Status::BadInput(where + "normal needs 3 numbers");
       for (const double d : {x, y, z}) {
         if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
-          return Status::BadInput(where + "normal " + std::to_string(d) + " is beyond single precision");
+          return Status::BadInput(where + "normal " + base::ShortNumber(d) + " is beyond single precision");
       }
       vn.emplace_back(x, y, z);
     } else if (key == "f") {
@@ -185,12 +186,15 @@ Status WriteTexturedObj(const std::string& path, const TriangleMesh& mesh, const
   const fs::path png = obj.parent_path() / (stem + ".png"), mtl = obj.parent_path() / (stem + ".mtl");
   std::vector<uchar> bytes;
   if (!cv::imencode(".png", texture.image, bytes)) return Status::IoError(png.string() + ": cannot encode the texture");
-  FRINGE_RETURN_IF_ERROR(base::WriteTextFileAtomically(png.string(), std::string(bytes.begin(), bytes.end())));
-  FRINGE_RETURN_IF_ERROR(base::WriteTextFileAtomically(
+  // The three files as one set: the texture, its material, then the OBJ that names them, renamed
+  // only when all are written (a full disk leaves the previous three as they were).
+  base::AtomicFileSet set;
+  FRINGE_RETURN_IF_ERROR(set.AddText(png.string(), std::string(bytes.begin(), bytes.end())));
+  FRINGE_RETURN_IF_ERROR(set.AddText(
       mtl.string(), "# written by Fringe Studio\nnewmtl scan\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd " +
                         stem + ".png\n"));
   const bool has_n = opt.normals && v.normals.size() == v.size() && !v.normals.empty();
-  return base::WriteFileAtomically(path, [&](const std::string& temp) {
+  FRINGE_RETURN_IF_ERROR(set.Add(path, [&](const std::string& temp) {
     std::ofstream out(temp, std::ios::binary);
     if (!out) return Status::IoError("cannot open for writing");
     out << "# written by Fringe Studio (units: mm)\nmtllib " << stem << ".mtl\nusemtl scan\n";
@@ -228,7 +232,8 @@ Status WriteTexturedObj(const std::string& path, const TriangleMesh& mesh, const
     out.close();
     if (!out) return Status::IoError("write failed (disk full?)");
     return Status::Ok();
-  });
+  }));
+  return set.Commit();
 }
 
 }  // namespace fringe::mesh

@@ -292,7 +292,7 @@ base::StatusOr<TriangleMesh> ReadPly(const std::string& path) {
         // Doubles beyond float's range cannot be stored (NaN, ±inf pass: NaN marks invalid points).
         for (const double d : vals) {
           if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
-            return Status::BadInput(path + ": vertex " + std::to_string(i) + ": value " + std::to_string(d) +
+            return Status::BadInput(path + ": vertex " + std::to_string(i) + ": value " + base::ShortNumber(d) +
                                     " is beyond single precision");
         }
         v.points[i] = Eigen::Vector3f(vals[ix], vals[iy], vals[iz]);

@@ -53,10 +53,22 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status::IoError(dir + ": cannot create folder: " + ec.message());
+  // The maps as one set: written beside their targets, renamed only when all are written (a full
+  // disk leaves the previous maps as they were, never some new and some old).
+  base::AtomicFileSet set;
+  auto image = [&](const std::string& path, const cv::Mat& m) -> Status {
+    std::vector<uchar> bytes;
+    try {
+      if (!cv::imencode("." + base::LowerExtension(path), m, bytes)) return Status::IoError(path + ": cannot encode the image");
+    } catch (const cv::Exception& e) {
+      return Status::IoError(path + ": cannot encode the image: " + e.err);
+    }
+    return set.AddText(path, std::string(bytes.begin(), bytes.end()));
+  };
   auto write = [&](const std::string& name, const cv::Mat& m, bool preview, double lo = 0,
                    double hi = 0) -> Status {
     if (m.empty()) return Status::Ok();
-    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / (name + ".tiff")).string(), m));
+    FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / (name + ".tiff")).string(), m));
     if (preview) {
       cv::Mat p = PreviewImage(m, lo, hi);
       cv::Mat colour;
@@ -64,7 +76,7 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
       for (int y = 0; y < m.rows; ++y)
         for (int x = 0; x < m.cols; ++x)
           if (!std::isfinite(m.at<float>(y, x))) colour.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 0, 0);
-      FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / (name + ".png")).string(), colour));
+      FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / (name + ".png")).string(), colour));
     }
     return Status::Ok();
   };
@@ -97,7 +109,7 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
       regions.setTo(NAN, d->regions < 0);
       FRINGE_RETURN_IF_ERROR(write("regions" + s, regions, true));
       if (!d->unwrap_failed.empty())
-        FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / ("unwrap_failed" + s + ".png")).string(),
+        FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / ("unwrap_failed" + s + ".png")).string(),
                                                     d->unwrap_failed));
     }
   }
@@ -108,13 +120,14 @@ Status WriteDecodeMaps(const decode::DecodeResult& r, const std::string& dir) {
   cv::Mat tex8;
   r.texture.convertTo(tex8, CV_8U, 255.0 / r.full_scale);
   FRINGE_RETURN_IF_ERROR(write("texture", r.texture, false));
-  FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / "texture.png").string(), tex8));
+  FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / "texture.png").string(), tex8));
   if (!r.colour_texture.empty()) {
     cv::Mat colour8;
     r.colour_texture.convertTo(colour8, CV_8UC3, 255.0 / r.full_scale);
-    FRINGE_RETURN_IF_ERROR(WriteImageAtomically((fs::path(dir) / "colour_texture.png").string(), colour8));
+    FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / "colour_texture.png").string(), colour8));
   }
-  return WriteImageAtomically((fs::path(dir) / "mask.png").string(), r.mask);
+  FRINGE_RETURN_IF_ERROR(image((fs::path(dir) / "mask.png").string(), r.mask));
+  return set.Commit();
 }
 
 }  // namespace fringe::pipeline

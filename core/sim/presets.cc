@@ -1,11 +1,10 @@
 #include "core/sim/presets.h"
 
-#include "core/base/image_probe.h"
-
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/base/image_probe.h"
 #include "core/base/atomic_file.h"
 #include "core/mesh/mesh_io.h"
 #include "core/patterns/design.h"

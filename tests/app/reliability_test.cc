@@ -2,6 +2,7 @@
 // with a message naming the file, field or option, quickly and without writing an output.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -313,6 +314,68 @@ TEST_F(Reliability, CloudsAreCheckedBeforeTheSearchesSeeThem) {
   }
   // The mesh filter's outlier search, the same.
   ExpectFails({"mesh", "--in", huge, "--filter", "--out", P("filtered.ply")}, 1, "2 of 900 points have infinite", P("filtered.ply"));
+}
+
+// Outputs of several files are one set: on a full disk (here a file-size limit, the same ENOSPC-
+// like failure for the writer) every file of the set stays as it was, never some new and some old.
+TEST_F(Reliability, MultiFileOutputsAreWrittenAsOneSet) {
+  const std::string fringe = FRINGE_CLI_PATH;
+  auto bytes = [&](const std::string& f) { return fs::exists(f) ? Read(f) : std::string("(absent)"); };
+  // A textured OBJ: OBJ + MTL + PNG.
+  ASSERT_EQ(RunFringe({"scan", "--preset", "plane500", "--camera-size", "320x256", "--out", P("set.obj")}).code, 0);
+  const std::string obj = bytes(P("set.obj")), mtl = bytes(P("set.mtl")), png = bytes(P("set.png"));
+  ASSERT_GT(obj.size(), 400000u);
+  ASSERT_LT(png.size(), 150000u);
+  // 200 KiB: the texture and its material fit, the OBJ does not.
+  const std::string limited = "sh -c 'trap \"\" XFSZ; ulimit -f 400; exec \"$0\" \"$@\"' " + fringe;
+  int code = std::system((limited + " scan --preset sphere --camera-size 320x256 --out " + P("set.obj") + " >/dev/null 2>&1").c_str());
+  EXPECT_NE(code, 0) << "the OBJ cannot be written";
+  EXPECT_EQ(bytes(P("set.obj")), obj);
+  EXPECT_EQ(bytes(P("set.mtl")), mtl);
+  EXPECT_EQ(bytes(P("set.png")), png) << "the new texture must not replace the old one alone";
+  // register: the merged cloud and the poses.
+  ASSERT_EQ(RunFringe({"simulate", "--preset", "plane500", "--camera-size", "320x256", "--supersampling", "1", "--out",
+                       P("set_sim")}).code, 0);
+  ASSERT_EQ(RunFringe({"reconstruct", "--captures", P("set_sim"), "--out", P("view_a.ply")}).code, 0);
+  fs::copy_file(P("view_a.ply"), P("view_b.ply"), fs::copy_options::overwrite_existing);
+  const std::vector<std::string> reg = {"register", "--scans", P("view_a.ply"), P("view_b.ply"), "--method", "icp",
+                                        "--out", P("set_merged.ply"), "--poses", P("set_poses.json")};
+  const auto first = RunFringe(reg);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const std::string merged = bytes(P("set_merged.ply")), poses = bytes(P("set_poses.json"));
+  ASSERT_GT(merged.size(), 400000u);
+  Write("set_poses.json", "{\"views\": []}\n");  // an older file, to see whether it is replaced
+  std::string cmd = limited;
+  for (size_t i = 1; i < reg.size(); ++i) cmd += " " + reg[i];
+  code = std::system((cmd + " >/dev/null 2>&1").c_str());
+  EXPECT_NE(code, 0);
+  EXPECT_EQ(bytes(P("set_merged.ply")), merged);
+  EXPECT_EQ(bytes(P("set_poses.json")), "{\"views\": []}\n") << "the poses must not be replaced alone";
+  // A registration that fails writes nothing.
+  Write("lonely.ply", "ply\nformat ascii 1.0\nelement vertex 200\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+  {
+    std::ofstream out(P("lonely.ply"), std::ios::app);
+    for (int i = 0; i < 200; ++i) out << 9000 + i % 20 << " " << 7000 + i / 20 << " " << 50000 << "\n";
+  }
+  ExpectFails({"register", "--scans", P("view_a.ply"), P("lonely.ply"), "--method", "icp", "--out", P("fail_merged.ply"),
+               "--poses", P("fail_poses.json")}, 1, "register", P("fail_merged.ply"));
+  EXPECT_FALSE(fs::exists(P("fail_poses.json")));
+}
+
+// Sizes within an option's range are still budgeted against the memory there is: under
+// `ulimit -v 2000000` a 16384x16384 view (2.9 GB of maps and image) is refused before allocating.
+TEST_F(Reliability, OmniViewsAreBudgetedBeforeAllocating) {
+  const fs::path data = fs::path(FRINGE_SHARED_DATA_DIR) / "omni_catadioptric_vmr";
+  if (!fs::exists(data / "VMRImage0.jpg")) GTEST_SKIP() << "no real data at " << data;
+  const std::string limited = std::string("sh -c 'ulimit -v 2000000; exec \"$0\" \"$@\"' ") + FRINGE_CLI_PATH;
+  const std::string common = " --calib " + (data / "calib_results_catadioptric.txt").string() + " --in " +
+                             (data / "VMRImage0.jpg").string() + " --out " + P("big.png");
+  for (const std::string& args : {std::string(" omni undistort --size 16384x16384"), std::string(" omni panorama --width 16384 --height 16384")}) {
+    const std::string cmd = limited + args + common + " 2>" + P("budget.err");
+    EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1) << args << ": " << Read(P("budget.err"));
+    EXPECT_NE(Read(P("budget.err")).find("16384x16384 needs"), std::string::npos) << Read(P("budget.err"));
+    EXPECT_FALSE(fs::exists(P("big.png")));
+  }
 }
 
 TEST_F(Reliability, CorruptProjectsAreRefusedNeverReplaced) {

@@ -434,6 +434,24 @@ TEST(TaylorOmniFiles, PyOcamCalibJsonMeansTheSameRays) {
   std::ofstream(path) << "{\"taylor_coefficient\": [1, 2]}";
   auto bad = geometry::ReadOmniCalibration(path);
   EXPECT_NE(bad.status().message().find("missing \"distortion_center\""), std::string::npos) << bad.status().ToString();
+  // A byte-order mark before the JSON (Windows editors write one) is read as JSON, not as
+  // OCamCalib's text; a top-level array is named as such.
+  {
+    std::ofstream out(path);
+    out << "\xEF\xBB\xBF{\"taylor_coefficient\": [337.7, 0.0, -1.2238e-3, 1.3804e-6, -3.0106e-9], \"distortion_center\": "
+           "[543.98, 377.65], \"stretch_matrix\": [[1.0033, 0.00015], [0.00018, 1.0]], \"inverse_poly\": [1, 2]}";
+  }
+  auto with_bom = geometry::ReadOmniCalibration(path);
+  ASSERT_TRUE(with_bom.ok()) << with_bom.status().ToString();
+  EXPECT_DOUBLE_EQ(with_bom->xc, cam->xc);
+  std::ofstream(path) << "[{\"taylor_coefficient\": [1, 2]}]";
+  auto array = geometry::ReadOmniCalibration(path);
+  ASSERT_FALSE(array.ok());
+  EXPECT_NE(array.status().message().find("a JSON array"), std::string::npos) << array.status().ToString();
+  std::ofstream(path) << "{\"taylor_coefficient\": [1, 2],\n \"distortion_center\" [1, 2]}";
+  auto syntax = geometry::ReadOmniCalibration(path);
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_NE(syntax.status().message().find("line 2, column"), std::string::npos) << syntax.status().ToString();
   fs::remove(path);
 }
 
