@@ -236,6 +236,25 @@ TEST_F(Reliability, BadOptionsExitTwoNamingTheOption) {
     ExpectFails({"scan", opt, value, "--out", P("x.ply")}, 2, opt, P("x.ply"));
   }
   ExpectFails({"simulate", "--supersampling", "0", "--out", P("s0")}, 2, "--supersampling", P("s0"));
+  // Nonsense that was accepted with exit 0 (issue 28): every number checked against its range,
+  // empty strings are no numbers, and a flag that does not apply is refused.
+  for (const auto& [opt, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--range", "0"}, {"--range", "-1"}, {"--range", "nan"}, {"--range", "inf"}, {"--profile-row", "-1"},
+           {"--edge-margin", "-1"}, {"--range", ""}}) {
+    ExpectFails({"evaluate", "--cloud", P("x.ply"), "--truth", P("sim"), opt, value}, 2, opt);
+  }
+  for (const char* value : {"nan", "inf", "-1", ""})
+    ExpectFails({"mesh", "--in", P("x.ply"), "--out", P("m.ply"), "--max-edge-factor", value}, 2, "--max-edge-factor", P("m.ply"));
+  for (const auto& [opt, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--mrf-seed", "-1"}, {"--search-window", "nan,0,10,10"}, {"--min-modulation", ""}, {"--min-gamma", "nan"}}) {
+    ExpectFails({"reconstruct", "--captures", P("sim"), "--out", P("x.ply"), opt, value}, 2, opt, P("x.ply"));
+  }
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--captures-left", P("sim"), "--out", P("x.ply")}, 2,
+              "do not apply", P("x.ply"));
+  ExpectFails({"reconstruct", "--captures", P("sim"), "--epipolar-band", "3", "--out", P("x.ply")}, 2, "--epipolar-band",
+              P("x.ply"));
+  ExpectFails({"calibrate", "gamma", "--device", "folder", "--captures", P("sim"), "--camera-size", "320x256", "--out",
+               P("g.yaml")}, 2, "--camera-size", P("g.yaml"));
 }
 
 TEST_F(Reliability, ImplausibleCalibrationsGiveAnErrorNotAnEmptyFile) {
