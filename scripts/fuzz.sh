@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets (tests/fuzz) for a given time each and reports findings.
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 600 s; targets: ply obj
-#        calibration sequence project). Targets run side by side, one per core.
+#        calibration sequence project omni poses colour image structure). Targets run side by
+#        side, one per core.
 # Builds build-fuzz/ with clang-14, -fsanitize=fuzzer,address,undefined (LeakSanitizer on). The
 # working corpus starts from tests/fuzz/corpus/<target> (the regression inputs ctest replays) and
 # grows in build-fuzz/corpus/<target>; a finding is written to build-fuzz/findings/<target>/ and
@@ -13,7 +14,7 @@ BUILD=${FRINGE_FUZZ_BUILD:-$ROOT/build-fuzz}
 seconds=${1:-600}
 shift || true
 targets=("$@")
-if ((${#targets[@]} == 0)); then targets=(ply obj calibration sequence project); fi
+if ((${#targets[@]} == 0)); then targets=(ply obj calibration sequence project omni poses colour image structure); fi
 [[ $seconds =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2; }
 
 bash "$ROOT/scripts/install-deps.sh" --no-gui --fuzz

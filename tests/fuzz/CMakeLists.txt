@@ -1,7 +1,12 @@
 # Fuzz targets for the loaders of untrusted files (docs/testing.md, "Fuzzing").
 #   fuzz_replay_<target>   plain programs; ctest replays tests/fuzz/corpus/<target>/ with them
 #   fuzz_<target>          libFuzzer programs, only with FRINGE_FUZZ=ON (clang; scripts/fuzz.sh)
-set(FRINGE_FUZZ_TARGETS ply obj calibration sequence project)
+set(FRINGE_FUZZ_TARGETS ply obj calibration sequence project omni poses colour image structure)
+set(fuzz_links_omni fringe::geometry)
+set(fuzz_links_poses fringe::registration)
+set(fuzz_links_colour fringe::pipeline)
+set(fuzz_links_image fringe::devices)
+set(fuzz_links_structure fringe::base)
 set(fuzz_links_ply fringe::mesh)
 set(fuzz_links_obj fringe::mesh)
 set(fuzz_links_calibration fringe::pipeline)
