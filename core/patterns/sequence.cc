@@ -1,3 +1,4 @@
+#include "core/base/numbers.h"
 #include "core/base/structure_check.h"
 #include "core/patterns/sequence.h"
 
@@ -163,7 +164,10 @@ bool PatternGroup::Check(int extent, std::string* why) const {
   };
   if (type == GroupType::kPhaseShift) {
     if (steps < 3) return fail("steps: must be >= 3, got " + std::to_string(steps));
-    if (!(pitch_px > 2.0)) return fail("pitch_px: must be > 2 projector pixels");
+    // A finite pitch, at most a million pixels (periods of 1e-320 give an infinite one, whose
+    // fringes would only be found "without contrast").
+    if (!(pitch_px > 2.0 && pitch_px <= 1e6))
+      return fail("pitch_px: must be more than 2 and at most 1e6 projector pixels, got " + base::ShortNumber(pitch_px));
     if (!shifts_rad.empty() && static_cast<int>(shifts_rad.size()) != steps)
       return fail("shifts_rad: has " + std::to_string(shifts_rad.size()) + " values, steps is " +
                   std::to_string(steps));

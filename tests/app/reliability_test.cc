@@ -397,6 +397,81 @@ TEST_F(Reliability, OmniViewsAreBudgetedBeforeAllocating) {
   }
 }
 
+// The classes once more, each as the CLI meets it under `ulimit -v 2000000` and
+// `timeout 30`: exit 1 with a message naming the file, no output, no crash, no hang.
+TEST_F(Reliability, BadInputsFailCleanlyUnderMemoryAndTimeLimits) {
+  const std::string limited =
+      std::string("sh -c 'ulimit -v 2000000; exec timeout 30 \"$0\" \"$@\"' ") + FRINGE_CLI_PATH;
+  auto run = [&](const std::string& args) {
+    const int status = std::system((limited + " " + args + " >/dev/null 2>" + P("limited.err")).c_str());
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, Read(P("limited.err")));
+  };
+  struct Case {
+    std::string what, args, names, output;
+  };
+  std::vector<Case> cases;
+  // Deep nesting of a block sequence.
+  std::string deep = "%YAML:1.0\ncamera:\n";
+  for (int i = 0; i < 100000; ++i) deep += "- ";
+  Write("limited_deep.yaml", deep + "1\n");
+  cases.push_back({"deep YAML", "reconstruct --captures " + P("sim") + " --calib " + P("limited_deep.yaml") + " --out " +
+                                    P("l1.ply"), "limited_deep.yaml", P("l1.ply")});
+  // A decompression bomb as a frame, a truncated JPEG as a frame.
+  fs::copy(P("sim"), P("limited_bomb"), fs::copy_options::recursive);
+  {
+    auto be = [](uint32_t v) { return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; };
+    auto crc = [](const std::string& t) {
+      uint32_t c = 0xffffffffu;
+      for (unsigned char b : t) {
+        c ^= b;
+        for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+      }
+      return c ^ 0xffffffffu;
+    };
+    auto chunk = [&](const std::string& type, const std::string& data) { return be(data.size()) + type + data + be(crc(type + data)); };
+    std::ofstream(P("limited_bomb/frame_000.png"), std::ios::binary)
+        << std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", be(16384) + be(16383) + std::string{16, 6, 0, 0, 0}) +
+               chunk("IDAT", std::string(64, 0)) + chunk("IEND", "");
+  }
+  cases.push_back({"decompression bomb", "reconstruct --captures " + P("limited_bomb") + " --out " + P("l2.ply"),
+                   "frame_000.png: its header claims 16384x16383", P("l2.ply")});
+  // One frame named by 204,803 entries of sequence.json.
+  {
+    auto j = nlohmann::json::parse(Read(P("sim/sequence.json")));
+    auto& g = j["groups"][0];
+    g["steps"] = 204803;
+    g["files"] = std::vector<std::string>(204803, "frame_000.png");
+    fs::create_directories(P("limited_many"));
+    fs::copy_file(P("sim/frame_000.png"), P("limited_many/frame_000.png"));
+    fs::copy_file(P("sim/calibration.yaml"), P("limited_many/calibration.yaml"));
+    j["groups"] = nlohmann::json::array({g});
+    std::ofstream(P("limited_many/sequence.json")) << j.dump();
+  }
+  cases.push_back({"one frame named 204,803 times", "reconstruct --captures " + P("limited_many") + " --out " + P("l3.ply"),
+                   "sequence.json", P("l3.ply")});
+  // 110 M vertices claimed by an ASCII PLY of two.
+  Write("limited_huge.ply", "ply\nformat ascii 1.0\nelement vertex 110000000\nproperty float x\nproperty float y\n"
+                            "property float z\nend_header\n0 0 0\n1 1 1\n");
+  cases.push_back({"huge ASCII count", "mesh --in " + P("limited_huge.ply") + " --out " + P("l4.ply"), "limited_huge.ply",
+                   P("l4.ply")});
+  // A FIFO where a calibration is expected.
+  ASSERT_EQ(::mkfifo(P("limited_fifo.yaml").c_str(), 0644), 0);
+  cases.push_back({"FIFO", "reconstruct --captures " + P("sim") + " --calib " + P("limited_fifo.yaml") + " --out " + P("l5.ply"),
+                   "limited_fifo.yaml: is not a regular file", P("l5.ply")});
+  // A cloud of three points to register.
+  Write("limited_three.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                             "end_header\n0 0 500\n1 0 500\n0 1 500\n");
+  cases.push_back({"three points", "register --scans " + P("limited_three.ply") + " " + P("limited_three.ply") +
+                                       " --method features --out " + P("l6.ply"), "limited_three", P("l6.ply")});
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.what);
+    const auto [code, err] = run(c.args);
+    EXPECT_EQ(code, 1) << err;
+    EXPECT_NE(err.find(c.names), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(c.output));
+  }
+}
+
 TEST_F(Reliability, CorruptProjectsAreRefusedNeverReplaced) {
   fs::create_directories(P("corrupt"));
   Write("corrupt/project.json", "{\"format\": \"fringe-project\", \"version\": 2, \"scans\": [ {\"name\": 3");

@@ -153,6 +153,9 @@ TEST(PatternSequence, JsonErrorsNameTheField) {
        "groups[0].files"},
       {R"({"projector":{"width":10,"height":10},"groups":[{"type":"laser"}]})", "unknown type"},
       {R"({"projector":{"width":"wide","height":10},"groups":[]})", "projector.width"},
+      // Periods of a denormal: an infinite pitch is named as such, not found "without contrast".
+      {R"({"projector":{"width":1024,"height":768},"groups":[{"type":"phase_shift","direction":"vertical","periods":1e-320,"steps":3}]})",
+       "pitch_px: must be more than 2 and at most 1e6 projector pixels, got inf"},
   };
   for (const auto& c : cases) {
     auto r = PatternSequence::FromJson(c.json);

@@ -37,9 +37,10 @@ class VirtualRigCalibration : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("fringe_vcal_" + std::to_string(::getpid()));
     VirtualCalibrationSet set;
     set.views = 8;
+    set.rig.camera = set.rig.camera.ScaledTo(640, 512);  // the distorted lens at half the size
     // Rendered once for all the suite's processes (ctest runs each test case on its own).
     ASSERT_TRUE(testing_support::CachedFixture(
-        "vcal8", [&](const std::string& d) { return WriteVirtualCalibrationSet(d, set).ok(); }, dir_));
+        "vcal8_640", [&](const std::string& d) { return WriteVirtualCalibrationSet(d, set).ok(); }, dir_));
     truth_ = set.rig;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -217,8 +218,8 @@ TEST_F(VirtualRigCalibration, ViewSetRulesCoverageAndHints) {
   ASSERT_TRUE(WriteImageAtomically(small, half).ok());
   auto refused = set.AddImageFile(small);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("small.png: image is 640x512 but"), std::string::npos) << refused.status().message();
-  EXPECT_NE(refused.status().message().find("board_00.png is 1280x1024"), std::string::npos);
+  EXPECT_NE(refused.status().message().find("small.png: image is 320x256 but"), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("board_00.png is 640x512"), std::string::npos);
   auto cli = CalibrateCameraFromImages({(dir_ / "board_00.png").string(), small}, board, {});
   ASSERT_FALSE(cli.ok());
   EXPECT_EQ(cli.status().message(), refused.status().message());

@@ -14,6 +14,7 @@
 #include "core/devices/folder_camera.h"
 #include "core/devices/virtual_devices.h"
 #include "core/mesh/mesh_io.h"
+#include "core/pipeline/live3d.h"
 #include "core/pipeline/evaluate.h"
 #include "core/base/atomic_file.h"
 #include "core/pipeline/project.h"
@@ -32,11 +33,13 @@ struct Scanned {
   sim::GroundTruth truth;
 };
 
-Scanned ScanPreset(const std::string& name, ScanOptions opt = {}) {
+// `camera`: the preset's lens scaled to that sensor (default its own), for tests of files and
+// bookkeeping where the size proves nothing.
+Scanned ScanPreset(const std::string& name, ScanOptions opt = {}, cv::Size camera = {}) {
   Scanned s;
   auto sc = sim::MakePreset(name);
   EXPECT_TRUE(sc.ok());
-  s.scenario = *sc;
+  s.scenario = camera.area() > 0 ? ResizeCamera(*sc, camera.width, camera.height) : *sc;
   devices::DeviceSet dev = devices::MakeVirtualDevices(s.scenario);
   base::Status st = RunScan(dev, s.scenario.sequence, s.scenario.rig, opt, nullptr, &s.result);
   EXPECT_TRUE(st.ok()) << st.ToString();
@@ -220,10 +223,11 @@ std::shared_ptr<const ScanResult> Shared(const Scanned& s, const std::string& de
 }
 
 TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
-  const Scanned plane = ScanPreset("plane500");
+  const Scanned plane = ScanPreset("plane500", {}, {320, 256});
   // A second scan with another sequence (4 steps, 8 periods) and another rig.
   auto sc = sim::MakePreset("sphere");
   ASSERT_TRUE(sc.ok());
+  *sc = ResizeCamera(*sc, 320, 256);
   sc->sequence = patterns::PatternSequence::MultiFrequency(1024, 768, patterns::Direction::kVertical, {128, 1024}, 4);
   sc->sequence.NameFiles();
   Scanned sphere;
@@ -284,7 +288,7 @@ TEST_F(ProjectTest, EachScanKeepsItsOwnCapturesSequenceAndCalibration) {
 }
 
 TEST_F(ProjectTest, AnInterruptedSaveLeavesThePreviousProject) {
-  const Scanned plane = ScanPreset("plane500");
+  const Scanned plane = ScanPreset("plane500", {}, {320, 256});
   Project p;
   ASSERT_TRUE(SaveProject(dir_.string(), {{"first", Shared(plane), "", {}}}, &p).ok());
   const std::string before = *base::ReadTextFile((dir_ / "project.json").string());
