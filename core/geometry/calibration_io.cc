@@ -1,9 +1,9 @@
-#include "core/base/structure_check.h"
 #include "core/geometry/calibration_io.h"
 
 #include <filesystem>
 #include <opencv2/core/persistence.hpp>
 
+#include "core/base/structure_check.h"
 #include "core/base/atomic_file.h"
 
 namespace fringe::geometry {

@@ -1,4 +1,3 @@
-#include "core/base/structure_check.h"
 #include "core/geometry/omni_io.h"
 
 #include "core/base/numbers.h"
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "core/base/atomic_file.h"
+#include "core/base/structure_check.h"
 
 namespace fringe::geometry {
 using base::Status;

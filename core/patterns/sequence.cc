@@ -1,5 +1,3 @@
-#include "core/base/numbers.h"
-#include "core/base/structure_check.h"
 #include "core/patterns/sequence.h"
 
 #include <nlohmann/json.hpp>
@@ -9,6 +7,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "core/base/numbers.h"
+#include "core/base/structure_check.h"
 #include "core/base/atomic_file.h"
 #include "core/base/check.h"
 #include "core/base/parallel.h"

@@ -1,4 +1,3 @@
-#include "core/base/structure_check.h"
 #include "core/pipeline/project.h"
 
 #include <fcntl.h>
@@ -14,6 +13,7 @@
 #include <set>
 #include <thread>
 
+#include "core/base/structure_check.h"
 #include "core/base/atomic_file.h"
 #include "core/devices/folder_camera.h"
 #include "core/mesh/mesh_io.h"

@@ -1,10 +1,10 @@
-#include "core/base/structure_check.h"
 #include "core/registration/poses_io.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 
+#include "core/base/structure_check.h"
 #include "core/base/atomic_file.h"
 
 namespace fringe::registration {
