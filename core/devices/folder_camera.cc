@@ -61,7 +61,9 @@ base::StatusOr<cv::Mat> DecodeCapture(const std::string& path, const std::string
   cv::Mat m;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-    m = cv::imdecode(buffer, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+    // The sensor's pixel grid as stored: an EXIF orientation is not applied (a calibration is for
+    // the grid, and the header's size is the one checked).
+    m = cv::imdecode(buffer, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) {
     return Status::BadInput(path + ": cannot read image: " + e.what());
   }
