@@ -67,6 +67,16 @@ std::string FolderProblem(const std::string& folder) {
 // names only when it carries one (a killed writer's), never a folder the user put there.
 constexpr char kScanRecord[] = ".fringe-scan";
 
+// A count from the manifest: absent (0) or a whole number >= 0 (a float such as 1e30 would not
+// convert to size_t; found by fuzzing).
+bool Count(const json& o, const char* key, size_t* out) {
+  *out = 0;
+  if (!o.contains(key)) return true;
+  if (!o.at(key).is_number_unsigned()) return false;
+  *out = o.at(key).get<size_t>();
+  return true;
+}
+
 bool IsSymlink(const fs::path& p) {
   std::error_code ec;
   return fs::is_symlink(fs::symlink_status(p, ec));
@@ -566,8 +576,8 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       if (p.version >= 3 && s.value("imported", false)) {  // a mesh alone
         ps.imported = true;
         ps.folder = s.at("folder").get<std::string>();
-        ps.points = s.value("points", size_t{0});
-        ps.faces = s.value("faces", size_t{0});
+        if (!Count(s, "points", &ps.points) || !Count(s, "faces", &ps.faces))
+          return Status::BadInput(path + ": " + field + ".points/faces: must be whole numbers >= 0");
         if (!InsideProject(ps.file))
           return Status::BadInput(path + ": " + field + ".file: '" + ps.file + "' is not a path inside the project");
         if (const std::string why = FolderProblem(ps.folder); !why.empty())
@@ -592,8 +602,8 @@ base::StatusOr<Project> LoadProjectUnlocked(const std::string& dir) {
       ps.source = s.value("source", p.source);
       ps.pattern = s.value("pattern", std::string());
       ps.method = s.value("method", std::string("nonlinear"));
-      ps.points = s.value("points", size_t{0});
-      ps.faces = s.value("faces", size_t{0});
+      if (!Count(s, "points", &ps.points) || !Count(s, "faces", &ps.faces))
+        return Status::BadInput(path + ": " + field + ".points/faces: must be whole numbers >= 0");
       ps.latency_ms = s.value("latency_ms", 0.0);
       ps.settle_ms = s.value("settle_ms", 0.0);
       const std::string at = "scans[" + std::to_string(i) + "]";
