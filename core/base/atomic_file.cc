@@ -80,45 +80,12 @@ bool IsTemporaryName(const std::string& name) {
   return digits > 0 && (i == name.size() || name[i] == '.');
 }
 
+// One file is a set of one.
 Status WriteFileAtomically(const std::string& path,
                            const std::function<Status(const std::string&)>& write) {
-  const fs::path target(path);
-  std::error_code ec;
-  if (path.empty()) return Status::InvalidArgument("output path is empty");
-  if (target.has_parent_path() && !fs::exists(target.parent_path(), ec)) {
-    return Status::IoError(path + ": folder " + target.parent_path().string() + " does not exist");
-  }
-  const auto type = fs::status(target, ec).type();
-  if (type == fs::file_type::directory) return Status::IoError(path + ": is a folder, expected a file name");
-  const bool special = type != fs::file_type::not_found && type != fs::file_type::regular &&
-                       type != fs::file_type::none && type != fs::file_type::unknown;
-  // Keep the extension last: some writers (OpenCV imwrite, FileStorage) pick the format from it.
-  // A device node's folder (/dev) may not take files: its temporary file goes to the temp folder.
-  const fs::path temp_dir = special ? fs::temp_directory_path(ec) : target.parent_path();
-  const std::string temp = (temp_dir / TemporaryName(target.extension().string())).string();
-  Status status;
-  try {
-    status = write(temp);
-  } catch (const std::exception& e) {
-    status = Status::IoError(std::string("writing failed: ") + e.what());
-  }
-  if (status.ok() && !fs::exists(temp, ec)) status = Status::IoError("writer produced no file");
-  if (!status.ok()) {
-    fs::remove(temp, ec);
-    return status.WithContext(path);
-  }
-  if (special) {
-    status = CopyIntoSpecialFile(temp, path);
-    fs::remove(temp, ec);
-    return status;
-  }
-  fs::rename(temp, target, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    fs::remove(temp, ec);
-    return Status::IoError(path + ": cannot replace the file: " + why);
-  }
-  return Status::Ok();
+  AtomicFileSet set;
+  FRINGE_RETURN_IF_ERROR(set.Add(path, write));
+  return set.Commit();
 }
 
 AtomicFileSet::~AtomicFileSet() {
@@ -136,6 +103,8 @@ Status AtomicFileSet::Add(const std::string& path, const std::function<Status(co
   if (type == fs::file_type::directory) return Status::IoError(path + ": is a folder, expected a file name");
   const bool special = type != fs::file_type::not_found && type != fs::file_type::regular &&
                        type != fs::file_type::none && type != fs::file_type::unknown;
+  // Keep the extension last: some writers (OpenCV imwrite, FileStorage) pick the format from it.
+  // A device node's folder (/dev) may not take files: its temporary file goes to the temp folder.
   const fs::path dir = special ? fs::temp_directory_path(ec) : target.parent_path();
   Staged f{(dir / TemporaryName(target.extension().string())).string(), path, special};
   Status status;
@@ -182,14 +151,9 @@ Status AtomicFileSet::Commit() {
 }
 
 Status WriteTextFileAtomically(const std::string& path, const std::string& contents) {
-  return WriteFileAtomically(path, [&](const std::string& temp) {
-    std::ofstream out(temp, std::ios::binary);
-    if (!out) return Status::IoError(std::string("cannot open for writing: ") + std::strerror(errno));
-    out << contents;
-    out.close();
-    if (!out) return Status::IoError("write failed (disk full?)");
-    return Status::Ok();
-  });
+  AtomicFileSet set;
+  FRINGE_RETURN_IF_ERROR(set.AddText(path, contents));
+  return set.Commit();
 }
 
 StatusOr<std::string> ReadTextFile(const std::string& path, size_t max_bytes) {

@@ -82,6 +82,15 @@ bool IsSymlink(const fs::path& p) {
   return fs::is_symlink(fs::symlink_status(p, ec));
 }
 
+// Inside a project nothing is written through a symbolic link: its manifest, lock and scans/.
+Status NoLinksInProject(const fs::path& root) {
+  for (const char* name : {"project.json", ".fringe-lock", "scans"})
+    if (IsSymlink(root / name))
+      return Status::BadInput((root / name).string() + ": is a symbolic link; a project's own files are not followed "
+                              "through links (the project is left as it is)");
+  return Status::Ok();
+}
+
 json ScanJson(const ProjectScan& s) {
   if (s.imported)
     return {{"name", s.name}, {"folder", s.folder}, {"file", s.file}, {"imported", true}, {"points", s.points},
@@ -143,11 +152,7 @@ base::StatusOr<std::unique_ptr<ProjectLock>> LockForWriting(const fs::path& root
   std::error_code ec;
   *existed = fs::exists(root, ec);
   if (*existed && !fs::is_directory(root, ec)) return Status::BadInput(root.string() + ": exists and is not a folder");
-  // Inside a project nothing is written through a symbolic link.
-  for (const char* name : {"project.json", ".fringe-lock", "scans"})
-    if (IsSymlink(root / name))
-      return Status::BadInput((root / name).string() + ": is a symbolic link; a project's own files are not followed "
-                              "through links (the project is left as it is)");
+  FRINGE_RETURN_IF_ERROR(NoLinksInProject(root));
   fs::create_directories(root / "scans", ec);
   if (ec) return Status::IoError(root.string() + ": cannot create project folders: " + ec.message());
   return ProjectLock::Take(root, true);
@@ -499,7 +504,6 @@ base::StatusOr<Project> LoadProject(const std::string& dir) {
   // Tidy what a killed writer left, unless a writer is at work right now. The manifest is read
   // again under the lock: the copy above may be older than a scan another writer added since,
   // and tidying from it would take that scan's folder for debris.
-  if (IsSymlink(fs::path(dir) / ".fringe-lock")) return p;
   auto lock = ProjectLock::Take(fs::path(dir), false);
   if (!lock.ok()) return p;
   auto current = LoadProjectUnlocked(dir);
@@ -513,10 +517,7 @@ base::StatusOr<std::optional<Project>> CheckProjectFolder(const std::string& dir
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(root, ec))) return std::optional<Project>();
   if (!fs::is_directory(root, ec)) return Status::BadInput(dir + ": exists and is not a folder");
-  for (const char* name : {"project.json", ".fringe-lock", "scans"})
-    if (IsSymlink(root / name))
-      return Status::BadInput((root / name).string() + ": is a symbolic link; a project's own files are not followed "
-                              "through links (the project is left as it is)");
+  FRINGE_RETURN_IF_ERROR(NoLinksInProject(root));
   if (!fs::exists(root / "project.json", ec)) return std::optional<Project>();
   auto p = LoadProjectUnlocked(dir);
   if (!p.ok()) return p.status();
